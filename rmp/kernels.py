@@ -1,0 +1,191 @@
+"""Fast ICN over (poses x link-length samples): the arithmetic core of the Monte Carlo engine.
+
+Per sample and chain everything is algebraic (no trigonometric call): with d_i = C_i - A_i
+fixed by the pose, cos(psi) = -(|d|^2 + l1^2 - l2^2) / (2 l1 |d|) (eq. 18), the actuator
+direction follows from the angle-sum formulas, and the row of A (eq. 23) is
+``l2 (cos beta, sin beta) = C_i - B_i``. The ICN (eq. 26) is sqrt(lambda_min / lambda_max)
+of G = A'^T A': lambda_max by the trigonometric formula for a symmetric 3x3 matrix,
+lambda_min without cancellation from lambda_mid * lambda_min = det(A')^2 / lambda_max.
+
+Two carriers of the same formulas:
+- ``numba`` (CPU): one fused, multithreaded loop; nothing (N, S)-sized is stored when
+  only statistics are wanted.
+- ``torch`` (CPU or CUDA): the same formulas as tensor ops over (N, S) chunks.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+from rmp.manipulator import Manipulator, chain_vectors
+
+_TWO_PI_3 = 2.0 * math.pi / 3.0
+
+
+def pose_terms(m: Manipulator, poses: np.ndarray) -> np.ndarray:
+    """Per-pose constants, shape (N, 3, 6): dx, dy, |d|^2, 1/|d|, cos(alpha+gamma), sin(alpha+gamma)."""
+    d = chain_vectors(m, poses)
+    d2 = d[..., 0] ** 2 + d[..., 1] ** 2
+    ang = poses[:, 2:3] + np.asarray(m.gamma)[None]
+    with np.errstate(divide="ignore"):
+        inv = np.where(d2 > 0, 1.0 / np.sqrt(d2), 0.0)
+    return np.ascontiguousarray(np.stack([d[..., 0], d[..., 1], d2, inv, np.cos(ang), np.sin(ang)], axis=-1))
+
+
+# cos(acos(r) / 3) = 1/2 + e(u), u = sqrt(1 + r): a degree-8 fit in u (error < 5e-8) refined by one
+# Newton step on e sqrt(6 + 4e) = u (error < 1e-14). Vectorizes, unlike libm's acos and cos.
+_C = (5.00000040e-01 - 0.5, 4.08246816e-01, -5.55379339e-02, 1.87987024e-02, -7.89607377e-03,
+      3.35636788e-03, -1.20053416e-03, 2.92201504e-04, -3.41823654e-05)
+
+
+@nb.njit(cache=True, inline="always", fastmath=True)
+def _cos_acos_third(r):  # pragma: no cover - compiled
+    u = math.sqrt(1.0 + r)
+    e = _C[8]
+    for k in range(7, -1, -1):
+        e = e * u + _C[k]
+    sq = math.sqrt(6.0 + 4.0 * e)
+    e = e - (e * sq - u) * sq / (6.0 + 6.0 * e)
+    return 0.5 + e
+
+
+@nb.njit(cache=True, inline="always", fastmath=True)
+def _row(t, i, k, inv2l1, L1, mode, h_lc):  # pragma: no cover - compiled
+    """Row i of A' (eq. 25); k = L1^2 - L2^2, inv2l1 = 1 / (2 L1). ok is False if chain i cannot close."""
+    dx, dy, inv = t[i, 0], t[i, 1], t[i, 3]
+    c = -(t[i, 2] + k) * inv * inv2l1  # cos(psi), eq. (18)
+    ok = (c >= -1.0) & (c <= 1.0) & (inv > 0.0)
+    c = min(1.0, max(-1.0, c))
+    s = -mode * math.sqrt(1.0 - c * c)
+    cphi, sphi = -dx * inv, -dy * inv
+    wx = dx - L1 * (cphi * c - sphi * s)
+    wy = dy - L1 * (sphi * c + cphi * s)
+    return ok, wx, wy, h_lc * (wy * t[i, 4] - wx * t[i, 5])
+
+
+@nb.njit(cache=True, inline="always", fastmath=True)
+def _icn_one(t, k, inv2l1, l1, j, modes, h_lc):  # pragma: no cover - compiled
+    """ICN of one pose (t: (3, 6) pose terms) with link sample j (k, inv2l1, l1: (3, S))."""
+    ok0, x0, y0, z0 = _row(t, 0, k[0, j], inv2l1[0, j], l1[0, j], modes[0], h_lc)
+    ok1, x1, y1, z1 = _row(t, 1, k[1, j], inv2l1[1, j], l1[1, j], modes[1], h_lc)
+    ok2, x2, y2, z2 = _row(t, 2, k[2, j], inv2l1[2, j], l1[2, j], modes[2], h_lc)
+    g00 = x0 * x0 + x1 * x1 + x2 * x2
+    g11 = y0 * y0 + y1 * y1 + y2 * y2
+    g22 = z0 * z0 + z1 * z1 + z2 * z2
+    g01 = x0 * y0 + x1 * y1 + x2 * y2
+    g02 = x0 * z0 + x1 * z1 + x2 * z2
+    g12 = y0 * z0 + y1 * z1 + y2 * z2
+    det = x0 * (y1 * z2 - z1 * y2) - y0 * (x1 * z2 - z1 * x2) + z0 * (x1 * y2 - y1 * x2)
+    q = (g00 + g11 + g22) / 3.0
+    a0, a1, a2 = g00 - q, g11 - q, g22 - q
+    p = math.sqrt((a0 * a0 + a1 * a1 + a2 * a2 + 2.0 * (g01 * g01 + g02 * g02 + g12 * g12)) / 6.0)
+    pp = max(p, 1e-300)
+    detb = (a0 * (a1 * a2 - g12 * g12) - g01 * (g01 * a2 - g12 * g02) + g02 * (g01 * g12 - a1 * g02)) / (pp * pp * pp)
+    hr = min(1.0, max(-1.0, 0.5 * detb))
+    lmax = q + 2.0 * p * _cos_acos_third(hr)  # eigenvalues of G = A'^T A'
+    ssum = max(3.0 * q - lmax, 1e-300)  # lambda_mid + lambda_min
+    prod = det * det / lmax  # lambda_mid * lambda_min
+    lmin = 2.0 * prod / (ssum + math.sqrt(max(ssum * ssum - 4.0 * prod, 0.0)))
+    v = math.sqrt(min(max(lmin / lmax, 0.0), 1.0))
+    return v if (ok0 & ok1 & ok2) else 0.0
+
+
+@nb.njit(parallel=True, cache=True, fastmath=True)
+def _icn_matrix(terms, k, inv2l1, l1, modes, h_lc, out):  # pragma: no cover - compiled
+    n, s = out.shape
+    for i in nb.prange(n):
+        t = terms[i]
+        for j in range(s):
+            out[i, j] = _icn_one(t, k, inv2l1, l1, j, modes, h_lc)
+
+
+@nb.njit(parallel=True, cache=True, fastmath=True)
+def _icn_stats(terms, k, inv2l1, l1, modes, h_lc, cicn, shift, out):  # pragma: no cover - compiled
+    """out[i] = (n_zero, n_low, n_nonzero, sum(icn - shift), sum((icn - shift)^2)) over nonzero samples."""
+    n = terms.shape[0]
+    s = l1.shape[1]
+    for i in nb.prange(n):
+        t = terms[i]
+        sh = shift[i]
+        nz = 0.0
+        nlow = 0.0
+        s1 = 0.0
+        s2 = 0.0
+        for j in range(s):
+            v = _icn_one(t, k, inv2l1, l1, j, modes, h_lc)
+            zero = v <= 0.0
+            nz += 1.0 if zero else 0.0
+            nlow += 1.0 if ((not zero) & (v <= cicn)) else 0.0
+            dv = 0.0 if zero else v - sh
+            s1 += dv
+            s2 += dv * dv
+        out[i, 0] = nz
+        out[i, 1] = nlow
+        out[i, 2] = s - nz
+        out[i, 3] = s1
+        out[i, 4] = s2
+
+
+def _sample_terms(l1: np.ndarray, l2: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per-sample constants, each (3, S): L1^2 - L2^2, 1 / (2 L1), L1."""
+    l1 = np.asarray(l1, float).T
+    l2 = np.asarray(l2, float).T
+    return (np.ascontiguousarray(l1 * l1 - l2 * l2), np.ascontiguousarray(0.5 / l1), np.ascontiguousarray(l1))
+
+
+def icn_samples_numba(m: Manipulator, poses: np.ndarray, l1: np.ndarray, l2: np.ndarray) -> np.ndarray:
+    """ICN for every pose and link-length sample: poses (N, 3), l1, l2 (S, 3) [m] -> (N, S)."""
+    out = np.empty((poses.shape[0], np.shape(l1)[0]))
+    _icn_matrix(pose_terms(m, poses), *_sample_terms(l1, l2), np.asarray(m.modes, float), m.h / m.lc, out)
+    return out
+
+
+def icn_stats_numba(m: Manipulator, poses: np.ndarray, l1: np.ndarray, l2: np.ndarray,
+                    cicn: float, shift: np.ndarray) -> np.ndarray:
+    """Counts and shifted moments per pose, (N, 5); see `_icn_stats`."""
+    out = np.empty((poses.shape[0], 5))
+    _icn_stats(pose_terms(m, poses), *_sample_terms(l1, l2), np.asarray(m.modes, float), m.h / m.lc,
+               float(cicn), np.ascontiguousarray(shift, float), out)
+    return out
+
+
+def icn_samples_torch(m: Manipulator, poses: np.ndarray, l1, l2, *, device: str = "cpu"):
+    """Same as `icn_samples_numba` as torch ops; l1, l2 may already be tensors on `device`.
+
+    Returns a float64 tensor (N, S) on `device`.
+    """
+    import torch
+
+    t = torch.as_tensor(pose_terms(m, poses), dtype=torch.float64, device=device)[:, None]  # (N, 1, 3, 6)
+    L1 = torch.as_tensor(l1, dtype=torch.float64, device=device)[None]  # (1, S, 3)
+    L2 = torch.as_tensor(l2, dtype=torch.float64, device=device)[None]
+    modes = torch.as_tensor(m.modes, dtype=torch.float64, device=device)
+    dx, dy, d2, inv, ca, sa = t.unbind(-1)  # each (N, 1, 3)
+    c = -(d2 + L1 * L1 - L2 * L2) * inv / (2.0 * L1)
+    ok = ((c >= -1.0) & (c <= 1.0) & (inv > 0)).all(-1)  # (N, S)
+    c = c.clamp(-1.0, 1.0)
+    s = -modes * torch.sqrt(1.0 - c * c)
+    cphi, sphi = -dx * inv, -dy * inv
+    wx = dx - L1 * (cphi * c - sphi * s)
+    wy = dy - L1 * (sphi * c + cphi * s)
+    rows = torch.stack([wx, wy, (m.h / m.lc) * (wy * ca - wx * sa)], dim=-1)  # (N, S, 3 chains, 3)
+    g = rows.transpose(-1, -2) @ rows
+    det = torch.linalg.det(rows)
+    q = g.diagonal(dim1=-2, dim2=-1).sum(-1) / 3.0
+    a0, a1, a2 = g[..., 0, 0] - q, g[..., 1, 1] - q, g[..., 2, 2] - q
+    g01, g02, g12 = g[..., 0, 1], g[..., 0, 2], g[..., 1, 2]
+    p = torch.sqrt((a0 * a0 + a1 * a1 + a2 * a2 + 2.0 * (g01 * g01 + g02 * g02 + g12 * g12)) / 6.0)
+    pp = torch.where(p > 1e-300, p, torch.ones_like(p))
+    detb = (a0 * (a1 * a2 - g12 * g12) - g01 * (g01 * a2 - g12 * g02) + g02 * (g01 * g12 - a1 * g02)) / pp**3
+    hr = (0.5 * detb).clamp(-1.0, 1.0)
+    lmax = q + 2.0 * p * torch.cos(torch.acos(hr) / 3.0)
+    ssum = 3.0 * q - lmax
+    prod = det * det / lmax
+    disc = (ssum * ssum - 4.0 * prod).clamp(min=0.0)
+    lmin = torch.where(ssum > 0, 2.0 * prod / (ssum + torch.sqrt(disc)), torch.zeros_like(ssum))
+    out = torch.sqrt(lmin.clamp(min=0.0) / lmax)
+    out = torch.where(p > 1e-300, out, torch.ones_like(out))
+    return torch.where(ok, out, torch.zeros_like(out))
