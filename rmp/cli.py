@@ -134,6 +134,226 @@ def build_parser() -> argparse.ArgumentParser:
 _EXTRA_COMMANDS: list[Callable[[argparse._SubParsersAction], None]] = []
 
 
+def _progress(total: int, desc: str):
+    from tqdm import tqdm
+
+    return tqdm(total=total, desc=desc, unit="cell", file=sys.stderr, dynamic_ncols=True, mininterval=0.5)
+
+
+def _refuse_overwrite(path: Path, force: bool) -> None:
+    if path.exists() and not force:
+        raise InvalidParameter(f"{path} exists; pass --force to replace it")
+
+
+def cmd_maps_build(args: argparse.Namespace) -> int:
+    from rmp.maps import MapSpec, build_map
+    from rmp.manipulator import PAPER
+
+    out = Path(args.out)
+    _refuse_overwrite(out, args.force)
+    spec = MapSpec(alphas=tuple(args.alphas), resolution=args.resolution, n_samples=args.samples, seed=args.seed,
+                   cicn=args.cicn)
+    client = cluster = None
+    if args.scheduler or args.workers:
+        from dask.distributed import Client, LocalCluster
+
+        if args.scheduler:
+            client = Client(args.scheduler)
+        else:
+            cluster = LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True,
+                                   host="127.0.0.1", dashboard_address=None)
+            client = Client(cluster)
+    bar = None
+
+    def progress(done: int, total: int) -> None:
+        nonlocal bar
+        if bar is None:
+            bar = _progress(total, "Monte Carlo")
+        bar.n = done
+        bar.refresh()
+
+    try:
+        fmap = build_map(PAPER, spec, partial_path=out.with_name(out.name + ".partial.npz"), client=client,
+                         progress=progress)
+    finally:
+        if bar is not None:
+            bar.close()
+        if client is not None:
+            client.close()
+        if cluster is not None:
+            cluster.close()
+    fmap.save(out, overwrite=True)
+    print(f"wrote {out}: {len(fmap.alphas)} alphas x {len(fmap.xy)} nodes, "
+          f"{int(fmap.in_workspace.sum())} in the workspace")
+    return 0
+
+
+def cmd_maps_plot(args: argparse.Namespace) -> int:
+    from rmp.assets import load_paper_map
+    from rmp.plots import plot_maps
+
+    fmap = load_paper_map(path=Path(args.map) if args.map else None)
+    for p in plot_maps(fmap, args.out):
+        print(f"wrote {p}")
+    return 0
+
+
+def cmd_reliable_cicn(args: argparse.Namespace) -> int:
+    from rmp.assets import load_paper_map
+    from rmp.reliable_cicn import CRITERION, reliable_cicn
+
+    fmap = load_paper_map(path=Path(args.map) if args.map else None)
+    alphas = [args.alpha] if args.alpha is not None else list(fmap.alphas)
+    per = {float(a): reliable_cicn(fmap, a) for a in alphas}
+    pooled = reliable_cicn(fmap)
+    if args.json:
+        if args.alpha is not None:
+            obj = {"alpha": float(args.alpha), **per[float(args.alpha)].to_dict()}
+        else:
+            obj = {**pooled.to_dict(), "alpha": None,
+                   "per_alpha": [{"alpha": a, "reliable_cicn": t.reliable_cicn} for a, t in per.items()]}
+        obj["cicn"] = fmap.cicn
+        print(json.dumps(obj))
+    else:
+        print(f"Reliable CICN (CICN = {fmap.cicn}); criterion: {CRITERION}")
+        for a, t in per.items():
+            i = int(np.argmin(t.objective))
+            print(f"  alpha = {a:+.4f} rad: {t.reliable_cicn:.4f}  (usable workspace {t.usable_fraction[i]:.3f}, "
+                  f"mean P_F {t.mean_p_f[i]:.5f} vs {t.mean_p_f[0]:.5f} at CICN)")
+        if args.alpha is None:
+            print(f"  all alphas pooled: {pooled.reliable_cicn:.4f}")
+    return 0
+
+
+def cmd_predict(args: argparse.Namespace) -> int:
+    from rmp.assets import load_estimator, load_paper_map
+    from rmp.estimators import check_alpha, p_bar_f
+    from rmp.manipulator import PAPER, icn
+    from rmp.reliable_cicn import reliable_cicn_at
+
+    poses = collect_poses(args)
+    fmap = load_paper_map()
+    est = load_estimator(args.estimator, PAPER, cicn=fmap.cicn)
+    check_alpha(est, poses)
+    v = icn(PAPER, poses)
+    rows = []
+    rel = []
+    for pose, c in zip(poses, v):
+        r_cicn = reliable_cicn_at(fmap, float(pose[2]))
+        rel.append(r_cicn)
+        rows.append({"x": float(pose[0]), "y": float(pose[1]), "alpha": float(pose[2]), "icn": float(c),
+                     "p_f": float(p_bar_f(est, pose[None], np.array([c]), fmap.cicn)[0]),
+                     "p_f_reliable": float(p_bar_f(est, pose[None], np.array([c]), r_cicn)[0])})
+    reliable = rel[0] if len(set(rel)) == 1 else rel
+    if args.json:
+        print(json.dumps({"cicn": fmap.cicn, "reliable_cicn": reliable, "estimator": est.name, "poses": rows}))
+    else:
+        print(f"estimator: {est.name}, CICN = {fmap.cicn}, Reliable CICN = {reliable}")
+        print(_fmt_table(rows, ["x", "y", "alpha", "icn", "p_f", "p_f_reliable"]))
+    return 0
+
+
+def cmd_train(args: argparse.Namespace) -> int:
+    from rmp.assets import load_paper_map
+    from rmp.estimators.ann import train_ann
+    from rmp.estimators.evaluation import compare, stratified_poses
+    from rmp.estimators.first_order import FirstOrderEstimator
+    from rmp.manipulator import PAPER
+
+    out = Path(args.out)
+    _refuse_overwrite(out, args.force)
+    fmap = load_paper_map(path=Path(args.map) if args.map else None)
+    from tqdm import tqdm
+
+    bar = tqdm(total=args.max_epochs, desc="training", unit="epoch", file=sys.stderr, mininterval=0.5)
+
+    def progress(epoch, total, val):
+        bar.n = epoch
+        bar.set_postfix(val_mse=f"{val:.2e}", refresh=False)
+        bar.refresh()
+
+    est, rep = train_ann(fmap, seed=args.seed, max_epochs=args.max_epochs, progress=progress)
+    bar.close()
+    poses, strata = stratified_poses(PAPER, cicn=fmap.cicn, seed=args.seed + 1)
+    table = compare({"ann": est, "first-order": FirstOrderEstimator(PAPER, cicn=fmap.cicn)}, PAPER, poses, strata,
+                    cicn=fmap.cicn)
+    metrics = {"test_set": rep.test, "epochs": rep.epochs, "best_epoch": rep.best_epoch,
+               "train_seconds": round(rep.train_seconds, 1), "stratified_vs_monte_carlo": table}
+    est.save(out, metrics, overwrite=True)
+    print(f"wrote {out} and {out.with_suffix('.json')}")
+    t = rep.test
+    print(f"test set ({t['n']} cells): MSE {t['mse']:.3g}, MAE {t['mae']:.4f}, R2 {t['r2']:.3f}, "
+          f"max |err| {t['max_abs']:.3f}")
+    print(f"stratified poses vs Monte Carlo (n_s = 40000): {table['_setup']['per_stratum']} "
+          f"in {table['_setup']['strata']}")
+    for name in ("ann", "first-order"):
+        r = table[name]
+        print(f"  {name:12s} MAE {r['mae']:.4f}  max {r['max_abs']:.3f}  (band MAE {r['mae_cicn_band']:.4f}, "
+              f"edge MAE {r['mae_workspace_edge']:.4f}, usable MAE {r['mae_usable']:.4f})")
+    return 0
+
+
+def cmd_build_assets(args: argparse.Namespace) -> int:
+    from rmp.assets import ANN_PATH, MAP_PATH
+
+    for p in (MAP_PATH, ANN_PATH):
+        _refuse_overwrite(p, args.force)
+    code = main(["maps", "build", "--out", str(MAP_PATH), "--force"])
+    if code == 0:
+        code = main(["train", "--out", str(ANN_PATH), "--force"])
+    return code
+
+
+def _register_maps(sub: argparse._SubParsersAction) -> None:
+    from rmp.maps import PAPER_ALPHAS
+
+    maps = sub.add_parser("maps", help="failure and conditioning maps")
+    msub = maps.add_subparsers(dest="maps_command", required=True, parser_class=_Parser)
+    b = msub.add_parser("build", help="build maps by Monte Carlo (resumable)")
+    b.add_argument("--alphas", nargs="+", type=number, default=list(PAPER_ALPHAS), metavar="A",
+                   help="orientations [rad] (default: the paper's five)")
+    b.add_argument("--resolution", type=number, default=0.005, help="lattice spacing r_s [m] (default 0.005)")
+    b.add_argument("--samples", type=integer, default=40_000, help="n_s per cell (default 40000)")
+    b.add_argument("--seed", type=integer, default=0)
+    b.add_argument("--cicn", type=number, default=0.1)
+    b.add_argument("--out", default="paper_map.npz", help="output .npz (default paper_map.npz)")
+    b.add_argument("--force", action="store_true", help="replace an existing output file")
+    g = b.add_mutually_exclusive_group()
+    g.add_argument("--workers", type=integer, help="run chunks on a local Dask cluster of N worker processes")
+    g.add_argument("--scheduler", help="run chunks on the Dask scheduler at ADDRESS")
+    b.set_defaults(func=cmd_maps_build)
+    pl = msub.add_parser("plot", help="PNG failure and conditioning maps per alpha")
+    pl.add_argument("--map", help="map .npz (default: the shipped one)")
+    pl.add_argument("--out", default="figures", help="output folder (default figures/)")
+    pl.set_defaults(func=cmd_maps_plot)
+
+    r = sub.add_parser("reliable-cicn", help="the Reliable CICN computed from the map (eq. 7)")
+    r.add_argument("--alpha", type=number)
+    r.add_argument("--map", help="map .npz (default: the shipped one)")
+    r.add_argument("--json", action="store_true")
+    r.set_defaults(func=cmd_reliable_cicn)
+
+    pr = sub.add_parser("predict", help="P_bar_F by eq. 6 and eq. 7 from an estimator")
+    _add_pose_args(pr)
+    pr.add_argument("--estimator", default="first-order", help="first-order (default) or ann")
+    pr.set_defaults(func=cmd_predict)
+
+    t = sub.add_parser("train", help="train the paper's ANN metamodel and compare estimators")
+    t.add_argument("--map", help="map .npz (default: the shipped one)")
+    t.add_argument("--out", default="ann_metamodel.pt")
+    t.add_argument("--seed", type=integer, default=0)
+    t.add_argument("--max-epochs", type=integer, default=6000)
+    t.add_argument("--force", action="store_true")
+    t.set_defaults(func=cmd_train)
+
+    ba = sub.add_parser("build-assets", help="rebuild assets/ (map, ANN, metrics) from their seeds")
+    ba.add_argument("--force", action="store_true")
+    ba.set_defaults(func=cmd_build_assets)
+
+
+_EXTRA_COMMANDS.append(_register_maps)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     # "-pi/6" would look like an option to argparse; a leading space keeps it a value.

@@ -25,14 +25,51 @@ from rmp.manipulator import Manipulator, chain_vectors
 _TWO_PI_3 = 2.0 * math.pi / 3.0
 
 
+@nb.njit(parallel=True, cache=True)
+def _pose_terms(poses, base, gamma, h, out):  # pragma: no cover - compiled
+    for n in nb.prange(poses.shape[0]):
+        x, y, al = poses[n, 0], poses[n, 1], poses[n, 2]
+        for i in range(3):
+            ca, sa = math.cos(al + gamma[i]), math.sin(al + gamma[i])
+            dx = x + h * ca - base[i, 0]
+            dy = y + h * sa - base[i, 1]
+            d2 = dx * dx + dy * dy
+            out[n, i, 0] = dx
+            out[n, i, 1] = dy
+            out[n, i, 2] = d2
+            out[n, i, 3] = 1.0 / math.sqrt(d2) if d2 > 0.0 else 0.0
+            out[n, i, 4] = ca
+            out[n, i, 5] = sa
+
+
 def pose_terms(m: Manipulator, poses: np.ndarray) -> np.ndarray:
-    """Per-pose constants, shape (N, 3, 6): dx, dy, |d|^2, 1/|d|, cos(alpha+gamma), sin(alpha+gamma)."""
-    d = chain_vectors(m, poses)
-    d2 = d[..., 0] ** 2 + d[..., 1] ** 2
-    ang = poses[:, 2:3] + np.asarray(m.gamma)[None]
-    with np.errstate(divide="ignore"):
-        inv = np.where(d2 > 0, 1.0 / np.sqrt(d2), 0.0)
-    return np.ascontiguousarray(np.stack([d[..., 0], d[..., 1], d2, inv, np.cos(ang), np.sin(ang)], axis=-1))
+    """Per-pose constants, shape (N, 3, 6): dx, dy, |d|^2, 1/|d|, cos(alpha+gamma), sin(alpha+gamma)
+    with d_i = C_i - A_i."""
+    out = np.empty((poses.shape[0], 3, 6))
+    _pose_terms(np.ascontiguousarray(poses, float), m.base, np.asarray(m.gamma, float), float(m.h), out)
+    return out
+
+
+@nb.njit(parallel=True, cache=True)
+def _p_ws(terms, mu_s, mu_d, s, out):  # pragma: no cover - compiled
+    r2 = 1.0 / math.sqrt(2.0)
+    for n in nb.prange(terms.shape[0]):
+        p = 1.0
+        for i in range(3):
+            d = math.sqrt(terms[n, i, 2])
+            p_long = 0.5 * math.erfc(-(mu_s[i] - d) / s[i] * r2)
+            p_short = 0.5 * math.erfc(-(d - mu_d[i]) / s[i] * r2) - 0.5 * math.erfc(-(-d - mu_d[i]) / s[i] * r2)
+            p *= p_long * p_short
+        out[n] = 1.0 - p
+
+
+def p_ws_closed_form(m: Manipulator, sigma_l1, sigma_l2, poses: np.ndarray, terms: np.ndarray | None = None):
+    """Closed-form workspace-failure probability (N,); see `rmp.estimators.first_order`."""
+    terms = pose_terms(m, poses) if terms is None else terms
+    out = np.empty(terms.shape[0])
+    _p_ws(terms, np.asarray(m.l1) + np.asarray(m.l2), np.asarray(m.l2) - np.asarray(m.l1),
+          np.hypot(sigma_l1, sigma_l2), out)
+    return out
 
 
 # cos(acos(r) / 3) = 1/2 + e(u), u = sqrt(1 + r): a degree-8 fit in u (error < 5e-8) refined by one
@@ -189,3 +226,41 @@ def icn_samples_torch(m: Manipulator, poses: np.ndarray, l1, l2, *, device: str 
     out = torch.sqrt(lmin.clamp(min=0.0) / lmax)
     out = torch.where(p > 1e-300, out, torch.ones_like(out))
     return torch.where(ok, out, torch.zeros_like(out))
+
+
+@nb.njit(parallel=True, cache=True, fastmath=True)
+def _delta_moments(terms, k, inv2l1, l1, modes, h_lc, sigma, second, out):  # pragma: no cover - compiled
+    """Delta-method moments per pose from 13 link sets (nominal, then +/- sigma_k for k = 0..5).
+
+    out[i] = (ICN, mean, std). A step that leaves the workspace gives no slope: the other side is used.
+    """
+    for i in nb.prange(terms.shape[0]):
+        t = terms[i]
+        f0 = _icn_one(t, k, inv2l1, l1, 0, modes, h_lc)
+        var = 0.0
+        shift = 0.0
+        for q in range(6):
+            fp = _icn_one(t, k, inv2l1, l1, 1 + 2 * q, modes, h_lc)
+            fm = _icn_one(t, k, inv2l1, l1, 2 + 2 * q, modes, h_lc)
+            if fp > 0.0 and fm > 0.0:
+                g = 0.5 * (fp - fm)  # slope times sigma_q
+                shift += 0.5 * (fp - 2.0 * f0 + fm)  # 1/2 H_qq sigma_q^2
+            elif fp > 0.0:
+                g = fp - f0
+            elif fm > 0.0:
+                g = f0 - fm
+            else:
+                g = 0.0
+            var += g * g
+        out[i, 0] = f0
+        out[i, 1] = f0 + (shift if second else 0.0)
+        out[i, 2] = math.sqrt(var)
+
+
+def delta_moments_numba(m: Manipulator, poses: np.ndarray, l1: np.ndarray, l2: np.ndarray,
+                        second_order_mean: bool, terms: np.ndarray | None = None) -> np.ndarray:
+    """(N, 3): nominal ICN, delta-method mean and std of ICN_e; l1, l2 are the 13 link sets (13, 3)."""
+    out = np.empty((poses.shape[0], 3))
+    _delta_moments(pose_terms(m, poses) if terms is None else terms, *_sample_terms(l1, l2), np.asarray(m.modes, float), m.h / m.lc,
+                   None, bool(second_order_mean), out)
+    return out

@@ -1,0 +1,54 @@
+"""Accuracy of P_F estimators against direct Monte Carlo at random poses that are not grid nodes.
+
+The poses are stratified so that most lie where planning decisions are made: the thin band
+just above the CICN contour (CICN < ICN <= CICN + 0.01) and the workspace edge (closed-form
+P_WS in (1e-4, 0.9999)); the rest are uniform over the usable workspace (ICN > CICN).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from rmp.kernels import p_ws_closed_form
+from rmp.manipulator import Manipulator, icn
+from rmp.reliability import PAPER_UNCERTAINTY, LinkUncertainty, monte_carlo
+
+STRATA = ("cicn_band", "workspace_edge", "usable")
+
+
+def stratified_poses(m: Manipulator, *, cicn: float = 0.1, counts: tuple[int, int, int] = (300, 150, 100),
+                     alpha_range: tuple[float, float] = (-np.pi / 6, np.pi / 6), seed: int = 1,
+                     uncertainty: LinkUncertainty = PAPER_UNCERTAINTY) -> tuple[np.ndarray, np.ndarray]:
+    """Poses (N, 3) and their stratum index (N,) (0: CICN band, 1: workspace edge, 2: usable)."""
+    rng = np.random.default_rng(seed)
+    want = list(counts)
+    got: list[list[np.ndarray]] = [[], [], []]
+    while any(sum(len(g) for g in got[s]) < want[s] for s in range(3)):
+        p = np.column_stack([rng.uniform(-0.3, 0.3, 20000), rng.uniform(-0.3, 0.3, 20000),
+                             rng.uniform(*alpha_range, 20000)])
+        v = icn(m, p)
+        pws = p_ws_closed_form(m, uncertainty.sigma_l1, uncertainty.sigma_l2, p)
+        masks = [(v > cicn) & (v <= cicn + 0.01), (v > cicn) & (pws > 1e-4) & (pws < 0.9999), v > cicn]
+        for s in range(3):
+            have = sum(len(g) for g in got[s])
+            got[s].append(p[masks[s]][: max(want[s] - have, 0)])
+    poses = np.concatenate([np.concatenate(g) for g in got])
+    strata = np.concatenate([np.full(want[s], s) for s in range(3)])
+    return poses, strata
+
+
+def compare(estimators: dict, m: Manipulator, poses: np.ndarray, strata: np.ndarray, *, n_samples: int = 40_000,
+            seed: int = 7, cicn: float = 0.1) -> dict:
+    """MAE and max |error| of each estimator's raw P_F against count Monte Carlo, overall and per stratum."""
+    truth = monte_carlo(m, poses, n_samples=n_samples, seed=seed, cicn=cicn).p_f_count
+    out = {}
+    for name, est in estimators.items():
+        err = np.abs(est.p_f(poses) - truth)
+        row = {"mae": float(err.mean()), "max_abs": float(err.max())}
+        for s, label in enumerate(STRATA):
+            row[f"mae_{label}"] = float(err[strata == s].mean())
+            row[f"max_{label}"] = float(err[strata == s].max())
+        out[name] = row
+    out["_setup"] = {"n_poses": int(len(poses)), "per_stratum": [int((strata == s).sum()) for s in range(3)],
+                     "strata": list(STRATA), "mc_samples": n_samples, "mc_seed": seed}
+    return out

@@ -1,0 +1,255 @@
+"""Failure and conditioning maps over the workspace (Sec. 2.2.3, Fig. 1, Fig. 5).
+
+A map holds, for each orientation alpha and each node of a hexagonal lattice of spacing r_s
+(see `rmp.lattice`), the nominal ICN and the Monte Carlo results. Monte Carlo runs only for one
+node per symmetry orbit (three-fold symmetry, Sec. 3); the other two nodes get copies, so the
+map is exactly symmetric. Maps are saved as ``.npz`` (numpy opens them without rmp) with a JSON
+``meta`` entry that records everything that made them.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable, Iterable
+
+import numpy as np
+
+from rmp.errors import AssetError, InvalidParameter
+from rmp.lattice import hex_lattice, lattice_xy, orbit_representatives, triangles
+from rmp.manipulator import Manipulator, icn
+from rmp.reliability import (PAPER_UNCERTAINTY, LinkUncertainty, apply_eq6, check_cicn, check_samples,
+                             monte_carlo)
+
+PAPER_ALPHAS = (-np.pi / 6, -np.pi / 12, 0.0, np.pi / 12, np.pi / 6)
+FIELDS = ("p_ws", "p_icn", "p_f_count", "p_f_gaussian", "icn_mean", "icn_std")
+
+
+def reach_radius(m: Manipulator) -> float:
+    """Radius [m] around O beyond which no pose is in the workspace.
+
+    |X - A_i| <= l_i1 + l_i2 + h for every chain; in each direction the farthest point of the
+    intersection of those three disks is found in closed form, and the largest over 3600
+    directions (plus 1 mm) is returned.
+    """
+    phi = np.linspace(0, 2 * np.pi, 3600, endpoint=False)
+    rho = np.asarray(m.l1) + np.asarray(m.l2) + m.h
+    delta = phi[:, None] - np.asarray(m.gamma)[None]
+    t = -m.a * np.cos(delta) + np.sqrt(np.maximum(rho**2 - (m.a * np.sin(delta)) ** 2, 0))
+    return float(t.min(axis=1).max() + 1e-3)
+
+
+@dataclass
+class FailureMap:
+    """Maps for several alpha on one lattice; per-cell arrays are (n_alpha, M).
+
+    Attributes:
+        ij: lattice indices (M, 2); xy: positions (M, 2) [m]; alphas: (n_alpha,) [rad].
+        in_workspace, icn: nominal workspace membership and ICN (eq. 26).
+        p_ws, p_icn, p_f_count, p_f_gaussian, icn_mean, icn_std: Monte Carlo results (0 outside).
+        n_samples: samples per cell (0 where no Monte Carlo ran, i.e. outside the workspace).
+        meta: what made the map (geometry, uncertainty, n_s, seed, CICN, r_s, alphas, version).
+    """
+
+    ij: np.ndarray
+    xy: np.ndarray
+    alphas: np.ndarray
+    in_workspace: np.ndarray
+    icn: np.ndarray
+    p_ws: np.ndarray
+    p_icn: np.ndarray
+    p_f_count: np.ndarray
+    p_f_gaussian: np.ndarray
+    icn_mean: np.ndarray
+    icn_std: np.ndarray
+    n_samples: np.ndarray
+    meta: dict = field(default_factory=dict)
+
+    @property
+    def cicn(self) -> float:
+        return float(self.meta["cicn"])
+
+    @property
+    def resolution(self) -> float:
+        return float(self.meta["resolution"])
+
+    def p_f(self, method: str = "count", threshold: float | None = None) -> np.ndarray:
+        """P_bar_F per cell (eq. 6, or eq. 7 with threshold = Reliable CICN), (n_alpha, M)."""
+        raw = self.p_f_count if method == "count" else self.p_f_gaussian
+        return apply_eq6(raw, self.icn, self.cicn if threshold is None else threshold)
+
+    def alpha_index(self, alpha: float) -> int:
+        k = int(np.argmin(np.abs(self.alphas - alpha)))
+        if abs(self.alphas[k] - alpha) > 1e-9:
+            raise InvalidParameter(f"alpha {alpha:.6g} is not in the map (has {np.round(self.alphas, 6).tolist()})")
+        return k
+
+    def triangles(self) -> np.ndarray:
+        return triangles(self.ij)
+
+    def check_matches(self, m: Manipulator, u: LinkUncertainty = PAPER_UNCERTAINTY) -> None:
+        """Raise AssetError if the map was made for another manipulator or uncertainty model."""
+        want = {"manipulator": m.to_dict(), "uncertainty": u.to_dict()}
+        for key, value in want.items():
+            have = self.meta.get(key)
+            if have is None or not _close(have, value):
+                raise AssetError(f"map was made for {key} {have}, not {value}")
+
+    def save(self, path: str | Path, *, overwrite: bool = False) -> Path:
+        path = Path(path)
+        if path.exists() and not overwrite:
+            raise AssetError(f"{path} exists; pass overwrite=True (CLI: --force) to replace it")
+        arrays = {k: getattr(self, k) for k in ("ij", "xy", "alphas", "in_workspace", "icn", *FIELDS, "n_samples")}
+        _atomic_savez(path, meta=np.array(json.dumps(self.meta)), **arrays)
+        return path
+
+
+def _close(a, b) -> bool:
+    return bool(np.allclose(np.asarray(a, float), np.asarray(b, float), rtol=0, atol=1e-12)) if not isinstance(
+        a, dict) else a.keys() == b.keys() and all(_close(a[k], b[k]) for k in a)
+
+
+def _atomic_savez(path: Path, **arrays) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + ".tmp.npz")
+    np.savez_compressed(tmp, **arrays)
+    os.replace(tmp, path)
+
+
+def load_map(path: str | Path, manipulator: Manipulator | None = None,
+             uncertainty: LinkUncertainty = PAPER_UNCERTAINTY) -> FailureMap:
+    """Load a map; with `manipulator`, check that it was made for it (AssetError otherwise)."""
+    path = Path(path)
+    if not path.is_file():
+        raise AssetError(f"map file not found: {path}")
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            data = {k: z[k] for k in z.files}
+        meta = json.loads(str(data.pop("meta")))
+        fmap = FailureMap(meta=meta, **data)
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        raise AssetError(f"{path} is not a readable rmp map ({type(exc).__name__}: {exc})") from None
+    if manipulator is not None:
+        fmap.check_matches(manipulator, uncertainty)
+    return fmap
+
+
+@dataclass(frozen=True)
+class MapSpec:
+    """What a map is made of (the paper's settings by default)."""
+
+    alphas: tuple[float, ...] = PAPER_ALPHAS
+    resolution: float = 0.005
+    n_samples: int = 40_000
+    seed: int = 0
+    cicn: float = 0.1
+    chunk: int = 512
+
+    def __post_init__(self) -> None:
+        check_samples(self.n_samples)
+        check_cicn(self.cicn)
+        if not self.alphas or not all(np.isfinite(self.alphas)):
+            raise InvalidParameter(f"alphas must be finite numbers, got {self.alphas}")
+        if not (self.resolution > 0 and np.isfinite(self.resolution)):
+            raise InvalidParameter(f"resolution must be > 0 [m], got {self.resolution}")
+
+
+def _meta(m: Manipulator, u: LinkUncertainty, spec: MapSpec) -> dict:
+    from rmp import __version__
+
+    return {"manipulator": m.to_dict(), "uncertainty": u.to_dict(), "n_samples": spec.n_samples, "seed": spec.seed,
+            "cicn": spec.cicn, "resolution": spec.resolution, "alphas": [float(a) for a in spec.alphas],
+            "lattice": "hex", "symmetry": "three-fold, orbit representatives", "rmp_version": __version__,
+            "common_random_numbers": True}
+
+
+def mc_chunk(m: Manipulator, u: LinkUncertainty, poses: np.ndarray, n_samples: int, cicn: float,
+             seed: int) -> np.ndarray:
+    """Monte Carlo of one chunk of poses (K, 3) -> (K, len(FIELDS)); a plain function so Dask can ship it."""
+    est = monte_carlo(m, poses, uncertainty=u, n_samples=n_samples, cicn=cicn, seed=seed)
+    return np.column_stack([getattr(est, f) for f in FIELDS])
+
+
+def plan_work(m: Manipulator, spec: MapSpec) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Lattice, nominal ICN and the work list: returns ij, icn (A, M), reps (M,), work (W, 2) of (alpha k, node)."""
+    ij = hex_lattice(spec.resolution, reach_radius(m))
+    xy = lattice_xy(ij, spec.resolution)
+    alphas = np.asarray(spec.alphas, float)
+    poses = np.concatenate([np.column_stack([xy, np.full(len(xy), a)]) for a in alphas])
+    nominal = icn(m, poses).reshape(len(alphas), len(xy))
+    if m.is_symmetric:
+        reps = orbit_representatives(ij)
+    else:
+        reps = np.arange(len(ij))
+    is_rep = reps == np.arange(len(ij))
+    work = np.argwhere((nominal > 0) & is_rep[None])  # (W, 2): alpha index, node index
+    return ij, nominal, reps, work, xy
+
+
+def build_map(m: Manipulator, spec: MapSpec = MapSpec(), *, uncertainty: LinkUncertainty = PAPER_UNCERTAINTY,
+              partial_path: str | Path | None = None, client=None,
+              progress: Callable[[int, int], None] | None = None) -> FailureMap:
+    """Build failure and conditioning maps (Fig. 1) for every alpha of `spec`.
+
+    Args:
+        partial_path: where finished chunks are saved as the build goes; a build started again
+            with the same path and settings resumes from it. Removed when the build completes.
+        client: a ``dask.distributed.Client``; chunks then run on its workers. None: in-process.
+        progress: called with (cells done, cells total) after each chunk.
+    """
+    ij, nominal, reps, work, xy = plan_work(m, spec)
+    meta = _meta(m, uncertainty, spec)
+    alphas = np.asarray(spec.alphas, float)
+    results = np.zeros((len(work), len(FIELDS)))
+    done = np.zeros(len(work), bool)
+    partial_path = Path(partial_path) if partial_path else None
+    if partial_path and partial_path.is_file():
+        with np.load(partial_path, allow_pickle=False) as z:
+            if json.loads(str(z["meta"])) == meta and z["results"].shape == results.shape:
+                results, done = z["results"].copy(), z["done"].copy()
+    chunks = [np.arange(a, min(a + spec.chunk, len(work))) for a in range(0, len(work), spec.chunk)]
+    todo = [c for c in chunks if not done[c].all()]
+
+    def poses_of(c: np.ndarray) -> np.ndarray:
+        k, node = work[c, 0], work[c, 1]
+        return np.column_stack([xy[node], alphas[k]])
+
+    last_save = time.monotonic()
+
+    def finish(c: np.ndarray, res: np.ndarray) -> None:
+        nonlocal last_save
+        results[c] = res
+        done[c] = True
+        if progress:
+            progress(int(done.sum()), len(work))
+        if partial_path and time.monotonic() - last_save > 5.0:
+            _atomic_savez(partial_path, meta=np.array(json.dumps(meta)), results=results, done=done)
+            last_save = time.monotonic()
+
+    try:
+        if client is None:
+            for c in todo:
+                finish(c, mc_chunk(m, uncertainty, poses_of(c), spec.n_samples, spec.cicn, spec.seed))
+        else:
+            from dask.distributed import as_completed
+
+            futures = {client.submit(mc_chunk, m, uncertainty, poses_of(c), spec.n_samples, spec.cicn, spec.seed,
+                                     pure=False): c for c in todo}
+            for fut in as_completed(futures):
+                finish(futures[fut], fut.result())
+    except BaseException:
+        if partial_path:
+            _atomic_savez(partial_path, meta=np.array(json.dumps(meta)), results=results, done=done)
+        raise
+    fields = {f: np.zeros_like(nominal) for f in FIELDS}
+    for n, f in enumerate(FIELDS):
+        fields[f][work[:, 0], work[:, 1]] = results[:, n]
+        fields[f] = fields[f][:, reps]  # copy each orbit's values to its rotated nodes (exact)
+    n_cells = np.where(nominal > 0, spec.n_samples, 0)
+    if partial_path and partial_path.is_file():
+        partial_path.unlink()
+    return FailureMap(ij=ij, xy=xy, alphas=alphas, in_workspace=nominal > 0, icn=nominal, n_samples=n_cells,
+                      meta=meta, **fields)
