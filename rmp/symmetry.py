@@ -44,4 +44,10 @@ def to_fundamental(m: Manipulator, poses: np.ndarray) -> np.ndarray:
     if not m.is_symmetric:
         raise InvalidParameter("the manipulator is not three-fold symmetric (chains differ); no sector mapping")
     poses = as_poses(poses)
-    return rotate(poses, sector_turns(poses))
+    out = rotate(poses, sector_turns(poses))
+    # the two boundary rays (-30 and 90 deg) are equivalent: send both to -30 deg, whatever the rounding
+    phi = np.arctan2(out[:, 1], out[:, 0])
+    upper = phi > SECTOR_START + SECTOR - 1e-9
+    if upper.any():
+        out[upper] = rotate(out[upper], 2)  # 90 deg - 120 deg = -30 deg
+    return out
