@@ -354,6 +354,98 @@ def _register_maps(sub: argparse._SubParsersAction) -> None:
 _EXTRA_COMMANDS.append(_register_maps)
 
 
+def run_plan(start, goal, *, strategy: str = "reliable", seed: int = 0, estimator: str = "first-order",
+             settings=None, on_progress=None, cancel=None):
+    """Plan on the shipped map and estimator (used by `rmp plan` and the app)."""
+    from rmp.assets import load_estimator, load_paper_map
+    from rmp.manipulator import PAPER
+    from rmp.planner import GASettings, plan
+    from rmp.reliable_cicn import reliable_cicn_at
+
+    fmap = load_paper_map()
+    est = load_estimator(estimator, PAPER, cicn=fmap.cicn)
+    alpha = float(np.asarray(start, float)[2])
+    return fmap, plan(PAPER, est, start, goal, strategy=strategy, cicn=fmap.cicn,
+                      reliable_cicn=reliable_cicn_at(fmap, alpha), settings=settings or GASettings(), seed=seed,
+                      on_progress=on_progress, cancel=cancel)
+
+
+def cmd_plan(args: argparse.Namespace) -> int:
+    from tqdm import tqdm
+
+    from rmp.manipulator import PAPER
+    from rmp.planner import GASettings
+    from rmp.reliability import monte_carlo
+
+    outputs = [Path(p) for p in (args.json, args.figure, args.trajectory) if p]
+    for p in outputs:
+        _refuse_overwrite(p, args.force)
+    settings = GASettings(population=args.population, waypoints=args.waypoints, max_generations=args.generations)
+    bar = None
+
+    def progress(p):
+        nonlocal bar
+        if bar is None:  # created on the first report, so a bad task prints only its error line
+            bar = tqdm(total=settings.max_generations, desc=f"{args.strategy} GA", unit="gen", file=sys.stderr,
+                       mininterval=0.3)
+        bar.n = p.generation
+        bar.set_postfix(cost=f"{p.best_cost:.4g}", icn=f"{p.mean_icn:.4f}", p_f=f"{p.mean_p_f:.2e}", refresh=False)
+        bar.refresh()
+
+    fmap, result = run_plan(args.start, args.goal, strategy=args.strategy, seed=args.seed, estimator=args.estimator,
+                            settings=settings, on_progress=progress)
+    if bar is not None:
+        bar.close()
+    obj = result.to_dict()
+    if args.verify:
+        obj["p_f_mc"] = monte_carlo(PAPER, result.waypoints, n_samples=40_000, cicn=fmap.cicn).p_f.tolist()
+    if args.json:
+        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.json).write_text(json.dumps(obj, indent=2))
+    if args.figure:
+        from rmp.plots import plot_plan
+
+        plot_plan(fmap, result, args.figure)
+    if args.trajectory:
+        from rmp.trajectory import joint_trajectory, write_csv
+
+        write_csv(args.trajectory, joint_trajectory(PAPER, result.waypoints, args.step))
+    rows = [{"k": k, "x": float(w[0]), "y": float(w[1]), "icn": float(c), "p_f": float(p)}
+            for k, (w, c, p) in enumerate(zip(result.waypoints, result.icn, result.p_f))]
+    if args.verify:
+        for r, v in zip(rows, obj["p_f_mc"]):
+            r["p_f_mc"] = v
+    print(f"{result.strategy} plan: {result.generations} generations ({result.stopped_by}), "
+          f"{result.elapsed_s:.2f} s; mean ICN {result.mean_icn:.4f}, mean P_F {result.mean_p_f:.3e} "
+          f"({result.estimator}); CICN {result.cicn}, Reliable CICN {result.reliable_cicn:.4f}")
+    print(_fmt_table(rows, list(rows[0])))
+    for p in outputs:
+        print(f"wrote {p}")
+    return 0
+
+
+def _register_plan(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("plan", help="plan a reliable or unreliable path (headless)")
+    p.add_argument("--start", nargs=3, type=number, required=True, metavar=("X", "Y", "A"))
+    p.add_argument("--goal", nargs=3, type=number, required=True, metavar=("X", "Y", "A"))
+    p.add_argument("--strategy", choices=("reliable", "unreliable"), default="reliable")
+    p.add_argument("--seed", type=integer, default=0)
+    p.add_argument("--generations", type=integer, default=15_000, help="g_max (default 15000)")
+    p.add_argument("--population", type=integer, default=120, help="p_ga (default 120)")
+    p.add_argument("--waypoints", type=integer, default=8, help="n_wp (default 8)")
+    p.add_argument("--estimator", default="first-order", help="first-order (default) or ann")
+    p.add_argument("--verify", action="store_true", help="Monte Carlo P_F (n_s = 40000) at every point")
+    p.add_argument("--json", metavar="PATH")
+    p.add_argument("--figure", metavar="PATH.png")
+    p.add_argument("--trajectory", metavar="PATH.csv", help="joint-space path, densified every --step metres")
+    p.add_argument("--step", type=number, default=0.001, help="trajectory step [m] (default 0.001)")
+    p.add_argument("--force", action="store_true", help="replace existing output files")
+    p.set_defaults(func=cmd_plan)
+
+
+_EXTRA_COMMANDS.append(_register_plan)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     # "-pi/6" would look like an option to argparse; a leading space keeps it a value.

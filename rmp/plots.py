@@ -55,3 +55,26 @@ def plot_maps(fmap: FailureMap, out_dir: str | Path) -> list[Path]:
         plt.close(fig)
         written.append(p)
     return written
+
+
+def plot_plan(fmap: FailureMap, result, path: str | Path) -> Path:
+    """Conditioning map, failure map (path red, waypoints green) and convergence graph, like Figs. 6-9."""
+    k = int(np.argmin(np.abs(fmap.alphas - result.waypoints[0, 2])))
+    fig, axes = plt.subplots(1, 3, figsize=(17, 5.2))
+    draw_map(axes[0], fmap, k, "conditioning", result.waypoints)
+    axes[0].set_title("(a) Conditioning map")
+    draw_map(axes[1], fmap, k, "failure", result.waypoints)
+    axes[1].set_title("(b) Failure map")
+    axes[2].plot(np.arange(1, len(result.history) + 1), result.history, color="C0")
+    axes[2].set_xlabel("generation")
+    axes[2].set_ylabel("best cost")
+    axes[2].set_title(f"(c) Convergence ({result.strategy}, stopped by {result.stopped_by})")
+    axes[2].grid(alpha=0.3)
+    fig.suptitle(f"{result.strategy} plan, alpha = {np.degrees(result.waypoints[0, 2]):.0f} deg: mean ICN "
+                 f"{result.mean_icn:.4f}, mean P_F {100 * result.mean_p_f:.3f} % ({result.estimator})")
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path

@@ -1,0 +1,47 @@
+"""Joint-space trajectory along a planned path: actuator angles theta_i and beta_i, densified."""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import numpy as np
+
+from rmp.manipulator import Manipulator, inverse_kinematics
+
+
+def densify(waypoints: np.ndarray, step: float = 0.001) -> tuple[np.ndarray, np.ndarray]:
+    """Points every `step` metres (in x, y) along a polyline (n, 3) and their arc length s [m]."""
+    pts, s_all, s0 = [waypoints[:1]], [np.zeros(1)], 0.0
+    for a, b in zip(waypoints[:-1], waypoints[1:]):
+        length = float(np.linalg.norm(b[:2] - a[:2]))
+        k = max(1, int(np.ceil(length / step)))
+        t = np.linspace(0, 1, k + 1)[1:, None]
+        pts.append(a + t * (b - a))
+        s_all.append(s0 + t[:, 0] * length)
+        s0 += length
+    return np.concatenate(pts), np.concatenate(s_all)
+
+
+def joint_trajectory(m: Manipulator, waypoints: np.ndarray, step: float = 0.001) -> dict[str, np.ndarray]:
+    """Columns s [m], x, y [m], alpha, theta_1..3, beta_1..3 [rad] along the densified path."""
+    poses, s = densify(waypoints, step)
+    ik = inverse_kinematics(m, poses)
+    cols = {"s": s, "x": poses[:, 0], "y": poses[:, 1], "alpha": poses[:, 2]}
+    theta = np.unwrap(ik.theta, axis=0)
+    beta = np.unwrap(ik.beta, axis=0)
+    for i in range(3):
+        cols[f"theta_{i + 1}"] = theta[:, i]
+    for i in range(3):
+        cols[f"beta_{i + 1}"] = beta[:, i]
+    return cols
+
+
+def write_csv(path: str | Path, cols: dict[str, np.ndarray]) -> None:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with path.open("w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(list(cols))
+        for row in zip(*cols.values()):
+            w.writerow([f"{v:.9g}" for v in row])

@@ -1,0 +1,118 @@
+import math
+import threading
+
+import numpy as np
+import pytest
+
+from rmp.assets import load_estimator
+from rmp.errors import InvalidParameter, InvalidTask
+from rmp.manipulator import PAPER, in_workspace
+from rmp.planner import GASettings, path_valid, plan, segments_valid
+from rmp.planner.costs import cost_reliable, cost_unreliable, spread
+
+TASK1 = ((-0.045, 0.215, math.pi / 6), (0.14, -0.18, math.pi / 6))
+SHORT = GASettings(max_generations=400, population=30)
+
+
+@pytest.fixture(scope="module")
+def est():
+    return load_estimator("first-order")
+
+
+def test_costs_match_hand_computation():
+    wp = np.array([[[0.0, 0.0, 0.0], [0.3, 0.4, 0.0], [0.3, 0.4, math.pi / 1.8]]])  # steps 0.5 and 1.0 (M scales alpha)
+    icn = np.array([[0.2, 0.05, 0.0]])  # one ICN failure (0 < 0.05 <= 0.1), one workspace failure
+    d = (0.5 + 1.0) * (0.25 + 1.0)
+    assert spread(wp)[0] == pytest.approx(d)
+    nu = 10.0 ** (1 + 5 * 1)
+    assert cost_unreliable(wp, icn, cicn=0.1)[0] == pytest.approx(0.1 * (0.25 / 3) / (nu * d))
+    pb = np.array([[0.0, 1.0, 1.0]])
+    icn2 = np.array([[0.2, 0.104, 0.3]])  # 0.104 <= Reliable CICN 0.105: n_f3 = 1, n_f2 = 0
+    assert cost_reliable(wp, icn2, pb, reliable_cicn=0.105)[0] == pytest.approx(0.002 * (2 - 2 / 3) / (10.0 * d))
+
+
+def test_hit_or_miss_agrees_with_dense_sampling():
+    rng = np.random.default_rng(0)
+    p0 = np.column_stack([rng.uniform(-0.25, 0.25, (3000, 2)), np.full(3000, math.pi / 6)])
+    p0 = p0[in_workspace(PAPER, p0)][:600]
+    p1 = p0 + np.column_stack([rng.normal(0, 0.08, (len(p0), 2)), np.zeros(len(p0))])
+    exact = segments_valid(PAPER, p0, p1)
+    t = np.linspace(0, 1, 4001)
+    dense = np.array([in_workspace(PAPER, a + t[:, None] * (b - a)).all() for a, b in zip(p0, p1)])
+    # dense sampling can only miss a graze (say valid where exact says invalid), never the reverse
+    assert not (exact & ~dense).any()
+    disagree = ~exact & dense
+    assert disagree.sum() <= 2  # grazes thinner than 1/4000 of a segment
+    assert exact.sum() > 100 and (~exact).sum() > 100  # both kinds, holes included
+
+
+def test_segment_grazing_a_hole_is_invalid():
+    # a segment whose endpoints are in the workspace but whose middle enters the hole near (0.03, 0.21)
+    a, b = np.array([[-0.03, 0.16, math.pi / 6]]), np.array([[0.09, 0.16, math.pi / 6]])
+    t = np.linspace(0, 1, 2001)
+    inside = in_workspace(PAPER, a + t[:, None] * (b - a))
+    assert inside[0] and inside[-1]
+    assert segments_valid(PAPER, a, b)[0] == inside.all()
+
+
+def test_short_run_improves_and_returns_a_valid_path(est):
+    r = plan(PAPER, est, *TASK1, reliable_cicn=0.1052, settings=SHORT, seed=1)
+    assert r.history[-1] > r.history[0]
+    assert path_valid(PAPER, r.waypoints)
+    assert np.allclose(r.waypoints[0], TASK1[0]) and np.allclose(r.waypoints[-1], TASK1[1])
+    assert (r.icn > 0.1052).all()  # the reliable penalty drove every point above the Reliable CICN
+    assert r.waypoints.shape == (10, 3) and np.allclose(r.waypoints[:, 2], math.pi / 6)
+
+
+def test_same_seed_same_plan(est):
+    a = plan(PAPER, est, *TASK1, strategy="unreliable", reliable_cicn=0.1052, settings=SHORT, seed=4)
+    b = plan(PAPER, est, *TASK1, strategy="unreliable", reliable_cicn=0.1052, settings=SHORT, seed=4)
+    c = plan(PAPER, est, *TASK1, strategy="unreliable", reliable_cicn=0.1052, settings=SHORT, seed=5)
+    np.testing.assert_array_equal(a.waypoints, b.waypoints)
+    np.testing.assert_array_equal(a.history, b.history)
+    assert not np.array_equal(a.waypoints, c.waypoints)
+
+
+def test_cancel_from_another_thread_keeps_the_best(est):
+    cancel = threading.Event()
+    seen = []
+
+    def progress(p):
+        seen.append(p.generation)
+        if p.generation >= 200:
+            cancel.set()
+
+    r = plan(PAPER, est, *TASK1, reliable_cicn=0.1052, settings=GASettings(max_generations=15_000), seed=0,
+             on_progress=progress, report_every=50, cancel=cancel)
+    assert r.stopped_by == "cancelled" and 200 <= r.generations <= 201
+    assert path_valid(PAPER, r.waypoints)
+
+
+def test_stall_stops_early(est):
+    r = plan(PAPER, est, *TASK1, reliable_cicn=0.1052, seed=0,
+             settings=GASettings(max_generations=2000, population=20, stall_fraction=0.02))
+    assert r.stopped_by == "stall" and r.generations < 2000
+
+
+@pytest.mark.parametrize("start, goal, match", [
+    ((0.4, 0.0, 0.5), (0.14, -0.18, 0.5), "outside the workspace"),
+    ((0.14, -0.18, math.pi / 6), (0.14, -0.18, math.pi / 6), "same pose"),
+    ((0.0, 0.0, 0.0), (0.14, -0.18, math.pi / 6), "constant alpha"),
+    ((0.03, 0.15, math.pi / 6), (0.14, -0.18, math.pi / 6), "ICN"),
+])
+def test_bad_tasks_fail_fast(est, start, goal, match):
+    with pytest.raises(InvalidTask, match=match):
+        plan(PAPER, est, start, goal, reliable_cicn=0.1052, settings=SHORT)
+
+
+def test_alpha_outside_estimator_range_is_refused():
+    ann = load_estimator("ann")
+    with pytest.raises(InvalidParameter, match="outside"):
+        plan(PAPER, ann, (0.0, 0.0, 0.7), (0.05, 0.0, 0.7), reliable_cicn=0.1052, settings=SHORT)
+
+
+@pytest.mark.parametrize("kw", [{"population": 2}, {"waypoints": 1}, {"p_mutation": 1.5}, {"nu1": 1.0},
+                                {"var_x": 0.0}, {"max_generations": 0}])
+def test_nonsensical_settings_are_refused(kw):
+    with pytest.raises(InvalidParameter):
+        GASettings(**kw)
