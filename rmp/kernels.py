@@ -23,6 +23,10 @@ import numpy as np
 from rmp.manipulator import Manipulator, chain_vectors
 
 _TWO_PI_3 = 2.0 * math.pi / 3.0
+# Only flags that keep IEEE-identical results in SIMD and scalar code (no contraction, no reassociation):
+# a sample's ICN must not depend on where memory alignment puts it, or Dask workers would differ in the
+# last bit from an in-process build.
+_FM = {"nnan", "ninf", "nsz"}
 
 
 @nb.njit(parallel=True, cache=True)
@@ -78,7 +82,7 @@ _C = (5.00000040e-01 - 0.5, 4.08246816e-01, -5.55379339e-02, 1.87987024e-02, -7.
       3.35636788e-03, -1.20053416e-03, 2.92201504e-04, -3.41823654e-05)
 
 
-@nb.njit(cache=True, inline="always", fastmath=True)
+@nb.njit(cache=True, inline="always", fastmath=_FM)
 def _cos_acos_third(r):  # pragma: no cover - compiled
     u = math.sqrt(1.0 + r)
     e = _C[8]
@@ -89,7 +93,7 @@ def _cos_acos_third(r):  # pragma: no cover - compiled
     return 0.5 + e
 
 
-@nb.njit(cache=True, inline="always", fastmath=True)
+@nb.njit(cache=True, inline="always", fastmath=_FM)
 def _row(t, i, k, inv2l1, L1, mode, h_lc):  # pragma: no cover - compiled
     """Row i of A' (eq. 25); k = L1^2 - L2^2, inv2l1 = 1 / (2 L1). ok is False if chain i cannot close."""
     dx, dy, inv = t[i, 0], t[i, 1], t[i, 3]
@@ -103,7 +107,7 @@ def _row(t, i, k, inv2l1, L1, mode, h_lc):  # pragma: no cover - compiled
     return ok, wx, wy, h_lc * (wy * t[i, 4] - wx * t[i, 5])
 
 
-@nb.njit(cache=True, inline="always", fastmath=True)
+@nb.njit(cache=True, inline="always", fastmath=_FM)
 def _icn_one(t, k, inv2l1, l1, j, modes, h_lc):  # pragma: no cover - compiled
     """ICN of one pose (t: (3, 6) pose terms) with link sample j (k, inv2l1, l1: (3, S))."""
     ok0, x0, y0, z0 = _row(t, 0, k[0, j], inv2l1[0, j], l1[0, j], modes[0], h_lc)
@@ -130,7 +134,7 @@ def _icn_one(t, k, inv2l1, l1, j, modes, h_lc):  # pragma: no cover - compiled
     return v if (ok0 & ok1 & ok2) else 0.0
 
 
-@nb.njit(parallel=True, cache=True, fastmath=True)
+@nb.njit(parallel=True, cache=True, fastmath=_FM)
 def _icn_matrix(terms, k, inv2l1, l1, modes, h_lc, out):  # pragma: no cover - compiled
     n, s = out.shape
     for i in nb.prange(n):
@@ -139,31 +143,49 @@ def _icn_matrix(terms, k, inv2l1, l1, modes, h_lc, out):  # pragma: no cover - c
             out[i, j] = _icn_one(t, k, inv2l1, l1, j, modes, h_lc)
 
 
-@nb.njit(parallel=True, cache=True, fastmath=True)
+@nb.njit(cache=True)
+def _fixed_order_sums(buf, n, sh, cicn, acc):  # pragma: no cover - compiled
+    """Add counts and shifted moments of buf[:n] to acc, in an order that does not depend on memory
+    alignment (no fastmath here: four explicit accumulators, summed the same way every time)."""
+    s1 = np.zeros(4)
+    s2 = np.zeros(4)
+    for j in range(n):
+        v = buf[j]
+        if v <= 0.0:
+            acc[0] += 1.0
+        else:
+            if v <= cicn:
+                acc[1] += 1.0
+            dv = v - sh
+            s1[j & 3] += dv
+            s2[j & 3] += dv * dv
+    acc[3] += (s1[0] + s1[1]) + (s1[2] + s1[3])
+    acc[4] += (s2[0] + s2[1]) + (s2[2] + s2[3])
+
+
+@nb.njit(parallel=True, cache=True, fastmath=_FM)
 def _icn_stats(terms, k, inv2l1, l1, modes, h_lc, cicn, shift, out):  # pragma: no cover - compiled
-    """out[i] = (n_zero, n_low, n_nonzero, sum(icn - shift), sum((icn - shift)^2)) over nonzero samples."""
+    """out[i] = (n_zero, n_low, n_nonzero, sum(icn - shift), sum((icn - shift)^2)) over nonzero samples.
+
+    ICN values are computed in vectorized chunks, then summed in a fixed order, so results are
+    bit-identical across processes (Dask workers) whatever the arrays' alignment.
+    """
     n = terms.shape[0]
     s = l1.shape[1]
     for i in nb.prange(n):
         t = terms[i]
-        sh = shift[i]
-        nz = 0.0
-        nlow = 0.0
-        s1 = 0.0
-        s2 = 0.0
-        for j in range(s):
-            v = _icn_one(t, k, inv2l1, l1, j, modes, h_lc)
-            zero = v <= 0.0
-            nz += 1.0 if zero else 0.0
-            nlow += 1.0 if ((not zero) & (v <= cicn)) else 0.0
-            dv = 0.0 if zero else v - sh
-            s1 += dv
-            s2 += dv * dv
-        out[i, 0] = nz
-        out[i, 1] = nlow
-        out[i, 2] = s - nz
-        out[i, 3] = s1
-        out[i, 4] = s2
+        buf = np.empty(4096)
+        acc = np.zeros(5)
+        for a in range(0, s, 4096):
+            m = min(4096, s - a)
+            for j in range(m):
+                buf[j] = _icn_one(t, k, inv2l1, l1, a + j, modes, h_lc)
+            _fixed_order_sums(buf, m, shift[i], cicn, acc)
+        out[i, 0] = acc[0]
+        out[i, 1] = acc[1]
+        out[i, 2] = s - acc[0]
+        out[i, 3] = acc[3]
+        out[i, 4] = acc[4]
 
 
 def _sample_terms(l1: np.ndarray, l2: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -228,7 +250,7 @@ def icn_samples_torch(m: Manipulator, poses: np.ndarray, l1, l2, *, device: str 
     return torch.where(ok, out, torch.zeros_like(out))
 
 
-@nb.njit(parallel=True, cache=True, fastmath=True)
+@nb.njit(parallel=True, cache=True, fastmath=_FM)
 def _delta_moments(terms, k, inv2l1, l1, modes, h_lc, sigma, second, out):  # pragma: no cover - compiled
     """Delta-method moments per pose from 13 link sets (nominal, then +/- sigma_k for k = 0..5).
 

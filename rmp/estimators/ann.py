@@ -63,10 +63,21 @@ class AnnEstimator:
         return (f - self.mean) / self.scale
 
     def predict_features(self, f: np.ndarray) -> np.ndarray:
+        """The network on normalized features (N, 4) -> P_F (N,), clipped to [0, 1].
+
+        Same arithmetic as ``self.net``, written as addmm + in-place tanh over cache-sized chunks
+        (fewer temporaries: measurably faster on the CPU).
+        """
         x = torch.from_numpy(np.ascontiguousarray(f, np.float32))
-        with torch.inference_mode():  # cache-sized chunks are ~15 % faster than one big batch
-            out = torch.cat([self.net(x[a:a + 65536]) for a in range(0, len(x), 65536)])[:, 0].numpy() if len(x) \
-                else np.zeros(0, np.float32)
+        layers = [(mod.weight.t(), mod.bias) for mod in self.net if isinstance(mod, nn.Linear)]
+        out = np.empty(len(x), np.float32)
+        with torch.inference_mode():
+            for a in range(0, len(x), 65536):
+                h = x[a:a + 65536]
+                for w, b in layers[:-1]:
+                    h = torch.addmm(b, h, w).tanh_()
+                w, b = layers[-1]
+                out[a:a + len(h)] = torch.addmm(b, h, w)[:, 0].numpy()
         return np.clip(out.astype(float), 0.0, 1.0)
 
     def p_f(self, poses: np.ndarray, icn: np.ndarray | None = None) -> np.ndarray:
