@@ -44,11 +44,13 @@ def main() -> None:
     out = {
         "poses": len(poses),
         "ann_network_us": per_pose_us(lambda: ann.predict_features(feats), len(poses)),
+        "ann_network_torch_us": per_pose_us(lambda: ann.predict_features_torch(feats), len(poses)),
         "ann_with_icn_and_fold_us": per_pose_us(lambda: ann.p_f(poses), len(poses), 1),
         "first_order_us": per_pose_us(lambda: fo.p_f(poses), len(poses)),
         "monte_carlo_40000_us": per_pose_us(lambda: monte_carlo(PAPER, poses[:300]), 300, 1),
         "torch_threads": torch.get_num_threads(),
     }
+    out["ann_fused_speedup_vs_torch"] = round(out["ann_network_torch_us"] / out["ann_network_us"], 2)
     out["first_order_speedup_vs_mc"] = round(out["monte_carlo_40000_us"] / out["first_order_us"], 1)
     out = {k: round(v, 3) if isinstance(v, float) else v for k, v in out.items()}
     print(json.dumps(out, indent=2))

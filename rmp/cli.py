@@ -236,14 +236,15 @@ def cmd_predict(args: argparse.Namespace) -> int:
     est = load_estimator(args.estimator, PAPER, cicn=fmap.cicn)
     check_alpha(est, poses)
     v = icn(PAPER, poses)
-    rows = []
-    rel = []
-    for pose, c in zip(poses, v):
-        r_cicn = reliable_cicn_at(fmap, float(pose[2]))
-        rel.append(r_cicn)
-        rows.append({"x": float(pose[0]), "y": float(pose[1]), "alpha": float(pose[2]), "icn": float(c),
-                     "p_f": float(p_bar_f(est, pose[None], np.array([c]), fmap.cicn)[0]),
-                     "p_f_reliable": float(p_bar_f(est, pose[None], np.array([c]), r_cicn)[0])})
+    per_alpha = {a: reliable_cicn_at(fmap, a) for a in dict.fromkeys(poses[:, 2].tolist())}
+    rel = [per_alpha[a] for a in poses[:, 2].tolist()]
+    p6 = p_bar_f(est, poses, v, fmap.cicn)
+    p7 = np.empty(len(poses))
+    for a, r_cicn in per_alpha.items():  # one batched call per Reliable CICN
+        sel = poses[:, 2] == a
+        p7[sel] = p_bar_f(est, poses[sel], v[sel], r_cicn)
+    rows = [{"x": float(p[0]), "y": float(p[1]), "alpha": float(p[2]), "icn": float(c), "p_f": float(a),
+             "p_f_reliable": float(b)} for p, c, a, b in zip(poses, v, p6, p7)]
     reliable = rel[0] if len(set(rel)) == 1 else rel
     if args.json:
         print(json.dumps({"cicn": fmap.cicn, "reliable_cicn": reliable, "estimator": est.name, "poses": rows}))
@@ -444,6 +445,59 @@ def _register_plan(sub: argparse._SubParsersAction) -> None:
 
 
 _EXTRA_COMMANDS.append(_register_plan)
+
+
+def cmd_reproduce(args: argparse.Namespace) -> int:
+    from dataclasses import asdict
+
+    from tqdm import tqdm
+
+    from rmp import __version__
+    from rmp.assets import load_estimator, load_paper_map
+    from rmp.manipulator import PAPER
+    from rmp.planner import GASettings
+    from rmp.reliable_cicn import reliable_cicn_at
+    from rmp.reproduce import TASKS, report_files, run_all, write_report
+
+    if args.seeds < 1:
+        raise InvalidParameter(f"--seeds must be >= 1, got {args.seeds}")
+    for p in report_files(args.out):
+        _refuse_overwrite(p, args.force)
+    fmap = load_paper_map()
+    est = load_estimator(args.estimator, PAPER, cicn=fmap.cicn)
+    settings = GASettings(max_generations=args.generations)
+    bar = tqdm(total=4 * args.seeds, desc="plans + Monte Carlo", unit="plan", file=sys.stderr, mininterval=0.3)
+
+    def progress(done, total):
+        bar.n = done
+        bar.refresh()
+
+    runs = run_all(PAPER, est, fmap, seeds=args.seeds, settings=settings, progress=progress)
+    bar.close()
+    meta = {"seeds": args.seeds, "estimator": est.name, "settings": asdict(settings), "mc_samples": 40_000,
+            "cicn": fmap.cicn, "reliable_cicn": reliable_cicn_at(fmap, TASKS["task1"][0][2]),
+            "version": __version__}
+    written = write_report(runs, fmap, args.out, meta)
+    from rmp.reproduce import findings, summarize
+
+    for line in findings(summarize(runs)):
+        print(line)
+    for p in written:
+        print(f"wrote {p}")
+    return 0
+
+
+def _register_reproduce(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("reproduce", help="both paper tasks x both strategies over K seeds, Monte Carlo-verified report")
+    p.add_argument("--seeds", type=integer, default=20, help="K, seeds 0..K-1 per task and strategy (default 20)")
+    p.add_argument("--estimator", default="first-order", help="first-order (default) or ann")
+    p.add_argument("--generations", type=integer, default=15_000, help="g_max (default 15000)")
+    p.add_argument("--out", default="reproduce", help="report folder (default reproduce/)")
+    p.add_argument("--force", action="store_true", help="replace an existing report")
+    p.set_defaults(func=cmd_reproduce)
+
+
+_EXTRA_COMMANDS.append(_register_reproduce)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

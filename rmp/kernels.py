@@ -29,21 +29,26 @@ _TWO_PI_3 = 2.0 * math.pi / 3.0
 _FM = {"nnan", "ninf", "nsz"}
 
 
+@nb.njit(cache=True, inline="always")
+def terms_one(x, y, al, base, gamma, h, t):  # pragma: no cover - compiled
+    """Fill t (3, 6) with the pose terms of (x, y, alpha); see `pose_terms`."""
+    for i in range(3):
+        ca, sa = math.cos(al + gamma[i]), math.sin(al + gamma[i])
+        dx = x + h * ca - base[i, 0]
+        dy = y + h * sa - base[i, 1]
+        d2 = dx * dx + dy * dy
+        t[i, 0] = dx
+        t[i, 1] = dy
+        t[i, 2] = d2
+        t[i, 3] = 1.0 / math.sqrt(d2) if d2 > 0.0 else 0.0
+        t[i, 4] = ca
+        t[i, 5] = sa
+
+
 @nb.njit(parallel=True, cache=True)
 def _pose_terms(poses, base, gamma, h, out):  # pragma: no cover - compiled
     for n in nb.prange(poses.shape[0]):
-        x, y, al = poses[n, 0], poses[n, 1], poses[n, 2]
-        for i in range(3):
-            ca, sa = math.cos(al + gamma[i]), math.sin(al + gamma[i])
-            dx = x + h * ca - base[i, 0]
-            dy = y + h * sa - base[i, 1]
-            d2 = dx * dx + dy * dy
-            out[n, i, 0] = dx
-            out[n, i, 1] = dy
-            out[n, i, 2] = d2
-            out[n, i, 3] = 1.0 / math.sqrt(d2) if d2 > 0.0 else 0.0
-            out[n, i, 4] = ca
-            out[n, i, 5] = sa
+        terms_one(poses[n, 0], poses[n, 1], poses[n, 2], base, gamma, h, out[n])
 
 
 def pose_terms(m: Manipulator, poses: np.ndarray) -> np.ndarray:
@@ -54,17 +59,23 @@ def pose_terms(m: Manipulator, poses: np.ndarray) -> np.ndarray:
     return out
 
 
+@nb.njit(cache=True, inline="always")
+def p_ws_one(t, mu_s, mu_d, s):  # pragma: no cover - compiled
+    """Closed-form workspace-failure probability of one pose (t: (3, 6) pose terms)."""
+    r2 = 1.0 / math.sqrt(2.0)
+    p = 1.0
+    for i in range(3):
+        d = math.sqrt(t[i, 2])
+        p_long = 0.5 * math.erfc(-(mu_s[i] - d) / s[i] * r2)
+        p_short = 0.5 * math.erfc(-(d - mu_d[i]) / s[i] * r2) - 0.5 * math.erfc(-(-d - mu_d[i]) / s[i] * r2)
+        p *= p_long * p_short
+    return 1.0 - p
+
+
 @nb.njit(parallel=True, cache=True)
 def _p_ws(terms, mu_s, mu_d, s, out):  # pragma: no cover - compiled
-    r2 = 1.0 / math.sqrt(2.0)
     for n in nb.prange(terms.shape[0]):
-        p = 1.0
-        for i in range(3):
-            d = math.sqrt(terms[n, i, 2])
-            p_long = 0.5 * math.erfc(-(mu_s[i] - d) / s[i] * r2)
-            p_short = 0.5 * math.erfc(-(d - mu_d[i]) / s[i] * r2) - 0.5 * math.erfc(-(-d - mu_d[i]) / s[i] * r2)
-            p *= p_long * p_short
-        out[n] = 1.0 - p
+        out[n] = p_ws_one(terms[n], mu_s, mu_d, s)
 
 
 def p_ws_closed_form(m: Manipulator, sigma_l1, sigma_l2, poses: np.ndarray, terms: np.ndarray | None = None):
@@ -108,7 +119,7 @@ def _row(t, i, k, inv2l1, L1, mode, h_lc):  # pragma: no cover - compiled
 
 
 @nb.njit(cache=True, inline="always", fastmath=_FM)
-def _icn_one(t, k, inv2l1, l1, j, modes, h_lc):  # pragma: no cover - compiled
+def icn_one(t, k, inv2l1, l1, j, modes, h_lc):  # pragma: no cover - compiled
     """ICN of one pose (t: (3, 6) pose terms) with link sample j (k, inv2l1, l1: (3, S))."""
     ok0, x0, y0, z0 = _row(t, 0, k[0, j], inv2l1[0, j], l1[0, j], modes[0], h_lc)
     ok1, x1, y1, z1 = _row(t, 1, k[1, j], inv2l1[1, j], l1[1, j], modes[1], h_lc)
@@ -140,7 +151,7 @@ def _icn_matrix(terms, k, inv2l1, l1, modes, h_lc, out):  # pragma: no cover - c
     for i in nb.prange(n):
         t = terms[i]
         for j in range(s):
-            out[i, j] = _icn_one(t, k, inv2l1, l1, j, modes, h_lc)
+            out[i, j] = icn_one(t, k, inv2l1, l1, j, modes, h_lc)
 
 
 @nb.njit(cache=True)
@@ -179,7 +190,7 @@ def _icn_stats(terms, k, inv2l1, l1, modes, h_lc, cicn, shift, out):  # pragma: 
         for a in range(0, s, 4096):
             m = min(4096, s - a)
             for j in range(m):
-                buf[j] = _icn_one(t, k, inv2l1, l1, a + j, modes, h_lc)
+                buf[j] = icn_one(t, k, inv2l1, l1, a + j, modes, h_lc)
             _fixed_order_sums(buf, m, shift[i], cicn, acc)
         out[i, 0] = acc[0]
         out[i, 1] = acc[1]
@@ -188,7 +199,7 @@ def _icn_stats(terms, k, inv2l1, l1, modes, h_lc, cicn, shift, out):  # pragma: 
         out[i, 4] = acc[4]
 
 
-def _sample_terms(l1: np.ndarray, l2: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def sample_terms(l1: np.ndarray, l2: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Per-sample constants, each (3, S): L1^2 - L2^2, 1 / (2 L1), L1."""
     l1 = np.asarray(l1, float).T
     l2 = np.asarray(l2, float).T
@@ -198,7 +209,7 @@ def _sample_terms(l1: np.ndarray, l2: np.ndarray) -> tuple[np.ndarray, np.ndarra
 def icn_samples_numba(m: Manipulator, poses: np.ndarray, l1: np.ndarray, l2: np.ndarray) -> np.ndarray:
     """ICN for every pose and link-length sample: poses (N, 3), l1, l2 (S, 3) [m] -> (N, S)."""
     out = np.empty((poses.shape[0], np.shape(l1)[0]))
-    _icn_matrix(pose_terms(m, poses), *_sample_terms(l1, l2), np.asarray(m.modes, float), m.h / m.lc, out)
+    _icn_matrix(pose_terms(m, poses), *sample_terms(l1, l2), np.asarray(m.modes, float), m.h / m.lc, out)
     return out
 
 
@@ -206,7 +217,7 @@ def icn_stats_numba(m: Manipulator, poses: np.ndarray, l1: np.ndarray, l2: np.nd
                     cicn: float, shift: np.ndarray) -> np.ndarray:
     """Counts and shifted moments per pose, (N, 5); see `_icn_stats`."""
     out = np.empty((poses.shape[0], 5))
-    _icn_stats(pose_terms(m, poses), *_sample_terms(l1, l2), np.asarray(m.modes, float), m.h / m.lc,
+    _icn_stats(pose_terms(m, poses), *sample_terms(l1, l2), np.asarray(m.modes, float), m.h / m.lc,
                float(cicn), np.ascontiguousarray(shift, float), out)
     return out
 
@@ -250,39 +261,42 @@ def icn_samples_torch(m: Manipulator, poses: np.ndarray, l1, l2, *, device: str 
     return torch.where(ok, out, torch.zeros_like(out))
 
 
-@nb.njit(parallel=True, cache=True, fastmath=_FM)
-def _delta_moments(terms, k, inv2l1, l1, modes, h_lc, sigma, second, out):  # pragma: no cover - compiled
-    """Delta-method moments per pose from 13 link sets (nominal, then +/- sigma_k for k = 0..5).
+@nb.njit(cache=True, inline="always", fastmath=_FM)
+def delta_one(t, k, inv2l1, l1, modes, h_lc, second):  # pragma: no cover - compiled
+    """Delta-method (ICN, mean, std) of one pose from 13 link sets (nominal, then +/- sigma_q, q = 0..5).
 
-    out[i] = (ICN, mean, std). A step that leaves the workspace gives no slope: the other side is used.
+    A step that leaves the workspace gives no slope: the other side is used.
     """
+    f0 = icn_one(t, k, inv2l1, l1, 0, modes, h_lc)
+    var = 0.0
+    shift = 0.0
+    for q in range(6):
+        fp = icn_one(t, k, inv2l1, l1, 1 + 2 * q, modes, h_lc)
+        fm = icn_one(t, k, inv2l1, l1, 2 + 2 * q, modes, h_lc)
+        if fp > 0.0 and fm > 0.0:
+            g = 0.5 * (fp - fm)  # slope times sigma_q
+            shift += 0.5 * (fp - 2.0 * f0 + fm)  # 1/2 H_qq sigma_q^2
+        elif fp > 0.0:
+            g = fp - f0
+        elif fm > 0.0:
+            g = f0 - fm
+        else:
+            g = 0.0
+        var += g * g
+    return f0, f0 + (shift if second else 0.0), math.sqrt(var)
+
+
+@nb.njit(parallel=True, cache=True, fastmath=_FM)
+def _delta_moments(terms, k, inv2l1, l1, modes, h_lc, second, out):  # pragma: no cover - compiled
+    """out[i] = (ICN, mean, std) per pose; see `delta_one`."""
     for i in nb.prange(terms.shape[0]):
-        t = terms[i]
-        f0 = _icn_one(t, k, inv2l1, l1, 0, modes, h_lc)
-        var = 0.0
-        shift = 0.0
-        for q in range(6):
-            fp = _icn_one(t, k, inv2l1, l1, 1 + 2 * q, modes, h_lc)
-            fm = _icn_one(t, k, inv2l1, l1, 2 + 2 * q, modes, h_lc)
-            if fp > 0.0 and fm > 0.0:
-                g = 0.5 * (fp - fm)  # slope times sigma_q
-                shift += 0.5 * (fp - 2.0 * f0 + fm)  # 1/2 H_qq sigma_q^2
-            elif fp > 0.0:
-                g = fp - f0
-            elif fm > 0.0:
-                g = f0 - fm
-            else:
-                g = 0.0
-            var += g * g
-        out[i, 0] = f0
-        out[i, 1] = f0 + (shift if second else 0.0)
-        out[i, 2] = math.sqrt(var)
+        out[i, 0], out[i, 1], out[i, 2] = delta_one(terms[i], k, inv2l1, l1, modes, h_lc, second)
 
 
 def delta_moments_numba(m: Manipulator, poses: np.ndarray, l1: np.ndarray, l2: np.ndarray,
                         second_order_mean: bool, terms: np.ndarray | None = None) -> np.ndarray:
     """(N, 3): nominal ICN, delta-method mean and std of ICN_e; l1, l2 are the 13 link sets (13, 3)."""
     out = np.empty((poses.shape[0], 3))
-    _delta_moments(pose_terms(m, poses) if terms is None else terms, *_sample_terms(l1, l2), np.asarray(m.modes, float), m.h / m.lc,
-                   None, bool(second_order_mean), out)
+    _delta_moments(pose_terms(m, poses) if terms is None else terms, *sample_terms(l1, l2), np.asarray(m.modes, float), m.h / m.lc,
+                   bool(second_order_mean), out)
     return out

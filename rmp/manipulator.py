@@ -65,6 +65,7 @@ class Manipulator:
         if not all(math.isfinite(v) and v > 0 for v in values):
             raise InvalidParameter(f"lengths must be finite and > 0, got a={self.a}, h={self.h}, "
                                    f"l1={self.l1}, l2={self.l2}")
+        self._derive()
 
     @property
     def lc(self) -> float:
@@ -73,19 +74,25 @@ class Manipulator:
 
     @property
     def base(self) -> np.ndarray:
-        """Base joints A_i, shape (3, 2) [m]."""
-        g = np.asarray(self.gamma)
-        return self.a * np.stack([np.cos(g), np.sin(g)], axis=1)
+        """Base joints A_i, shape (3, 2) [m] (read-only)."""
+        return self._base
 
     @property
     def is_symmetric(self) -> bool:
         """True when the three chains are identical and 120 degrees apart (Sec. 3)."""
+        return self._symmetric
+
+    def _derive(self) -> None:
+        """Cache what the properties above return (the dataclass is frozen, so they never go stale)."""
         g = np.asarray(self.gamma)
-        steps = np.mod(np.diff(np.append(g, g[0] + 2 * np.pi)), 2 * np.pi)
-        spaced = np.allclose(np.sort(steps), [2 * np.pi / 3] * 3, atol=1e-12) or np.allclose(
-            np.mod(steps, 2 * np.pi), [4 * np.pi / 3] * 3, atol=1e-12)
-        return (len(set(self.l1)) == 1 and len(set(self.l2)) == 1
-                and len(set(self.modes)) == 1 and bool(spaced))
+        base = self.a * np.stack([np.cos(g), np.sin(g)], axis=1)
+        base.flags.writeable = False
+        g0, g1, g2 = self.gamma
+        steps = [(b - a) % (2 * math.pi) for a, b in ((g0, g1), (g1, g2), (g2, g0))]
+        spaced = any(all(abs(st - target) < 1e-12 for st in steps) for target in (2 * math.pi / 3, 4 * math.pi / 3))
+        same = len(set(self.l1)) == 1 and len(set(self.l2)) == 1 and len(set(self.modes)) == 1
+        object.__setattr__(self, "_base", base)
+        object.__setattr__(self, "_symmetric", bool(spaced and same))
 
     def with_links(self, l1: tuple[float, ...] | float, l2: tuple[float, ...] | float) -> "Manipulator":
         """Copy with other link lengths."""

@@ -156,3 +156,18 @@ def test_shipped_ann_loads_and_covers_paper_alphas():
 
     with pytest.raises(InvalidParameter, match="outside"):
         check_alpha(ann, np.array([[0.0, 0.0, 1.0]]))
+
+
+def test_fused_ann_forward_matches_torch():
+    from rmp.estimators.mlp_kernel import TANH_MAX_ABS_ERROR, FusedMLP, tanh_approx
+
+    x = np.linspace(-15, 15, 200_001).astype(np.float32)
+    err = np.abs(tanh_approx(x).astype(float) - np.tanh(x.astype(float)))
+    assert err.max() <= TANH_MAX_ABS_ERROR
+    ann = load_estimator("ann")
+    f = np.random.default_rng(4).normal(0, 2, (1031, 4)).astype(np.float32)  # not a multiple of the block
+    fast, ref = ann.predict_features(f), ann.predict_features_torch(f)
+    assert np.abs(fast - ref).max() < 1e-5
+    assert np.ptp(ref) > 0.1  # the comparison covers a range of outputs
+    with pytest.raises(ValueError, match="single output"):
+        FusedMLP([(np.ones((3, 4)), np.ones(3)), (np.ones((2, 3)), np.ones(2))])

@@ -31,6 +31,33 @@ def test_costs_match_hand_computation():
     assert cost_reliable(wp, icn2, pb, reliable_cicn=0.105)[0] == pytest.approx(0.002 * (2 - 2 / 3) / (10.0 * d))
 
 
+def test_compiled_costs_equal_the_reference_costs():
+    from rmp.planner.ga_kernel import costs
+
+    rng = np.random.default_rng(5)
+    wp = np.column_stack([rng.uniform(-0.2, 0.2, (40 * 10, 2)), rng.uniform(-0.5, 0.5, 400)]).reshape(40, 10, 3)
+    icn = rng.choice([0.0, 0.05, 0.104, 0.2, 0.5], (40, 10))
+    pb = rng.random((40, 10))
+    md = np.array([1.0, 1.0, 1.8 / math.pi])
+    np.testing.assert_allclose(costs(wp, icn, pb, False, 0.1, 0.1, 10.0, 5.0, md),
+                               cost_unreliable(wp, icn, cicn=0.1), rtol=1e-12)
+    np.testing.assert_allclose(costs(wp, icn, pb, True, 0.105, 0.002, 10.0, 5.0, md),
+                               cost_reliable(wp, icn, pb, reliable_cicn=0.105), rtol=1e-12)
+
+
+def test_first_order_inline_and_callback_paths_plan_alike(est):
+    """The compiled in-loop estimator and the Python callback route give the same plan."""
+
+    class Callback:  # the same estimator, without its compiled kernel
+        name, alpha_range, cicn = est.name, est.alpha_range, est.cicn
+        p_f = staticmethod(est.p_f)
+
+    a = plan(PAPER, est, *TASK1, reliable_cicn=0.1052, settings=SHORT, seed=3)
+    b = plan(PAPER, Callback(), *TASK1, reliable_cicn=0.1052, settings=SHORT, seed=3)
+    np.testing.assert_allclose(a.waypoints, b.waypoints, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(a.history, b.history, rtol=1e-12)
+
+
 def test_hit_or_miss_agrees_with_dense_sampling():
     rng = np.random.default_rng(0)
     p0 = np.column_stack([rng.uniform(-0.25, 0.25, (3000, 2)), np.full(3000, math.pi / 6)])

@@ -19,7 +19,9 @@ import torch
 from torch import nn
 
 from rmp.errors import AssetError
-from rmp.manipulator import Manipulator, icn as nominal_icn
+from rmp.kernels import icn_samples_numba
+from rmp.manipulator import Manipulator
+from rmp.estimators.mlp_kernel import FusedMLP
 from rmp.maps import FailureMap
 from rmp.symmetry import sector_turns, to_fundamental
 
@@ -52,32 +54,33 @@ class AnnEstimator:
         self.mean = np.asarray(mean, np.float32)
         self.scale = np.asarray(scale, np.float32)
         self.meta = meta
+        self._fused: FusedMLP | None = None
         self.cicn = float(meta["cicn"])
         self.alpha_range = (float(min(meta["alphas"])), float(max(meta["alphas"])))
         self.m = Manipulator(**{k: tuple(v) if isinstance(v, list) else v for k, v in meta["manipulator"].items()})
 
     def features(self, poses: np.ndarray, icn: np.ndarray | None = None) -> np.ndarray:
         poses = np.asarray(poses, float).reshape(-1, 3)
-        icn = nominal_icn(self.m, poses) if icn is None else icn
+        if icn is None:
+            icn = icn_samples_numba(self.m, poses, np.asarray(self.m.l1)[None], np.asarray(self.m.l2)[None])[:, 0]
         f = np.column_stack([to_fundamental(self.m, poses), icn]).astype(np.float32)
         return (f - self.mean) / self.scale
 
     def predict_features(self, f: np.ndarray) -> np.ndarray:
         """The network on normalized features (N, 4) -> P_F (N,), clipped to [0, 1].
 
-        Same arithmetic as ``self.net``, written as addmm + in-place tanh over cache-sized chunks
-        (fewer temporaries: measurably faster on the CPU).
+        Runs the fused float32 kernel (`rmp.estimators.mlp_kernel`); it agrees with
+        `predict_features_torch` to ~1e-6.
         """
-        x = torch.from_numpy(np.ascontiguousarray(f, np.float32))
-        layers = [(mod.weight.t(), mod.bias) for mod in self.net if isinstance(mod, nn.Linear)]
-        out = np.empty(len(x), np.float32)
+        if self._fused is None:
+            self._fused = FusedMLP([(mod.weight.detach().numpy(), mod.bias.detach().numpy())
+                                    for mod in self.net if isinstance(mod, nn.Linear)])
+        return np.clip(self._fused(f).astype(float), 0.0, 1.0)
+
+    def predict_features_torch(self, f: np.ndarray) -> np.ndarray:
+        """The same through torch (the reference for the fused kernel)."""
         with torch.inference_mode():
-            for a in range(0, len(x), 65536):
-                h = x[a:a + 65536]
-                for w, b in layers[:-1]:
-                    h = torch.addmm(b, h, w).tanh_()
-                w, b = layers[-1]
-                out[a:a + len(h)] = torch.addmm(b, h, w)[:, 0].numpy()
+            out = self.net(torch.from_numpy(np.ascontiguousarray(f, np.float32)))[:, 0].numpy()
         return np.clip(out.astype(float), 0.0, 1.0)
 
     def p_f(self, poses: np.ndarray, icn: np.ndarray | None = None) -> np.ndarray:

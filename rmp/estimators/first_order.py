@@ -19,11 +19,48 @@ from __future__ import annotations
 
 import math
 
+import numba as nb
 import numpy as np
 
-from rmp.kernels import delta_moments_numba, icn_samples_numba, p_ws_closed_form, pose_terms
+from rmp.kernels import _FM, delta_one, icn_one, p_ws_one, pose_terms, sample_terms
 from rmp.manipulator import Manipulator
-from rmp.reliability import PAPER_UNCERTAINTY, LinkUncertainty, check_cicn, gaussian_p_icn
+from rmp.reliability import PAPER_UNCERTAINTY, LinkUncertainty, check_cicn, sample_links
+
+
+@nb.njit(cache=True, fastmath=_FM)
+def p_f_one(t, args):  # pragma: no cover - compiled
+    """Raw first-order P_F of one pose (t: (3, 6) pose terms); args from `FirstOrderEstimator.kernel_args`."""
+    mu_s, mu_d, s, dk, dinv, dl1, ek, einv, el1, n_edge, modes, h_lc, second, cicn = args
+    p_ws = p_ws_one(t, mu_s, mu_d, s)
+    f0, mean, std = delta_one(t, dk, dinv, dl1, modes, h_lc, second)
+    if f0 <= 0.0:
+        return 1.0
+    if n_edge > 0 and p_ws > 1e-3 and p_ws < 0.999:
+        tot = 0.0
+        cnt = 0
+        for j in range(n_edge):
+            v = icn_one(t, ek, einv, el1, j, modes, h_lc)
+            if v > 0.0:
+                tot += v
+                cnt += 1
+        if cnt >= 8:
+            mu = tot / cnt
+            var = 0.0
+            for j in range(n_edge):
+                v = icn_one(t, ek, einv, el1, j, modes, h_lc)
+                if v > 0.0:
+                    var += (v - mu) ** 2
+            mean, std = mu, math.sqrt(var / (cnt - 1))
+    sd = max(std, 1e-300)
+    r2 = 1.0 / math.sqrt(2.0)
+    p_icn = 0.5 * math.erfc(-(cicn - mean) / sd * r2) - 0.5 * math.erfc(mean / sd * r2)
+    return p_ws + (1.0 - p_ws) * p_icn
+
+
+@nb.njit(parallel=True, cache=True)
+def _p_f_batch(terms, args, out):  # pragma: no cover - compiled
+    for n in nb.prange(terms.shape[0]):
+        out[n] = p_f_one(terms[n], args)
 
 
 class FirstOrderEstimator:
@@ -34,48 +71,28 @@ class FirstOrderEstimator:
 
     def __init__(self, m: Manipulator, uncertainty: LinkUncertainty = PAPER_UNCERTAINTY, cicn: float = 0.1,
                  *, second_order_mean: bool = True, edge_samples: int = 256, seed: int = 0) -> None:
-        from rmp.reliability import sample_links
-
         self.m, self.u, self.cicn = m, uncertainty, check_cicn(cicn)
         self.second_order_mean = second_order_mean
         self.edge_samples = int(edge_samples)
-        self._edge = sample_links(m, uncertainty, max(self.edge_samples, 2), seed) if edge_samples else None
         sig = np.concatenate([uncertainty.sigma_l1, uncertainty.sigma_l2])
         l1, l2 = np.asarray(m.l1), np.asarray(m.l2)
         steps = np.zeros((13, 6))
         for k in range(6):
             steps[1 + 2 * k, k] = sig[k]
             steps[2 + 2 * k, k] = -sig[k]
-        self._l1 = l1 + steps[:, :3]
-        self._l2 = l2 + steps[:, 3:]
-        self._sigma = sig
+        edge = sample_links(m, uncertainty, max(self.edge_samples, 2), seed)
+        self._args = (l1 + l2, l2 - l1, np.hypot(uncertainty.sigma_l1, uncertainty.sigma_l2),
+                      *sample_terms(l1 + steps[:, :3], l2 + steps[:, 3:]), *sample_terms(*edge),
+                      self.edge_samples, np.asarray(m.modes, float), m.h / m.lc, bool(second_order_mean),
+                      float(self.cicn))
 
-    def p_ws(self, poses: np.ndarray, terms: np.ndarray | None = None) -> np.ndarray:
-        """Closed-form workspace-failure probability, (N,)."""
-        return p_ws_closed_form(self.m, self.u.sigma_l1, self.u.sigma_l2, poses, terms)
-
-    def icn_moments(self, poses: np.ndarray, terms: np.ndarray | None = None
-                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(nominal ICN, mean, std) of ICN_e by the delta method, each (N,)."""
-        f0, mean, std = delta_moments_numba(self.m, poses, self._l1, self._l2, self.second_order_mean, terms).T
-        return f0, mean.copy(), std.copy()
+    def kernel_args(self) -> tuple:
+        """The constants `p_f_one` needs (a tuple numba functions can take)."""
+        return self._args
 
     def p_f(self, poses: np.ndarray, icn: np.ndarray | None = None) -> np.ndarray:
         """Raw P_F (N,) for poses (N, 3); eq. (6) is applied by `rmp.estimators.p_bar_f`."""
         poses = np.asarray(poses, float).reshape(-1, 3)
-        terms = pose_terms(self.m, poses)
-        p_ws = self.p_ws(poses, terms)
-        f0, mean, std = self.icn_moments(poses, terms)
-        if self._edge is not None:
-            edge = (p_ws > 1e-3) & (p_ws < 0.999) & (f0 > 0)
-            if edge.any():
-                v = icn_samples_numba(self.m, poses[edge], *self._edge)
-                ok = v > 0
-                n = np.maximum(ok.sum(1), 1)
-                mu = np.where(ok, v, 0).sum(1) / n
-                var = np.where(ok, (v - mu[:, None]) ** 2, 0).sum(1) / np.maximum(n - 1, 1)
-                enough = ok.sum(1) >= 8
-                mean[edge] = np.where(enough, mu, mean[edge])
-                std[edge] = np.where(enough, np.sqrt(var), std[edge])
-        p_icn = gaussian_p_icn(mean, np.maximum(std, 1e-300), self.cicn)
-        return np.where(f0 > 0, p_ws + (1 - p_ws) * p_icn, 1.0)
+        out = np.empty(len(poses))
+        _p_f_batch(pose_terms(self.m, poses), self._args, out)
+        return out

@@ -9,8 +9,9 @@ Readings of the paper where it is ambiguous (the other reading is an option):
 - n_f3 counts waypoints with 0 < ICN <= Reliable CICN (eq. 7's boundary), n_f1 with 0 < ICN <= CICN.
 - The per-point P_bar_F reported for both strategies is eq. (6) (CICN), so they compare; the
   reliable cost uses eq. (7) (Reliable CICN), as the paper does.
-- Alg. 3's "until both adjacent segments are valid" draws candidates in batches of 32 and takes
-  the first valid one: the same distribution as drawing one at a time.
+- Alg. 3's "until both adjacent segments are valid" redraws until both are valid (at most 10,000
+  draws; then the waypoint stays as it was).
+- The generation loop is compiled (`rmp.planner.ga_kernel`); the initial population is built here.
 """
 
 from __future__ import annotations
@@ -25,11 +26,13 @@ import numpy as np
 
 from rmp.errors import InvalidParameter, InvalidTask
 from rmp.estimators import check_alpha, p_bar_f
-from rmp.kernels import icn_samples_numba
+from rmp.estimators.first_order import FirstOrderEstimator
+from rmp.kernels import icn_samples_numba, sample_terms
 from rmp.manipulator import Manipulator, as_poses
 from rmp.maps import reach_radius
-from rmp.planner.costs import M_DIAG, cost_reliable, cost_unreliable
-from rmp.planner.hit_or_miss import segments_valid
+from rmp.planner.costs import M_DIAG
+from rmp.planner.ga_kernel import BEST, EST_CALLBACK, EST_INLINE, G, NEED_P_F, STALLED, costs, evolve
+from rmp.planner.hit_or_miss import constants, segments_valid
 
 Strategy = Literal["reliable", "unreliable"]
 
@@ -130,32 +133,19 @@ class PlanResult:
                 "path_length_m": self.path_length, "settings": asdict(self.settings)}
 
 
-class _Evaluator:
-    """Nominal ICN and P_bar_F of new waypoints, and the strategy's cost of individuals."""
+def _nominal_icn(m: Manipulator, poses: np.ndarray) -> np.ndarray:
+    return icn_samples_numba(m, poses, np.asarray(m.l1)[None], np.asarray(m.l2)[None])[:, 0]
 
-    def __init__(self, m, estimator, strategy, cicn, reliable_cicn, s: GASettings):
-        self.m, self.est, self.strategy, self.cicn, self.rcicn, self.s = m, estimator, strategy, cicn, reliable_cicn, s
-        self._l1 = np.asarray(m.l1)[None]
-        self._l2 = np.asarray(m.l2)[None]
 
-    def icn(self, poses: np.ndarray) -> np.ndarray:
-        return icn_samples_numba(self.m, poses, self._l1, self._l2)[:, 0]
+_FALLBACK_FO: dict[Manipulator, FirstOrderEstimator] = {}
 
-    def pbar(self, poses: np.ndarray, icn: np.ndarray, threshold: float) -> np.ndarray:
-        return p_bar_f(self.est, poses, icn, threshold)
 
-    def point_pbar(self, poses: np.ndarray, icn: np.ndarray) -> np.ndarray:
-        """The P_bar_F the cost needs (eq. 7 for the reliable strategy; unused, zeros, for the unreliable)."""
-        if self.strategy == "reliable":
-            return self.pbar(poses, icn, self.rcicn)
-        return np.zeros(len(icn))
-
-    def cost(self, wp: np.ndarray, icn: np.ndarray, pb: np.ndarray) -> np.ndarray:
-        s = self.s
-        if self.strategy == "reliable":
-            return cost_reliable(wp, icn, pb, reliable_cicn=self.rcicn, lambda_r=s.lambda_r, nu1=s.nu1, nu2=s.nu2,
-                                 m_diag=s.m_diag)
-        return cost_unreliable(wp, icn, cicn=self.cicn, lambda_u=s.lambda_u, nu1=s.nu1, nu2=s.nu2, m_diag=s.m_diag)
+def _inline_args(m: Manipulator, estimator) -> tuple[int, tuple]:
+    """(estimator mode, first-order kernel args): inline when the estimator has a compiled kernel for m."""
+    if getattr(estimator, "kernel_args", None) is not None and getattr(estimator, "m", None) == m:
+        return EST_INLINE, estimator.kernel_args()
+    fo = _FALLBACK_FO.get(m) or _FALLBACK_FO.setdefault(m, FirstOrderEstimator(m))  # typed placeholder, unused
+    return EST_CALLBACK, fo.kernel_args()
 
 
 def validate_task(m: Manipulator, estimator, start, goal, strategy: Strategy, cicn: float,
@@ -170,10 +160,10 @@ def validate_task(m: Manipulator, estimator, start, goal, strategy: Strategy, ci
         raise InvalidTask(f"planning is at constant alpha (as in the paper): start alpha {start[2]:.6g} != goal "
                           f"alpha {goal[2]:.6g}")
     check_alpha(estimator, np.array([start, goal]))
-    ev = _Evaluator(m, estimator, strategy, cicn, reliable_cicn, GASettings())
     threshold = reliable_cicn if strategy == "reliable" else cicn
     label = "Reliable CICN" if strategy == "reliable" else "CICN"
-    for name, p, v in (("start", start, ev.icn(start[None])[0]), ("goal", goal, ev.icn(goal[None])[0])):
+    for name, p, v in (("start", start, _nominal_icn(m, start[None])[0]),
+                       ("goal", goal, _nominal_icn(m, goal[None])[0])):
         if v <= 0:
             raise InvalidTask(f"{name} {np.round(p, 6).tolist()} is outside the workspace")
         if v <= threshold:
@@ -181,26 +171,11 @@ def validate_task(m: Manipulator, estimator, start, goal, strategy: Strategy, ci
     return start, goal
 
 
-def plan(m: Manipulator, estimator, start, goal, *, strategy: Strategy = "reliable", cicn: float = 0.1,
-         reliable_cicn: float, settings: GASettings = GASettings(), seed: int = 0,
-         on_progress: Callable[[Progress], None] | None = None, report_every: int = 50,
-         cancel: threading.Event | None = None) -> PlanResult:
-    """Plan a constant-alpha path from `start` to `goal` (each (x, y, alpha)) with the GA of Sec. 2.3.
-
-    Args:
-        estimator: P_F estimator (see `rmp.estimators`).
-        reliable_cicn: the Reliable CICN for this alpha (eq. 7; `rmp.reliable_cicn.reliable_cicn_at`).
-        on_progress: called every `report_every` generations and at the end.
-        cancel: set it from another thread to stop; the best individual so far is returned.
-    """
-    t0 = time.perf_counter()
-    s = settings
-    start, goal = validate_task(m, estimator, start, goal, strategy, cicn, reliable_cicn)
-    rng = np.random.default_rng(seed)
-    ev = _Evaluator(m, estimator, strategy, cicn, reliable_cicn, s)
-    n, P = s.waypoints, s.population
+def initial_population(m: Manipulator, start: np.ndarray, goal: np.ndarray, n: int, P: int,
+                       rng: np.random.Generator) -> np.ndarray:
+    """Step 1 of Fig. 2: P paths (P, n + 2, 3) from start to goal whose n waypoints are uniform over the
+    workspace at start's alpha, with every segment valid (hit-or-miss)."""
     alpha = start[2]
-    std = s.mutation_std
     radius = reach_radius(m)
 
     def uniform_points(k: int) -> np.ndarray:
@@ -211,12 +186,11 @@ def plan(m: Manipulator, estimator, start, goal, *, strategy: Strategy = "reliab
             r = radius * np.sqrt(rng.random(4 * k + 16))
             phi = rng.random(4 * k + 16) * 2 * math.pi
             c = np.column_stack([r * np.cos(phi), r * np.sin(phi), np.full(len(r), alpha)])
-            c = c[ev.icn(c) > 0]
+            c = c[_nominal_icn(m, c) > 0]
             out.append(c)
             have += len(c)
         return np.concatenate(out)[:k]
 
-    # initial population (step 1): waypoints uniform over the workspace, every segment valid
     wp = np.empty((P, n + 2, 3))
     wp[:, 0], wp[:, -1] = start, goal
     todo = np.arange(P)
@@ -240,85 +214,85 @@ def plan(m: Manipulator, estimator, start, goal, *, strategy: Strategy = "reliab
         todo = todo[~full.all(1)]
     if len(todo):
         raise InvalidTask("could not build an initial population of valid paths for this task")
+    return wp
 
-    icn = ev.icn(wp.reshape(-1, 3)).reshape(P, n + 2)
-    pb = ev.point_pbar(wp.reshape(-1, 3), icn.ravel()).reshape(P, n + 2)
-    cost = ev.cost(wp, icn, pb)
 
-    def best_report(generation: int, b: int) -> Progress:
-        p = ev.pbar(wp[b], icn[b], cicn)
-        return Progress(generation, float(cost[b]), wp[b].copy(), float(icn[b].mean()), float(p.mean()))
+def plan(m: Manipulator, estimator, start, goal, *, strategy: Strategy = "reliable", cicn: float = 0.1,
+         reliable_cicn: float, settings: GASettings = GASettings(), seed: int = 0,
+         on_progress: Callable[[Progress], None] | None = None, report_every: int = 50,
+         cancel: threading.Event | None = None) -> PlanResult:
+    """Plan a constant-alpha path from `start` to `goal` (each (x, y, alpha)) with the GA of Sec. 2.3.
+
+    Args:
+        estimator: P_F estimator (see `rmp.estimators`).
+        reliable_cicn: the Reliable CICN for this alpha (eq. 7; `rmp.reliable_cicn.reliable_cicn_at`).
+        on_progress: called every `report_every` generations and at the end.
+        cancel: set it from another thread to stop; the best individual so far is returned.
+    """
+    t0 = time.perf_counter()
+    s = settings
+    start, goal = validate_task(m, estimator, start, goal, strategy, cicn, reliable_cicn)
+    rng = np.random.default_rng(seed)
+    n, P = s.waypoints, s.population
+    wp = initial_population(m, start, goal, n, P, rng)
+
+    reliable = strategy == "reliable"
+    threshold = reliable_cicn if reliable else cicn
+    icn = _nominal_icn(m, wp.reshape(-1, 3)).reshape(P, n + 2)
+    if reliable:
+        pb = p_bar_f(estimator, wp.reshape(-1, 3), icn.ravel(), reliable_cicn).reshape(P, n + 2)
+    else:
+        pb = np.zeros((P, n + 2))  # C_unreliable does not use P_bar_F
+    lam = s.lambda_r if reliable else s.lambda_u
+    m_diag = np.asarray(s.m_diag, float)
+    cost = costs(wp, icn, pb, reliable, threshold, lam, s.nu1, s.nu2, m_diag)
+
+    base, gamma, r_in2, r_out2 = constants(m)
+    geo = (base, gamma, float(m.h), r_in2, r_out2)
+    icnc = (*sample_terms(np.asarray(m.l1)[None], np.asarray(m.l2)[None]), np.asarray(m.modes, float), m.h / m.lc)
+    est_mode, fo = _inline_args(m, estimator)
+    ga = (float(s.p_mutation), 1.0 if s.mutation_draw == "waypoint" else 0.0, s.mutation_std, float(reliable),
+          float(threshold), float(lam), float(s.nu1), float(s.nu2), m_diag)
+    child_wp, child_icn, child_pb = np.empty((2, n + 2, 3)), np.empty((2, n + 2)), np.empty((2, n + 2))
+    pending = np.zeros((2, n + 2), np.bool_)
+
+    def best_report(b: int) -> Progress:
+        p = p_bar_f(estimator, wp[b], icn[b], cicn)
+        return Progress(int(st[G]), float(cost[b]), wp[b].copy(), float(icn[b].mean()), float(p.mean()))
 
     history = np.empty(s.max_generations)
     best = int(np.argmax(cost))
-    best_cost = cost[best]
-    last_improved = 0
+    st = np.array([0.0, cost[best], best, 0.0])  # generation, best cost, best index, last improvement
     stall = max(1, int(round(s.stall_fraction * s.max_generations)))
+    chunk = max(1, report_every) if on_progress is not None else 500
     stopped_by = "max_generations"
-    g = 0
-    for g in range(1, s.max_generations + 1):
+    resume = False
+    while True:
         if cancel is not None and cancel.is_set():
             stopped_by = "cancelled"
-            g -= 1
             break
-        # roulette-wheel selection of two distinct parents (eq. 15)
-        cum = np.cumsum(cost)
-        r1 = int(np.searchsorted(cum, rng.random() * cum[-1], side="right"))
-        r2 = r1
-        while r2 == r1:
-            r2 = int(np.searchsorted(cum, rng.random() * cum[-1], side="right"))
-        r1, r2 = min(r1, P - 1), min(r2, P - 1)
-        # crossover (Alg. 2)
-        child_wp = wp[[r1, r2]].copy()
-        child_icn = icn[[r1, r2]].copy()
-        child_pb = pb[[r1, r2]].copy()
-        ncr = int(rng.integers(1, n))  # in [1, n_wp - 1]
-        a = np.array([wp[r1, ncr], wp[r2, ncr]])
-        b = np.array([wp[r2, ncr + 1], wp[r1, ncr + 1]])
-        if segments_valid(m, a, b).all():
-            for arr in (child_wp, child_icn, child_pb):
-                arr[[0, 1], ncr + 1:] = arr[[1, 0], ncr + 1:]
-        # mutation (Alg. 3, eqs. 16-17)
-        if s.mutation_draw == "waypoint":
-            hits = rng.random((2, n)) < s.p_mutation
-        else:
-            hits = np.repeat(rng.random((2, 1)) < s.p_mutation, n, axis=1)
-        changed = []
-        for w, k in zip(*np.nonzero(hits)):
-            k = int(k) + 1
-            prev, nxt = child_wp[w, k - 1], child_wp[w, k + 1]
-            for _ in range(10_000):
-                cand = child_wp[w, k] + std * rng.standard_normal((32, 3))
-                ok = segments_valid(m, prev, cand) & segments_valid(m, cand, nxt)
-                if ok.any():
-                    child_wp[w, k] = cand[int(np.argmax(ok))]
-                    changed.append((w, k))
-                    break
-        if changed:
-            idx = tuple(np.array(changed).T)
-            pts = child_wp[idx]
-            child_icn[idx] = ev.icn(pts)
-            child_pb[idx] = ev.point_pbar(pts, child_icn[idx])
-        child_cost = ev.cost(child_wp, child_icn, child_pb)
-        # the two new individuals replace the two worst
-        worst = np.argpartition(cost, 1)[:2]
-        wp[worst], icn[worst], pb[worst], cost[worst] = child_wp, child_icn, child_pb, child_cost
-        b = int(np.argmax(cost))
-        if cost[b] > best_cost:
-            best_cost, best, last_improved = cost[b], b, g
-        elif best in worst:  # the best was replaced by children (only if all are equal): follow the argmax
-            best = b
-        history[g - 1] = cost[best]
-        if on_progress is not None and g % report_every == 0:
-            on_progress(best_report(g, best))
-        if g - last_improved >= stall:
+        g_end = min((int(st[G]) // chunk + 1) * chunk, s.max_generations)
+        code = evolve(wp, icn, pb, cost, st, history, rng, g_end, stall, resume, ga, geo, icnc, est_mode, fo,
+                      child_wp, child_icn, child_pb, pending)
+        resume = False
+        if code == NEED_P_F:  # estimator without a compiled kernel: evaluate the new waypoints here
+            idx = np.nonzero(pending)
+            child_pb[idx] = p_bar_f(estimator, child_wp[idx], child_icn[idx], reliable_cicn)
+            resume = True
+            continue
+        if code == STALLED:
             stopped_by = "stall"
             break
+        if on_progress is not None and int(st[G]) % report_every == 0:
+            on_progress(best_report(int(st[BEST])))
+        if st[G] >= s.max_generations:
+            break
+    g = int(st[G])
     best = int(np.argmax(cost))
     if on_progress is not None:
-        on_progress(best_report(g, best))
-    p6 = ev.pbar(wp[best], icn[best], cicn)
-    p7 = ev.pbar(wp[best], icn[best], reliable_cicn)
+        on_progress(best_report(best))
+    p6 = p_bar_f(estimator, wp[best], icn[best], cicn)
+    p7 = p_bar_f(estimator, wp[best], icn[best], reliable_cicn)
     return PlanResult(strategy=strategy, seed=seed, waypoints=wp[best].copy(), icn=icn[best].copy(), p_f=p6,
                       p_f_reliable=p7, cost=float(cost[best]), generations=g, stopped_by=stopped_by,
                       history=history[:g].copy(), cicn=cicn, reliable_cicn=reliable_cicn, estimator=estimator.name,

@@ -1,0 +1,195 @@
+"""The GA's generation loop (Fig. 2, Algs. 2-3, eqs. 8-17) compiled with numba.
+
+One call runs generations until a chunk boundary (for progress and cancellation), a stall, or
+a generation whose new waypoints need P_bar_F from an estimator that has no compiled kernel
+(then Python evaluates them, writes them into ``child_pb`` and calls again with ``resume``).
+With the first-order estimator its kernel (`rmp.estimators.first_order.p_f_one`) runs inline.
+
+The random stream is a numpy ``Generator`` passed in, so a seed gives the same plan everywhere.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+from rmp.estimators.first_order import p_f_one
+from rmp.kernels import icn_one, terms_one
+from rmp.planner.hit_or_miss import segment_ok
+
+# return codes of `evolve`
+CHUNK_DONE, NEED_P_F, STALLED = 0, 1, 2
+# estimator modes
+EST_NONE, EST_INLINE, EST_CALLBACK = 0, 1, 2
+# st (float64 state vector) slots
+G, BEST_COST, BEST, LAST_IMPROVED = 0, 1, 2, 3
+
+
+@nb.njit(cache=True)
+def cost_one(wp, icn, pb, reliable, threshold, lam, nu1, nu2, m_diag):  # pragma: no cover - compiled
+    """C_reliable (eqs. 12-14, threshold = Reliable CICN) or C_unreliable (eqs. 8-11, threshold = CICN)."""
+    n = wp.shape[0]
+    s1 = 0.0
+    s2 = 0.0
+    for k in range(n - 1):
+        q = 0.0
+        for c in range(3):
+            d = (wp[k + 1, c] - wp[k, c]) * m_diag[c]
+            q += d * d
+        s1 += math.sqrt(q)
+        s2 += q
+    n_low = 0
+    n_zero = 0
+    mean_icn = 0.0
+    mean_pb = 0.0
+    for k in range(n):
+        if icn[k] <= 0.0:
+            n_zero += 1
+        elif icn[k] <= threshold:
+            n_low += 1
+        mean_icn += icn[k]
+        mean_pb += pb[k]
+    mean_icn /= n
+    mean_pb /= n
+    nu = nu1 ** (n_low + nu2 * n_zero)
+    if reliable:
+        return lam * (2.0 - mean_pb) / (nu * s1 * s2)
+    return lam * mean_icn / (nu * s1 * s2)
+
+
+@nb.njit(cache=True)
+def costs(wp, icn, pb, reliable, threshold, lam, nu1, nu2, m_diag):  # pragma: no cover - compiled
+    out = np.empty(wp.shape[0])
+    for i in range(wp.shape[0]):
+        out[i] = cost_one(wp[i], icn[i], pb[i], reliable, threshold, lam, nu1, nu2, m_diag)
+    return out
+
+
+@nb.njit(cache=True)
+def _roulette(cum, u):  # pragma: no cover - compiled
+    """First index with cum[i] > u (searchsorted, side='right'), clamped."""
+    for i in range(cum.shape[0]):
+        if cum[i] > u:
+            return i
+    return cum.shape[0] - 1
+
+
+@nb.njit(cache=True)
+def _seg(a, b, geo):  # pragma: no cover - compiled
+    base, gamma, h, r_in2, r_out2 = geo
+    return segment_ok(a[0], a[1], a[2], b[0], b[1], base, gamma, h, r_in2, r_out2)
+
+
+@nb.njit(cache=True)
+def _breed(wp, cost, rng, ga, geo, icnc, est_mode, fo, child_wp, child_icn, child_pb, pending,
+           icn, pb):  # pragma: no cover - compiled
+    """Selection (eq. 15), crossover (Alg. 2) and mutation (Alg. 3) into the child buffers.
+
+    Returns how many new waypoints wait for P_bar_F from Python (EST_CALLBACK only).
+    """
+    p_mut, per_waypoint, std, reliable, threshold = ga[0], ga[1], ga[2], ga[3], ga[4]
+    k_, inv2l1, l1, modes, h_lc = icnc
+    P, m, _ = wp.shape
+    n = m - 2
+    cum = np.cumsum(cost)
+    r1 = _roulette(cum, rng.random() * cum[-1])
+    r2 = r1
+    tries = 0
+    while r2 == r1:
+        tries += 1
+        if tries > 1000:  # all the wheel's mass on one individual: take any other
+            r2 = (r1 + 1 + int(rng.integers(0, P - 1))) % P
+        else:
+            r2 = _roulette(cum, rng.random() * cum[-1])
+    child_wp[0] = wp[r1]
+    child_wp[1] = wp[r2]
+    child_icn[0] = icn[r1]
+    child_icn[1] = icn[r2]
+    child_pb[0] = pb[r1]
+    child_pb[1] = pb[r2]
+    ncr = int(rng.integers(1, n))  # crossover point in [1, n_wp - 1]
+    if _seg(wp[r1, ncr], wp[r2, ncr + 1], geo) and _seg(wp[r2, ncr], wp[r1, ncr + 1], geo):
+        for k in range(ncr + 1, m):
+            child_wp[0, k] = wp[r2, k]
+            child_wp[1, k] = wp[r1, k]
+            child_icn[0, k] = icn[r2, k]
+            child_icn[1, k] = icn[r1, k]
+            child_pb[0, k] = pb[r2, k]
+            child_pb[1, k] = pb[r1, k]
+    pending[:] = False
+    n_pending = 0
+    t = np.empty((3, 6))
+    cand = np.empty(3)
+    for w in range(2):
+        whole = rng.random() < p_mut if per_waypoint == 0.0 else False
+        for k in range(1, n + 1):
+            hit = rng.random() < p_mut if per_waypoint != 0.0 else whole
+            if not hit:
+                continue
+            for _ in range(10_000):
+                for c in range(3):
+                    cand[c] = child_wp[w, k, c] + std[c] * rng.standard_normal()
+                if _seg(child_wp[w, k - 1], cand, geo) and _seg(cand, child_wp[w, k + 1], geo):
+                    child_wp[w, k] = cand
+                    terms_one(cand[0], cand[1], cand[2], geo[0], geo[1], geo[2], t)
+                    v = icn_one(t, k_, inv2l1, l1, 0, modes, h_lc)
+                    child_icn[w, k] = v
+                    if reliable == 0.0:
+                        child_pb[w, k] = 0.0  # not used by C_unreliable
+                    elif v <= threshold:
+                        child_pb[w, k] = 1.0  # eq. (7)
+                    elif est_mode == EST_INLINE:
+                        child_pb[w, k] = p_f_one(t, fo)
+                    else:
+                        pending[w, k] = True
+                        n_pending += 1
+                    break
+    return n_pending
+
+
+@nb.njit(cache=True)
+def evolve(wp, icn, pb, cost, st, history, rng, g_end, stall, resume, ga, geo, icnc, est_mode, fo,
+           child_wp, child_icn, child_pb, pending):  # pragma: no cover - compiled
+    """Run generations st[G] + 1 .. g_end in place; returns CHUNK_DONE, NEED_P_F or STALLED.
+
+    ga = (p_mut, per_waypoint, std (3,), reliable, threshold, lambda, nu1, nu2, m_diag (3,)).
+    """
+    reliable, threshold, lam, nu1, nu2, m_diag = ga[3], ga[4], ga[5], ga[6], ga[7], ga[8]
+    while True:
+        if not resume:
+            if st[G] >= g_end:
+                return CHUNK_DONE
+            if _breed(wp, cost, rng, ga, geo, icnc, est_mode, fo, child_wp, child_icn, child_pb, pending,
+                      icn, pb) > 0:
+                return NEED_P_F
+        resume = False
+        g = int(st[G]) + 1
+        # the two children replace the two worst
+        w0 = 0
+        for i in range(1, cost.shape[0]):
+            if cost[i] < cost[w0]:
+                w0 = i
+        w1 = 1 if w0 == 0 else 0
+        for i in range(cost.shape[0]):
+            if i != w0 and cost[i] < cost[w1]:
+                w1 = i
+        for c, w in ((0, w0), (1, w1)):
+            wp[w] = child_wp[c]
+            icn[w] = child_icn[c]
+            pb[w] = child_pb[c]
+            cost[w] = cost_one(child_wp[c], child_icn[c], child_pb[c], reliable != 0.0, threshold, lam, nu1, nu2,
+                               m_diag)
+        b = int(np.argmax(cost))
+        best = int(st[BEST])
+        if cost[b] > st[BEST_COST]:
+            st[BEST_COST] = cost[b]
+            st[BEST] = b
+            st[LAST_IMPROVED] = g
+        elif best == w0 or best == w1:  # the best was replaced (only when all are equal): follow the argmax
+            st[BEST] = b
+        history[g - 1] = cost[int(st[BEST])]
+        st[G] = g
+        if g - st[LAST_IMPROVED] >= stall:
+            return STALLED
