@@ -1,20 +1,20 @@
 """The assets shipped in ``assets/``: the paper map, the trained ANN and their metrics.
 
 Rebuild all of them, bit-for-bit from their seeds on the same machine type, with
-``rmp build-assets --force``.
+``rmp build-assets --force``. ``$RMP_ASSETS`` points the package at another assets folder.
 """
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 from rmp.errors import InvalidParameter
 from rmp.manipulator import PAPER, Manipulator
 
-ASSETS = Path(__file__).resolve().parent.parent / "assets"
+ASSETS = Path(os.environ.get("RMP_ASSETS") or Path(__file__).resolve().parent.parent / "assets")
 MAP_PATH = ASSETS / "paper_map.npz"
 ANN_PATH = ASSETS / "ann_metamodel.pt"
-COMPARISON_PATH = ASSETS / "estimator_comparison.json"
 ESTIMATORS = ("first-order", "ann")
 DEFAULT_ESTIMATOR = "first-order"
 

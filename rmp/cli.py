@@ -23,9 +23,16 @@ from rmp.numbers import parse_number
 _NEG = re.compile(r"^-(\d|\.|\(|pi|e\b|tau)")
 
 
-class _Parser(argparse.ArgumentParser):
+class OneLineParser(argparse.ArgumentParser):
+    """argparse whose errors are one line (an InvalidParameter: exit 2 in `main`)."""
+
     def error(self, message: str) -> None:  # one line, exit 2
         raise InvalidParameter(f"{self.prog}: {message}")
+
+
+def protect_negative(argv: Sequence[str]) -> list[str]:
+    """ "-pi/6" would look like an option to argparse; a leading space keeps it a value."""
+    return [" " + a if _NEG.match(a) else a for a in argv]
 
 
 def number(text: str) -> float:
@@ -111,9 +118,9 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="rmp", description="Reliable motion planning for a 3RRR parallel manipulator.")
+    parser = OneLineParser(prog="rmp", description="Reliable motion planning for a 3RRR parallel manipulator.")
     parser.add_argument("--version", action="version", version=f"rmp {__version__}")
-    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=OneLineParser)
 
     p = sub.add_parser("evaluate", help="Monte Carlo failure probabilities of given poses")
     _add_pose_args(p)
@@ -309,7 +316,7 @@ def _register_maps(sub: argparse._SubParsersAction) -> None:
     from rmp.maps import PAPER_ALPHAS
 
     maps = sub.add_parser("maps", help="failure and conditioning maps")
-    msub = maps.add_subparsers(dest="maps_command", required=True, parser_class=_Parser)
+    msub = maps.add_subparsers(dest="maps_command", required=True, parser_class=OneLineParser)
     b = msub.add_parser("build", help="build maps by Monte Carlo (resumable)")
     b.add_argument("--alphas", nargs="+", type=number, default=list(PAPER_ALPHAS), metavar="A",
                    help="orientations [rad] (default: the paper's five)")
@@ -502,8 +509,7 @@ _EXTRA_COMMANDS.append(_register_reproduce)
 
 def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
-    # "-pi/6" would look like an option to argparse; a leading space keeps it a value.
-    argv = [" " + a if _NEG.match(a) else a for a in argv]
+    argv = protect_negative(argv)
     try:
         args = build_parser().parse_args(argv)
         return int(args.func(args) or 0)

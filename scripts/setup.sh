@@ -21,4 +21,6 @@ if [ "${1:-}" = "--test" ]; then
 else
   .venv/bin/python -m pip install -q --disable-pip-version-check -e .
 fi
+echo "setup: compiling the numba kernels once (cached for later runs)" >&2
+.venv/bin/python -m rmp.warmup
 echo "setup: ready (.venv)" >&2

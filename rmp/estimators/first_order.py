@@ -36,21 +36,19 @@ def p_f_one(t, args):  # pragma: no cover - compiled
     if f0 <= 0.0:
         return 1.0
     if n_edge > 0 and p_ws > 1e-3 and p_ws < 0.999:
-        tot = 0.0
+        s1 = 0.0  # one pass over the samples: sums of (ICN - f0) and its square over closed samples
+        s2 = 0.0
         cnt = 0
         for j in range(n_edge):
             v = icn_one(t, ek, einv, el1, j, modes, h_lc)
             if v > 0.0:
-                tot += v
+                dv = v - f0
+                s1 += dv
+                s2 += dv * dv
                 cnt += 1
         if cnt >= 8:
-            mu = tot / cnt
-            var = 0.0
-            for j in range(n_edge):
-                v = icn_one(t, ek, einv, el1, j, modes, h_lc)
-                if v > 0.0:
-                    var += (v - mu) ** 2
-            mean, std = mu, math.sqrt(var / (cnt - 1))
+            mean = f0 + s1 / cnt
+            std = math.sqrt(max(s2 - s1 * s1 / cnt, 0.0) / (cnt - 1))
     sd = max(std, 1e-300)
     r2 = 1.0 / math.sqrt(2.0)
     p_icn = 0.5 * math.erfc(-(cicn - mean) / sd * r2) - 0.5 * math.erfc(mean / sd * r2)

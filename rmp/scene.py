@@ -1,0 +1,216 @@
+"""What the app draws, as plain arrays and trimesh meshes (no GUI code here).
+
+- `mechanism`: joints and links of the 3RRR at a pose (from the inverse kinematics).
+- `map_mesh`: a failure or conditioning map as a trimesh mesh (lattice nodes as vertices,
+  lattice triangles fully inside the workspace as faces, colormapped vertex colors), flat or as
+  a height field.
+- `map_texture`: the same mesh rasterized to an RGBA image at a fixed pixel size, by linear
+  interpolation of the values on the mesh triangles, then colormapped. Renderers that light and
+  tone-map meshes (viser's glTF path does both) change the colors; a texture shown unlit keeps
+  exactly the colormap's colors, so the legend (`colorbar_image`) matches what the user sees.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+import trimesh
+
+from rmp.errors import InvalidParameter
+from rmp.manipulator import Manipulator, inverse_kinematics
+from rmp.maps import FailureMap
+
+FIELDS = {"failure": "P_bar_F (eq. 6)", "conditioning": "ICN"}
+_TEX = {"failure": r"$\bar{P}_F$ (eq. 6)", "conditioning": "ICN (eq. 26)"}
+CMAP = "viridis"
+
+
+@dataclass(frozen=True)
+class Mechanism:
+    """Joint positions (3, 2) [m] of each kind, the platform centre (2,) and whether every chain closes."""
+
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    center: np.ndarray
+    reachable: np.ndarray  # (3,) bool
+
+    @property
+    def ok(self) -> bool:
+        return bool(self.reachable.all())
+
+    def link_segments(self) -> np.ndarray:
+        """(9, 2, 2): proximal links A-B, distal links B-C, platform edges C-C (unreachable chains: A-C dashed
+        is not drawn; their proximal and distal links collapse onto A)."""
+        B = np.where(self.reachable[:, None], self.B, self.A)
+        C_draw = np.where(self.reachable[:, None], self.C, self.A)
+        prox = np.stack([self.A, B], axis=1)
+        dist = np.stack([B, C_draw], axis=1)
+        plat = np.stack([self.C, np.roll(self.C, -1, axis=0)], axis=1)
+        return np.concatenate([prox, dist, plat])
+
+
+def mechanism(m: Manipulator, pose) -> Mechanism:
+    """The mechanism at one pose (x, y, alpha)."""
+    ik = inverse_kinematics(m, np.asarray(pose, float)[None])
+    return Mechanism(A=ik.A[0], B=ik.B[0], C=ik.C[0], center=np.asarray(pose[:2], float), reachable=ik.reachable[0])
+
+
+def base_triangle(m: Manipulator) -> np.ndarray:
+    """(3, 2, 2) edges of the fixed base triangle A_1 A_2 A_3."""
+    return np.stack([m.base, np.roll(m.base, -1, axis=0)], axis=1)
+
+
+def field_values(fmap: FailureMap, k: int, field: str) -> tuple[np.ndarray, float, float]:
+    """Per-node values of a map field at alpha index k and its colour range (vmin, vmax)."""
+    if field == "failure":
+        return fmap.p_f()[k], 0.0, 1.0
+    if field == "conditioning":
+        v = fmap.icn[k]
+        return v, 0.0, float(v.max())
+    raise InvalidParameter(f"map field must be one of {sorted(FIELDS)}, got {field!r}")
+
+
+def colormap(values: np.ndarray, vmin: float, vmax: float, name: str = CMAP) -> np.ndarray:
+    """RGB uint8 (N, 3) of values through a matplotlib colormap over [vmin, vmax]."""
+    import matplotlib
+
+    t = np.clip((np.asarray(values, float) - vmin) / max(vmax - vmin, 1e-300), 0.0, 1.0)
+    lut = (matplotlib.colormaps[name](np.linspace(0, 1, 256))[:, :3] * 255).round().astype(np.uint8)
+    return lut[np.round(t * 255).astype(int)]
+
+
+def inside_triangles(fmap: FailureMap, k: int) -> np.ndarray:
+    """Lattice triangles (T, 3) whose three nodes are in the workspace at alpha index k."""
+    tri = fmap.triangles()
+    return tri[fmap.in_workspace[k][tri].all(axis=1)]
+
+
+def map_mesh(fmap: FailureMap, k: int, field: str, *, height: float = 0.0) -> trimesh.Trimesh:
+    """The map as a mesh: vertices (x, y, height * value / vmax) [m], vertex colours from the colormap.
+
+    Holes and the outside have no faces. height = 0 gives a flat map; > 0 a height field.
+    """
+    values, vmin, vmax = field_values(fmap, k, field)
+    tri = inside_triangles(fmap, k)
+    used = np.unique(tri)
+    remap = np.full(len(fmap.xy), -1)
+    remap[used] = np.arange(len(used))
+    z = height * values[used] / max(vmax, 1e-300)
+    verts = np.column_stack([fmap.xy[used], z])
+    rgba = np.column_stack([colormap(values[used], vmin, vmax), np.full(len(used), 255, np.uint8)])
+    return trimesh.Trimesh(verts, remap[tri], vertex_colors=rgba, process=False)
+
+
+@dataclass(frozen=True)
+class MapImage:
+    """An RGBA raster of a map: rgba (H, W, 4) uint8, row 0 at the top (y = extent[3])."""
+
+    rgba: np.ndarray
+    extent: tuple[float, float, float, float]  # xmin, xmax, ymin, ymax [m]
+    values: np.ndarray  # (H, W) interpolated field values, NaN where nothing is drawn
+    vmin: float
+    vmax: float
+
+    @property
+    def size_m(self) -> tuple[float, float]:
+        return self.extent[1] - self.extent[0], self.extent[3] - self.extent[2]
+
+    @property
+    def center(self) -> tuple[float, float]:
+        return 0.5 * (self.extent[0] + self.extent[1]), 0.5 * (self.extent[2] + self.extent[3])
+
+    def with_opacity(self, opacity: float) -> np.ndarray:
+        out = self.rgba.copy()
+        out[..., 3] = (out[..., 3].astype(float) * float(np.clip(opacity, 0.0, 1.0))).round().astype(np.uint8)
+        return out
+
+
+def map_texture(fmap: FailureMap, k: int, field: str, *, pixel: float = 0.001) -> MapImage:
+    """Rasterize `map_mesh` (flat) at `pixel` metres: linear interpolation on its triangles, colormapped."""
+    from matplotlib.tri import LinearTriInterpolator, Triangulation
+
+    values, vmin, vmax = field_values(fmap, k, field)
+    mesh = map_mesh(fmap, k, field)
+    xy = mesh.vertices[:, :2]
+    node = values[np.unique(inside_triangles(fmap, k))]  # the mesh's vertex order
+    lo, hi = xy.min(0) - pixel, xy.max(0) + pixel
+    nx, ny = int(np.ceil((hi[0] - lo[0]) / pixel)), int(np.ceil((hi[1] - lo[1]) / pixel))
+    xs = lo[0] + (np.arange(nx) + 0.5) * pixel
+    ys = lo[1] + (np.arange(ny) + 0.5) * pixel
+    gx, gy = np.meshgrid(xs, ys[::-1])  # row 0 at the top
+    interp = LinearTriInterpolator(Triangulation(xy[:, 0], xy[:, 1], mesh.faces), node)
+    v = np.ma.filled(interp(gx, gy), np.nan)
+    rgba = np.zeros((ny, nx, 4), np.uint8)
+    inside = np.isfinite(v)
+    rgba[inside, :3] = colormap(v[inside], vmin, vmax)
+    rgba[inside, 3] = 255
+    return MapImage(rgba, (float(lo[0]), float(lo[0] + nx * pixel), float(lo[1]), float(lo[1] + ny * pixel)), v,
+                    vmin, vmax)
+
+
+@lru_cache(maxsize=8)
+def colorbar_image(field: str, vmin: float, vmax: float, width: int = 300, height: int = 80) -> np.ndarray:
+    """A horizontal colorbar with ticks and label, RGB uint8 (height, width, 3), drawn with matplotlib."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import Normalize
+
+    fig = plt.figure(figsize=(width / 100, height / 100), dpi=100)
+    ax = fig.add_axes((0.04, 0.6, 0.92, 0.32))
+    fig.colorbar(matplotlib.cm.ScalarMappable(Normalize(vmin, vmax), CMAP), cax=ax, orientation="horizontal")
+    ax.tick_params(labelsize=7)
+    ax.set_xlabel(_TEX[field], fontsize=8, labelpad=1)
+    fig.canvas.draw()
+    img = np.asarray(fig.canvas.buffer_rgba())[..., :3].copy()
+    plt.close(fig)
+    return img
+
+
+def look_at_wxyz(position, target, up=(0.0, 0.0, 1.0)) -> np.ndarray:
+    """Camera orientation (w, x, y, z) in viser's convention (OpenCV: x right, y down, z forward)
+    for a camera at `position` looking at `target`; `up` is the world direction that appears up."""
+    from scipy.spatial.transform import Rotation
+
+    f = np.asarray(target, float) - np.asarray(position, float)
+    f /= np.linalg.norm(f)
+    r = np.cross(f, np.asarray(up, float))
+    if np.linalg.norm(r) < 1e-9:
+        raise InvalidParameter(f"camera up {tuple(up)} is parallel to the view direction")
+    r /= np.linalg.norm(r)
+    d = np.cross(f, r)
+    x, y, z, w = Rotation.from_matrix(np.column_stack([r, d, f])).as_quat()
+    return np.array([w, x, y, z])
+
+
+def project(points, position, wxyz, fov: float, width: int, height: int) -> np.ndarray:
+    """Pixel coordinates (N, 2) (column, row) of world points (N, 3) in a render of that camera
+    (vertical field of view `fov` [rad])."""
+    from scipy.spatial.transform import Rotation
+
+    w, x, y, z = wxyz
+    R = Rotation.from_quat([x, y, z, w]).as_matrix()
+    cam = (np.asarray(points, float) - np.asarray(position, float)) @ R  # camera-frame coordinates
+    f = 0.5 * height / np.tan(0.5 * fov)
+    return np.column_stack([0.5 * width + f * cam[:, 0] / cam[:, 2], 0.5 * height + f * cam[:, 1] / cam[:, 2]])
+
+
+@dataclass(frozen=True)
+class View:
+    """A camera: position [m], target [m], up, vertical field of view [rad]."""
+
+    position: tuple[float, float, float]
+    target: tuple[float, float, float]
+    up: tuple[float, float, float] = (0.0, 1.0, 0.0)
+    fov: float = 0.72
+
+    @property
+    def wxyz(self) -> np.ndarray:
+        return look_at_wxyz(self.position, self.target, self.up)
+
+
+TOP_VIEW = View(position=(-0.01, 0.03, 1.0), target=(-0.01, 0.03, 0.0))  # the whole workspace, +y up

@@ -1,0 +1,247 @@
+"""A planning session: the task being edited, one background planner run at a time, its live
+convergence, the result, Monte Carlo verification and exports. No GUI code: the app binds
+widgets to this object, and tests drive it directly.
+
+Thread safety: `start_plan` runs `rmp.planner.plan` on a worker thread; the convergence history
+and the latest progress are guarded by a lock and read with `snapshot`.
+"""
+
+from __future__ import annotations
+
+import json
+import threading
+import time
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from rmp.errors import RmpError
+from rmp.manipulator import Manipulator
+from rmp.maps import FailureMap
+from rmp.planner import GASettings, PlanResult, Progress, plan
+from rmp.planner.ga import Strategy, validate_task
+from rmp.reliable_cicn import reliable_cicn_at
+
+
+def unique_path(folder: Path, stem: str, suffix: str) -> Path:
+    """folder/stem.suffix, or stem-1, stem-2, ... if taken: nothing is ever overwritten."""
+    folder.mkdir(parents=True, exist_ok=True)
+    p = folder / f"{stem}{suffix}"
+    k = 1
+    while p.exists():
+        p = folder / f"{stem}-{k}{suffix}"
+        k += 1
+    return p
+
+
+@dataclass
+class Snapshot:
+    running: bool
+    generations: np.ndarray  # (G,) generation numbers reported so far
+    best_cost: np.ndarray  # (G,)
+    progress: Progress | None
+    result: PlanResult | None
+    error: str | None
+    max_generations: int
+
+
+@dataclass
+class Task:
+    start: tuple[float, float] = (-0.045, 0.215)
+    goal: tuple[float, float] = (0.14, -0.18)
+    alpha: float = float(np.pi / 6)
+    strategy: Strategy = "reliable"
+    seed: int = 0
+    settings: GASettings = field(default_factory=GASettings)
+
+    def poses(self) -> tuple[np.ndarray, np.ndarray]:
+        return (np.array([*self.start, self.alpha]), np.array([*self.goal, self.alpha]))
+
+
+class PlannerSession:
+    """One manipulator, map and estimator; a task; at most one planner thread."""
+
+    def __init__(self, m: Manipulator, fmap: FailureMap, estimator, out_dir: str | Path = "out") -> None:
+        self.m, self.fmap, self.estimator = m, fmap, estimator
+        self.out_dir = Path(out_dir)
+        self.task = Task()
+        self._lock = threading.Lock()
+        self._cancel = threading.Event()
+        self._thread: threading.Thread | None = None
+        self._gens: list[int] = []
+        self._costs: list[float] = []
+        self._progress: Progress | None = None
+        self.result: PlanResult | None = None
+        self.p_f_mc: np.ndarray | None = None
+        self._error: str | None = None
+        self._rc_cache: dict[float, float] = {}
+
+    # -- the task ---------------------------------------------------------------------------
+    def reliable_cicn(self, alpha: float | None = None) -> float:
+        a = self.task.alpha if alpha is None else float(alpha)
+        if a not in self._rc_cache:
+            self._rc_cache[a] = reliable_cicn_at(self.fmap, a)
+        return self._rc_cache[a]
+
+    def threshold(self) -> float:
+        return self.reliable_cicn() if self.task.strategy == "reliable" else self.fmap.cicn
+
+    def update(self, **changes) -> None:
+        """Change task fields (start, goal, alpha, strategy, seed, settings); ignored while planning."""
+        if "settings" in changes and isinstance(changes["settings"], dict):
+            changes["settings"] = replace(self.task.settings, **changes["settings"])
+        self.task = replace(self.task, **changes)
+
+    def endpoint_problem(self, name: str) -> str | None:
+        """Why the start or the goal alone is unusable for the strategy ("outside the workspace", low ICN)."""
+        from rmp.manipulator import icn
+
+        pose = self.task.poses()[0 if name == "start" else 1]
+        v = float(icn(self.m, pose[None])[0])
+        if v <= 0:
+            return "outside the workspace"
+        thr = self.threshold()
+        if v <= thr:
+            label = "Reliable CICN" if self.task.strategy == "reliable" else "CICN"
+            return f"ICN {v:.3f} <= {label} {thr:.4f}"
+        return None
+
+    def problem(self) -> str | None:
+        """Why the current task cannot be planned (one line), or None."""
+        start, goal = self.task.poses()
+        try:
+            validate_task(self.m, self.estimator, start, goal, self.task.strategy, self.fmap.cicn, self.reliable_cicn())
+        except RmpError as exc:
+            return str(exc)
+        return None
+
+    # -- planning ---------------------------------------------------------------------------
+    @property
+    def running(self) -> bool:
+        return self._thread is not None and self._thread.is_alive()
+
+    def start_plan(self, on_progress: Callable[[Progress], None] | None = None,
+                   on_done: Callable[[PlanResult | None, str | None], None] | None = None) -> bool:
+        """Start planning the current task on a worker thread; False (and nothing started) if one
+        is running or the task is invalid (see `problem`)."""
+        with self._lock:
+            if self.running or self.problem() is not None:
+                return False
+            self._cancel.clear()
+            self._gens, self._costs, self._progress, self._error = [], [], None, None
+            self.result, self.p_f_mc = None, None
+            task = self.task
+            self._thread = threading.Thread(target=self._run, args=(task, on_progress, on_done), daemon=True,
+                                            name="rmp-planner")
+            self._thread.start()
+        return True
+
+    def _run(self, task: Task, on_progress, on_done) -> None:
+        start, goal = task.poses()
+
+        def progress(p: Progress) -> None:
+            with self._lock:
+                if not self._gens or p.generation > self._gens[-1]:
+                    self._gens.append(p.generation)
+                    self._costs.append(p.best_cost)
+                self._progress = p
+            if on_progress is not None:
+                on_progress(p)
+
+        result, error = None, None
+        try:
+            result = plan(self.m, self.estimator, start, goal, strategy=task.strategy, cicn=self.fmap.cicn,
+                          reliable_cicn=self.reliable_cicn(task.alpha), settings=task.settings, seed=task.seed,
+                          on_progress=progress, report_every=25, cancel=self._cancel)
+        except RmpError as exc:
+            error = str(exc)
+        with self._lock:
+            self.result, self._error = result, error
+        if on_done is not None:
+            on_done(result, error)
+
+    def stop(self, timeout: float = 2.0) -> bool:
+        """Cancel a running plan and wait for it; True if no plan is running afterwards."""
+        self._cancel.set()
+        t = self._thread
+        if t is not None:
+            t.join(timeout)
+        return not self.running
+
+    def wait(self, timeout: float | None = None) -> PlanResult | None:
+        t = self._thread
+        if t is not None:
+            t.join(timeout)
+        return self.result
+
+    def snapshot(self) -> Snapshot:
+        with self._lock:
+            return Snapshot(self.running, np.array(self._gens, float), np.array(self._costs, float), self._progress,
+                            self.result, self._error, self.task.settings.max_generations)
+
+    # -- results ----------------------------------------------------------------------------
+    def verify(self, n_samples: int = 40_000) -> np.ndarray:
+        """Monte Carlo P_F at every point of the result (n_s = n_samples)."""
+        from rmp.reliability import monte_carlo
+
+        if self.result is None:
+            raise RmpError("no plan to verify yet")
+        self.p_f_mc = monte_carlo(self.m, self.result.waypoints, n_samples=n_samples, cicn=self.fmap.cicn).p_f
+        return self.p_f_mc
+
+    def rows(self) -> list[dict]:
+        """Per point of the result: k, x, y, ICN, P_bar_F (eq. 6), and Monte Carlo P_F once verified."""
+        r = self.result
+        if r is None:
+            return []
+        out = []
+        for k, (w, c, p) in enumerate(zip(r.waypoints, r.icn, r.p_f)):
+            row = {"k": k, "x": float(w[0]), "y": float(w[1]), "icn": float(c), "p_f": float(p)}
+            if self.p_f_mc is not None:
+                row["p_f_mc"] = float(self.p_f_mc[k])
+            out.append(row)
+        return out
+
+    def plan_dict(self) -> dict:
+        """The plan as `rmp plan --json` writes it (with p_f_mc once verified)."""
+        if self.result is None:
+            raise RmpError("no plan to export yet")
+        d = self.result.to_dict()
+        if self.p_f_mc is not None:
+            d["p_f_mc"] = self.p_f_mc.tolist()
+        return d
+
+    def _stem(self) -> str:
+        r = self.result
+        return f"plan_{r.strategy}_seed{r.seed}" if r is not None else "scene"
+
+    def export_json(self) -> Path:
+        p = unique_path(self.out_dir, self._stem(), ".json")
+        p.write_text(json.dumps(self.plan_dict(), indent=2))
+        return p
+
+    def export_trajectory(self, step: float = 0.001) -> Path:
+        from rmp.trajectory import joint_trajectory, write_csv
+
+        if self.result is None:
+            raise RmpError("no plan to export yet")
+        p = unique_path(self.out_dir, self._stem() + "_trajectory", ".csv")
+        write_csv(p, joint_trajectory(self.m, self.result.waypoints, step))
+        return p
+
+    def export_png(self, image: np.ndarray, stem: str | None = None) -> Path:
+        from PIL import Image
+
+        p = unique_path(self.out_dir, stem or f"screenshot_{time.strftime('%Y%m%d-%H%M%S')}", ".png")
+        Image.fromarray(np.ascontiguousarray(image)).save(p)
+        return p
+
+    def animation_poses(self, step: float = 0.004) -> np.ndarray:
+        """Poses (K, 3) along the result's path every `step` metres, for animating the mechanism."""
+        from rmp.trajectory import densify
+
+        if self.result is None:
+            return np.zeros((0, 3))
+        return densify(self.result.waypoints, step)[0]

@@ -1,0 +1,39 @@
+"""Compile (and cache) every numba kernel once, so the first plan or map build starts at full speed.
+
+    python -m rmp.warmup
+
+`scripts/setup.sh` runs it; the app also runs it in the background at start (a no-op once cached).
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+
+
+def warm_up() -> float:
+    """Run each compiled path on a tiny input; returns the seconds it took."""
+    import numpy as np
+
+    from rmp.assets import load_estimator
+    from rmp.estimators import p_bar_f
+    from rmp.manipulator import PAPER
+    from rmp.planner import GASettings, plan
+    from rmp.reliability import monte_carlo
+
+    t = time.perf_counter()
+    poses = np.array([[0.0, 0.0, 0.0], [0.05, -0.02, math.pi / 6]])
+    monte_carlo(PAPER, poses, n_samples=64)
+    small = GASettings(population=6, max_generations=3)
+    for name in ("first-order", "ann"):
+        est = load_estimator(name, PAPER)
+        p_bar_f(est, poses, np.array([0.5, 0.5]), 0.1)
+        for strategy in ("reliable", "unreliable"):
+            plan(PAPER, est, (-0.045, 0.215, math.pi / 6), (0.14, -0.18, math.pi / 6), strategy=strategy,
+                 reliable_cicn=0.105, settings=small)
+    return time.perf_counter() - t
+
+
+if __name__ == "__main__":
+    print(f"rmp: kernels compiled and cached in {warm_up():.1f} s", file=sys.stderr)

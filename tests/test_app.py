@@ -1,0 +1,239 @@
+"""The viser app: its wiring without a browser, then end to end in headless Chromium (marker e2e)."""
+
+import json
+import math
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import viser
+
+import app as rmp_app
+from rmp.browser import HeadlessPage, find_chromium, wait_connected
+from rmp.errors import RmpError
+from rmp.scene import TOP_VIEW, colormap, project
+
+ROOT = Path(__file__).resolve().parent.parent
+TASK = ["--start", "-0.045", "0.215", "pi/6", "--goal", "0.14", "-0.18", "pi/6"]
+
+
+@pytest.fixture()
+def running_app(tmp_path):
+    server = viser.ViserServer(host="127.0.0.1", port=rmp_app.free_port(), verbose=False)
+    session = rmp_app.make_session("first-order", str(tmp_path / "out"))
+    a = rmp_app.App(server, session)
+    yield a
+    session.stop()
+    server.stop()
+
+
+def _long_run(a):
+    a.g_max.value = 5_000_000
+    a.stall.value = 1.0
+
+
+def _wait(cond, timeout=20.0):
+    t = time.monotonic()
+    while time.monotonic() - t < timeout:
+        if cond():
+            return True
+        time.sleep(0.02)
+    return False
+
+
+# -- wiring, no browser ------------------------------------------------------------------------
+def test_plan_twice_does_not_start_a_second_run_and_stop_keeps_the_best(running_app):
+    a = running_app
+    _long_run(a)
+    assert a.session.task.settings.max_generations == 5_000_000  # the GUI number reached the session
+    assert a.plan()
+    assert _wait(lambda: a.session.snapshot().progress is not None)
+    first = a.session._thread
+    assert not a.plan() and a.session._thread is first and "already running" in a.status.content
+    time.sleep(0.3)
+    a.stop()
+    assert not a.session.running
+    assert _wait(lambda: a.session.result is not None)
+    assert a.session.result.stopped_by == "cancelled" and "stopped by" not in a.status.content
+    assert _wait(lambda: "cancelled" in a.status.content)
+    assert len(a.plot.data[0]) >= 2 and a.path.visible and not a.json_btn.disabled
+
+
+def test_invalid_handle_disables_plan_and_says_why(running_app):
+    a = running_app
+    a.handles["goal"].position = (0.5, 0.5, rmp_app.Z_HANDLE)
+    a._handle_moved("goal")(None)
+    assert a.session.task.goal == (0.5, 0.5)
+    assert tuple(a.goal_in.value) == (0.5, 0.5)
+    assert a.plan_btn.disabled and "outside the workspace" in a.status.content
+    assert a.dots["goal"].color == rmp_app.RED and "outside" in a.labels["goal"].text
+    assert not a.plan()
+    a.goal_in.value = (0.14, -0.18)  # typing a valid goal moves the handle back
+    assert np.allclose(a.handles["goal"].position[:2], (0.14, -0.18))
+    assert not a.plan_btn.disabled and a.dots["goal"].color == rmp_app.GREEN
+
+
+def test_alpha_slider_switches_map_and_reliable_cicn(running_app):
+    a = running_app
+    before = a.map_flat.image.copy()
+    a.alpha.value = 0
+    assert a.session.task.alpha == 0.0
+    assert "0.1742" in a.thresholds.content and "alpha = 0 deg" in a.legend_note.content
+    assert a.map_flat.image.shape != before.shape or not np.array_equal(a.map_flat.image, before)
+    a.field.value = "conditioning"
+    assert "ICN" in a.legend_note.content
+    a.height.value = True
+    assert a.map_height is not None and not a.map_flat.visible
+    a.height.value = False
+    assert a.map_height is None and a.map_flat.visible
+
+
+def test_app_cli_errors_are_one_line(tmp_path):
+    def run(*args, env=None):
+        r = subprocess.run([sys.executable, "app.py", *args], cwd=ROOT, capture_output=True, text=True, timeout=120,
+                           env={**os.environ, **(env or {})})
+        return r.returncode, r.stderr.strip()
+
+    code, err = run("--headless", "--start", "0.5", "0.5", "pi/6", "--goal", "0.14", "-0.18", "pi/6",
+                    "--json", str(tmp_path / "x.json"))
+    assert code == 2 and "outside the workspace" in err and len(err.splitlines()) == 1 and "Traceback" not in err
+    code, err = run("--port", "70000")
+    assert code == 2 and "70000" in err
+    code, err = run("--headless", *TASK, "--json", str(tmp_path / "x.json"), env={"RMP_ASSETS": str(tmp_path)})
+    assert code == 2 and "map file not found" in err and len(err.splitlines()) == 1
+    code, err = run("--headless", *TASK)
+    assert code == 2 and "--screenshot" in err
+
+
+# -- end to end, in headless Chromium ---------------------------------------------------------
+def _chromium():
+    try:
+        return find_chromium()
+    except RmpError as exc:
+        if os.environ.get("CI"):
+            pytest.fail(f"e2e tests need Chromium in CI: {exc}")
+        pytest.skip(str(exc))
+
+
+@pytest.fixture()
+def page(running_app):
+    _chromium()
+    url = f"http://127.0.0.1:{running_app.server.get_port()}/"
+    with HeadlessPage(url, width=1280, height=800) as pg:
+        wait_connected(pg)
+        assert _wait(lambda: len(running_app.server.get_clients()) == 1)
+        pg.wait_for_timeout(1000)
+        yield pg
+
+
+def _render(a, page, w=600, h=600):
+    return rmp_app.render_view(a.server, page, TOP_VIEW, w, h)
+
+
+@pytest.mark.e2e
+def test_page_connects_and_canvas_renders(running_app, page):
+    img = _render(running_app, page)
+    assert img.shape == (600, 600, 3)
+    drawn = (np.abs(img.astype(int) - 255).sum(-1) > 30).mean()
+    assert drawn > 0.15  # the map and the mechanism cover a good part of the view
+    assert len(np.unique(img.reshape(-1, 3), axis=0)) > 20  # and in many colours, not a flat fill
+    assert page.get_by_role("button", name="Plan", exact=True).count() == 1
+
+
+@pytest.mark.e2e
+def test_map_colors_match_the_colormap(running_app, page):
+    a = running_app
+    for node in [*a.links, a.joints, *a.handles.values()]:
+        node.visible = False
+    fmap = a.session.fmap
+    k = fmap.alpha_index(a.session.task.alpha)
+    pf = fmap.p_f()[k]
+    xy = fmap.xy
+    # cells deep inside a uniform region (every node within 1 cm has the same colour bin)
+    near = lambda i: np.hypot(*(xy - xy[i]).T) < 0.01  # noqa: E731
+    inside = fmap.in_workspace[k]
+    high = next(i for i in np.argsort(-pf) if inside[i] and pf[i] > 0.99 and (pf[near(i)] > 0.99).all()
+                and inside[near(i)].all())
+    low = next(i for i in np.argsort(np.hypot(*xy.T)) if inside[i] and (pf[near(i)] < 1e-3).all()
+               and inside[near(i)].all())
+    img = _render(a, page)
+    uv = project(np.column_stack([xy[[high, low]], np.zeros(2)]), TOP_VIEW.position, TOP_VIEW.wxyz, TOP_VIEW.fov,
+                 600, 600)
+    for (u, v), i in zip(uv, (high, low)):
+        got = img[int(v) - 1:int(v) + 2, int(u) - 1:int(u) + 2].reshape(-1, 3).mean(0)
+        want = colormap([pf[i]], 0.0, 1.0)[0]
+        assert np.abs(got - want).max() <= 8, (i, pf[i], got, want)
+
+
+@pytest.mark.e2e
+def test_clicking_plan_grows_the_convergence_plot_and_draws_the_path(running_app, page):
+    a = running_app
+    a.g_max.value = 4000
+    page.get_by_role("button", name="Plan", exact=True).click()
+    assert _wait(lambda: a.session.result is not None, 30)
+    assert _wait(lambda: "Done" in a.status.content)
+    gens, costs = a.plot.data
+    assert len(gens) > 10 and np.all(np.diff(costs) >= 0)
+    assert page.get_by_text("Done:").count() == 1
+    img = _render(a, page)
+    red = (img[..., 0] > 170) & (img[..., 1] < 90) & (img[..., 2] < 90)
+    assert red.sum() > 100  # the red path is on screen
+
+
+@pytest.mark.e2e
+def test_stop_in_the_browser_ends_the_run_promptly(running_app, page):
+    a = running_app
+    _long_run(a)
+    page.get_by_role("button", name="Plan", exact=True).click()
+    assert _wait(lambda: a.session.snapshot().progress is not None)
+    time.sleep(0.5)
+    page.get_by_role("button", name="Stop", exact=True).click()
+    assert _wait(lambda: a.session._cancel.is_set(), 5)  # the click reached the server
+    t = time.monotonic()
+    assert _wait(lambda: not a.session.running, 5)
+    assert time.monotonic() - t < 0.5
+    assert _wait(lambda: a.session.result is not None) and a.session.result.stopped_by == "cancelled"
+
+
+@pytest.mark.e2e
+def test_two_tabs_see_the_same_state(running_app, page):
+    a = running_app
+    second = page.context.new_page()
+    second.goto(page.url)
+    wait_connected(second)
+    assert _wait(lambda: len(a.server.get_clients()) == 2)
+    a.g_max.value = 2000
+    a.plan()
+    assert _wait(lambda: a.session.result is not None)
+    for pg in (page, second):
+        pg.get_by_text("Done:").wait_for(timeout=10_000)
+    second.close()
+
+
+@pytest.mark.e2e
+def test_headless_screenshot_json_and_html(tmp_path):
+    _chromium()
+    out = tmp_path / "shot.png"
+    args = [sys.executable, "app.py", "--headless", *TASK, "--generations", "2000", "--screenshot", str(out),
+            "--width", "640", "--height", "480", "--json", str(tmp_path / "plan.json"),
+            "--export-html", str(tmp_path / "scene.html"), "--out", str(tmp_path / "o")]
+    r = subprocess.run(args, cwd=ROOT, capture_output=True, text=True, timeout=180)
+    assert r.returncode == 0, r.stderr
+    from PIL import Image
+
+    img = np.asarray(Image.open(out).convert("RGB"))
+    assert img.shape == (480, 640, 3)
+    assert img.std() > 20 and len(np.unique(img.reshape(-1, 3), axis=0)) > 50  # not blank
+    plan = json.loads((tmp_path / "plan.json").read_text())
+    for key in ("strategy", "seed", "start", "goal", "waypoints", "icn", "p_f", "estimator", "mean_icn", "mean_p_f",
+                "cost", "generations", "stopped_by", "history", "cicn", "reliable_cicn", "elapsed_s"):
+        assert key in plan
+    assert plan["start"] == pytest.approx([-0.045, 0.215, math.pi / 6])
+    assert "<html" in (tmp_path / "scene.html").read_text()[:2000].lower()
+    before = out.read_bytes()
+    r = subprocess.run(args, cwd=ROOT, capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2 and "exists" in r.stderr and out.read_bytes() == before

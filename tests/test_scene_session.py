@@ -1,0 +1,140 @@
+"""The app's library side without a browser: scene geometry, map meshes and textures, the session."""
+
+import json
+import math
+import time
+
+import numpy as np
+import pytest
+
+from rmp.assets import load_estimator, load_paper_map
+from rmp.manipulator import PAPER, icn, in_workspace
+from rmp.planner import GASettings, path_valid
+from rmp.scene import (TOP_VIEW, base_triangle, colorbar_image, colormap, field_values, inside_triangles,
+                       look_at_wxyz, map_mesh, map_texture, mechanism, project)
+from rmp.session import PlannerSession, unique_path
+
+
+@pytest.fixture(scope="module")
+def fmap():
+    return load_paper_map()
+
+
+@pytest.fixture()
+def session(fmap, tmp_path):
+    return PlannerSession(PAPER, fmap, load_estimator("first-order", PAPER, cicn=fmap.cicn), tmp_path / "out")
+
+
+def test_mechanism_links_have_the_link_lengths():
+    mech = mechanism(PAPER, (0.03, -0.02, 0.2))
+    assert mech.ok
+    np.testing.assert_allclose(np.linalg.norm(mech.B - mech.A, axis=1), PAPER.l1, atol=1e-12)
+    np.testing.assert_allclose(np.linalg.norm(mech.C - mech.B, axis=1), PAPER.l2, atol=1e-12)
+    seg = mech.link_segments()
+    side = np.linalg.norm(seg[6:, 1] - seg[6:, 0], axis=1)
+    np.testing.assert_allclose(side, math.sqrt(3) * PAPER.h, atol=1e-12)  # the platform triangle
+    np.testing.assert_allclose(np.linalg.norm(base_triangle(PAPER)[:, 1] - base_triangle(PAPER)[:, 0], axis=1),
+                               math.sqrt(3) * PAPER.a, atol=1e-12)
+    assert not mechanism(PAPER, (0.5, 0.5, 0.0)).ok
+
+
+@pytest.mark.parametrize("field", ["failure", "conditioning"])
+def test_map_mesh_covers_only_the_workspace_with_colormap_colors(fmap, field):
+    k = fmap.alpha_index(math.pi / 6)
+    mesh = map_mesh(fmap, k, field)
+    centroids = mesh.vertices[mesh.faces].mean(axis=1)
+    poses = np.column_stack([centroids[:, :2], np.full(len(centroids), fmap.alphas[k])])
+    # faces join workspace nodes; at 5 mm a face centroid may graze an edge, but never a hole's middle
+    assert in_workspace(PAPER, poses).mean() > 0.995
+    values, vmin, vmax = field_values(fmap, k, field)
+    node = np.array([np.argmin(np.abs(fmap.xy - v[:2]).sum(1)) for v in mesh.vertices[:50]])
+    np.testing.assert_array_equal(mesh.visual.vertex_colors[:50, :3], colormap(values[node], vmin, vmax))
+    tall = map_mesh(fmap, k, field, height=0.05)
+    np.testing.assert_allclose(tall.vertices[:, 2], 0.05 * values[np.unique(inside_triangles(fmap, k))] / vmax, atol=1e-12)
+
+
+def test_map_texture_colors_and_holes(fmap):
+    k = fmap.alpha_index(math.pi / 6)
+    img = map_texture(fmap, k, "failure")
+    x0, x1, y0, y1 = img.extent
+    h, w = img.values.shape
+
+    def pixel(x, y):
+        return int((y1 - y) / (y1 - y0) * h), int((x - x0) / (x1 - x0) * w)
+
+    # a hole centre and a corner draw nothing; the usable middle is drawn with the colormap's colour
+    for x, y in ((0.03, 0.21), (x0 + 0.002, y0 + 0.002)):
+        assert img.rgba[pixel(x, y)][3] == 0
+    r, c = pixel(0.0, 0.0)
+    assert img.rgba[r, c, 3] == 255
+    np.testing.assert_array_equal(img.rgba[r, c, :3], colormap([img.values[r, c]], 0, 1)[0])
+    assert abs(img.values[r, c] - fmap.p_f()[k][np.argmin(np.hypot(*fmap.xy.T))]) < 0.01
+    assert img.with_opacity(0.5)[r, c, 3] == 128
+
+
+def test_camera_helpers_project_like_a_pinhole():
+    wxyz = TOP_VIEW.wxyz
+    uv = project(np.array([TOP_VIEW.target, [0.1, 0.03, 0.0], [-0.01, 0.2, 0.0]]), TOP_VIEW.position, wxyz,
+                 TOP_VIEW.fov, 600, 400)
+    np.testing.assert_allclose(uv[0], [300, 200], atol=1e-9)
+    assert uv[1, 0] > 300 and abs(uv[1, 1] - 200) < 1e-9  # +x is to the right
+    assert uv[2, 1] < 200  # +y is up in the top view
+    f = 200 / math.tan(TOP_VIEW.fov / 2)
+    assert uv[1, 0] - 300 == pytest.approx(f * 0.11 / 1.0)
+    with pytest.raises(ValueError, match="parallel"):
+        look_at_wxyz((0, 0, 1), (0, 0, 0), up=(0, 0, 1))
+    assert colorbar_image("failure", 0.0, 1.0).shape == (80, 300, 3)
+
+
+def test_session_plans_in_the_background_once_and_exports(session):
+    session.update(settings=dict(max_generations=600))
+    assert session.problem() is None
+    assert session.start_plan()
+    assert not session.start_plan()  # no second run while one is running (or just finished starting)
+    r = session.wait(30)
+    assert r is not None and r.generations <= 600 and path_valid(PAPER, r.waypoints)
+    snap = session.snapshot()
+    assert len(snap.generations) >= 2 and np.all(np.diff(snap.generations) > 0)
+    assert np.all(np.diff(snap.best_cost) >= 0)
+    mc = session.verify(n_samples=4000)
+    assert mc.shape == (10,) and np.all((mc >= 0) & (mc <= 1))
+    a, b = session.export_json(), session.export_json()
+    assert a != b and a.exists() and b.exists()  # never overwritten
+    d = json.loads(a.read_text())
+    assert d["waypoints"] == r.waypoints.tolist() and len(d["p_f_mc"]) == 10
+    csv = session.export_trajectory()
+    assert csv.read_text().splitlines()[0].startswith("s,x,y,alpha,theta_1")
+
+
+def test_session_stop_is_prompt_and_keeps_the_best(session):
+    session.update(settings=dict(max_generations=5_000_000, stall_fraction=1.0))
+    assert session.start_plan()
+    time.sleep(0.4)
+    t = time.perf_counter()
+    assert session.stop(timeout=2.0)
+    assert time.perf_counter() - t < 0.5
+    r = session.result
+    assert r.stopped_by == "cancelled" and 0 < r.generations < 5_000_000 and path_valid(PAPER, r.waypoints)
+
+
+def test_session_explains_invalid_tasks(session):
+    session.update(start=(0.5, 0.5))
+    assert "outside the workspace" in session.problem()
+    assert session.endpoint_problem("start") == "outside the workspace"
+    assert not session.start_plan()
+    # a start inside the workspace with ICN between CICN and the Reliable CICN: fine for unreliable only
+    rng = np.random.default_rng(0)
+    p = np.column_stack([rng.uniform(-0.25, 0.25, (20000, 2)), np.full(20000, math.pi / 6)])
+    v = icn(PAPER, p)
+    x, y, _ = p[np.argmax((v > 0.1) & (v < session.reliable_cicn()))]
+    session.update(start=(x, y))
+    assert "Reliable CICN" in session.endpoint_problem("start")
+    session.update(strategy="unreliable")
+    assert session.endpoint_problem("start") is None and session.problem() is None
+
+
+def test_unique_path_never_reuses_a_name(tmp_path):
+    a = unique_path(tmp_path, "x", ".png")
+    a.write_text("1")
+    b = unique_path(tmp_path, "x", ".png")
+    assert b.name == "x-1.png" and a.read_text() == "1"
