@@ -2,7 +2,8 @@
 
     python app.py [--host 127.0.0.1] [--port 8080] [--estimator first-order|ann] [--out out]
     python app.py --headless --start X Y A --goal X Y A [--strategy reliable|unreliable] [--seed S]
-                  [--generations G] [--verify] --screenshot OUT.png [--json OUT.json] [--export-html OUT.html]
+                  [--generations G] [--population P] [--waypoints N] [--verify]
+                  --screenshot OUT.png [--json OUT.json] [--export-html OUT.html]
 
 This file only wires widgets to library calls: the session (task, planner thread, exports) is
 `rmp.session.PlannerSession`, the drawable geometry is `rmp.scene`, the browser driver `rmp.browser`.
@@ -449,7 +450,8 @@ def run_headless(args: argparse.Namespace) -> int:
         find_chromium(args.browser)  # fail before planning if there is no browser
     session = make_session(args.estimator, args.out)
     session.update(start=tuple(args.start[:2]), goal=tuple(args.goal[:2]), alpha=float(args.start[2]),
-                   strategy=args.strategy, seed=args.seed, settings=dict(max_generations=args.generations))
+                   strategy=args.strategy, seed=args.seed,
+                   settings=dict(max_generations=args.generations, population=args.population, waypoints=args.waypoints))
     if abs(args.start[2] - args.goal[2]) > 1e-12:
         raise InvalidTask(f"planning is at constant alpha (as in the paper): start alpha {args.start[2]:.6g} != "
                           f"goal alpha {args.goal[2]:.6g}")
@@ -540,6 +542,8 @@ def build_parser() -> OneLineParser:
     h.add_argument("--strategy", choices=("reliable", "unreliable"), default="reliable")
     h.add_argument("--seed", type=integer, default=0)
     h.add_argument("--generations", type=integer, default=15_000, help="g_max (default 15000)")
+    h.add_argument("--population", type=integer, default=120, help="p_ga (default 120)")
+    h.add_argument("--waypoints", type=integer, default=8, help="n_wp (default 8)")
     h.add_argument("--verify", action="store_true", help="Monte Carlo P_F at every point (into --json)")
     h.add_argument("--map", choices=("failure", "conditioning"), default="failure", help="map in the screenshot")
     h.add_argument("--screenshot", metavar="OUT.png", help="PNG of the 3D scene rendered by headless Chromium")

@@ -63,6 +63,20 @@ def test_plan_twice_does_not_start_a_second_run_and_stop_keeps_the_best(running_
     assert len(a.plot.data[0]) >= 2 and a.path.visible and not a.json_btn.disabled
 
 
+def test_convergence_streams_at_least_five_times_a_second(running_app):
+    a = running_app
+    _long_run(a)
+    pushes = []
+    push = a.push
+    a.push = lambda: (pushes.append(time.monotonic()), push())
+    assert a.plan()
+    time.sleep(1.5)
+    a.stop()
+    during = [t for t in pushes if t <= pushes[0] + 1.0]
+    assert len(during) >= 5
+    assert len(a.plot.data[0]) >= 5 and np.all(np.diff(a.plot.data[0]) > 0)
+
+
 def test_invalid_handle_disables_plan_and_says_why(running_app):
     a = running_app
     a.handles["goal"].position = (0.5, 0.5, rmp_app.Z_HANDLE)
@@ -197,6 +211,19 @@ def test_stop_in_the_browser_ends_the_run_promptly(running_app, page):
     assert _wait(lambda: not a.session.running, 5)
     assert time.monotonic() - t < 0.5
     assert _wait(lambda: a.session.result is not None) and a.session.result.stopped_by == "cancelled"
+
+
+@pytest.mark.e2e
+def test_screenshot_export_renders_through_the_client(running_app, page, tmp_path):
+    a = running_app
+    client = next(iter(a.server.get_clients().values()))
+    p1 = a.screenshot(client, width=400, height=300)
+    p2 = a.screenshot(client, width=400, height=300)
+    from PIL import Image
+
+    img = np.asarray(Image.open(p1).convert("RGB"))
+    assert img.shape == (300, 400, 3) and img.std() > 10
+    assert p1 != p2 and p1.parent == a.session.out_dir and str(p2.name) in a.export_msg.content
 
 
 @pytest.mark.e2e

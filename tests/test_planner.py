@@ -58,6 +58,17 @@ def test_first_order_inline_and_callback_paths_plan_alike(est):
     np.testing.assert_allclose(a.history, b.history, rtol=1e-12)
 
 
+@pytest.mark.parametrize("strategy", ["reliable", "unreliable"])
+def test_operators_keep_every_individual_valid(est, strategy):
+    """Crossover and mutation (here at p_m = 0.5, far above the paper's 5 %) never make an invalid path."""
+    s = GASettings(max_generations=800, population=20, p_mutation=0.5, stall_fraction=1.0)
+    r = plan(PAPER, est, *TASK1, strategy=strategy, reliable_cicn=0.1052, settings=s, seed=2)
+    assert r.population.shape == (20, 10, 3)
+    assert all(path_valid(PAPER, ind) for ind in r.population)
+    assert np.all(r.population[:, 0] == TASK1[0]) and np.all(r.population[:, -1] == TASK1[1])
+    assert len(np.unique(r.population.round(9), axis=0)) > 1  # mutation did move waypoints
+
+
 def test_hit_or_miss_agrees_with_dense_sampling():
     rng = np.random.default_rng(0)
     p0 = np.column_stack([rng.uniform(-0.25, 0.25, (3000, 2)), np.full(3000, math.pi / 6)])

@@ -59,20 +59,25 @@ class GASettings:
 
     def __post_init__(self) -> None:
         checks = [
-            (self.population >= 4 and int(self.population) == self.population, "population must be an integer >= 4"),
-            (self.waypoints >= 2 and int(self.waypoints) == self.waypoints, "waypoints must be an integer >= 2"),
-            (0.0 <= self.p_mutation <= 1.0, "p_mutation must lie in [0, 1]"),
+            (self.population >= 4 and int(self.population) == self.population, "population must be an integer >= 4",
+             self.population),
+            (self.waypoints >= 2 and int(self.waypoints) == self.waypoints, "waypoints must be an integer >= 2",
+             self.waypoints),
+            (0.0 <= self.p_mutation <= 1.0, "p_mutation must lie in [0, 1]", self.p_mutation),
             (self.max_generations >= 1 and int(self.max_generations) == self.max_generations,
-             "max_generations must be an integer >= 1"),
-            (0.0 < self.stall_fraction <= 1.0, "stall_fraction must lie in (0, 1]"),
-            (self.var_x > 0 and self.var_y > 0 and self.var_alpha >= 0, "mutation variances must be > 0 (alpha: >= 0)"),
-            (self.nu1 > 1 and self.nu2 >= 0, "penalties need nu1 > 1 and nu2 >= 0"),
-            (self.lambda_u > 0 and self.lambda_r > 0, "lambda_u and lambda_r must be > 0"),
-            (self.mutation_draw in ("waypoint", "individual"), "mutation_draw must be waypoint or individual"),
+             "max_generations must be an integer >= 1", self.max_generations),
+            (0.0 < self.stall_fraction <= 1.0, "stall_fraction must lie in (0, 1]", self.stall_fraction),
+            (self.var_x > 0 and self.var_y > 0 and self.var_alpha >= 0,
+             "mutation variances must be > 0 (alpha: >= 0)", (self.var_x, self.var_y, self.var_alpha)),
+            (self.nu1 > 1 and self.nu2 >= 0, "penalties need nu1 > 1 and nu2 >= 0", (self.nu1, self.nu2)),
+            (self.lambda_u > 0 and self.lambda_r > 0, "lambda_u and lambda_r must be > 0",
+             (self.lambda_u, self.lambda_r)),
+            (self.mutation_draw in ("waypoint", "individual"), "mutation_draw must be waypoint or individual",
+             self.mutation_draw),
         ]
-        for ok, msg in checks:
+        for ok, msg, value in checks:
             if not ok:
-                raise InvalidParameter(f"{msg}: got {asdict(self)}")
+                raise InvalidParameter(f"{msg}, got {value!r}")
 
     @property
     def mutation_std(self) -> np.ndarray:
@@ -110,6 +115,7 @@ class PlanResult:
     estimator: str
     elapsed_s: float
     settings: GASettings = field(default_factory=GASettings)
+    population: np.ndarray | None = field(default=None, repr=False)  # final (P, n_wp + 2, 3), not in to_dict
 
     @property
     def mean_icn(self) -> float:
@@ -296,4 +302,4 @@ def plan(m: Manipulator, estimator, start, goal, *, strategy: Strategy = "reliab
     return PlanResult(strategy=strategy, seed=seed, waypoints=wp[best].copy(), icn=icn[best].copy(), p_f=p6,
                       p_f_reliable=p7, cost=float(cost[best]), generations=g, stopped_by=stopped_by,
                       history=history[:g].copy(), cicn=cicn, reliable_cicn=reliable_cicn, estimator=estimator.name,
-                      elapsed_s=time.perf_counter() - t0, settings=s)
+                      elapsed_s=time.perf_counter() - t0, settings=s, population=wp.copy())
