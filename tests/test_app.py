@@ -217,6 +217,7 @@ def test_stop_in_the_browser_ends_the_run_promptly(running_app, page):
 def test_screenshot_export_renders_through_the_client(running_app, page, tmp_path):
     a = running_app
     client = next(iter(a.server.get_clients().values()))
+    page.wait_for_timeout(1500)  # as a user would: the scene has arrived and been drawn
     p1 = a.screenshot(client, width=400, height=300)
     p2 = a.screenshot(client, width=400, height=300)
     from PIL import Image
