@@ -159,6 +159,31 @@ def test_page_connects_and_canvas_renders(running_app, page):
 
 
 @pytest.mark.e2e
+def test_dragging_the_start_handle_moves_the_task_and_the_mechanism(running_app, page):
+    a = running_app
+    client = next(iter(a.server.get_clients().values()))
+    cam = client.camera
+    box = page.locator("canvas").first.bounding_box()
+    h = a.handles["start"]
+    p0 = np.array(h.position)
+    # grab the gizmo's x arrow (it points along +x from the handle) and pull it to the right
+    u, v = project(np.array([p0 + [0.045, 0.0, 0.0]]), cam.position, cam.wxyz, cam.fov, box["width"], box["height"])[0]
+    page.mouse.move(box["x"] + u, box["y"] + v)
+    page.mouse.down()
+    for k in range(1, 11):
+        page.mouse.move(box["x"] + u + 6 * k, box["y"] + v, steps=2)
+        page.wait_for_timeout(30)
+    page.mouse.up()
+    assert _wait(lambda: a.session.task.start[0] > p0[0] + 0.02, 5)
+    x, y = a.session.task.start
+    assert y == pytest.approx(p0[1], abs=1e-9)  # restricted to the arrow's axis, in the plane
+    assert h.position[2] == pytest.approx(p0[2])
+    platform = a.joints.points[6:9, :2].astype(float).mean(0)  # C_1..C_3 surround the platform centre
+    assert np.allclose(platform, (x, y), atol=1e-3)
+    assert np.allclose(a.start_in.value, (round(x, 4), round(y, 4)))
+
+
+@pytest.mark.e2e
 def test_map_colors_match_the_colormap(running_app, page):
     a = running_app
     for node in [*a.links, a.joints, *a.handles.values()]:
