@@ -22,6 +22,7 @@ import numpy as np
 
 from rmp.cli import OneLineParser, integer, number, protect_negative
 from rmp.errors import InvalidParameter, InvalidTask, RmpError
+from rmp.scene import over_white
 
 Z_MAP, Z_ROBOT, Z_PATH, Z_HANDLE = 0.0, 0.003, 0.006, 0.009
 GREEN, RED, ORANGE, BLUE, GREY = (40, 180, 60), (220, 30, 30), (240, 140, 20), (40, 70, 160), (110, 110, 120)
@@ -382,17 +383,9 @@ class App:
 
     def screenshot(self, client, width: int = 1200, height: int = 800) -> Path:
         img = client.get_render(height=height, width=width, transport_format="png")
-        p = self.session.export_png(_on_white(img))
+        p = self.session.export_png(over_white(img))
         self.export_msg.content = f"Wrote `{p}`"
         return p
-
-
-def _on_white(rgba: np.ndarray) -> np.ndarray:
-    """Composite a render's transparent background over white, (H, W, 3) uint8."""
-    if rgba.shape[-1] == 3:
-        return rgba
-    a = rgba[..., 3:4].astype(float) / 255.0
-    return (rgba[..., :3] * a + 255.0 * (1.0 - a)).round().astype(np.uint8)
 
 
 def make_session(estimator: str, out_dir: str):
@@ -429,7 +422,7 @@ def render_view(server, page, view, width: int, height: int) -> np.ndarray:
     page.wait_for_timeout(1500)  # let textures and meshes arrive and draw
     img = client.get_render(height=height, width=width, wxyz=view.wxyz, position=view.position, fov=view.fov,
                             transport_format="png", timeout=60)
-    return _on_white(img)
+    return over_white(img)
 
 
 def run_headless(args: argparse.Namespace) -> int:

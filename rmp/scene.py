@@ -214,3 +214,11 @@ class View:
 
 
 TOP_VIEW = View(position=(-0.01, 0.03, 1.0), target=(-0.01, 0.03, 0.0))  # the whole workspace, +y up
+
+
+def over_white(rgba: np.ndarray) -> np.ndarray:
+    """Composite an RGBA render (transparent background) over white: (H, W, 3) uint8."""
+    if rgba.shape[-1] == 3:
+        return rgba
+    a = rgba[..., 3:4].astype(float) / 255.0
+    return (rgba[..., :3] * a + 255.0 * (1.0 - a)).round().astype(np.uint8)

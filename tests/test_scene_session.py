@@ -133,6 +133,13 @@ def test_session_explains_invalid_tasks(session):
     assert session.endpoint_problem("start") is None and session.problem() is None
 
 
+def test_over_white_composites_alpha():
+    from rmp.scene import over_white
+
+    px = np.array([[[0, 0, 0, 0], [0, 0, 0, 255], [200, 100, 0, 128]]], np.uint8)
+    np.testing.assert_array_equal(over_white(px)[0], [[255, 255, 255], [0, 0, 0], [227, 177, 127]])
+
+
 def test_unique_path_never_reuses_a_name(tmp_path):
     a = unique_path(tmp_path, "x", ".png")
     a.write_text("1")
