@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rmp.cli import OneLineParser, integer, number, protect_negative
+from rmp.cli import OneLineParser, add_task_args, integer, protect_negative
 from rmp.errors import InvalidParameter, InvalidTask, RmpError
 from rmp.scene import over_white
 
@@ -66,7 +66,7 @@ class App:
                                         point_shape="circle", point_shading="flat")
         self.map_flat = s.add_image("/map/flat", np.zeros((2, 2, 4), np.uint8), 0.1, 0.1, position=(0, 0, Z_MAP),
                                     cast_shadow=False, receive_shadow=False)
-        self.map_height = None
+        self.map_height, self._height_key = None, None
         self.path = s.add_line_segments("/plan/path", np.zeros((1, 2, 3)), RED, thickness=0.004, visible=False)
         self.waypoints = s.add_point_cloud("/plan/waypoints", np.zeros((1, 3)), GREEN, point_size=0.013,
                                            point_shape="circle", point_shading="flat", visible=False)
@@ -92,8 +92,7 @@ class App:
         return np.array([(20, 20, 20)] * 3 + [BLUE] * 3 + [ORANGE] * 3, np.uint8)
 
     def _joints(self, mech) -> np.ndarray:
-        B = np.where(mech.reachable[:, None], mech.B, mech.A)
-        return self._z(np.concatenate([mech.A, B, mech.C]), Z_ROBOT + 0.001)
+        return self._z(mech.joints(), Z_ROBOT + 0.001)
 
     def draw_mechanism(self, pose) -> None:
         mech = self.scene.mechanism(self.m, pose)
@@ -113,21 +112,24 @@ class App:
         """Show the selected field at the task's alpha (exact colours: an unlit texture), or the height field."""
         k = self.fmap.alpha_index(self.session.task.alpha)
         field = self.field.value
-        img = self._texture(k, field)
+        _, vmin, vmax = self.fmap.display_field(k, field)
         show = self.map_visible.value
         with self.server.atomic():
             if self.height.value:
-                if self.map_height is not None:
-                    self.map_height.remove()
-                mesh = self.scene.map_mesh(self.fmap, k, field, height=HEIGHT)
-                self.map_height = self.server.scene.add_mesh_trimesh("/map/height", mesh, position=(0, 0, Z_MAP),
-                                                                     cast_shadow=False, receive_shadow=False)
+                if self._height_key != (k, field):  # a new mesh only when alpha or the field changed
+                    if self.map_height is not None:
+                        self.map_height.remove()
+                    mesh = self.scene.map_mesh(self.fmap, k, field, height=HEIGHT)
+                    self.map_height = self.server.scene.add_mesh_trimesh(
+                        "/map/height", mesh, position=(0, 0, Z_MAP), cast_shadow=False, receive_shadow=False)
+                    self._height_key = (k, field)
                 self.map_height.visible = show
                 self.map_flat.visible = False
             else:
                 if self.map_height is not None:
                     self.map_height.remove()
-                    self.map_height = None
+                    self.map_height, self._height_key = None, None
+                img = self._texture(k, field)
                 self.map_flat.image = img.with_opacity(self.opacity.value)[::-1]  # viser: row 0 at -y
                 self.map_flat.render_width, self.map_flat.render_height = img.size_m
                 self.map_flat.position = (*img.center, Z_MAP)
@@ -139,7 +141,7 @@ class App:
             for h in self.handles.values():
                 h.position = (*h.position[:2], Z_HANDLE + lift)
         self.opacity.disabled = self.height.value  # opacity applies to the flat map
-        self.legend.image = self.scene.colorbar_image(field, img.vmin, round(img.vmax, 4))
+        self.legend.image = self.scene.colorbar_image(field, vmin, round(vmax, 4))
         self.legend_note.content = (
             f"*{self.scene.FIELDS[field]} at alpha = {np.degrees(self.fmap.alphas[k]):.0f} deg; holes and the "
             "outside are not drawn.* " + ("*The height field is shaded: its colours only approximate the legend; "
@@ -264,7 +266,7 @@ class App:
     def refresh_task(self) -> None:
         """Endpoint colours, thresholds text, and whether Plan is enabled (and why not)."""
         s = self.session
-        label = "Reliable CICN" if s.task.strategy == "reliable" else "CICN"
+        _, label = s.threshold()
         self.thresholds.content = (f"CICN = {s.fmap.cicn:g}; Reliable CICN = {s.reliable_cicn():.4f} (from the map, "
                                    f"alpha = {np.degrees(s.task.alpha):.0f} deg). Threshold in use: {label}.")
         for name in ("start", "goal"):
@@ -327,6 +329,7 @@ class App:
             self.refresh_task()
             return
         self.draw_path(result.waypoints)
+        self.plot.data = (np.arange(1.0, len(result.history) + 1), result.history)  # every generation
         self.progress.value = 100.0  # finished (by max_generations, stall or Stop: the status says which)
         self.status.content = (f"Done: {result.generations:,} generations ({result.stopped_by.replace('_', ' ')}), "
                                f"{result.elapsed_s:.2f} s. Mean ICN {result.mean_icn:.4f}, mean P_F "
@@ -431,6 +434,7 @@ def run_headless(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     from rmp.browser import HeadlessPage, find_chromium
+    from rmp.planner import validate_task
     from rmp.scene import TOP_VIEW
 
     outputs = [Path(p) for p in (args.screenshot, args.json, args.export_html) if p]
@@ -445,15 +449,9 @@ def run_headless(args: argparse.Namespace) -> int:
     session.update(start=tuple(args.start[:2]), goal=tuple(args.goal[:2]), alpha=float(args.start[2]),
                    strategy=args.strategy, seed=args.seed,
                    settings=dict(max_generations=args.generations, population=args.population, waypoints=args.waypoints))
-    if abs(args.start[2] - args.goal[2]) > 1e-12:
-        raise InvalidTask(f"planning is at constant alpha (as in the paper): start alpha {args.start[2]:.6g} != "
-                          f"goal alpha {args.goal[2]:.6g}")
-    if np.min(np.abs(session.fmap.alphas - args.start[2])) > 1e-9:
-        raise InvalidParameter(f"alpha {args.start[2]:.6g} rad has no map to draw; the shipped map has "
-                               f"{', '.join(f'{a:.6g}' for a in session.fmap.alphas)} rad")
-    problem = session.problem()
-    if problem:
-        raise InvalidTask(problem)
+    validate_task(session.m, session.estimator, args.start, args.goal, args.strategy, session.fmap.cicn,
+                  session.reliable_cicn(args.start[2]))  # the planner's own check, on both poses as given
+    session.fmap.alpha_index(args.start[2])  # and the scene needs a map at this alpha
     server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
     try:
         app = App(server, session)
@@ -504,10 +502,7 @@ def run_headless(args: argparse.Namespace) -> int:
 def serve(args: argparse.Namespace) -> int:
     import viser
 
-    from rmp.warmup import warm_up
-
     session = make_session(args.estimator, args.out)
-    threading.Thread(target=warm_up, daemon=True, name="rmp-warmup").start()  # no-op once the kernels are cached
     server = viser.ViserServer(host=args.host, port=args.port, verbose=False)
     App(server, session)
     if server.get_port() != args.port:
@@ -530,13 +525,7 @@ def build_parser() -> OneLineParser:
     p.add_argument("--out", default="out", help="folder for exports (default out/)")
     h = p.add_argument_group("headless scripted mode")
     h.add_argument("--headless", action="store_true", help="plan without a GUI and write the outputs below")
-    h.add_argument("--start", nargs=3, type=number, metavar=("X", "Y", "A"))
-    h.add_argument("--goal", nargs=3, type=number, metavar=("X", "Y", "A"))
-    h.add_argument("--strategy", choices=("reliable", "unreliable"), default="reliable")
-    h.add_argument("--seed", type=integer, default=0)
-    h.add_argument("--generations", type=integer, default=15_000, help="g_max (default 15000)")
-    h.add_argument("--population", type=integer, default=120, help="p_ga (default 120)")
-    h.add_argument("--waypoints", type=integer, default=8, help="n_wp (default 8)")
+    add_task_args(h, required=False)  # the same task arguments as `rmp plan`
     h.add_argument("--verify", action="store_true", help="Monte Carlo P_F at every point (into --json)")
     h.add_argument("--map", choices=("failure", "conditioning"), default="failure", help="map in the screenshot")
     h.add_argument("--screenshot", metavar="OUT.png", help="PNG of the 3D scene rendered by headless Chromium")

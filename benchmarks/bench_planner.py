@@ -32,15 +32,11 @@ def naive_generations(est, wp, rcicn, generations: int, seed: int = 0) -> float:
     """Run the reliable GA loop in numpy on population wp (P, n + 2, 3); returns seconds per generation."""
     rng = np.random.default_rng(seed)
     s = GASettings()
-    l1, l2 = np.asarray(PAPER.l1)[None], np.asarray(PAPER.l2)[None]
-    from rmp.kernels import icn_samples_numba
-
-    def icn_of(p):
-        return icn_samples_numba(PAPER, p, l1, l2)[:, 0]
+    from rmp.kernels import nominal_icn
 
     P, m, _ = wp.shape
     n = m - 2
-    icn = icn_of(wp.reshape(-1, 3)).reshape(P, m)
+    icn = nominal_icn(PAPER, wp.reshape(-1, 3)).reshape(P, m)
     pb = p_bar_f(est, wp.reshape(-1, 3), icn.ravel(), rcicn).reshape(P, m)
     cost = cost_reliable(wp, icn, pb, reliable_cicn=rcicn)
     std = s.mutation_std
@@ -63,7 +59,7 @@ def naive_generations(est, wp, rcicn, generations: int, seed: int = 0) -> float:
                 ok = segments_valid(PAPER, cw[w, j - 1], cand) & segments_valid(PAPER, cand, cw[w, j + 1])
                 if ok.any():
                     cw[w, j] = cand[int(np.argmax(ok))]
-                    ci[w, j] = icn_of(cw[w, j][None])[0]
+                    ci[w, j] = nominal_icn(PAPER, cw[w, j][None])[0]
                     cp[w, j] = p_bar_f(est, cw[w, j][None], ci[w, j][None], rcicn)[0]
                     break
         worst = np.argpartition(cost, 1)[:2]

@@ -432,15 +432,20 @@ def cmd_plan(args: argparse.Namespace) -> int:
     return 0
 
 
-def _register_plan(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("plan", help="plan a reliable or unreliable path (headless)")
-    p.add_argument("--start", nargs=3, type=number, required=True, metavar=("X", "Y", "A"))
-    p.add_argument("--goal", nargs=3, type=number, required=True, metavar=("X", "Y", "A"))
+def add_task_args(p, *, required: bool = True) -> None:
+    """The planning task's arguments, shared by `rmp plan` and `app.py --headless`."""
+    p.add_argument("--start", nargs=3, type=number, required=required, metavar=("X", "Y", "A"))
+    p.add_argument("--goal", nargs=3, type=number, required=required, metavar=("X", "Y", "A"))
     p.add_argument("--strategy", choices=("reliable", "unreliable"), default="reliable")
     p.add_argument("--seed", type=integer, default=0)
     p.add_argument("--generations", type=integer, default=15_000, help="g_max (default 15000)")
     p.add_argument("--population", type=integer, default=120, help="p_ga (default 120)")
     p.add_argument("--waypoints", type=integer, default=8, help="n_wp (default 8)")
+
+
+def _register_plan(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("plan", help="plan a reliable or unreliable path (headless)")
+    add_task_args(p)
     p.add_argument("--estimator", default="first-order", help="first-order (default) or ann")
     p.add_argument("--verify", action="store_true", help="Monte Carlo P_F (n_s = 40000) at every point")
     p.add_argument("--json", metavar="PATH")
@@ -464,7 +469,7 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     from rmp.manipulator import PAPER
     from rmp.planner import GASettings
     from rmp.reliable_cicn import reliable_cicn_at
-    from rmp.reproduce import TASKS, report_files, run_all, write_report
+    from rmp.reproduce import TASKS, findings, report_files, run_all, write_report
 
     if args.seeds < 1:
         raise InvalidParameter(f"--seeds must be >= 1, got {args.seeds}")
@@ -484,10 +489,8 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     meta = {"seeds": args.seeds, "estimator": est.name, "settings": asdict(settings), "mc_samples": 40_000,
             "cicn": fmap.cicn, "reliable_cicn": reliable_cicn_at(fmap, TASKS["task1"][0][2]),
             "version": __version__}
-    written = write_report(runs, fmap, args.out, meta)
-    from rmp.reproduce import findings, summarize
-
-    for line in findings(summarize(runs)):
+    written, summary = write_report(runs, fmap, args.out, meta)
+    for line in findings(summary):
         print(line)
     for p in written:
         print(f"wrote {p}")

@@ -213,6 +213,11 @@ def icn_samples_numba(m: Manipulator, poses: np.ndarray, l1: np.ndarray, l2: np.
     return out
 
 
+def nominal_icn(m: Manipulator, poses: np.ndarray) -> np.ndarray:
+    """ICN at the nominal link lengths, (N,): the fast equivalent of `rmp.manipulator.icn`."""
+    return icn_samples_numba(m, poses, np.asarray(m.l1)[None], np.asarray(m.l2)[None])[:, 0]
+
+
 def icn_stats_numba(m: Manipulator, poses: np.ndarray, l1: np.ndarray, l2: np.ndarray,
                     cicn: float, shift: np.ndarray) -> np.ndarray:
     """Counts and shifted moments per pose, (N, 5); see `_icn_stats`."""
@@ -284,19 +289,3 @@ def delta_one(t, k, inv2l1, l1, modes, h_lc, second):  # pragma: no cover - comp
             g = 0.0
         var += g * g
     return f0, f0 + (shift if second else 0.0), math.sqrt(var)
-
-
-@nb.njit(parallel=True, cache=True, fastmath=_FM)
-def _delta_moments(terms, k, inv2l1, l1, modes, h_lc, second, out):  # pragma: no cover - compiled
-    """out[i] = (ICN, mean, std) per pose; see `delta_one`."""
-    for i in nb.prange(terms.shape[0]):
-        out[i, 0], out[i, 1], out[i, 2] = delta_one(terms[i], k, inv2l1, l1, modes, h_lc, second)
-
-
-def delta_moments_numba(m: Manipulator, poses: np.ndarray, l1: np.ndarray, l2: np.ndarray,
-                        second_order_mean: bool, terms: np.ndarray | None = None) -> np.ndarray:
-    """(N, 3): nominal ICN, delta-method mean and std of ICN_e; l1, l2 are the 13 link sets (13, 3)."""
-    out = np.empty((poses.shape[0], 3))
-    _delta_moments(pose_terms(m, poses) if terms is None else terms, *sample_terms(l1, l2), np.asarray(m.modes, float), m.h / m.lc,
-                   bool(second_order_mean), out)
-    return out

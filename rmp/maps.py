@@ -88,7 +88,25 @@ class FailureMap:
         return k
 
     def triangles(self) -> np.ndarray:
-        return triangles(self.ij)
+        """Lattice triangles (T, 3) over all nodes (computed once)."""
+        if "_triangles" not in self.__dict__:
+            self.__dict__["_triangles"] = triangles(self.ij)
+        return self.__dict__["_triangles"]
+
+    def inside_triangles(self, k: int) -> np.ndarray:
+        """Lattice triangles (T, 3) whose three nodes are in the workspace at alpha index k."""
+        tri = self.triangles()
+        return tri[self.in_workspace[k][tri].all(axis=1)]
+
+    def display_field(self, k: int, name: str) -> tuple[np.ndarray, float, float]:
+        """What a map figure shows at alpha index k: "failure" (P_bar_F, eq. 6) or "conditioning" (ICN), as
+        per-node values (M,) and their colour range (vmin, vmax)."""
+        if name == "failure":
+            return self.p_f()[k], 0.0, 1.0
+        if name == "conditioning":
+            v = self.icn[k]
+            return v, 0.0, float(v.max())
+        raise InvalidParameter(f"map field must be failure or conditioning, got {name!r}")
 
     def check_matches(self, m: Manipulator, u: LinkUncertainty = PAPER_UNCERTAINTY) -> None:
         """Raise AssetError if the map was made for another manipulator or uncertainty model."""

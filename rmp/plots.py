@@ -15,18 +15,15 @@ from rmp.maps import FailureMap  # noqa: E402
 
 
 def _triangulation(fmap: FailureMap, k: int) -> Triangulation:
-    tri = fmap.triangles()
-    inside = fmap.in_workspace[k]
-    mask = ~inside[tri].all(axis=1)  # holes and outside stay white
-    return Triangulation(fmap.xy[:, 0], fmap.xy[:, 1], tri, mask=mask)
+    """Triangles inside the workspace only: holes and the outside stay white."""
+    return Triangulation(fmap.xy[:, 0], fmap.xy[:, 1], fmap.inside_triangles(k))
 
 
 def draw_map(ax, fmap: FailureMap, k: int, kind: str, path: np.ndarray | None = None):
     """Draw the failure ('failure': P_bar_F, eq. 6) or conditioning ('conditioning': ICN) map of alpha k."""
-    values = fmap.p_f()[k] if kind == "failure" else fmap.icn[k]
+    values, vmin, vmax = fmap.display_field(k, kind)
     label = r"$\bar P_F$ (eq. 6)" if kind == "failure" else "ICN"
-    art = ax.tripcolor(_triangulation(fmap, k), values, shading="gouraud", cmap="viridis",
-                       vmin=0, vmax=1 if kind == "failure" else float(fmap.icn[k].max()))
+    art = ax.tripcolor(_triangulation(fmap, k), values, shading="gouraud", cmap="viridis", vmin=vmin, vmax=vmax)
     if path is not None:
         ax.plot(path[:, 0], path[:, 1], "-", color="red", lw=2)
         ax.plot(path[1:-1, 0], path[1:-1, 1], "o", color="lime", mec="k", ms=6)

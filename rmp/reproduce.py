@@ -223,8 +223,9 @@ def report_files(out_dir: str | Path, tasks=TASKS, strategies=STRATEGIES) -> lis
         out_dir / f"{t}_{s}.png" for t in tasks for s in strategies]
 
 
-def write_report(runs: list[Run], fmap: FailureMap, out_dir: str | Path, meta: dict) -> list[Path]:
-    """report.md, report.json, summary.png and one Figs. 6-9 style figure (median seed) per task/strategy."""
+def write_report(runs: list[Run], fmap: FailureMap, out_dir: str | Path, meta: dict) -> tuple[list[Path], dict]:
+    """report.md, report.json, summary.png and one Figs. 6-9 style figure (median seed) per task/strategy;
+    returns the files written and the summary."""
     from rmp.plots import plot_plan
 
     out_dir = Path(out_dir)
@@ -242,4 +243,4 @@ def write_report(runs: list[Run], fmap: FailureMap, out_dir: str | Path, meta: d
                     for r in runs]}
     (out_dir / "report.json").write_text(json.dumps(doc, indent=2))
     (out_dir / "report.md").write_text(markdown(summary, meta))
-    return [out_dir / "report.md", out_dir / "report.json"] + written
+    return [out_dir / "report.md", out_dir / "report.json"] + written, summary

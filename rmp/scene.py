@@ -29,25 +29,32 @@ CMAP = "viridis"
 
 @dataclass(frozen=True)
 class Mechanism:
-    """Joint positions (3, 2) [m] of each kind, the platform centre (2,) and whether every chain closes."""
+    """Joint positions (3, 2) [m] of each kind and whether each chain closes."""
 
     A: np.ndarray
     B: np.ndarray
     C: np.ndarray
-    center: np.ndarray
     reachable: np.ndarray  # (3,) bool
 
     @property
     def ok(self) -> bool:
         return bool(self.reachable.all())
 
+    @property
+    def drawn_B(self) -> np.ndarray:
+        """B_i where chain i closes; A_i where it cannot (its links then collapse onto the base joint)."""
+        return np.where(self.reachable[:, None], self.B, self.A)
+
+    def joints(self) -> np.ndarray:
+        """(9, 2): A_1..A_3, B_1..B_3 (as drawn), C_1..C_3."""
+        return np.concatenate([self.A, self.drawn_B, self.C])
+
     def link_segments(self) -> np.ndarray:
-        """(9, 2, 2): proximal links A-B, distal links B-C, platform edges C-C (unreachable chains: A-C dashed
-        is not drawn; their proximal and distal links collapse onto A)."""
-        B = np.where(self.reachable[:, None], self.B, self.A)
-        C_draw = np.where(self.reachable[:, None], self.C, self.A)
+        """(9, 2, 2): proximal links A-B, distal links B-C, platform edges C-C. A chain that cannot close is
+        drawn as collapsed onto A_i, so it shows as missing."""
+        B = self.drawn_B
         prox = np.stack([self.A, B], axis=1)
-        dist = np.stack([B, C_draw], axis=1)
+        dist = np.stack([B, np.where(self.reachable[:, None], self.C, self.A)], axis=1)
         plat = np.stack([self.C, np.roll(self.C, -1, axis=0)], axis=1)
         return np.concatenate([prox, dist, plat])
 
@@ -55,22 +62,12 @@ class Mechanism:
 def mechanism(m: Manipulator, pose) -> Mechanism:
     """The mechanism at one pose (x, y, alpha)."""
     ik = inverse_kinematics(m, np.asarray(pose, float)[None])
-    return Mechanism(A=ik.A[0], B=ik.B[0], C=ik.C[0], center=np.asarray(pose[:2], float), reachable=ik.reachable[0])
+    return Mechanism(A=ik.A[0], B=ik.B[0], C=ik.C[0], reachable=ik.reachable[0])
 
 
 def base_triangle(m: Manipulator) -> np.ndarray:
     """(3, 2, 2) edges of the fixed base triangle A_1 A_2 A_3."""
     return np.stack([m.base, np.roll(m.base, -1, axis=0)], axis=1)
-
-
-def field_values(fmap: FailureMap, k: int, field: str) -> tuple[np.ndarray, float, float]:
-    """Per-node values of a map field at alpha index k and its colour range (vmin, vmax)."""
-    if field == "failure":
-        return fmap.p_f()[k], 0.0, 1.0
-    if field == "conditioning":
-        v = fmap.icn[k]
-        return v, 0.0, float(v.max())
-    raise InvalidParameter(f"map field must be one of {sorted(FIELDS)}, got {field!r}")
 
 
 def colormap(values: np.ndarray, vmin: float, vmax: float, name: str = CMAP) -> np.ndarray:
@@ -82,10 +79,11 @@ def colormap(values: np.ndarray, vmin: float, vmax: float, name: str = CMAP) -> 
     return lut[np.round(t * 255).astype(int)]
 
 
-def inside_triangles(fmap: FailureMap, k: int) -> np.ndarray:
-    """Lattice triangles (T, 3) whose three nodes are in the workspace at alpha index k."""
-    tri = fmap.triangles()
-    return tri[fmap.in_workspace[k][tri].all(axis=1)]
+def _mesh_topology(fmap: FailureMap, k: int) -> tuple[np.ndarray, np.ndarray]:
+    """(nodes used (U,), faces (T, 3) indexing into them) of the map mesh at alpha index k."""
+    tri = fmap.inside_triangles(k)
+    used, faces = np.unique(tri, return_inverse=True)
+    return used, faces.reshape(tri.shape)
 
 
 def map_mesh(fmap: FailureMap, k: int, field: str, *, height: float = 0.0) -> trimesh.Trimesh:
@@ -93,15 +91,12 @@ def map_mesh(fmap: FailureMap, k: int, field: str, *, height: float = 0.0) -> tr
 
     Holes and the outside have no faces. height = 0 gives a flat map; > 0 a height field.
     """
-    values, vmin, vmax = field_values(fmap, k, field)
-    tri = inside_triangles(fmap, k)
-    used = np.unique(tri)
-    remap = np.full(len(fmap.xy), -1)
-    remap[used] = np.arange(len(used))
+    values, vmin, vmax = fmap.display_field(k, field)
+    used, faces = _mesh_topology(fmap, k)
     z = height * values[used] / max(vmax, 1e-300)
     verts = np.column_stack([fmap.xy[used], z])
     rgba = np.column_stack([colormap(values[used], vmin, vmax), np.full(len(used), 255, np.uint8)])
-    return trimesh.Trimesh(verts, remap[tri], vertex_colors=rgba, process=False)
+    return trimesh.Trimesh(verts, faces, vertex_colors=rgba, process=False)
 
 
 @dataclass(frozen=True)
@@ -132,16 +127,16 @@ def map_texture(fmap: FailureMap, k: int, field: str, *, pixel: float = 0.001) -
     """Rasterize `map_mesh` (flat) at `pixel` metres: linear interpolation on its triangles, colormapped."""
     from matplotlib.tri import LinearTriInterpolator, Triangulation
 
-    values, vmin, vmax = field_values(fmap, k, field)
-    mesh = map_mesh(fmap, k, field)
-    xy = mesh.vertices[:, :2]
-    node = values[np.unique(inside_triangles(fmap, k))]  # the mesh's vertex order
+    values, vmin, vmax = fmap.display_field(k, field)
+    used, faces = _mesh_topology(fmap, k)  # the flat map_mesh's vertices and faces
+    xy = fmap.xy[used]
+    node = values[used]
     lo, hi = xy.min(0) - pixel, xy.max(0) + pixel
     nx, ny = int(np.ceil((hi[0] - lo[0]) / pixel)), int(np.ceil((hi[1] - lo[1]) / pixel))
     xs = lo[0] + (np.arange(nx) + 0.5) * pixel
     ys = lo[1] + (np.arange(ny) + 0.5) * pixel
     gx, gy = np.meshgrid(xs, ys[::-1])  # row 0 at the top
-    interp = LinearTriInterpolator(Triangulation(xy[:, 0], xy[:, 1], mesh.faces), node)
+    interp = LinearTriInterpolator(Triangulation(xy[:, 0], xy[:, 1], faces), node)
     v = np.ma.filled(interp(gx, gy), np.nan)
     rgba = np.zeros((ny, nx, 4), np.uint8)
     inside = np.isfinite(v)

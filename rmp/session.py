@@ -21,7 +21,7 @@ from rmp.errors import RmpError
 from rmp.manipulator import Manipulator
 from rmp.maps import FailureMap
 from rmp.planner import GASettings, PlanResult, Progress, plan
-from rmp.planner.ga import Strategy, validate_task
+from rmp.planner.ga import Strategy, endpoint_problem, threshold_for, validate_task
 from rmp.reliable_cicn import reliable_cicn_at
 
 
@@ -85,28 +85,19 @@ class PlannerSession:
             self._rc_cache[a] = reliable_cicn_at(self.fmap, a)
         return self._rc_cache[a]
 
-    def threshold(self) -> float:
-        return self.reliable_cicn() if self.task.strategy == "reliable" else self.fmap.cicn
+    def threshold(self) -> tuple[float, str]:
+        """The ICN threshold of the task's strategy and its name ("CICN" or "Reliable CICN")."""
+        return threshold_for(self.task.strategy, self.fmap.cicn, self.reliable_cicn())
 
     def update(self, **changes) -> None:
-        """Change task fields (start, goal, alpha, strategy, seed, settings); ignored while planning."""
+        """Change task fields (start, goal, alpha, strategy, seed, settings); a running plan keeps its own copy."""
         if "settings" in changes and isinstance(changes["settings"], dict):
             changes["settings"] = replace(self.task.settings, **changes["settings"])
         self.task = replace(self.task, **changes)
 
     def endpoint_problem(self, name: str) -> str | None:
         """Why the start or the goal alone is unusable for the strategy ("outside the workspace", low ICN)."""
-        from rmp.manipulator import icn
-
-        pose = self.task.poses()[0 if name == "start" else 1]
-        v = float(icn(self.m, pose[None])[0])
-        if v <= 0:
-            return "outside the workspace"
-        thr = self.threshold()
-        if v <= thr:
-            label = "Reliable CICN" if self.task.strategy == "reliable" else "CICN"
-            return f"ICN {v:.3f} <= {label} {thr:.4f}"
-        return None
+        return endpoint_problem(self.m, self.task.poses()[0 if name == "start" else 1], *self.threshold())
 
     def problem(self) -> str | None:
         """Why the current task cannot be planned (one line), or None."""
@@ -154,7 +145,7 @@ class PlannerSession:
         try:
             result = plan(self.m, self.estimator, start, goal, strategy=task.strategy, cicn=self.fmap.cicn,
                           reliable_cicn=self.reliable_cicn(task.alpha), settings=task.settings, seed=task.seed,
-                          on_progress=progress, report_every=25, cancel=self._cancel)
+                          on_progress=progress, report_every=250, cancel=self._cancel)
         except RmpError as exc:
             error = str(exc)
         with self._lock:

@@ -2,7 +2,7 @@
 
     python -m rmp.warmup
 
-`scripts/setup.sh` runs it; the app also runs it in the background at start (a no-op once cached).
+`scripts/setup.sh` runs it, so the app and the CLI start with compiled kernels.
 """
 
 from __future__ import annotations

@@ -10,8 +10,8 @@ import pytest
 from rmp.assets import load_estimator, load_paper_map
 from rmp.manipulator import PAPER, icn, in_workspace
 from rmp.planner import GASettings, path_valid
-from rmp.scene import (TOP_VIEW, base_triangle, colorbar_image, colormap, field_values, inside_triangles,
-                       look_at_wxyz, map_mesh, map_texture, mechanism, project)
+from rmp.scene import (TOP_VIEW, base_triangle, colorbar_image, colormap, look_at_wxyz, map_mesh, map_texture,
+                       mechanism, project)
 from rmp.session import PlannerSession, unique_path
 
 
@@ -46,11 +46,11 @@ def test_map_mesh_covers_only_the_workspace_with_colormap_colors(fmap, field):
     poses = np.column_stack([centroids[:, :2], np.full(len(centroids), fmap.alphas[k])])
     # faces join workspace nodes; at 5 mm a face centroid may graze an edge, but never a hole's middle
     assert in_workspace(PAPER, poses).mean() > 0.995
-    values, vmin, vmax = field_values(fmap, k, field)
+    values, vmin, vmax = fmap.display_field(k, field)
     node = np.array([np.argmin(np.abs(fmap.xy - v[:2]).sum(1)) for v in mesh.vertices[:50]])
     np.testing.assert_array_equal(mesh.visual.vertex_colors[:50, :3], colormap(values[node], vmin, vmax))
     tall = map_mesh(fmap, k, field, height=0.05)
-    np.testing.assert_allclose(tall.vertices[:, 2], 0.05 * values[np.unique(inside_triangles(fmap, k))] / vmax, atol=1e-12)
+    np.testing.assert_allclose(tall.vertices[:, 2], 0.05 * values[np.unique(fmap.inside_triangles(k))] / vmax, atol=1e-12)
 
 
 def test_map_texture_colors_and_holes(fmap):

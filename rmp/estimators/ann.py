@@ -19,7 +19,7 @@ import torch
 from torch import nn
 
 from rmp.errors import AssetError
-from rmp.kernels import icn_samples_numba
+from rmp.kernels import nominal_icn
 from rmp.manipulator import Manipulator
 from rmp.estimators.mlp_kernel import FusedMLP
 from rmp.maps import FailureMap
@@ -61,8 +61,7 @@ class AnnEstimator:
 
     def features(self, poses: np.ndarray, icn: np.ndarray | None = None) -> np.ndarray:
         poses = np.asarray(poses, float).reshape(-1, 3)
-        if icn is None:
-            icn = icn_samples_numba(self.m, poses, np.asarray(self.m.l1)[None], np.asarray(self.m.l2)[None])[:, 0]
+        icn = nominal_icn(self.m, poses) if icn is None else icn
         f = np.column_stack([to_fundamental(self.m, poses), icn]).astype(np.float32)
         return (f - self.mean) / self.scale
 

@@ -20,6 +20,7 @@ import math
 import threading
 import time
 from dataclasses import asdict, dataclass, field
+from functools import lru_cache
 from typing import Callable, Literal
 
 import numpy as np
@@ -27,7 +28,7 @@ import numpy as np
 from rmp.errors import InvalidParameter, InvalidTask
 from rmp.estimators import check_alpha, p_bar_f
 from rmp.estimators.first_order import FirstOrderEstimator
-from rmp.kernels import icn_samples_numba, sample_terms
+from rmp.kernels import nominal_icn, sample_terms
 from rmp.manipulator import Manipulator, as_poses
 from rmp.maps import reach_radius
 from rmp.planner.costs import M_DIAG
@@ -139,19 +140,32 @@ class PlanResult:
                 "path_length_m": self.path_length, "settings": asdict(self.settings)}
 
 
-def _nominal_icn(m: Manipulator, poses: np.ndarray) -> np.ndarray:
-    return icn_samples_numba(m, poses, np.asarray(m.l1)[None], np.asarray(m.l2)[None])[:, 0]
-
-
-_FALLBACK_FO: dict[Manipulator, FirstOrderEstimator] = {}
+@lru_cache(maxsize=8)
+def _placeholder_args(m: Manipulator) -> tuple:
+    """First-order kernel args of the right types, for runs that call their estimator from Python."""
+    return FirstOrderEstimator(m).kernel_args()
 
 
 def _inline_args(m: Manipulator, estimator) -> tuple[int, tuple]:
     """(estimator mode, first-order kernel args): inline when the estimator has a compiled kernel for m."""
     if getattr(estimator, "kernel_args", None) is not None and getattr(estimator, "m", None) == m:
         return EST_INLINE, estimator.kernel_args()
-    fo = _FALLBACK_FO.get(m) or _FALLBACK_FO.setdefault(m, FirstOrderEstimator(m))  # typed placeholder, unused
-    return EST_CALLBACK, fo.kernel_args()
+    return EST_CALLBACK, _placeholder_args(m)
+
+
+def threshold_for(strategy: Strategy, cicn: float, reliable_cicn: float) -> tuple[float, str]:
+    """The ICN threshold a strategy plans against, and its name."""
+    return (reliable_cicn, "Reliable CICN") if strategy == "reliable" else (cicn, "CICN")
+
+
+def endpoint_problem(m: Manipulator, pose: np.ndarray, threshold: float, label: str) -> str | None:
+    """Why one start or goal pose (3,) is unusable: "outside the workspace", "ICN ... <= label ...", or None."""
+    v = float(nominal_icn(m, np.asarray(pose, float)[None])[0])
+    if v <= 0:
+        return "outside the workspace"
+    if v <= threshold:
+        return f"ICN {v:.4f} <= {label} {threshold:.4f}"
+    return None
 
 
 def validate_task(m: Manipulator, estimator, start, goal, strategy: Strategy, cicn: float,
@@ -166,14 +180,12 @@ def validate_task(m: Manipulator, estimator, start, goal, strategy: Strategy, ci
         raise InvalidTask(f"planning is at constant alpha (as in the paper): start alpha {start[2]:.6g} != goal "
                           f"alpha {goal[2]:.6g}")
     check_alpha(estimator, np.array([start, goal]))
-    threshold = reliable_cicn if strategy == "reliable" else cicn
-    label = "Reliable CICN" if strategy == "reliable" else "CICN"
-    for name, p, v in (("start", start, _nominal_icn(m, start[None])[0]),
-                       ("goal", goal, _nominal_icn(m, goal[None])[0])):
-        if v <= 0:
-            raise InvalidTask(f"{name} {np.round(p, 6).tolist()} is outside the workspace")
-        if v <= threshold:
-            raise InvalidTask(f"{name} {np.round(p, 6).tolist()} has ICN {v:.4f} <= {label} {threshold:.4f}")
+    threshold, label = threshold_for(strategy, cicn, reliable_cicn)
+    for name, p in (("start", start), ("goal", goal)):
+        why = endpoint_problem(m, p, threshold, label)
+        if why is not None:
+            verb = "is" if why.startswith("outside") else "has"
+            raise InvalidTask(f"{name} {np.round(p, 6).tolist()} {verb} {why}")
     return start, goal
 
 
@@ -192,7 +204,7 @@ def initial_population(m: Manipulator, start: np.ndarray, goal: np.ndarray, n: i
             r = radius * np.sqrt(rng.random(4 * k + 16))
             phi = rng.random(4 * k + 16) * 2 * math.pi
             c = np.column_stack([r * np.cos(phi), r * np.sin(phi), np.full(len(r), alpha)])
-            c = c[_nominal_icn(m, c) > 0]
+            c = c[nominal_icn(m, c) > 0]
             out.append(c)
             have += len(c)
         return np.concatenate(out)[:k]
@@ -243,8 +255,8 @@ def plan(m: Manipulator, estimator, start, goal, *, strategy: Strategy = "reliab
     wp = initial_population(m, start, goal, n, P, rng)
 
     reliable = strategy == "reliable"
-    threshold = reliable_cicn if reliable else cicn
-    icn = _nominal_icn(m, wp.reshape(-1, 3)).reshape(P, n + 2)
+    threshold, _ = threshold_for(strategy, cicn, reliable_cicn)
+    icn = nominal_icn(m, wp.reshape(-1, 3)).reshape(P, n + 2)
     if reliable:
         pb = p_bar_f(estimator, wp.reshape(-1, 3), icn.ravel(), reliable_cicn).reshape(P, n + 2)
     else:

@@ -22,7 +22,7 @@ from rmp.planner.hit_or_miss import segment_ok
 # return codes of `evolve`
 CHUNK_DONE, NEED_P_F, STALLED = 0, 1, 2
 # estimator modes
-EST_NONE, EST_INLINE, EST_CALLBACK = 0, 1, 2
+EST_INLINE, EST_CALLBACK = 1, 2
 # st (float64 state vector) slots
 G, BEST_COST, BEST, LAST_IMPROVED = 0, 1, 2, 3
 
