@@ -271,8 +271,9 @@ class App:
                                    f"alpha = {np.degrees(s.task.alpha):.0f} deg). Threshold in use: {label}.")
         for name in ("start", "goal"):
             why = s.endpoint_problem(name)
-            self.dots[name].color = RED if why else GREEN
-            self.labels[name].text = f"{name}: {why}" if why else name
+            warn = None if why else s.endpoint_warning(name)
+            self.dots[name].color = RED if why else ORANGE if warn else GREEN
+            self.labels[name].text = f"{name}: {why}" if why else f"{name} (accepted): {warn}" if warn else name
         if s.running:
             return
         problem = s.problem()

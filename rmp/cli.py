@@ -363,7 +363,7 @@ _EXTRA_COMMANDS.append(_register_maps)
 
 
 def run_plan(start, goal, *, strategy: str = "reliable", seed: int = 0, estimator: str = "first-order",
-             settings=None, on_progress=None, cancel=None):
+             settings=None, max_p_f: float = 0.001, on_progress=None, cancel=None):
     """Plan on the shipped map and estimator (used by `rmp plan` and the app)."""
     from rmp.assets import load_estimator, load_paper_map
     from rmp.manipulator import PAPER
@@ -375,20 +375,43 @@ def run_plan(start, goal, *, strategy: str = "reliable", seed: int = 0, estimato
     alpha = float(np.asarray(start, float)[2])
     return fmap, plan(PAPER, est, start, goal, strategy=strategy, cicn=fmap.cicn,
                       reliable_cicn=reliable_cicn_at(fmap, alpha), settings=settings or GASettings(), seed=seed,
-                      on_progress=on_progress, cancel=cancel)
+                      max_p_f=max_p_f, on_progress=on_progress, cancel=cancel)
+
+
+def _path_summary(rep) -> list[str]:
+    """Human-readable lines of a `rmp.path.PathReport`."""
+    d = rep.to_dict()
+    lines = [f"path: {d['length_m']:.4f} m, {d['n_points']} points (step {1000 * d['step_m']:g} mm, refined), "
+             f"estimator {d['estimator']}, CICN {d['cicn']:g}",
+             f"  min ICN {d['min_icn']:.4f} at {np.round(d['min_icn_at'], 4).tolist()} (s = {d['min_icn_s_m']:.4f} m)",
+             f"  max P_F {100 * d['max_p_f']:.4g} % at {np.round(d['max_p_f_at'], 4).tolist()}; arc-length mean "
+             f"{100 * d['mean_p_f']:.4g} %; length with P_F > 1 %: {1000 * d['length_above_1pct_m']:.1f} mm"]
+    if d["p_f_path"] is not None:
+        lines.append(f"  P_F(path), Monte Carlo n_s = {d['n_samples']}: {100 * d['p_f_path']:.4g} % "
+                     f"(SE {100 * d['p_f_path_se']:.2g} %); max point P_F {100 * d['max_p_f_mc']:.4g} %")
+    verdict = "yes" if d["feasible"] else "no: " + "; ".join(d["violations"])
+    lines.append(f"  reliable (no point with ICN <= {d['threshold_name']} {d['threshold']:.4f} between the endpoints, "
+                 f"P_F <= {d['max_p_f_allowed']:g} everywhere): {verdict}")
+    return lines
 
 
 def cmd_plan(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     from rmp.manipulator import PAPER
+    from rmp.path import check_path
     from rmp.planner import GASettings
     from rmp.reliability import monte_carlo
 
     outputs = [Path(p) for p in (args.json, args.figure, args.trajectory) if p]
     for p in outputs:
         _refuse_overwrite(p, args.force)
-    settings = GASettings(population=args.population, waypoints=args.waypoints, max_generations=args.generations)
+    if args.trajectory:
+        from rmp.path import check_step
+
+        check_step(args.step)
+    settings = GASettings(population=args.population, waypoints=args.waypoints, max_generations=args.generations,
+                          check=args.check)
     bar = None
 
     def progress(p):
@@ -401,12 +424,21 @@ def cmd_plan(args: argparse.Namespace) -> int:
         bar.refresh()
 
     fmap, result = run_plan(args.start, args.goal, strategy=args.strategy, seed=args.seed, estimator=args.estimator,
-                            settings=settings, on_progress=progress)
+                            settings=settings, max_p_f=args.max_p_f, on_progress=progress)
     if bar is not None:
         bar.close()
+    for w in result.warnings:
+        print(f"rmp: warning: {w}", file=sys.stderr)
     obj = result.to_dict()
+    report = result.path
     if args.verify:
+        from rmp.assets import load_estimator
+
+        est = load_estimator(args.estimator, PAPER, cicn=fmap.cicn)
         obj["p_f_mc"] = monte_carlo(PAPER, result.waypoints, n_samples=40_000, cicn=fmap.cicn).p_f.tolist()
+        report = check_path(PAPER, result.waypoints, est, cicn=fmap.cicn, threshold=result.threshold,
+                            threshold_name=report.threshold_name, max_p_f=result.max_p_f, n_samples=40_000)
+        obj["path"] = report.to_dict()
     if args.json:
         Path(args.json).parent.mkdir(parents=True, exist_ok=True)
         Path(args.json).write_text(json.dumps(obj, indent=2))
@@ -415,20 +447,82 @@ def cmd_plan(args: argparse.Namespace) -> int:
 
         plot_plan(fmap, result, args.figure)
     if args.trajectory:
+        from rmp.assets import load_estimator
         from rmp.trajectory import joint_trajectory, write_csv
 
-        write_csv(args.trajectory, joint_trajectory(PAPER, result.waypoints, args.step))
+        est = load_estimator(args.estimator, PAPER, cicn=fmap.cicn)
+        write_csv(args.trajectory, joint_trajectory(PAPER, result.waypoints, args.step, estimator=est))
     rows = [{"k": k, "x": float(w[0]), "y": float(w[1]), "icn": float(c), "p_f": float(p)}
             for k, (w, c, p) in enumerate(zip(result.waypoints, result.icn, result.p_f))]
     if args.verify:
         for r, v in zip(rows, obj["p_f_mc"]):
             r["p_f_mc"] = v
-    print(f"{result.strategy} plan: {result.generations} generations ({result.stopped_by}), "
-          f"{result.elapsed_s:.2f} s; mean ICN {result.mean_icn:.4f}, mean P_F {result.mean_p_f:.3e} "
-          f"({result.estimator}); CICN {result.cicn}, Reliable CICN {result.reliable_cicn:.4f}")
+    print(f"{result.strategy} plan ({result.settings.check} check): {result.generations} generations "
+          f"({result.stopped_by}), {result.elapsed_s:.2f} s, length {result.path_length:.4f} m; CICN {result.cicn}, "
+          f"Reliable CICN {result.reliable_cicn:.4f}")
+    for line in _path_summary(report):
+        print(line)
+    print("waypoints:")
     print(_fmt_table(rows, list(rows[0])))
     for p in outputs:
         print(f"wrote {p}")
+    return 0
+
+
+def read_path_file(path: str | Path) -> np.ndarray:
+    """Waypoints (n, 3) from a CSV with header x,y,alpha or a plan JSON (its "waypoints")."""
+    p = Path(path)
+    if not p.is_file():
+        raise InvalidParameter(f"path file not found: {p}")
+    if p.suffix.lower() == ".json":
+        try:
+            obj = json.loads(p.read_text())
+        except (UnicodeDecodeError, json.JSONDecodeError, OSError) as exc:
+            raise InvalidParameter(f"{p}: not a readable JSON file ({type(exc).__name__})") from None
+        wp = obj.get("waypoints") if isinstance(obj, dict) else None
+        if wp is None:
+            raise InvalidParameter(f"{p}: no \"waypoints\" list (write one with rmp plan --json)")
+        try:
+            arr = np.asarray(wp, dtype=float)
+        except (TypeError, ValueError):
+            raise InvalidParameter(f"{p}: \"waypoints\" must be a list of [x, y, alpha]") from None
+        if arr.ndim != 2 or arr.shape[1] != 3:
+            raise InvalidParameter(f"{p}: \"waypoints\" must be a list of [x, y, alpha], got shape {arr.shape}")
+    else:
+        try:
+            arr = read_poses_csv(p)
+        except UnicodeDecodeError:
+            raise InvalidParameter(f"{p}: not a text CSV file") from None
+    from rmp.path import as_path
+
+    return as_path(arr, name=f"path in {p}")
+
+
+def cmd_check_path(args: argparse.Namespace) -> int:
+    from rmp.assets import load_estimator
+    from rmp.manipulator import PAPER
+    from rmp.path import check_path, check_step
+    from rmp.reliability import check_cicn, check_samples
+
+    cicn = check_cicn(args.cicn)
+    check_step(args.step)
+    check_samples(args.samples)
+    if args.seed < 0:
+        raise InvalidParameter(f"--seed must be >= 0, got {args.seed}")
+    wp = read_path_file(args.path)
+    est = load_estimator(args.estimator, PAPER, cicn=cicn)
+    threshold = cicn if args.threshold is None else float(args.threshold)
+    if not cicn <= threshold < 1:
+        raise InvalidParameter(f"--threshold must lie in [CICN, 1), got {threshold}")
+    rep = check_path(PAPER, wp, est, cicn=cicn, threshold=threshold,
+                     threshold_name="CICN" if args.threshold is None else "threshold", max_p_f=args.max_p_f,
+                     n_samples=args.samples, seed=args.seed, step=args.step)
+    if args.json:
+        print(json.dumps(rep.to_dict()))
+    else:
+        for line in _path_summary(rep):
+            print(line)
+        print(_fmt_table(rep.segments, ["k", "length_m", "min_icn", "max_p_f"]))
     return 0
 
 
@@ -446,14 +540,32 @@ def add_task_args(p, *, required: bool = True) -> None:
 def _register_plan(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("plan", help="plan a reliable or unreliable path (headless)")
     add_task_args(p)
+    p.add_argument("--check", choices=("path", "waypoints"), default="path",
+                   help="where penalties and means are evaluated: along the whole path (default) or only at the "
+                        "waypoints (the paper's method, for reproduction)")
+    p.add_argument("--max-p-f", type=number, default=0.001, metavar="EPS",
+                   help="chance constraint P_F <= EPS along the path, reliable strategy (default 0.001)")
     p.add_argument("--estimator", default="first-order", help="first-order (default) or ann")
-    p.add_argument("--verify", action="store_true", help="Monte Carlo P_F (n_s = 40000) at every point")
+    p.add_argument("--verify", action="store_true",
+                   help="Monte Carlo P_F (n_s = 40000) at every waypoint and of the whole path (JSON key 'path')")
     p.add_argument("--json", metavar="PATH")
     p.add_argument("--figure", metavar="PATH.png")
     p.add_argument("--trajectory", metavar="PATH.csv", help="joint-space path, densified every --step metres")
     p.add_argument("--step", type=number, default=0.001, help="trajectory step [m] (default 0.001)")
     p.add_argument("--force", action="store_true", help="replace existing output files")
     p.set_defaults(func=cmd_plan)
+
+    c = sub.add_parser("check-path", help="reliability along a whole path (nominal ICN, P_F, Monte Carlo P_F(path))")
+    c.add_argument("--path", required=True, metavar="FILE", help="CSV with header x,y,alpha, or a plan JSON")
+    c.add_argument("--samples", type=integer, default=40_000, help="n_s of the path Monte Carlo (default 40000)")
+    c.add_argument("--step", type=number, default=0.0005, help="sample step along the path [m] (default 0.0005)")
+    c.add_argument("--cicn", type=number, default=0.1, help="critical ICN (default 0.1)")
+    c.add_argument("--threshold", type=number, help="ICN no point between the endpoints may reach (default CICN)")
+    c.add_argument("--max-p-f", type=number, default=0.001, metavar="EPS", help="allowed P_F per point (default 0.001)")
+    c.add_argument("--estimator", default="first-order", help="first-order (default) or ann")
+    c.add_argument("--seed", type=integer, default=0)
+    c.add_argument("--json", action="store_true", help="print one JSON object")
+    c.set_defaults(func=cmd_check_path)
 
 
 _EXTRA_COMMANDS.append(_register_plan)

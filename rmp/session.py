@@ -21,7 +21,7 @@ from rmp.errors import RmpError
 from rmp.manipulator import Manipulator
 from rmp.maps import FailureMap
 from rmp.planner import GASettings, PlanResult, Progress, plan
-from rmp.planner.ga import Strategy, endpoint_problem, threshold_for, validate_task
+from rmp.planner.ga import Strategy, endpoint_problem, endpoint_warning, threshold_for, validate_task
 from rmp.reliable_cicn import reliable_cicn_at
 
 
@@ -75,6 +75,7 @@ class PlannerSession:
         self._progress: Progress | None = None
         self.result: PlanResult | None = None
         self.p_f_mc: np.ndarray | None = None
+        self.path_report = None  # rmp.path.PathReport with Monte Carlo, after verify_path
         self._error: str | None = None
         self._rc_cache: dict[float, float] = {}
 
@@ -96,8 +97,13 @@ class PlannerSession:
         self.task = replace(self.task, **changes)
 
     def endpoint_problem(self, name: str) -> str | None:
-        """Why the start or the goal alone is unusable for the strategy ("outside the workspace", low ICN)."""
-        return endpoint_problem(self.m, self.task.poses()[0 if name == "start" else 1], *self.threshold())
+        """Why the start or the goal alone cannot be planned from ("outside the workspace", ICN <= CICN)."""
+        return endpoint_problem(self.m, self.task.poses()[0 if name == "start" else 1], self.fmap.cicn)
+
+    def endpoint_warning(self, name: str) -> str | None:
+        """A warning for an accepted endpoint with CICN < ICN <= the strategy's threshold (with its P_F)."""
+        return endpoint_warning(self.m, self.estimator, self.task.poses()[0 if name == "start" else 1],
+                                self.fmap.cicn, *self.threshold())
 
     def problem(self) -> str | None:
         """Why the current task cannot be planned (one line), or None."""
@@ -122,7 +128,7 @@ class PlannerSession:
                 return False
             self._cancel.clear()
             self._gens, self._costs, self._progress, self._error = [], [], None, None
-            self.result, self.p_f_mc = None, None
+            self.result, self.p_f_mc, self.path_report = None, None, None
             task = self.task
             self._thread = threading.Thread(target=self._run, args=(task, on_progress, on_done), daemon=True,
                                             name="rmp-planner")
@@ -182,6 +188,17 @@ class PlannerSession:
         self.p_f_mc = monte_carlo(self.m, self.result.waypoints, n_samples=n_samples, cicn=self.fmap.cicn).p_f
         return self.p_f_mc
 
+    def verify_path(self, n_samples: int = 40_000):
+        """Whole-path check of the result with Monte Carlo P_F(path) (n_s = n_samples); kept as `path_report`."""
+        from rmp.path import check_path
+
+        r = self.result
+        if r is None:
+            raise RmpError("no plan to verify yet")
+        self.path_report = check_path(self.m, r.waypoints, self.estimator, cicn=self.fmap.cicn, threshold=r.threshold,
+                                      threshold_name=r.path.threshold_name, max_p_f=r.max_p_f, n_samples=n_samples)
+        return self.path_report
+
     def rows(self) -> list[dict]:
         """Per point of the result: k, x, y, ICN, P_bar_F (eq. 6), and Monte Carlo P_F once verified."""
         r = self.result
@@ -202,6 +219,8 @@ class PlannerSession:
         d = self.result.to_dict()
         if self.p_f_mc is not None:
             d["p_f_mc"] = self.p_f_mc.tolist()
+        if self.path_report is not None:
+            d["path"] = self.path_report.to_dict()
         return d
 
     def _stem(self) -> str:
@@ -219,7 +238,8 @@ class PlannerSession:
         if self.result is None:
             raise RmpError("no plan to export yet")
         p = unique_path(self.out_dir, self._stem() + "_trajectory", ".csv")
-        write_csv(p, joint_trajectory(self.m, self.result.waypoints, step))
+        write_csv(p, joint_trajectory(self.m, self.result.waypoints, step, estimator=self.estimator,
+                                      cicn=self.fmap.cicn))
         return p
 
     def export_png(self, image: np.ndarray, stem: str | None = None) -> Path:

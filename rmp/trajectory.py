@@ -12,6 +12,15 @@ from rmp.manipulator import Manipulator, inverse_kinematics
 
 def densify(waypoints: np.ndarray, step: float = 0.001) -> tuple[np.ndarray, np.ndarray]:
     """Points every `step` metres (in x, y) along a polyline (n, 3) and their arc length s [m]."""
+    from rmp.path import MAX_POINTS, check_step
+
+    step = check_step(step)
+    total = float(np.linalg.norm(np.diff(waypoints[:, :2], axis=0), axis=1).sum())
+    if total / step + len(waypoints) > MAX_POINTS:
+        from rmp.errors import InvalidParameter
+
+        raise InvalidParameter(f"a trajectory of {total:.3f} m at step {step:g} m has more than {MAX_POINTS:,} rows; "
+                               "use a larger --step")
     pts, s_all, s0 = [waypoints[:1]], [np.zeros(1)], 0.0
     for a, b in zip(waypoints[:-1], waypoints[1:]):
         length = float(np.linalg.norm(b[:2] - a[:2]))
@@ -23,8 +32,10 @@ def densify(waypoints: np.ndarray, step: float = 0.001) -> tuple[np.ndarray, np.
     return np.concatenate(pts), np.concatenate(s_all)
 
 
-def joint_trajectory(m: Manipulator, waypoints: np.ndarray, step: float = 0.001) -> dict[str, np.ndarray]:
-    """Columns s [m], x, y [m], alpha, theta_1..3, beta_1..3 [rad] along the densified path."""
+def joint_trajectory(m: Manipulator, waypoints: np.ndarray, step: float = 0.001, *, estimator=None,
+                     cicn: float | None = None) -> dict[str, np.ndarray]:
+    """Columns s [m], x, y [m], alpha, theta_1..3, beta_1..3 [rad] along the densified path; with an
+    estimator also icn (nominal, eq. 26) and p_f (P_bar_F, eq. 6, for `cicn`) at every row."""
     poses, s = densify(waypoints, step)
     ik = inverse_kinematics(m, poses)
     cols = {"s": s, "x": poses[:, 0], "y": poses[:, 1], "alpha": poses[:, 2]}
@@ -34,6 +45,13 @@ def joint_trajectory(m: Manipulator, waypoints: np.ndarray, step: float = 0.001)
         cols[f"theta_{i + 1}"] = theta[:, i]
     for i in range(3):
         cols[f"beta_{i + 1}"] = beta[:, i]
+    if estimator is not None:
+        from rmp.estimators import p_bar_f
+        from rmp.kernels import nominal_icn
+
+        v = nominal_icn(m, poses)
+        cols["icn"] = v
+        cols["p_f"] = p_bar_f(estimator, poses, v, estimator.cicn if cicn is None else cicn)
     return cols
 
 

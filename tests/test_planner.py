@@ -154,3 +154,52 @@ def test_alpha_outside_estimator_range_is_refused():
 def test_nonsensical_settings_are_refused(kw):
     with pytest.raises(InvalidParameter):
         GASettings(**kw)
+
+
+PAPER_MODE = __import__("json").loads(
+    (__import__("pathlib").Path(__file__).parent / "data" / "paper_mode_plans.json").read_text())["plans"]
+
+
+@pytest.mark.parametrize("case", PAPER_MODE, ids=lambda c: f"{c['task']}-{c['strategy']}-{c['seed']}")
+def test_waypoint_check_reproduces_the_paper_method_bit_for_bit(case):
+    """check="waypoints" gives exactly the plans made before the whole-path check existed."""
+    from rmp.cli import run_plan
+    from rmp.reproduce import TASKS
+
+    _, r = run_plan(*TASKS[case["task"]], strategy=case["strategy"], seed=case["seed"],
+                    settings=GASettings(check="waypoints"))
+    np.testing.assert_array_equal(r.waypoints, np.array(case["waypoints"]))
+
+
+TASKS_PATH = [TASK1, ((0.21, -0.035, math.pi / 6), (0.14, -0.18, math.pi / 6)),
+              ((-0.15, 0.0, 0.0), (0.15, 0.05, 0.0)), ((0.0, -0.15, -math.pi / 12), (-0.05, 0.15, -math.pi / 12))]
+
+
+@pytest.mark.parametrize("task", TASKS_PATH)
+def test_reliable_plans_never_cross_the_threshold_along_the_path(est, task):
+    """Checked independently at 4x the default resolution, between the endpoints."""
+    from rmp.assets import load_paper_map
+    from rmp.path import check_path
+    from rmp.reliable_cicn import reliable_cicn_at
+
+    rc = reliable_cicn_at(load_paper_map(), task[0][2])
+    r = plan(PAPER, est, *task, reliable_cicn=rc, settings=GASettings(max_generations=3000), seed=0)
+    assert r.feasible, r.path.violations()
+    fine = check_path(PAPER, r.waypoints, est, threshold=r.threshold, max_p_f=r.max_p_f, step=0.000125,
+                      n_samples=None)
+    assert fine.samples.icn[1:-1].min() > r.threshold >= 0.1
+    assert fine.max_p_f <= 0.001
+
+
+def test_endpoint_below_the_reliable_cicn_is_accepted_with_a_warning(est):
+    """The goal's ICN 0.1635 <= Reliable CICN 0.1742 at alpha = 0, but its P_F is practically zero."""
+    from rmp.planner import validate_task
+
+    start, goal = (-0.091, 0.204, 0.0), (0.167, 0.127, 0.0)
+    _, _, warnings = validate_task(PAPER, est, start, goal, "reliable", 0.1, 0.1742)
+    assert len(warnings) == 1 and warnings[0].startswith("goal") and "P_F" in warnings[0]
+    r = plan(PAPER, est, start, goal, reliable_cicn=0.1742, settings=GASettings(max_generations=1500), seed=0)
+    assert r.warnings == warnings and r.feasible
+    assert 0.1 < r.threshold < 0.1635  # lowered to just below the goal's ICN
+    with pytest.raises(InvalidTask, match="CICN"):  # at or below CICN it is still refused
+        validate_task(PAPER, est, (0.139, -0.078, math.pi / 6), TASK1[1], "reliable", 0.1, 0.1052)

@@ -122,15 +122,19 @@ def test_session_explains_invalid_tasks(session):
     assert "outside the workspace" in session.problem()
     assert session.endpoint_problem("start") == "outside the workspace"
     assert not session.start_plan()
-    # a start inside the workspace with ICN between CICN and the Reliable CICN: fine for unreliable only
+    # a start with ICN between CICN and the Reliable CICN: accepted with a warning (reliable strategy only)
     rng = np.random.default_rng(0)
     p = np.column_stack([rng.uniform(-0.25, 0.25, (20000, 2)), np.full(20000, math.pi / 6)])
     v = icn(PAPER, p)
     x, y, _ = p[np.argmax((v > 0.1) & (v < session.reliable_cicn()))]
     session.update(start=(x, y))
-    assert "Reliable CICN" in session.endpoint_problem("start")
-    session.update(strategy="unreliable")
     assert session.endpoint_problem("start") is None and session.problem() is None
+    assert "Reliable CICN" in session.endpoint_warning("start") and "P_F" in session.endpoint_warning("start")
+    session.update(strategy="unreliable")
+    assert session.endpoint_warning("start") is None and session.problem() is None
+    x, y, _ = p[np.argmax((v > 0.0) & (v < 0.1))]  # at or below CICN: refused for both strategies
+    session.update(start=(x, y))
+    assert "CICN" in session.endpoint_problem("start") and not session.start_plan()
 
 
 def test_over_white_composites_alpha():

@@ -12,6 +12,18 @@ Readings of the paper where it is ambiguous (the other reading is an option):
 - Alg. 3's "until both adjacent segments are valid" redraws until both are valid (at most 10,000
   draws; then the waypoint stays as it was).
 - The generation loop is compiled (`rmp.planner.ga_kernel`); the initial population is built here.
+
+Beyond the paper (defaults; ``check="waypoints"`` restores the paper's method bit for bit):
+- ``check="path"``: the penalty counts and the means of ICN and P_bar_F run over samples every
+  ``path_step`` along the whole path, not only the waypoints (see `rmp.planner.ga_kernel`).
+- Chance constraint ``max_p_f`` (EPS) for the reliable strategy: in path mode a sample with
+  P_bar_F > EPS counts as a failure like one with ICN <= Reliable CICN. Every result carries the
+  exact whole-path check (`rmp.path.check_path`): ``feasible`` and, if not, where it fails. In path
+  mode the returned plan is the best individual of the final population that passes that check
+  (the best overall, flagged infeasible, if none does).
+- Endpoints are the task's: they must be in the workspace with ICN > CICN. One with CICN < ICN <=
+  the strategy's threshold is accepted with a warning (its P_bar_F), and the threshold for this
+  task is lowered to 0.005 below that endpoint's ICN (never below CICN), so a path may leave it.
 """
 
 from __future__ import annotations
@@ -32,7 +44,7 @@ from rmp.kernels import nominal_icn, sample_terms
 from rmp.manipulator import Manipulator, as_poses
 from rmp.maps import reach_radius
 from rmp.planner.costs import M_DIAG
-from rmp.planner.ga_kernel import BEST, EST_CALLBACK, EST_INLINE, G, NEED_P_F, STALLED, costs, evolve
+from rmp.planner.ga_kernel import BEST, EST_CALLBACK, EST_INLINE, G, NEED_P_F, NEED_SEG_P_F, STALLED, costs, evolve
 from rmp.planner.hit_or_miss import constants, segments_valid
 
 Strategy = Literal["reliable", "unreliable"]
@@ -57,6 +69,8 @@ class GASettings:
     m_diag: tuple[float, float, float] = M_DIAG
     mutation_draw: Literal["waypoint", "individual"] = "waypoint"
     variance_is_std: bool = False
+    check: Literal["path", "waypoints"] = "path"  # where the penalties and means are evaluated
+    path_step: float = 0.005  # [m] sample step along segments in path mode (the map's r_s)
 
     def __post_init__(self) -> None:
         checks = [
@@ -75,6 +89,11 @@ class GASettings:
              (self.lambda_u, self.lambda_r)),
             (self.mutation_draw in ("waypoint", "individual"), "mutation_draw must be waypoint or individual",
              self.mutation_draw),
+            (self.check in ("path", "waypoints"), "check must be path or waypoints", self.check),
+            (math.isfinite(self.path_step) and 1e-4 <= self.path_step <= 0.05, "path_step must lie in [1e-4, 0.05] m",
+             self.path_step),
+            (self.population * (self.waypoints + 2) <= 2_000_000, "population x (waypoints + 2) must be <= 2,000,000",
+             (self.population, self.waypoints)),
         ]
         for ok, msg, value in checks:
             if not ok:
@@ -117,6 +136,16 @@ class PlanResult:
     elapsed_s: float
     settings: GASettings = field(default_factory=GASettings)
     population: np.ndarray | None = field(default=None, repr=False)  # final (P, n_wp + 2, 3), not in to_dict
+    threshold: float = math.nan  # the ICN no point between the endpoints may reach (after endpoint warnings)
+    max_p_f: float = 1.0  # EPS of the chance constraint (1: none, the unreliable strategy)
+    path: object | None = field(default=None, repr=False)  # rmp.path.PathReport of the returned plan
+    warnings: list[str] = field(default_factory=list)
+    planner: str = "ga"
+
+    @property
+    def feasible(self) -> bool:
+        """No point between the endpoints at or below `threshold`, and P_bar_F <= max_p_f everywhere."""
+        return bool(self.path.feasible) if self.path is not None else False
 
     @property
     def mean_icn(self) -> float:
@@ -137,7 +166,10 @@ class PlanResult:
                 "mean_icn": self.mean_icn, "mean_p_f": self.mean_p_f, "cost": self.cost,
                 "generations": self.generations, "stopped_by": self.stopped_by, "history": self.history.tolist(),
                 "cicn": self.cicn, "reliable_cicn": self.reliable_cicn, "elapsed_s": self.elapsed_s,
-                "path_length_m": self.path_length, "settings": asdict(self.settings)}
+                "path_length_m": self.path_length, "length_m": self.path_length, "planner": self.planner,
+                "check": self.settings.check, "threshold": self.threshold, "eps": self.max_p_f,
+                "feasible": self.feasible, "violations": self.path.violations() if self.path is not None else [],
+                "warnings": list(self.warnings), "settings": asdict(self.settings)}
 
 
 @lru_cache(maxsize=8)
@@ -158,19 +190,39 @@ def threshold_for(strategy: Strategy, cicn: float, reliable_cicn: float) -> tupl
     return (reliable_cicn, "Reliable CICN") if strategy == "reliable" else (cicn, "CICN")
 
 
-def endpoint_problem(m: Manipulator, pose: np.ndarray, threshold: float, label: str) -> str | None:
-    """Why one start or goal pose (3,) is unusable: "outside the workspace", "ICN ... <= label ...", or None."""
+def endpoint_problem(m: Manipulator, pose: np.ndarray, cicn: float) -> str | None:
+    """Why one start or goal pose (3,) cannot be planned from: "outside the workspace", "ICN ... <= CICN ...",
+    or None."""
     v = float(nominal_icn(m, np.asarray(pose, float)[None])[0])
     if v <= 0:
         return "outside the workspace"
-    if v <= threshold:
-        return f"ICN {v:.4f} <= {label} {threshold:.4f}"
+    if v <= cicn:
+        return f"ICN {v:.4f} <= CICN {cicn:.4f}"
     return None
 
 
+def endpoint_warning(m: Manipulator, estimator, pose: np.ndarray, cicn: float, threshold: float,
+                     label: str) -> str | None:
+    """A warning for an endpoint with CICN < ICN <= threshold (it is accepted), giving its P_bar_F; else None."""
+    v = float(nominal_icn(m, np.asarray(pose, float)[None])[0])
+    if not (cicn < v <= threshold):
+        return None
+    p = float(p_bar_f(estimator, np.asarray(pose, float)[None], np.array([v]), cicn)[0])
+    return f"ICN {v:.4f} <= {label} {threshold:.4f} (P_F {100 * p:.3g} %)"
+
+
+def task_threshold(m: Manipulator, start: np.ndarray, goal: np.ndarray, cicn: float, threshold: float) -> float:
+    """The strategy's threshold, lowered to 0.005 below an endpoint's ICN that lies under it (never below CICN)."""
+    low = float(nominal_icn(m, np.array([start, goal])).min())
+    return threshold if low > threshold else max(cicn, min(threshold, low - 0.005))
+
+
 def validate_task(m: Manipulator, estimator, start, goal, strategy: Strategy, cicn: float,
-                  reliable_cicn: float) -> tuple[np.ndarray, np.ndarray]:
-    """Check a task; returns start, goal as (3,) arrays. Raises InvalidTask / InvalidParameter."""
+                  reliable_cicn: float) -> tuple[np.ndarray, np.ndarray, list[str]]:
+    """Check a task; returns start, goal as (3,) arrays and warnings (one line each).
+
+    Raises InvalidTask / InvalidParameter.
+    """
     if strategy not in ("reliable", "unreliable"):
         raise InvalidParameter(f"strategy must be reliable or unreliable, got {strategy!r}")
     start, goal = as_poses(start, name="start")[0], as_poses(goal, name="goal")[0]
@@ -181,12 +233,16 @@ def validate_task(m: Manipulator, estimator, start, goal, strategy: Strategy, ci
                           f"alpha {goal[2]:.6g}")
     check_alpha(estimator, np.array([start, goal]))
     threshold, label = threshold_for(strategy, cicn, reliable_cicn)
+    warnings = []
     for name, p in (("start", start), ("goal", goal)):
-        why = endpoint_problem(m, p, threshold, label)
+        why = endpoint_problem(m, p, cicn)
         if why is not None:
             verb = "is" if why.startswith("outside") else "has"
             raise InvalidTask(f"{name} {np.round(p, 6).tolist()} {verb} {why}")
-    return start, goal
+        w = endpoint_warning(m, estimator, p, cicn, threshold, label)
+        if w is not None:
+            warnings.append(f"{name} {np.round(p, 4).tolist()} has {w}; accepted")
+    return start, goal, warnings
 
 
 def initial_population(m: Manipulator, start: np.ndarray, goal: np.ndarray, n: int, P: int,
@@ -235,8 +291,24 @@ def initial_population(m: Manipulator, start: np.ndarray, goal: np.ndarray, n: i
     return wp
 
 
+def _fill_pre(m: Manipulator, estimator, a: np.ndarray, b: np.ndarray, threshold: float, pc: tuple,
+              out: np.ndarray) -> None:
+    """P_bar_F (eq. 7 with `threshold`) at the path-mode samples of each segment a[i] -> b[i] into out[i, :n_i]
+    (for estimators without a compiled kernel)."""
+    from rmp.planner.ga_kernel import seg_samples
+
+    ns = [seg_samples(x, y, pc[1], pc[3])[0] for x, y in zip(a, b)]
+    poses = np.concatenate([x + (np.arange(1, n + 1) / n)[:, None] * (y - x) for x, y, n in zip(a, b, ns)])
+    v = nominal_icn(m, poses)
+    p = p_bar_f(estimator, poses, v, threshold)
+    at = 0
+    for i, n in enumerate(ns):
+        out[i, :n] = p[at:at + n]
+        at += n
+
+
 def plan(m: Manipulator, estimator, start, goal, *, strategy: Strategy = "reliable", cicn: float = 0.1,
-         reliable_cicn: float, settings: GASettings = GASettings(), seed: int = 0,
+         reliable_cicn: float, settings: GASettings = GASettings(), seed: int = 0, max_p_f: float = 0.001,
          on_progress: Callable[[Progress], None] | None = None, report_every: int = 50,
          cancel: threading.Event | None = None) -> PlanResult:
     """Plan a constant-alpha path from `start` to `goal` (each (x, y, alpha)) with the GA of Sec. 2.3.
@@ -244,39 +316,75 @@ def plan(m: Manipulator, estimator, start, goal, *, strategy: Strategy = "reliab
     Args:
         estimator: P_F estimator (see `rmp.estimators`).
         reliable_cicn: the Reliable CICN for this alpha (eq. 7; `rmp.reliable_cicn.reliable_cicn_at`).
+        max_p_f: EPS, the chance constraint P_bar_F <= EPS along the path (reliable strategy only).
         on_progress: called every `report_every` generations and at the end.
         cancel: set it from another thread to stop; the best individual so far is returned.
     """
+    from rmp.path import check_path
+    from rmp.planner.ga_kernel import N_SEG, all_segments, cost_path
+
     t0 = time.perf_counter()
     s = settings
-    start, goal = validate_task(m, estimator, start, goal, strategy, cicn, reliable_cicn)
+    if not (math.isfinite(max_p_f) and 0.0 < max_p_f <= 1.0):
+        raise InvalidParameter(f"max P_F (EPS) must lie in (0, 1], got {max_p_f}")
+    start, goal, warnings = validate_task(m, estimator, start, goal, strategy, cicn, reliable_cicn)
     rng = np.random.default_rng(seed)
     n, P = s.waypoints, s.population
     wp = initial_population(m, start, goal, n, P, rng)
 
     reliable = strategy == "reliable"
-    threshold, _ = threshold_for(strategy, cicn, reliable_cicn)
+    path_mode = s.check == "path"
+    threshold, label = threshold_for(strategy, cicn, reliable_cicn)
+    if path_mode:
+        threshold = task_threshold(m, start, goal, cicn, threshold)
+    eps = float(max_p_f) if reliable else 1.0
     icn = nominal_icn(m, wp.reshape(-1, 3)).reshape(P, n + 2)
-    if reliable:
+    if reliable and not path_mode:
         pb = p_bar_f(estimator, wp.reshape(-1, 3), icn.ravel(), reliable_cicn).reshape(P, n + 2)
     else:
-        pb = np.zeros((P, n + 2))  # C_unreliable does not use P_bar_F
+        pb = np.zeros((P, n + 2))  # C_unreliable does not use P_bar_F; path mode keeps it per segment
     lam = s.lambda_r if reliable else s.lambda_u
     m_diag = np.asarray(s.m_diag, float)
-    cost = costs(wp, icn, pb, reliable, threshold, lam, s.nu1, s.nu2, m_diag)
 
     base, gamma, r_in2, r_out2 = constants(m)
     geo = (base, gamma, float(m.h), r_in2, r_out2)
     icnc = (*sample_terms(np.asarray(m.l1)[None], np.asarray(m.l2)[None]), np.asarray(m.modes, float), m.h / m.lc)
     est_mode, fo = _inline_args(m, estimator)
+    pc = (path_mode, float(s.path_step), eps, m_diag)
+    # path-mode buffers: per-segment sums, and P_bar_F of segment samples for estimators called from Python
+    cap = int(math.ceil(2 * (reach_radius(m) + 0.01) / s.path_step)) + 2 if path_mode else 1
+    n_seg = n + 1 if path_mode else 1
+    seg = np.zeros((P, n_seg, N_SEG))
+    child_seg, dirty = np.zeros((2, n_seg, N_SEG)), np.zeros((2, n_seg), np.bool_)
+    callback_path = path_mode and reliable and est_mode != EST_INLINE
+    pre = np.zeros((2, n_seg, cap if callback_path else 1))
+    if path_mode:
+        pre_all = np.zeros((P, n_seg, cap if callback_path else 1))
+        if callback_path:
+            for i in range(P):
+                _fill_pre(m, estimator, wp[i, :-1], wp[i, 1:], threshold, pc, pre_all[i])
+        all_segments(wp, geo, icnc, pc, threshold, reliable, est_mode, fo, pre_all, seg)
+        cost = np.array([cost_path(wp[i], seg[i], reliable, lam, s.nu1, s.nu2, m_diag) for i in range(P)])
+    else:
+        cost = costs(wp, icn, pb, reliable, threshold, lam, s.nu1, s.nu2, m_diag)
     ga = (float(s.p_mutation), 1.0 if s.mutation_draw == "waypoint" else 0.0, s.mutation_std, float(reliable),
           float(threshold), float(lam), float(s.nu1), float(s.nu2), m_diag)
     child_wp, child_icn, child_pb = np.empty((2, n + 2, 3)), np.empty((2, n + 2)), np.empty((2, n + 2))
     pending = np.zeros((2, n + 2), np.bool_)
 
+    def means(b: int) -> tuple[float, float]:
+        """Mean ICN and P_bar_F (eq. 6) of individual b: along the path (path mode) or at the waypoints."""
+        if not path_mode:
+            return float(icn[b].mean()), float(p_bar_f(estimator, wp[b], icn[b], cicn).mean())
+        from rmp.path import sample_path
+
+        sm = sample_path(m, wp[b], step=s.path_step, max_dicn=1.0)
+        p = p_bar_f(estimator, sm.poses, sm.icn, cicn)
+        return float(np.trapezoid(sm.icn, sm.s) / sm.length), float(np.trapezoid(p, sm.s) / sm.length)
+
     def best_report(b: int) -> Progress:
-        p = p_bar_f(estimator, wp[b], icn[b], cicn)
-        return Progress(int(st[G]), float(cost[b]), wp[b].copy(), float(icn[b].mean()), float(p.mean()))
+        mi, mp = means(b)
+        return Progress(int(st[G]), float(cost[b]), wp[b].copy(), mi, mp)
 
     history = np.empty(s.max_generations)
     best = int(np.argmax(cost))
@@ -291,11 +399,16 @@ def plan(m: Manipulator, estimator, start, goal, *, strategy: Strategy = "reliab
             break
         g_end = min((int(st[G]) // chunk + 1) * chunk, s.max_generations)
         code = evolve(wp, icn, pb, cost, st, history, rng, g_end, stall, resume, ga, geo, icnc, est_mode, fo,
-                      child_wp, child_icn, child_pb, pending)
+                      child_wp, child_icn, child_pb, pending, pc, seg, child_seg, dirty, pre)
         resume = False
         if code == NEED_P_F:  # estimator without a compiled kernel: evaluate the new waypoints here
             idx = np.nonzero(pending)
             child_pb[idx] = p_bar_f(estimator, child_wp[idx], child_icn[idx], reliable_cicn)
+            resume = True
+            continue
+        if code == NEED_SEG_P_F:  # the same for the samples of the new segments (path mode)
+            for w, k in zip(*np.nonzero(dirty)):
+                _fill_pre(m, estimator, child_wp[w, k:k + 1], child_wp[w, k + 1:k + 2], threshold, pc, pre[w, k:k + 1])
             resume = True
             continue
         if code == STALLED:
@@ -307,6 +420,14 @@ def plan(m: Manipulator, estimator, start, goal, *, strategy: Strategy = "reliab
             break
     g = int(st[G])
     best = int(np.argmax(cost))
+    check = dict(cicn=cicn, threshold=threshold, threshold_name=label, max_p_f=eps, n_samples=None)
+    report = check_path(m, wp[best], estimator, **check)
+    if path_mode and not report.feasible:  # the best individual that passes the exact whole-path check
+        for b in np.argsort(-cost, kind="stable")[1:]:
+            r = check_path(m, wp[b], estimator, **check)
+            if r.feasible:
+                best, report = int(b), r
+                break
     if on_progress is not None:
         on_progress(best_report(best))
     p6 = p_bar_f(estimator, wp[best], icn[best], cicn)
@@ -314,4 +435,5 @@ def plan(m: Manipulator, estimator, start, goal, *, strategy: Strategy = "reliab
     return PlanResult(strategy=strategy, seed=seed, waypoints=wp[best].copy(), icn=icn[best].copy(), p_f=p6,
                       p_f_reliable=p7, cost=float(cost[best]), generations=g, stopped_by=stopped_by,
                       history=history[:g].copy(), cicn=cicn, reliable_cicn=reliable_cicn, estimator=estimator.name,
-                      elapsed_s=time.perf_counter() - t0, settings=s, population=wp.copy())
+                      elapsed_s=time.perf_counter() - t0, settings=s, population=wp.copy(), threshold=threshold,
+                      max_p_f=eps, path=report, warnings=warnings)

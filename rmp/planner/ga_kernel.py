@@ -6,6 +6,13 @@ a generation whose new waypoints need P_bar_F from an estimator that has no comp
 With the first-order estimator its kernel (`rmp.estimators.first_order.p_f_one`) runs inline.
 
 The random stream is a numpy ``Generator`` passed in, so a seed gives the same plan everywhere.
+
+Path mode (``pc.on``, the default ``check="path"``): every segment is sampled every ``pc.step`` of
+M-length, and each individual keeps per-segment sums (`SEG_*` slots) so that a mutation re-evaluates
+only its two segments and a crossover its one new junction segment. Penalty counts and the means of
+ICN and P_bar_F then run over the path's samples (arc-length weighted) instead of the waypoints.
+Each local minimum of a segment's samples near the threshold is refined by golden-section search,
+so a dip between samples is counted too. The goal is exempt from the counts (it is the task's).
 """
 
 from __future__ import annotations
@@ -20,7 +27,12 @@ from rmp.kernels import icn_one, terms_one
 from rmp.planner.hit_or_miss import segment_ok
 
 # return codes of `evolve`
-CHUNK_DONE, NEED_P_F, STALLED = 0, 1, 2
+CHUNK_DONE, NEED_P_F, STALLED, NEED_SEG_P_F = 0, 1, 2, 3
+# per-segment slots in path mode: counts below the threshold, outside the workspace, and M-length-weighted
+# sums of ICN and P_bar_F, and the M-length itself
+SEG_LOW, SEG_ZERO, SEG_ICN, SEG_PB, SEG_W = 0, 1, 2, 3, 4
+N_SEG = 5
+_GOLD = 0.6180339887498949
 # estimator modes
 EST_INLINE, EST_CALLBACK = 1, 2
 # st (float64 state vector) slots
@@ -68,6 +80,135 @@ def costs(wp, icn, pb, reliable, threshold, lam, nu1, nu2, m_diag):  # pragma: n
 
 
 @nb.njit(cache=True)
+def cost_path(wp, seg, reliable, lam, nu1, nu2, m_diag):  # pragma: no cover - compiled
+    """Eqs. (8)-(14) with the counts and means over the path's samples (seg: (n_wp + 1, N_SEG))."""
+    n = wp.shape[0]
+    s1 = 0.0
+    s2 = 0.0
+    for k in range(n - 1):
+        q = 0.0
+        for c in range(3):
+            d = (wp[k + 1, c] - wp[k, c]) * m_diag[c]
+            q += d * d
+        s1 += math.sqrt(q)
+        s2 += q
+    n_low = 0.0
+    n_zero = 0.0
+    w = 0.0
+    si = 0.0
+    sp = 0.0
+    for k in range(n - 1):
+        n_low += seg[k, SEG_LOW]
+        n_zero += seg[k, SEG_ZERO]
+        si += seg[k, SEG_ICN]
+        sp += seg[k, SEG_PB]
+        w += seg[k, SEG_W]
+    mean_icn = si / w if w > 0.0 else 0.0
+    mean_pb = sp / w if w > 0.0 else 1.0
+    nu = nu1 ** (n_low + nu2 * n_zero)
+    if reliable:
+        return lam * (2.0 - mean_pb) / (nu * s1 * s2)
+    return lam * mean_icn / (nu * s1 * s2)
+
+
+@nb.njit(cache=True)
+def seg_samples(a, b, step, m_diag):  # pragma: no cover - compiled
+    """Number of samples n of the segment a -> b (at t = j / n, j = 1..n) and its M-length."""
+    q = 0.0
+    for c in range(3):
+        d = (b[c] - a[c]) * m_diag[c]
+        q += d * d
+    length = math.sqrt(q)
+    return max(1, int(math.ceil(length / step))), length
+
+
+@nb.njit(cache=True)
+def _icn_at(a, b, t, geo, icnc, buf):  # pragma: no cover - compiled
+    k_, inv2l1, l1, modes, h_lc = icnc
+    terms_one(a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]), a[2] + t * (b[2] - a[2]), geo[0], geo[1],
+              geo[2], buf)
+    return icn_one(buf, k_, inv2l1, l1, 0, modes, h_lc)
+
+
+@nb.njit(cache=True)
+def seg_eval(a, b, is_last, geo, icnc, pc, threshold, reliable, est_mode, fo, pre, out):  # pragma: no cover
+    """Path-mode sums of the segment a -> b into out (N_SEG,); pre: P_bar_F of its samples from Python
+    (EST_CALLBACK), unused otherwise. pc = (on, step, eps, m_diag)."""
+    step, eps, m_diag = pc[1], pc[2], pc[3]
+    n, length = seg_samples(a, b, step, m_diag)
+    k_, inv2l1, l1, modes, h_lc = icnc
+    t = np.empty((3, 6))
+    w = length / n
+    low = 0.0
+    zero = 0.0
+    si = 0.0
+    sp = 0.0
+    v_prev2 = 0.0
+    v_prev = _icn_at(a, b, 0.0, geo, icnc, t)
+    for j in range(1, n + 1):
+        tj = j / n
+        terms_one(a[0] + tj * (b[0] - a[0]), a[1] + tj * (b[1] - a[1]), a[2] + tj * (b[2] - a[2]), geo[0], geo[1],
+                  geo[2], t)
+        v = icn_one(t, k_, inv2l1, l1, 0, modes, h_lc)
+        counted = not (is_last and j == n)  # the goal is the task's, not the planner's
+        pb = 0.0
+        if reliable:
+            if v <= threshold:
+                pb = 1.0  # eq. (7)
+            elif est_mode == EST_INLINE:
+                pb = p_f_one(t, fo)
+            else:
+                pb = pre[j - 1]
+        if counted:
+            if v <= 0.0:
+                zero += 1.0
+            elif v <= threshold or (reliable and pb > eps):
+                low += 1.0
+        si += w * v
+        sp += w * pb
+        # a local minimum at sample j - 1 (interior) that might hide a dip below the threshold
+        if j >= 2 and v_prev <= v_prev2 and v_prev <= v and threshold < v_prev < threshold + 0.02:
+            if _golden(a, b, (j - 2) / n, j / n, geo, icnc, t) <= threshold:
+                low += 1.0
+        v_prev2 = v_prev
+        v_prev = v
+    out[SEG_LOW] = low
+    out[SEG_ZERO] = zero
+    out[SEG_ICN] = si
+    out[SEG_PB] = sp
+    out[SEG_W] = length
+
+
+@nb.njit(cache=True)
+def _golden(a, b, lo, hi, geo, icnc, buf):  # pragma: no cover - compiled
+    """Minimum ICN on t in [lo, hi] of the segment a -> b (golden-section search, 40 steps)."""
+    c = hi - _GOLD * (hi - lo)
+    d = lo + _GOLD * (hi - lo)
+    fc = _icn_at(a, b, c, geo, icnc, buf)
+    fd = _icn_at(a, b, d, geo, icnc, buf)
+    for _ in range(40):
+        if fc <= fd:
+            hi, d, fd = d, c, fc
+            c = hi - _GOLD * (hi - lo)
+            fc = _icn_at(a, b, c, geo, icnc, buf)
+        else:
+            lo, c, fc = c, d, fd
+            d = lo + _GOLD * (hi - lo)
+            fd = _icn_at(a, b, d, geo, icnc, buf)
+    return min(fc, fd)
+
+
+@nb.njit(cache=True)
+def all_segments(wp, geo, icnc, pc, threshold, reliable, est_mode, fo, pre, seg):  # pragma: no cover
+    """seg[i, k] for every individual i and segment k of wp (P, n_wp + 2, 3); pre (P, n_wp + 1, cap)."""
+    P, m, _ = wp.shape
+    for i in range(P):
+        for k in range(m - 1):
+            seg_eval(wp[i, k], wp[i, k + 1], k == m - 2, geo, icnc, pc, threshold, reliable, est_mode, fo,
+                     pre[i, k], seg[i, k])
+
+
+@nb.njit(cache=True)
 def _roulette(cum, u):  # pragma: no cover - compiled
     """First index with cum[i] > u (searchsorted, side='right'), clamped."""
     for i in range(cum.shape[0]):
@@ -83,13 +224,26 @@ def _seg(a, b, geo):  # pragma: no cover - compiled
 
 
 @nb.njit(cache=True)
+def _eval_dirty(child_wp, dirty, child_seg, geo, icnc, pc, threshold, reliable, est_mode, fo, pre):  # pragma: no cover
+    m = child_wp.shape[1]
+    for w in range(2):
+        for k in range(m - 1):
+            if dirty[w, k]:
+                seg_eval(child_wp[w, k], child_wp[w, k + 1], k == m - 2, geo, icnc, pc, threshold, reliable,
+                         est_mode, fo, pre[w, k], child_seg[w, k])
+                dirty[w, k] = False
+
+
+@nb.njit(cache=True)
 def _breed(wp, cost, rng, ga, geo, icnc, est_mode, fo, child_wp, child_icn, child_pb, pending,
-           icn, pb):  # pragma: no cover - compiled
+           icn, pb, pc, seg, child_seg, dirty, pre):  # pragma: no cover - compiled
     """Selection (eq. 15), crossover (Alg. 2) and mutation (Alg. 3) into the child buffers.
 
-    Returns how many new waypoints wait for P_bar_F from Python (EST_CALLBACK only).
+    Returns how many new waypoints (waypoint mode) or segments (path mode) wait for P_bar_F from
+    Python (EST_CALLBACK only).
     """
     p_mut, per_waypoint, std, reliable, threshold = ga[0], ga[1], ga[2], ga[3], ga[4]
+    path = pc[0]
     k_, inv2l1, l1, modes, h_lc = icnc
     P, m, _ = wp.shape
     n = m - 2
@@ -109,6 +263,10 @@ def _breed(wp, cost, rng, ga, geo, icnc, est_mode, fo, child_wp, child_icn, chil
     child_icn[1] = icn[r2]
     child_pb[0] = pb[r1]
     child_pb[1] = pb[r2]
+    if path:
+        child_seg[0] = seg[r1]
+        child_seg[1] = seg[r2]
+        dirty[:] = False
     ncr = int(rng.integers(1, n))  # crossover point in [1, n_wp - 1]
     if _seg(wp[r1, ncr], wp[r2, ncr + 1], geo) and _seg(wp[r2, ncr], wp[r1, ncr + 1], geo):
         for k in range(ncr + 1, m):
@@ -118,6 +276,12 @@ def _breed(wp, cost, rng, ga, geo, icnc, est_mode, fo, child_wp, child_icn, chil
             child_icn[1, k] = icn[r1, k]
             child_pb[0, k] = pb[r2, k]
             child_pb[1, k] = pb[r1, k]
+        if path:
+            for k in range(ncr + 1, m - 1):
+                child_seg[0, k] = seg[r2, k]
+                child_seg[1, k] = seg[r1, k]
+            dirty[0, ncr] = True
+            dirty[1, ncr] = True
     pending[:] = False
     n_pending = 0
     t = np.empty((3, 6))
@@ -136,7 +300,11 @@ def _breed(wp, cost, rng, ga, geo, icnc, est_mode, fo, child_wp, child_icn, chil
                     terms_one(cand[0], cand[1], cand[2], geo[0], geo[1], geo[2], t)
                     v = icn_one(t, k_, inv2l1, l1, 0, modes, h_lc)
                     child_icn[w, k] = v
-                    if reliable == 0.0:
+                    if path:
+                        dirty[w, k - 1] = True
+                        dirty[w, k] = True
+                        child_pb[w, k] = 0.0  # path mode: P_bar_F lives in the segment sums
+                    elif reliable == 0.0:
                         child_pb[w, k] = 0.0  # not used by C_unreliable
                     elif v <= threshold:
                         child_pb[w, k] = 1.0  # eq. (7)
@@ -146,24 +314,36 @@ def _breed(wp, cost, rng, ga, geo, icnc, est_mode, fo, child_wp, child_icn, chil
                         pending[w, k] = True
                         n_pending += 1
                     break
+    if path:
+        if reliable != 0.0 and est_mode == EST_CALLBACK:
+            for w in range(2):
+                for k in range(m - 1):
+                    if dirty[w, k]:
+                        n_pending += 1
+            return n_pending
+        _eval_dirty(child_wp, dirty, child_seg, geo, icnc, pc, threshold, reliable != 0.0, est_mode, fo, pre)
     return n_pending
 
 
 @nb.njit(cache=True)
 def evolve(wp, icn, pb, cost, st, history, rng, g_end, stall, resume, ga, geo, icnc, est_mode, fo,
-           child_wp, child_icn, child_pb, pending):  # pragma: no cover - compiled
-    """Run generations st[G] + 1 .. g_end in place; returns CHUNK_DONE, NEED_P_F or STALLED.
+           child_wp, child_icn, child_pb, pending, pc, seg, child_seg, dirty, pre):  # pragma: no cover - compiled
+    """Run generations st[G] + 1 .. g_end in place; returns CHUNK_DONE, NEED_P_F, NEED_SEG_P_F or STALLED.
 
-    ga = (p_mut, per_waypoint, std (3,), reliable, threshold, lambda, nu1, nu2, m_diag (3,)).
+    ga = (p_mut, per_waypoint, std (3,), reliable, threshold, lambda, nu1, nu2, m_diag (3,));
+    pc = (path mode, step, eps, m_diag (3,)); seg (P, n_wp + 1, N_SEG) and its child buffers (path mode).
     """
     reliable, threshold, lam, nu1, nu2, m_diag = ga[3], ga[4], ga[5], ga[6], ga[7], ga[8]
+    path = pc[0]
     while True:
         if not resume:
             if st[G] >= g_end:
                 return CHUNK_DONE
             if _breed(wp, cost, rng, ga, geo, icnc, est_mode, fo, child_wp, child_icn, child_pb, pending,
-                      icn, pb) > 0:
-                return NEED_P_F
+                      icn, pb, pc, seg, child_seg, dirty, pre) > 0:
+                return NEED_SEG_P_F if path else NEED_P_F
+        elif path:
+            _eval_dirty(child_wp, dirty, child_seg, geo, icnc, pc, threshold, reliable != 0.0, est_mode, fo, pre)
         resume = False
         g = int(st[G]) + 1
         # the two children replace the two worst
@@ -179,8 +359,12 @@ def evolve(wp, icn, pb, cost, st, history, rng, g_end, stall, resume, ga, geo, i
             wp[w] = child_wp[c]
             icn[w] = child_icn[c]
             pb[w] = child_pb[c]
-            cost[w] = cost_one(child_wp[c], child_icn[c], child_pb[c], reliable != 0.0, threshold, lam, nu1, nu2,
-                               m_diag)
+            if path:
+                seg[w] = child_seg[c]
+                cost[w] = cost_path(child_wp[c], child_seg[c], reliable != 0.0, lam, nu1, nu2, m_diag)
+            else:
+                cost[w] = cost_one(child_wp[c], child_icn[c], child_pb[c], reliable != 0.0, threshold, lam, nu1,
+                                   nu2, m_diag)
         b = int(np.argmax(cost))
         best = int(st[BEST])
         if cost[b] > st[BEST_COST]:

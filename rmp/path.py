@@ -1,0 +1,406 @@
+"""Whole-path reliability: a plan is reliable only if the whole motion is, not only its waypoints.
+
+A path is a list of waypoints (n, 3) = (x, y, alpha) joined by straight segments in (x, y, alpha).
+Arc length is measured in the metric M = diag(1, 1, 1.8/pi) of eq. (11), so at constant alpha it is
+the length in the plane [m].
+
+Resolution of the nominal-ICN search (`sample_path`), tested in ``tests/test_path.py``:
+- samples every ``step`` (default 0.5 mm) of arc length on every segment, waypoints included;
+- every interval whose ICN changes by more than ``max_dicn`` (default 0.002) is bisected, down to
+  1 um, so steep stretches (slope > 4 per metre at the default step) are sampled finely;
+- every local minimum of the samples is refined by golden-section search on both neighbouring
+  intervals (to 1e-9 of their length), and the minimizer is added to the samples.
+A dip can only be missed if it is narrower than the local step and shallower than the ICN's change
+across it (<= max_dicn).
+
+Monte Carlo over the whole path (`path_monte_carlo`): a manufactured robot has one fixed set of link
+errors, so P_F(path) is the fraction of link samples for which the robot fails at some sample point
+(ICN_e <= CICN, or a chain cannot close). All points share one seeded sample matrix (common random
+numbers), so P_F(path) >= P_F of every single point, exactly. Points that no sample can fail are
+screened out first: every chain closes for the extreme sampled lengths (exact), and the nominal ICN
+exceeds CICN by more than 1.5 times the largest first-order change over the drawn link errors
+(|grad ICN| max_j |z_j|, Cauchy-Schwarz) plus 0.005, a margin for curvature. ``exhaustive=True``
+switches the screening off; a test checks both agree on the paper's plans.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numba as nb
+import numpy as np
+
+from rmp.errors import InvalidParameter
+from rmp.kernels import _FM, delta_one, icn_one, nominal_icn, pose_terms, sample_terms
+from rmp.manipulator import Manipulator, as_poses
+from rmp.planner.costs import M_DIAG
+from rmp.reliability import PAPER_UNCERTAINTY, LinkUncertainty, check_cicn, check_samples, sample_links
+
+DEFAULT_STEP = 0.0005  # [m] base sampling step along the path
+P_F_LEVEL = 0.01  # "length with P_F above 1 %"
+_MIN_STEP = 1e-6  # [m] bisection floor
+_GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
+MAX_POINTS = 2_000_000  # samples along one path (memory guard: ~100 MB of work arrays)
+
+
+def check_step(step: float) -> float:
+    step = float(step)
+    if not (math.isfinite(step) and 1e-6 <= step <= 0.05):
+        raise InvalidParameter(f"path step must lie in [1e-6, 0.05] m, got {step}")
+    return step
+
+
+def as_path(waypoints, *, name: str = "path") -> np.ndarray:
+    """Validate a path: (n, 3) finite floats with n >= 2."""
+    wp = as_poses(waypoints, name=name)
+    if len(wp) < 2:
+        raise InvalidParameter(f"a {name} needs at least 2 waypoints, got {len(wp)}")
+    return wp
+
+
+def segment_lengths(waypoints: np.ndarray, m_diag=M_DIAG) -> np.ndarray:
+    """Length of each segment in the metric M, (n - 1,) [m]."""
+    return np.linalg.norm(np.diff(waypoints, axis=0) * np.asarray(m_diag), axis=1)
+
+
+@dataclass(frozen=True)
+class PathSamples:
+    """Points along a path, sorted by arc length; every array has one entry per point.
+
+    Attributes:
+        poses: (K, 3) [m, m, rad]; seg: (K,) segment index (a waypoint ends the segment before it);
+        t: (K,) position on that segment in [0, 1]; s: (K,) arc length from the start [m];
+        icn: (K,) nominal ICN (eq. 26), 0 outside the workspace.
+    """
+
+    poses: np.ndarray
+    seg: np.ndarray
+    t: np.ndarray
+    s: np.ndarray
+    icn: np.ndarray
+
+    @property
+    def length(self) -> float:
+        return float(self.s[-1])
+
+
+def _poses_at(wp: np.ndarray, seg: np.ndarray, t: np.ndarray) -> np.ndarray:
+    return wp[seg] + t[:, None] * (wp[seg + 1] - wp[seg])
+
+
+def sample_path(m: Manipulator, waypoints, *, step: float = DEFAULT_STEP, max_dicn: float = 0.002) -> PathSamples:
+    """Nominal ICN along the whole path at the resolution stated in the module docstring."""
+    wp = as_path(waypoints)
+    step = check_step(step)
+    lengths = segment_lengths(wp)
+    cum = np.concatenate([[0.0], np.cumsum(lengths)])
+    counts = np.maximum(1, np.ceil(lengths / step).astype(np.int64))
+    if counts.sum() > MAX_POINTS:
+        raise InvalidParameter(f"path of {cum[-1]:.3f} m at step {step:g} m needs {int(counts.sum()):,} samples "
+                               f"(more than {MAX_POINTS:,}); use a larger --step")
+    seg = np.concatenate([[0]] + [np.full(c, k) for k, c in enumerate(counts)])
+    t = np.concatenate([[0.0]] + [np.arange(1, c + 1) / c for c in counts])
+    icn = nominal_icn(m, _poses_at(wp, seg, t))
+
+    def insert(new_seg, new_t):
+        nonlocal seg, t, icn
+        if len(new_seg) == 0:
+            return
+        v = nominal_icn(m, _poses_at(wp, new_seg, new_t))
+        seg, t, icn = (np.concatenate([seg, new_seg]), np.concatenate([t, new_t]), np.concatenate([icn, v]))
+        order = np.lexsort((t, seg))
+        seg, t, icn = seg[order], t[order], icn[order]
+        # a waypoint is stored once, as the end (t = 1) of the segment before it
+        keep = np.ones(len(t), bool)
+        keep[1:] = ~((seg[1:] == seg[:-1]) & (t[1:] == t[:-1]))
+        seg, t, icn = seg[keep], t[keep], icn[keep]
+
+    def intervals():
+        """(segment, t_lo, t_hi) of each interval between neighbouring samples."""
+        k = seg[1:]
+        lo = np.where(seg[:-1] == k, t[:-1], 0.0)
+        return k, lo, t[1:]
+
+    # bisect steep intervals
+    for _ in range(40):
+        k, lo, hi = intervals()
+        steep = (np.abs(np.diff(icn)) > max_dicn) & ((hi - lo) * lengths[k] > _MIN_STEP)
+        if not steep.any():
+            break
+        insert(k[steep], 0.5 * (lo[steep] + hi[steep]))
+    # golden-section refinement around every local minimum of the samples
+    v = icn
+    is_min = np.zeros(len(v), bool)
+    is_min[1:-1] = (v[1:-1] <= v[:-2]) & (v[1:-1] <= v[2:])
+    is_min[0] = len(v) > 1 and v[0] <= v[1]
+    is_min[-1] = len(v) > 1 and v[-1] <= v[-2]
+    k, lo, hi = intervals()
+    around = np.zeros(len(k), bool)
+    around |= is_min[:-1]
+    around |= is_min[1:]
+    around &= (hi - lo) * lengths[k] > 0
+    if around.any():
+        gk, gt = _golden_min(m, wp, k[around], lo[around], hi[around])
+        insert(gk, gt)
+    poses = _poses_at(wp, seg, t)
+    return PathSamples(poses=poses, seg=seg, t=t, s=cum[seg] + t * lengths[seg], icn=icn)
+
+
+def _golden_min(m: Manipulator, wp: np.ndarray, k: np.ndarray, a: np.ndarray, b: np.ndarray,
+                iterations: int = 45) -> tuple[np.ndarray, np.ndarray]:
+    """Vectorized golden-section search for the ICN minimum on each interval [a, b] of segment k;
+    returns (k, t_min)."""
+    a, b = a.astype(float), b.astype(float)
+    c = b - _GOLDEN * (b - a)
+    d = a + _GOLDEN * (b - a)
+    fc = nominal_icn(m, _poses_at(wp, k, c))
+    fd = nominal_icn(m, _poses_at(wp, k, d))
+    for _ in range(iterations):
+        left = fc <= fd  # the minimum is in [a, d]
+        a, b = np.where(left, a, c), np.where(left, d, b)
+        keep, fkeep = np.where(left, c, d), np.where(left, fc, fd)
+        new = np.where(left, b - _GOLDEN * (b - a), a + _GOLDEN * (b - a))
+        fnew = nominal_icn(m, _poses_at(wp, k, new))
+        c, fc = np.where(left, new, keep), np.where(left, fnew, fkeep)
+        d, fd = np.where(left, keep, new), np.where(left, fkeep, fnew)
+    return k, np.where(fc <= fd, c, d)
+
+
+# -- Monte Carlo over the whole path -----------------------------------------------------------------
+_BLOCK = 1024
+
+
+@nb.njit(parallel=True, cache=True, fastmath=_FM)
+def _path_fail(terms, k, inv2l1, l1, modes, h_lc, cicn, fail, counts):  # pragma: no cover - compiled
+    """fail[j]: sample j fails (ICN_e <= CICN, 0 included) at some point; counts[b, p]: failures of
+    point p among the samples of block b (blocks of _BLOCK samples, one thread each)."""
+    s = l1.shape[1]
+    n_blocks = (s + _BLOCK - 1) // _BLOCK
+    for b in nb.prange(n_blocks):
+        j0 = b * _BLOCK
+        n = min(_BLOCK, s - j0)
+        buf = np.empty(_BLOCK)
+        hit = np.zeros(_BLOCK, np.bool_)
+        for p in range(terms.shape[0]):
+            t = terms[p]
+            for jj in range(n):
+                buf[jj] = icn_one(t, k, inv2l1, l1, j0 + jj, modes, h_lc)
+            c = 0
+            for jj in range(n):
+                if buf[jj] <= cicn:
+                    c += 1
+                    hit[jj] = True
+            counts[b, p] = c
+        for jj in range(n):
+            fail[j0 + jj] = hit[jj]
+
+
+@nb.njit(parallel=True, cache=True)
+def _first_order_spread(terms, k, inv2l1, l1, modes, h_lc, out):  # pragma: no cover - compiled
+    """out[p] = sqrt(sum_q g_q^2), the delta-method ICN standard deviation at point p."""
+    for p in nb.prange(terms.shape[0]):
+        out[p] = delta_one(terms[p], k, inv2l1, l1, modes, h_lc, False)[2]
+
+
+def screen_points(m: Manipulator, poses: np.ndarray, icn: np.ndarray, l1: np.ndarray, l2: np.ndarray,
+                  uncertainty: LinkUncertainty, cicn: float) -> np.ndarray:
+    """(K,) bool: points at which some link sample might fail (see the module docstring)."""
+    from rmp.manipulator import chain_vectors
+
+    d = np.linalg.norm(chain_vectors(m, poses), axis=-1)  # (K, 3)
+    closes = (d <= (l1 + l2).min(axis=0)) & (d >= np.abs(l1 - l2).max(axis=0))
+    sig = np.concatenate([uncertainty.sigma_l1, uncertainty.sigma_l2])
+    z = np.concatenate([l1 - np.asarray(m.l1), l2 - np.asarray(m.l2)], axis=1) / sig
+    z_norm = float(np.sqrt((z * z).sum(axis=1).max()))  # max_j |z_j|
+    steps = np.zeros((13, 6))
+    for q in range(6):
+        steps[1 + 2 * q, q], steps[2 + 2 * q, q] = sig[q], -sig[q]
+    spread = np.empty(len(poses))
+    _first_order_spread(pose_terms(m, poses), *sample_terms(np.asarray(m.l1) + steps[:, :3],
+                                                            np.asarray(m.l2) + steps[:, 3:]),
+                        np.asarray(m.modes, float), m.h / m.lc, spread)
+    safe = closes.all(axis=1) & (icn - cicn > 1.5 * z_norm * spread + 0.005)
+    return ~safe
+
+
+@dataclass(frozen=True)
+class PathMonteCarlo:
+    """P_F(path) and per-point P_F from one shared sample matrix."""
+
+    p_f_path: float
+    se: float
+    p_f_points: np.ndarray  # (K,) raw count P_F per point (0 at screened points)
+    n_samples: int
+    seed: int
+    n_evaluated: int  # points not screened out
+
+
+def path_monte_carlo(m: Manipulator, poses: np.ndarray, icn: np.ndarray, *,
+                     uncertainty: LinkUncertainty = PAPER_UNCERTAINTY, cicn: float = 0.1,
+                     n_samples: int = 40_000, seed: int = 0, exhaustive: bool = False) -> PathMonteCarlo:
+    """P_F(path): the fraction of link samples that fail at any of the points (K, 3); see module docstring."""
+    cicn = check_cicn(cicn)
+    n_samples = check_samples(n_samples)
+    l1, l2 = sample_links(m, uncertainty, n_samples, seed)
+    todo = np.ones(len(poses), bool) if exhaustive else screen_points(m, poses, icn, l1, l2, uncertainty, cicn)
+    idx = np.nonzero(todo)[0]
+    fail = np.zeros(n_samples, np.bool_)
+    per_point = np.zeros(len(poses))
+    if len(idx):
+        counts = np.zeros(((n_samples + _BLOCK - 1) // _BLOCK, len(idx)), np.int64)
+        _path_fail(pose_terms(m, poses[idx]), *sample_terms(l1, l2), np.asarray(m.modes, float), m.h / m.lc,
+                   float(cicn), fail, counts)
+        per_point[idx] = counts.sum(axis=0) / n_samples
+    p = float(fail.mean())
+    return PathMonteCarlo(p_f_path=p, se=math.sqrt(p * (1 - p) / n_samples), p_f_points=per_point,
+                          n_samples=n_samples, seed=int(seed), n_evaluated=len(idx))
+
+
+# -- the report ---------------------------------------------------------------------------------------
+def _length_above(s: np.ndarray, p: np.ndarray, level: float) -> float:
+    """Arc length [m] on which the piecewise-linear p(s) exceeds level."""
+    h = np.diff(s)
+    a, b = p[:-1] - level, p[1:] - level
+    both = (a > 0) & (b > 0)
+    one = (a > 0) != (b > 0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        frac = np.where(one, np.where(a > 0, a, b) / np.abs(a - b), 0.0)
+    return float((h * both).sum() + (h * frac).sum())
+
+
+def _at(pose: np.ndarray) -> list[float]:
+    return [float(v) for v in pose]
+
+
+@dataclass
+class PathReport:
+    """Reliability of a whole path (see module docstring). `to_dict` is the `rmp check-path --json` object.
+
+    `feasible` holds when no point between the endpoints has ICN <= `threshold` and P_bar_F <= `max_p_f`
+    everywhere (endpoints included); `violations` says where it fails.
+    """
+
+    samples: PathSamples
+    p_f: np.ndarray  # (K,) P_bar_F by the estimator (eq. 6)
+    waypoints: np.ndarray
+    cicn: float
+    threshold: float
+    threshold_name: str
+    max_p_f_allowed: float
+    step: float
+    estimator: str
+    mc: PathMonteCarlo | None = None
+    segments: list[dict] = field(default_factory=list)
+
+    @property
+    def min_icn_index(self) -> int:
+        return int(np.argmin(self.samples.icn))
+
+    @property
+    def max_p_f_index(self) -> int:
+        return int(np.argmax(self.p_f))
+
+    @property
+    def min_icn(self) -> float:
+        return float(self.samples.icn.min())
+
+    @property
+    def max_p_f(self) -> float:
+        return float(self.p_f.max())
+
+    @property
+    def mean_p_f(self) -> float:
+        s = self.samples.s
+        return float(np.trapezoid(self.p_f, s) / s[-1]) if s[-1] > 0 else float(self.p_f.mean())
+
+    @property
+    def length_above(self) -> float:
+        return _length_above(self.samples.s, self.p_f, P_F_LEVEL)
+
+    def violations(self) -> list[str]:
+        out = []
+        icn = self.samples.icn[1:-1]
+        if len(icn) and icn.min() <= self.threshold:
+            i = 1 + int(np.argmin(icn))
+            out.append(f"ICN {icn.min():.4f} <= {self.threshold_name} {self.threshold:.4f} at "
+                       f"{np.round(self.samples.poses[i], 4).tolist()} (s = {self.samples.s[i]:.4f} m)")
+        if self.max_p_f > self.max_p_f_allowed:
+            i = self.max_p_f_index
+            out.append(f"P_F {self.max_p_f:.3g} > {self.max_p_f_allowed:g} at "
+                       f"{np.round(self.samples.poses[i], 4).tolist()} (s = {self.samples.s[i]:.4f} m)")
+        return out
+
+    @property
+    def feasible(self) -> bool:
+        return not self.violations()
+
+    def to_dict(self) -> dict:
+        sm = self.samples
+        d = {"cicn": self.cicn, "threshold": self.threshold, "threshold_name": self.threshold_name,
+             "max_p_f_allowed": self.max_p_f_allowed, "estimator": self.estimator,
+             "n_samples": self.mc.n_samples if self.mc else 0, "seed": self.mc.seed if self.mc else None,
+             "step_m": self.step, "n_points": len(sm.s), "length_m": sm.length,
+             "min_icn": self.min_icn, "min_icn_at": _at(sm.poses[self.min_icn_index]),
+             "min_icn_s_m": float(sm.s[self.min_icn_index]),
+             "max_p_f": self.max_p_f, "max_p_f_at": _at(sm.poses[self.max_p_f_index]),
+             "max_p_f_s_m": float(sm.s[self.max_p_f_index]), "mean_p_f": self.mean_p_f,
+             "length_above_1pct_m": self.length_above,
+             "p_f_path": self.mc.p_f_path if self.mc else None, "p_f_path_se": self.mc.se if self.mc else None,
+             "max_p_f_mc": float(self.p_f_mc.max()) if self.mc else None,
+             "mc_points_evaluated": self.mc.n_evaluated if self.mc else 0,
+             "feasible": self.feasible, "violations": self.violations(), "segments": self.segments}
+        return d
+
+    @property
+    def p_f_mc(self) -> np.ndarray | None:
+        """(K,) Monte Carlo P_bar_F per point (eq. 6: 1 where the nominal ICN <= CICN)."""
+        if self.mc is None:
+            return None
+        return np.where(self.samples.icn > self.cicn, self.mc.p_f_points, 1.0)
+
+
+def _segment_rows(sm: PathSamples, p_f: np.ndarray, n_seg: int) -> list[dict]:
+    """Per segment k: its points are the waypoint it starts from and every sample on it."""
+    first = np.searchsorted(sm.seg, np.arange(n_seg), side="left")
+    last = np.searchsorted(sm.seg, np.arange(n_seg), side="right") - 1
+    rows = []
+    for k in range(n_seg):
+        a = max(first[k] - 1, 0) if k > 0 else 0
+        sl = slice(a, last[k] + 1)
+        rows.append({"k": k, "length_m": float(sm.s[last[k]] - sm.s[a]), "min_icn": float(sm.icn[sl].min()),
+                     "max_p_f": float(p_f[sl].max())})
+    return rows
+
+
+def check_path(m: Manipulator, waypoints, estimator, *, uncertainty: LinkUncertainty = PAPER_UNCERTAINTY,
+               cicn: float = 0.1, threshold: float | None = None, threshold_name: str = "CICN",
+               max_p_f: float = 0.001, n_samples: int | None = 40_000, seed: int = 0, step: float = DEFAULT_STEP,
+               exhaustive: bool = False) -> PathReport:
+    """Reliability of the whole path `waypoints` (n, 3).
+
+    Args:
+        estimator: P_F estimator for P_bar_F along the path (its CICN must be `cicn`).
+        threshold: ICN that no point between the endpoints may reach (default: CICN).
+        max_p_f: EPS of the chance constraint P_bar_F <= EPS at every point.
+        n_samples: n_s of the path Monte Carlo; None skips it.
+    """
+    from rmp.estimators import check_alpha, p_bar_f
+
+    cicn = check_cicn(cicn)
+    if abs(float(getattr(estimator, "cicn", cicn)) - cicn) > 1e-12:
+        raise InvalidParameter(f"the {estimator.name} estimator is for CICN {estimator.cicn}, not {cicn}")
+    if not (math.isfinite(max_p_f) and 0.0 <= max_p_f <= 1.0):
+        raise InvalidParameter(f"max P_F must lie in [0, 1], got {max_p_f}")
+    threshold = cicn if threshold is None else float(threshold)
+    wp = as_path(waypoints)
+    check_alpha(estimator, wp)
+    sm = sample_path(m, wp, step=step)
+    pf = p_bar_f(estimator, sm.poses, sm.icn, cicn)
+    mc = None
+    if n_samples is not None:
+        mc = path_monte_carlo(m, sm.poses, sm.icn, uncertainty=uncertainty, cicn=cicn, n_samples=n_samples,
+                              seed=seed, exhaustive=exhaustive)
+    return PathReport(samples=sm, p_f=pf, waypoints=wp, cicn=cicn, threshold=threshold, threshold_name=threshold_name,
+                      max_p_f_allowed=float(max_p_f), step=float(step), estimator=estimator.name, mc=mc,
+                      segments=_segment_rows(sm, pf, len(wp) - 1))
