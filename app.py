@@ -26,6 +26,7 @@ from rmp.scene import over_white
 
 Z_MAP, Z_ROBOT, Z_PATH, Z_HANDLE = 0.0, 0.003, 0.006, 0.009
 GREEN, RED, ORANGE, BLUE, GREY = (40, 180, 60), (220, 30, 30), (240, 140, 20), (40, 70, 160), (110, 110, 120)
+WHITE, BLACK, MAGENTA, STALE = (255, 255, 255), (0, 0, 0), (230, 20, 140), (170, 170, 170)
 HEIGHT = 0.06  # [m] height of the height field's maximum
 PUSH_PERIOD = 0.1  # seconds between GUI updates while planning (10 Hz)
 
@@ -67,7 +68,14 @@ class App:
         self.map_flat = s.add_image("/map/flat", np.zeros((2, 2, 4), np.uint8), 0.1, 0.1, position=(0, 0, Z_MAP),
                                     cast_shadow=False, receive_shadow=False)
         self.map_height, self._height_key = None, None
-        self.path = s.add_line_segments("/plan/path", np.zeros((1, 2, 3)), RED, thickness=0.004, visible=False)
+        # the path: a white line on a black underlay; stretches with P_bar_F > EPS in magenta on top
+        self.path_under = s.add_line_segments("/plan/under", np.zeros((1, 2, 3)), BLACK, thickness=0.007,
+                                              visible=False)
+        self.path = s.add_line_segments("/plan/path", np.zeros((1, 2, 3)), WHITE, thickness=0.004, visible=False)
+        self.risk = s.add_line_segments("/plan/risk", np.zeros((1, 2, 3)), MAGENTA, thickness=0.008, visible=False)
+        self.worst = s.add_icosphere("/plan/worst", radius=0.005, color=MAGENTA, visible=False)
+        self.worst_label = s.add_label("/plan/worst/label", "", position=(0.008, -0.008, 0.0), anchor="top-left")
+        self._stale = False
         self.waypoints = s.add_point_cloud("/plan/waypoints", np.zeros((1, 3)), GREEN, point_size=0.013,
                                            point_shape="circle", point_shading="flat", visible=False)
         self.handles = {}
@@ -136,7 +144,7 @@ class App:
                 self.map_flat.visible = show
             # above the height field, the mechanism, path and handles stay visible
             lift = HEIGHT + 0.005 if self.height.value else 0.0
-            for node in (self.base, *self.links, self.joints, self.path, self.waypoints):
+            for node in (self.base, *self.links, self.joints, self.path_under, self.path, self.risk, self.waypoints):
                 node.position = (0.0, 0.0, lift)
             for h in self.handles.values():
                 h.position = (*h.position[:2], Z_HANDLE + lift)
@@ -162,6 +170,10 @@ class App:
             self.start_in = g.add_vector2("Start x, y [m]", t.start, step=0.001)
             self.goal_in = g.add_vector2("Goal x, y [m]", t.goal, step=0.001)
             self.seed = g.add_number("Seed", t.seed, min=0, step=1)
+            self.check = g.add_dropdown("Check along", ("path", "waypoints"), initial_value=s.check,
+                                        hint="path: the whole motion (default); waypoints: the paper's method")
+            self.eps = g.add_number("Max P_F along the path", t.max_p_f, min=1e-9, max=1.0, step=0.0001,
+                                    hint="chance constraint EPS of the reliable strategy")
             self.thresholds = g.add_markdown("")
         with g.add_folder("Map"):
             self.field = g.add_dropdown("Show", ("failure", "conditioning"), initial_value="failure")
@@ -182,7 +194,7 @@ class App:
                                     title="GA convergence (best cost per generation)", aspect=1.6)
         with g.add_folder("Result"):
             self.table = g.add_markdown("No plan yet.")
-            self.verify_btn = g.add_button("Monte Carlo P_F at the waypoints", disabled=True)
+            self.verify_btn = g.add_button("Monte Carlo: waypoints and whole path", disabled=True)
             self.animate_btn = g.add_button("Animate", disabled=True)
         with g.add_folder("Export"):
             g.add_markdown(f"Output folder: `{self.session.out_dir.resolve()}` (files are never overwritten)")
@@ -198,8 +210,8 @@ class App:
             self.p_mut = g.add_number("Mutation probability", s.p_mutation, min=0.0, max=1.0, step=0.01)
             self.var_xy = g.add_number("Mutation variance x, y [m^2]", s.var_x, min=1e-6, step=0.01)
             self.stall = g.add_number("Stall fraction of g_max", s.stall_fraction, min=0.01, max=1.0, step=0.05)
-        for w in (self.strategy, self.alpha, self.seed, self.population, self.n_wp, self.g_max, self.p_mut,
-                  self.var_xy, self.stall):
+        for w in (self.strategy, self.alpha, self.seed, self.check, self.eps, self.population, self.n_wp, self.g_max,
+                  self.p_mut, self.var_xy, self.stall):
             w.on_update(lambda _e: self._task_changed())
         self.start_in.on_update(lambda _e: self._typed("start"))
         self.goal_in.on_update(lambda _e: self._typed("goal"))
@@ -220,11 +232,12 @@ class App:
         alpha_changed = abs(np.radians(self.alpha.value) - self.session.task.alpha) > 1e-12
         try:
             self.session.update(strategy=self.strategy.value, alpha=float(np.radians(self.alpha.value)),
-                                seed=int(self.seed.value),
+                                seed=int(self.seed.value), max_p_f=float(self.eps.value),
                                 settings=dict(population=int(self.population.value), waypoints=int(self.n_wp.value),
                                               max_generations=int(self.g_max.value),
                                               p_mutation=float(self.p_mut.value), var_x=float(self.var_xy.value),
-                                              var_y=float(self.var_xy.value), stall_fraction=float(self.stall.value)))
+                                              var_y=float(self.var_xy.value), stall_fraction=float(self.stall.value),
+                                              check=self.check.value))
         except RmpError as exc:
             self.plan_btn.disabled = True
             self.status.content = f"**Plan is disabled:** {exc}"
@@ -263,8 +276,28 @@ class App:
         t = self.session.task
         return (*(t.start if self._focus == "start" else t.goal), t.alpha)
 
+    def mark_stale(self) -> None:
+        """Grey the drawn plan and its table once the task differs from the one it was planned for."""
+        r = self.session.result
+        if r is None or self._stale or self.session.running:
+            return
+        t = self.session.task
+        same = (np.allclose(r.waypoints[0], [*t.start, t.alpha]) and np.allclose(r.waypoints[-1], [*t.goal, t.alpha])
+                and r.strategy == t.strategy)
+        if same:
+            return
+        self._stale = True
+        with self.server.atomic():
+            self.path.color = STALE
+            self.risk.visible = False
+            self.worst.visible = False
+            self.worst_label.visible = False
+        self.table.content = ("*Stale: the task changed after this plan; press Plan for the current task.*\n\n"
+                              + self.table.content)
+
     def refresh_task(self) -> None:
         """Endpoint colours, thresholds text, and whether Plan is enabled (and why not)."""
+        self.mark_stale()
         s = self.session
         _, label = s.threshold()
         self.thresholds.content = (f"CICN = {s.fmap.cicn:g}; Reliable CICN = {s.reliable_cicn():.4f} (from the map, "
@@ -329,40 +362,82 @@ class App:
             self.status.content = f"**Planning failed:** {error}"
             self.refresh_task()
             return
-        self.draw_path(result.waypoints)
+        self.draw_path(result.waypoints, result.path, result.max_p_f)
         self.plot.data = (np.arange(1.0, len(result.history) + 1), result.history)  # every generation
         self.progress.value = 100.0  # finished (by max_generations, stall or Stop: the status says which)
+        rep = result.path
+        verdict = ("**reliable along the whole path**" if result.feasible else
+                   "**not reliable along the path**: " + "; ".join(rep.violations()))
         self.status.content = (f"Done: {result.generations:,} generations ({result.stopped_by.replace('_', ' ')}), "
-                               f"{result.elapsed_s:.2f} s. Mean ICN {result.mean_icn:.4f}, mean P_F "
-                               f"{100 * result.mean_p_f:.3f} % ({result.estimator}).")
+                               f"{result.elapsed_s:.2f} s, {result.settings.check} check. Along the path: min ICN "
+                               f"{rep.min_icn:.4f}, max P_F {100 * rep.max_p_f:.3g} % ({result.estimator}); "
+                               f"{verdict}.")
         self.show_table()
         for b in (self.verify_btn, self.animate_btn, self.json_btn, self.csv_btn):
             b.disabled = False
         self.plan_btn.disabled = self.session.problem() is not None
 
-    def draw_path(self, wp: np.ndarray) -> None:
-        seg = np.stack([wp[:-1, :2], wp[1:, :2]], axis=1)
-        self.path.points = self._z(seg, Z_PATH)
-        self.path.visible = True
-        self.waypoints.points = self._z(wp[1:-1, :2], Z_PATH + 0.001)
-        self.waypoints.colors = np.broadcast_to(np.array(GREEN, np.uint8), (len(wp) - 2, 3)).copy()
-        self.waypoints.visible = True
+    def draw_path(self, wp: np.ndarray, report=None, eps: float = 0.001) -> None:
+        """The path (n, 3); with a `rmp.path.PathReport`, the stretches with P_bar_F > eps and the worst point."""
+        pts = wp[:, :2] if report is None else report.samples.poses[:, :2]
+        seg = self._z(np.stack([pts[:-1], pts[1:]], axis=1), Z_PATH)
+        with self.server.atomic():
+            self._stale = False
+            self.path.color = WHITE
+            self.path_under.points = seg - np.array([0, 0, 0.0005])
+            self.path.points = seg
+            self.path_under.visible = self.path.visible = True
+            self.waypoints.points = self._z(wp[1:-1, :2], Z_PATH + 0.001)
+            self.waypoints.colors = np.broadcast_to(np.array(GREEN, np.uint8), (len(wp) - 2, 3)).copy()
+            self.waypoints.visible = True
+            bad = None
+            if report is not None:
+                eps = min(eps, 1.0)
+                over = report.p_f > eps
+                bad = over[:-1] | over[1:]
+            if bad is not None and bad.any():
+                self.risk.points = seg[bad] + np.array([0, 0, 0.0005])
+                self.risk.visible = True
+            else:
+                self.risk.visible = False
+            if report is not None:
+                i = report.max_p_f_index if report.max_p_f > 0 else report.min_icn_index
+                self.worst.position = (*report.samples.poses[i, :2], Z_PATH + 0.002)
+                self.worst.color = MAGENTA if report.max_p_f > eps else GREEN
+                self.worst_label.text = (f"worst: P_F {100 * report.max_p_f:.3g} %, min ICN {report.min_icn:.3f}")
+                self.worst.visible = self.worst_label.visible = True
+            else:
+                self.worst.visible = self.worst_label.visible = False
 
     def show_table(self) -> None:
         rows = self.session.rows()
         mc = rows and "p_f_mc" in rows[0]
         head = "| k | x [m] | y [m] | ICN | P̄_F [%] |" + (" MC P_F [%] |" if mc else "")
-        lines = [head, "|---" * (6 if mc else 5) + "|"]
+        lines = ["**Waypoints**", "", head, "|---" * (6 if mc else 5) + "|"]
         for r in rows:
             line = f"| {r['k']} | {r['x']:.4f} | {r['y']:.4f} | {r['icn']:.4f} | {100 * r['p_f']:.3f} |"
             lines.append(line + (f" {100 * r['p_f_mc']:.3f} |" if mc else ""))
+        res = self.session.result
+        if res is not None and res.path is not None:
+            lines += ["", "**Segments (whole motion)**", "", "| seg | length [mm] | min ICN | max P̄_F [%] |",
+                      "|---|---|---|---|"]
+            for sg in res.path.segments:
+                lines.append(f"| {sg['k']}→{sg['k'] + 1} | {1000 * sg['length_m']:.1f} | {sg['min_icn']:.4f} | "
+                             f"{100 * sg['max_p_f']:.3g} |")
+            pr = self.session.path_report
+            mc_line = (f"P_F(path) by Monte Carlo (n_s = {pr.mc.n_samples:,}): **{100 * pr.mc.p_f_path:.3g} %** "
+                       f"(SE {100 * pr.mc.se:.2g} %)" if pr is not None else
+                       "P_F(path): press *Monte Carlo* below")
+            lines += ["", f"**Path:** {res.path.samples.length:.3f} m, min ICN {res.path.min_icn:.4f}, max P̄_F "
+                      f"{100 * res.path.max_p_f:.3g} %, {1000 * res.path.length_above:.1f} mm above 1 %. {mc_line}"]
         self.table.content = "\n".join(lines)
 
     def verify(self) -> None:
         self.verify_btn.disabled = True
-        self.table.content += "\n\n*Monte Carlo running (n_s = 40,000 per point)...*"
+        self.table.content += "\n\n*Monte Carlo running (n_s = 40,000 per waypoint and for the whole path)...*"
         try:
             self.session.verify()
+            self.session.verify_path()
         finally:
             self.verify_btn.disabled = False
         self.show_table()
@@ -448,8 +523,9 @@ def run_headless(args: argparse.Namespace) -> int:
         find_chromium(args.browser)  # fail before planning if there is no browser
     session = make_session(args.estimator, args.out)
     session.update(start=tuple(args.start[:2]), goal=tuple(args.goal[:2]), alpha=float(args.start[2]),
-                   strategy=args.strategy, seed=args.seed,
-                   settings=dict(max_generations=args.generations, population=args.population, waypoints=args.waypoints))
+                   strategy=args.strategy, seed=args.seed, max_p_f=args.max_p_f,
+                   settings=dict(max_generations=args.generations, population=args.population, waypoints=args.waypoints,
+                                 check=args.check))
     validate_task(session.m, session.estimator, args.start, args.goal, args.strategy, session.fmap.cicn,
                   session.reliable_cicn(args.start[2]))  # the planner's own check, on both poses as given
     session.fmap.alpha_index(args.start[2])  # and the scene needs a map at this alpha
@@ -472,6 +548,9 @@ def run_headless(args: argparse.Namespace) -> int:
         app.draw_mechanism(result.waypoints[0])
         if args.verify:
             session.verify()
+            session.verify_path()
+        for w in result.warnings:
+            print(f"app.py: warning: {w}", file=sys.stderr)
         written = []
         if args.json:
             import json
@@ -493,8 +572,10 @@ def run_headless(args: argparse.Namespace) -> int:
             written.append(args.export_html)
     finally:
         server.stop()
-    print(f"{result.strategy} plan: {result.generations} generations ({result.stopped_by}), mean ICN "
-          f"{result.mean_icn:.4f}, mean P_F {100 * result.mean_p_f:.3f} % ({result.estimator})")
+    rep = result.path
+    print(f"{result.strategy} plan ({result.settings.check} check): {result.generations} generations "
+          f"({result.stopped_by}); along the path: min ICN {rep.min_icn:.4f}, max P_F {100 * rep.max_p_f:.3g} % "
+          f"({result.estimator}), reliable: {'yes' if result.feasible else 'no'}")
     for p in written:
         print(f"wrote {p}")
     return 0

@@ -3,7 +3,8 @@
 The naive baseline is the same steady-state GA written generation by generation over numpy
 arrays and the library's batched calls (what the planner was before its loop was compiled);
 both run the paper's task 1 with the paper's settings, with stalling disabled so every run
-does exactly 15,000 generations.
+does exactly 15,000 generations. The planner is timed with both checks: the whole path (default)
+and the waypoints only (the paper's method, which the naive baseline implements).
 
     python benchmarks/bench_planner.py [--generations 15000] [--naive-generations 3000]
 """
@@ -75,16 +76,18 @@ def main() -> None:
     args = ap.parse_args()
     fmap = load_paper_map()
     rc = reliable_cicn_at(fmap, math.pi / 6)
-    s = GASettings(max_generations=args.generations, stall_fraction=1.0)
     out = {"generations": args.generations}
-    for name in ("first-order", "ann"):
-        est = load_estimator(name, PAPER, cicn=fmap.cicn)
-        for strategy in ("reliable", "unreliable"):
-            plan(PAPER, est, *TASK1, strategy=strategy, reliable_cicn=rc, settings=GASettings(max_generations=50),
-                 seed=0)  # compile / warm up
-            best = min(plan(PAPER, est, *TASK1, strategy=strategy, reliable_cicn=rc, settings=s, seed=k).elapsed_s
-                       for k in range(3))
-            out[f"{strategy}_{name}_s"] = round(best, 3)
+    for check in ("path", "waypoints"):
+        s = GASettings(max_generations=args.generations, stall_fraction=1.0, check=check)
+        for name in ("first-order", "ann"):
+            est = load_estimator(name, PAPER, cicn=fmap.cicn)
+            for strategy in ("reliable", "unreliable"):
+                plan(PAPER, est, *TASK1, strategy=strategy, reliable_cicn=rc,
+                     settings=GASettings(max_generations=50, check=check), seed=0)  # compile / warm up
+                best = min(plan(PAPER, est, *TASK1, strategy=strategy, reliable_cicn=rc, settings=s,
+                                seed=k).elapsed_s for k in range(3 if name == "first-order" else 1))
+                key = f"{strategy}_{name}_s" if check == "waypoints" else f"{strategy}_{name}_path_check_s"
+                out[key] = round(best, 3)
     est = load_estimator("first-order", PAPER, cicn=fmap.cicn)
     pop = initial_population(PAPER, np.array(TASK1[0]), np.array(TASK1[1]), 8, 120, np.random.default_rng(0))
     naive = naive_generations(est, pop, rc, args.naive_generations)

@@ -535,16 +535,16 @@ def add_task_args(p, *, required: bool = True) -> None:
     p.add_argument("--generations", type=integer, default=15_000, help="g_max (default 15000)")
     p.add_argument("--population", type=integer, default=120, help="p_ga (default 120)")
     p.add_argument("--waypoints", type=integer, default=8, help="n_wp (default 8)")
-
-
-def _register_plan(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("plan", help="plan a reliable or unreliable path (headless)")
-    add_task_args(p)
     p.add_argument("--check", choices=("path", "waypoints"), default="path",
                    help="where penalties and means are evaluated: along the whole path (default) or only at the "
                         "waypoints (the paper's method, for reproduction)")
     p.add_argument("--max-p-f", type=number, default=0.001, metavar="EPS",
                    help="chance constraint P_F <= EPS along the path, reliable strategy (default 0.001)")
+
+
+def _register_plan(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("plan", help="plan a reliable or unreliable path (headless)")
+    add_task_args(p)
     p.add_argument("--estimator", default="first-order", help="first-order (default) or ann")
     p.add_argument("--verify", action="store_true",
                    help="Monte Carlo P_F (n_s = 40000) at every waypoint and of the whole path (JSON key 'path')")
@@ -590,7 +590,7 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     fmap = load_paper_map()
     est = load_estimator(args.estimator, PAPER, cicn=fmap.cicn)
     settings = GASettings(max_generations=args.generations)
-    bar = tqdm(total=4 * args.seeds, desc="plans + Monte Carlo", unit="plan", file=sys.stderr, mininterval=0.3)
+    bar = tqdm(total=8 * args.seeds, desc="plans + Monte Carlo", unit="plan", file=sys.stderr, mininterval=0.3)
 
     def progress(done, total):
         bar.n = done

@@ -19,13 +19,32 @@ def _triangulation(fmap: FailureMap, k: int) -> Triangulation:
     return Triangulation(fmap.xy[:, 0], fmap.xy[:, 1], fmap.inside_triangles(k))
 
 
-def draw_map(ax, fmap: FailureMap, k: int, kind: str, path: np.ndarray | None = None):
-    """Draw the failure ('failure': P_bar_F, eq. 6) or conditioning ('conditioning': ICN) map of alpha k."""
+def draw_risk(ax, report, eps: float) -> None:
+    """The path of a `rmp.path.PathReport`: white where P_bar_F <= eps, red where above, worst point marked."""
+    sm = report.samples
+    ax.plot(sm.poses[:, 0], sm.poses[:, 1], "-", color="white", lw=3.2, solid_capstyle="round")
+    ax.plot(sm.poses[:, 0], sm.poses[:, 1], "-", color="black", lw=1.0)
+    bad = np.ma.masked_where(report.p_f <= eps, sm.poses[:, 0])
+    ax.plot(bad, sm.poses[:, 1], "-", color="red", lw=4, label=f"P_F > {eps:g}")
+    i = report.max_p_f_index
+    ax.plot(*sm.poses[i, :2], "X", color="red", mec="white", ms=11)
+    ax.annotate(f"max P_F {100 * report.max_p_f:.3g} %\nmin ICN {report.min_icn:.3f}", sm.poses[i, :2],
+                xytext=(8, 8), textcoords="offset points", fontsize=8, color="black",
+                bbox=dict(boxstyle="round", fc="white", alpha=0.85))
+
+
+def draw_map(ax, fmap: FailureMap, k: int, kind: str, path: np.ndarray | None = None, report=None,
+             eps: float = 0.001):
+    """Draw the failure ('failure': P_bar_F, eq. 6) or conditioning ('conditioning': ICN) map of alpha k,
+    with a path (waypoints (n, 3)) and, given a path report, its risk along the whole motion."""
     values, vmin, vmax = fmap.display_field(k, kind)
     label = r"$\bar P_F$ (eq. 6)" if kind == "failure" else "ICN"
     art = ax.tripcolor(_triangulation(fmap, k), values, shading="gouraud", cmap="viridis", vmin=vmin, vmax=vmax)
     if path is not None:
-        ax.plot(path[:, 0], path[:, 1], "-", color="red", lw=2)
+        if report is not None:
+            draw_risk(ax, report, eps)
+        else:
+            ax.plot(path[:, 0], path[:, 1], "-", color="red", lw=2)
         ax.plot(path[1:-1, 0], path[1:-1, 1], "o", color="lime", mec="k", ms=6)
         ax.plot(path[[0, -1], 0], path[[0, -1], 1], "s", color="white", mec="k", ms=7)
     ax.set_aspect("equal")
@@ -55,23 +74,51 @@ def plot_maps(fmap: FailureMap, out_dir: str | Path) -> list[Path]:
 
 
 def plot_plan(fmap: FailureMap, result, path: str | Path) -> Path:
-    """Conditioning map, failure map (path red, waypoints green) and convergence graph, like Figs. 6-9."""
+    """Figs. 6-9 and more: conditioning and failure maps with the path (red where P_bar_F > EPS), ICN and
+    P_bar_F along the whole motion, and the convergence graph."""
     k = int(np.argmin(np.abs(fmap.alphas - result.waypoints[0, 2])))
-    fig, axes = plt.subplots(1, 3, figsize=(17, 5.2))
-    draw_map(axes[0], fmap, k, "conditioning", result.waypoints)
-    axes[0].set_title("(a) Conditioning map")
-    draw_map(axes[1], fmap, k, "failure", result.waypoints)
-    axes[1].set_title("(b) Failure map")
-    axes[2].plot(np.arange(1, len(result.history) + 1), result.history, color="C0")
-    axes[2].set_xlabel("generation")
-    axes[2].set_ylabel("best cost")
-    axes[2].set_title(f"(c) Convergence ({result.strategy}, stopped by {result.stopped_by})")
-    axes[2].grid(alpha=0.3)
-    fig.suptitle(f"{result.strategy} plan, alpha = {np.degrees(result.waypoints[0, 2]):.0f} deg: mean ICN "
-                 f"{result.mean_icn:.4f}, mean P_F {100 * result.mean_p_f:.3f} % ({result.estimator})")
+    rep = getattr(result, "path", None)
+    eps = getattr(result, "max_p_f", 1.0)
+    eps = 0.001 if eps >= 1.0 else eps
+    fig, axes = plt.subplots(2, 2, figsize=(13, 10.5))
+    draw_map(axes[0, 0], fmap, k, "conditioning", result.waypoints, rep, eps)
+    axes[0, 0].set_title("(a) Conditioning map")
+    draw_map(axes[0, 1], fmap, k, "failure", result.waypoints, rep, eps)
+    axes[0, 1].set_title(f"(b) Failure map (path red where P_F > {eps:g})")
+    ax = axes[1, 0]
+    if rep is not None:
+        sm = rep.samples
+        ax.plot(sm.s, sm.icn, color="C0", label="ICN (nominal)")
+        ax.axhline(result.cicn, color="C0", ls=":", label=f"CICN {result.cicn:g}")
+        if rep.threshold > result.cicn:
+            ax.axhline(rep.threshold, color="C0", ls="--", label=f"{rep.threshold_name} {rep.threshold:.4f}")
+        ends = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(result.waypoints[:, :2], axis=0), axis=1))])
+        ax.plot(ends, np.interp(ends, sm.s, sm.icn), "o", color="lime", mec="k", ms=5, label="waypoints")
+        ax.set_ylim(0, max(0.35, float(sm.icn.max()) * 1.05))
+        ax.set_xlabel("arc length s [m]")
+        ax.set_ylabel("ICN")
+        ax2 = ax.twinx()
+        ax2.semilogy(sm.s, np.maximum(rep.p_f, 1e-12), color="C3", label="P_F (estimator)")
+        ax2.axhline(eps, color="C3", ls=":")
+        ax2.set_ylim(1e-12, 2)
+        ax2.set_ylabel("P_F (eq. 6), floor 1e-12", color="C3")
+        ax.legend(loc="upper left", fontsize=8)
+        verdict = "reliable along the whole path" if rep.feasible else "NOT reliable:\n" + rep.violations()[0]
+        ax.set_title(f"(c) Along the motion: {verdict}", fontsize=9)
+    ax.grid(alpha=0.3)
+    axes[1, 1].plot(np.arange(1, len(result.history) + 1), result.history, color="C0")
+    axes[1, 1].set_xlabel("generation")
+    axes[1, 1].set_ylabel("best cost")
+    axes[1, 1].set_title(f"(d) Convergence ({result.strategy}, stopped by {result.stopped_by})")
+    axes[1, 1].grid(alpha=0.3)
+    check = getattr(result.settings, "check", "waypoints")
+    extra = (f"; along the path: min ICN {rep.min_icn:.4f}, max P_F {100 * rep.max_p_f:.3g} %" if rep is not None
+             else "")
+    fig.suptitle(f"{result.strategy} plan ({check} check), alpha = {np.degrees(result.waypoints[0, 2]):.0f} deg, "
+                 f"length {result.path_length:.3f} m{extra} ({result.estimator})")
     fig.tight_layout()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=100)
+    fig.savefig(path, dpi=90)
     plt.close(fig)
     return path

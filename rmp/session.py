@@ -55,6 +55,7 @@ class Task:
     strategy: Strategy = "reliable"
     seed: int = 0
     settings: GASettings = field(default_factory=GASettings)
+    max_p_f: float = 0.001  # EPS of the chance constraint (reliable strategy)
 
     def poses(self) -> tuple[np.ndarray, np.ndarray]:
         return (np.array([*self.start, self.alpha]), np.array([*self.goal, self.alpha]))
@@ -151,7 +152,7 @@ class PlannerSession:
         try:
             result = plan(self.m, self.estimator, start, goal, strategy=task.strategy, cicn=self.fmap.cicn,
                           reliable_cicn=self.reliable_cicn(task.alpha), settings=task.settings, seed=task.seed,
-                          on_progress=progress, report_every=250, cancel=self._cancel)
+                          max_p_f=task.max_p_f, on_progress=progress, report_every=250, cancel=self._cancel)
         except RmpError as exc:
             error = str(exc)
         with self._lock:

@@ -217,10 +217,15 @@ def test_clicking_plan_grows_the_convergence_plot_and_draws_the_path(running_app
     assert _wait(lambda: "Done" in a.status.content)
     gens, costs = a.plot.data
     assert len(gens) > 10 and np.all(np.diff(costs) >= 0)
+    page.get_by_text("Done:").first.wait_for(timeout=10_000)
     assert page.get_by_text("Done:").count() == 1
     img = _render(a, page)
-    red = (img[..., 0] > 170) & (img[..., 1] < 90) & (img[..., 2] < 90)
-    assert red.sum() > 100  # the red path is on screen
+    for node in (a.path, a.path_under, a.waypoints):
+        node.visible = False
+    page.wait_for_timeout(500)
+    without = _render(a, page)
+    changed = np.abs(img.astype(int) - without.astype(int)).max(axis=-1) > 60
+    assert changed.sum() > 100  # the path is on screen
 
 
 @pytest.mark.e2e
@@ -290,3 +295,22 @@ def test_headless_screenshot_json_and_html(tmp_path):
     before = out.read_bytes()
     r = subprocess.run(args, cwd=ROOT, capture_output=True, text=True, timeout=60)
     assert r.returncode == 2 and "exists" in r.stderr and out.read_bytes() == before
+
+
+def test_risk_along_the_path_is_drawn_and_a_changed_task_marks_the_plan_stale(running_app):
+    """The paper's method on task 1 (seed 0) crosses a singularity between waypoints: the app shows where."""
+    a = running_app
+    a.check.value = "waypoints"
+    assert a.session.task.settings.check == "waypoints"
+    assert a.plan()
+    assert _wait(lambda: not a.session.running and a.session.result is not None, 30)
+    assert _wait(lambda: "not reliable along the path" in a.status.content)
+    r = a.session.result
+    assert a.risk.visible and len(a.risk.points) > 10  # the stretches above EPS
+    assert a.worst.visible and "P_F 100 %" in a.worst_label.text
+    assert "Segments (whole motion)" in a.table.content and f"{r.path.min_icn:.4f}" in a.table.content
+    a.verify()
+    assert "P_F(path) by Monte Carlo" in a.table.content and a.session.path_report.mc.p_f_path > 0.5
+    a.start_in.value = (-0.04, 0.21)  # the task changes: the old plan is stale
+    assert _wait(lambda: a._stale)
+    assert "Stale" in a.table.content and tuple(a.path.color) == rmp_app.STALE and not a.risk.visible

@@ -18,6 +18,16 @@ def runs():
     return run_all(PAPER, est, fmap, seeds=3, settings=GASettings(max_generations=300), mc_samples=4000)
 
 
+def test_both_checks_run_and_the_path_check_is_honest(runs):
+    """Every run carries the whole-path report; path-check runs that are reliable really are, along the path."""
+    assert {r.check for r in runs} == {"waypoints", "path"}
+    for r in runs:
+        assert r.path is not None and r.path["n_samples"] == 4000
+        assert r.path["p_f_path"] >= max(r.p_f_mc[1:-1]) - 0.05  # same-seed ordering up to eq. 6 / count noise
+        if r.path["feasible"]:
+            assert r.path["min_icn"] > 0.1 and r.path["max_p_f"] <= r.result.max_p_f
+
+
 def test_paper_values_match_the_papers_quoted_averages():
     # Sec. 4.2-4.3 quote these averages of Tables 1-4
     quoted = {("task1", "reliable"): (0.1389, 0.0006), ("task2", "reliable"): (0.1103, 0.0018),
@@ -31,16 +41,19 @@ def test_paper_values_match_the_papers_quoted_averages():
 
 def test_summary_statistics_come_from_the_runs(runs):
     s = summarize(runs)
-    assert set(s) == {"task1/reliable", "task1/unreliable", "task2/reliable", "task2/unreliable"}
+    assert set(s) == {f"{t}/{st}/{c}" for t in ("task1", "task2") for st in ("reliable", "unreliable")
+                      for c in ("waypoints", "path")}
     for key, row in s.items():
-        task, strategy = key.split("/")
-        vals = np.array([r.metrics()["mean_p_f_mc"] for r in runs if r.task == task and r.strategy == strategy])
+        task, strategy, check = key.split("/")
+        vals = np.array([r.metrics()["mean_p_f_mc"] for r in runs if r.group == key])
         assert row["n"] == 3
         assert row["mean_p_f_mc"]["median"] == pytest.approx(np.median(vals))
         assert row["mean_p_f_mc"]["min"] <= row["mean_p_f_mc"]["median"] <= row["mean_p_f_mc"]["max"]
         assert sum(row["stopped_by"].values()) == 3
-        m = median_run(runs, task, strategy).metrics()["mean_p_f_mc"]
-        assert m == pytest.approx(np.sort(vals)[1])
+        path_vals = np.array([r.metrics()["path_p_f_mc"] for r in runs if r.group == key])
+        assert row["path_p_f_mc"]["median"] == pytest.approx(np.median(path_vals))
+        m = median_run(runs, task, strategy, check).metrics()["path_p_f_mc"]
+        assert m == pytest.approx(np.sort(path_vals)[1])
     r = runs[0]
     # metrics exclude start and goal, and the Monte Carlo column is a real estimate at those waypoints
     assert r.metrics()["mean_icn"] == pytest.approx(r.result.icn[1:-1].mean())
@@ -51,13 +64,13 @@ def test_cli_reproduce_writes_report_and_refuses_overwrite(tmp_path, capsys):
     out = tmp_path / "rep"
     assert main(["reproduce", "--seeds", "2", "--generations", "200", "--out", str(out)]) == 0
     doc = json.loads((out / "report.json").read_text())
-    assert len(doc["runs"]) == 8 and doc["meta"]["seeds"] == 2
-    assert "Table 1" in (out / "report.md").read_text()
-    for name in ("summary.png", "task1_reliable.png", "task2_unreliable.png"):
+    assert len(doc["runs"]) == 16 and doc["meta"]["seeds"] == 2
+    assert "Table 1" in (out / "report.md").read_text() and "P_F(path)" in (out / "report.md").read_text()
+    for name in ("summary.png", "task1_reliable_waypoints.png", "task2_unreliable_path.png"):
         assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     before = (out / "report.json").read_bytes()
     assert main(["reproduce", "--seeds", "2", "--generations", "200", "--out", str(out)]) == 2
     assert "exists" in capsys.readouterr().err
     assert (out / "report.json").read_bytes() == before
     assert main(["reproduce", "--seeds", "0", "--out", str(tmp_path / "x")]) == 2
-    assert math.isfinite(doc["summary"]["task1/reliable"]["mean_icn"]["median"])
+    assert math.isfinite(doc["summary"]["task1/reliable/path"]["path_min_icn"]["median"])
