@@ -307,6 +307,10 @@ class App:
             warn = None if why else s.endpoint_warning(name)
             self.dots[name].color = RED if why else ORANGE if warn else GREEN
             self.labels[name].text = f"{name}: {why}" if why else f"{name} (accepted): {warn}" if warn else name
+            x = (s.task.start if name == "start" else s.task.goal)[0]
+            right = x > 0.0  # labels grow away from the panel on the right, so they stay inside the canvas
+            self.labels[name].anchor = "bottom-right" if right else "bottom-left"
+            self.labels[name].position = (-0.012 if right else 0.012, 0.012, 0.0)
         if s.running:
             return
         problem = s.problem()
@@ -363,7 +367,7 @@ class App:
             self.refresh_task()
             return
         self.draw_path(result.waypoints, result.path, result.max_p_f)
-        self.plot.data = (np.arange(1.0, len(result.history) + 1), result.history)  # every generation
+        self.plot.data = (result.history_generations.astype(float), result.history)  # every improvement
         self.progress.value = 100.0  # finished (by max_generations, stall or Stop: the status says which)
         rep = result.path
         verdict = ("**reliable along the whole path**" if result.feasible else
@@ -455,16 +459,35 @@ class App:
 
     # -- exports --------------------------------------------------------------------------------
     def _export(self, fn) -> None:
-        try:
-            self.export_msg.content = f"Wrote `{fn()}`"
-        except RmpError as exc:
-            self.export_msg.content = f"**Export failed:** {exc}"
+        from rmp.cli import describe_failure
 
-    def screenshot(self, client, width: int = 1200, height: int = 800) -> Path:
-        img = client.get_render(height=height, width=width, transport_format="png")
-        p = self.session.export_png(over_white(img))
-        self.export_msg.content = f"Wrote `{p}`"
-        return p
+        self._last_export = None
+        try:
+            self._last_export = fn()
+            self.export_msg.content = f"Wrote `{self._last_export}`"
+        except Exception as exc:  # noqa: BLE001 - every export error is shown in the panel, none escapes
+            self.export_msg.content = f"**Export failed:** {describe_failure(exc)[0]}"
+
+    def picture(self, render: np.ndarray, m_per_px: float | None) -> np.ndarray:
+        """The render with the legend, a scale bar (top-down views) and the caption."""
+        from rmp.annotate import annotate
+
+        k = self.fmap.alpha_index(self.session.task.alpha)
+        _, vmin, vmax = self.fmap.display_field(k, self.field.value)
+        return annotate(over_white(render), field=self.field.value, vmin=vmin, vmax=vmax,
+                        caption=self.session.caption(), m_per_px=m_per_px)
+
+    def screenshot(self, client, width: int = 1200, height: int = 800) -> Path | None:
+        from rmp.annotate import top_view_scale
+
+        def shot() -> Path:
+            img = client.get_render(height=height, width=width, transport_format="png")
+            cam = client.camera
+            scale = top_view_scale(cam.position, cam.look_at, cam.fov, height)
+            return self.session.export_png(self.picture(img, scale))
+
+        self._export(shot)
+        return getattr(self, "_last_export", None)
 
 
 def make_session(estimator: str, out_dir: str):
@@ -511,14 +534,22 @@ def run_headless(args: argparse.Namespace) -> int:
 
     from rmp.browser import HeadlessPage, find_chromium
     from rmp.planner import validate_task
-    from rmp.scene import TOP_VIEW
 
-    outputs = [Path(p) for p in (args.screenshot, args.json, args.export_html) if p]
-    if not outputs:
+    from rmp.outputs import Outputs
+    from rmp.scene import framing_view, scene_extent
+
+    outs = Outputs(force=args.force)
+    outs.add("--screenshot", args.screenshot, (".png",))
+    outs.add("--json", args.json, (".json",))
+    outs.add("--export-html", args.export_html, (".html",))
+    if not outs.files:
         raise InvalidParameter("--headless needs at least one of --screenshot, --json, --export-html")
-    for p in outputs:
-        if p.exists() and not args.force:
-            raise InvalidParameter(f"{p} exists; pass --force to replace it")
+    outs.check()
+    for name, v in (("--width", args.width), ("--height", args.height)):
+        if not 200 <= v <= 4096:
+            raise InvalidParameter(f"{name} must be an integer in [200, 4096] pixels, got {v}")
+    if args.browser is not None and not Path(args.browser).is_file():
+        raise InvalidParameter(f"--browser {args.browser} is not a file")
     if args.screenshot:
         find_chromium(args.browser)  # fail before planning if there is no browser
     session = make_session(args.estimator, args.out)
@@ -526,9 +557,9 @@ def run_headless(args: argparse.Namespace) -> int:
                    strategy=args.strategy, seed=args.seed, max_p_f=args.max_p_f,
                    settings=dict(max_generations=args.generations, population=args.population, waypoints=args.waypoints,
                                  check=args.check))
+    session.fmap.alpha_index(args.start[2])  # the scene needs a map at this alpha
     validate_task(session.m, session.estimator, args.start, args.goal, args.strategy, session.fmap.cicn,
                   session.reliable_cicn(args.start[2]))  # the planner's own check, on both poses as given
-    session.fmap.alpha_index(args.start[2])  # and the scene needs a map at this alpha
     server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
     try:
         app = App(server, session)
@@ -551,25 +582,24 @@ def run_headless(args: argparse.Namespace) -> int:
             session.verify_path()
         for w in result.warnings:
             print(f"app.py: warning: {w}", file=sys.stderr)
-        written = []
-        if args.json:
-            import json
+        with outs:
+            if args.json:
+                import json
 
-            Path(args.json).parent.mkdir(parents=True, exist_ok=True)
-            Path(args.json).write_text(json.dumps(session.plan_dict(), indent=2))
-            written.append(args.json)
-        if args.screenshot:
-            url = f"http://127.0.0.1:{server.get_port()}/"
-            with HeadlessPage(url, width=max(args.width, 400), height=max(args.height, 300),
-                              executable=args.browser) as page:
-                img = render_view(server, page, TOP_VIEW, args.width, args.height)
-            Path(args.screenshot).parent.mkdir(parents=True, exist_ok=True)
-            Image.fromarray(img).save(args.screenshot)
-            written.append(args.screenshot)
-        if args.export_html:
-            Path(args.export_html).parent.mkdir(parents=True, exist_ok=True)
-            Path(args.export_html).write_text(server.get_scene_serializer().as_html())
-            written.append(args.export_html)
+                outs.temp("--json").write_text(json.dumps(session.plan_dict(), indent=2))
+            if args.screenshot:
+                from rmp.annotate import top_view_scale
+
+                view = framing_view(scene_extent(session.m, session.fmap, session.animation_poses(0.01)),
+                                    args.width / args.height)
+                url = f"http://127.0.0.1:{server.get_port()}/"
+                with HeadlessPage(url, width=args.width, height=args.height, executable=args.browser) as page:
+                    img = render_view(server, page, view, args.width, args.height)
+                img = app.picture(img, top_view_scale(view.position, view.target, view.fov, args.height))
+                Image.fromarray(img).save(outs.temp("--screenshot"), format="PNG")
+            if args.export_html:
+                outs.temp("--export-html").write_text(server.get_scene_serializer().as_html())
+        written = [p for p in (args.json, args.screenshot, args.export_html) if p]
     finally:
         server.stop()
     rep = result.path
@@ -581,12 +611,59 @@ def run_headless(args: argparse.Namespace) -> int:
     return 0
 
 
+def check_host(host: str, timeout: float = 3.0) -> bool:
+    """Resolve and test-bind `host` within `timeout` s; returns whether it is a loopback address.
+
+    Raises InvalidParameter (one line) for a name that does not resolve or an address not on this machine.
+    """
+    import ipaddress
+
+    found: dict = {}
+
+    def resolve() -> None:
+        try:
+            found["info"] = socket.getaddrinfo(host, None, type=socket.SOCK_STREAM)
+        except OSError as exc:
+            found["error"] = exc
+
+    t = threading.Thread(target=resolve, daemon=True)
+    t.start()
+    t.join(timeout)
+    if t.is_alive():
+        raise InvalidParameter(f"--host {host!r}: the name did not resolve within {timeout:.0f} s")
+    if "error" in found:
+        raise InvalidParameter(f"--host {host!r} cannot be resolved ({found['error'].strerror or found['error']})")
+    family, _, _, _, addr = found["info"][0]
+    try:
+        with socket.socket(family, socket.SOCK_STREAM) as sock:
+            sock.bind((addr[0], 0))
+    except OSError as exc:
+        raise InvalidParameter(f"--host {host!r} ({addr[0]}) cannot be bound on this machine: "
+                               f"{exc.strerror or exc}") from None
+    return ipaddress.ip_address(addr[0].split("%")[0]).is_loopback
+
+
 def serve(args: argparse.Namespace) -> int:
     import viser
 
+    from rmp.outputs import check_folder
+
+    loopback = check_host(args.host)
+    out_problem = None
+    try:
+        check_folder(Path(args.out), "--out")
+    except RmpError as exc:
+        out_problem = str(exc)
+        print(f"app.py: warning: {out_problem}; exports will fail until it is fixed", file=sys.stderr, flush=True)
     session = make_session(args.estimator, args.out)
     server = viser.ViserServer(host=args.host, port=args.port, verbose=False)
-    App(server, session)
+    if not loopback:
+        print(f"app.py: warning: --host {args.host} is not a loopback address: anyone who can reach port "
+              f"{server.get_port()} can drive this app and write files into {Path(args.out).resolve()}",
+              file=sys.stderr, flush=True)
+    app = App(server, session)
+    if out_problem:
+        app.export_msg.content = f"**Exports will fail:** {out_problem}"
     if server.get_port() != args.port:
         print(f"rmp app: port {args.port} is busy; using {server.get_port()}", flush=True)
     print(f"rmp app: open http://{args.host}:{server.get_port()}/ in a browser (Ctrl+C to quit)", flush=True)
@@ -621,9 +698,10 @@ def build_parser() -> OneLineParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    argv = protect_negative(sys.argv[1:] if argv is None else argv)
-    try:
-        args = build_parser().parse_args(argv)
+    from rmp.cli import run_guarded
+
+    def body(argv_list: list[str]) -> int:
+        args = build_parser().parse_args(protect_negative(argv_list))
         if args.headless:
             if args.start is None or args.goal is None:
                 raise InvalidParameter("--headless needs --start X Y A and --goal X Y A")
@@ -631,12 +709,8 @@ def main(argv: list[str] | None = None) -> int:
         if not 0 < args.port < 65536:
             raise InvalidParameter(f"--port must be in 1..65535, got {args.port}")
         return serve(args)
-    except RmpError as exc:
-        print(f"app.py: error: {exc}", file=sys.stderr)
-        return 2
-    except OSError as exc:  # port in use, unwritable output folder
-        print(f"app.py: error: {exc}", file=sys.stderr)
-        return 2
+
+    return run_guarded("app.py", list(sys.argv[1:] if argv is None else argv), body)
 
 
 if __name__ == "__main__":

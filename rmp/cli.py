@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import csv
 import json
+import os
 import re
 import sys
 from pathlib import Path
@@ -35,15 +36,43 @@ def protect_negative(argv: Sequence[str]) -> list[str]:
     return [" " + a if _NEG.match(a) else a for a in argv]
 
 
+def _typed(fn: Callable[[str], float]) -> Callable[[str], float]:
+    """An argparse type whose error message is ours (argparse otherwise says only "invalid value")."""
+
+    def parse(text: str):
+        try:
+            return fn(text)
+        except InvalidParameter as exc:
+            raise argparse.ArgumentTypeError(str(exc)) from None
+
+    parse.__name__ = fn.__name__
+    return parse
+
+
+@_typed
 def number(text: str) -> float:
     return parse_number(text)
 
 
-def integer(text: str) -> int:
+def _integer(text: str) -> int:
     v = parse_number(text)
     if v != int(v):
-        raise InvalidParameter(f"not an integer: {text!r}")
+        raise InvalidParameter(f"not an integer: {text.strip()!r}")
+    if abs(v) > 2**63:
+        raise InvalidParameter(f"integer out of range: {text.strip()!r}")
     return int(v)
+
+
+integer = _typed(_integer)
+
+
+@_typed
+def seed_value(text: str) -> int:
+    """A random seed: an integer in [0, 2**63)."""
+    v = _integer(text)
+    if not 0 <= v < 2**63:
+        raise InvalidParameter(f"a seed must be an integer in [0, 2**63), got {text.strip()!r}")
+    return v
 
 
 def read_poses_csv(path: str | Path) -> np.ndarray:
@@ -51,6 +80,13 @@ def read_poses_csv(path: str | Path) -> np.ndarray:
     p = Path(path)
     if not p.is_file():
         raise InvalidParameter(f"poses file not found: {p}")
+    try:
+        return _read_poses_csv(p)
+    except UnicodeDecodeError:
+        raise InvalidParameter(f"{p}: not a text CSV file (header x,y,alpha)") from None
+
+
+def _read_poses_csv(p: Path) -> np.ndarray:
     with p.open(newline="") as f:
         reader = csv.DictReader(f)
         cols = [c.strip() for c in (reader.fieldnames or [])]
@@ -99,10 +135,27 @@ def _fmt_table(rows: list[dict], cols: Sequence[str]) -> str:
 
 def cmd_evaluate(args: argparse.Namespace) -> int:
     from rmp.manipulator import PAPER
-    from rmp.reliability import monte_carlo
+    from rmp.reliability import check_cicn, check_samples, check_workload, monte_carlo
 
-    est = monte_carlo(PAPER, collect_poses(args), n_samples=args.samples, cicn=args.cicn, seed=args.seed,
-                      method=args.method, backend=args.backend)
+    poses = collect_poses(args)
+    check_samples(args.samples)
+    check_cicn(args.cicn)
+    check_workload(len(poses), args.samples)
+    chunk = max(1, int(2e8 // args.samples))  # about 4 s of work per progress step
+    if len(poses) <= chunk:
+        est = monte_carlo(PAPER, poses, n_samples=args.samples, cicn=args.cicn, seed=args.seed, method=args.method,
+                          backend=args.backend)
+    else:  # common random numbers: a pose's result does not depend on its chunk
+        from dataclasses import fields, replace
+
+        from tqdm import tqdm
+
+        parts = [monte_carlo(PAPER, poses[a:a + chunk], n_samples=args.samples, cicn=args.cicn, seed=args.seed,
+                             method=args.method, backend=args.backend)
+                 for a in tqdm(range(0, len(poses), chunk), desc="Monte Carlo", unit="chunk", file=sys.stderr)]
+        arrays = {f.name: np.concatenate([getattr(p, f.name) for p in parts]) for f in fields(parts[0])
+                  if isinstance(getattr(parts[0], f.name), np.ndarray)}
+        est = replace(parts[0], **arrays)
     rows = est.rows()
     if args.json:
         print(json.dumps({"cicn": est.cicn, "n_samples": est.n_samples, "seed": est.seed,
@@ -120,13 +173,14 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
 def build_parser() -> argparse.ArgumentParser:
     parser = OneLineParser(prog="rmp", description="Reliable motion planning for a 3RRR parallel manipulator.")
     parser.add_argument("--version", action="version", version=f"rmp {__version__}")
+    parser.epilog = "Any failure prints one line; add --debug (or set RMP_DEBUG=1) to see the traceback."
     sub = parser.add_subparsers(dest="command", required=True, parser_class=OneLineParser)
 
     p = sub.add_parser("evaluate", help="Monte Carlo failure probabilities of given poses")
     _add_pose_args(p)
     p.add_argument("--samples", type=integer, default=40_000, help="n_s, samples per pose (default 40000)")
     p.add_argument("--cicn", type=number, default=0.1, help="critical ICN (default 0.1)")
-    p.add_argument("--seed", type=integer, default=0, help="random seed (default 0)")
+    p.add_argument("--seed", type=seed_value, default=0, help="random seed (default 0)")
     p.add_argument("--method", choices=("count", "gaussian"), default="count",
                    help="estimate reported as p_f (default count)")
     p.add_argument("--backend", choices=("auto", "numba", "torch"), default="auto",
@@ -147,29 +201,35 @@ def _progress(total: int, desc: str):
     return tqdm(total=total, desc=desc, unit="cell", file=sys.stderr, dynamic_ncols=True, mininterval=0.5)
 
 
-def _refuse_overwrite(path: Path, force: bool) -> None:
-    if path.exists() and not force:
-        raise InvalidParameter(f"{path} exists; pass --force to replace it")
+def map_workload(spec, reach: float) -> float:
+    """ICN evaluations of a map build: lattice nodes in the reach disk x alphas / 3 (symmetry) x n_s."""
+    nodes = np.pi * reach**2 / (spec.resolution**2 * np.sqrt(3) / 2)
+    return nodes * len(spec.alphas) / 3 * spec.n_samples
 
 
 def cmd_maps_build(args: argparse.Namespace) -> int:
-    from rmp.maps import MapSpec, build_map
+    from rmp.maps import MapSpec, build_map, reach_radius
     from rmp.manipulator import PAPER
+    from rmp.outputs import Outputs
+    from rmp.reliability import MAX_EVALUATIONS
 
-    out = Path(args.out)
-    _refuse_overwrite(out, args.force)
+    outs = Outputs(force=args.force)
+    out = outs.add("--out", args.out, (".npz",))
+    outs.check()
+    if not 0.0005 <= args.resolution <= 0.05:
+        raise InvalidParameter(f"--resolution must lie in [0.0005, 0.05] m, got {args.resolution}")
+    if args.workers is not None and not 1 <= args.workers <= 64:
+        raise InvalidParameter(f"--workers must be an integer in [1, 64], got {args.workers}")
     spec = MapSpec(alphas=tuple(args.alphas), resolution=args.resolution, n_samples=args.samples, seed=args.seed,
                    cicn=args.cicn)
+    work = map_workload(spec, reach_radius(PAPER))
+    if work > MAX_EVALUATIONS:
+        raise InvalidParameter(f"this map needs about {work:.2g} ICN evaluations (resolution {spec.resolution:g} m, "
+                               f"{len(spec.alphas)} alphas, n_s {spec.n_samples}), more than {MAX_EVALUATIONS:.0e}; "
+                               "use a coarser --resolution or fewer --samples")
+    partial = out.with_name(out.name + ".partial.npz")
+    had_partial = partial.exists()
     client = cluster = None
-    if args.scheduler or args.workers:
-        from dask.distributed import Client, LocalCluster
-
-        if args.scheduler:
-            client = Client(args.scheduler)
-        else:
-            cluster = LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True,
-                                   host="127.0.0.1", dashboard_address=None)
-            client = Client(cluster)
     bar = None
 
     def progress(done: int, total: int) -> None:
@@ -180,8 +240,28 @@ def cmd_maps_build(args: argparse.Namespace) -> int:
         bar.refresh()
 
     try:
-        fmap = build_map(PAPER, spec, partial_path=out.with_name(out.name + ".partial.npz"), client=client,
-                         progress=progress)
+        if args.scheduler or args.workers:
+            from dask.distributed import Client, LocalCluster
+
+            print("rmp: starting Dask workers...", file=sys.stderr)
+            if args.scheduler:
+                client = Client(args.scheduler, timeout=10)
+            else:
+                cluster = LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True,
+                                       host="127.0.0.1", dashboard_address=None)
+                client = Client(cluster)
+        with outs:
+            fmap = build_map(PAPER, spec, partial_path=partial, client=client, progress=progress)
+            fmap.save(outs.temp("--out"), overwrite=True)
+    except KeyboardInterrupt:
+        if partial.exists():
+            print(f"rmp: interrupted; the finished chunks are in {partial}: run the same command again to resume",
+                  file=sys.stderr)
+        raise
+    except BaseException:
+        if partial.exists() and not had_partial:
+            partial.unlink()  # a failed build leaves nothing behind (a resumed build keeps the user's progress)
+        raise
     finally:
         if bar is not None:
             bar.close()
@@ -189,7 +269,8 @@ def cmd_maps_build(args: argparse.Namespace) -> int:
             client.close()
         if cluster is not None:
             cluster.close()
-    fmap.save(out, overwrite=True)
+    if partial.exists():
+        partial.unlink()
     print(f"wrote {out}: {len(fmap.alphas)} alphas x {len(fmap.xy)} nodes, "
           f"{int(fmap.in_workspace.sum())} in the workspace")
     return 0
@@ -197,11 +278,17 @@ def cmd_maps_build(args: argparse.Namespace) -> int:
 
 def cmd_maps_plot(args: argparse.Namespace) -> int:
     from rmp.assets import load_paper_map
-    from rmp.plots import plot_maps
+    from rmp.outputs import Outputs
+    from rmp.plots import map_figure_names, plot_maps
 
     fmap = load_paper_map(path=Path(args.map) if args.map else None)
-    for p in plot_maps(fmap, args.out):
-        print(f"wrote {p}")
+    outs = Outputs(force=args.force)
+    outs.add_folder("--out", args.out, map_figure_names(fmap))
+    outs.check()
+    with outs:
+        plot_maps(fmap, outs.staging("--out"))
+    for p in outs.folders["--out"][1]:
+        print(f"wrote {Path(args.out) / p}")
     return 0
 
 
@@ -268,8 +355,14 @@ def cmd_train(args: argparse.Namespace) -> int:
     from rmp.estimators.first_order import FirstOrderEstimator
     from rmp.manipulator import PAPER
 
-    out = Path(args.out)
-    _refuse_overwrite(out, args.force)
+    from rmp.outputs import Outputs
+
+    if not 1 <= args.max_epochs <= 1_000_000:
+        raise InvalidParameter(f"--max-epochs must be an integer in [1, 1000000], got {args.max_epochs}")
+    outs = Outputs(force=args.force)
+    out = outs.add("--out", args.out, (".pt",))
+    outs.add("--out (metrics)", out.with_suffix(".json"), (".json",))
+    outs.check()
     fmap = load_paper_map(path=Path(args.map) if args.map else None)
     from tqdm import tqdm
 
@@ -287,7 +380,8 @@ def cmd_train(args: argparse.Namespace) -> int:
                     cicn=fmap.cicn)
     metrics = {"test_set": rep.test, "epochs": rep.epochs, "best_epoch": rep.best_epoch,
                "train_seconds": round(rep.train_seconds, 1), "stratified_vs_monte_carlo": table}
-    est.save(out, metrics, overwrite=True)
+    with outs:
+        est.save(outs.temp("--out"), metrics, overwrite=True, metrics_path=outs.temp("--out (metrics)"))
     print(f"wrote {out} and {out.with_suffix('.json')}")
     t = rep.test
     print(f"test set ({t['n']} cells): MSE {t['mse']:.3g}, MAE {t['mae']:.4f}, R2 {t['r2']:.3f}, "
@@ -304,8 +398,12 @@ def cmd_train(args: argparse.Namespace) -> int:
 def cmd_build_assets(args: argparse.Namespace) -> int:
     from rmp.assets import ANN_PATH, MAP_PATH
 
-    for p in (MAP_PATH, ANN_PATH):
-        _refuse_overwrite(p, args.force)
+    from rmp.outputs import Outputs
+
+    outs = Outputs(force=args.force)
+    outs.add("map", MAP_PATH, (".npz",))
+    outs.add("metamodel", ANN_PATH, (".pt",))
+    outs.check()
     code = main(["maps", "build", "--out", str(MAP_PATH), "--force"])
     if code == 0:
         code = main(["train", "--out", str(ANN_PATH), "--force"])
@@ -322,7 +420,7 @@ def _register_maps(sub: argparse._SubParsersAction) -> None:
                    help="orientations [rad] (default: the paper's five)")
     b.add_argument("--resolution", type=number, default=0.005, help="lattice spacing r_s [m] (default 0.005)")
     b.add_argument("--samples", type=integer, default=40_000, help="n_s per cell (default 40000)")
-    b.add_argument("--seed", type=integer, default=0)
+    b.add_argument("--seed", type=seed_value, default=0)
     b.add_argument("--cicn", type=number, default=0.1)
     b.add_argument("--out", default="paper_map.npz", help="output .npz (default paper_map.npz)")
     b.add_argument("--force", action="store_true", help="replace an existing output file")
@@ -333,6 +431,7 @@ def _register_maps(sub: argparse._SubParsersAction) -> None:
     pl = msub.add_parser("plot", help="PNG failure and conditioning maps per alpha")
     pl.add_argument("--map", help="map .npz (default: the shipped one)")
     pl.add_argument("--out", default="figures", help="output folder (default figures/)")
+    pl.add_argument("--force", action="store_true", help="replace existing figures")
     pl.set_defaults(func=cmd_maps_plot)
 
     r = sub.add_parser("reliable-cicn", help="the Reliable CICN computed from the map (eq. 7)")
@@ -349,7 +448,7 @@ def _register_maps(sub: argparse._SubParsersAction) -> None:
     t = sub.add_parser("train", help="train the paper's ANN metamodel and compare estimators")
     t.add_argument("--map", help="map .npz (default: the shipped one)")
     t.add_argument("--out", default="ann_metamodel.pt")
-    t.add_argument("--seed", type=integer, default=0)
+    t.add_argument("--seed", type=seed_value, default=0)
     t.add_argument("--max-epochs", type=integer, default=6000)
     t.add_argument("--force", action="store_true")
     t.set_defaults(func=cmd_train)
@@ -373,6 +472,7 @@ def run_plan(start, goal, *, strategy: str = "reliable", seed: int = 0, estimato
     fmap = load_paper_map()
     est = load_estimator(estimator, PAPER, cicn=fmap.cicn)
     alpha = float(np.asarray(start, float)[2])
+    fmap.check_alpha_range(alpha)
     return fmap, plan(PAPER, est, start, goal, strategy=strategy, cicn=fmap.cicn,
                       reliable_cicn=reliable_cicn_at(fmap, alpha), settings=settings or GASettings(), seed=seed,
                       max_p_f=max_p_f, on_progress=on_progress, cancel=cancel)
@@ -403,9 +503,13 @@ def cmd_plan(args: argparse.Namespace) -> int:
     from rmp.planner import GASettings
     from rmp.reliability import monte_carlo
 
-    outputs = [Path(p) for p in (args.json, args.figure, args.trajectory) if p]
-    for p in outputs:
-        _refuse_overwrite(p, args.force)
+    from rmp.outputs import Outputs
+
+    outs = Outputs(force=args.force)
+    outs.add("--json", args.json, (".json",))
+    outs.add("--figure", args.figure, (".png",))
+    outs.add("--trajectory", args.trajectory, (".csv",))
+    outs.check()
     if args.trajectory:
         from rmp.path import check_step
 
@@ -439,19 +543,20 @@ def cmd_plan(args: argparse.Namespace) -> int:
         report = check_path(PAPER, result.waypoints, est, cicn=fmap.cicn, threshold=result.threshold,
                             threshold_name=report.threshold_name, max_p_f=result.max_p_f, n_samples=40_000)
         obj["path"] = report.to_dict()
-    if args.json:
-        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
-        Path(args.json).write_text(json.dumps(obj, indent=2))
-    if args.figure:
-        from rmp.plots import plot_plan
+    with outs:
+        if args.json:
+            outs.temp("--json").write_text(json.dumps(obj, indent=2))
+        if args.figure:
+            from rmp.plots import plot_plan
 
-        plot_plan(fmap, result, args.figure)
-    if args.trajectory:
-        from rmp.assets import load_estimator
-        from rmp.trajectory import joint_trajectory, write_csv
+            plot_plan(fmap, result, outs.temp("--figure"))
+        if args.trajectory:
+            from rmp.assets import load_estimator
+            from rmp.trajectory import joint_trajectory, write_csv
 
-        est = load_estimator(args.estimator, PAPER, cicn=fmap.cicn)
-        write_csv(args.trajectory, joint_trajectory(PAPER, result.waypoints, args.step, estimator=est))
+            est = load_estimator(args.estimator, PAPER, cicn=fmap.cicn)
+            write_csv(outs.temp("--trajectory"), joint_trajectory(PAPER, result.waypoints, args.step, estimator=est))
+    outputs = [p for p in (args.json, args.figure, args.trajectory) if p]
     rows = [{"k": k, "x": float(w[0]), "y": float(w[1]), "icn": float(c), "p_f": float(p)}
             for k, (w, c, p) in enumerate(zip(result.waypoints, result.icn, result.p_f))]
     if args.verify:
@@ -531,7 +636,7 @@ def add_task_args(p, *, required: bool = True) -> None:
     p.add_argument("--start", nargs=3, type=number, required=required, metavar=("X", "Y", "A"))
     p.add_argument("--goal", nargs=3, type=number, required=required, metavar=("X", "Y", "A"))
     p.add_argument("--strategy", choices=("reliable", "unreliable"), default="reliable")
-    p.add_argument("--seed", type=integer, default=0)
+    p.add_argument("--seed", type=seed_value, default=0)
     p.add_argument("--generations", type=integer, default=15_000, help="g_max (default 15000)")
     p.add_argument("--population", type=integer, default=120, help="p_ga (default 120)")
     p.add_argument("--waypoints", type=integer, default=8, help="n_wp (default 8)")
@@ -563,7 +668,7 @@ def _register_plan(sub: argparse._SubParsersAction) -> None:
     c.add_argument("--threshold", type=number, help="ICN no point between the endpoints may reach (default CICN)")
     c.add_argument("--max-p-f", type=number, default=0.001, metavar="EPS", help="allowed P_F per point (default 0.001)")
     c.add_argument("--estimator", default="first-order", help="first-order (default) or ann")
-    c.add_argument("--seed", type=integer, default=0)
+    c.add_argument("--seed", type=seed_value, default=0)
     c.add_argument("--json", action="store_true", help="print one JSON object")
     c.set_defaults(func=cmd_check_path)
 
@@ -583,10 +688,13 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     from rmp.reliable_cicn import reliable_cicn_at
     from rmp.reproduce import TASKS, findings, report_files, run_all, write_report
 
-    if args.seeds < 1:
-        raise InvalidParameter(f"--seeds must be >= 1, got {args.seeds}")
-    for p in report_files(args.out):
-        _refuse_overwrite(p, args.force)
+    from rmp.outputs import Outputs
+
+    if not 1 <= args.seeds <= 1000:
+        raise InvalidParameter(f"--seeds must be an integer in [1, 1000], got {args.seeds}")
+    outs = Outputs(force=args.force)
+    outs.add_folder("--out", args.out, [p.name for p in report_files(args.out)])
+    outs.check()
     fmap = load_paper_map()
     est = load_estimator(args.estimator, PAPER, cicn=fmap.cicn)
     settings = GASettings(max_generations=args.generations)
@@ -601,11 +709,12 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     meta = {"seeds": args.seeds, "estimator": est.name, "settings": asdict(settings), "mc_samples": 40_000,
             "cicn": fmap.cicn, "reliable_cicn": reliable_cicn_at(fmap, TASKS["task1"][0][2]),
             "version": __version__}
-    written, summary = write_report(runs, fmap, args.out, meta)
+    with outs:
+        written, summary = write_report(runs, fmap, outs.staging("--out"), meta)
     for line in findings(summary):
         print(line)
     for p in written:
-        print(f"wrote {p}")
+        print(f"wrote {Path(args.out) / p.name}")
     return 0
 
 
@@ -622,18 +731,63 @@ def _register_reproduce(sub: argparse._SubParsersAction) -> None:
 _EXTRA_COMMANDS.append(_register_reproduce)
 
 
+def debug_enabled(argv: Sequence[str]) -> bool:
+    return "--debug" in argv or os.environ.get("RMP_DEBUG", "") not in ("", "0")
+
+
+def describe_failure(exc: BaseException) -> tuple[str, int]:
+    """(one line, exit code) for a failure: 2 for bad input, files, memory or the environment, 1 for a bug."""
+    import zipfile
+
+    if isinstance(exc, RmpError):
+        return str(exc), 2
+    if isinstance(exc, MemoryError):
+        return "out of memory; ask for fewer samples, poses, generations or a coarser resolution", 2
+    if isinstance(exc, OSError):
+        where = f" {exc.filename}" if getattr(exc, "filename", None) else ""
+        return f"{exc.strerror or type(exc).__name__}{where}", 2
+    if isinstance(exc, (zipfile.BadZipFile, UnicodeDecodeError, ValueError)):
+        return f"{type(exc).__name__}: {exc}".splitlines()[0], 2
+    if isinstance(exc, RuntimeError) and "cache" in str(exc).lower():  # numba's cache folder
+        return (f"the numba cache cannot be used ({str(exc).splitlines()[0]}); set NUMBA_CACHE_DIR to a folder "
+                "you can write"), 2
+    return f"internal error (a bug): {type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}; " \
+           "rerun with --debug for the traceback", 1
+
+
+def run_guarded(prog: str, argv: Sequence[str], body: Callable[[list[str]], int]) -> int:
+    """Run a command body; every failure becomes one line on stderr (the traceback with --debug / RMP_DEBUG=1)."""
+    debug = debug_enabled(list(argv))
+    argv = [a for a in argv if a != "--debug"]
+    if not debug:
+        import warnings
+
+        warnings.simplefilter("ignore")  # library warnings would break the one-line contract
+    try:
+        return int(body(argv) or 0)
+    except KeyboardInterrupt:
+        print(f"{prog}: interrupted", file=sys.stderr)
+        return 130
+    except SystemExit as exc:  # argparse --help / --version
+        return int(exc.code or 0) if isinstance(exc.code, int) else 0
+    except BaseException as exc:  # noqa: BLE001 - this is the one place that turns failures into one line
+        if debug:
+            import traceback
+
+            traceback.print_exc()
+        line, code = describe_failure(exc)
+        print(f"{prog}: error: {line}", file=sys.stderr)
+        return code
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
-    argv = protect_negative(argv)
-    try:
-        args = build_parser().parse_args(argv)
-        return int(args.func(args) or 0)
-    except RmpError as exc:
-        print(f"rmp: error: {exc}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print("rmp: interrupted", file=sys.stderr)
-        return 130
+
+    def body(args_list: list[str]) -> int:
+        args = build_parser().parse_args(protect_negative(args_list))
+        return args.func(args)
+
+    return run_guarded("rmp", argv, body)
 
 
 if __name__ == "__main__":  # pragma: no cover

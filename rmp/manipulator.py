@@ -123,6 +123,12 @@ def as_poses(poses: np.ndarray | list, *, name: str = "pose") -> np.ndarray:
     return arr
 
 
+def fmt_pose(pose) -> str:
+    """A pose for messages: "(x, y) m, alpha A deg" (angles shown to users are in degrees)."""
+    x, y, a = (float(v) for v in np.asarray(pose, float).reshape(3))
+    return f"({x:.4f}, {y:.4f}) m, alpha {math.degrees(a):.2f} deg"
+
+
 def platform_joints(m: Manipulator, poses: np.ndarray) -> np.ndarray:
     """Platform joints C_i = (x, y) + h (cos(alpha + gamma_i), sin(alpha + gamma_i)), shape (N, 3, 2) [m]."""
     ang = poses[:, 2:3] + np.asarray(m.gamma)[None, :]

@@ -87,6 +87,13 @@ class FailureMap:
             raise InvalidParameter(f"alpha {alpha:.6g} is not in the map (has {np.round(self.alphas, 6).tolist()})")
         return k
 
+    def check_alpha_range(self, alpha: float) -> None:
+        """InvalidParameter unless alpha lies in the map's range (where its Reliable CICN is defined)."""
+        lo, hi = float(np.min(self.alphas)), float(np.max(self.alphas))
+        if not (lo - 1e-9 <= alpha <= hi + 1e-9):
+            raise InvalidParameter(f"alpha {alpha:.6g} rad ({np.degrees(alpha):.4g} deg) is outside the map's range "
+                                   f"[{np.degrees(lo):.4g}, {np.degrees(hi):.4g}] deg")
+
     def triangles(self) -> np.ndarray:
         """Lattice triangles (T, 3) over all nodes (computed once)."""
         if "_triangles" not in self.__dict__:

@@ -39,6 +39,6 @@ def parse_number(text: str) -> float:
         value = ev(ast.parse(src, mode="eval"))
     except (ValueError, SyntaxError, ZeroDivisionError, OverflowError, TypeError):
         raise InvalidParameter(f"not a number: {text!r}") from None
-    if src.lower() in ("nan", "inf", "-inf"):
+    if not math.isfinite(value):
         raise InvalidParameter(f"not a finite number: {text!r}")
     return value

@@ -33,7 +33,7 @@ import numpy as np
 
 from rmp.errors import InvalidParameter
 from rmp.kernels import _FM, delta_one, icn_one, nominal_icn, pose_terms, sample_terms
-from rmp.manipulator import Manipulator, as_poses
+from rmp.manipulator import Manipulator, as_poses, fmt_pose
 from rmp.planner.costs import M_DIAG
 from rmp.reliability import PAPER_UNCERTAINTY, LinkUncertainty, check_cicn, check_samples, sample_links
 
@@ -324,11 +324,11 @@ class PathReport:
         if len(icn) and icn.min() <= self.threshold:
             i = 1 + int(np.argmin(icn))
             out.append(f"ICN {icn.min():.4f} <= {self.threshold_name} {self.threshold:.4f} at "
-                       f"{np.round(self.samples.poses[i], 4).tolist()} (s = {self.samples.s[i]:.4f} m)")
+                       f"{fmt_pose(self.samples.poses[i])} (s = {self.samples.s[i]:.4f} m)")
         if self.max_p_f > self.max_p_f_allowed:
             i = self.max_p_f_index
             out.append(f"P_F {self.max_p_f:.3g} > {self.max_p_f_allowed:g} at "
-                       f"{np.round(self.samples.poses[i], 4).tolist()} (s = {self.samples.s[i]:.4f} m)")
+                       f"{fmt_pose(self.samples.poses[i])} (s = {self.samples.s[i]:.4f} m)")
         return out
 
     @property

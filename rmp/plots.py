@@ -54,6 +54,11 @@ def draw_map(ax, fmap: FailureMap, k: int, kind: str, path: np.ndarray | None = 
     return art
 
 
+def map_figure_names(fmap: FailureMap) -> list[str]:
+    """The file names `plot_maps` writes, one per alpha."""
+    return [f"maps_alpha_{np.degrees(a):+04.0f}deg.png" for a in fmap.alphas]
+
+
 def plot_maps(fmap: FailureMap, out_dir: str | Path) -> list[Path]:
     """One PNG per alpha with the failure and the conditioning maps side by side."""
     out_dir = Path(out_dir)
@@ -66,7 +71,7 @@ def plot_maps(fmap: FailureMap, out_dir: str | Path) -> list[Path]:
         draw_map(axes[1], fmap, k, "conditioning")
         axes[1].set_title(f"Conditioning map, alpha = {np.degrees(a):.0f} deg")
         fig.tight_layout()
-        p = out_dir / f"maps_alpha_{np.degrees(a):+04.0f}deg.png"
+        p = out_dir / map_figure_names(fmap)[k]
         fig.savefig(p, dpi=110)
         plt.close(fig)
         written.append(p)
@@ -106,7 +111,7 @@ def plot_plan(fmap: FailureMap, result, path: str | Path) -> Path:
         verdict = "reliable along the whole path" if rep.feasible else "NOT reliable:\n" + rep.violations()[0]
         ax.set_title(f"(c) Along the motion: {verdict}", fontsize=9)
     ax.grid(alpha=0.3)
-    axes[1, 1].plot(np.arange(1, len(result.history) + 1), result.history, color="C0")
+    axes[1, 1].step(result.history_generations, result.history, where="post", color="C0")
     axes[1, 1].set_xlabel("generation")
     axes[1, 1].set_ylabel("best cost")
     axes[1, 1].set_title(f"(d) Convergence ({result.strategy}, stopped by {result.stopped_by})")

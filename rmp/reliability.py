@@ -55,10 +55,21 @@ def check_cicn(cicn: float, name: str = "CICN") -> float:
     return cicn
 
 
+MAX_SAMPLES = 10_000_000  # n_s: the sample matrix and its per-sample constants take ~1.2 GB at this size
+MAX_EVALUATIONS = 5e10  # poses x samples: about 20 minutes of the engine on this 2-core machine
+
+
 def check_samples(n_samples: int) -> int:
-    if int(n_samples) != n_samples or n_samples < 2:
-        raise InvalidParameter(f"number of samples must be an integer >= 2, got {n_samples}")
+    if int(n_samples) != n_samples or not 2 <= n_samples <= MAX_SAMPLES:
+        raise InvalidParameter(f"number of samples must be an integer in [2, {MAX_SAMPLES:,}], got {n_samples}")
     return int(n_samples)
+
+
+def check_workload(n_poses: int, n_samples: int, what: str = "Monte Carlo") -> None:
+    """Refuse poses x samples beyond MAX_EVALUATIONS (no silent hour-long runs)."""
+    if n_poses * n_samples > MAX_EVALUATIONS:
+        raise InvalidParameter(f"{what} of {n_poses:,} poses x {n_samples:,} samples = {n_poses * n_samples:.3g} ICN "
+                               f"evaluations exceeds {MAX_EVALUATIONS:.0e} (about 20 minutes here); use fewer")
 
 
 def sample_links(m: Manipulator, u: LinkUncertainty, n_samples: int, seed: int) -> tuple[np.ndarray, np.ndarray]:

@@ -211,6 +211,25 @@ class View:
 TOP_VIEW = View(position=(-0.01, 0.03, 1.0), target=(-0.01, 0.03, 0.0))  # the whole workspace, +y up
 
 
+def framing_view(points_xy: np.ndarray, aspect: float, *, fov: float = 0.72, margin: float = 0.02) -> View:
+    """A top-down view (+y up) that shows every point (K, 2) [m] with `margin` [m] to spare, for an image of
+    width / height = aspect."""
+    lo, hi = points_xy.min(axis=0) - margin, points_xy.max(axis=0) + margin
+    cx, cy = (lo + hi) / 2
+    hx, hy = (hi - lo) / 2
+    t = np.tan(fov / 2)
+    z = max(hy / t, hx / (t * aspect))
+    return View(position=(float(cx), float(cy), float(z)), target=(float(cx), float(cy), 0.0), fov=fov)
+
+
+def scene_extent(m: Manipulator, fmap: FailureMap, poses: np.ndarray) -> np.ndarray:
+    """Points (K, 2) [m] a picture must contain: the map's workspace and the mechanism at every pose (N, 3)."""
+    pts = [fmap.xy[fmap.in_workspace.any(axis=0)], m.base]
+    for pose in np.asarray(poses, float).reshape(-1, 3):
+        pts.append(mechanism(m, pose).joints())
+    return np.concatenate(pts)
+
+
 def over_white(rgba: np.ndarray) -> np.ndarray:
     """Composite an RGBA render (transparent background) over white: (H, W, 3) uint8."""
     if rgba.shape[-1] == 3:

@@ -175,9 +175,13 @@ class PlannerSession:
         return self.result
 
     def snapshot(self) -> Snapshot:
+        """The live state; the convergence history is compacted (every improvement, at most ~2000 points)."""
+        from rmp.planner.ga import compact_history
+
         with self._lock:
-            return Snapshot(self.running, np.array(self._gens, float), np.array(self._costs, float), self._progress,
-                            self.result, self._error, self.task.settings.max_generations)
+            gens, costs = compact_history(np.array(self._gens, float), np.array(self._costs, float))
+            return Snapshot(self.running, gens, costs, self._progress, self.result, self._error,
+                            self.task.settings.max_generations)
 
     # -- results ----------------------------------------------------------------------------
     def verify(self, n_samples: int = 40_000) -> np.ndarray:
@@ -223,6 +227,24 @@ class PlannerSession:
         if self.path_report is not None:
             d["path"] = self.path_report.to_dict()
         return d
+
+    def caption(self) -> list[str]:
+        """What a picture of this session shows, in words (angles in degrees): task, plan and path metrics."""
+        t = self.task
+        lines = [f"rmp, 3RRR; task: start ({t.start[0]:.3f}, {t.start[1]:.3f}) m -> goal ({t.goal[0]:.3f}, "
+                 f"{t.goal[1]:.3f}) m at alpha {np.degrees(t.alpha):.1f} deg; strategy {t.strategy}, seed {t.seed}"]
+        r = self.result
+        if r is None:
+            return lines + ["no plan yet"]
+        rep = self.path_report or r.path
+        lines.append(f"planner {r.planner} ({r.settings.check} check), {r.estimator} estimator; "
+                     f"length {r.path_length:.3f} m; CICN {r.cicn:g}, threshold {r.threshold:.4f}")
+        if rep is not None:
+            mc = (f"; P_F(path) {100 * rep.mc.p_f_path:.3g} % (Monte Carlo, n_s {rep.mc.n_samples})"
+                  if rep.mc is not None else "")
+            lines.append(f"along the path: min ICN {rep.min_icn:.4f}, max P_F {100 * rep.max_p_f:.3g} %{mc}; "
+                         f"reliable: {'yes' if rep.feasible else 'no'}")
+        return lines
 
     def _stem(self) -> str:
         r = self.result

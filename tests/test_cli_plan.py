@@ -18,7 +18,7 @@ def test_plan_writes_json_figure_and_trajectory(tmp_path, capsys):
                 "cost", "generations", "stopped_by", "history", "cicn", "reliable_cicn", "elapsed_s", "p_f_mc",
                 "check", "feasible", "threshold", "eps", "path"):
         assert key in obj, key
-    assert len(obj["waypoints"]) == 10 and len(obj["p_f_mc"]) == 10 and len(obj["history"]) == obj["generations"]
+    assert len(obj["waypoints"]) == 10 and len(obj["p_f_mc"]) == 10 and len(obj["history"]) == len(obj["history_generations"]) <= obj["generations"]
     assert obj["stopped_by"] in ("max_generations", "stall", "cancelled")
     assert f.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and f.stat().st_size > 20_000
     assert obj["check"] == "path" and obj["path"]["n_samples"] == 40_000

@@ -203,3 +203,18 @@ def test_endpoint_below_the_reliable_cicn_is_accepted_with_a_warning(est):
     assert 0.1 < r.threshold < 0.1635  # lowered to just below the goal's ICN
     with pytest.raises(InvalidTask, match="CICN"):  # at or below CICN it is still refused
         validate_task(PAPER, est, (0.139, -0.078, math.pi / 6), TASK1[1], "reliable", 0.1, 0.1052)
+
+
+def test_compacted_history_keeps_every_improvement_and_the_end():
+    from rmp.planner.ga import compact_history
+
+    rng = np.random.default_rng(0)
+    best = np.maximum.accumulate(np.where(rng.random(200_000) < 0.001, rng.random(200_000), 0.0))
+    g = np.arange(1, len(best) + 1)
+    cg, cb = compact_history(g, best)
+    assert cg[0] == 1 and cg[-1] == len(best) and cb[-1] == best[-1]
+    # a step plot of the compacted history is the full history
+    np.testing.assert_array_equal(cb[np.searchsorted(cg, g, side="right") - 1], best)
+    many = np.arange(1, 100_001, dtype=float)  # improves every generation: thinned to the cap
+    cg, cb = compact_history(np.arange(1, 100_001), many, max_points=500)
+    assert len(cg) <= 500 and cg[-1] == 100_000 and np.all(np.diff(cb) > 0)

@@ -23,7 +23,8 @@ def test_both_checks_run_and_the_path_check_is_honest(runs):
     assert {r.check for r in runs} == {"waypoints", "path"}
     for r in runs:
         assert r.path is not None and r.path["n_samples"] == 4000
-        assert r.path["p_f_path"] >= max(r.p_f_mc[1:-1]) - 0.05  # same-seed ordering up to eq. 6 / count noise
+        raw = r.p_f_mc[1:-1][r.result.icn[1:-1] > 0.1]  # eq. (6) sets 1 at ICN <= CICN; elsewhere it is the count
+        assert r.path["p_f_path"] >= max(raw, default=0.0) - 1e-12  # same samples: a waypoint failure fails the path
         if r.path["feasible"]:
             assert r.path["min_icn"] > 0.1 and r.path["max_p_f"] <= r.result.max_p_f
 

@@ -28,8 +28,8 @@ def check_alpha(est: Estimator, poses: np.ndarray) -> None:
     a = as_poses(poses)[:, 2]
     bad = (a < lo - 1e-9) | (a > hi + 1e-9)
     if bad.any():
-        raise InvalidParameter(f"alpha {a[bad][0]:.6g} rad is outside what the {est.name} estimator covers "
-                               f"[{lo:.6g}, {hi:.6g}]")
+        raise InvalidParameter(f"alpha {a[bad][0]:.6g} rad ({np.degrees(a[bad][0]):.4g} deg) is outside what the "
+                               f"{est.name} estimator covers [{np.degrees(lo):.4g}, {np.degrees(hi):.4g}] deg")
 
 
 def p_bar_f(est: Estimator, poses: np.ndarray, icn: np.ndarray, threshold: float) -> np.ndarray:

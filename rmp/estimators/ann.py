@@ -85,7 +85,9 @@ class AnnEstimator:
     def p_f(self, poses: np.ndarray, icn: np.ndarray | None = None) -> np.ndarray:
         return self.predict_features(self.features(poses, icn))
 
-    def save(self, path: str | Path, metrics: dict | None = None, *, overwrite: bool = False) -> Path:
+    def save(self, path: str | Path, metrics: dict | None = None, *, overwrite: bool = False,
+             metrics_path: str | Path | None = None) -> Path:
+        """Weights to `path` (.pt) and, with metrics, a JSON next to it (or at `metrics_path`)."""
         path = Path(path)
         if path.exists() and not overwrite:
             raise AssetError(f"{path} exists; pass overwrite=True (CLI: --force) to replace it")
@@ -96,7 +98,8 @@ class AnnEstimator:
         torch.save(blob, tmp)
         tmp.replace(path)
         if metrics is not None:
-            path.with_suffix(".json").write_text(json.dumps({"meta": self.meta, "metrics": metrics}, indent=2))
+            Path(metrics_path or path.with_suffix(".json")).write_text(
+                json.dumps({"meta": self.meta, "metrics": metrics}, indent=2))
         return path
 
 

@@ -41,13 +41,14 @@ from rmp.errors import InvalidParameter, InvalidTask
 from rmp.estimators import check_alpha, p_bar_f
 from rmp.estimators.first_order import FirstOrderEstimator
 from rmp.kernels import nominal_icn, sample_terms
-from rmp.manipulator import Manipulator, as_poses
+from rmp.manipulator import Manipulator, as_poses, fmt_pose
 from rmp.maps import reach_radius
 from rmp.planner.costs import M_DIAG
 from rmp.planner.ga_kernel import BEST, EST_CALLBACK, EST_INLINE, G, NEED_P_F, NEED_SEG_P_F, STALLED, costs, evolve
 from rmp.planner.hit_or_miss import constants, segments_valid
 
 Strategy = Literal["reliable", "unreliable"]
+MAX_GENERATIONS = 20_000_000  # the per-generation history of one run: 160 MB
 
 
 @dataclass(frozen=True)
@@ -74,13 +75,13 @@ class GASettings:
 
     def __post_init__(self) -> None:
         checks = [
-            (self.population >= 4 and int(self.population) == self.population, "population must be an integer >= 4",
-             self.population),
-            (self.waypoints >= 2 and int(self.waypoints) == self.waypoints, "waypoints must be an integer >= 2",
-             self.waypoints),
+            (4 <= self.population <= 5000 and int(self.population) == self.population,
+             "population must be an integer in [4, 5000]", self.population),
+            (2 <= self.waypoints <= 100 and int(self.waypoints) == self.waypoints,
+             "waypoints must be an integer in [2, 100]", self.waypoints),
             (0.0 <= self.p_mutation <= 1.0, "p_mutation must lie in [0, 1]", self.p_mutation),
-            (self.max_generations >= 1 and int(self.max_generations) == self.max_generations,
-             "max_generations must be an integer >= 1", self.max_generations),
+            (1 <= self.max_generations <= MAX_GENERATIONS and int(self.max_generations) == self.max_generations,
+             f"max_generations must be an integer in [1, {MAX_GENERATIONS:,}]", self.max_generations),
             (0.0 < self.stall_fraction <= 1.0, "stall_fraction must lie in (0, 1]", self.stall_fraction),
             (self.var_x > 0 and self.var_y > 0 and self.var_alpha >= 0,
              "mutation variances must be > 0 (alpha: >= 0)", (self.var_x, self.var_y, self.var_alpha)),
@@ -92,8 +93,6 @@ class GASettings:
             (self.check in ("path", "waypoints"), "check must be path or waypoints", self.check),
             (math.isfinite(self.path_step) and 1e-4 <= self.path_step <= 0.05, "path_step must lie in [1e-4, 0.05] m",
              self.path_step),
-            (self.population * (self.waypoints + 2) <= 2_000_000, "population x (waypoints + 2) must be <= 2,000,000",
-             (self.population, self.waypoints)),
         ]
         for ok, msg, value in checks:
             if not ok:
@@ -103,6 +102,20 @@ class GASettings:
     def mutation_std(self) -> np.ndarray:
         v = np.array([self.var_x, self.var_y, self.var_alpha])
         return v if self.variance_is_std else np.sqrt(v)
+
+
+def compact_history(generations: np.ndarray, best: np.ndarray, max_points: int = 2000) -> tuple[np.ndarray, np.ndarray]:
+    """A best-cost history (non-decreasing) reduced to its first point, every improvement (with the point just
+    before it, so a step plot stays exact) and its last point; beyond max_points, improvements are thinned
+    evenly (the first and last are kept). Returns (generations (K,), best (K,))."""
+    g, b = np.asarray(generations), np.asarray(best)
+    if len(b) <= 2:
+        return g.copy(), b.copy()
+    change = np.nonzero(b[1:] != b[:-1])[0] + 1
+    keep = np.unique(np.concatenate([[0, len(b) - 1], change, change - 1]))
+    if len(keep) > max_points:
+        keep = np.unique(np.concatenate([[0, len(b) - 1], keep[np.linspace(0, len(keep) - 1, max_points - 2).astype(int)]]))
+    return g[keep].copy(), b[keep].copy()
 
 
 @dataclass(frozen=True)
@@ -129,7 +142,7 @@ class PlanResult:
     cost: float
     generations: int
     stopped_by: Literal["max_generations", "stall", "cancelled"]
-    history: np.ndarray
+    history: np.ndarray  # best cost, compacted (`compact_history`): at generations `history_generations`
     cicn: float
     reliable_cicn: float
     estimator: str
@@ -141,6 +154,7 @@ class PlanResult:
     path: object | None = field(default=None, repr=False)  # rmp.path.PathReport of the returned plan
     warnings: list[str] = field(default_factory=list)
     planner: str = "ga"
+    history_generations: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     @property
     def feasible(self) -> bool:
@@ -165,6 +179,7 @@ class PlanResult:
                 "p_f": self.p_f.tolist(), "p_f_reliable": self.p_f_reliable.tolist(), "estimator": self.estimator,
                 "mean_icn": self.mean_icn, "mean_p_f": self.mean_p_f, "cost": self.cost,
                 "generations": self.generations, "stopped_by": self.stopped_by, "history": self.history.tolist(),
+                "history_generations": self.history_generations.astype(int).tolist(),
                 "cicn": self.cicn, "reliable_cicn": self.reliable_cicn, "elapsed_s": self.elapsed_s,
                 "path_length_m": self.path_length, "length_m": self.path_length, "planner": self.planner,
                 "check": self.settings.check, "threshold": self.threshold, "eps": self.max_p_f,
@@ -227,10 +242,10 @@ def validate_task(m: Manipulator, estimator, start, goal, strategy: Strategy, ci
         raise InvalidParameter(f"strategy must be reliable or unreliable, got {strategy!r}")
     start, goal = as_poses(start, name="start")[0], as_poses(goal, name="goal")[0]
     if np.allclose(start, goal, atol=1e-12):
-        raise InvalidTask(f"start and goal are the same pose {start.tolist()}")
+        raise InvalidTask(f"start and goal are the same pose {fmt_pose(start)}")
     if abs(start[2] - goal[2]) > 1e-12:
-        raise InvalidTask(f"planning is at constant alpha (as in the paper): start alpha {start[2]:.6g} != goal "
-                          f"alpha {goal[2]:.6g}")
+        raise InvalidTask(f"planning is at constant alpha (as in the paper): start alpha "
+                          f"{math.degrees(start[2]):.4g} deg != goal alpha {math.degrees(goal[2]):.4g} deg")
     check_alpha(estimator, np.array([start, goal]))
     threshold, label = threshold_for(strategy, cicn, reliable_cicn)
     warnings = []
@@ -238,10 +253,10 @@ def validate_task(m: Manipulator, estimator, start, goal, strategy: Strategy, ci
         why = endpoint_problem(m, p, cicn)
         if why is not None:
             verb = "is" if why.startswith("outside") else "has"
-            raise InvalidTask(f"{name} {np.round(p, 6).tolist()} {verb} {why}")
+            raise InvalidTask(f"{name} {fmt_pose(p)} {verb} {why}")
         w = endpoint_warning(m, estimator, p, cicn, threshold, label)
         if w is not None:
-            warnings.append(f"{name} {np.round(p, 4).tolist()} has {w}; accepted")
+            warnings.append(f"{name} {fmt_pose(p)} has {w}; accepted")
     return start, goal, warnings
 
 
@@ -432,8 +447,10 @@ def plan(m: Manipulator, estimator, start, goal, *, strategy: Strategy = "reliab
         on_progress(best_report(best))
     p6 = p_bar_f(estimator, wp[best], icn[best], cicn)
     p7 = p_bar_f(estimator, wp[best], icn[best], reliable_cicn)
+    hist_g, hist = compact_history(np.arange(1, g + 1), history[:g])
+    del history
     return PlanResult(strategy=strategy, seed=seed, waypoints=wp[best].copy(), icn=icn[best].copy(), p_f=p6,
                       p_f_reliable=p7, cost=float(cost[best]), generations=g, stopped_by=stopped_by,
-                      history=history[:g].copy(), cicn=cicn, reliable_cicn=reliable_cicn, estimator=estimator.name,
+                      history=hist, history_generations=hist_g, cicn=cicn, reliable_cicn=reliable_cicn, estimator=estimator.name,
                       elapsed_s=time.perf_counter() - t0, settings=s, population=wp.copy(), threshold=threshold,
                       max_p_f=eps, path=report, warnings=warnings)
