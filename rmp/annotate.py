@@ -21,8 +21,12 @@ def annotate(render: np.ndarray, *, field: str, vmin: float, vmax: float, captio
     import matplotlib.pyplot as plt
     from matplotlib.colors import Normalize
 
+    import textwrap
+
     h, w = render.shape[:2]
-    band = 40 + 18 * max(len(caption), 3)
+    width_chars = max(40, int((w - 40) / 6.8))  # 8 pt monospace is about 6.7 px per character at 100 dpi
+    lines = [part for line in caption for part in textwrap.wrap(line, width_chars, subsequent_indent="  ")]
+    band = 62 + 14 * len(lines)
     dpi = 100
     fig = plt.figure(figsize=(w / dpi, (h + band) / dpi), dpi=dpi)
     ax = fig.add_axes((0, band / (h + band), 1, h / (h + band)))
@@ -34,13 +38,14 @@ def annotate(render: np.ndarray, *, field: str, vmin: float, vmax: float, captio
         x0, y0 = 20, h - 24
         ax.plot([x0, x0 + px], [y0, y0], color="black", lw=4, solid_capstyle="butt")
         ax.text(x0 + px / 2, y0 - 8, f"{length * 1000:.0f} mm", ha="center", va="bottom", fontsize=9)
-    cax = fig.add_axes((0.03, (band - 30) / (h + band), min(0.3, 320 / w), 12 / (h + band)))
+    cax = fig.add_axes((0.03, (band - 22) / (h + band), min(0.4, 360 / w), 12 / (h + band)))
     sm = plt.cm.ScalarMappable(norm=Normalize(vmin, vmax), cmap="viridis")
     cb = fig.colorbar(sm, cax=cax, orientation="horizontal")
-    cb.set_label(FIELD_LABELS.get(field, field), fontsize=8, labelpad=1)
     cb.ax.tick_params(labelsize=7)
-    fig.text(0.03 + min(0.3, 320 / w) + 0.03, (band - 8) / (h + band), "\n".join(caption), ha="left", va="top",
-             fontsize=8, family="monospace")
+    fig.text(0.03 + min(0.4, 360 / w) + 0.02, (band - 16) / (h + band), FIELD_LABELS.get(field, field), ha="left",
+             va="center", fontsize=9)
+    fig.text(0.03, (band - 48) / (h + band), "\n".join(lines), ha="left", va="top", fontsize=8, family="monospace",
+             linespacing=1.25)
     fig.canvas.draw()
     out = np.asarray(fig.canvas.buffer_rgba())[..., :3].copy()
     plt.close(fig)

@@ -14,12 +14,15 @@ import time
 
 def warm_up() -> float:
     """Run each compiled path on a tiny input; returns the seconds it took."""
+    from dataclasses import replace
+
     import numpy as np
 
     from rmp.assets import load_estimator
     from rmp.estimators import p_bar_f
     from rmp.manipulator import PAPER
     from rmp.planner import GASettings, plan
+    from rmp.path import check_path
     from rmp.reliability import monte_carlo
 
     t = time.perf_counter()
@@ -30,8 +33,10 @@ def warm_up() -> float:
         est = load_estimator(name, PAPER)
         p_bar_f(est, poses, np.array([0.5, 0.5]), 0.1)
         for strategy in ("reliable", "unreliable"):
-            plan(PAPER, est, (-0.045, 0.215, math.pi / 6), (0.14, -0.18, math.pi / 6), strategy=strategy,
-                 reliable_cicn=0.105, settings=small)
+            for check in ("path", "waypoints"):
+                plan(PAPER, est, (-0.045, 0.215, math.pi / 6), (0.14, -0.18, math.pi / 6), strategy=strategy,
+                     reliable_cicn=0.105, settings=replace(small, check=check))
+    check_path(PAPER, np.array([[-0.045, 0.215, math.pi / 6], [0.0, 0.1, math.pi / 6]]), est, n_samples=64)
     return time.perf_counter() - t
 
 

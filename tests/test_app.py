@@ -253,7 +253,10 @@ def test_screenshot_export_renders_through_the_client(running_app, page, tmp_pat
     from PIL import Image
 
     img = np.asarray(Image.open(p1).convert("RGB"))
-    assert img.shape == (300, 400, 3) and img.std() > 10
+    assert img.shape[1] == 400 and img.shape[0] > 300 and img.std() > 10  # the render, then legend and caption
+    band = img[300:].reshape(-1, 3).astype(int)
+    mid = colormap(np.array([0.5]), 0.0, 1.0)[0].astype(int)  # the colorbar is drawn in the band below the render
+    assert (np.abs(band - mid).max(axis=1) < 12).sum() > 20
     assert p1 != p2 and p1.parent == a.session.out_dir and str(p2.name) in a.export_msg.content
 
 
@@ -284,8 +287,11 @@ def test_headless_screenshot_json_and_html(tmp_path):
     from PIL import Image
 
     img = np.asarray(Image.open(out).convert("RGB"))
-    assert img.shape == (480, 640, 3)
+    assert img.shape[1] == 640 and img.shape[0] > 480  # the render, then legend and caption below it
     assert img.std() > 20 and len(np.unique(img.reshape(-1, 3), axis=0)) > 50  # not blank
+    render = img[:480]
+    for edge in (render[:3], render[-3:], render[:, :3], render[:, -3:]):  # framed: a white margin all round
+        assert (edge.min(axis=-1) > 240).mean() > 0.97
     plan = json.loads((tmp_path / "plan.json").read_text())
     for key in ("strategy", "seed", "start", "goal", "waypoints", "icn", "p_f", "estimator", "mean_icn", "mean_p_f",
                 "cost", "generations", "stopped_by", "history", "cicn", "reliable_cicn", "elapsed_s"):
@@ -314,3 +320,42 @@ def test_risk_along_the_path_is_drawn_and_a_changed_task_marks_the_plan_stale(ru
     a.start_in.value = (-0.04, 0.21)  # the task changes: the old plan is stale
     assert _wait(lambda: a._stale)
     assert "Stale" in a.table.content and tuple(a.path.color) == rmp_app.STALE and not a.risk.visible
+
+
+@pytest.mark.e2e
+def test_stop_is_done_within_a_second_with_five_tabs_open(running_app, page):
+    a = running_app
+    _long_run(a)
+    url = f"http://127.0.0.1:{a.server.get_port()}/?fixedDpr=1"
+    tabs = [page.context.new_page() for _ in range(4)]
+    for t in tabs:
+        t.goto(url)
+        wait_connected(t)
+    assert _wait(lambda: len(a.server.get_clients()) == 5)
+    page.get_by_role("button", name="Plan", exact=True).click()
+    assert _wait(lambda: a.session.snapshot().progress is not None)
+    time.sleep(2.0)  # a long history has built up and streams to five tabs
+    tabs[2].get_by_role("button", name="Stop", exact=True).click()
+    assert _wait(lambda: a.session._cancel.is_set(), 5)  # the click reached the server
+    t = time.monotonic()
+    assert _wait(lambda: "Done" in a.status.content, 5)
+    assert time.monotonic() - t < 1.0
+    assert len(a.plot.data[0]) <= 2100  # compacted, whatever the generation count
+
+
+def test_export_errors_show_in_the_panel(tmp_path):
+    (tmp_path / "afile").write_text("x")
+    server = viser.ViserServer(host="127.0.0.1", port=rmp_app.free_port(), verbose=False)
+    try:
+        a = rmp_app.App(server, rmp_app.make_session("first-order", str(tmp_path / "afile" / "out")))
+        a._export(lambda: a.session.export_png(np.zeros((4, 4, 3), np.uint8)))  # the folder is what fails
+        assert "Export failed" in a.export_msg.content and "afile" in a.export_msg.content
+    finally:
+        server.stop()
+
+
+def test_endpoint_labels_grow_away_from_the_panel(running_app):
+    a = running_app
+    a.goal_in.value = (0.15, -0.1)
+    a.start_in.value = (-0.05, 0.1)
+    assert a.labels["goal"].anchor == "bottom-right" and a.labels["start"].anchor == "bottom-left"

@@ -149,3 +149,31 @@ def test_unique_path_never_reuses_a_name(tmp_path):
     a.write_text("1")
     b = unique_path(tmp_path, "x", ".png")
     assert b.name == "x-1.png" and a.read_text() == "1"
+
+
+def test_framing_view_contains_the_map_and_the_mechanism_along_the_path():
+    from rmp.assets import load_paper_map
+    from rmp.scene import framing_view, look_at_wxyz, project, scene_extent
+
+    fmap = load_paper_map()
+    poses = np.array([[-0.045, 0.215, math.pi / 6], [0.14, -0.18, math.pi / 6]])
+    pts = scene_extent(PAPER, fmap, poses)
+    assert pts[:, 1].max() > 0.4  # a proximal link reaches far above the workspace at the start pose
+    for w, h in ((640, 480), (480, 800)):
+        v = framing_view(pts, w / h)
+        uv = project(np.column_stack([pts, np.zeros(len(pts))]), v.position, look_at_wxyz(v.position, v.target, v.up),
+                     v.fov, w, h)
+        assert (uv[:, 0] > 0).all() and (uv[:, 0] < w).all() and (uv[:, 1] > 0).all() and (uv[:, 1] < h).all()
+        spread = uv.max(axis=0) - uv.min(axis=0)
+        assert max(spread[0] / w, spread[1] / h) > 0.85  # and fills the picture
+
+
+def test_annotated_picture_adds_colorbar_scale_and_caption():
+    from rmp.annotate import annotate, top_view_scale
+
+    img = np.full((300, 400, 3), 255, np.uint8)
+    out = annotate(img, field="failure", vmin=0, vmax=1, caption=["line one", "line two " * 20], m_per_px=0.001)
+    assert out.shape[1] == 400 and out.shape[0] > 300 + 3 * 14
+    assert (out[:300].min(axis=-1) < 50).sum() > 100  # the scale bar, drawn on the render
+    assert top_view_scale((0, 0, 1.0), (0, 0, 0), 0.72, 600) == pytest.approx(2 * math.tan(0.36) / 600)
+    assert top_view_scale((0, -0.2, 0.5), (0, 0, 0), 0.72, 600) is None  # a tilted view has no single scale
