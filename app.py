@@ -163,6 +163,9 @@ class App:
         g.add_markdown("**rmp** — reliable motion planning for the 3RRR (Mech. Mach. Theory 2019). Drag the "
                        "**start** and **goal** handles, pick a strategy, press **Plan**.")
         with g.add_folder("Task"):
+            self.planner = g.add_dropdown("Planner", ("graph", "ga"), initial_value=t.planner,
+                                          hint="graph: the shortest reliable motion (optimal up to a 2.5 mm lattice); "
+                                               "ga: the paper's genetic planner")
             self.strategy = g.add_dropdown("Strategy", ("reliable", "unreliable"), initial_value=t.strategy)
             alphas = [int(round(np.degrees(a))) for a in self.fmap.alphas]
             self.alpha = g.add_slider("alpha [deg]", min(alphas), max(alphas), 15, int(round(np.degrees(t.alpha))),
@@ -210,7 +213,7 @@ class App:
             self.p_mut = g.add_number("Mutation probability", s.p_mutation, min=0.0, max=1.0, step=0.01)
             self.var_xy = g.add_number("Mutation variance x, y [m^2]", s.var_x, min=1e-6, step=0.01)
             self.stall = g.add_number("Stall fraction of g_max", s.stall_fraction, min=0.01, max=1.0, step=0.05)
-        for w in (self.strategy, self.alpha, self.seed, self.check, self.eps, self.population, self.n_wp, self.g_max,
+        for w in (self.planner, self.strategy, self.alpha, self.seed, self.check, self.eps, self.population, self.n_wp, self.g_max,
                   self.p_mut, self.var_xy, self.stall):
             w.on_update(lambda _e: self._task_changed())
         self.start_in.on_update(lambda _e: self._typed("start"))
@@ -231,7 +234,8 @@ class App:
             self.status.content = "Planning: settings apply to the next plan."
         alpha_changed = abs(np.radians(self.alpha.value) - self.session.task.alpha) > 1e-12
         try:
-            self.session.update(strategy=self.strategy.value, alpha=float(np.radians(self.alpha.value)),
+            self.session.update(planner=self.planner.value, strategy=self.strategy.value,
+                                alpha=float(np.radians(self.alpha.value)),
                                 seed=int(self.seed.value), max_p_f=float(self.eps.value),
                                 settings=dict(population=int(self.population.value), waypoints=int(self.n_wp.value),
                                               max_generations=int(self.g_max.value),
@@ -351,7 +355,13 @@ class App:
             if len(snap.generations):
                 self.plot.data = (snap.generations, snap.best_cost)
             p = snap.progress
-            if p is not None:
+            if p is not None and self.session.task.planner == "graph":
+                self.progress.value = min(100.0, 25.0 * p.generation)
+                if snap.running:
+                    self.status.content = (f"Planning (graph): stage {p.generation} of 4, length so far "
+                                           f"{-p.best_cost:.4f} m")
+                self.draw_path(p.best_waypoints)
+            elif p is not None:
                 self.progress.value = 100.0 * p.generation / max(snap.max_generations, 1)
                 if snap.running:
                     self.status.content = (f"Planning: generation {p.generation:,} / {snap.max_generations:,}, "
@@ -367,13 +377,17 @@ class App:
             self.refresh_task()
             return
         self.draw_path(result.waypoints, result.path, result.max_p_f)
-        self.plot.data = (result.history_generations.astype(float), result.history)  # every improvement
+        if result.planner == "ga":
+            self.plot.data = (result.history_generations.astype(float), result.history)  # every improvement
         self.progress.value = 100.0  # finished (by max_generations, stall or Stop: the status says which)
         rep = result.path
         verdict = ("**reliable along the whole path**" if result.feasible else
                    "**not reliable along the path**: " + "; ".join(rep.violations()))
-        self.status.content = (f"Done: {result.generations:,} generations ({result.stopped_by.replace('_', ' ')}), "
-                               f"{result.elapsed_s:.2f} s, {result.settings.check} check. Along the path: min ICN "
+        how = (f"graph planner, length {result.path_length:.4f} m (lattice bound {result.bound_length_m:.4f} m)"
+               if result.planner == "graph" else
+               f"{result.generations:,} generations ({result.stopped_by.replace('_', ' ')}), "
+               f"{result.settings.check} check, length {result.path_length:.4f} m")
+        self.status.content = (f"Done: {how}, {result.elapsed_s:.2f} s. Along the path: min ICN "
                                f"{rep.min_icn:.4f}, max P_F {100 * rep.max_p_f:.3g} % ({result.estimator}); "
                                f"{verdict}.")
         self.show_table()
@@ -554,9 +568,12 @@ def run_headless(args: argparse.Namespace) -> int:
         find_chromium(args.browser)  # fail before planning if there is no browser
     session = make_session(args.estimator, args.out)
     session.update(start=tuple(args.start[:2]), goal=tuple(args.goal[:2]), alpha=float(args.start[2]),
-                   strategy=args.strategy, seed=args.seed, max_p_f=args.max_p_f,
+                   strategy=args.strategy, seed=args.seed, max_p_f=args.max_p_f, planner=args.planner,
+                   graph_settings=dict(spacing=args.spacing, risk_weight=args.risk_weight),
                    settings=dict(max_generations=args.generations, population=args.population, waypoints=args.waypoints,
-                                 check=args.check))
+                                 check=args.check or "path"))
+    if args.planner == "graph" and args.check == "waypoints":
+        raise InvalidParameter("--check waypoints is the GA's paper mode; add --planner ga")
     session.fmap.alpha_index(args.start[2])  # the scene needs a map at this alpha
     validate_task(session.m, session.estimator, args.start, args.goal, args.strategy, session.fmap.cicn,
                   session.reliable_cicn(args.start[2]))  # the planner's own check, on both poses as given
@@ -564,10 +581,12 @@ def run_headless(args: argparse.Namespace) -> int:
     try:
         app = App(server, session)
         app.field.value = args.map
-        bar = tqdm(total=args.generations, desc=f"{args.strategy} GA", unit="gen", file=sys.stderr, mininterval=0.3)
+        ga = args.planner == "ga"
+        bar = tqdm(total=args.generations if ga else 4, desc=f"{args.strategy} {args.planner}",
+                   unit="gen" if ga else "stage", file=sys.stderr, mininterval=0.3)
 
         def progress(p):
-            bar.n = p.generation
+            bar.n = min(p.generation, bar.total)
             bar.refresh()
             app._on_progress(p)
 
@@ -603,8 +622,8 @@ def run_headless(args: argparse.Namespace) -> int:
     finally:
         server.stop()
     rep = result.path
-    print(f"{result.strategy} plan ({result.settings.check} check): {result.generations} generations "
-          f"({result.stopped_by}); along the path: min ICN {rep.min_icn:.4f}, max P_F {100 * rep.max_p_f:.3g} % "
+    print(f"{result.strategy} plan by the {result.planner} planner ({result.settings.check} check), "
+          f"{result.elapsed_s:.2f} s, length {result.path_length:.4f} m; along the path: min ICN {rep.min_icn:.4f}, max P_F {100 * rep.max_p_f:.3g} % "
           f"({result.estimator}), reliable: {'yes' if result.feasible else 'no'}")
     for p in written:
         print(f"wrote {p}")

@@ -461,21 +461,7 @@ def _register_maps(sub: argparse._SubParsersAction) -> None:
 _EXTRA_COMMANDS.append(_register_maps)
 
 
-def run_plan(start, goal, *, strategy: str = "reliable", seed: int = 0, estimator: str = "first-order",
-             settings=None, max_p_f: float = 0.001, on_progress=None, cancel=None):
-    """Plan on the shipped map and estimator (used by `rmp plan` and the app)."""
-    from rmp.assets import load_estimator, load_paper_map
-    from rmp.manipulator import PAPER
-    from rmp.planner import GASettings, plan
-    from rmp.reliable_cicn import reliable_cicn_at
-
-    fmap = load_paper_map()
-    est = load_estimator(estimator, PAPER, cicn=fmap.cicn)
-    alpha = float(np.asarray(start, float)[2])
-    fmap.check_alpha_range(alpha)
-    return fmap, plan(PAPER, est, start, goal, strategy=strategy, cicn=fmap.cicn,
-                      reliable_cicn=reliable_cicn_at(fmap, alpha), settings=settings or GASettings(), seed=seed,
-                      max_p_f=max_p_f, on_progress=on_progress, cancel=cancel)
+from rmp.planning import run_plan  # noqa: E402  (re-exported: the Python entry point lives in rmp.planning)
 
 
 def _path_summary(rep) -> list[str]:
@@ -514,12 +500,19 @@ def cmd_plan(args: argparse.Namespace) -> int:
         from rmp.path import check_step
 
         check_step(args.step)
+    from rmp.planner.graph import GraphSettings
+
+    if args.planner == "graph" and args.check == "waypoints":
+        raise InvalidParameter("--check waypoints is the GA's paper mode; add --planner ga")
     settings = GASettings(population=args.population, waypoints=args.waypoints, max_generations=args.generations,
-                          check=args.check)
+                          check=args.check or "path")
+    graph_settings = GraphSettings(spacing=args.spacing, risk_weight=args.risk_weight)
     bar = None
 
     def progress(p):
         nonlocal bar
+        if args.planner != "ga":
+            return
         if bar is None:  # created on the first report, so a bad task prints only its error line
             bar = tqdm(total=settings.max_generations, desc=f"{args.strategy} GA", unit="gen", file=sys.stderr,
                        mininterval=0.3)
@@ -527,8 +520,9 @@ def cmd_plan(args: argparse.Namespace) -> int:
         bar.set_postfix(cost=f"{p.best_cost:.4g}", icn=f"{p.mean_icn:.4f}", p_f=f"{p.mean_p_f:.2e}", refresh=False)
         bar.refresh()
 
-    fmap, result = run_plan(args.start, args.goal, strategy=args.strategy, seed=args.seed, estimator=args.estimator,
-                            settings=settings, max_p_f=args.max_p_f, on_progress=progress)
+    fmap, result = run_plan(args.start, args.goal, planner=args.planner, strategy=args.strategy, seed=args.seed,
+                            estimator=args.estimator, settings=settings, graph_settings=graph_settings,
+                            max_p_f=args.max_p_f, on_progress=progress)
     if bar is not None:
         bar.close()
     for w in result.warnings:
@@ -562,9 +556,11 @@ def cmd_plan(args: argparse.Namespace) -> int:
     if args.verify:
         for r, v in zip(rows, obj["p_f_mc"]):
             r["p_f_mc"] = v
-    print(f"{result.strategy} plan ({result.settings.check} check): {result.generations} generations "
-          f"({result.stopped_by}), {result.elapsed_s:.2f} s, length {result.path_length:.4f} m; CICN {result.cicn}, "
-          f"Reliable CICN {result.reliable_cicn:.4f}")
+    how = (f"lattice {1000 * result.settings.spacing:g} mm, bound {result.bound_length_m:.4f} m"
+           if result.planner == "graph" else
+           f"{result.settings.check} check, {result.generations} generations ({result.stopped_by})")
+    print(f"{result.strategy} plan by the {result.planner} planner ({how}), {result.elapsed_s:.3f} s, length "
+          f"{result.path_length:.4f} m; CICN {result.cicn}, Reliable CICN {result.reliable_cicn:.4f}")
     for line in _path_summary(report):
         print(line)
     print("waypoints:")
@@ -637,12 +633,18 @@ def add_task_args(p, *, required: bool = True) -> None:
     p.add_argument("--goal", nargs=3, type=number, required=required, metavar=("X", "Y", "A"))
     p.add_argument("--strategy", choices=("reliable", "unreliable"), default="reliable")
     p.add_argument("--seed", type=seed_value, default=0)
-    p.add_argument("--generations", type=integer, default=15_000, help="g_max (default 15000)")
-    p.add_argument("--population", type=integer, default=120, help="p_ga (default 120)")
-    p.add_argument("--waypoints", type=integer, default=8, help="n_wp (default 8)")
-    p.add_argument("--check", choices=("path", "waypoints"), default="path",
-                   help="where penalties and means are evaluated: along the whole path (default) or only at the "
-                        "waypoints (the paper's method, for reproduction)")
+    p.add_argument("--generations", type=integer, default=15_000, help="GA only: g_max (default 15000)")
+    p.add_argument("--population", type=integer, default=120, help="GA only: p_ga (default 120)")
+    p.add_argument("--waypoints", type=integer, default=8, help="GA only: n_wp (default 8)")
+    p.add_argument("--planner", choices=("graph", "ga"), default="graph",
+                   help="graph: the shortest motion meeting the constraint, optimal up to its lattice (default); "
+                        "ga: the paper's genetic planner")
+    p.add_argument("--check", choices=("path", "waypoints"), default=None,
+                   help="GA only: penalties along the whole path (default) or only at the waypoints (the paper's "
+                        "method, for reproduction)")
+    p.add_argument("--risk-weight", type=number, default=0.0, metavar="W",
+                   help="graph only: minimize length + W * integral of P_F ds (default 0: shortest feasible)")
+    p.add_argument("--spacing", type=number, default=0.0025, help="graph only: lattice spacing [m] (default 0.0025)")
     p.add_argument("--max-p-f", type=number, default=0.001, metavar="EPS",
                    help="chance constraint P_F <= EPS along the path, reliable strategy (default 0.001)")
 

@@ -20,7 +20,9 @@ import numpy as np
 from rmp.errors import RmpError
 from rmp.manipulator import Manipulator
 from rmp.maps import FailureMap
-from rmp.planner import GASettings, PlanResult, Progress, plan
+from rmp.planner import GASettings, PlanResult, Progress
+from rmp.planner.graph import GraphSettings
+from rmp.planning import plan_task
 from rmp.planner.ga import Strategy, endpoint_problem, endpoint_warning, threshold_for, validate_task
 from rmp.reliable_cicn import reliable_cicn_at
 
@@ -56,6 +58,8 @@ class Task:
     seed: int = 0
     settings: GASettings = field(default_factory=GASettings)
     max_p_f: float = 0.001  # EPS of the chance constraint (reliable strategy)
+    planner: str = "graph"  # "graph" (shortest reliable motion) or "ga" (the paper's)
+    graph_settings: GraphSettings = field(default_factory=GraphSettings)
 
     def poses(self) -> tuple[np.ndarray, np.ndarray]:
         return (np.array([*self.start, self.alpha]), np.array([*self.goal, self.alpha]))
@@ -95,6 +99,10 @@ class PlannerSession:
         """Change task fields (start, goal, alpha, strategy, seed, settings); a running plan keeps its own copy."""
         if "settings" in changes and isinstance(changes["settings"], dict):
             changes["settings"] = replace(self.task.settings, **changes["settings"])
+        if "graph_settings" in changes and isinstance(changes["graph_settings"], dict):
+            changes["graph_settings"] = replace(self.task.graph_settings, **changes["graph_settings"])
+        if "planner" in changes and changes["planner"] not in ("graph", "ga"):
+            raise RmpError(f"planner must be graph or ga, got {changes['planner']!r}")
         self.task = replace(self.task, **changes)
 
     def endpoint_problem(self, name: str) -> str | None:
@@ -150,11 +158,16 @@ class PlannerSession:
 
         result, error = None, None
         try:
-            result = plan(self.m, self.estimator, start, goal, strategy=task.strategy, cicn=self.fmap.cicn,
-                          reliable_cicn=self.reliable_cicn(task.alpha), settings=task.settings, seed=task.seed,
-                          max_p_f=task.max_p_f, on_progress=progress, report_every=250, cancel=self._cancel)
+            result = plan_task(self.m, self.estimator, self.fmap, start, goal, planner=task.planner,
+                               strategy=task.strategy, seed=task.seed, max_p_f=task.max_p_f, ga_settings=task.settings,
+                               graph_settings=task.graph_settings, on_progress=progress, report_every=250,
+                               cancel=self._cancel)
         except RmpError as exc:
             error = str(exc)
+        except Exception as exc:  # noqa: BLE001 - a worker thread must report, never die silently
+            from rmp.cli import describe_failure
+
+            error = describe_failure(exc)[0]
         with self._lock:
             self.result, self._error = result, error
         if on_done is not None:

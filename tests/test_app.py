@@ -32,6 +32,7 @@ def running_app(tmp_path):
 
 
 def _long_run(a):
+    a.planner.value = "ga"
     a.g_max.value = 5_000_000
     a.stall.value = 1.0
 
@@ -211,6 +212,7 @@ def test_map_colors_match_the_colormap(running_app, page):
 @pytest.mark.e2e
 def test_clicking_plan_grows_the_convergence_plot_and_draws_the_path(running_app, page):
     a = running_app
+    a.planner.value = "ga"
     a.g_max.value = 4000
     page.get_by_role("button", name="Plan", exact=True).click()
     assert _wait(lambda: a.session.result is not None, 30)
@@ -306,6 +308,7 @@ def test_headless_screenshot_json_and_html(tmp_path):
 def test_risk_along_the_path_is_drawn_and_a_changed_task_marks_the_plan_stale(running_app):
     """The paper's method on task 1 (seed 0) crosses a singularity between waypoints: the app shows where."""
     a = running_app
+    a.planner.value = "ga"
     a.check.value = "waypoints"
     assert a.session.task.settings.check == "waypoints"
     assert a.plan()
@@ -359,3 +362,13 @@ def test_endpoint_labels_grow_away_from_the_panel(running_app):
     a.goal_in.value = (0.15, -0.1)
     a.start_in.value = (-0.05, 0.1)
     assert a.labels["goal"].anchor == "bottom-right" and a.labels["start"].anchor == "bottom-left"
+
+
+def test_graph_planner_is_the_default_and_plans_a_reliable_motion(running_app):
+    a = running_app
+    assert a.planner.value == "graph" and a.session.task.planner == "graph"
+    assert a.plan()
+    assert _wait(lambda: not a.session.running and a.session.result is not None, 30)
+    r = a.session.result
+    assert r.planner == "graph" and r.feasible and "reliable along the whole path" in a.status.content
+    assert "lattice bound" in a.status.content and a.progress.value == 100.0

@@ -11,7 +11,7 @@ from rmp.manipulator import PAPER, inverse_kinematics
 def test_plan_writes_json_figure_and_trajectory(tmp_path, capsys):
     j, f, t = tmp_path / "p.json", tmp_path / "p.png", tmp_path / "p.csv"
     assert main(["plan", "--start", "-0.045", "0.215", "pi/6", "--goal", "0.14", "-0.18", "pi/6",
-                 "--generations", "300", "--population", "30", "--seed", "2", "--verify",
+                 "--planner", "ga", "--generations", "300", "--population", "30", "--seed", "2", "--verify",
                  "--json", str(j), "--figure", str(f), "--trajectory", str(t)]) == 0
     obj = json.loads(j.read_text())
     for key in ("strategy", "seed", "start", "goal", "waypoints", "icn", "p_f", "estimator", "mean_icn", "mean_p_f",
@@ -93,3 +93,16 @@ def test_check_path_bad_input_is_one_line_and_exit_2(tmp_path, capsys, content, 
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and msg in err[0] and "Traceback" not in err[0]
     assert sorted(tmp_path.iterdir()) == before
+
+
+def test_plan_defaults_to_the_graph_planner_and_reports_bound_and_length(tmp_path, capsys):
+    j = tmp_path / "g.json"
+    assert main(["plan", "--start", "0.21", "-0.035", "pi/6", "--goal", "0.14", "-0.18", "pi/6", "--json", str(j)]) == 0
+    obj = json.loads(j.read_text())
+    assert obj["planner"] == "graph" and obj["eps"] == 0.001 and obj["feasible"] is True
+    assert obj["length_m"] <= obj["bound_length_m"] and obj["length_m"] == pytest.approx(
+        np.linalg.norm(np.diff(np.array(obj["waypoints"])[:, :2], axis=0), axis=1).sum())
+    assert "graph planner" in capsys.readouterr().out
+    assert main(["plan", "--start", "0.21", "-0.035", "pi/6", "--goal", "0.14", "-0.18", "pi/6",
+                 "--check", "waypoints"]) == 2
+    assert "--planner ga" in capsys.readouterr().err

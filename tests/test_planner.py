@@ -166,7 +166,7 @@ def test_waypoint_check_reproduces_the_paper_method_bit_for_bit(case):
     from rmp.cli import run_plan
     from rmp.reproduce import TASKS
 
-    _, r = run_plan(*TASKS[case["task"]], strategy=case["strategy"], seed=case["seed"],
+    _, r = run_plan(*TASKS[case["task"]], planner="ga", strategy=case["strategy"], seed=case["seed"],
                     settings=GASettings(check="waypoints"))
     np.testing.assert_array_equal(r.waypoints, np.array(case["waypoints"]))
 

@@ -87,7 +87,7 @@ def test_camera_helpers_project_like_a_pinhole():
 
 
 def test_session_plans_in_the_background_once_and_exports(session):
-    session.update(settings=dict(max_generations=600))
+    session.update(planner="ga", settings=dict(max_generations=600))
     assert session.problem() is None
     assert session.start_plan()
     assert not session.start_plan()  # no second run while one is running (or just finished starting)
@@ -107,7 +107,7 @@ def test_session_plans_in_the_background_once_and_exports(session):
 
 
 def test_session_stop_is_prompt_and_keeps_the_best(session):
-    session.update(settings=dict(max_generations=5_000_000, stall_fraction=1.0))
+    session.update(planner="ga", settings=dict(max_generations=5_000_000, stall_fraction=1.0))
     assert session.start_plan()
     time.sleep(0.4)
     t = time.perf_counter()

@@ -141,7 +141,7 @@ class PlanResult:
     p_f_reliable: np.ndarray
     cost: float
     generations: int
-    stopped_by: Literal["max_generations", "stall", "cancelled"]
+    stopped_by: Literal["max_generations", "stall", "cancelled", "done"]  # "done": a planner without generations
     history: np.ndarray  # best cost, compacted (`compact_history`): at generations `history_generations`
     cicn: float
     reliable_cicn: float
@@ -154,6 +154,7 @@ class PlanResult:
     path: object | None = field(default=None, repr=False)  # rmp.path.PathReport of the returned plan
     warnings: list[str] = field(default_factory=list)
     planner: str = "ga"
+    bound_length_m: float | None = None  # graph planner: the lattice path's length (optimal up to the lattice)
     history_generations: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     @property
@@ -182,6 +183,7 @@ class PlanResult:
                 "history_generations": self.history_generations.astype(int).tolist(),
                 "cicn": self.cicn, "reliable_cicn": self.reliable_cicn, "elapsed_s": self.elapsed_s,
                 "path_length_m": self.path_length, "length_m": self.path_length, "planner": self.planner,
+                "bound_length_m": self.bound_length_m,
                 "check": self.settings.check, "threshold": self.threshold, "eps": self.max_p_f,
                 "feasible": self.feasible, "violations": self.path.violations() if self.path is not None else [],
                 "warnings": list(self.warnings), "settings": asdict(self.settings)}

@@ -1,0 +1,190 @@
+"""Planners side by side on the same tasks and the same constraint: graph, GA (whole path), GA (paper),
+OMPL RRT* and BIT*.
+
+Tasks: the paper's two tasks plus N random tasks at each of the map's alphas (seeded: start and goal
+uniform over the workspace with ICN above the Reliable CICN and P_F <= EPS, at least 0.1 m apart).
+Strategy: reliable, EPS = 0.001. A plan succeeds when its whole path passes the check of
+`rmp check-path` (ICN > threshold between the endpoints and P_F <= EPS everywhere). Every returned
+path also gets P_F(path) by Monte Carlo (n_s = 40,000). The OMPL rows need the optional extra
+(`pip install -e .[baselines]`); without it they are skipped with the reason.
+
+    python benchmarks/bench_planners.py [--tasks-per-alpha 20] [--ompl-time 1.0] [--figure PATH]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import time
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+from rmp.assets import load_estimator, load_paper_map
+from rmp.errors import RmpError
+from rmp.estimators import p_bar_f
+from rmp.kernels import nominal_icn
+from rmp.manipulator import PAPER
+from rmp.maps import reach_radius
+from rmp.path import check_path
+from rmp.planner import GASettings
+from rmp.planning import plan_task
+from rmp.reliable_cicn import reliable_cicn_at
+from rmp.reproduce import TASKS
+
+EPS = 0.001
+
+
+def random_tasks(fmap, est, per_alpha: int, seed: int = 2026) -> list[tuple[str, np.ndarray, np.ndarray]]:
+    rng = np.random.default_rng(seed)
+    r = reach_radius(PAPER)
+    out = []
+    for a in fmap.alphas:
+        rc = reliable_cicn_at(fmap, float(a))
+        found = 0
+        while found < per_alpha:
+            p = np.column_stack([rng.uniform(-r, r, (400, 2)), np.full(400, float(a))])
+            v = nominal_icn(PAPER, p)
+            p = p[(v > rc)]
+            p = p[p_bar_f(est, p, nominal_icn(PAPER, p), fmap.cicn) <= EPS]
+            for s, g in zip(p[0::2], p[1::2]):
+                if found < per_alpha and np.linalg.norm(s[:2] - g[:2]) > 0.1:
+                    out.append((f"alpha{np.degrees(a):+.0f}-{found}", s, g))
+                    found += 1
+    return out
+
+
+def planners(ompl_time: float):
+    rows = {
+        "graph": dict(planner="graph"),
+        "GA, whole path": dict(planner="ga", ga_settings=GASettings(check="path")),
+        "GA, paper (waypoints)": dict(planner="ga", ga_settings=GASettings(check="waypoints")),
+    }
+    try:
+        from rmp.baselines.ompl_planner import OMPL_AVAILABLE, OMPL_MISSING_REASON, plan_ompl
+    except ImportError as exc:  # pragma: no cover - the module itself is part of rmp
+        OMPL_AVAILABLE, OMPL_MISSING_REASON = False, str(exc)
+    skipped = None
+    if OMPL_AVAILABLE:
+        for algo, name in (("rrtstar", "OMPL RRT*"), ("bitstar", "OMPL BIT*")):
+            rows[name] = dict(ompl=algo, time_limit=ompl_time, fn=plan_ompl)
+    else:
+        skipped = OMPL_MISSING_REASON
+    return rows, skipped
+
+
+def run_one(spec: dict, est, fmap, start, goal, seed: int = 0):
+    t = time.perf_counter()
+    if "ompl" in spec:
+        rc = reliable_cicn_at(fmap, float(start[2]))
+        r = spec["fn"](PAPER, est, start, goal, cicn=fmap.cicn, reliable_cicn=rc, max_p_f=EPS, algorithm=spec["ompl"],
+                       time_limit=spec["time_limit"], seed=seed)
+    else:
+        kw = {k: v for k, v in spec.items() if k in ("planner", "ga_settings")}
+        if "ga_settings" in kw:
+            kw["ga_settings"] = replace(kw["ga_settings"])
+        r = plan_task(PAPER, est, fmap, start, goal, max_p_f=EPS, seed=seed, **kw)
+    return r, time.perf_counter() - t
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--tasks-per-alpha", type=int, default=20)
+    ap.add_argument("--ompl-time", type=float, default=1.0)
+    ap.add_argument("--samples", type=int, default=40_000)
+    ap.add_argument("--figure", default=None, help="write a PNG summary here")
+    ap.add_argument("--json", default=None, help="write all per-task results here")
+    args = ap.parse_args()
+    fmap = load_paper_map()
+    est = load_estimator("first-order", PAPER, cicn=fmap.cicn)
+    tasks = [(name, np.array(s), np.array(g)) for name, (s, g) in TASKS.items()]
+    tasks += random_tasks(fmap, est, args.tasks_per_alpha)
+    rows, skipped = planners(args.ompl_time)
+    plan_task(PAPER, est, fmap, *tasks[0][1:], planner="ga", ga_settings=GASettings(max_generations=50))  # warm-up
+    plan_task(PAPER, est, fmap, *tasks[0][1:], planner="graph")
+    results = {name: [] for name in rows}
+    for tname, s, g in tasks:
+        for name, spec in rows.items():
+            try:
+                r, el = run_one(spec, est, fmap, s, g)
+            except RmpError as exc:
+                results[name].append({"task": tname, "ok": False, "error": str(exc), "time_s": None})
+                continue
+            rep = check_path(PAPER, r.waypoints, est, cicn=fmap.cicn, threshold=r.threshold, max_p_f=EPS,
+                             n_samples=args.samples)
+            results[name].append({"task": tname, "ok": bool(rep.feasible), "length_m": r.path_length,
+                                  "min_icn": rep.min_icn, "max_p_f": rep.max_p_f, "p_f_path": rep.mc.p_f_path,
+                                  "time_s": el, "bound_length_m": r.bound_length_m})
+    summary = {}
+    graph_ok = {x["task"] for x in results["graph"] if x["ok"]}
+    any_ok = {x["task"] for rs in results.values() for x in rs if x["ok"]}
+    graph_len = {x["task"]: x["length_m"] for x in results["graph"] if x["ok"]}
+    for name, rs in results.items():
+        ok = [x for x in rs if x["ok"]]
+        lengths = np.array([x["length_m"] for x in rs if "length_m" in x])
+        ratio = np.array([x["length_m"] / graph_len[x["task"]] for x in ok if x["task"] in graph_len])
+        pq = lambda v: [round(float(q), 4) for q in np.percentile(v, [25, 50, 75])] if len(v) else None
+        summary[name] = {
+            "tasks": len(rs), "success": len(ok), "success_rate": round(len(ok) / len(rs), 3),
+            "length_m_q25_median_q75": pq(lengths), "length_vs_graph_q25_median_q75 (successes)": pq(ratio),
+            "min_icn_median": round(float(np.median([x["min_icn"] for x in rs if "min_icn" in x])), 4)
+            if lengths.size else None,
+            "max_p_f_median": float(np.median([x["max_p_f"] for x in rs if "max_p_f" in x])) if lengths.size else None,
+            "p_f_path_median": float(np.median([x["p_f_path"] for x in rs if "p_f_path" in x])) if lengths.size else None,
+            "p_f_path_max": float(np.max([x["p_f_path"] for x in rs if "p_f_path" in x])) if lengths.size else None,
+            "time_s_median": round(float(np.median([x["time_s"] for x in rs if x["time_s"] is not None])), 4)
+            if any(x["time_s"] is not None for x in rs) else None,
+        }
+    g = [x for x in results["graph"] if x["ok"]]
+    out = {"tasks": len(tasks), "eps": EPS, "ompl_time_limit_s": args.ompl_time, "ompl_skipped": skipped,
+           "graph_succeeds_wherever_any_succeeds": any_ok <= graph_ok,
+           "graph_max_p_f_path": max(x["p_f_path"] for x in g) if g else None,
+           "graph_min_icn_over_tasks": min(x["min_icn"] for x in g) if g else None,
+           "summary": summary}
+    print(json.dumps(out, indent=2))
+    if args.json:
+        Path(args.json).write_text(json.dumps({"out": out, "results": results}, indent=1))
+    if args.figure:
+        plot(results, summary, args.figure)
+
+
+def plot(results: dict, summary: dict, path: str) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = list(results)
+    graph_len = {x["task"]: x["length_m"] for x in results["graph"] if x["ok"]}
+    fig, axes = plt.subplots(1, 3, figsize=(17, 4.8))
+    ratios = [[x["length_m"] / graph_len[x["task"]] for x in results[n] if x["ok"] and x["task"] in graph_len]
+              for n in names]
+    axes[0].boxplot([r if r else [np.nan] for r in ratios], showfliers=True)
+    axes[0].axhline(1.0, color="k", lw=0.8)
+    axes[0].set_ylabel("path length / graph planner's (successful plans)")
+    axes[0].set_title("(a) Length relative to the graph planner")
+    pf = [[max(x["p_f_path"], 1e-6) for x in results[n] if "p_f_path" in x] for n in names]
+    axes[1].boxplot([p if p else [np.nan] for p in pf], showfliers=True)
+    axes[1].set_yscale("log")
+    axes[1].axhline(0.01, color="r", ls=":", label="1 %")
+    axes[1].set_ylabel("P_F(path), Monte Carlo (0 drawn at 1e-6)")
+    axes[1].set_title("(b) Failure probability of the whole motion")
+    axes[1].legend()
+    ts = [[x["time_s"] for x in results[n] if x["time_s"] is not None] for n in names]
+    axes[2].boxplot([t if t else [np.nan] for t in ts], showfliers=True)
+    axes[2].set_yscale("log")
+    axes[2].set_ylabel("time per plan [s]")
+    axes[2].set_title("(c) Time")
+    labels = [f"{n}\n{summary[n]['success']}/{summary[n]['tasks']} ok" for n in names]
+    for ax in axes:
+        ax.set_xticks(range(1, len(names) + 1), labels, fontsize=8)
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,382 @@
+"""The shortest reliable motion: a graph search that is optimal up to its lattice, then any-angle.
+
+Problem (constant alpha): minimize the path length in the metric M = diag(1, 1, 1.8/pi) (the plane's
+length at constant alpha), subject to P_bar_F <= EPS and nominal ICN > threshold at every point
+(the constraint of `rmp check-path`; EPS = 1 for the unreliable strategy, which then only keeps
+ICN > CICN). ``risk_weight`` W > 0 minimizes length + W * integral of P_bar_F ds instead.
+
+Method:
+1. Field (cached per robot, estimator, alpha and spacing): nominal ICN and P_bar_F (eq. 6) on a
+   square lattice of spacing h (default 2.5 mm) over the reach disk.
+2. Graph: a node is valid when it meets the constraint; edges to the 16-neighbourhood (offsets
+   (1,0), (1,1), (2,1) and their symmetric versions), kept when every lattice node whose cell the
+   edge crosses is valid too. Weight: edge length (+ W * mean of the two P_bar_F * length).
+   Start and goal join every valid node within 2 h by an exactly checked segment.
+3. Search: Dijkstra (`scipy.sparse.csgraph.dijkstra`). Lazy validation: every edge of the found
+   lattice path is checked exactly (`rmp.planner.segment_check`); failing edges are removed and the
+   search repeats. The lattice path's length is reported as ``bound_length_m``: the optimum up to
+   the lattice.
+4. Any-angle shortcutting: from each vertex, the farthest later vertex that a straight, exactly
+   checked segment reaches (binary search over the vertex index, confirmed exactly).
+5. Smoothing: each interior vertex moves toward the chord of its neighbours (steps 1, 1/2, 1/4),
+   kept only when both new segments pass the exact check; then shortcutting again.
+6. The final path gets the same whole-path check as every plan (`rmp.path.check_path`); the result
+   says ``feasible`` from it.
+A direct start-goal segment that passes the exact check is returned at once (it is optimal).
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+import time
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import dijkstra
+
+from rmp.errors import InvalidParameter, InvalidTask
+from rmp.estimators import p_bar_f
+from rmp.kernels import nominal_icn
+from rmp.manipulator import Manipulator, fmt_pose
+from rmp.maps import reach_radius
+from rmp.planner.ga import (PlanResult, Progress, Strategy, task_threshold, threshold_for,
+                            validate_task)
+from rmp.planner.segment_check import SegmentChecker
+
+_OFFSETS = [(1, 0), (0, 1), (1, 1), (1, -1), (2, 1), (1, 2), (2, -1), (1, -2)]  # undirected 16-neighbourhood
+
+
+@dataclass(frozen=True)
+class GraphSettings:
+    """Settings of the graph planner."""
+
+    spacing: float = 0.0025  # lattice spacing h [m]
+    risk_weight: float = 0.0  # W: minimize length + W * integral of P_bar_F ds [m]
+    check_step: float = 0.0005  # [m] sample step of the exact segment check
+    smoothing_rounds: int = 4
+    check: str = "path"  # the graph planner always checks the whole path
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.spacing) and 0.0005 <= self.spacing <= 0.02):
+            raise InvalidParameter(f"lattice spacing must lie in [0.0005, 0.02] m, got {self.spacing}")
+        if not (math.isfinite(self.risk_weight) and self.risk_weight >= 0):
+            raise InvalidParameter(f"risk weight must be >= 0, got {self.risk_weight}")
+        if not (math.isfinite(self.check_step) and 1e-5 <= self.check_step <= self.spacing):
+            raise InvalidParameter(f"check step must lie in [1e-5, spacing] m, got {self.check_step}")
+        if self.smoothing_rounds < 0:
+            raise InvalidParameter(f"smoothing rounds must be >= 0, got {self.smoothing_rounds}")
+
+
+@dataclass(frozen=True)
+class Field:
+    """Nominal ICN and P_bar_F (eq. 6) on a square lattice: x (nx,), y (ny,), icn and p_f (ny, nx)."""
+
+    x: np.ndarray
+    y: np.ndarray
+    icn: np.ndarray
+    p_f: np.ndarray
+    alpha: float
+
+    @property
+    def spacing(self) -> float:
+        return float(self.x[1] - self.x[0])
+
+
+_FIELDS: dict[tuple, Field] = {}
+_GRAPHS: dict[tuple, tuple] = {}
+
+
+def _estimator_key(estimator) -> tuple:
+    u = getattr(estimator, "u", None)
+    return (estimator.name, float(estimator.cicn), getattr(estimator, "m", None),
+            None if u is None else (u.sigma_l1, u.sigma_l2), id(estimator) if u is None else 0)
+
+
+def field_for(m: Manipulator, estimator, alpha: float, spacing: float) -> Field:
+    """The lattice field of one alpha (computed once per robot, estimator, alpha and spacing)."""
+    key = (m, _estimator_key(estimator), round(float(alpha), 12), round(float(spacing), 12))
+    f = _FIELDS.get(key)
+    if f is None:
+        r = reach_radius(m)
+        n = int(math.ceil(r / spacing))
+        axis = np.arange(-n, n + 1) * spacing
+        X, Y = np.meshgrid(axis, axis)
+        poses = np.column_stack([X.ravel(), Y.ravel(), np.full(X.size, float(alpha))])
+        v = nominal_icn(m, poses)
+        p = p_bar_f(estimator, poses, v, estimator.cicn)
+        f = Field(x=axis, y=axis.copy(), icn=v.reshape(X.shape), p_f=p.reshape(X.shape), alpha=float(alpha))
+        if len(_FIELDS) > 32:
+            _FIELDS.clear()
+        _FIELDS[key] = f
+    return f
+
+
+def _lattice_graph(f: Field, threshold: float, eps: float, risk_weight: float) -> tuple:
+    """(valid (ny, nx) bool, CSR adjacency over all lattice nodes); cached per field and constraint."""
+    key = (id(f), threshold, eps, risk_weight)
+    g = _GRAPHS.get(key)
+    if g is not None and g[0] is f:
+        return g[1], g[2]
+    ny, nx = f.icn.shape
+    valid = (f.icn > threshold) & (f.p_f <= eps)
+    idx = np.arange(ny * nx).reshape(ny, nx)
+    rows, cols, w = [], [], []
+    h = f.spacing
+    for dx, dy in _OFFSETS:
+        # the lattice nodes whose cells the edge crosses: for (2,1) the two nodes beside its middle
+        need = [(0, 0), (dx, dy)]
+        if abs(dx) == 2:
+            need += [(1, 0), (1, dy)]
+        elif abs(dy) == 2:
+            need += [(0, 1), (dx, 1)]
+        ys, ye = max(0, -min(o[1] for o in need)), ny - max(0, max(o[1] for o in need))
+        xs, xe = max(0, -min(o[0] for o in need)), nx - max(0, max(o[0] for o in need))
+        ok = np.ones((ye - ys, xe - xs), bool)
+        for ox, oy in need:
+            ok &= valid[ys + oy:ye + oy, xs + ox:xe + ox]
+        a = idx[ys:ye, xs:xe][ok]
+        b = idx[ys + dy:ye + dy, xs + dx:xe + dx][ok]
+        length = h * math.hypot(dx, dy)
+        wt = np.full(len(a), length)
+        if risk_weight > 0:
+            pa, pb = f.p_f.ravel()[a], f.p_f.ravel()[b]
+            wt = wt + risk_weight * 0.5 * (pa + pb) * length
+        rows += [a, b]
+        cols += [b, a]
+        w += [wt, wt]
+    n = ny * nx
+    adj = csr_matrix((np.concatenate(w), (np.concatenate(rows), np.concatenate(cols))), shape=(n, n))
+    if len(_GRAPHS) > 32:
+        _GRAPHS.clear()
+    _GRAPHS[key] = (f, valid, adj)
+    return valid, adj
+
+
+def _path_length(pts: np.ndarray) -> float:
+    return float(np.linalg.norm(np.diff(pts[:, :2], axis=0), axis=1).sum())
+
+
+def shortest_lattice_path(f: Field, valid: np.ndarray, adj: csr_matrix, start: np.ndarray, goal: np.ndarray,
+                          ok: Callable[[np.ndarray, np.ndarray, bool], bool], *, connect_radius: float,
+                          cancel: threading.Event | None = None, max_repairs: int = 50) -> np.ndarray | None:
+    """Dijkstra from start to goal (both (3,)) over the lattice with exactly checked start/goal links and
+    lazily validated lattice edges; the path as poses (K, 3), or None if they are not connected."""
+    ny, nx = valid.shape
+    n = ny * nx
+    h = f.spacing
+    alpha = start[2]
+
+    def near(p: np.ndarray) -> list[int]:
+        i0, j0 = int(round((p[1] - f.y[0]) / h)), int(round((p[0] - f.x[0]) / h))
+        r = int(math.ceil(connect_radius / h))
+        out = []
+        for i in range(max(0, i0 - r), min(ny, i0 + r + 1)):
+            for j in range(max(0, j0 - r), min(nx, j0 + r + 1)):
+                if valid[i, j] and math.hypot(f.x[j] - p[0], f.y[i] - p[1]) <= connect_radius:
+                    out.append(i * nx + j)
+        return out
+
+    def pose(k: int) -> np.ndarray:
+        return np.array([f.x[k % nx], f.y[k // nx], alpha])
+
+    s_links = [(k, math.dist(start[:2], pose(k)[:2])) for k in near(start) if ok(start, pose(k), False)]
+    g_links = [(k, math.dist(goal[:2], pose(k)[:2])) for k in near(goal) if ok(pose(k), goal, True)]
+    if not s_links or not g_links:
+        return None
+    s, g = n, n + 1
+    extra_r = [s] * len(s_links) + [k for k, _ in g_links]
+    extra_c = [k for k, _ in s_links] + [g] * len(g_links)
+    extra_w = [d for _, d in s_links] + [d for _, d in g_links]
+    coo = adj.tocoo()
+    removed: set[tuple[int, int]] = set()
+    for _ in range(max_repairs):
+        if cancel is not None and cancel.is_set():
+            return None
+        r = np.concatenate([coo.row, extra_r])
+        c = np.concatenate([coo.col, extra_c])
+        w = np.concatenate([coo.data, extra_w])
+        graph = csr_matrix((w, (r, c)), shape=(n + 2, n + 2))
+        dist, pred = dijkstra(graph, directed=True, indices=s, return_predecessors=True)
+        if not np.isfinite(dist[g]):
+            return None
+        nodes = [g]
+        while nodes[-1] != s:
+            nodes.append(int(pred[nodes[-1]]))
+        nodes = nodes[::-1]
+        pts = np.array([start] + [pose(k) for k in nodes[1:-1]] + [goal])
+        bad = [(nodes[i], nodes[i + 1]) for i in range(1, len(nodes) - 2)
+               if not ok(pts[i], pts[i + 1], False)]
+        if not bad:
+            return pts
+        keep = np.ones(len(coo.data), bool)
+        for a, b in bad:
+            removed.add((a, b))
+            removed.add((b, a))
+        pairs = set(removed)
+        keep = np.array([(int(x), int(y)) not in pairs for x, y in zip(coo.row, coo.col)]) if pairs else keep
+        coo = csr_matrix((coo.data[keep], (coo.row[keep], coo.col[keep])), shape=(n, n)).tocoo()
+    return None
+
+
+def shortcut(pts: np.ndarray, ok: Callable[[np.ndarray, np.ndarray, bool], bool],
+             seg_cost: Callable[[np.ndarray, np.ndarray], float] | None = None) -> np.ndarray:
+    """Any-angle shortcutting: from each kept vertex, the farthest later vertex reachable by one checked segment.
+
+    With `seg_cost` (risk-weighted planning) a shortcut must also cost no more than the stretch it replaces.
+    """
+    out = [pts[0]]
+    i, last = 0, len(pts) - 1
+    if seg_cost is not None:
+        edge = np.array([seg_cost(p, q) for p, q in zip(pts[:-1], pts[1:])])
+        prefix = np.concatenate([[0.0], np.cumsum(edge)])
+    while i < last:
+        lo, hi = i + 1, last  # lo is always reachable (an already checked edge); find the farthest
+        while lo < hi:
+            mid = (lo + hi + 1) // 2
+            if ok(pts[i], pts[mid], mid == last):
+                lo = mid
+            else:
+                hi = mid - 1
+        if seg_cost is not None:
+            while lo > i + 1 and seg_cost(pts[i], pts[lo]) > prefix[lo] - prefix[i] + 1e-12:
+                lo -= 1
+                while lo > i + 1 and not ok(pts[i], pts[lo], lo == last):
+                    lo -= 1
+        out.append(pts[lo])
+        i = lo
+    return np.array(out)
+
+
+def smooth(pts: np.ndarray, ok: Callable[[np.ndarray, np.ndarray, bool], bool], rounds: int) -> np.ndarray:
+    """Move interior vertices toward the chord of their neighbours while both new segments stay valid."""
+    pts = pts.copy()
+    for _ in range(rounds):
+        moved = False
+        for i in range(1, len(pts) - 1):
+            a, v, b = pts[i - 1], pts[i], pts[i + 1]
+            d = b[:2] - a[:2]
+            t = float(np.clip(np.dot(v[:2] - a[:2], d) / max(np.dot(d, d), 1e-30), 0.0, 1.0))
+            target = a + t * (b - a)
+            for lam in (1.0, 0.5, 0.25):
+                cand = v + lam * (target - v)
+                if np.linalg.norm(cand[:2] - v[:2]) < 1e-7:
+                    break
+                if ok(a, cand, False) and ok(cand, b, i + 1 == len(pts) - 1):
+                    pts[i] = cand
+                    moved = True
+                    break
+        if not moved:
+            break
+    return pts
+
+
+def solve_on_field(f: Field, valid: np.ndarray, adj: csr_matrix, start: np.ndarray, goal: np.ndarray,
+                   ok: Callable[[np.ndarray, np.ndarray, bool], bool], settings: GraphSettings,
+                   report: Callable[[np.ndarray], None] = lambda pts: None,
+                   cancel: threading.Event | None = None,
+                   seg_cost: Callable[[np.ndarray, np.ndarray], float] | None = None
+                   ) -> tuple[np.ndarray, np.ndarray] | None:
+    """Steps 3-5 of the module docstring on any field and segment check: (final path, lattice path), or None
+    when start and goal are not connected."""
+    lattice = shortest_lattice_path(f, valid, adj, start, goal, ok, connect_radius=2.01 * settings.spacing,
+                                    cancel=cancel)
+    if lattice is None:
+        return None
+    report(lattice)
+    pts = shortcut(lattice, ok, seg_cost)
+    report(pts)
+    if settings.risk_weight == 0 and settings.smoothing_rounds > 0 and len(pts) > 2 and not (
+            cancel is not None and cancel.is_set()):
+        pts = shortcut(smooth(pts, ok, settings.smoothing_rounds), ok)
+        report(pts)
+    return pts, lattice
+
+
+def plan_graph(m: Manipulator, estimator, start, goal, *, strategy: Strategy = "reliable", cicn: float = 0.1,
+               reliable_cicn: float, max_p_f: float = 0.001, settings: GraphSettings = GraphSettings(),
+               on_progress: Callable[[Progress], None] | None = None,
+               cancel: threading.Event | None = None, seed: int = 0) -> PlanResult:
+    """The shortest motion from start to goal that meets the constraint (see module docstring).
+
+    Deterministic (`seed` is recorded only). `on_progress` is called after each stage; `cancel` stops
+    between stages (InvalidTask "cancelled").
+    """
+    from rmp.path import check_path
+
+    t0 = time.perf_counter()
+    s = settings
+    if not (math.isfinite(max_p_f) and 0.0 < max_p_f <= 1.0):
+        raise InvalidParameter(f"max P_F (EPS) must lie in (0, 1], got {max_p_f}")
+    start, goal, warnings = validate_task(m, estimator, start, goal, strategy, cicn, reliable_cicn)
+    threshold, label = threshold_for(strategy, cicn, reliable_cicn)
+    threshold = task_threshold(m, start, goal, cicn, threshold)
+    eps = float(max_p_f) if strategy == "reliable" else 1.0
+    ends = np.array([start, goal])
+    p_ends = p_bar_f(estimator, ends, nominal_icn(m, ends), cicn)
+    for name, p, pe in (("start", start, p_ends[0]), ("goal", goal, p_ends[1])):
+        if pe > eps:
+            raise InvalidTask(f"{name} {fmt_pose(p)} has P_F {pe:.3g} > EPS {eps:g}: no motion from it meets the "
+                              "chance constraint (raise --max-p-f or move the endpoint)")
+    checker = SegmentChecker(m, estimator, cicn=cicn, threshold=threshold, eps=eps, step=s.check_step)
+    ok = checker.ok
+    stage = [0]
+
+    def report(pts: np.ndarray) -> None:
+        stage[0] += 1
+        if on_progress is not None:
+            on_progress(Progress(stage[0], -_path_length(pts), pts.copy(), float("nan"), float("nan")))
+
+    def cancelled() -> bool:
+        return cancel is not None and cancel.is_set()
+
+    bound = None
+    if ok(start, goal, True):
+        pts = np.array([start, goal])
+        bound = _path_length(pts)
+    else:
+        f = field_for(m, estimator, start[2], s.spacing)
+        valid, adj = _lattice_graph(f, threshold, eps, s.risk_weight)
+        if cancelled():
+            raise InvalidTask("planning cancelled")
+        seg_cost = None
+        if s.risk_weight > 0:
+            def seg_cost(a: np.ndarray, b: np.ndarray) -> float:
+                """length + W * integral of P_bar_F ds (trapezoid, 1 mm samples)."""
+                n = max(2, int(math.ceil(np.linalg.norm(b[:2] - a[:2]) / 0.001)) + 1)
+                q = a + np.linspace(0, 1, n)[:, None] * (b - a)
+                p = p_bar_f(estimator, q, nominal_icn(m, q), cicn)
+                length = float(np.linalg.norm(b[:2] - a[:2]))
+                return length + s.risk_weight * float(np.trapezoid(p, dx=length / (n - 1)))
+
+        found = solve_on_field(f, valid, adj, start, goal, ok, s, report, cancel, seg_cost)
+        if cancelled():
+            raise InvalidTask("planning cancelled")
+        if found is None:
+            raise InvalidTask(f"start and goal are not connected by any motion that keeps ICN > {label} "
+                              f"{threshold:.4f} and P_F <= {eps:g} everywhere (graph search on a {1000 * s.spacing:g} "
+                              "mm lattice)")
+        pts, lattice = found
+        bound = _path_length(lattice)
+        candidates = [pts, lattice]
+    rep = check_path(m, pts, estimator, cicn=cicn, threshold=threshold, threshold_name=label, max_p_f=eps,
+                     n_samples=None)
+    if not rep.feasible and bound is not None and len(pts) > 2:  # should not happen: fall back, and say so below
+        for alt in candidates[1:]:
+            r2 = check_path(m, alt, estimator, cicn=cicn, threshold=threshold, threshold_name=label, max_p_f=eps,
+                            n_samples=None)
+            if r2.feasible:
+                pts, rep = alt, r2
+                break
+    icn = nominal_icn(m, pts)
+    length = _path_length(pts)
+    res = PlanResult(strategy=strategy, seed=int(seed), waypoints=pts, icn=icn, p_f=p_bar_f(estimator, pts, icn, cicn),
+                     p_f_reliable=p_bar_f(estimator, pts, icn, reliable_cicn), cost=length, generations=0,
+                     stopped_by="done", history=np.zeros(0), cicn=cicn, reliable_cicn=reliable_cicn,
+                     estimator=estimator.name, elapsed_s=time.perf_counter() - t0, settings=s, threshold=threshold,
+                     max_p_f=eps, path=rep, warnings=warnings, planner="graph", bound_length_m=bound)
+    report(pts)
+    return res
+

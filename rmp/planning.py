@@ -1,0 +1,65 @@
+"""One entry point for every planner: a task in, a `PlanResult` out.
+
+    plan_task(m, estimator, fmap, start, goal, planner="graph" | "ga", ...)
+
+- ``graph`` (default): the shortest motion meeting the constraint along the whole path, optimal up to
+  its lattice (`rmp.planner.graph`).
+- ``ga``: the paper's genetic planner (`rmp.planner.ga`), with the whole-path check by default and the
+  paper's waypoint check as ``GASettings(check="waypoints")``.
+Both take ``on_progress`` and ``cancel`` and return the same `PlanResult` (planner-specific settings
+in ``result.settings``), so the CLI, the session and the app treat them alike. `run_plan` does the
+same on the shipped map and estimator (the README's Python entry point).
+"""
+
+from __future__ import annotations
+
+import threading
+from typing import Callable, Literal
+
+import numpy as np
+
+from rmp.errors import InvalidParameter
+from rmp.manipulator import Manipulator
+from rmp.maps import FailureMap
+from rmp.planner.ga import GASettings, PlanResult, Progress, plan
+from rmp.planner.graph import GraphSettings, plan_graph
+
+Planner = Literal["graph", "ga"]
+PLANNERS = ("graph", "ga")
+
+
+def plan_task(m: Manipulator, estimator, fmap: FailureMap, start, goal, *, planner: Planner = "graph",
+              strategy: str = "reliable", seed: int = 0, max_p_f: float = 0.001,
+              ga_settings: GASettings | None = None, graph_settings: GraphSettings | None = None,
+              on_progress: Callable[[Progress], None] | None = None, report_every: int = 50,
+              cancel: threading.Event | None = None) -> PlanResult:
+    """Plan start -> goal (each (x, y, alpha)) with the chosen planner; the map gives CICN and the Reliable CICN."""
+    from rmp.reliable_cicn import reliable_cicn_at
+
+    if planner not in PLANNERS:
+        raise InvalidParameter(f"planner must be one of {', '.join(PLANNERS)}, got {planner!r}")
+    alpha = float(np.asarray(start, float).reshape(-1)[2])
+    fmap.check_alpha_range(alpha)
+    rc = reliable_cicn_at(fmap, alpha)
+    if planner == "graph":
+        return plan_graph(m, estimator, start, goal, strategy=strategy, cicn=fmap.cicn, reliable_cicn=rc,
+                          max_p_f=max_p_f, settings=graph_settings or GraphSettings(), on_progress=on_progress,
+                          cancel=cancel, seed=seed)
+    return plan(m, estimator, start, goal, strategy=strategy, cicn=fmap.cicn, reliable_cicn=rc,
+                settings=ga_settings or GASettings(), seed=seed, max_p_f=max_p_f, on_progress=on_progress,
+                report_every=report_every, cancel=cancel)
+
+
+def run_plan(start, goal, *, planner: Planner = "graph", strategy: str = "reliable", seed: int = 0,
+             estimator: str = "first-order", settings: GASettings | None = None,
+             graph_settings: GraphSettings | None = None, max_p_f: float = 0.001, on_progress=None,
+             cancel=None) -> tuple[FailureMap, PlanResult]:
+    """Plan on the shipped map and estimator; returns (map, result)."""
+    from rmp.assets import load_estimator, load_paper_map
+    from rmp.manipulator import PAPER
+
+    fmap = load_paper_map()
+    est = load_estimator(estimator, PAPER, cicn=fmap.cicn)
+    return fmap, plan_task(PAPER, est, fmap, start, goal, planner=planner, strategy=strategy, seed=seed,
+                           max_p_f=max_p_f, ga_settings=settings, graph_settings=graph_settings,
+                           on_progress=on_progress, cancel=cancel)
