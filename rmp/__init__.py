@@ -26,14 +26,15 @@ def _numba_cache_fallback() -> None:
 
 _numba_cache_fallback()
 
-from rmp.errors import AssetError  # noqa: E402, InvalidParameter, InvalidPose, InvalidTask, RmpError
-from rmp.manipulator import PAPER  # noqa: E402, Manipulator, icn, in_workspace, inverse_kinematics, jacobians
-from rmp.reliability import PAPER_UNCERTAINTY  # noqa: E402, FailureEstimate, LinkUncertainty, monte_carlo
+from rmp.errors import AssetError, InvalidParameter, InvalidPose, InvalidTask, RmpError  # noqa: E402
+from rmp.manipulator import PAPER, Manipulator, icn, in_workspace, inverse_kinematics, jacobians  # noqa: E402
+from rmp.reliability import (PAPER_UNCERTAINTY, FailureEstimate, LinkUncertainty, Uncertainty,  # noqa: E402
+                             monte_carlo)
 
 __version__ = "0.1.0"
 
 __all__ = [
-    "AssetError", "FailureEstimate", "InvalidParameter", "InvalidPose", "InvalidTask", "LinkUncertainty",
+    "AssetError", "FailureEstimate", "InvalidParameter", "InvalidPose", "InvalidTask", "LinkUncertainty", "Uncertainty",
     "Manipulator", "PAPER", "PAPER_UNCERTAINTY", "RmpError", "icn", "in_workspace", "inverse_kinematics",
     "jacobians", "monte_carlo", "__version__",
 ]

@@ -39,3 +39,82 @@ def load_estimator(name: str = DEFAULT_ESTIMATOR, m: Manipulator = PAPER, cicn: 
             raise InvalidParameter(f"the ANN was trained for CICN {est.cicn}, not {cicn}; use first-order")
         return est
     raise InvalidParameter(f"unknown estimator {name!r} (choose from {', '.join(ESTIMATORS)})")
+
+
+def cache_dir() -> Path:
+    """Per-user cache for maps built on first use: $RMP_CACHE, else $XDG_CACHE_HOME/rmp, else ~/.cache/rmp."""
+    base = os.environ.get("RMP_CACHE")
+    if base:
+        return Path(base)
+    return Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "rmp"
+
+
+def check_map_for(fmap, robot, where: str) -> None:
+    """AssetError (one line) unless the map was made for this robot (geometry, uncertainty and CICN)."""
+    from rmp.errors import AssetError
+
+    try:
+        fmap.check_matches(robot.manipulator, robot.uncertainty)
+    except AssetError:
+        have = fmap.meta.get("robot", {"name": "paper 3RRR" if fmap.meta.get("manipulator") == PAPER.to_dict()
+                                       else "another robot"})
+        raise AssetError(f"{where} was made for {have.get('name')} ({have.get('hash', 'no hash')}), not for "
+                         f"{robot.name} ({robot.hash})") from None
+    if abs(fmap.cicn - robot.cicn) > 1e-12:
+        raise AssetError(f"{where} was made for CICN {fmap.cicn}, not the robot's {robot.cicn}")
+
+
+def map_for(robot, *, path: Path | None = None, progress=None):
+    """The failure map of a robot: `path` if given (checked), the shipped map for the paper robot, else a
+    map built on first use (the paper's settings, with a progress callback) and cached by the robot's hash."""
+    from rmp.maps import MapSpec, build_map, load_map
+
+    if path is not None:
+        fmap = load_map(path)
+        check_map_for(fmap, robot, f"map {path}")
+        return fmap
+    if robot.is_paper:
+        fmap = load_map(MAP_PATH)
+        check_map_for(fmap, robot, f"the shipped map {MAP_PATH}")
+        return fmap
+    cached = cache_dir() / "maps" / f"{robot.hash}.npz"
+    if cached.is_file():
+        fmap = load_map(cached)
+        check_map_for(fmap, robot, f"cached map {cached}")
+        return fmap
+    spec = MapSpec(cicn=robot.cicn)
+    fmap = build_map(robot.manipulator, spec, uncertainty=robot.uncertainty, progress=progress,
+                     partial_path=cached.with_name(cached.name + ".partial.npz"))
+    fmap.meta["robot"] = robot.to_dict()
+    try:
+        fmap.save(cached, overwrite=True)
+    except OSError:
+        pass  # an unwritable cache only costs a rebuild next time
+    return fmap
+
+
+def estimator_for(robot, name: str = DEFAULT_ESTIMATOR, ann_path: Path | None = None):
+    """An estimator for a robot: first-order (any robot), or the ANN, which must have been trained for it."""
+    from rmp.errors import AssetError
+
+    if name == "first-order":
+        from rmp.estimators.first_order import FirstOrderEstimator
+
+        return FirstOrderEstimator(robot.manipulator, robot.uncertainty, cicn=robot.cicn)
+    if name == "ann":
+        from rmp.estimators.ann import load_ann
+
+        est = load_ann(ann_path or ANN_PATH)
+        have = est.meta.get("robot")
+        same = est.m == robot.manipulator and abs(est.cicn - robot.cicn) < 1e-12 and (
+            have is None and robot.is_paper or have is not None and have.get("hash") == robot.hash)
+        if not same:
+            who = have or {"name": "paper 3RRR", "hash": PAPER_HASH}
+            raise AssetError(f"the ANN {ann_path or ANN_PATH} was trained for {who['name']} ({who.get('hash')}), "
+                             f"not for {robot.name} ({robot.hash}); use --estimator first-order or train one with "
+                             "rmp train --robot")
+        return est
+    raise InvalidParameter(f"unknown estimator {name!r} (choose from {', '.join(ESTIMATORS)})")
+
+
+PAPER_HASH = "7f3c879136e1f231"  # the paper robot's content hash (tested against rmp.robot.PAPER_ROBOT)

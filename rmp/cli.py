@@ -103,6 +103,40 @@ def _read_poses_csv(p: Path) -> np.ndarray:
     return np.asarray(rows)
 
 
+def robot_of(args: argparse.Namespace):
+    """The `--robot` file's robot (default: the paper's 3RRR)."""
+    from rmp.robot import load_robot
+
+    return load_robot(getattr(args, "robot", None))
+
+
+def robot_map(robot, path: str | None = None):
+    """The robot's map (`--map`, the shipped one, or built on first use with a progress bar and cached)."""
+    from rmp.assets import cache_dir, map_for
+
+    bar = None
+
+    def progress(done: int, total: int) -> None:
+        nonlocal bar
+        if bar is None:
+            print(f"rmp: building the map of {robot.name} ({robot.hash}) once; it is cached in {cache_dir()}",
+                  file=sys.stderr)
+            bar = _progress(total, "map (first use)")
+        bar.n = done
+        bar.refresh()
+
+    try:
+        return map_for(robot, path=Path(path) if path else None, progress=progress)
+    finally:
+        if bar is not None:
+            bar.close()
+
+
+def add_robot_arg(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--robot", metavar="FILE.toml",
+                   help="the robot: geometry, tolerances and CICN (default: the paper's, assets/robots/paper.toml)")
+
+
 def collect_poses(args: argparse.Namespace) -> np.ndarray:
     poses = [list(p) for p in (args.pose or [])]
     out = np.asarray(poses, float).reshape(-1, 3)
@@ -134,31 +168,33 @@ def _fmt_table(rows: list[dict], cols: Sequence[str]) -> str:
 
 
 def cmd_evaluate(args: argparse.Namespace) -> int:
-    from rmp.manipulator import PAPER
     from rmp.reliability import check_cicn, check_samples, check_workload, monte_carlo
 
+    robot = robot_of(args)
+    m, u = robot.manipulator, robot.uncertainty
+    args.cicn = robot.cicn if args.cicn is None else args.cicn
     poses = collect_poses(args)
     check_samples(args.samples)
     check_cicn(args.cicn)
     check_workload(len(poses), args.samples)
     chunk = max(1, int(2e8 // args.samples))  # about 4 s of work per progress step
     if len(poses) <= chunk:
-        est = monte_carlo(PAPER, poses, n_samples=args.samples, cicn=args.cicn, seed=args.seed, method=args.method,
-                          backend=args.backend)
+        est = monte_carlo(m, poses, uncertainty=u, n_samples=args.samples, cicn=args.cicn, seed=args.seed,
+                          method=args.method, backend=args.backend)
     else:  # common random numbers: a pose's result does not depend on its chunk
         from dataclasses import fields, replace
 
         from tqdm import tqdm
 
-        parts = [monte_carlo(PAPER, poses[a:a + chunk], n_samples=args.samples, cicn=args.cicn, seed=args.seed,
-                             method=args.method, backend=args.backend)
+        parts = [monte_carlo(m, poses[a:a + chunk], uncertainty=u, n_samples=args.samples, cicn=args.cicn,
+                             seed=args.seed, method=args.method, backend=args.backend)
                  for a in tqdm(range(0, len(poses), chunk), desc="Monte Carlo", unit="chunk", file=sys.stderr)]
         arrays = {f.name: np.concatenate([getattr(p, f.name) for p in parts]) for f in fields(parts[0])
                   if isinstance(getattr(parts[0], f.name), np.ndarray)}
         est = replace(parts[0], **arrays)
     rows = est.rows()
     if args.json:
-        print(json.dumps({"cicn": est.cicn, "n_samples": est.n_samples, "seed": est.seed,
+        print(json.dumps({"robot": robot.to_dict(), "cicn": est.cicn, "n_samples": est.n_samples, "seed": est.seed,
                           "method": est.method, "poses": rows}, indent=2))
     else:
         for r, se in zip(rows, est.se_count):
@@ -179,8 +215,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("evaluate", help="Monte Carlo failure probabilities of given poses")
     _add_pose_args(p)
     p.add_argument("--samples", type=integer, default=40_000, help="n_s, samples per pose (default 40000)")
-    p.add_argument("--cicn", type=number, default=0.1, help="critical ICN (default 0.1)")
+    p.add_argument("--cicn", type=number, default=None, help="critical ICN (default: the robot's, 0.1 for the paper's)")
     p.add_argument("--seed", type=seed_value, default=0, help="random seed (default 0)")
+    add_robot_arg(p)
     p.add_argument("--method", choices=("count", "gaussian"), default="count",
                    help="estimate reported as p_f (default count)")
     p.add_argument("--backend", choices=("auto", "numba", "torch"), default="auto",
@@ -209,10 +246,11 @@ def map_workload(spec, reach: float) -> float:
 
 def cmd_maps_build(args: argparse.Namespace) -> int:
     from rmp.maps import MapSpec, build_map, reach_radius
-    from rmp.manipulator import PAPER
     from rmp.outputs import Outputs
     from rmp.reliability import MAX_EVALUATIONS
 
+    robot = robot_of(args)
+    args.cicn = robot.cicn if args.cicn is None else args.cicn
     outs = Outputs(force=args.force)
     out = outs.add("--out", args.out, (".npz",))
     outs.check()
@@ -222,7 +260,7 @@ def cmd_maps_build(args: argparse.Namespace) -> int:
         raise InvalidParameter(f"--workers must be an integer in [1, 64], got {args.workers}")
     spec = MapSpec(alphas=tuple(args.alphas), resolution=args.resolution, n_samples=args.samples, seed=args.seed,
                    cicn=args.cicn)
-    work = map_workload(spec, reach_radius(PAPER))
+    work = map_workload(spec, reach_radius(robot.manipulator))
     if work > MAX_EVALUATIONS:
         raise InvalidParameter(f"this map needs about {work:.2g} ICN evaluations (resolution {spec.resolution:g} m, "
                                f"{len(spec.alphas)} alphas, n_s {spec.n_samples}), more than {MAX_EVALUATIONS:.0e}; "
@@ -251,7 +289,10 @@ def cmd_maps_build(args: argparse.Namespace) -> int:
                                        host="127.0.0.1", dashboard_address=None)
                 client = Client(cluster)
         with outs:
-            fmap = build_map(PAPER, spec, partial_path=partial, client=client, progress=progress)
+            fmap = build_map(robot.manipulator, spec, uncertainty=robot.uncertainty, partial_path=partial,
+                             client=client, progress=progress)
+            if not robot.is_paper:  # the paper's map stays as it always was (bit for bit)
+                fmap.meta["robot"] = robot.to_dict()
             fmap.save(outs.temp("--out"), overwrite=True)
     except KeyboardInterrupt:
         if partial.exists():
@@ -277,11 +318,11 @@ def cmd_maps_build(args: argparse.Namespace) -> int:
 
 
 def cmd_maps_plot(args: argparse.Namespace) -> int:
-    from rmp.assets import load_paper_map
     from rmp.outputs import Outputs
     from rmp.plots import map_figure_names, plot_maps
 
-    fmap = load_paper_map(path=Path(args.map) if args.map else None)
+    robot = robot_of(args)
+    fmap = robot_map(robot, args.map)
     outs = Outputs(force=args.force)
     outs.add_folder("--out", args.out, map_figure_names(fmap))
     outs.check()
@@ -293,10 +334,10 @@ def cmd_maps_plot(args: argparse.Namespace) -> int:
 
 
 def cmd_reliable_cicn(args: argparse.Namespace) -> int:
-    from rmp.assets import load_paper_map
     from rmp.reliable_cicn import CRITERION, reliable_cicn
 
-    fmap = load_paper_map(path=Path(args.map) if args.map else None)
+    robot = robot_of(args)
+    fmap = robot_map(robot, args.map)
     alphas = [args.alpha] if args.alpha is not None else list(fmap.alphas)
     per = {float(a): reliable_cicn(fmap, a) for a in alphas}
     pooled = reliable_cicn(fmap)
@@ -307,6 +348,7 @@ def cmd_reliable_cicn(args: argparse.Namespace) -> int:
             obj = {**pooled.to_dict(), "alpha": None,
                    "per_alpha": [{"alpha": a, "reliable_cicn": t.reliable_cicn} for a, t in per.items()]}
         obj["cicn"] = fmap.cicn
+        obj["robot"] = robot.to_dict()
         print(json.dumps(obj))
     else:
         print(f"Reliable CICN (CICN = {fmap.cicn}); criterion: {CRITERION}")
@@ -320,16 +362,17 @@ def cmd_reliable_cicn(args: argparse.Namespace) -> int:
 
 
 def cmd_predict(args: argparse.Namespace) -> int:
-    from rmp.assets import load_estimator, load_paper_map
+    from rmp.assets import estimator_for
     from rmp.estimators import check_alpha, p_bar_f
-    from rmp.manipulator import PAPER, icn
+    from rmp.manipulator import icn
     from rmp.reliable_cicn import reliable_cicn_at
 
+    robot = robot_of(args)
     poses = collect_poses(args)
-    fmap = load_paper_map()
-    est = load_estimator(args.estimator, PAPER, cicn=fmap.cicn)
+    est = estimator_for(robot, args.estimator)
     check_alpha(est, poses)
-    v = icn(PAPER, poses)
+    fmap = robot_map(robot)
+    v = icn(robot.manipulator, poses)
     per_alpha = {a: reliable_cicn_at(fmap, a) for a in dict.fromkeys(poses[:, 2].tolist())}
     rel = [per_alpha[a] for a in poses[:, 2].tolist()]
     p6 = p_bar_f(est, poses, v, fmap.cicn)
@@ -341,7 +384,8 @@ def cmd_predict(args: argparse.Namespace) -> int:
              "p_f_reliable": float(b)} for p, c, a, b in zip(poses, v, p6, p7)]
     reliable = rel[0] if len(set(rel)) == 1 else rel
     if args.json:
-        print(json.dumps({"cicn": fmap.cicn, "reliable_cicn": reliable, "estimator": est.name, "poses": rows}))
+        print(json.dumps({"robot": robot.to_dict(), "cicn": fmap.cicn, "reliable_cicn": reliable, "estimator": est.name,
+                          "poses": rows}))
     else:
         print(f"estimator: {est.name}, CICN = {fmap.cicn}, Reliable CICN = {reliable}")
         print(_fmt_table(rows, ["x", "y", "alpha", "icn", "p_f", "p_f_reliable"]))
@@ -349,11 +393,9 @@ def cmd_predict(args: argparse.Namespace) -> int:
 
 
 def cmd_train(args: argparse.Namespace) -> int:
-    from rmp.assets import load_paper_map
     from rmp.estimators.ann import train_ann
     from rmp.estimators.evaluation import compare, stratified_poses
     from rmp.estimators.first_order import FirstOrderEstimator
-    from rmp.manipulator import PAPER
 
     from rmp.outputs import Outputs
 
@@ -363,7 +405,8 @@ def cmd_train(args: argparse.Namespace) -> int:
     out = outs.add("--out", args.out, (".pt",))
     outs.add("--out (metrics)", out.with_suffix(".json"), (".json",))
     outs.check()
-    fmap = load_paper_map(path=Path(args.map) if args.map else None)
+    robot = robot_of(args)
+    fmap = robot_map(robot, args.map)
     from tqdm import tqdm
 
     bar = tqdm(total=args.max_epochs, desc="training", unit="epoch", file=sys.stderr, mininterval=0.5)
@@ -375,9 +418,12 @@ def cmd_train(args: argparse.Namespace) -> int:
 
     est, rep = train_ann(fmap, seed=args.seed, max_epochs=args.max_epochs, progress=progress)
     bar.close()
-    poses, strata = stratified_poses(PAPER, cicn=fmap.cicn, seed=args.seed + 1)
-    table = compare({"ann": est, "first-order": FirstOrderEstimator(PAPER, cicn=fmap.cicn)}, PAPER, poses, strata,
-                    cicn=fmap.cicn)
+    m, u = robot.manipulator, robot.uncertainty
+    if not robot.is_paper:
+        est.meta["robot"] = robot.to_dict()
+    poses, strata = stratified_poses(m, cicn=fmap.cicn, seed=args.seed + 1, uncertainty=u)
+    table = compare({"ann": est, "first-order": FirstOrderEstimator(m, u, cicn=fmap.cicn)}, m, poses, strata,
+                    cicn=fmap.cicn, uncertainty=u)
     metrics = {"test_set": rep.test, "epochs": rep.epochs, "best_epoch": rep.best_epoch,
                "train_seconds": round(rep.train_seconds, 1), "stratified_vs_monte_carlo": table}
     with outs:
@@ -421,7 +467,8 @@ def _register_maps(sub: argparse._SubParsersAction) -> None:
     b.add_argument("--resolution", type=number, default=0.005, help="lattice spacing r_s [m] (default 0.005)")
     b.add_argument("--samples", type=integer, default=40_000, help="n_s per cell (default 40000)")
     b.add_argument("--seed", type=seed_value, default=0)
-    b.add_argument("--cicn", type=number, default=0.1)
+    b.add_argument("--cicn", type=number, default=None, help="critical ICN (default: the robot's)")
+    add_robot_arg(b)
     b.add_argument("--out", default="paper_map.npz", help="output .npz (default paper_map.npz)")
     b.add_argument("--force", action="store_true", help="replace an existing output file")
     g = b.add_mutually_exclusive_group()
@@ -432,17 +479,20 @@ def _register_maps(sub: argparse._SubParsersAction) -> None:
     pl.add_argument("--map", help="map .npz (default: the shipped one)")
     pl.add_argument("--out", default="figures", help="output folder (default figures/)")
     pl.add_argument("--force", action="store_true", help="replace existing figures")
+    add_robot_arg(pl)
     pl.set_defaults(func=cmd_maps_plot)
 
     r = sub.add_parser("reliable-cicn", help="the Reliable CICN computed from the map (eq. 7)")
     r.add_argument("--alpha", type=number)
     r.add_argument("--map", help="map .npz (default: the shipped one)")
     r.add_argument("--json", action="store_true")
+    add_robot_arg(r)
     r.set_defaults(func=cmd_reliable_cicn)
 
     pr = sub.add_parser("predict", help="P_bar_F by eq. 6 and eq. 7 from an estimator")
     _add_pose_args(pr)
     pr.add_argument("--estimator", default="first-order", help="first-order (default) or ann")
+    add_robot_arg(pr)
     pr.set_defaults(func=cmd_predict)
 
     t = sub.add_parser("train", help="train the paper's ANN metamodel and compare estimators")
@@ -450,6 +500,7 @@ def _register_maps(sub: argparse._SubParsersAction) -> None:
     t.add_argument("--out", default="ann_metamodel.pt")
     t.add_argument("--seed", type=seed_value, default=0)
     t.add_argument("--max-epochs", type=integer, default=6000)
+    add_robot_arg(t)
     t.add_argument("--force", action="store_true")
     t.set_defaults(func=cmd_train)
 
@@ -484,7 +535,6 @@ def _path_summary(rep) -> list[str]:
 def cmd_plan(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
-    from rmp.manipulator import PAPER
     from rmp.path import check_path
     from rmp.planner import GASettings
     from rmp.reliability import monte_carlo
@@ -520,22 +570,27 @@ def cmd_plan(args: argparse.Namespace) -> int:
         bar.set_postfix(cost=f"{p.best_cost:.4g}", icn=f"{p.mean_icn:.4f}", p_f=f"{p.mean_p_f:.2e}", refresh=False)
         bar.refresh()
 
+    robot = robot_of(args)
+    fmap = robot_map(robot)
     fmap, result = run_plan(args.start, args.goal, planner=args.planner, strategy=args.strategy, seed=args.seed,
                             estimator=args.estimator, settings=settings, graph_settings=graph_settings,
-                            max_p_f=args.max_p_f, on_progress=progress)
+                            max_p_f=args.max_p_f, on_progress=progress, robot=robot, fmap=fmap)
+    m, u = robot.manipulator, robot.uncertainty
     if bar is not None:
         bar.close()
     for w in result.warnings:
         print(f"rmp: warning: {w}", file=sys.stderr)
-    obj = result.to_dict()
+    obj = {"robot": robot.to_dict(), **result.to_dict()}
     report = result.path
     if args.verify:
-        from rmp.assets import load_estimator
+        from rmp.assets import estimator_for
+        from rmp.robot import DEFAULT_SAMPLES
 
-        est = load_estimator(args.estimator, PAPER, cicn=fmap.cicn)
-        obj["p_f_mc"] = monte_carlo(PAPER, result.waypoints, n_samples=40_000, cicn=fmap.cicn).p_f.tolist()
-        report = check_path(PAPER, result.waypoints, est, cicn=fmap.cicn, threshold=result.threshold,
-                            threshold_name=report.threshold_name, max_p_f=result.max_p_f, n_samples=40_000)
+        est = estimator_for(robot, args.estimator)
+        obj["p_f_mc"] = monte_carlo(m, result.waypoints, uncertainty=u, n_samples=DEFAULT_SAMPLES,
+                                    cicn=fmap.cicn).p_f.tolist()
+        report = check_path(m, result.waypoints, est, uncertainty=u, cicn=fmap.cicn, threshold=result.threshold,
+                            threshold_name=report.threshold_name, max_p_f=result.max_p_f, n_samples=DEFAULT_SAMPLES)
         obj["path"] = report.to_dict()
     with outs:
         if args.json:
@@ -545,11 +600,11 @@ def cmd_plan(args: argparse.Namespace) -> int:
 
             plot_plan(fmap, result, outs.temp("--figure"))
         if args.trajectory:
-            from rmp.assets import load_estimator
+            from rmp.assets import estimator_for
             from rmp.trajectory import joint_trajectory, write_csv
 
-            est = load_estimator(args.estimator, PAPER, cicn=fmap.cicn)
-            write_csv(outs.temp("--trajectory"), joint_trajectory(PAPER, result.waypoints, args.step, estimator=est))
+            est = estimator_for(robot, args.estimator)
+            write_csv(outs.temp("--trajectory"), joint_trajectory(m, result.waypoints, args.step, estimator=est))
     outputs = [p for p in (args.json, args.figure, args.trajectory) if p]
     rows = [{"k": k, "x": float(w[0]), "y": float(w[1]), "icn": float(c), "p_f": float(p)}
             for k, (w, c, p) in enumerate(zip(result.waypoints, result.icn, result.p_f))]
@@ -600,26 +655,31 @@ def read_path_file(path: str | Path) -> np.ndarray:
 
 
 def cmd_check_path(args: argparse.Namespace) -> int:
-    from rmp.assets import load_estimator
-    from rmp.manipulator import PAPER
+    from rmp.estimators.first_order import FirstOrderEstimator
     from rmp.path import check_path, check_step
     from rmp.reliability import check_cicn, check_samples
 
-    cicn = check_cicn(args.cicn)
+    robot = robot_of(args)
+    cicn = check_cicn(robot.cicn if args.cicn is None else args.cicn)
     check_step(args.step)
     check_samples(args.samples)
     if args.seed < 0:
         raise InvalidParameter(f"--seed must be >= 0, got {args.seed}")
     wp = read_path_file(args.path)
-    est = load_estimator(args.estimator, PAPER, cicn=cicn)
+    if args.estimator == "first-order":
+        est = FirstOrderEstimator(robot.manipulator, robot.uncertainty, cicn=cicn)
+    else:
+        from rmp.assets import estimator_for
+
+        est = estimator_for(robot, args.estimator)
     threshold = cicn if args.threshold is None else float(args.threshold)
     if not cicn <= threshold < 1:
         raise InvalidParameter(f"--threshold must lie in [CICN, 1), got {threshold}")
-    rep = check_path(PAPER, wp, est, cicn=cicn, threshold=threshold,
+    rep = check_path(robot.manipulator, wp, est, uncertainty=robot.uncertainty, cicn=cicn, threshold=threshold,
                      threshold_name="CICN" if args.threshold is None else "threshold", max_p_f=args.max_p_f,
                      n_samples=args.samples, seed=args.seed, step=args.step)
     if args.json:
-        print(json.dumps(rep.to_dict()))
+        print(json.dumps({"robot": robot.to_dict(), **rep.to_dict()}))
     else:
         for line in _path_summary(rep):
             print(line)
@@ -653,6 +713,7 @@ def _register_plan(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("plan", help="plan a reliable or unreliable path (headless)")
     add_task_args(p)
     p.add_argument("--estimator", default="first-order", help="first-order (default) or ann")
+    add_robot_arg(p)
     p.add_argument("--verify", action="store_true",
                    help="Monte Carlo P_F (n_s = 40000) at every waypoint and of the whole path (JSON key 'path')")
     p.add_argument("--json", metavar="PATH")
@@ -666,7 +727,8 @@ def _register_plan(sub: argparse._SubParsersAction) -> None:
     c.add_argument("--path", required=True, metavar="FILE", help="CSV with header x,y,alpha, or a plan JSON")
     c.add_argument("--samples", type=integer, default=40_000, help="n_s of the path Monte Carlo (default 40000)")
     c.add_argument("--step", type=number, default=0.0005, help="sample step along the path [m] (default 0.0005)")
-    c.add_argument("--cicn", type=number, default=0.1, help="critical ICN (default 0.1)")
+    c.add_argument("--cicn", type=number, default=None, help="critical ICN (default: the robot's)")
+    add_robot_arg(c)
     c.add_argument("--threshold", type=number, help="ICN no point between the endpoints may reach (default CICN)")
     c.add_argument("--max-p-f", type=number, default=0.001, metavar="EPS", help="allowed P_F per point (default 0.001)")
     c.add_argument("--estimator", default="first-order", help="first-order (default) or ann")
@@ -684,33 +746,41 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     from rmp import __version__
-    from rmp.assets import load_estimator, load_paper_map
-    from rmp.manipulator import PAPER
+    from rmp.assets import estimator_for
+    from rmp.outputs import Outputs
     from rmp.planner import GASettings
     from rmp.reliable_cicn import reliable_cicn_at
-    from rmp.reproduce import TASKS, findings, report_files, run_all, write_report
-
-    from rmp.outputs import Outputs
+    from rmp.reproduce import TASKS, findings, report_files, run_all, tasks_for, write_report
+    from rmp.robot import DEFAULT_SAMPLES
 
     if not 1 <= args.seeds <= 1000:
         raise InvalidParameter(f"--seeds must be an integer in [1, 1000], got {args.seeds}")
+    robot = robot_of(args)
+    est = estimator_for(robot, args.estimator)
+    tasks, skipped = tasks_for(robot, est)
+    for line in skipped:
+        print(f"rmp: warning: {line}", file=sys.stderr)
+    if not tasks:
+        raise InvalidParameter(f"neither paper task is valid for {robot.name}: {'; '.join(skipped)}")
     outs = Outputs(force=args.force)
-    outs.add_folder("--out", args.out, [p.name for p in report_files(args.out)])
+    outs.add_folder("--out", args.out, [p.name for p in report_files(args.out, tasks)])
     outs.check()
-    fmap = load_paper_map()
-    est = load_estimator(args.estimator, PAPER, cicn=fmap.cicn)
     settings = GASettings(max_generations=args.generations)
-    bar = tqdm(total=8 * args.seeds, desc="plans + Monte Carlo", unit="plan", file=sys.stderr, mininterval=0.3)
+    fmap = robot_map(robot)
+    bar = tqdm(total=4 * len(tasks) * args.seeds, desc="plans + Monte Carlo", unit="plan", file=sys.stderr,
+               mininterval=0.3)
 
     def progress(done, total):
         bar.n = done
         bar.refresh()
 
-    runs = run_all(PAPER, est, fmap, seeds=args.seeds, settings=settings, progress=progress)
+    runs = run_all(robot.manipulator, est, fmap, seeds=args.seeds, settings=settings, progress=progress, tasks=tasks,
+                   uncertainty=robot.uncertainty)
     bar.close()
-    meta = {"seeds": args.seeds, "estimator": est.name, "settings": asdict(settings), "mc_samples": 40_000,
-            "cicn": fmap.cicn, "reliable_cicn": reliable_cicn_at(fmap, TASKS["task1"][0][2]),
-            "version": __version__}
+    first = next(iter(tasks.values()))[0]
+    meta = {"seeds": args.seeds, "estimator": est.name, "settings": asdict(settings), "mc_samples": DEFAULT_SAMPLES,
+            "cicn": fmap.cicn, "reliable_cicn": reliable_cicn_at(fmap, first[2]), "version": __version__,
+            "robot": robot.to_dict(), "tasks_skipped": skipped}
     with outs:
         written, summary = write_report(runs, fmap, outs.staging("--out"), meta)
     for line in findings(summary):
@@ -726,6 +796,7 @@ def _register_reproduce(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--estimator", default="first-order", help="first-order (default) or ann")
     p.add_argument("--generations", type=integer, default=15_000, help="g_max (default 15000)")
     p.add_argument("--out", default="reproduce", help="report folder (default reproduce/)")
+    add_robot_arg(p)
     p.add_argument("--force", action="store_true", help="replace an existing report")
     p.set_defaults(func=cmd_reproduce)
 

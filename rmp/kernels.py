@@ -227,6 +227,127 @@ def icn_stats_numba(m: Manipulator, poses: np.ndarray, l1: np.ndarray, l2: np.nd
     return out
 
 
+# -- joint-position errors (base joints A_i, platform joints C_i) -------------------------------------
+# The same formulas with per-sample joint offsets. The offsets change d_i = C_i - A_i, |d_i| and the
+# platform lever C_i - X per sample; everything else is as above. Kept apart from the link-only kernels so
+# those keep their speed and their bits when the joints are exact.
+
+
+@nb.njit(cache=True, inline="always", fastmath=_FM)
+def _row_joints(t, i, k, inv2l1, L1, mode, dax, day, dcr, dct, h, inv_lc):  # pragma: no cover - compiled
+    """Row i of A' with base-joint error (dax, day) and platform-joint error (dcr, dct); ok: chain i closes."""
+    ca, sa = t[i, 4], t[i, 5]
+    ox = dcr * ca - dct * sa
+    oy = dcr * sa + dct * ca
+    dx = t[i, 0] + ox - dax
+    dy = t[i, 1] + oy - day
+    d2 = dx * dx + dy * dy
+    inv = 1.0 / math.sqrt(d2) if d2 > 0.0 else 0.0
+    c = -(d2 + k) * inv * inv2l1
+    ok = (c >= -1.0) & (c <= 1.0) & (inv > 0.0)
+    c = min(1.0, max(-1.0, c))
+    sn = -mode * math.sqrt(1.0 - c * c)
+    cphi, sphi = -dx * inv, -dy * inv
+    wx = dx - L1 * (cphi * c - sphi * sn)
+    wy = dy - L1 * (sphi * c + cphi * sn)
+    return ok, wx, wy, inv_lc * ((h * ca + ox) * wy - (h * sa + oy) * wx)
+
+
+@nb.njit(cache=True, inline="always", fastmath=_FM)
+def icn_one_joints(t, k, inv2l1, l1, da, dc, j, modes, h, inv_lc):  # pragma: no cover - compiled
+    """ICN of one pose with sample j of links (k, inv2l1, l1: (3, S)) and joint errors da, dc: (3, 2, S)
+    (da: world x, y of A_i; dc: radial, tangential of C_i)."""
+    ok0, x0, y0, z0 = _row_joints(t, 0, k[0, j], inv2l1[0, j], l1[0, j], modes[0], da[0, 0, j], da[0, 1, j],
+                                  dc[0, 0, j], dc[0, 1, j], h, inv_lc)
+    ok1, x1, y1, z1 = _row_joints(t, 1, k[1, j], inv2l1[1, j], l1[1, j], modes[1], da[1, 0, j], da[1, 1, j],
+                                  dc[1, 0, j], dc[1, 1, j], h, inv_lc)
+    ok2, x2, y2, z2 = _row_joints(t, 2, k[2, j], inv2l1[2, j], l1[2, j], modes[2], da[2, 0, j], da[2, 1, j],
+                                  dc[2, 0, j], dc[2, 1, j], h, inv_lc)
+    v = _icn_of_rows(x0, y0, z0, x1, y1, z1, x2, y2, z2)
+    return v if (ok0 & ok1 & ok2) else 0.0
+
+
+@nb.njit(cache=True, inline="always", fastmath=_FM)
+def _icn_of_rows(x0, y0, z0, x1, y1, z1, x2, y2, z2):  # pragma: no cover - compiled
+    """sqrt(lambda_min / lambda_max) of G = A'^T A' for the rows (x_i, y_i, z_i) of A' (as in `icn_one`)."""
+    g00 = x0 * x0 + x1 * x1 + x2 * x2
+    g11 = y0 * y0 + y1 * y1 + y2 * y2
+    g22 = z0 * z0 + z1 * z1 + z2 * z2
+    g01 = x0 * y0 + x1 * y1 + x2 * y2
+    g02 = x0 * z0 + x1 * z1 + x2 * z2
+    g12 = y0 * z0 + y1 * z1 + y2 * z2
+    det = x0 * (y1 * z2 - z1 * y2) - y0 * (x1 * z2 - z1 * x2) + z0 * (x1 * y2 - y1 * x2)
+    q = (g00 + g11 + g22) / 3.0
+    a0, a1, a2 = g00 - q, g11 - q, g22 - q
+    p = math.sqrt((a0 * a0 + a1 * a1 + a2 * a2 + 2.0 * (g01 * g01 + g02 * g02 + g12 * g12)) / 6.0)
+    pp = max(p, 1e-300)
+    detb = (a0 * (a1 * a2 - g12 * g12) - g01 * (g01 * a2 - g12 * g02) + g02 * (g01 * g12 - a1 * g02)) / (pp * pp * pp)
+    hr = min(1.0, max(-1.0, 0.5 * detb))
+    lmax = q + 2.0 * p * _cos_acos_third(hr)
+    ssum = max(3.0 * q - lmax, 1e-300)
+    prod = det * det / lmax
+    lmin = 2.0 * prod / (ssum + math.sqrt(max(ssum * ssum - 4.0 * prod, 0.0)))
+    return math.sqrt(min(max(lmin / lmax, 0.0), 1.0))
+
+
+@nb.njit(parallel=True, cache=True, fastmath=_FM)
+def _icn_matrix_joints(terms, k, inv2l1, l1, da, dc, modes, h, inv_lc, out):  # pragma: no cover - compiled
+    n, s = out.shape
+    for i in nb.prange(n):
+        t = terms[i]
+        for j in range(s):
+            out[i, j] = icn_one_joints(t, k, inv2l1, l1, da, dc, j, modes, h, inv_lc)
+
+
+@nb.njit(parallel=True, cache=True, fastmath=_FM)
+def _icn_stats_joints(terms, k, inv2l1, l1, da, dc, modes, h, inv_lc, cicn, shift, out):  # pragma: no cover
+    """`_icn_stats` with joint errors."""
+    n = terms.shape[0]
+    s = l1.shape[1]
+    for i in nb.prange(n):
+        t = terms[i]
+        buf = np.empty(4096)
+        acc = np.zeros(5)
+        for a in range(0, s, 4096):
+            m = min(4096, s - a)
+            for j in range(m):
+                buf[j] = icn_one_joints(t, k, inv2l1, l1, da, dc, a + j, modes, h, inv_lc)
+            _fixed_order_sums(buf, m, shift[i], cicn, acc)
+        out[i, 0] = acc[0]
+        out[i, 1] = acc[1]
+        out[i, 2] = s - acc[0]
+        out[i, 3] = acc[3]
+        out[i, 4] = acc[4]
+
+
+def joint_terms(d_a: np.ndarray, d_c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Joint errors (S, 3, 2) -> the kernels' contiguous (3, 2, S) layout."""
+    return (np.ascontiguousarray(np.transpose(d_a, (1, 2, 0)), float),
+            np.ascontiguousarray(np.transpose(d_c, (1, 2, 0)), float))
+
+
+def icn_samples_robots(m: Manipulator, poses: np.ndarray, samples) -> np.ndarray:
+    """ICN for every pose and robot sample (`rmp.reliability.Samples`): (N, S); joint errors included."""
+    if samples.d_a is None:
+        return icn_samples_numba(m, poses, samples.l1, samples.l2)
+    out = np.empty((poses.shape[0], samples.l1.shape[0]))
+    _icn_matrix_joints(pose_terms(m, poses), *sample_terms(samples.l1, samples.l2),
+                       *joint_terms(samples.d_a, samples.d_c), np.asarray(m.modes, float), float(m.h),
+                       1.0 / m.lc, out)
+    return out
+
+
+def icn_stats_robots(m: Manipulator, poses: np.ndarray, samples, cicn: float, shift: np.ndarray) -> np.ndarray:
+    """`icn_stats_numba` for robot samples (joint errors included when present), (N, 5)."""
+    if samples.d_a is None:
+        return icn_stats_numba(m, poses, samples.l1, samples.l2, cicn, shift)
+    out = np.empty((poses.shape[0], 5))
+    _icn_stats_joints(pose_terms(m, poses), *sample_terms(samples.l1, samples.l2),
+                      *joint_terms(samples.d_a, samples.d_c), np.asarray(m.modes, float), float(m.h), 1.0 / m.lc,
+                      float(cicn), np.ascontiguousarray(shift, float), out)
+    return out
+
+
 def icn_samples_torch(m: Manipulator, poses: np.ndarray, l1, l2, *, device: str = "cpu"):
     """Same as `icn_samples_numba` as torch ops; l1, l2 may already be tensors on `device`.
 
@@ -281,6 +402,29 @@ def delta_one(t, k, inv2l1, l1, modes, h_lc, second):  # pragma: no cover - comp
         if fp > 0.0 and fm > 0.0:
             g = 0.5 * (fp - fm)  # slope times sigma_q
             shift += 0.5 * (fp - 2.0 * f0 + fm)  # 1/2 H_qq sigma_q^2
+        elif fp > 0.0:
+            g = fp - f0
+        elif fm > 0.0:
+            g = f0 - fm
+        else:
+            g = 0.0
+        var += g * g
+    return f0, f0 + (shift if second else 0.0), math.sqrt(var)
+
+
+@nb.njit(cache=True, inline="always", fastmath=_FM)
+def delta_one_joints(t, k, inv2l1, l1, da, dc, modes, h, inv_lc, second):  # pragma: no cover - compiled
+    """`delta_one` over 18 parameters (6 links, 12 joint coordinates): 37 sample sets (nominal, then +/- sigma_q)."""
+    f0 = icn_one_joints(t, k, inv2l1, l1, da, dc, 0, modes, h, inv_lc)
+    var = 0.0
+    shift = 0.0
+    nq = (l1.shape[1] - 1) // 2
+    for q in range(nq):
+        fp = icn_one_joints(t, k, inv2l1, l1, da, dc, 1 + 2 * q, modes, h, inv_lc)
+        fm = icn_one_joints(t, k, inv2l1, l1, da, dc, 2 + 2 * q, modes, h, inv_lc)
+        if fp > 0.0 and fm > 0.0:
+            g = 0.5 * (fp - fm)
+            shift += 0.5 * (fp - 2.0 * f0 + fm)
         elif fp > 0.0:
             g = fp - f0
         elif fm > 0.0:

@@ -234,3 +234,17 @@ def in_workspace(m: Manipulator, poses: np.ndarray) -> np.ndarray:
     d = chain_vectors(m, poses)
     dist = np.hypot(d[..., 0], d[..., 1])
     return chain_reachable(dist, np.asarray(m.l1)[None], np.asarray(m.l2)[None]).all(axis=1)
+
+
+def reach_radius(m: Manipulator) -> float:
+    """Radius [m] around O beyond which no pose is in the workspace.
+
+    |X - A_i| <= l_i1 + l_i2 + h for every chain; in each direction the farthest point of the
+    intersection of those three disks is found in closed form, and the largest over 3600
+    directions (plus 1 mm) is returned.
+    """
+    phi = np.linspace(0, 2 * np.pi, 3600, endpoint=False)
+    rho = np.asarray(m.l1) + np.asarray(m.l2) + m.h
+    delta = phi[:, None] - np.asarray(m.gamma)[None]
+    t = -m.a * np.cos(delta) + np.sqrt(np.maximum(rho**2 - (m.a * np.sin(delta)) ** 2, 0))
+    return float(t.min(axis=1).max() + 1e-3)

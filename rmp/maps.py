@@ -20,26 +20,12 @@ import numpy as np
 
 from rmp.errors import AssetError, InvalidParameter
 from rmp.lattice import hex_lattice, lattice_xy, orbit_representatives, triangles
-from rmp.manipulator import Manipulator, icn
+from rmp.manipulator import Manipulator, icn, reach_radius  # noqa: F401  (reach_radius: re-exported)
 from rmp.reliability import (PAPER_UNCERTAINTY, LinkUncertainty, apply_eq6, check_cicn, check_samples,
                              monte_carlo)
 
 PAPER_ALPHAS = (-np.pi / 6, -np.pi / 12, 0.0, np.pi / 12, np.pi / 6)
 FIELDS = ("p_ws", "p_icn", "p_f_count", "p_f_gaussian", "icn_mean", "icn_std")
-
-
-def reach_radius(m: Manipulator) -> float:
-    """Radius [m] around O beyond which no pose is in the workspace.
-
-    |X - A_i| <= l_i1 + l_i2 + h for every chain; in each direction the farthest point of the
-    intersection of those three disks is found in closed form, and the largest over 3600
-    directions (plus 1 mm) is returned.
-    """
-    phi = np.linspace(0, 2 * np.pi, 3600, endpoint=False)
-    rho = np.asarray(m.l1) + np.asarray(m.l2) + m.h
-    delta = phi[:, None] - np.asarray(m.gamma)[None]
-    t = -m.a * np.cos(delta) + np.sqrt(np.maximum(rho**2 - (m.a * np.sin(delta)) ** 2, 0))
-    return float(t.min(axis=1).max() + 1e-3)
 
 
 @dataclass
@@ -198,14 +184,21 @@ def mc_chunk(m: Manipulator, u: LinkUncertainty, poses: np.ndarray, n_samples: i
     return np.column_stack([getattr(est, f) for f in FIELDS])
 
 
-def plan_work(m: Manipulator, spec: MapSpec) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Lattice, nominal ICN and the work list: returns ij, icn (A, M), reps (M,), work (W, 2) of (alpha k, node)."""
+def plan_work(m: Manipulator, spec: MapSpec, u: LinkUncertainty = PAPER_UNCERTAINTY
+              ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Lattice, nominal ICN and the work list: returns ij, icn (A, M), reps (M,), work (W, 2) of (alpha k, node).
+
+    Monte Carlo runs once per symmetry orbit when the robot and its error distribution are three-fold
+    symmetric: identical chains 120 deg apart, and equal sigmas per chain. Joint errors keep that: they are
+    i.i.d. isotropic per joint, so rotating the robot by 120 deg maps the distribution onto itself and P_F is
+    exactly symmetric, although a single drawn robot is not (the map estimates the probability, not a draw).
+    """
     ij = hex_lattice(spec.resolution, reach_radius(m))
     xy = lattice_xy(ij, spec.resolution)
     alphas = np.asarray(spec.alphas, float)
     poses = np.concatenate([np.column_stack([xy, np.full(len(xy), a)]) for a in alphas])
     nominal = icn(m, poses).reshape(len(alphas), len(xy))
-    if m.is_symmetric:
+    if m.is_symmetric and len(set(u.sigma_l1)) == 1 and len(set(u.sigma_l2)) == 1:
         reps = orbit_representatives(ij)
     else:
         reps = np.arange(len(ij))
@@ -225,7 +218,7 @@ def build_map(m: Manipulator, spec: MapSpec = MapSpec(), *, uncertainty: LinkUnc
         client: a ``dask.distributed.Client``; chunks then run on its workers. None: in-process.
         progress: called with (cells done, cells total) after each chunk.
     """
-    ij, nominal, reps, work, xy = plan_work(m, spec)
+    ij, nominal, reps, work, xy = plan_work(m, spec, uncertainty)
     meta = _meta(m, uncertainty, spec)
     alphas = np.asarray(spec.alphas, float)
     results = np.zeros((len(work), len(FIELDS)))

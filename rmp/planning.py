@@ -53,13 +53,14 @@ def plan_task(m: Manipulator, estimator, fmap: FailureMap, start, goal, *, plann
 def run_plan(start, goal, *, planner: Planner = "graph", strategy: str = "reliable", seed: int = 0,
              estimator: str = "first-order", settings: GASettings | None = None,
              graph_settings: GraphSettings | None = None, max_p_f: float = 0.001, on_progress=None,
-             cancel=None) -> tuple[FailureMap, PlanResult]:
-    """Plan on the shipped map and estimator; returns (map, result)."""
-    from rmp.assets import load_estimator, load_paper_map
-    from rmp.manipulator import PAPER
+             cancel=None, robot=None, fmap: FailureMap | None = None) -> tuple[FailureMap, PlanResult]:
+    """Plan for a robot (`rmp.robot.Robot`, default the paper's) on its map and estimator; returns (map, result)."""
+    from rmp.assets import estimator_for, map_for
+    from rmp.robot import PAPER_ROBOT
 
-    fmap = load_paper_map()
-    est = load_estimator(estimator, PAPER, cicn=fmap.cicn)
-    return fmap, plan_task(PAPER, est, fmap, start, goal, planner=planner, strategy=strategy, seed=seed,
+    robot = robot or PAPER_ROBOT
+    fmap = fmap or map_for(robot)
+    est = estimator_for(robot, estimator)
+    return fmap, plan_task(robot.manipulator, est, fmap, start, goal, planner=planner, strategy=strategy, seed=seed,
                            max_p_f=max_p_f, ga_settings=settings, graph_settings=graph_settings,
                            on_progress=on_progress, cancel=cancel)

@@ -19,7 +19,7 @@ import numpy as np
 from scipy.special import ndtr
 
 from rmp.errors import InvalidParameter
-from rmp.kernels import icn_samples_numba, icn_stats_numba
+from rmp.kernels import icn_samples_robots, icn_stats_robots
 from rmp.manipulator import Manipulator, as_poses, icn
 
 Method = Literal["count", "gaussian"]
@@ -27,25 +27,51 @@ Backend = Literal["auto", "numba", "torch"]
 
 
 @dataclass(frozen=True)
-class LinkUncertainty:
-    """Independent Gaussian link lengths l_ij ~ N(nominal, sigma) (Sec. 3); sigmas in metres, per chain."""
+class Uncertainty:
+    """Independent Gaussian manufacturing errors; standard deviations in metres.
+
+    - Link lengths l_ij ~ N(nominal, sigma) per chain (Sec. 3: the paper's only error source).
+    - ``sigma_base_joint``: each base joint A_i is off by an isotropic (x, y) error, fixed in the base.
+    - ``sigma_platform_joint``: each platform joint C_i is off by an isotropic error fixed in the platform;
+      it is drawn in the joint's own radial/tangential frame (radial along C_i - X), which for an isotropic
+      error has the same distribution as in any frame fixed to the platform.
+    Both joint errors are new to rmp (the paper names "only uncertainties in the links" as a limit).
+    """
 
     sigma_l1: tuple[float, float, float] = (0.0006, 0.0006, 0.0006)
     sigma_l2: tuple[float, float, float] = (0.0006, 0.0006, 0.0006)
+    sigma_base_joint: float = 0.0
+    sigma_platform_joint: float = 0.0
 
     def __post_init__(self) -> None:
         for name in ("sigma_l1", "sigma_l2"):
             v = getattr(self, name)
             v = (float(v),) * 3 if isinstance(v, (int, float)) else tuple(float(x) for x in v)
-            if len(v) != 3 or not all(math.isfinite(x) and x > 0 for x in v):
-                raise InvalidParameter(f"{name} must be 3 finite values > 0 [m], got {v}")
+            if len(v) != 3 or not all(math.isfinite(x) and x >= 0 for x in v):
+                raise InvalidParameter(f"{name} must be 3 finite values >= 0 [m], got {v}")
             object.__setattr__(self, name, v)
+        for name in ("sigma_base_joint", "sigma_platform_joint"):
+            v = float(getattr(self, name))
+            if not (math.isfinite(v) and v >= 0):
+                raise InvalidParameter(f"{name} must be a finite value >= 0 [m], got {v}")
+            object.__setattr__(self, name, v)
+        if not any(self.sigma_l1 + self.sigma_l2) and not self.joints:
+            raise InvalidParameter("at least one standard deviation must be > 0 (all are 0: nothing is uncertain)")
+
+    @property
+    def joints(self) -> bool:
+        """True when joint positions are uncertain too (the kernels then take the general path)."""
+        return self.sigma_base_joint > 0 or self.sigma_platform_joint > 0
 
     def to_dict(self) -> dict:
-        return {"sigma_l1": list(self.sigma_l1), "sigma_l2": list(self.sigma_l2)}
+        d = {"sigma_l1": list(self.sigma_l1), "sigma_l2": list(self.sigma_l2)}
+        if self.joints:  # absent when zero, so maps made before joint errors existed still match
+            d.update(sigma_base_joint=self.sigma_base_joint, sigma_platform_joint=self.sigma_platform_joint)
+        return d
 
 
-PAPER_UNCERTAINTY = LinkUncertainty()
+LinkUncertainty = Uncertainty  # the name before joint errors existed
+PAPER_UNCERTAINTY = Uncertainty()
 
 
 def check_cicn(cicn: float, name: str = "CICN") -> float:
@@ -72,11 +98,37 @@ def check_workload(n_poses: int, n_samples: int, what: str = "Monte Carlo") -> N
                                f"evaluations exceeds {MAX_EVALUATIONS:.0e} (about 20 minutes here); use fewer")
 
 
-def sample_links(m: Manipulator, u: LinkUncertainty, n_samples: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
+def sample_links(m: Manipulator, u: Uncertainty, n_samples: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
     """Seeded link-length samples l1, l2, each (S, 3) [m]."""
     z = np.random.default_rng(seed).standard_normal((check_samples(n_samples), 6))
     return (np.asarray(m.l1) + np.asarray(u.sigma_l1) * z[:, :3],
             np.asarray(m.l2) + np.asarray(u.sigma_l2) * z[:, 3:])
+
+
+@dataclass(frozen=True)
+class Samples:
+    """One seeded draw of S manufactured robots: link lengths l1, l2 (S, 3) [m] and, when the joints are
+    uncertain, base-joint errors d_a (S, 3, 2) [m] (world x, y) and platform-joint errors d_c (S, 3, 2) [m]
+    (radial, tangential in each joint's frame); None when they are all zero."""
+
+    l1: np.ndarray
+    l2: np.ndarray
+    d_a: np.ndarray | None = None
+    d_c: np.ndarray | None = None
+
+
+def sample_robots(m: Manipulator, u: Uncertainty, n_samples: int, seed: int) -> Samples:
+    """Seeded robot samples. The link columns are drawn first, exactly as `sample_links` does, so a model
+    without joint errors gives the very same samples as before joint errors existed."""
+    rng = np.random.default_rng(seed)
+    z = rng.standard_normal((check_samples(n_samples), 6))
+    l1 = np.asarray(m.l1) + np.asarray(u.sigma_l1) * z[:, :3]
+    l2 = np.asarray(m.l2) + np.asarray(u.sigma_l2) * z[:, 3:]
+    if not u.joints:
+        return Samples(l1, l2)
+    w = rng.standard_normal((n_samples, 12))
+    return Samples(l1, l2, u.sigma_base_joint * w[:, :6].reshape(-1, 3, 2),
+                   u.sigma_platform_joint * w[:, 6:].reshape(-1, 3, 2))
 
 
 @dataclass(frozen=True)
@@ -166,7 +218,7 @@ def resolve_backend(backend: Backend = "auto") -> tuple[str, str]:
     return ("torch", "cuda") if cuda else ("numba", "cpu")
 
 
-def monte_carlo(m: Manipulator, poses: np.ndarray, *, uncertainty: LinkUncertainty = PAPER_UNCERTAINTY,
+def monte_carlo(m: Manipulator, poses: np.ndarray, *, uncertainty: Uncertainty = PAPER_UNCERTAINTY,
                 n_samples: int = 40_000, cicn: float = 0.1, seed: int = 0, method: Method = "count",
                 backend: Backend = "auto") -> FailureEstimate:
     """Monte Carlo failure probabilities of N poses (N, 3) (eqs. 1-5, 27).
@@ -181,14 +233,18 @@ def monte_carlo(m: Manipulator, poses: np.ndarray, *, uncertainty: LinkUncertain
     cicn = check_cicn(cicn)
     if method not in ("count", "gaussian"):
         raise InvalidParameter(f"method must be count or gaussian, got {method!r}")
-    l1, l2 = sample_links(m, uncertainty, n_samples, seed)
+    smp = sample_robots(m, uncertainty, n_samples, seed)
     nominal = icn(m, poses)
     inside = nominal > 0
     which, device = resolve_backend(backend)
+    if which == "torch" and smp.d_a is not None:
+        if backend == "torch":
+            raise InvalidParameter("the torch backend has no joint-position errors yet; use --backend numba")
+        which = "numba"
     if which == "numba":
-        st = icn_stats_numba(m, poses, l1, l2, cicn, nominal)
+        st = icn_stats_robots(m, poses, smp, cicn, nominal)
     else:
-        st = _stats_torch(m, poses, l1, l2, cicn, nominal, device)
+        st = _stats_torch(m, poses, smp.l1, smp.l2, cicn, nominal, device)
     n = float(n_samples)
     n_zero, n_low, n_nz, s1, s2 = st.T
     p_ws = n_zero / n  # eq. (1)
@@ -208,8 +264,7 @@ def monte_carlo(m: Manipulator, poses: np.ndarray, *, uncertainty: LinkUncertain
         cicn=cicn, n_samples=int(n_samples), seed=int(seed), method=method)
 
 
-def icn_samples(m: Manipulator, poses: np.ndarray, *, uncertainty: LinkUncertainty = PAPER_UNCERTAINTY,
+def icn_samples(m: Manipulator, poses: np.ndarray, *, uncertainty: Uncertainty = PAPER_UNCERTAINTY,
                 n_samples: int = 40_000, seed: int = 0) -> np.ndarray:
-    """The raw ICN_e samples, (N, S): for histograms and checks."""
-    l1, l2 = sample_links(m, uncertainty, n_samples, seed)
-    return icn_samples_numba(m, as_poses(poses), l1, l2)
+    """The raw ICN_e samples, (N, S): for histograms and checks (joint errors included)."""
+    return icn_samples_robots(m, as_poses(poses), sample_robots(m, uncertainty, n_samples, seed))

@@ -83,9 +83,26 @@ class Run:
                 "path_p_f_mc": p.get("p_f_path"), "path_feasible": float(p["feasible"]) if p else None}
 
 
+def tasks_for(robot, estimator) -> tuple[dict, list[str]]:
+    """The paper's tasks that are valid for a robot (both endpoints in its workspace with ICN > CICN), and why
+    the others are not."""
+    from rmp.errors import RmpError
+    from rmp.planner import validate_task
+
+    ok, skipped = {}, []
+    for name, (start, goal) in TASKS.items():
+        try:
+            validate_task(robot.manipulator, estimator, start, goal, "unreliable", robot.cicn, robot.cicn)
+        except RmpError as exc:
+            skipped.append(f"{name} skipped for {robot.name}: {exc}")
+            continue
+        ok[name] = (start, goal)
+    return ok, skipped
+
+
 def run_all(m, estimator, fmap: FailureMap, *, seeds: int = 20, settings: GASettings = GASettings(),
             mc_samples: int = 40_000, progress: Callable[[int, int], None] | None = None,
-            tasks: dict = TASKS, strategies=STRATEGIES, checks=CHECKS) -> list[Run]:
+            tasks: dict = TASKS, strategies=STRATEGIES, checks=CHECKS, uncertainty=None) -> list[Run]:
     """Plan every task x strategy x check for seeds 0..seeds-1 and verify each by Monte Carlo (waypoints
     and whole path, n_s = mc_samples)."""
     from dataclasses import replace
@@ -95,6 +112,9 @@ def run_all(m, estimator, fmap: FailureMap, *, seeds: int = 20, settings: GASett
     from rmp.reliability import monte_carlo
     from rmp.reliable_cicn import reliable_cicn_at
 
+    from rmp.reliability import PAPER_UNCERTAINTY
+
+    u = uncertainty or PAPER_UNCERTAINTY
     runs, total = [], len(tasks) * len(strategies) * len(checks) * seeds
     for task, (start, goal) in tasks.items():
         rc = reliable_cicn_at(fmap, start[2])
@@ -103,8 +123,8 @@ def run_all(m, estimator, fmap: FailureMap, *, seeds: int = 20, settings: GASett
                 for seed in range(seeds):
                     r = plan(m, estimator, start, goal, strategy=strategy, cicn=fmap.cicn, reliable_cicn=rc,
                              settings=replace(settings, check=check), seed=seed)
-                    mc = monte_carlo(m, r.waypoints, n_samples=mc_samples, cicn=fmap.cicn).p_f
-                    rep = check_path(m, r.waypoints, estimator, cicn=fmap.cicn, threshold=r.threshold,
+                    mc = monte_carlo(m, r.waypoints, uncertainty=u, n_samples=mc_samples, cicn=fmap.cicn).p_f
+                    rep = check_path(m, r.waypoints, estimator, uncertainty=u, cicn=fmap.cicn, threshold=r.threshold,
                                      threshold_name=r.path.threshold_name, max_p_f=r.max_p_f, n_samples=mc_samples)
                     d = rep.to_dict()
                     d.pop("segments")

@@ -236,3 +236,72 @@ def over_white(rgba: np.ndarray) -> np.ndarray:
         return rgba
     a = rgba[..., 3:4].astype(float) / 255.0
     return (rgba[..., :3] * a + 255.0 * (1.0 - a)).round().astype(np.uint8)
+
+
+# -- the default camera, the metric grid, the plane handles ----------------------------------------
+NARROW_FOV = float(np.radians(15.0))  # viser has no orthographic camera: a narrow field of view from far away
+TOP_TILT = 2e-4  # [rad] the default camera's tilt off vertical: orbit controls about +z keep +y up on screen
+
+
+def default_view(points_xy: np.ndarray, aspect: float, *, fov: float = NARROW_FOV, margin: float = 0.03) -> View:
+    """The app's start view: top-down, +y up, near-orthographic (fov 15 deg: 0.5 % scale change per cm of
+    height at about 3 m), framing every point (K, 2) [m]."""
+    return framing_view(points_xy, aspect, fov=fov, margin=margin)
+
+
+def orbit_position(view: View, tilt: float = TOP_TILT) -> tuple[float, float, float]:
+    """The camera position of `view` moved `tilt` [rad] towards -y about its target: looking straight down
+    along the up axis (+z) is singular for orbit controls; this tiny tilt fixes the screen's up as +y while
+    metres per pixel stay those of the top view (`rmp.annotate.top_view_scale` still applies)."""
+    p, t = np.asarray(view.position, float), np.asarray(view.target, float)
+    d = float(np.linalg.norm(p - t))
+    return (float(t[0]), float(t[1] - d * np.sin(tilt)), float(t[2] + d * np.cos(tilt)))
+
+
+@dataclass(frozen=True)
+class MetricGrid:
+    """A grid on z = 0: centre and size [m], cell and section sizes [m], and tick labels (text, (x, y), anchor)."""
+
+    center: tuple[float, float]
+    size: tuple[float, float]
+    cell: float
+    section: float
+    labels: tuple[tuple[str, tuple[float, float], str], ...]
+
+
+def metric_grid(points_xy: np.ndarray, *, cell: float = 0.01, section: float = 0.05, label_every: float = 0.1,
+                margin: float = 0.02) -> MetricGrid:
+    """A grid with 10 mm cells and 50 mm sections that covers every point (K, 2) [m], its edges on multiples
+    of `label_every`, with labels in millimetres every `label_every` along the bottom and left edges."""
+    lo = np.floor((points_xy.min(axis=0) - margin) / label_every) * label_every
+    hi = np.ceil((points_xy.max(axis=0) + margin) / label_every) * label_every
+    xs = np.arange(round((hi[0] - lo[0]) / label_every) + 1) * label_every + lo[0]
+    ys = np.arange(round((hi[1] - lo[1]) / label_every) + 1) * label_every + lo[1]
+    labels = [(f"{1000 * x:.0f}", (float(x), float(lo[1])), "top-center") for x in xs]
+    labels += [(f"{1000 * y:.0f} ", (float(lo[0]), float(y)), "center-right") for y in ys[1:]]
+    labels += [("x [mm]", (float(hi[0]), float(lo[1] - 0.025)), "top-right"),
+               ("y [mm]", (float(lo[0]), float(hi[1] + 0.01)), "bottom-center")]
+    return MetricGrid(center=(float((lo[0] + hi[0]) / 2), float((lo[1] + hi[1]) / 2)),
+                      size=(float(hi[0] - lo[0]), float(hi[1] - lo[1])), cell=cell, section=section,
+                      labels=tuple(labels))
+
+
+# viser's transform controls are drei's PivotControls. Its xy plane slider (the only part the app keeps:
+# one drag moves x and y) is a square of side 0.225 * scale centred at (1.7 / 7) * scale along x and y from
+# the control's origin (drei, PlaneSlider). The app puts each control in a frame shifted by minus that
+# offset, so the square sits centred on the endpoint and the control's position is the endpoint.
+PLANE_SLIDER_SIDE = 0.225
+PLANE_SLIDER_CENTRE = 1.7 / 7
+
+
+def plane_slider_offset(scale: float) -> tuple[float, float]:
+    """(dx, dy) [m] from a transform control's origin to the centre of its xy plane square."""
+    c = PLANE_SLIDER_CENTRE * float(scale)
+    return (c, c)
+
+
+def square_outline(side: float) -> np.ndarray:
+    """(4, 2, 2) edges of an axis-aligned square of `side` [m] centred at the origin."""
+    h = side / 2
+    c = np.array([[-h, -h], [h, -h], [h, h], [-h, h]])
+    return np.stack([c, np.roll(c, -1, axis=0)], axis=1)

@@ -8,6 +8,7 @@ and the latest progress are guarded by a lock and read with `snapshot`.
 
 from __future__ import annotations
 
+import csv
 import json
 import threading
 import time
@@ -38,6 +39,17 @@ def unique_path(folder: Path, stem: str, suffix: str) -> Path:
     return p
 
 
+def png_bytes(image: np.ndarray) -> bytes:
+    """An RGB(A) uint8 image (H, W, 3|4) as PNG file bytes."""
+    import io
+
+    from PIL import Image
+
+    buf = io.BytesIO()
+    Image.fromarray(np.ascontiguousarray(image)).save(buf, format="PNG")
+    return buf.getvalue()
+
+
 @dataclass
 class Snapshot:
     running: bool
@@ -47,6 +59,8 @@ class Snapshot:
     result: PlanResult | None
     error: str | None
     max_generations: int
+    planner: str = "graph"  # of the plan running (or last run)
+    batch: tuple[int, int] = (1, 1)  # (which, of how many) for a batch (Compare strategies)
 
 
 @dataclass
@@ -83,6 +97,8 @@ class PlannerSession:
         self.path_report = None  # rmp.path.PathReport with Monte Carlo, after verify_path
         self._error: str | None = None
         self._rc_cache: dict[float, float] = {}
+        self._running_task: Task = self.task
+        self._batch: tuple[int, int] = (1, 1)
 
     # -- the task ---------------------------------------------------------------------------
     def reliable_cicn(self, alpha: float | None = None) -> float:
@@ -114,11 +130,12 @@ class PlannerSession:
         return endpoint_warning(self.m, self.estimator, self.task.poses()[0 if name == "start" else 1],
                                 self.fmap.cicn, *self.threshold())
 
-    def problem(self) -> str | None:
-        """Why the current task cannot be planned (one line), or None."""
-        start, goal = self.task.poses()
+    def problem(self, task: Task | None = None) -> str | None:
+        """Why the current task (or `task`) cannot be planned (one line), or None."""
+        t = self.task if task is None else task
+        start, goal = t.poses()
         try:
-            validate_task(self.m, self.estimator, start, goal, self.task.strategy, self.fmap.cicn, self.reliable_cicn())
+            validate_task(self.m, self.estimator, start, goal, t.strategy, self.fmap.cicn, self.reliable_cicn(t.alpha))
         except RmpError as exc:
             return str(exc)
         return None
@@ -132,19 +149,27 @@ class PlannerSession:
                    on_done: Callable[[PlanResult | None, str | None], None] | None = None) -> bool:
         """Start planning the current task on a worker thread; False (and nothing started) if one
         is running or the task is invalid (see `problem`)."""
+        return self.start_batch([self.task], on_progress=on_progress, on_done=on_done)
+
+    def start_batch(self, tasks: list[Task], on_progress: Callable[[Progress], None] | None = None,
+                    on_result: Callable[[Task, PlanResult | None, str | None], None] | None = None,
+                    on_done: Callable[[PlanResult | None, str | None], None] | None = None) -> bool:
+        """Plan several tasks one after another on the worker thread (Compare strategies); `on_result` after
+        each, `on_done` at the end with `result`: the plan of the task being edited if the batch has it, else the
+        last one. Stop ends the batch. False (nothing started) if a plan runs or the first task is invalid."""
         with self._lock:
-            if self.running or self.problem() is not None:
+            if self.running or not tasks or self.problem(tasks[0]) is not None:
                 return False
             self._cancel.clear()
             self._gens, self._costs, self._progress, self._error = [], [], None, None
             self.result, self.p_f_mc, self.path_report = None, None, None
-            task = self.task
-            self._thread = threading.Thread(target=self._run, args=(task, on_progress, on_done), daemon=True,
-                                            name="rmp-planner")
+            self._running_task, self._batch = tasks[0], (1, len(tasks))
+            self._thread = threading.Thread(target=self._run, args=(list(tasks), on_progress, on_result, on_done),
+                                            daemon=True, name="rmp-planner")
             self._thread.start()
         return True
 
-    def _run(self, task: Task, on_progress, on_done) -> None:
+    def _plan_one(self, task: Task, on_progress) -> tuple[PlanResult | None, str | None]:
         start, goal = task.poses()
 
         def progress(p: Progress) -> None:
@@ -156,18 +181,39 @@ class PlannerSession:
             if on_progress is not None:
                 on_progress(p)
 
-        result, error = None, None
+        problem = self.problem(task)
+        if problem is not None:
+            return None, problem
         try:
-            result = plan_task(self.m, self.estimator, self.fmap, start, goal, planner=task.planner,
-                               strategy=task.strategy, seed=task.seed, max_p_f=task.max_p_f, ga_settings=task.settings,
-                               graph_settings=task.graph_settings, on_progress=progress, report_every=250,
-                               cancel=self._cancel)
+            return plan_task(self.m, self.estimator, self.fmap, start, goal, planner=task.planner,
+                             strategy=task.strategy, seed=task.seed, max_p_f=task.max_p_f, ga_settings=task.settings,
+                             graph_settings=task.graph_settings, on_progress=progress, report_every=250,
+                             cancel=self._cancel), None
         except RmpError as exc:
-            error = str(exc)
+            return None, str(exc)
         except Exception as exc:  # noqa: BLE001 - a worker thread must report, never die silently
             from rmp.cli import describe_failure
 
-            error = describe_failure(exc)[0]
+            return None, describe_failure(exc)[0]
+
+    def _run(self, tasks: list[Task], on_progress, on_result, on_done) -> None:
+        edited = self.task
+        results: list[PlanResult] = []
+        result, error = None, None
+        for i, task in enumerate(tasks):
+            if i and self._cancel.is_set():
+                break
+            with self._lock:
+                self._gens, self._costs, self._progress = [], [], None
+                self._running_task, self._batch = task, (i + 1, len(tasks))
+            result, error = self._plan_one(task, on_progress)
+            if result is not None:
+                results.append(result)
+            if on_result is not None:
+                on_result(task, result, error)
+        if len(tasks) > 1 and results:
+            mine = [r for r in results if r.strategy == edited.strategy and r.planner == edited.planner]
+            result, error = (mine or results)[-1], None
         with self._lock:
             self.result, self._error = result, error
         if on_done is not None:
@@ -193,8 +239,9 @@ class PlannerSession:
 
         with self._lock:
             gens, costs = compact_history(np.array(self._gens, float), np.array(self._costs, float))
+            t = self._running_task
             return Snapshot(self.running, gens, costs, self._progress, self.result, self._error,
-                            self.task.settings.max_generations)
+                            t.settings.max_generations, t.planner, self._batch)
 
     # -- results ----------------------------------------------------------------------------
     def verify(self, n_samples: int = 40_000) -> np.ndarray:
@@ -259,30 +306,78 @@ class PlannerSession:
                          f"reliable: {'yes' if rep.feasible else 'no'}")
         return lines
 
-    def _stem(self) -> str:
+    def stem(self) -> str:
+        """File name stem of the current plan's downloads and exports."""
         r = self.result
-        return f"plan_{r.strategy}_seed{r.seed}" if r is not None else "scene"
+        return f"plan_{r.strategy}_{r.planner}_seed{r.seed}" if r is not None else "scene"
 
-    def export_json(self) -> Path:
-        p = unique_path(self.out_dir, self._stem(), ".json")
-        p.write_text(json.dumps(self.plan_dict(), indent=2))
-        return p
+    def plan_json(self) -> str:
+        """The plan JSON (as `rmp plan --json` writes it) as text, for a download."""
+        return json.dumps(self.plan_dict(), indent=2)
 
-    def export_trajectory(self, step: float = 0.001) -> Path:
-        from rmp.trajectory import joint_trajectory, write_csv
+    def trajectory_csv(self, step: float = 0.001) -> str:
+        """The joint-space trajectory CSV (as `rmp plan --trajectory` writes it, with icn and p_f) as text."""
+        import io
+
+        from rmp.trajectory import joint_trajectory
 
         if self.result is None:
             raise RmpError("no plan to export yet")
-        p = unique_path(self.out_dir, self._stem() + "_trajectory", ".csv")
-        write_csv(p, joint_trajectory(self.m, self.result.waypoints, step, estimator=self.estimator,
-                                      cicn=self.fmap.cicn))
+        cols = joint_trajectory(self.m, self.result.waypoints, step, estimator=self.estimator, cicn=self.fmap.cicn)
+        buf = io.StringIO()
+        w = csv.writer(buf, lineterminator="\r\n")  # what csv.writer writes to a file by default
+        w.writerow(list(cols))
+        for row in zip(*cols.values()):
+            w.writerow([f"{v:.9g}" for v in row])
+        return buf.getvalue()
+
+    def task_json(self) -> str:
+        """The task being edited as a task file (`rmp.taskfile`)."""
+        from rmp.taskfile import task_json
+
+        return task_json(self.task)
+
+    def load(self, loaded) -> PlanResult | None:
+        """Make a `rmp.taskfile.LoadedTask` the task being edited; for a plan, also the result (its path
+        metrics recomputed here). Refused while a plan runs; RmpError (one line) if the task does not fit
+        this map."""
+        from rmp.taskfile import InvalidTaskFile, plan_result
+
+        if self.running:
+            raise RmpError("a plan is running; press Stop before loading a task")
+        try:
+            self.fmap.alpha_index(loaded.alpha)
+        except RmpError:
+            degs = ", ".join(f"{np.degrees(a):.0f}" for a in self.fmap.alphas)
+            raise InvalidTaskFile(f"alpha {np.degrees(loaded.alpha):.4g} deg is not one of the map's orientations "
+                                  f"({degs} deg)") from None
+        before = self.task
+        try:
+            self.update(**loaded.changes())
+            result = plan_result(self.m, self.estimator, self.fmap, loaded,
+                                 reliable_cicn=self.reliable_cicn(loaded.alpha)) if loaded.kind == "plan" else None
+        except RmpError as exc:
+            self.task = before
+            raise InvalidTaskFile(str(exc)) from None
+        with self._lock:
+            self._gens, self._costs, self._progress, self._error = [], [], None, None
+            self.result, self.p_f_mc, self.path_report = result, None, None
+        return result
+
+    def export_json(self) -> Path:
+        p = unique_path(self.out_dir, self.stem(), ".json")
+        p.write_text(self.plan_json())
+        return p
+
+    def export_trajectory(self, step: float = 0.001) -> Path:
+        text = self.trajectory_csv(step)
+        p = unique_path(self.out_dir, self.stem() + "_trajectory", ".csv")
+        p.write_text(text, newline="")
         return p
 
     def export_png(self, image: np.ndarray, stem: str | None = None) -> Path:
-        from PIL import Image
-
         p = unique_path(self.out_dir, stem or f"screenshot_{time.strftime('%Y%m%d-%H%M%S')}", ".png")
-        Image.fromarray(np.ascontiguousarray(image)).save(p)
+        p.write_bytes(png_bytes(image))
         return p
 
     def animation_poses(self, step: float = 0.004) -> np.ndarray:

@@ -16,8 +16,8 @@ PIP=(.venv/bin/python -m pip install --disable-pip-version-check --progress-bar 
 step "installing torch 2.13.0 (CPU build)"
 "${PIP[@]}" torch==2.13.0
 if [ "${1:-}" = "--test" ]; then
-  step "installing rmp with its test extras (about 2 minutes on a fresh machine)"
-  "${PIP[@]}" -e ".[test]"
+  step "installing rmp with its test extras and the OMPL baselines (about 2 minutes on a fresh machine)"
+  "${PIP[@]}" -e ".[test,baselines]"
   if ! command -v chromium >/dev/null 2>&1; then
     step "installing Debian's chromium for the browser tests"
     if [ "$(id -u)" = 0 ]; then SUDO=""; else SUDO="sudo"; fi

@@ -11,7 +11,8 @@ def test_evaluate_json_has_exactly_the_documented_keys(capsys):
     assert main(["evaluate", "--pose", "-0.045", "0.215", "pi/6", "--pose", "0", "0", "-pi/6",
                  "--samples", "2000", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
-    assert set(out) == {"cicn", "n_samples", "seed", "method", "poses"}
+    assert set(out) == {"robot", "cicn", "n_samples", "seed", "method", "poses"}
+    assert out["robot"] == {"name": "paper 3RRR", "hash": "7f3c879136e1f231"}
     assert out["n_samples"] == 2000 and out["cicn"] == 0.1 and out["method"] == "count"
     keys = {"x", "y", "alpha", "in_workspace", "icn", "p_ws", "p_icn", "p_f", "p_f_count", "p_f_gaussian",
             "icn_mean", "icn_std"}

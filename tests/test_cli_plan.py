@@ -82,7 +82,7 @@ def test_check_path_reads_csv_and_plan_json_alike(tmp_path, capsys):
     ("x,y,alpha\n0,0,0\n0.01,0,0\n", ["--step", "inf"], "'inf'"),
     ("x,y,alpha\n0,0,0\n0.01,0,0\n", ["--samples", "1"], "samples"),
     ("x,y,alpha\n0,0,0\n0.01,0,0\n", ["--cicn", "1.5"], "CICN"),
-    ("x,y,alpha\n0,0,0\n0.01,0,0\n", ["--estimator", "ann", "--cicn", "0.2"], "ANN"),
+    ("x,y,alpha\n0,0,0\n0.01,0,0\n", ["--estimator", "ann", "--cicn", "0.2"], "ann estimator is for CICN 0.1"),
 ])
 def test_check_path_bad_input_is_one_line_and_exit_2(tmp_path, capsys, content, args, msg):
     f = tmp_path / ("p.json" if isinstance(content, str) and content.startswith("{") else "p.csv")

@@ -130,7 +130,15 @@ def test_bad_settings_are_named_errors(kwargs, match):
         monte_carlo(PAPER, [0, 0, 0], **kwargs)
 
 
-@pytest.mark.parametrize("sigma", [0.0, -0.001, float("nan")])
+@pytest.mark.parametrize("sigma", [-0.001, float("nan")])
 def test_bad_sigma_is_a_named_error(sigma):
     with pytest.raises(InvalidParameter, match="sigma"):
         LinkUncertainty(sigma_l1=sigma)
+    with pytest.raises(InvalidParameter, match="sigma_base_joint"):
+        LinkUncertainty(sigma_base_joint=sigma)
+
+
+def test_zero_sigma_is_allowed_but_not_all_zero():
+    assert LinkUncertainty(sigma_l1=0.0).sigma_l1 == (0.0, 0.0, 0.0)
+    with pytest.raises(InvalidParameter, match="nothing is uncertain"):
+        LinkUncertainty(sigma_l1=0.0, sigma_l2=0.0)

@@ -38,9 +38,9 @@ def stratified_poses(m: Manipulator, *, cicn: float = 0.1, counts: tuple[int, in
 
 
 def compare(estimators: dict, m: Manipulator, poses: np.ndarray, strata: np.ndarray, *, n_samples: int = 40_000,
-            seed: int = 7, cicn: float = 0.1) -> dict:
+            seed: int = 7, cicn: float = 0.1, uncertainty: LinkUncertainty = PAPER_UNCERTAINTY) -> dict:
     """MAE and max |error| of each estimator's raw P_F against count Monte Carlo, overall and per stratum."""
-    truth = monte_carlo(m, poses, n_samples=n_samples, seed=seed, cicn=cicn).p_f_count
+    truth = monte_carlo(m, poses, n_samples=n_samples, seed=seed, cicn=cicn, uncertainty=uncertainty).p_f_count
     out = {}
     for name, est in estimators.items():
         err = np.abs(est.p_f(poses) - truth)

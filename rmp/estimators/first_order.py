@@ -13,6 +13,10 @@
   on every chain closing come from `edge_samples` seeded link samples instead (the same samples
   for every pose). Such poses are a few per cent of the workspace.
 - P_F = P_WS + (1 - P_WS) P(0 < ICN_e <= CICN), as eq. (5).
+- Joint-position errors (`Uncertainty.sigma_base_joint`, `sigma_platform_joint`): the delta method runs
+  over 18 parameters (6 links, 12 joint coordinates: 37 ICN evaluations), the edge samples include them,
+  and the closed-form P_WS adds their variance along d_i to both reach conditions (first order: |d_i|
+  moves by the projection of the two joint errors on d_i). Without them every number is as before.
 """
 
 from __future__ import annotations
@@ -22,17 +26,22 @@ import math
 import numba as nb
 import numpy as np
 
-from rmp.kernels import _FM, delta_one, icn_one, p_ws_one, pose_terms, sample_terms
+from rmp.kernels import (_FM, delta_one, delta_one_joints, icn_one, icn_one_joints, joint_terms, p_ws_one,
+                         pose_terms, sample_terms)
 from rmp.manipulator import Manipulator
-from rmp.reliability import PAPER_UNCERTAINTY, LinkUncertainty, check_cicn, sample_links
+from rmp.reliability import PAPER_UNCERTAINTY, Uncertainty, check_cicn, sample_robots
 
 
 @nb.njit(cache=True, fastmath=_FM)
 def p_f_one(t, args):  # pragma: no cover - compiled
     """Raw first-order P_F of one pose (t: (3, 6) pose terms); args from `FirstOrderEstimator.kernel_args`."""
-    mu_s, mu_d, s, dk, dinv, dl1, ek, einv, el1, n_edge, modes, h_lc, second, cicn = args
+    (mu_s, mu_d, s, dk, dinv, dl1, ek, einv, el1, n_edge, modes, h_lc, second, cicn,
+     joints, dda, ddc, eda, edc, h, inv_lc) = args
     p_ws = p_ws_one(t, mu_s, mu_d, s)
-    f0, mean, std = delta_one(t, dk, dinv, dl1, modes, h_lc, second)
+    if joints:
+        f0, mean, std = delta_one_joints(t, dk, dinv, dl1, dda, ddc, modes, h, inv_lc, second)
+    else:
+        f0, mean, std = delta_one(t, dk, dinv, dl1, modes, h_lc, second)
     if f0 <= 0.0:
         return 1.0
     if n_edge > 0 and p_ws > 1e-3 and p_ws < 0.999:
@@ -40,7 +49,8 @@ def p_f_one(t, args):  # pragma: no cover - compiled
         s2 = 0.0
         cnt = 0
         for j in range(n_edge):
-            v = icn_one(t, ek, einv, el1, j, modes, h_lc)
+            v = icn_one_joints(t, ek, einv, el1, eda, edc, j, modes, h, inv_lc) if joints else \
+                icn_one(t, ek, einv, el1, j, modes, h_lc)
             if v > 0.0:
                 dv = v - f0
                 s1 += dv
@@ -67,22 +77,39 @@ class FirstOrderEstimator:
     name = "first-order"
     alpha_range = (-math.inf, math.inf)
 
-    def __init__(self, m: Manipulator, uncertainty: LinkUncertainty = PAPER_UNCERTAINTY, cicn: float = 0.1,
+    def __init__(self, m: Manipulator, uncertainty: Uncertainty = PAPER_UNCERTAINTY, cicn: float = 0.1,
                  *, second_order_mean: bool = True, edge_samples: int = 256, seed: int = 0) -> None:
         self.m, self.u, self.cicn = m, uncertainty, check_cicn(cicn)
         self.second_order_mean = second_order_mean
         self.edge_samples = int(edge_samples)
-        sig = np.concatenate([uncertainty.sigma_l1, uncertainty.sigma_l2])
+        u = uncertainty
+        sig = np.concatenate([u.sigma_l1, u.sigma_l2])
         l1, l2 = np.asarray(m.l1), np.asarray(m.l2)
-        steps = np.zeros((13, 6))
+        nq = 18 if u.joints else 6
+        steps = np.zeros((1 + 2 * nq, 6))
+        dda, ddc = np.zeros((1 + 2 * nq, 3, 2)), np.zeros((1 + 2 * nq, 3, 2))
         for k in range(6):
             steps[1 + 2 * k, k] = sig[k]
             steps[2 + 2 * k, k] = -sig[k]
-        edge = sample_links(m, uncertainty, max(self.edge_samples, 2), seed)
-        self._args = (l1 + l2, l2 - l1, np.hypot(uncertainty.sigma_l1, uncertainty.sigma_l2),
-                      *sample_terms(l1 + steps[:, :3], l2 + steps[:, 3:]), *sample_terms(*edge),
-                      self.edge_samples, np.asarray(m.modes, float), m.h / m.lc, bool(second_order_mean),
-                      float(self.cicn))
+        for q in range(12 if u.joints else 0):  # base joints x, y, then platform joints radial, tangential
+            arr, sd = (dda, u.sigma_base_joint) if q < 6 else (ddc, u.sigma_platform_joint)
+            i, c = divmod(q % 6, 2)
+            arr[13 + 2 * q, i, c] = sd
+            arr[14 + 2 * q, i, c] = -sd
+        edge = sample_robots(m, u, max(self.edge_samples, 2), seed)
+        s_reach = np.hypot(u.sigma_l1, u.sigma_l2)
+        if u.joints:
+            s_reach = np.sqrt(s_reach**2 + u.sigma_base_joint**2 + u.sigma_platform_joint**2)
+            jt = (True, *joint_terms(dda, ddc), *joint_terms(edge.d_a, edge.d_c), float(m.h), 1.0 / m.lc)
+        else:
+            z = np.zeros((3, 2, 1))
+            jt = (False, z, z, z, z, float(m.h), 1.0 / m.lc)
+        s_reach = np.maximum(s_reach, 1e-300)  # all link sigmas 0 and exact joints: deterministic reach
+        # the delta method's parameter sets (nominal, then +/- sigma_q): links as kernel constants, joint offsets
+        self.delta_sets = (*sample_terms(l1 + steps[:, :3], l2 + steps[:, 3:]), *jt[1:3])
+        self._args = (l1 + l2, l2 - l1, s_reach, *sample_terms(l1 + steps[:, :3], l2 + steps[:, 3:]),
+                      *sample_terms(edge.l1, edge.l2), self.edge_samples, np.asarray(m.modes, float), m.h / m.lc,
+                      bool(second_order_mean), float(self.cicn), *jt)
 
     def kernel_args(self) -> tuple:
         """The constants `p_f_one` needs (a tuple numba functions can take)."""

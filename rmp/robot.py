@@ -1,0 +1,215 @@
+"""The robot: geometry, tolerances and failure threshold, from one TOML file.
+
+One object owns these three concepts; every command, map, estimator and planner receives it.
+
+```toml
+name = "paper 3RRR"
+[geometry]
+base_radius = 0.2598           # a [m], base joints A_i on this circle
+platform_radius = 0.0597       # h [m], platform joints C_i on this circle
+l1 = 0.191                     # proximal links [m]: a number, or three numbers (chains 1..3)
+l2 = 0.232                     # distal links [m]: a number or three
+gamma_deg = [90.0, 330.0, 210.0]   # angular positions of A_i and C_i [deg]
+modes = [-1, -1, -1]           # working mode per chain: -1 is the "-" of eq. (18), +1 its "+"
+[uncertainty]                  # standard deviations of independent normal errors
+sigma_l1 = 0.0006              # [m], a number or three
+sigma_l2 = 0.0006              # [m], a number or three
+sigma_base_joint = 0.0         # [m], isotropic x and y error of each base joint A_i
+sigma_platform_joint = 0.0     # [m], isotropic x and y error of each platform joint C_i
+[failure]
+cicn = 0.1
+```
+
+Every key has the paper's value as its default. Angles in degrees that are exact fractions of 180
+convert as n*pi/d (so 210 deg is exactly the 7*pi/6 the code always used). The content hash is a
+SHA-256 of the values (not of the file's text): comments, order and spelling of numbers do not matter.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import tomllib
+from dataclasses import dataclass, field
+from fractions import Fraction
+from pathlib import Path
+
+import numpy as np
+
+from rmp.errors import InvalidParameter
+from rmp.manipulator import PAPER, Manipulator, in_workspace
+from rmp.reliability import PAPER_UNCERTAINTY, Uncertainty, check_cicn
+
+PAPER_CICN = 0.1  # the paper's critical ICN (Sec. 3)
+DEFAULT_SAMPLES = 40_000  # n_s, the paper's Monte Carlo samples per pose
+
+_KEYS = {
+    "": {"name"},
+    "geometry": {"base_radius", "platform_radius", "l1", "l2", "gamma_deg", "modes"},
+    "uncertainty": {"sigma_l1", "sigma_l2", "sigma_base_joint", "sigma_platform_joint"},
+    "failure": {"cicn"},
+}
+
+
+def deg_to_rad(deg: float) -> float:
+    """Degrees to radians, exactly n*pi/d when deg/180 is a simple fraction."""
+    f = Fraction(deg / 180.0).limit_denominator(3600)
+    if abs(float(f) - deg / 180.0) < 1e-15:
+        return f.numerator * math.pi / f.denominator
+    return math.radians(deg)
+
+
+@dataclass(frozen=True)
+class Robot:
+    """A 3RRR robot with its tolerances and failure threshold (defaults: the paper's)."""
+
+    name: str = "paper 3RRR"
+    manipulator: Manipulator = PAPER
+    uncertainty: Uncertainty = PAPER_UNCERTAINTY
+    cicn: float = PAPER_CICN
+    source: str | None = field(default=None, compare=False)  # the file it came from
+
+    def __post_init__(self) -> None:
+        check_cicn(self.cicn, "[failure] cicn")
+
+    @property
+    def values(self) -> dict:
+        """Everything that defines the robot, as plain JSON values (what the hash covers)."""
+        m, u = self.manipulator, self.uncertainty
+        return {"geometry": m.to_dict(), "uncertainty": {"sigma_l1": list(u.sigma_l1), "sigma_l2": list(u.sigma_l2),
+                                                        "sigma_base_joint": u.sigma_base_joint,
+                                                        "sigma_platform_joint": u.sigma_platform_joint},
+                "cicn": self.cicn}
+
+    @property
+    def hash(self) -> str:
+        """Content hash (16 hex digits) of the values; the name is not part of it."""
+        blob = json.dumps(self.values, sort_keys=True, separators=(",", ":")).encode()
+        return hashlib.sha256(blob).hexdigest()[:16]
+
+    @property
+    def is_paper(self) -> bool:
+        return self.hash == PAPER_ROBOT.hash
+
+    def to_dict(self) -> dict:
+        """What JSON outputs carry: {"name", "hash"}."""
+        return {"name": self.name, "hash": self.hash}
+
+    def to_toml(self) -> str:
+        m, u = self.manipulator, self.uncertainty
+        fmt = lambda v: repr(float(v))
+        triple = lambda t: fmt(t[0]) if len(set(t)) == 1 else "[" + ", ".join(fmt(x) for x in t) + "]"
+        return "\n".join([
+            f"name = {json.dumps(self.name)}", "[geometry]", f"base_radius = {fmt(m.a)}",
+            f"platform_radius = {fmt(m.h)}", f"l1 = {triple(m.l1)}", f"l2 = {triple(m.l2)}",
+            "gamma_deg = [" + ", ".join(fmt(round(math.degrees(g), 12)) for g in m.gamma) + "]",
+            "modes = [" + ", ".join(str(x) for x in m.modes) + "]", "[uncertainty]",
+            f"sigma_l1 = {triple(u.sigma_l1)}", f"sigma_l2 = {triple(u.sigma_l2)}",
+            f"sigma_base_joint = {fmt(u.sigma_base_joint)}", f"sigma_platform_joint = {fmt(u.sigma_platform_joint)}",
+            "[failure]", f"cicn = {fmt(self.cicn)}", ""])
+
+
+PAPER_ROBOT = Robot()
+
+
+def _number(where: str, v) -> float:
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        raise InvalidParameter(f"{where} must be a number, got {v!r}")
+    v = float(v)
+    if not math.isfinite(v):
+        raise InvalidParameter(f"{where} must be finite, got {v}")
+    return v
+
+
+def _one_or_three(where: str, v) -> tuple[float, float, float]:
+    if isinstance(v, list):
+        if len(v) != 3:
+            raise InvalidParameter(f"{where} must be a number or three numbers (chains 1..3), got {len(v)}")
+        return tuple(_number(where, x) for x in v)  # type: ignore[return-value]
+    x = _number(where, v)
+    return (x, x, x)
+
+
+def robot_from_dict(doc: dict, source: str = "robot file") -> Robot:
+    """A Robot from parsed TOML; InvalidParameter names the bad key."""
+    where = lambda sec, key: f"{source}: [{sec}] {key}" if sec else f"{source}: {key}"
+    for key, value in doc.items():
+        if key in _KEYS[""]:
+            continue
+        if key not in _KEYS:
+            raise InvalidParameter(f"{source}: unknown key {key!r} (known: name, [geometry], [uncertainty], "
+                                   "[failure])")
+        if not isinstance(value, dict):
+            raise InvalidParameter(f"{source}: {key} must be a table [{key}]")
+        for k in value:
+            if k not in _KEYS[key]:
+                raise InvalidParameter(f"{source}: unknown key {k!r} in [{key}] (known: {', '.join(sorted(_KEYS[key]))})")
+    g, u, f = doc.get("geometry", {}), doc.get("uncertainty", {}), doc.get("failure", {})
+    name = doc.get("name", PAPER_ROBOT.name)
+    if not isinstance(name, str) or not name.strip():
+        raise InvalidParameter(f"{source}: name must be a non-empty string, got {name!r}")
+    a = _number(where("geometry", "base_radius"), g.get("base_radius", PAPER.a))
+    h = _number(where("geometry", "platform_radius"), g.get("platform_radius", PAPER.h))
+    l1 = _one_or_three(where("geometry", "l1"), g.get("l1", list(PAPER.l1)))
+    l2 = _one_or_three(where("geometry", "l2"), g.get("l2", list(PAPER.l2)))
+    for key, vals in (("base_radius", (a,)), ("platform_radius", (h,)), ("l1", l1), ("l2", l2)):
+        if not all(v > 0 for v in vals):
+            raise InvalidParameter(f"{where('geometry', key)} must be > 0 [m], got {vals if len(vals) > 1 else vals[0]}")
+    gam = g.get("gamma_deg", [90.0, 330.0, 210.0])
+    if not isinstance(gam, list) or len(gam) != 3:
+        raise InvalidParameter(f"{where('geometry', 'gamma_deg')} must be three angles [deg], got {gam!r}")
+    gamma = tuple(deg_to_rad(_number(where("geometry", "gamma_deg"), x)) for x in gam)
+    modes = g.get("modes", [-1, -1, -1])
+    if not isinstance(modes, list) or len(modes) != 3 or any(isinstance(x, bool) or x not in (-1, 1) for x in modes):
+        raise InvalidParameter(f"{where('geometry', 'modes')} must be three of -1 and +1, got {modes!r}")
+    sig = {}
+    for key in ("sigma_l1", "sigma_l2"):
+        sig[key] = _one_or_three(where("uncertainty", key), u.get(key, 0.0006))
+    for key in ("sigma_base_joint", "sigma_platform_joint"):
+        sig[key] = _number(where("uncertainty", key), u.get(key, 0.0))
+    for key, v in sig.items():
+        if min(np.atleast_1d(v)) < 0:
+            raise InvalidParameter(f"{where('uncertainty', key)} must be >= 0 [m], got {v}")
+    cicn = _number(where("failure", "cicn"), f.get("cicn", PAPER_CICN))
+    if not 0 < cicn < 1:
+        raise InvalidParameter(f"{where('failure', 'cicn')} must lie in (0, 1), got {cicn}")
+    try:
+        m = Manipulator(a=a, h=h, l1=l1, l2=l2, gamma=gamma, modes=tuple(int(x) for x in modes))
+        unc = Uncertainty(**sig)
+    except InvalidParameter as exc:
+        raise InvalidParameter(f"{source}: {exc}") from None
+    if not has_workspace(m):
+        raise InvalidParameter(f"{source}: [geometry] gives an empty workspace (no pose at any orientation closes "
+                               "all three chains); check base_radius, platform_radius, l1 and l2")
+    return Robot(name=name, manipulator=m, uncertainty=unc, cicn=cicn, source=source)
+
+
+def has_workspace(m: Manipulator, n: int = 161) -> bool:
+    """True if some pose closes all three chains (a grid over the reach disk at 13 orientations)."""
+    from rmp.maps import reach_radius
+
+    r = reach_radius(m)
+    ax = np.linspace(-r, r, n)
+    X, Y = np.meshgrid(ax, ax)
+    for alpha in np.linspace(-np.pi, np.pi, 13):
+        p = np.column_stack([X.ravel(), Y.ravel(), np.full(X.size, alpha)])
+        if in_workspace(m, p).any():
+            return True
+    return False
+
+
+def load_robot(path: str | Path | None) -> Robot:
+    """The robot of a TOML file (None: the paper's); InvalidParameter names the bad key or the file."""
+    if path is None:
+        return PAPER_ROBOT
+    p = Path(path)
+    if not p.is_file():
+        raise InvalidParameter(f"robot file not found: {p}")
+    try:
+        doc = tomllib.loads(p.read_text())
+    except UnicodeDecodeError:
+        raise InvalidParameter(f"{p}: not a text TOML file") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise InvalidParameter(f"{p}: not valid TOML ({exc})") from None
+    return robot_from_dict(doc, str(p))

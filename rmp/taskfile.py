@@ -1,0 +1,257 @@
+"""Task files: a small JSON that saves a planning task, and reading a plan JSON back as a task and its path.
+
+A task file (what the app's "Download task" writes)::
+
+    {"format": "rmp-task", "version": 1,
+     "start": [x, y, alpha], "goal": [x, y, alpha],       # [m, m, rad]; both at the same alpha
+     "strategy": "reliable" | "unreliable", "planner": "graph" | "ga", "seed": 0,
+     "max_p_f": 0.001,                                   # EPS of the chance constraint (reliable strategy)
+     "check": "path" | "waypoints",                      # GA only; the graph planner always checks the path
+     "ga": {...GASettings fields...}}                    # optional; missing fields keep their defaults
+
+Only "start" and "goal" are required. A plan JSON (`rmp plan --json`, the app's "Download plan") is read
+as the task it was planned for ("eps" is its EPS, "settings" its planner's settings) plus its
+"waypoints"; `plan_result` turns those back into a `PlanResult` with every path metric recomputed by the
+estimator at hand (the file's numbers are not trusted). Every problem is an `InvalidTaskFile` with a
+one-line message that names the bad field.
+
+Choice: an unreliable plan's "eps" is 1 (no chance constraint); loading it keeps EPS out of the task, so a
+later switch to the reliable strategy does not silently plan with EPS = 1.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import asdict, dataclass, fields
+
+import numpy as np
+
+from rmp.errors import RmpError
+
+FORMAT = "rmp-task"
+VERSION = 1
+MAX_BYTES = 5_000_000  # a plan JSON with a long GA history is ~100 kB; anything this big is not ours
+STRATEGIES = ("reliable", "unreliable")
+PLANNERS = ("graph", "ga")
+
+
+class InvalidTaskFile(RmpError):
+    """An uploaded task or plan file cannot be read as a task (one line, names the bad field)."""
+
+
+@dataclass(frozen=True)
+class LoadedTask:
+    """A task read from a file; `waypoints` (n, 3) and `plan` (the whole object) only for a plan JSON."""
+
+    kind: str  # "task" or "plan"
+    start: tuple[float, float]
+    goal: tuple[float, float]
+    alpha: float
+    strategy: str = "reliable"
+    planner: str = "graph"
+    seed: int = 0
+    max_p_f: float | None = None  # None: keep the session's EPS
+    check: str | None = None
+    ga: dict | None = None  # GASettings fields
+    graph: dict | None = None  # GraphSettings fields
+    waypoints: np.ndarray | None = None
+    plan: dict | None = None
+
+    def changes(self) -> dict:
+        """Keyword arguments for `PlannerSession.update`."""
+        out: dict = dict(start=self.start, goal=self.goal, alpha=self.alpha, strategy=self.strategy,
+                         planner=self.planner, seed=self.seed)
+        if self.max_p_f is not None:
+            out["max_p_f"] = self.max_p_f
+        ga = dict(self.ga or {})
+        if self.check is not None:
+            ga["check"] = self.check
+        if ga:
+            out["settings"] = ga
+        if self.graph:
+            out["graph_settings"] = dict(self.graph)
+        return out
+
+    def describe(self) -> str:
+        """One line for the panel: what was loaded."""
+        what = (f"a {self.strategy} {self.planner} plan ({len(self.waypoints)} waypoints)" if self.kind == "plan"
+                else f"a {self.strategy} {self.planner} task")
+        return (f"{what}: start ({self.start[0]:.4f}, {self.start[1]:.4f}) m, goal ({self.goal[0]:.4f}, "
+                f"{self.goal[1]:.4f}) m, alpha {math.degrees(self.alpha):.1f} deg, seed {self.seed}")
+
+
+def task_dict(task) -> dict:
+    """The task file object of a `rmp.session.Task`."""
+    d = {"format": FORMAT, "version": VERSION, "start": [*map(float, task.start), float(task.alpha)],
+         "goal": [*map(float, task.goal), float(task.alpha)], "strategy": task.strategy, "planner": task.planner,
+         "seed": int(task.seed), "max_p_f": float(task.max_p_f), "check": task.settings.check}
+    d["ga"] = {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(task.settings).items() if k != "check"}
+    d["graph"] = {k: v for k, v in asdict(task.graph_settings).items() if k != "check"}
+    return d
+
+
+def task_json(task) -> str:
+    return json.dumps(task_dict(task), indent=2)
+
+
+def _pose(obj: dict, key: str) -> np.ndarray:
+    v = obj.get(key)
+    try:
+        arr = np.asarray(v, dtype=float)
+    except (TypeError, ValueError):
+        arr = np.zeros(0)
+    if v is None:
+        raise InvalidTaskFile(f"no \"{key}\": a task needs \"start\" and \"goal\" as [x, y, alpha]")
+    if arr.shape != (3,) or not np.isfinite(arr).all():
+        raise InvalidTaskFile(f"\"{key}\" must be [x, y, alpha] (three finite numbers, metres and radians), "
+                              f"got {json.dumps(v)[:60]}")
+    return arr
+
+
+def _choice(obj: dict, key: str, options: tuple[str, ...], default: str) -> str:
+    v = obj.get(key, default)
+    if v not in options:
+        raise InvalidTaskFile(f"\"{key}\" must be one of {', '.join(options)}, got {json.dumps(v)[:40]}")
+    return v
+
+
+def _settings(obj: dict, key: str, cls, drop: tuple[str, ...] = ("check",)) -> dict | None:
+    """Known fields of a settings dataclass from obj[key], validated by constructing it."""
+    v = obj.get(key)
+    if v is None:
+        return None
+    if not isinstance(v, dict):
+        raise InvalidTaskFile(f"\"{key}\" must be an object of settings, got {type(v).__name__}")
+    known = {f.name for f in fields(cls)} - set(drop)
+    out = {k: (tuple(x) if isinstance(x, list) else x) for k, x in v.items() if k in known}
+    try:
+        cls(**out)
+    except (RmpError, TypeError, ValueError) as exc:
+        raise InvalidTaskFile(f"\"{key}\": {exc}") from None
+    return out
+
+
+def read_task_file(content: bytes | str, name: str = "the file") -> LoadedTask:
+    """A task from a task file or a plan JSON (see the module docstring); InvalidTaskFile if it is neither."""
+    from rmp.planner.ga import GASettings
+    from rmp.planner.graph import GraphSettings
+
+    if len(content) > MAX_BYTES:
+        raise InvalidTaskFile(f"{name} is {len(content):,} bytes; a task or plan file is at most {MAX_BYTES:,}")
+    if not content:
+        raise InvalidTaskFile(f"{name} is empty")
+    try:
+        text = content.decode("utf-8") if isinstance(content, bytes) else content
+        obj = json.loads(text)
+    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise InvalidTaskFile(f"{name} is not a JSON file ({type(exc).__name__}); load a task or plan JSON") from None
+    if not isinstance(obj, dict):
+        raise InvalidTaskFile(f"{name} holds a JSON {type(obj).__name__}, not a task or plan object")
+    if "format" in obj and obj["format"] != FORMAT:
+        raise InvalidTaskFile(f"{name} is a {json.dumps(obj['format'])[:30]} file, not an {FORMAT} file")
+    is_plan = "waypoints" in obj
+    start, goal = _pose(obj, "start"), _pose(obj, "goal")
+    if abs(start[2] - goal[2]) > 1e-9:
+        raise InvalidTaskFile(f"start and goal must share alpha (constant-orientation planning), got "
+                              f"{math.degrees(start[2]):.4g} and {math.degrees(goal[2]):.4g} deg")
+    strategy = _choice(obj, "strategy", STRATEGIES, "reliable")
+    planner = _choice(obj, "planner", PLANNERS, "ga" if is_plan else "graph")  # old plan files are the GA's
+    seed = obj.get("seed", 0)
+    if isinstance(seed, bool) or not isinstance(seed, (int, float)) or seed != int(seed) or not 0 <= seed < 2**63:
+        raise InvalidTaskFile(f"\"seed\" must be an integer in [0, 2**63), got {json.dumps(seed)[:30]}")
+    eps_key = "eps" if is_plan else "max_p_f"
+    eps = obj.get(eps_key)
+    if eps is not None and (isinstance(eps, bool) or not isinstance(eps, (int, float))
+                            or not (0.0 < eps <= 1.0)):
+        raise InvalidTaskFile(f"\"{eps_key}\" must be a number in (0, 1], got {json.dumps(eps)[:30]}")
+    if is_plan and strategy == "unreliable":
+        eps = None  # its EPS is 1 (no constraint): not a setting to carry into the task
+    check = obj.get("check")
+    if check is not None and check not in ("path", "waypoints"):
+        raise InvalidTaskFile(f"\"check\" must be path or waypoints, got {json.dumps(check)[:30]}")
+    if planner == "graph" and check == "waypoints":
+        raise InvalidTaskFile("\"check\": waypoints is the GA's paper mode; the graph planner checks the path")
+    if is_plan:
+        ga = _settings(obj, "settings", GASettings) if planner == "ga" else None
+        graph = _settings(obj, "settings", GraphSettings) if planner == "graph" else None
+    else:
+        ga, graph = _settings(obj, "ga", GASettings), _settings(obj, "graph", GraphSettings)
+    waypoints = None
+    if is_plan:
+        waypoints = _waypoints(obj["waypoints"], start, goal)
+    return LoadedTask(kind="plan" if is_plan else "task", start=(float(start[0]), float(start[1])),
+                      goal=(float(goal[0]), float(goal[1])), alpha=float(start[2]), strategy=strategy,
+                      planner=planner, seed=int(seed), max_p_f=None if eps is None else float(eps),
+                      check=check if planner == "ga" else None, ga=ga, graph=graph, waypoints=waypoints,
+                      plan=obj if is_plan else None)
+
+
+def _waypoints(v, start: np.ndarray, goal: np.ndarray) -> np.ndarray:
+    from rmp.path import as_path
+
+    try:
+        wp = as_path(np.asarray(v, dtype=float), name="plan's \"waypoints\"")
+    except (RmpError, TypeError, ValueError) as exc:
+        msg = str(exc) if isinstance(exc, RmpError) else "must be a list of [x, y, alpha]"
+        raise InvalidTaskFile(f"\"waypoints\": {msg}") from None
+    if len(wp) > 10_000:
+        raise InvalidTaskFile(f"\"waypoints\": {len(wp):,} points; a plan has at most 10,000")
+    if not (np.allclose(wp[0], start, atol=1e-9) and np.allclose(wp[-1], goal, atol=1e-9)):
+        raise InvalidTaskFile("\"waypoints\" must begin at \"start\" and end at \"goal\"")
+    if np.abs(wp[:, 2] - start[2]).max() > 1e-9:
+        raise InvalidTaskFile("\"waypoints\" must all be at the start's alpha (constant-orientation planning)")
+    return wp
+
+
+def plan_result(m, estimator, fmap, loaded: LoadedTask, *, reliable_cicn: float | None = None):
+    """The loaded plan as a `PlanResult` on this map and estimator: ICN, P_bar_F and the whole-path report
+    recomputed; the file's record (cost, generations, history, time) kept as written."""
+    from rmp.estimators import p_bar_f
+    from rmp.kernels import nominal_icn
+    from rmp.path import check_path
+    from rmp.planner.ga import GASettings, PlanResult, threshold_for
+    from rmp.planner.graph import GraphSettings
+    from rmp.reliable_cicn import reliable_cicn_at
+
+    if loaded.waypoints is None or loaded.plan is None:
+        raise InvalidTaskFile("a task file has no path to restore")
+    d, wp = loaded.plan, loaded.waypoints
+    rc = reliable_cicn_at(fmap, loaded.alpha) if reliable_cicn is None else reliable_cicn
+    threshold, label = threshold_for(loaded.strategy, fmap.cicn, rc)
+    thr = d.get("threshold")
+    if isinstance(thr, (int, float)) and not isinstance(thr, bool) and math.isfinite(thr) and 0 < thr <= threshold:
+        threshold = float(thr)  # lowered for an accepted endpoint (an endpoint warning), as planned
+    eps = 1.0 if loaded.strategy == "unreliable" else float(loaded.max_p_f if loaded.max_p_f is not None else 0.001)
+    settings = (GASettings(**{**(loaded.ga or {}), **({"check": loaded.check} if loaded.check else {})})
+                if loaded.planner == "ga" else GraphSettings(**(loaded.graph or {})))
+    icn = nominal_icn(m, wp)
+    rep = check_path(m, wp, estimator, cicn=fmap.cicn, threshold=threshold, threshold_name=label, max_p_f=eps,
+                     n_samples=None)
+
+    def number(key: str, default: float) -> float:
+        v = d.get(key, default)
+        return float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) else default
+
+    def array(key: str) -> np.ndarray:
+        try:
+            a = np.asarray(d.get(key, []), dtype=float).reshape(-1)
+        except (TypeError, ValueError):
+            return np.zeros(0)
+        return a if np.isfinite(a).all() else np.zeros(0)
+
+    hist, hist_gen = array("history"), array("history_generations")
+    if len(hist) != len(hist_gen):
+        hist, hist_gen = np.zeros(0), np.zeros(0)
+    stopped = d.get("stopped_by") if d.get("stopped_by") in ("max_generations", "stall", "cancelled", "done") \
+        else "done"
+    bound = d.get("bound_length_m")
+    return PlanResult(strategy=loaded.strategy, seed=loaded.seed, waypoints=wp, icn=icn,
+                      p_f=p_bar_f(estimator, wp, icn, fmap.cicn), p_f_reliable=p_bar_f(estimator, wp, icn, rc),
+                      cost=number("cost", math.nan), generations=int(number("generations", 0)), stopped_by=stopped,
+                      history=hist, cicn=fmap.cicn, reliable_cicn=rc, estimator=estimator.name,
+                      elapsed_s=number("elapsed_s", 0.0), settings=settings, threshold=threshold, max_p_f=eps,
+                      path=rep, warnings=[str(w) for w in d.get("warnings", []) if isinstance(w, str)][:20],
+                      planner=loaded.planner,
+                      bound_length_m=float(bound) if isinstance(bound, (int, float)) and not isinstance(bound, bool)
+                      else None, history_generations=hist_gen)
