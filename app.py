@@ -5,8 +5,13 @@
                   [--generations G] [--population P] [--waypoints N] [--verify]
                   --screenshot OUT.png [--json OUT.json] [--export-html OUT.html]
 
-This file only wires widgets to library calls: the session (task, planner thread, exports) is
-`rmp.session.PlannerSession`, the drawable geometry is `rmp.scene`, the browser driver `rmp.browser`.
+This file only wires widgets to library calls: one class for the scene and one per panel tab. The
+session (task, planner thread, exports) is `rmp.session.PlannerSession`, kept plans `rmp.compare`, task
+files `rmp.taskfile`, the tables `rmp.tables`, the drawable geometry `rmp.scene`, the browser driver
+`rmp.browser`.
+
+Panel: Plan / Stop, status and progress always on top; below them the tabs Plan (convergence plot and
+result), Task, Compare, Map and Files.
 """
 
 from __future__ import annotations
@@ -24,256 +29,464 @@ from rmp.cli import OneLineParser, add_task_args, integer, protect_negative
 from rmp.errors import InvalidParameter, InvalidTask, RmpError
 from rmp.scene import over_white
 
-Z_MAP, Z_ROBOT, Z_PATH, Z_HANDLE = 0.0, 0.003, 0.006, 0.009
+Z_GRID, Z_MAP, Z_KEPT, Z_ROBOT, Z_PATH, Z_HANDLE = -0.002, 0.0, 0.002, 0.003, 0.006, 0.009
 GREEN, RED, ORANGE, BLUE, GREY = (40, 180, 60), (220, 30, 30), (240, 140, 20), (40, 70, 160), (110, 110, 120)
 WHITE, BLACK, MAGENTA, STALE = (255, 255, 255), (0, 0, 0), (230, 20, 140), (170, 170, 170)
-HEIGHT = 0.06  # [m] height of the height field's maximum
 PUSH_PERIOD = 0.1  # seconds between GUI updates while planning (10 Hz)
+PANEL_WIDTH = 460  # [px] the panel, docked right: wide enough for the tables' columns
+HANDLE_SCALE = 0.1  # transform-control scale: its plane square is 22.5 mm, about 25 px in the default view
+
+
+def _z(seg_xy: np.ndarray, z: float) -> np.ndarray:
+    return np.concatenate([seg_xy, np.full(seg_xy.shape[:-1] + (1,), z)], axis=-1)
+
+
+def _polyline(xy: np.ndarray, z: float) -> np.ndarray:
+    """(n, 2) points -> (n - 1, 2, 3) segments at height z."""
+    return _z(np.stack([xy[:-1], xy[1:]], axis=1), z)
+
+
+def error_line(exc: BaseException) -> str:
+    from rmp.cli import describe_failure
+
+    return describe_failure(exc)[0]
+
+
+class SceneView:
+    """The 3D scene: metric grid, map, mechanism, the current plan, kept plans, and the start and goal
+    handles (one plane square each: a drag moves x and y together)."""
+
+    def __init__(self, server, session, on_handle_moved) -> None:
+        from rmp import scene as sc
+
+        self.server, self.session, self.sc = server, session, sc
+        s, t, m = server.scene, session.task, session.m
+        s.set_up_direction("+z")
+        poses = np.array([[*t.start, t.alpha], [*t.goal, t.alpha]])
+        extent = sc.scene_extent(m, session.fmap, poses)
+        grid = sc.metric_grid(extent)
+        s.add_line_segments("/grid/cells", _z(grid.lines(grid.cell), Z_GRID), (222, 222, 222), thickness=1.0,
+                            thickness_units="screen")
+        s.add_line_segments("/grid/sections", _z(grid.lines(grid.section), Z_GRID + 0.0002), (165, 165, 165),
+                            thickness=1.2, thickness_units="screen")
+        for i, (text, xy, anchor) in enumerate(grid.labels):
+            s.add_label(f"/grid/label_{i}", text, position=(*xy, Z_GRID), anchor=anchor, font_screen_scale=0.8)
+        self.view = sc.default_view(extent, 1.0)
+        cam = server.initial_camera
+        cam.fov, cam.near, cam.far = self.view.fov, 0.05, 50.0
+        cam.position, cam.look_at = sc.orbit_position(self.view), self.view.target
+        self.base = s.add_line_segments("/robot/base", _z(sc.base_triangle(m), Z_ROBOT), (90, 90, 90),
+                                        thickness=0.002)
+        seg = _z(sc.mechanism(m, poses[0]).link_segments(), Z_ROBOT)
+        # one node per colour: uniform colours render as given, per-vertex line colours come out lighter
+        self.links = [s.add_line_segments(f"/robot/{name}", seg[3 * i:3 * i + 3], color, thickness=0.005)
+                      for i, (name, color) in enumerate((("proximal", BLUE), ("distal", GREY), ("platform", ORANGE)))]
+        self.joints = s.add_point_cloud("/robot/joints", self._joints(sc.mechanism(m, poses[0])),
+                                        np.array([(20, 20, 20)] * 3 + [BLUE] * 3 + [ORANGE] * 3, np.uint8),
+                                        point_size=0.011, point_shape="circle", point_shading="flat")
+        self.map_flat = s.add_image("/map/flat", np.zeros((2, 2, 4), np.uint8), 0.1, 0.1, position=(0, 0, Z_MAP),
+                                    cast_shadow=False, receive_shadow=False)
+        # the current plan: a white line on a black underlay; stretches with P_bar_F > EPS in magenta on top
+        empty = np.zeros((1, 2, 3))
+        self.path_under = s.add_line_segments("/plan/under", empty, BLACK, thickness=0.007, visible=False)
+        self.path = s.add_line_segments("/plan/path", empty, WHITE, thickness=0.004, visible=False)
+        self.risk = s.add_line_segments("/plan/risk", empty, MAGENTA, thickness=0.008, visible=False)
+        self.worst = s.add_icosphere("/plan/worst", radius=0.005, color=MAGENTA, visible=False)
+        self.worst_label = s.add_label("/plan/worst/label", "", position=(0.008, -0.008, 0.0), anchor="top-left")
+        self.waypoints = s.add_point_cloud("/plan/waypoints", np.zeros((1, 3)), GREEN, point_size=0.013,
+                                           point_shape="circle", point_shading="flat", visible=False)
+        self.stale = False
+        self.kept: dict[int, list] = {}
+        self.handles, self.dots, self.labels = {}, {}, {}
+        off = sc.plane_slider_offset(HANDLE_SCALE)
+        side = sc.PLANE_SLIDER_SIDE * HANDLE_SCALE
+        for name, xy in (("start", t.start), ("goal", t.goal)):
+            # the frame shifts the control so that its plane square is centred on the endpoint
+            s.add_frame(f"/{name}_frame", show_axes=False, position=(-off[0], -off[1], 0.0))
+            h = s.add_transform_controls(f"/{name}_frame/{name}", scale=HANDLE_SCALE, active_axes=(True, True, False),
+                                         disable_axes=True, disable_rotations=True, depth_test=True,
+                                         position=(*xy, Z_HANDLE))
+            ring = _z(sc.square_outline(side), 0.0005) + np.array([off[0], off[1], 0.0])
+            s.add_line_segments(f"{h.name}/ring_black", ring, BLACK, thickness=0.0035)
+            s.add_line_segments(f"{h.name}/ring_white", ring + [0, 0, 0.0003], WHITE, thickness=0.0012)
+            self.dots[name] = s.add_icosphere(f"{h.name}/dot", radius=0.006, color=GREEN, position=(*off, 0.002))
+            self.labels[name] = s.add_label(f"{h.name}/label", name, position=(off[0] + 0.016, off[1] + 0.016, 0.0),
+                                            anchor="bottom-left")
+            h.on_update(lambda _e, n=name: on_handle_moved(n))
+            self.handles[name] = h
+
+    def _joints(self, mech) -> np.ndarray:
+        return _z(mech.joints(), Z_ROBOT + 0.001)
+
+    def reset_camera(self, clients) -> None:
+        """Every client back to the default top view."""
+        for c in clients:
+            c.camera.fov = self.view.fov
+            c.camera.look_at = self.view.target
+            c.camera.position = self.sc.orbit_position(self.view)
+
+    def draw_mechanism(self, pose) -> None:
+        mech = self.sc.mechanism(self.session.m, pose)
+        seg = _z(mech.link_segments(), Z_ROBOT)
+        with self.server.atomic():
+            for i, node in enumerate(self.links):
+                node.points = seg[3 * i:3 * i + 3]
+            self.joints.points = self._joints(mech)
+
+    def show_map(self, img, opacity: float, visible: bool) -> None:
+        """`img` (a `rmp.scene.MapImage`) as an unlit texture: the colours on screen are the colormap's."""
+        with self.server.atomic():
+            self.map_flat.image = img.with_opacity(opacity)[::-1]  # viser: row 0 at -y
+            self.map_flat.render_width, self.map_flat.render_height = img.size_m
+            self.map_flat.position = (*img.center, Z_MAP)
+            self.map_flat.visible = visible
+
+    def set_endpoint(self, name: str, color, text: str) -> None:
+        right = self.handles[name].position[0] > 0.0  # labels grow away from the panel on the right
+        off = self.sc.plane_slider_offset(HANDLE_SCALE)
+        self.dots[name].color = color
+        self.labels[name].text = text
+        self.labels[name].anchor = "bottom-right" if right else "bottom-left"
+        self.labels[name].position = (off[0] + (-0.016 if right else 0.016), off[1] + 0.016, 0.0)
+
+    def draw_plan(self, wp: np.ndarray, report=None, eps: float = 0.001, *, line: bool = True) -> None:
+        """The path (n, 3); with a `rmp.path.PathReport`, the stretches with P_bar_F > eps and the worst point.
+        `line=False` leaves out the white line (a kept plan draws it in its own colour)."""
+        pts = wp[:, :2] if report is None else report.samples.poses[:, :2]
+        seg = _polyline(pts, Z_PATH)
+        with self.server.atomic():
+            self.stale = False
+            self.path.color = WHITE
+            self.path_under.points = seg - np.array([0, 0, 0.0005])
+            self.path.points = seg
+            self.path_under.visible = self.path.visible = line
+            self.waypoints.points = _z(wp[1:-1, :2], Z_PATH + 0.001)
+            self.waypoints.colors = np.broadcast_to(np.array(GREEN, np.uint8), (len(wp) - 2, 3)).copy()
+            self.waypoints.visible = line
+            over = None
+            if report is not None:
+                p_over = report.p_f > min(eps, 1.0)
+                over = p_over[:-1] | p_over[1:]
+            self.risk.visible = over is not None and bool(over.any())
+            if self.risk.visible:
+                self.risk.points = seg[over] + np.array([0, 0, 0.0005])
+            if report is not None:
+                i = report.max_p_f_index if report.max_p_f > 0 else report.min_icn_index
+                self.worst.position = (*report.samples.poses[i, :2], Z_PATH + 0.002)
+                self.worst.color = MAGENTA if report.max_p_f > eps else GREEN
+                self.worst_label.text = f"worst: P_F {100 * report.max_p_f:.3g} %, min ICN {report.min_icn:.3f}"
+            self.worst.visible = self.worst_label.visible = report is not None
+
+    def mark_stale(self) -> None:
+        with self.server.atomic():
+            self.stale = True
+            self.path.color = STALE
+            self.risk.visible = self.worst.visible = self.worst_label.visible = False
+
+    def draw_kept(self, plan) -> None:
+        n, s = plan.number, self.server.scene
+        seg = _polyline(plan.result.waypoints[:, :2], Z_KEPT)
+        x, y = plan.label_point()
+        self.kept[n] = [s.add_line_segments(f"/kept/{n}/under", seg - [0, 0, 0.0005], BLACK, thickness=0.0065),
+                        s.add_line_segments(f"/kept/{n}/line", seg, plan.colour, thickness=0.0035),
+                        s.add_label(f"/kept/{n}/label", f"{plan.colour_name}: {plan.scene_label}",
+                                    position=(x + 0.006, y, Z_KEPT), anchor="center-left", font_screen_scale=0.85)]
+
+    def show_kept(self, number: int, visible: bool) -> None:
+        with self.server.atomic():
+            for node in self.kept.get(number, []):
+                node.visible = visible
+
+    def remove_kept(self, number: int) -> None:
+        for node in self.kept.pop(number, []):
+            node.remove()
+
+
+class RunPanel:
+    """On top of the panel: Plan, Stop, the status line and the progress bar. The Plan tab: the GA's
+    convergence plot, the result tables, Monte Carlo and Animate."""
+
+    def __init__(self, gui) -> None:
+        self.plan_btn = gui.add_button("Plan", color="green")
+        self.stop_btn = gui.add_button("Stop", color="red", disabled=True)
+        self.status = gui.add_markdown("")
+        self.progress = gui.add_progress_bar(0.0)
+
+    def build_tab(self, gui) -> None:
+        import viser.uplot as uplot
+
+        self.plot = gui.add_uplot(data=(np.zeros(1), np.zeros(1)),
+                                  series=(uplot.Series(label="generation"),
+                                          uplot.Series(label="best cost", stroke="red", width=2)),
+                                  scales={"x": uplot.Scale(time=False, auto=True), "y": uplot.Scale(auto=True)},
+                                  title="GA convergence (best cost per generation)", aspect=1.9)
+        self.table = gui.add_html("")
+        self.verify_btn = gui.add_button("Monte Carlo: waypoints and whole path", disabled=True)
+        self.animate_btn = gui.add_button("Animate", disabled=True)
+
+    def set_busy(self, busy: bool) -> None:
+        self.stop_btn.disabled = not busy
+        if busy:
+            self.plan_btn.disabled = True
+        for b in (self.verify_btn, self.animate_btn):
+            b.disabled = busy
+
+
+class TaskPanel:
+    """The Task tab: planner, strategy, alpha, typed start and goal, seed, check, EPS, the thresholds;
+    Load task (upload) and Download task; the GA's settings folded below."""
+
+    def __init__(self, gui, session) -> None:
+        t, s, fmap = session.task, session.task.settings, session.fmap
+        self.planner = gui.add_dropdown("Planner", ("graph", "ga"), initial_value=t.planner,
+                                        hint="graph: the shortest reliable motion (optimal up to a 2.5 mm lattice); "
+                                             "ga: the paper's genetic planner")
+        self.strategy = gui.add_dropdown("Strategy", ("reliable", "unreliable"), initial_value=t.strategy)
+        alphas = [int(round(np.degrees(a))) for a in fmap.alphas]
+        self.alpha = gui.add_slider("alpha [deg]", min(alphas), max(alphas), 15, int(round(np.degrees(t.alpha))),
+                                    marks=tuple(alphas), hint="constant platform orientation (the map's values)")
+        self.start_in = gui.add_vector2("Start x, y [m]", t.start, step=0.001)
+        self.goal_in = gui.add_vector2("Goal x, y [m]", t.goal, step=0.001)
+        self.seed = gui.add_number("Seed", t.seed, min=0, step=1)
+        self.check = gui.add_dropdown("Check along", ("path", "waypoints"), initial_value=s.check,
+                                      hint="path: the whole motion (default); waypoints: the paper's method (GA)")
+        self.eps = gui.add_number("Max P_F along the path", t.max_p_f, min=1e-9, max=1.0, step=0.0001,
+                                  hint="chance constraint EPS of the reliable strategy")
+        self.thresholds = gui.add_markdown("")
+        self.load_btn = gui.add_upload_button("Load task or plan (JSON)", mime_type="application/json,.json",
+                                              hint="a task file, or a plan JSON from the app or `rmp plan --json`")
+        self.save_btn = gui.add_button("Download task (JSON)")
+        self.load_msg = gui.add_markdown("")
+        with gui.add_folder("GA settings (paper defaults)", expand_by_default=False):
+            self.population = gui.add_number("Population p_ga", s.population, min=4, step=1)
+            self.n_wp = gui.add_number("Waypoints n_wp", s.waypoints, min=2, step=1)
+            self.g_max = gui.add_number("Max generations g_max", s.max_generations, min=1, step=1000)
+            self.p_mut = gui.add_number("Mutation probability", s.p_mutation, min=0.0, max=1.0, step=0.01)
+            self.var_xy = gui.add_number("Mutation variance x, y [m^2]", s.var_x, min=1e-6, step=0.01)
+            self.stall = gui.add_number("Stall fraction of g_max", s.stall_fraction, min=0.01, max=1.0, step=0.05)
+
+    @property
+    def inputs(self) -> tuple:
+        """The widgets whose change is a task change (start and goal have their own callbacks)."""
+        return (self.planner, self.strategy, self.alpha, self.seed, self.check, self.eps, self.population, self.n_wp,
+                self.g_max, self.p_mut, self.var_xy, self.stall)
+
+    def values(self) -> dict:
+        """The task fields as `PlannerSession.update` takes them."""
+        return dict(planner=self.planner.value, strategy=self.strategy.value, alpha=float(np.radians(self.alpha.value)),
+                    seed=int(self.seed.value), max_p_f=float(self.eps.value),
+                    settings=dict(population=int(self.population.value), waypoints=int(self.n_wp.value),
+                                  max_generations=int(self.g_max.value), p_mutation=float(self.p_mut.value),
+                                  var_x=float(self.var_xy.value), var_y=float(self.var_xy.value),
+                                  stall_fraction=float(self.stall.value), check=self.check.value))
+
+    def show(self, task) -> None:
+        """Set every widget from `task` (the caller suppresses the change callbacks meanwhile)."""
+        s = task.settings
+        self.planner.value, self.strategy.value = task.planner, task.strategy
+        self.alpha.value = int(round(np.degrees(task.alpha)))
+        self.start_in.value = tuple(round(v, 4) for v in task.start)
+        self.goal_in.value = tuple(round(v, 4) for v in task.goal)
+        self.seed.value, self.check.value, self.eps.value = task.seed, s.check, task.max_p_f
+        self.population.value, self.n_wp.value, self.g_max.value = s.population, s.waypoints, s.max_generations
+        self.p_mut.value, self.var_xy.value, self.stall.value = s.p_mutation, s.var_x, s.stall_fraction
+
+
+class ComparePanel:
+    """The Compare tab: Keep plan, Compare strategies, the Plans table, and per kept plan a Hide/Show and a
+    Remove button."""
+
+    def __init__(self, gui) -> None:
+        self.gui = gui
+        self.keep_btn = gui.add_button("Keep plan", disabled=True, hint="keep the current plan in the scene and table")
+        self.compare_btn = gui.add_button("Compare strategies", color="violet",
+                                          hint="plan this task with the reliable and the unreliable strategy, with "
+                                               "each planner (graph, ga), and keep every result")
+        self.msg = gui.add_markdown("")
+        self.table = gui.add_html("")
+        self.rows = gui.add_folder("Show, hide, remove", expand_by_default=True)
+        self.controls: dict[int, object] = {}
+        with self.rows:
+            self.clear_btn = gui.add_button("Remove all kept plans", disabled=True)
+
+    def add_row(self, plan, on_click) -> None:
+        with self.rows:
+            group = self.gui.add_button_group(f"#{plan.number} {plan.colour_name}", ("Hide", "Remove"),
+                                              hint=plan.label)
+        group.on_click(lambda e, n=plan.number: on_click(n, e.target.value))
+        self.controls[plan.number] = group
+
+    def set_shown(self, number: int, shown: bool) -> None:
+        self.controls[number].options = ("Hide" if shown else "Show", "Remove")
+
+    def remove_row(self, number: int) -> None:
+        ctl = self.controls.pop(number, None)
+        if ctl is not None:
+            ctl.remove()
+
+
+class MapPanel:
+    """The Map tab: which map, visibility, opacity, the legend, and the default top view."""
+
+    def __init__(self, gui) -> None:
+        self.field = gui.add_dropdown("Show", ("failure", "conditioning"), initial_value="failure")
+        self.map_visible = gui.add_checkbox("Visible", True)
+        self.opacity = gui.add_slider("Opacity", 0.1, 1.0, 0.05, 1.0)
+        self.legend = gui.add_image(np.zeros((2, 2, 3), np.uint8), label="Legend")
+        self.legend_note = gui.add_markdown("")
+        self.top_view_btn = gui.add_button("Top view", hint="back to the default top-down view (all tabs)")
+        gui.add_markdown("*Grid: 10 mm cells, 50 mm sections, labels in mm. The camera is near-orthographic "
+                         "(15 deg field of view from about 3 m).*")
+
+
+class FilesPanel:
+    """The Files tab: downloads to this browser, and server-side exports into --out (for headless use)."""
+
+    def __init__(self, gui, out_dir: Path) -> None:
+        self.dl_json = gui.add_button("Download plan (JSON)", disabled=True, icon=None)
+        self.dl_csv = gui.add_button("Download trajectory (CSV)", disabled=True)
+        self.dl_png = gui.add_button("Download picture (PNG)", hint="this view, with legend, scale bar and caption")
+        self.dl_plans = gui.add_button("Download Plans table (CSV)", disabled=True)
+        self.dl_bundle = gui.add_button("Download kept plans (JSON)", disabled=True)
+        self.download_msg = gui.add_markdown("")
+        with gui.add_folder("On the server", expand_by_default=False):
+            gui.add_markdown(f"Output folder: `{out_dir.resolve()}` (files are never overwritten)")
+            self.shot_btn = gui.add_button("Screenshot (PNG)")
+            self.json_btn = gui.add_button("Plan JSON", disabled=True)
+            self.csv_btn = gui.add_button("Trajectory CSV", disabled=True)
+            self.export_msg = gui.add_markdown("")
+
+    def enable_plan(self, enabled: bool) -> None:
+        for b in (self.dl_json, self.dl_csv, self.json_btn, self.csv_btn):
+            b.disabled = not enabled
 
 
 class App:
     """The viser scene and panel for one `PlannerSession`; every browser tab sees the same state."""
 
     def __init__(self, server, session) -> None:
-        from rmp import scene
+        from rmp.compare import KeptPlans
 
-        self.server, self.session, self.scene = server, session, scene
-        self.m, self.fmap = session.m, session.fmap
+        self.server, self.session = server, session
+        self.fmap = session.fmap
+        self.book = KeptPlans()
         self._textures: dict[tuple[int, str], object] = {}
         self._syncing = False
         self._last_push = 0.0
         self._focus = "start"
         self._animating = threading.Event()
-        server.scene.set_up_direction("+z")
-        server.initial_camera.position = (0.0, -0.22, 0.58)
-        server.initial_camera.look_at = (0.0, 0.02, 0.0)
-        server.gui.configure_theme(control_width="large", show_share_button=False)
-        self._build_scene()
-        self._build_panel()
+        self._mc_lock = threading.Lock()
+        self._mc_running = False
+        self._comparing = False
+        g = server.gui
+        g.configure_theme(control_width="large", show_share_button=False)
+        g.main_panel.dock_right()  # the canvas is what is left of the window: nothing drawn under the panel
+        g.main_panel.set_width(PANEL_WIDTH)
+        self.view = SceneView(server, session, self._handle_moved)
+        g.add_markdown("**rmp**: reliable motion planning for the 3RRR (Mech. Mach. Theory 2019). Drag the "
+                       "**start** and **goal** squares, pick a strategy (Task), press **Plan**.")
+        self.run = RunPanel(g)
+        tabs = g.add_tab_group()
+        with tabs.add_tab("Plan"):
+            self.run.build_tab(g)
+        with tabs.add_tab("Task"):
+            self.task_tab = TaskPanel(g, session)
+        with tabs.add_tab("Compare"):
+            self.compare = ComparePanel(g)
+        with tabs.add_tab("Map"):
+            self.map_tab = MapPanel(g)
+        with tabs.add_tab("Files"):
+            self.files = FilesPanel(g, session.out_dir)
+        self._wire()
         self.refresh_map()
         self.refresh_task()
+        self.refresh_kept()
 
-    # -- scene --------------------------------------------------------------------------------
-    def _build_scene(self) -> None:
-        s, sc, t = self.server.scene, self.scene, self.session.task
-        base = sc.base_triangle(self.m)
-        self.base = s.add_line_segments("/robot/base", self._z(base, Z_ROBOT), (90, 90, 90), thickness=0.002)
-        mech = sc.mechanism(self.m, (*t.start, t.alpha))
-        seg = self._z(mech.link_segments(), Z_ROBOT)
-        # one node per colour: uniform colours render as given, per-vertex line colours come out lighter
-        self.links = [s.add_line_segments(f"/robot/{name}", seg[3 * i:3 * i + 3], color, thickness=0.005)
-                      for i, (name, color) in enumerate((("proximal", BLUE), ("distal", GREY), ("platform", ORANGE)))]
-        self.joints = s.add_point_cloud("/robot/joints", self._joints(mech), self._joint_colors(), point_size=0.011,
-                                        point_shape="circle", point_shading="flat")
-        self.map_flat = s.add_image("/map/flat", np.zeros((2, 2, 4), np.uint8), 0.1, 0.1, position=(0, 0, Z_MAP),
-                                    cast_shadow=False, receive_shadow=False)
-        self.map_height, self._height_key = None, None
-        # the path: a white line on a black underlay; stretches with P_bar_F > EPS in magenta on top
-        self.path_under = s.add_line_segments("/plan/under", np.zeros((1, 2, 3)), BLACK, thickness=0.007,
-                                              visible=False)
-        self.path = s.add_line_segments("/plan/path", np.zeros((1, 2, 3)), WHITE, thickness=0.004, visible=False)
-        self.risk = s.add_line_segments("/plan/risk", np.zeros((1, 2, 3)), MAGENTA, thickness=0.008, visible=False)
-        self.worst = s.add_icosphere("/plan/worst", radius=0.005, color=MAGENTA, visible=False)
-        self.worst_label = s.add_label("/plan/worst/label", "", position=(0.008, -0.008, 0.0), anchor="top-left")
-        self._stale = False
-        self.waypoints = s.add_point_cloud("/plan/waypoints", np.zeros((1, 3)), GREEN, point_size=0.013,
-                                           point_shape="circle", point_shading="flat", visible=False)
-        self.handles = {}
-        self.dots = {}
-        self.labels = {}
-        for name, xy in (("start", t.start), ("goal", t.goal)):
-            h = s.add_transform_controls(f"/{name}", scale=0.07, active_axes=(True, True, False),
-                                         disable_rotations=True, disable_sliders=True, depth_test=False,
-                                         position=(*xy, Z_HANDLE))
-            self.dots[name] = s.add_icosphere(f"/{name}/dot", radius=0.007, color=GREEN, position=(0, 0, 0))
-            self.labels[name] = s.add_label(f"/{name}/label", name, position=(0.012, 0.012, 0.0),
-                                            anchor="bottom-left")
-            h.on_update(self._handle_moved(name))
-            self.handles[name] = h
+    def _wire(self) -> None:
+        tt, r, c, mt, f = self.task_tab, self.run, self.compare, self.map_tab, self.files
+        for w in tt.inputs:
+            w.on_update(lambda _e: self._task_changed())
+        tt.start_in.on_update(lambda _e: self._typed("start"))
+        tt.goal_in.on_update(lambda _e: self._typed("goal"))
+        tt.load_btn.on_upload(lambda e: self.load_task(e.target.value.name, e.target.value.content))
+        tt.save_btn.on_click(lambda e: self.download(e.client, "task"))
+        for w in (mt.field, mt.map_visible, mt.opacity):
+            w.on_update(lambda _e: self.refresh_map())
+        mt.top_view_btn.on_click(lambda _e: self.view.reset_camera(self.server.get_clients().values()))
+        r.plan_btn.on_click(lambda _e: self.plan())
+        r.stop_btn.on_click(lambda _e: self.stop())
+        r.verify_btn.on_click(lambda _e: self.verify())
+        r.animate_btn.on_click(lambda _e: threading.Thread(target=self.animate, daemon=True).start())
+        c.keep_btn.on_click(lambda _e: self.keep())
+        c.compare_btn.on_click(lambda _e: self.compare_strategies())
+        c.clear_btn.on_click(lambda _e: [self.kept_action(p.number, "Remove") for p in list(self.book.plans)])
+        for btn, kind in ((f.dl_json, "plan"), (f.dl_csv, "trajectory"), (f.dl_png, "picture"),
+                          (f.dl_plans, "plans"), (f.dl_bundle, "kept")):
+            btn.on_click(lambda e, k=kind: self.download(e.client, k))
+        f.shot_btn.on_click(lambda e: self.screenshot(e.client))
+        f.json_btn.on_click(lambda _e: self._export(self.session.export_json))
+        f.csv_btn.on_click(lambda _e: self._export(self.session.export_trajectory))
 
-    @staticmethod
-    def _z(seg_xy: np.ndarray, z: float) -> np.ndarray:
-        return np.concatenate([seg_xy, np.full(seg_xy.shape[:-1] + (1,), z)], axis=-1)
-
-    @staticmethod
-    def _joint_colors() -> np.ndarray:
-        return np.array([(20, 20, 20)] * 3 + [BLUE] * 3 + [ORANGE] * 3, np.uint8)
-
-    def _joints(self, mech) -> np.ndarray:
-        return self._z(mech.joints(), Z_ROBOT + 0.001)
-
-    def draw_mechanism(self, pose) -> None:
-        mech = self.scene.mechanism(self.m, pose)
-        seg = self._z(mech.link_segments(), Z_ROBOT)
-        with self.server.atomic():
-            for i, node in enumerate(self.links):
-                node.points = seg[3 * i:3 * i + 3]
-            self.joints.points = self._joints(mech)
-
+    # -- map ------------------------------------------------------------------------------------
     def _texture(self, k: int, field: str):
-        key = (k, field)
-        if key not in self._textures:
-            self._textures[key] = self.scene.map_texture(self.fmap, k, field)
-        return self._textures[key]
+        if (k, field) not in self._textures:
+            self._textures[(k, field)] = self.view.sc.map_texture(self.fmap, k, field)
+        return self._textures[(k, field)]
 
     def refresh_map(self) -> None:
-        """Show the selected field at the task's alpha (exact colours: an unlit texture), or the height field."""
+        """Show the selected field at the task's alpha (exact colours: an unlit texture) and its legend."""
+        mt = self.map_tab
         k = self.fmap.alpha_index(self.session.task.alpha)
-        field = self.field.value
+        field = mt.field.value
         _, vmin, vmax = self.fmap.display_field(k, field)
-        show = self.map_visible.value
-        with self.server.atomic():
-            if self.height.value:
-                if self._height_key != (k, field):  # a new mesh only when alpha or the field changed
-                    if self.map_height is not None:
-                        self.map_height.remove()
-                    mesh = self.scene.map_mesh(self.fmap, k, field, height=HEIGHT)
-                    self.map_height = self.server.scene.add_mesh_trimesh(
-                        "/map/height", mesh, position=(0, 0, Z_MAP), cast_shadow=False, receive_shadow=False)
-                    self._height_key = (k, field)
-                self.map_height.visible = show
-                self.map_flat.visible = False
-            else:
-                if self.map_height is not None:
-                    self.map_height.remove()
-                    self.map_height, self._height_key = None, None
-                img = self._texture(k, field)
-                self.map_flat.image = img.with_opacity(self.opacity.value)[::-1]  # viser: row 0 at -y
-                self.map_flat.render_width, self.map_flat.render_height = img.size_m
-                self.map_flat.position = (*img.center, Z_MAP)
-                self.map_flat.visible = show
-            # above the height field, the mechanism, path and handles stay visible
-            lift = HEIGHT + 0.005 if self.height.value else 0.0
-            for node in (self.base, *self.links, self.joints, self.path_under, self.path, self.risk, self.waypoints):
-                node.position = (0.0, 0.0, lift)
-            for h in self.handles.values():
-                h.position = (*h.position[:2], Z_HANDLE + lift)
-        self.opacity.disabled = self.height.value  # opacity applies to the flat map
-        self.legend.image = self.scene.colorbar_image(field, vmin, round(vmax, 4))
-        self.legend_note.content = (
-            f"*{self.scene.FIELDS[field]} at alpha = {np.degrees(self.fmap.alphas[k]):.0f} deg; holes and the "
-            "outside are not drawn.* " + ("*The height field is shaded: its colours only approximate the legend; "
-                                           "the flat map shows them exactly.*" if self.height.value else ""))
-
-    # -- panel ----------------------------------------------------------------------------------
-    def _build_panel(self) -> None:
-        import viser.uplot as uplot
-
-        g, t, s = self.server.gui, self.session.task, self.session.task.settings
-        g.add_markdown("**rmp** — reliable motion planning for the 3RRR (Mech. Mach. Theory 2019). Drag the "
-                       "**start** and **goal** handles, pick a strategy, press **Plan**.")
-        with g.add_folder("Task"):
-            self.planner = g.add_dropdown("Planner", ("graph", "ga"), initial_value=t.planner,
-                                          hint="graph: the shortest reliable motion (optimal up to a 2.5 mm lattice); "
-                                               "ga: the paper's genetic planner")
-            self.strategy = g.add_dropdown("Strategy", ("reliable", "unreliable"), initial_value=t.strategy)
-            alphas = [int(round(np.degrees(a))) for a in self.fmap.alphas]
-            self.alpha = g.add_slider("alpha [deg]", min(alphas), max(alphas), 15, int(round(np.degrees(t.alpha))),
-                                      marks=tuple(alphas), hint="constant platform orientation (the map's values)")
-            self.start_in = g.add_vector2("Start x, y [m]", t.start, step=0.001)
-            self.goal_in = g.add_vector2("Goal x, y [m]", t.goal, step=0.001)
-            self.seed = g.add_number("Seed", t.seed, min=0, step=1)
-            self.check = g.add_dropdown("Check along", ("path", "waypoints"), initial_value=s.check,
-                                        hint="path: the whole motion (default); waypoints: the paper's method")
-            self.eps = g.add_number("Max P_F along the path", t.max_p_f, min=1e-9, max=1.0, step=0.0001,
-                                    hint="chance constraint EPS of the reliable strategy")
-            self.thresholds = g.add_markdown("")
-        with g.add_folder("Map"):
-            self.field = g.add_dropdown("Show", ("failure", "conditioning"), initial_value="failure")
-            self.map_visible = g.add_checkbox("Visible", True)
-            self.height = g.add_checkbox("Height field (3D, shaded)", False)
-            self.opacity = g.add_slider("Opacity", 0.1, 1.0, 0.05, 1.0)
-            self.legend = g.add_image(np.zeros((2, 2, 3), np.uint8), label="Legend")
-            self.legend_note = g.add_markdown("")
-        with g.add_folder("Plan"):
-            self.plan_btn = g.add_button("Plan", color="green", icon=None)
-            self.stop_btn = g.add_button("Stop", color="red", disabled=True)
-            self.status = g.add_markdown("")
-            self.progress = g.add_progress_bar(0.0)
-            self.plot = g.add_uplot(data=(np.zeros(1), np.zeros(1)),
-                                    series=(uplot.Series(label="generation"),
-                                            uplot.Series(label="best cost", stroke="red", width=2)),
-                                    scales={"x": uplot.Scale(time=False, auto=True), "y": uplot.Scale(auto=True)},
-                                    title="GA convergence (best cost per generation)", aspect=1.6)
-        with g.add_folder("Result"):
-            self.table = g.add_markdown("No plan yet.")
-            self.verify_btn = g.add_button("Monte Carlo: waypoints and whole path", disabled=True)
-            self.animate_btn = g.add_button("Animate", disabled=True)
-        with g.add_folder("Export"):
-            g.add_markdown(f"Output folder: `{self.session.out_dir.resolve()}` (files are never overwritten)")
-            self.shot_btn = g.add_button("Screenshot (PNG)")
-            self.json_btn = g.add_button("Plan JSON", disabled=True)
-            self.csv_btn = g.add_button("Trajectory CSV", disabled=True)
-            self.export_msg = g.add_markdown("")
-
-        with g.add_folder("GA settings (paper defaults)", expand_by_default=False):
-            self.population = g.add_number("Population p_ga", s.population, min=4, step=1)
-            self.n_wp = g.add_number("Waypoints n_wp", s.waypoints, min=2, step=1)
-            self.g_max = g.add_number("Max generations g_max", s.max_generations, min=1, step=1000)
-            self.p_mut = g.add_number("Mutation probability", s.p_mutation, min=0.0, max=1.0, step=0.01)
-            self.var_xy = g.add_number("Mutation variance x, y [m^2]", s.var_x, min=1e-6, step=0.01)
-            self.stall = g.add_number("Stall fraction of g_max", s.stall_fraction, min=0.01, max=1.0, step=0.05)
-        for w in (self.planner, self.strategy, self.alpha, self.seed, self.check, self.eps, self.population, self.n_wp, self.g_max,
-                  self.p_mut, self.var_xy, self.stall):
-            w.on_update(lambda _e: self._task_changed())
-        self.start_in.on_update(lambda _e: self._typed("start"))
-        self.goal_in.on_update(lambda _e: self._typed("goal"))
-        for w in (self.field, self.map_visible, self.height, self.opacity):
-            w.on_update(lambda _e: self.refresh_map())
-        self.plan_btn.on_click(lambda _e: self.plan())
-        self.stop_btn.on_click(lambda _e: self.stop())
-        self.verify_btn.on_click(lambda _e: self.verify())
-        self.animate_btn.on_click(lambda _e: threading.Thread(target=self.animate, daemon=True).start())
-        self.shot_btn.on_click(lambda e: self.screenshot(e.client))
-        self.json_btn.on_click(lambda _e: self._export(self.session.export_json))
-        self.csv_btn.on_click(lambda _e: self._export(self.session.export_trajectory))
+        self.view.show_map(self._texture(k, field), mt.opacity.value, mt.map_visible.value)
+        mt.legend.image = self.view.sc.colorbar_image(field, vmin, round(vmax, 4))
+        mt.legend_note.content = (f"*{self.view.sc.FIELDS[field]} at alpha = {np.degrees(self.fmap.alphas[k]):.0f} "
+                                  "deg; holes and the outside are not drawn.*")
 
     # -- task editing ---------------------------------------------------------------------------
     def _task_changed(self) -> None:
+        if self._syncing:
+            return
         if self.session.running:
-            self.status.content = "Planning: settings apply to the next plan."
-        alpha_changed = abs(np.radians(self.alpha.value) - self.session.task.alpha) > 1e-12
+            self.run.status.content = "Planning: settings apply to the next plan."
+        values = self.task_tab.values()
+        alpha_changed = abs(values["alpha"] - self.session.task.alpha) > 1e-12
         try:
-            self.session.update(planner=self.planner.value, strategy=self.strategy.value,
-                                alpha=float(np.radians(self.alpha.value)),
-                                seed=int(self.seed.value), max_p_f=float(self.eps.value),
-                                settings=dict(population=int(self.population.value), waypoints=int(self.n_wp.value),
-                                              max_generations=int(self.g_max.value),
-                                              p_mutation=float(self.p_mut.value), var_x=float(self.var_xy.value),
-                                              var_y=float(self.var_xy.value), stall_fraction=float(self.stall.value),
-                                              check=self.check.value))
+            self.session.update(**values)
         except RmpError as exc:
-            self.plan_btn.disabled = True
-            self.status.content = f"**Plan is disabled:** {exc}"
+            self.run.plan_btn.disabled = True
+            self.run.status.content = f"**Plan is disabled:** {exc}"
             return
         if alpha_changed:
             self.refresh_map()
-            self.draw_mechanism(self._focus_pose())
+            self.view.draw_mechanism(self._focus_pose())
         self.refresh_task()
 
-    def _handle_moved(self, name: str):
-        def moved(_event) -> None:
-            x, y = (float(v) for v in self.handles[name].position[:2])
-            self._focus = name
-            self.session.update(**{name: (x, y)})
-            self.draw_mechanism((x, y, self.session.task.alpha))
-            self._syncing = True
-            try:
-                (self.start_in if name == "start" else self.goal_in).value = (round(x, 4), round(y, 4))
-            finally:
-                self._syncing = False
-            self.refresh_task()
+    def _set_typed(self, name: str, xy) -> None:
+        self._syncing = True
+        try:
+            (self.task_tab.start_in if name == "start" else self.task_tab.goal_in).value = tuple(round(v, 4) for v in xy)
+        finally:
+            self._syncing = False
 
-        return moved
+    def _handle_moved(self, name: str) -> None:
+        x, y = (float(v) for v in self.view.handles[name].position[:2])
+        self._focus = name
+        self.session.update(**{name: (x, y)})
+        self.view.draw_mechanism((x, y, self.session.task.alpha))
+        self._set_typed(name, (x, y))
+        self.refresh_task()
 
     def _typed(self, name: str) -> None:
         if self._syncing:
             return
-        xy = tuple(float(v) for v in (self.start_in if name == "start" else self.goal_in).value)
+        xy = tuple(float(v) for v in (self.task_tab.start_in if name == "start" else self.task_tab.goal_in).value)
         self._focus = name
         self.session.update(**{name: xy})
-        self.handles[name].position = (*xy, self.handles[name].position[2])
-        self.draw_mechanism((*xy, self.session.task.alpha))
+        h = self.view.handles[name]
+        h.position = (*xy, h.position[2])
+        self.view.draw_mechanism((*xy, self.session.task.alpha))
         self.refresh_task()
 
     def _focus_pose(self) -> tuple[float, float, float]:
@@ -283,61 +496,111 @@ class App:
     def mark_stale(self) -> None:
         """Grey the drawn plan and its table once the task differs from the one it was planned for."""
         r = self.session.result
-        if r is None or self._stale or self.session.running:
+        if r is None or self.view.stale or self.session.running:
             return
         t = self.session.task
-        same = (np.allclose(r.waypoints[0], [*t.start, t.alpha]) and np.allclose(r.waypoints[-1], [*t.goal, t.alpha])
-                and r.strategy == t.strategy)
-        if same:
+        if (np.allclose(r.waypoints[0], [*t.start, t.alpha]) and np.allclose(r.waypoints[-1], [*t.goal, t.alpha])
+                and r.strategy == t.strategy):
             return
-        self._stale = True
-        with self.server.atomic():
-            self.path.color = STALE
-            self.risk.visible = False
-            self.worst.visible = False
-            self.worst_label.visible = False
-        self.table.content = ("*Stale: the task changed after this plan; press Plan for the current task.*\n\n"
-                              + self.table.content)
+        self.view.mark_stale()
+        self.run.table.content = ("<p style='margin:0.3em 0.6em'><i>Stale: the task changed after this plan; press "
+                                  "Plan for the current task.</i></p>\n" + self.run.table.content)
 
     def refresh_task(self) -> None:
         """Endpoint colours, thresholds text, and whether Plan is enabled (and why not)."""
         self.mark_stale()
         s = self.session
         _, label = s.threshold()
-        self.thresholds.content = (f"CICN = {s.fmap.cicn:g}; Reliable CICN = {s.reliable_cicn():.4f} (from the map, "
-                                   f"alpha = {np.degrees(s.task.alpha):.0f} deg). Threshold in use: {label}.")
+        self.task_tab.thresholds.content = (f"CICN = {s.fmap.cicn:g}; Reliable CICN = {s.reliable_cicn():.4f} (from "
+                                            f"the map, alpha = {np.degrees(s.task.alpha):.0f} deg). Threshold in "
+                                            f"use: {label}.")
         for name in ("start", "goal"):
             why = s.endpoint_problem(name)
             warn = None if why else s.endpoint_warning(name)
-            self.dots[name].color = RED if why else ORANGE if warn else GREEN
-            self.labels[name].text = f"{name}: {why}" if why else f"{name} (accepted): {warn}" if warn else name
-            x = (s.task.start if name == "start" else s.task.goal)[0]
-            right = x > 0.0  # labels grow away from the panel on the right, so they stay inside the canvas
-            self.labels[name].anchor = "bottom-right" if right else "bottom-left"
-            self.labels[name].position = (-0.012 if right else 0.012, 0.012, 0.0)
+            self.view.set_endpoint(name, RED if why else ORANGE if warn else GREEN,
+                                   f"{name}: {why}" if why else f"{name} (accepted): {warn}" if warn else name)
+        if self.book.plans:
+            self.refresh_kept()
         if s.running:
             return
         problem = s.problem()
-        self.plan_btn.disabled = problem is not None
-        self.status.content = f"**Plan is disabled:** {problem}" if problem else "Ready."
+        self.run.plan_btn.disabled = problem is not None
+        self.compare.compare_btn.disabled = problem is not None
+        self.run.status.content = f"**Plan is disabled:** {problem}" if problem else "Ready."
+
+    def load_task(self, name: str, content: bytes) -> bool:
+        """Load an uploaded task file or plan JSON; a bad file says why in one line, the task stays as it was."""
+        from rmp.taskfile import read_task_file
+
+        msg = self.task_tab.load_msg
+        try:
+            loaded = read_task_file(content, name or "the file")
+            result = self.session.load(loaded)
+        except Exception as exc:  # noqa: BLE001 - an upload never raises into the GUI
+            msg.content = f"**Not loaded:** {error_line(exc)}"
+            return False
+        self._syncing = True
+        try:
+            self.task_tab.show(self.session.task)
+            for n in ("start", "goal"):
+                h = self.view.handles[n]
+                h.position = (*getattr(self.session.task, n), h.position[2])
+        finally:
+            self._syncing = False
+        self._focus = "start"
+        self.refresh_map()
+        self.view.draw_mechanism(self._focus_pose())
+        self.refresh_task()  # a task file: the current plan (if any) is now stale
+        if result is not None:
+            self._show_result(result)
+            self.run.status.content = "Loaded plan (metrics recomputed here): " + self._verdict(result)
+        msg.content = f"Loaded `{name}`: {loaded.describe()}."
+        return True
 
     # -- planning -------------------------------------------------------------------------------
     def plan(self) -> bool:
         """Start a plan in the background (no second one while one runs)."""
         if self.session.running:
-            self.status.content = "A plan is already running; press Stop first."
+            self.run.status.content = "A plan is already running; press Stop first."
             return False
         self._last_push = 0.0
         if not self.session.start_plan(on_progress=self._on_progress, on_done=self._on_done):
-            self.status.content = f"**Plan is disabled:** {self.session.problem() or 'a plan is running'}"
+            self.run.status.content = f"**Plan is disabled:** {self.session.problem() or 'a plan is running'}"
             return False
-        self.plan_btn.disabled = True
-        self.stop_btn.disabled = False
-        for b in (self.verify_btn, self.animate_btn, self.json_btn, self.csv_btn):
-            b.disabled = True
-        self.table.content = "Planning..."
-        self.status.content = "Planning..."
+        self._planning_started("Planning...")
         return True
+
+    def _planning_started(self, text: str) -> None:
+        self.run.set_busy(True)
+        self.compare.keep_btn.disabled = self.compare.compare_btn.disabled = True
+        self.files.enable_plan(False)
+        self.run.table.content = f"<p style='margin:0.3em 0.6em'>{text}</p>"
+        self.run.status.content = text
+
+    def compare_strategies(self) -> bool:
+        """Plan the current task with each strategy and planner (rmp.compare.VARIANTS) and keep every result."""
+        from rmp.compare import compare_tasks
+
+        if self.session.running:
+            self.run.status.content = "A plan is already running; press Stop first."
+            return False
+        self._last_push = 0.0
+        tasks = compare_tasks(self.session.task)
+        self._comparing = True
+        if not self.session.start_batch(tasks, on_progress=self._on_progress, on_result=self._on_compare_result,
+                                        on_done=self._on_done):
+            self._comparing = False
+            self.run.status.content = f"**Compare is disabled:** {self.session.problem() or 'a plan is running'}"
+            return False
+        self.compare.msg.content = f"Comparing: {len(tasks)} plans (strategy x planner) of this task..."
+        self._planning_started("Comparing strategies...")
+        return True
+
+    def _on_compare_result(self, task, result, error) -> None:
+        if result is None:
+            self.compare.msg.content += f"\n\n{task.strategy} {task.planner}: **failed**: {error}"
+            return
+        self._keep(result, task)
 
     def stop(self) -> None:
         self.session.stop(timeout=1.0)
@@ -351,114 +614,94 @@ class App:
     def push(self) -> None:
         """Send the planner's live state (convergence, progress, best path so far) to every tab."""
         snap = self.session.snapshot()
+        r = self.run
+        which = f" {snap.batch[0]} of {snap.batch[1]}" if snap.batch[1] > 1 else ""
         with self.server.atomic():
             if len(snap.generations):
-                self.plot.data = (snap.generations, snap.best_cost)
+                r.plot.data = (snap.generations, snap.best_cost)
             p = snap.progress
-            if p is not None and self.session.task.planner == "graph":
-                self.progress.value = min(100.0, 25.0 * p.generation)
+            if p is None:
+                return
+            if snap.planner == "graph":
+                r.progress.value = min(100.0, 25.0 * p.generation)
                 if snap.running:
-                    self.status.content = (f"Planning (graph): stage {p.generation} of 4, length so far "
-                                           f"{-p.best_cost:.4f} m")
-                self.draw_path(p.best_waypoints)
-            elif p is not None:
-                self.progress.value = 100.0 * p.generation / max(snap.max_generations, 1)
+                    r.status.content = (f"Planning{which} (graph): stage {p.generation} of 4, length so far "
+                                        f"{-p.best_cost:.4f} m")
+            else:
+                r.progress.value = 100.0 * p.generation / max(snap.max_generations, 1)
                 if snap.running:
-                    self.status.content = (f"Planning: generation {p.generation:,} / {snap.max_generations:,}, "
-                                           f"best cost {p.best_cost:.4g}, mean ICN {p.mean_icn:.4f}, "
-                                           f"mean P_F {100 * p.mean_p_f:.3f} %")
-                self.draw_path(p.best_waypoints)
+                    r.status.content = (f"Planning{which} (ga): generation {p.generation:,} / "
+                                        f"{snap.max_generations:,}, best cost {p.best_cost:.4g}, mean ICN "
+                                        f"{p.mean_icn:.4f}, mean P_F {100 * p.mean_p_f:.3f} %")
+            self.view.draw_plan(p.best_waypoints)
 
-    def _on_done(self, result, error) -> None:
-        self.push()
-        self.stop_btn.disabled = True
-        if error or result is None:
-            self.status.content = f"**Planning failed:** {error}"
-            self.refresh_task()
-            return
-        self.draw_path(result.waypoints, result.path, result.max_p_f)
-        if result.planner == "ga":
-            self.plot.data = (result.history_generations.astype(float), result.history)  # every improvement
-        self.progress.value = 100.0  # finished (by max_generations, stall or Stop: the status says which)
+    @staticmethod
+    def _verdict(result) -> str:
         rep = result.path
         verdict = ("**reliable along the whole path**" if result.feasible else
                    "**not reliable along the path**: " + "; ".join(rep.violations()))
-        how = (f"graph planner, length {result.path_length:.4f} m (lattice bound {result.bound_length_m:.4f} m)"
+        how = (f"graph planner, length {result.path_length:.4f} m"
+               + (f" (lattice bound {result.bound_length_m:.4f} m)" if result.bound_length_m else "")
                if result.planner == "graph" else
                f"{result.generations:,} generations ({result.stopped_by.replace('_', ' ')}), "
                f"{result.settings.check} check, length {result.path_length:.4f} m")
-        self.status.content = (f"Done: {how}, {result.elapsed_s:.2f} s. Along the path: min ICN "
-                               f"{rep.min_icn:.4f}, max P_F {100 * rep.max_p_f:.3g} % ({result.estimator}); "
-                               f"{verdict}.")
-        self.show_table()
-        for b in (self.verify_btn, self.animate_btn, self.json_btn, self.csv_btn):
-            b.disabled = False
-        self.plan_btn.disabled = self.session.problem() is not None
+        return (f"{how}, {result.elapsed_s:.2f} s. Along the path: min ICN {rep.min_icn:.4f}, max P_F "
+                f"{100 * rep.max_p_f:.3g} % ({result.estimator}); {verdict}.")
 
-    def draw_path(self, wp: np.ndarray, report=None, eps: float = 0.001) -> None:
-        """The path (n, 3); with a `rmp.path.PathReport`, the stretches with P_bar_F > eps and the worst point."""
-        pts = wp[:, :2] if report is None else report.samples.poses[:, :2]
-        seg = self._z(np.stack([pts[:-1], pts[1:]], axis=1), Z_PATH)
-        with self.server.atomic():
-            self._stale = False
-            self.path.color = WHITE
-            self.path_under.points = seg - np.array([0, 0, 0.0005])
-            self.path.points = seg
-            self.path_under.visible = self.path.visible = True
-            self.waypoints.points = self._z(wp[1:-1, :2], Z_PATH + 0.001)
-            self.waypoints.colors = np.broadcast_to(np.array(GREEN, np.uint8), (len(wp) - 2, 3)).copy()
-            self.waypoints.visible = True
-            bad = None
-            if report is not None:
-                eps = min(eps, 1.0)
-                over = report.p_f > eps
-                bad = over[:-1] | over[1:]
-            if bad is not None and bad.any():
-                self.risk.points = seg[bad] + np.array([0, 0, 0.0005])
-                self.risk.visible = True
-            else:
-                self.risk.visible = False
-            if report is not None:
-                i = report.max_p_f_index if report.max_p_f > 0 else report.min_icn_index
-                self.worst.position = (*report.samples.poses[i, :2], Z_PATH + 0.002)
-                self.worst.color = MAGENTA if report.max_p_f > eps else GREEN
-                self.worst_label.text = (f"worst: P_F {100 * report.max_p_f:.3g} %, min ICN {report.min_icn:.3f}")
-                self.worst.visible = self.worst_label.visible = True
-            else:
-                self.worst.visible = self.worst_label.visible = False
+    def _on_done(self, result, error) -> None:
+        self.push()
+        comparing, self._comparing = self._comparing, False
+        self.run.stop_btn.disabled = True
+        if error or result is None:
+            self.run.status.content = f"**Planning failed:** {error}"
+            self.run.set_busy(False)
+            self.run.verify_btn.disabled = self.run.animate_btn.disabled = True
+            self.refresh_task()
+            return
+        if result.planner == "ga":
+            self.run.plot.data = (result.history_generations.astype(float), result.history)  # every improvement
+        self.run.progress.value = 100.0  # finished (by max_generations, stall or Stop: the status says which)
+        self._show_result(result)
+        done = "Done: " + self._verdict(result)
+        if comparing:
+            n = len([p for p in self.book.plans if p.task_key == self._task_key()])
+            done = (f"Done: compared strategies, {n} plans of this task kept (Compare tab). Shown in white: "
+                    + self._verdict(result))
+            self.compare.msg.content = "Compared: every result is kept below; P_F(path) fills in as it is measured."
+        self.run.status.content = done
+
+    def _task_key(self):
+        from rmp.compare import TaskKey
+
+        return TaskKey.of(self.session.task)
+
+    def _show_result(self, result) -> None:
+        """Draw the session's result, fill its tables and enable what needs a plan."""
+        self.view.draw_plan(result.waypoints, result.path, result.max_p_f, line=not self.book.contains(result))
+        self.show_table()
+        self.run.set_busy(False)
+        self.run.plan_btn.disabled = self.compare.compare_btn.disabled = self.session.problem() is not None
+        self.compare.keep_btn.disabled = self.book.contains(result)
+        self.files.enable_plan(True)
 
     def show_table(self) -> None:
-        rows = self.session.rows()
-        mc = rows and "p_f_mc" in rows[0]
-        head = "| k | x [m] | y [m] | ICN | P̄_F [%] |" + (" MC P_F [%] |" if mc else "")
-        lines = ["**Waypoints**", "", head, "|---" * (6 if mc else 5) + "|"]
-        for r in rows:
-            line = f"| {r['k']} | {r['x']:.4f} | {r['y']:.4f} | {r['icn']:.4f} | {100 * r['p_f']:.3f} |"
-            lines.append(line + (f" {100 * r['p_f_mc']:.3f} |" if mc else ""))
-        res = self.session.result
-        if res is not None and res.path is not None:
-            lines += ["", "**Segments (whole motion)**", "", "| seg | length [mm] | min ICN | max P̄_F [%] |",
-                      "|---|---|---|---|"]
-            for sg in res.path.segments:
-                lines.append(f"| {sg['k']}→{sg['k'] + 1} | {1000 * sg['length_m']:.1f} | {sg['min_icn']:.4f} | "
-                             f"{100 * sg['max_p_f']:.3g} |")
-            pr = self.session.path_report
-            mc_line = (f"P_F(path) by Monte Carlo (n_s = {pr.mc.n_samples:,}): **{100 * pr.mc.p_f_path:.3g} %** "
-                       f"(SE {100 * pr.mc.se:.2g} %)" if pr is not None else
-                       "P_F(path): press *Monte Carlo* below")
-            lines += ["", f"**Path:** {res.path.samples.length:.3f} m, min ICN {res.path.min_icn:.4f}, max P̄_F "
-                      f"{100 * res.path.max_p_f:.3g} %, {1000 * res.path.length_above:.1f} mm above 1 %. {mc_line}"]
-        self.table.content = "\n".join(lines)
+        from rmp.tables import result_tables
+
+        s = self.session
+        self.run.table.content = result_tables(s.rows(), s.result, s.path_report)
 
     def verify(self) -> None:
-        self.verify_btn.disabled = True
-        self.table.content += "\n\n*Monte Carlo running (n_s = 40,000 per waypoint and for the whole path)...*"
+        self.run.verify_btn.disabled = True
+        self.run.table.content += ("<p style='margin:0.3em 0.6em'><i>Monte Carlo running (n_s = 40,000 per waypoint "
+                                   "and for the whole path)...</i></p>")
         try:
             self.session.verify()
             self.session.verify_path()
         finally:
-            self.verify_btn.disabled = False
+            self.run.verify_btn.disabled = False
+        self.book.adopt_measurement(self.session.result, self.session.path_report)
         self.show_table()
+        self.refresh_kept()
 
     def animate(self, fps: float = 30.0) -> None:
         if self._animating.is_set():
@@ -466,41 +709,150 @@ class App:
         self._animating.set()
         try:
             for pose in self.session.animation_poses():
-                self.draw_mechanism(pose)
+                self.view.draw_mechanism(pose)
                 time.sleep(1.0 / fps)
         finally:
             self._animating.clear()
 
-    # -- exports --------------------------------------------------------------------------------
-    def _export(self, fn) -> None:
-        from rmp.cli import describe_failure
+    # -- kept plans -----------------------------------------------------------------------------
+    def keep(self) -> bool:
+        """Keep the current plan (its own colour and label, a row in the Plans table)."""
+        r = self.session.result
+        if r is None or self.session.running:
+            self.compare.msg.content = "Nothing to keep: plan first (or wait for the plan to finish)."
+            return False
+        self._keep(r, self.session.result_task)
+        self.book.adopt_measurement(r, self.session.path_report)
+        self.view.draw_plan(r.waypoints, r.path, r.max_p_f, line=False)  # the kept copy draws it in colour
+        self.compare.keep_btn.disabled = True
+        return True
 
+    def _keep(self, result, task) -> None:
+        new = not self.book.contains(result)
+        plan = self.book.keep(result, task)
+        if new:
+            self.view.draw_kept(plan)
+            self.compare.add_row(plan, self.kept_action)
+            self.compare.msg.content = f"Kept {plan.colour_name}: {plan.label} (T{plan.task_no})."
+        self.refresh_kept()
+        self._measure_kept()
+
+    def kept_action(self, number: int, action: str) -> None:
+        """A kept plan's button: Hide, Show or Remove."""
+        try:
+            plan = self.book.get(number)
+        except RmpError:
+            return
+        if action == "Remove":
+            self.book.remove(number)
+            self.view.remove_kept(number)
+            self.compare.remove_row(number)
+            r = self.session.result
+            if r is plan.result and not self.session.running:  # the current plan is drawn in white again
+                self.view.draw_plan(r.waypoints, r.path, r.max_p_f)
+                self.compare.keep_btn.disabled = False
+        else:
+            shown = action == "Show"
+            self.book.set_visible(number, shown)
+            self.view.show_kept(number, shown)
+            self.compare.set_shown(number, shown)
+        self.refresh_kept()
+
+    def refresh_kept(self) -> None:
+        self.compare.table.content = self.book.table_html(self.session.task)
+        has = bool(self.book.plans)
+        self.compare.clear_btn.disabled = not has
+        self.files.dl_plans.disabled = self.files.dl_bundle.disabled = not has
+
+    def _measure_kept(self) -> None:
+        """Monte Carlo P_F(path) of every kept plan that lacks it, on one background thread."""
+        with self._mc_lock:
+            if self._mc_running:
+                return
+            self._mc_running = True
+        s = self.session
+
+        def work() -> None:
+            while True:
+                self.book.measure_pending(s.m, s.estimator, s.fmap.cicn, on_each=lambda _p: self.refresh_kept())
+                with self._mc_lock:
+                    if not self.book.pending():
+                        self._mc_running = False
+                        return
+
+        threading.Thread(target=work, daemon=True, name="rmp-kept-mc").start()
+
+    # -- downloads and exports ------------------------------------------------------------------
+    def payload(self, kind: str, client=None) -> tuple[str, bytes]:
+        """(file name, content) of a download: plan, trajectory, task, plans (the table, CSV), kept (every kept
+        plan, JSON) or picture (this client's view, annotated)."""
+        import json
+
+        s = self.session
+        if kind == "plan":
+            return f"{s.stem()}.json", s.plan_json().encode()
+        if kind == "trajectory":
+            return f"{s.stem()}_trajectory.csv", s.trajectory_csv().encode()
+        if kind == "task":
+            return "task.json", s.task_json().encode()
+        if kind == "plans":
+            return "plans.csv", self.book.table_csv().encode()
+        if kind == "kept":
+            return "kept_plans.json", json.dumps(self.book.bundle(), indent=2).encode()
+        if kind == "picture":
+            from rmp.session import png_bytes
+
+            return f"picture_{time.strftime('%Y%m%d-%H%M%S')}.png", png_bytes(self.render_picture(client))
+        raise InvalidParameter(f"unknown download {kind!r}")
+
+    def download(self, client, kind: str) -> bool:
+        """Send a file to the browser that asked (its own downloads); every error is shown in the panel."""
+        msg = self.files.download_msg if kind != "task" else self.task_tab.load_msg
+        try:
+            name, content = self.payload(kind, client)
+            if client is None:
+                raise RmpError("no browser to send the file to")
+            client.send_file_download(name, content, save_immediately=True)
+        except Exception as exc:  # noqa: BLE001 - every download error is shown in the panel, none escapes
+            msg.content = f"**Download failed:** {error_line(exc)}"
+            return False
+        msg.content = f"Sent `{name}` ({len(content):,} bytes) to this browser's downloads."
+        return True
+
+    def _export(self, fn) -> None:
         self._last_export = None
         try:
             self._last_export = fn()
-            self.export_msg.content = f"Wrote `{self._last_export}`"
+            self.files.export_msg.content = f"Wrote `{self._last_export}`"
         except Exception as exc:  # noqa: BLE001 - every export error is shown in the panel, none escapes
-            self.export_msg.content = f"**Export failed:** {describe_failure(exc)[0]}"
+            self.files.export_msg.content = f"**Export failed:** {error_line(exc)}"
+
+    def caption(self) -> list[str]:
+        return self.session.caption() + self.book.caption_lines()
 
     def picture(self, render: np.ndarray, m_per_px: float | None) -> np.ndarray:
-        """The render with the legend, a scale bar (top-down views) and the caption."""
+        """The render with the legend, a scale bar (top-down views) and the caption (with the kept plans)."""
         from rmp.annotate import annotate
 
-        k = self.fmap.alpha_index(self.session.task.alpha)
-        _, vmin, vmax = self.fmap.display_field(k, self.field.value)
-        return annotate(over_white(render), field=self.field.value, vmin=vmin, vmax=vmax,
-                        caption=self.session.caption(), m_per_px=m_per_px)
+        field = self.map_tab.field.value
+        _, vmin, vmax = self.fmap.display_field(self.fmap.alpha_index(self.session.task.alpha), field)
+        return annotate(over_white(render), field=field, vmin=vmin, vmax=vmax, caption=self.caption(),
+                        m_per_px=m_per_px)
 
-    def screenshot(self, client, width: int = 1200, height: int = 800) -> Path | None:
+    def render_picture(self, client, width: int | None = None, height: int | None = None) -> np.ndarray:
+        """What `client` shows (its camera; its canvas size unless given), annotated."""
         from rmp.annotate import top_view_scale
 
-        def shot() -> Path:
-            img = client.get_render(height=height, width=width, transport_format="png")
-            cam = client.camera
-            scale = top_view_scale(cam.position, cam.look_at, cam.fov, height)
-            return self.session.export_png(self.picture(img, scale))
+        if client is None:
+            raise RmpError("a picture needs a connected browser (it renders the scene)")
+        cam = client.camera
+        width = width or int(min(max(cam.image_width, 200), 2400))
+        height = height or int(min(max(cam.image_height, 200), 2400))
+        img = client.get_render(height=height, width=width, transport_format="png")
+        return self.picture(img, top_view_scale(cam.position, cam.look_at, cam.fov, height))
 
-        self._export(shot)
+    def screenshot(self, client, width: int = 1200, height: int = 800) -> Path | None:
+        self._export(lambda: self.session.export_png(self.render_picture(client, width, height)))
         return getattr(self, "_last_export", None)
 
 
@@ -580,7 +932,7 @@ def run_headless(args: argparse.Namespace) -> int:
     server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
     try:
         app = App(server, session)
-        app.field.value = args.map
+        app.map_tab.field.value = args.map
         ga = args.planner == "ga"
         bar = tqdm(total=args.generations if ga else 4, desc=f"{args.strategy} {args.planner}",
                    unit="gen" if ga else "stage", file=sys.stderr, mininterval=0.3)
@@ -595,7 +947,7 @@ def run_headless(args: argparse.Namespace) -> int:
         bar.close()
         if result is None:
             raise InvalidTask(session.snapshot().error or "planning failed")
-        app.draw_mechanism(result.waypoints[0])
+        app.view.draw_mechanism(result.waypoints[0])
         if args.verify:
             session.verify()
             session.verify_path()
@@ -603,9 +955,7 @@ def run_headless(args: argparse.Namespace) -> int:
             print(f"app.py: warning: {w}", file=sys.stderr)
         with outs:
             if args.json:
-                import json
-
-                outs.temp("--json").write_text(json.dumps(session.plan_dict(), indent=2))
+                outs.temp("--json").write_text(session.plan_json())
             if args.screenshot:
                 from rmp.annotate import top_view_scale
 
@@ -682,7 +1032,7 @@ def serve(args: argparse.Namespace) -> int:
               file=sys.stderr, flush=True)
     app = App(server, session)
     if out_problem:
-        app.export_msg.content = f"**Exports will fail:** {out_problem}"
+        app.files.export_msg.content = f"**Exports will fail:** {out_problem}"
     if server.get_port() != args.port:
         print(f"rmp app: port {args.port} is busy; using {server.get_port()}", flush=True)
     print(f"rmp app: open http://{args.host}:{server.get_port()}/ in a browser (Ctrl+C to quit)", flush=True)
@@ -700,7 +1050,7 @@ def build_parser() -> OneLineParser:
     p.add_argument("--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1)")
     p.add_argument("--port", type=integer, default=8080, help="port (default 8080)")
     p.add_argument("--estimator", default="first-order", help="first-order (default) or ann")
-    p.add_argument("--out", default="out", help="folder for exports (default out/)")
+    p.add_argument("--out", default="out", help="folder for server-side exports (default out/)")
     h = p.add_argument_group("headless scripted mode")
     h.add_argument("--headless", action="store_true", help="plan without a GUI and write the outputs below")
     add_task_args(h, required=False)  # the same task arguments as `rmp plan`

@@ -62,11 +62,18 @@ def main() -> None:
         ref = naive_p_f(poses[: args.baseline_poses], args.samples, 0)
     # same samples, same answer (the engine counts ICN_e <= CICN incl. zeros, as P_WS + P_ICN)
     agree = np.array_equal(est.p_f_count[: args.baseline_poses], ref)
+    from rmp.reliability import Uncertainty
+
+    joints = Uncertainty(sigma_base_joint=0.0003, sigma_platform_joint=0.0003)
+    monte_carlo(PAPER, poses[:2], n_samples=1000, uncertainty=joints)  # JIT warm-up of the joint-error kernel
+    with timer(t, "joints"):
+        monte_carlo(PAPER, poses, n_samples=args.samples, uncertainty=joints, backend="numba")
     engine_ms = 1e3 * t["engine"] / len(poses)
     naive_ms = 1e3 * t["naive"] / args.baseline_poses
     result = {"backend": resolve_backend(args.backend), "n_samples": args.samples, "poses": len(poses),
               "engine_ms_per_pose": round(engine_ms, 3), "naive_ms_per_pose": round(naive_ms, 2),
-              "speedup": round(naive_ms / engine_ms, 1), "paper_s_per_pose": 8.7, "same_counts": bool(agree)}
+              "speedup": round(naive_ms / engine_ms, 1), "paper_s_per_pose": 8.7, "same_counts": bool(agree),
+              "with_joint_errors_ms_per_pose": round(1e3 * t["joints"] / len(poses), 3)}
     print(json.dumps(result, indent=2))
 
 

@@ -268,6 +268,17 @@ class MetricGrid:
     section: float
     labels: tuple[tuple[str, tuple[float, float], str], ...]
 
+    def lines(self, step: float) -> np.ndarray:
+        """(N, 2, 2) grid lines every `step` [m] (drawn as opaque lines under the map: viser's own grid is
+        transparent and sorts above the map's texture)."""
+        (cx, cy), (w, h) = self.center, self.size
+        x0, x1, y0, y1 = cx - w / 2, cx + w / 2, cy - h / 2, cy + h / 2
+        xs = x0 + step * np.arange(round(w / step) + 1)
+        ys = y0 + step * np.arange(round(h / step) + 1)
+        vertical = [[(x, y0), (x, y1)] for x in xs]
+        horizontal = [[(x0, y), (x1, y)] for y in ys]
+        return np.array(vertical + horizontal, float)
+
 
 def metric_grid(points_xy: np.ndarray, *, cell: float = 0.01, section: float = 0.05, label_every: float = 0.1,
                 margin: float = 0.02) -> MetricGrid:

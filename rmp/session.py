@@ -93,6 +93,7 @@ class PlannerSession:
         self._costs: list[float] = []
         self._progress: Progress | None = None
         self.result: PlanResult | None = None
+        self.result_task: Task | None = None  # the task `result` was planned for (or loaded with)
         self.p_f_mc: np.ndarray | None = None
         self.path_report = None  # rmp.path.PathReport with Monte Carlo, after verify_path
         self._error: str | None = None
@@ -162,7 +163,7 @@ class PlannerSession:
                 return False
             self._cancel.clear()
             self._gens, self._costs, self._progress, self._error = [], [], None, None
-            self.result, self.p_f_mc, self.path_report = None, None, None
+            self.result, self.result_task, self.p_f_mc, self.path_report = None, None, None, None
             self._running_task, self._batch = tasks[0], (1, len(tasks))
             self._thread = threading.Thread(target=self._run, args=(list(tasks), on_progress, on_result, on_done),
                                             daemon=True, name="rmp-planner")
@@ -198,8 +199,8 @@ class PlannerSession:
 
     def _run(self, tasks: list[Task], on_progress, on_result, on_done) -> None:
         edited = self.task
-        results: list[PlanResult] = []
-        result, error = None, None
+        done: list[tuple[Task, PlanResult]] = []
+        result, error, task = None, None, tasks[0]
         for i, task in enumerate(tasks):
             if i and self._cancel.is_set():
                 break
@@ -208,14 +209,15 @@ class PlannerSession:
                 self._running_task, self._batch = task, (i + 1, len(tasks))
             result, error = self._plan_one(task, on_progress)
             if result is not None:
-                results.append(result)
+                done.append((task, result))
             if on_result is not None:
                 on_result(task, result, error)
-        if len(tasks) > 1 and results:
-            mine = [r for r in results if r.strategy == edited.strategy and r.planner == edited.planner]
-            result, error = (mine or results)[-1], None
+        if len(tasks) > 1 and done:
+            mine = [d for d in done if d[1].strategy == edited.strategy and d[1].planner == edited.planner]
+            (task, result), error = (mine or done)[-1], None
         with self._lock:
             self.result, self._error = result, error
+            self.result_task = task if result is not None else None
         if on_done is not None:
             on_done(result, error)
 
@@ -359,9 +361,11 @@ class PlannerSession:
         except RmpError as exc:
             self.task = before
             raise InvalidTaskFile(str(exc)) from None
-        with self._lock:
-            self._gens, self._costs, self._progress, self._error = [], [], None, None
-            self.result, self.p_f_mc, self.path_report = result, None, None
+        if result is not None:  # a task file leaves the current plan as it is (the app marks it stale)
+            with self._lock:
+                self._gens, self._costs, self._progress, self._error = [], [], None, None
+                self.result, self.p_f_mc, self.path_report = result, None, None
+                self.result_task = self.task
         return result
 
     def export_json(self) -> Path:
