@@ -750,7 +750,7 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     from rmp.outputs import Outputs
     from rmp.planner import GASettings
     from rmp.reliable_cicn import reliable_cicn_at
-    from rmp.reproduce import TASKS, findings, report_files, run_all, tasks_for, write_report
+    from rmp.reproduce import findings, report_files, run_all, tasks_for, write_report
     from rmp.robot import DEFAULT_SAMPLES
 
     if not 1 <= args.seeds <= 1000:

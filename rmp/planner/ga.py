@@ -38,16 +38,18 @@ from typing import Callable, Literal
 import numpy as np
 
 from rmp.errors import InvalidParameter, InvalidTask
-from rmp.estimators import check_alpha, p_bar_f
+from rmp.estimators import p_bar_f
 from rmp.estimators.first_order import FirstOrderEstimator
 from rmp.kernels import nominal_icn, sample_terms
-from rmp.manipulator import Manipulator, as_poses, fmt_pose
-from rmp.maps import reach_radius
+from rmp.manipulator import Manipulator, reach_radius
 from rmp.planner.costs import M_DIAG
 from rmp.planner.ga_kernel import BEST, EST_CALLBACK, EST_INLINE, G, NEED_P_F, NEED_SEG_P_F, STALLED, costs, evolve
 from rmp.planner.hit_or_miss import constants, segments_valid
+from rmp.planner.task import (endpoint_problem, endpoint_warning, task_threshold, threshold_for,  # noqa: F401
+                              validate_task)
 
-Strategy = Literal["reliable", "unreliable"]
+from rmp.planner.task import Strategy  # noqa: E402
+
 MAX_GENERATIONS = 20_000_000  # the per-generation history of one run: 160 MB
 
 
@@ -200,66 +202,6 @@ def _inline_args(m: Manipulator, estimator) -> tuple[int, tuple]:
     if getattr(estimator, "kernel_args", None) is not None and getattr(estimator, "m", None) == m:
         return EST_INLINE, estimator.kernel_args()
     return EST_CALLBACK, _placeholder_args(m)
-
-
-def threshold_for(strategy: Strategy, cicn: float, reliable_cicn: float) -> tuple[float, str]:
-    """The ICN threshold a strategy plans against, and its name."""
-    return (reliable_cicn, "Reliable CICN") if strategy == "reliable" else (cicn, "CICN")
-
-
-def endpoint_problem(m: Manipulator, pose: np.ndarray, cicn: float) -> str | None:
-    """Why one start or goal pose (3,) cannot be planned from: "outside the workspace", "ICN ... <= CICN ...",
-    or None."""
-    v = float(nominal_icn(m, np.asarray(pose, float)[None])[0])
-    if v <= 0:
-        return "outside the workspace"
-    if v <= cicn:
-        return f"ICN {v:.4f} <= CICN {cicn:.4f}"
-    return None
-
-
-def endpoint_warning(m: Manipulator, estimator, pose: np.ndarray, cicn: float, threshold: float,
-                     label: str) -> str | None:
-    """A warning for an endpoint with CICN < ICN <= threshold (it is accepted), giving its P_bar_F; else None."""
-    v = float(nominal_icn(m, np.asarray(pose, float)[None])[0])
-    if not (cicn < v <= threshold):
-        return None
-    p = float(p_bar_f(estimator, np.asarray(pose, float)[None], np.array([v]), cicn)[0])
-    return f"ICN {v:.4f} <= {label} {threshold:.4f} (P_F {100 * p:.3g} %)"
-
-
-def task_threshold(m: Manipulator, start: np.ndarray, goal: np.ndarray, cicn: float, threshold: float) -> float:
-    """The strategy's threshold, lowered to 0.005 below an endpoint's ICN that lies under it (never below CICN)."""
-    low = float(nominal_icn(m, np.array([start, goal])).min())
-    return threshold if low > threshold else max(cicn, min(threshold, low - 0.005))
-
-
-def validate_task(m: Manipulator, estimator, start, goal, strategy: Strategy, cicn: float,
-                  reliable_cicn: float) -> tuple[np.ndarray, np.ndarray, list[str]]:
-    """Check a task; returns start, goal as (3,) arrays and warnings (one line each).
-
-    Raises InvalidTask / InvalidParameter.
-    """
-    if strategy not in ("reliable", "unreliable"):
-        raise InvalidParameter(f"strategy must be reliable or unreliable, got {strategy!r}")
-    start, goal = as_poses(start, name="start")[0], as_poses(goal, name="goal")[0]
-    if np.allclose(start, goal, atol=1e-12):
-        raise InvalidTask(f"start and goal are the same pose {fmt_pose(start)}")
-    if abs(start[2] - goal[2]) > 1e-12:
-        raise InvalidTask(f"planning is at constant alpha (as in the paper): start alpha "
-                          f"{math.degrees(start[2]):.4g} deg != goal alpha {math.degrees(goal[2]):.4g} deg")
-    check_alpha(estimator, np.array([start, goal]))
-    threshold, label = threshold_for(strategy, cicn, reliable_cicn)
-    warnings = []
-    for name, p in (("start", start), ("goal", goal)):
-        why = endpoint_problem(m, p, cicn)
-        if why is not None:
-            verb = "is" if why.startswith("outside") else "has"
-            raise InvalidTask(f"{name} {fmt_pose(p)} {verb} {why}")
-        w = endpoint_warning(m, estimator, p, cicn, threshold, label)
-        if w is not None:
-            warnings.append(f"{name} {fmt_pose(p)} has {w}; accepted")
-    return start, goal, warnings
 
 
 def initial_population(m: Manipulator, start: np.ndarray, goal: np.ndarray, n: int, P: int,

@@ -295,6 +295,19 @@ def solve_on_field(f: Field, valid: np.ndarray, adj: csr_matrix, start: np.ndarr
     return pts, lattice
 
 
+def _risk_cost(m: Manipulator, estimator, cicn: float, weight: float) -> Callable[[np.ndarray, np.ndarray], float]:
+    """Cost of a segment: length + W * integral of P_bar_F ds (trapezoid, 1 mm samples)."""
+
+    def cost(a: np.ndarray, b: np.ndarray) -> float:
+        length = float(np.linalg.norm(b[:2] - a[:2]))
+        n = max(2, int(math.ceil(length / 0.001)) + 1)
+        q = a + np.linspace(0, 1, n)[:, None] * (b - a)
+        p = p_bar_f(estimator, q, nominal_icn(m, q), cicn)
+        return length + weight * float(np.trapezoid(p, dx=length / (n - 1)))
+
+    return cost
+
+
 def plan_graph(m: Manipulator, estimator, start, goal, *, strategy: Strategy = "reliable", cicn: float = 0.1,
                reliable_cicn: float, max_p_f: float = 0.001, settings: GraphSettings = GraphSettings(),
                on_progress: Callable[[Progress], None] | None = None,
@@ -341,16 +354,7 @@ def plan_graph(m: Manipulator, estimator, start, goal, *, strategy: Strategy = "
         valid, adj = _lattice_graph(f, threshold, eps, s.risk_weight)
         if cancelled():
             raise InvalidTask("planning cancelled")
-        seg_cost = None
-        if s.risk_weight > 0:
-            def seg_cost(a: np.ndarray, b: np.ndarray) -> float:
-                """length + W * integral of P_bar_F ds (trapezoid, 1 mm samples)."""
-                n = max(2, int(math.ceil(np.linalg.norm(b[:2] - a[:2]) / 0.001)) + 1)
-                q = a + np.linspace(0, 1, n)[:, None] * (b - a)
-                p = p_bar_f(estimator, q, nominal_icn(m, q), cicn)
-                length = float(np.linalg.norm(b[:2] - a[:2]))
-                return length + s.risk_weight * float(np.trapezoid(p, dx=length / (n - 1)))
-
+        seg_cost = _risk_cost(m, estimator, cicn, s.risk_weight) if s.risk_weight > 0 else None
         found = solve_on_field(f, valid, adj, start, goal, ok, s, report, cancel, seg_cost)
         if cancelled():
             raise InvalidTask("planning cancelled")
