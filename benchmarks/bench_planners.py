@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 import time
 from dataclasses import replace
 from pathlib import Path
@@ -103,8 +104,10 @@ def main() -> None:
     rows, skipped = planners(args.ompl_time)
     plan_task(PAPER, est, fmap, *tasks[0][1:], planner="ga", ga_settings=GASettings(max_generations=50))  # warm-up
     plan_task(PAPER, est, fmap, *tasks[0][1:], planner="graph")
+    from tqdm import tqdm
+
     results = {name: [] for name in rows}
-    for tname, s, g in tasks:
+    for tname, s, g in tqdm(tasks, desc="tasks x planners", unit="task", file=sys.stderr):
         for name, spec in rows.items():
             try:
                 r, el = run_one(spec, est, fmap, s, g)

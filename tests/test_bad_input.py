@@ -198,3 +198,21 @@ def test_bug_gives_one_line_and_debug_the_traceback(monkeypatch, capsys):
     assert cli.main(["predict", "--pose", "0", "0", "0", "--debug"]) == 1
     assert "Traceback" in capsys.readouterr().err
     assert real is not boom
+
+
+def test_a_venv_of_another_user_falls_back_to_a_per_user_numba_cache(tmp_path, monkeypatch):
+    """When rmp's own folders are not writable, compiled kernels go to the user's cache folder."""
+    import rmp
+
+    monkeypatch.delenv("NUMBA_CACHE_DIR", raising=False)
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    real = os.access
+    here = str(Path(rmp.__file__).resolve().parent)
+    monkeypatch.setattr(os, "access", lambda p, mode: False if str(p).startswith(here) else real(p, mode))
+    rmp._numba_cache_fallback()
+    assert os.environ["NUMBA_CACHE_DIR"] == str(tmp_path / "cache" / "rmp" / "numba")
+    assert (tmp_path / "cache" / "rmp" / "numba").is_dir()
+    monkeypatch.setattr(os, "access", real)
+    monkeypatch.delenv("NUMBA_CACHE_DIR")
+    rmp._numba_cache_fallback()  # writable: numba's default next to the sources stays
+    assert "NUMBA_CACHE_DIR" not in os.environ
