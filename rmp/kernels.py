@@ -119,11 +119,8 @@ def _row(t, i, k, inv2l1, L1, mode, h_lc):  # pragma: no cover - compiled
 
 
 @nb.njit(cache=True, inline="always", fastmath=_FM)
-def icn_one(t, k, inv2l1, l1, j, modes, h_lc):  # pragma: no cover - compiled
-    """ICN of one pose (t: (3, 6) pose terms) with link sample j (k, inv2l1, l1: (3, S))."""
-    ok0, x0, y0, z0 = _row(t, 0, k[0, j], inv2l1[0, j], l1[0, j], modes[0], h_lc)
-    ok1, x1, y1, z1 = _row(t, 1, k[1, j], inv2l1[1, j], l1[1, j], modes[1], h_lc)
-    ok2, x2, y2, z2 = _row(t, 2, k[2, j], inv2l1[2, j], l1[2, j], modes[2], h_lc)
+def _icn_of_rows(x0, y0, z0, x1, y1, z1, x2, y2, z2):  # pragma: no cover - compiled
+    """sqrt(lambda_min / lambda_max) of G = A'^T A' for the rows (x_i, y_i, z_i) of A' (as in `icn_one`)."""
     g00 = x0 * x0 + x1 * x1 + x2 * x2
     g11 = y0 * y0 + y1 * y1 + y2 * y2
     g22 = z0 * z0 + z1 * z1 + z2 * z2
@@ -137,11 +134,20 @@ def icn_one(t, k, inv2l1, l1, j, modes, h_lc):  # pragma: no cover - compiled
     pp = max(p, 1e-300)
     detb = (a0 * (a1 * a2 - g12 * g12) - g01 * (g01 * a2 - g12 * g02) + g02 * (g01 * g12 - a1 * g02)) / (pp * pp * pp)
     hr = min(1.0, max(-1.0, 0.5 * detb))
-    lmax = q + 2.0 * p * _cos_acos_third(hr)  # eigenvalues of G = A'^T A'
-    ssum = max(3.0 * q - lmax, 1e-300)  # lambda_mid + lambda_min
-    prod = det * det / lmax  # lambda_mid * lambda_min
+    lmax = q + 2.0 * p * _cos_acos_third(hr)
+    ssum = max(3.0 * q - lmax, 1e-300)
+    prod = det * det / lmax
     lmin = 2.0 * prod / (ssum + math.sqrt(max(ssum * ssum - 4.0 * prod, 0.0)))
-    v = math.sqrt(min(max(lmin / lmax, 0.0), 1.0))
+    return math.sqrt(min(max(lmin / lmax, 0.0), 1.0))
+
+
+@nb.njit(cache=True, inline="always", fastmath=_FM)
+def icn_one(t, k, inv2l1, l1, j, modes, h_lc):  # pragma: no cover - compiled
+    """ICN of one pose (t: (3, 6) pose terms) with link sample j (k, inv2l1, l1: (3, S))."""
+    ok0, x0, y0, z0 = _row(t, 0, k[0, j], inv2l1[0, j], l1[0, j], modes[0], h_lc)
+    ok1, x1, y1, z1 = _row(t, 1, k[1, j], inv2l1[1, j], l1[1, j], modes[1], h_lc)
+    ok2, x2, y2, z2 = _row(t, 2, k[2, j], inv2l1[2, j], l1[2, j], modes[2], h_lc)
+    v = _icn_of_rows(x0, y0, z0, x1, y1, z1, x2, y2, z2)
     return v if (ok0 & ok1 & ok2) else 0.0
 
 
@@ -265,29 +271,6 @@ def icn_one_joints(t, k, inv2l1, l1, da, dc, j, modes, h, inv_lc):  # pragma: no
                                   dc[2, 0, j], dc[2, 1, j], h, inv_lc)
     v = _icn_of_rows(x0, y0, z0, x1, y1, z1, x2, y2, z2)
     return v if (ok0 & ok1 & ok2) else 0.0
-
-
-@nb.njit(cache=True, inline="always", fastmath=_FM)
-def _icn_of_rows(x0, y0, z0, x1, y1, z1, x2, y2, z2):  # pragma: no cover - compiled
-    """sqrt(lambda_min / lambda_max) of G = A'^T A' for the rows (x_i, y_i, z_i) of A' (as in `icn_one`)."""
-    g00 = x0 * x0 + x1 * x1 + x2 * x2
-    g11 = y0 * y0 + y1 * y1 + y2 * y2
-    g22 = z0 * z0 + z1 * z1 + z2 * z2
-    g01 = x0 * y0 + x1 * y1 + x2 * y2
-    g02 = x0 * z0 + x1 * z1 + x2 * z2
-    g12 = y0 * z0 + y1 * z1 + y2 * z2
-    det = x0 * (y1 * z2 - z1 * y2) - y0 * (x1 * z2 - z1 * x2) + z0 * (x1 * y2 - y1 * x2)
-    q = (g00 + g11 + g22) / 3.0
-    a0, a1, a2 = g00 - q, g11 - q, g22 - q
-    p = math.sqrt((a0 * a0 + a1 * a1 + a2 * a2 + 2.0 * (g01 * g01 + g02 * g02 + g12 * g12)) / 6.0)
-    pp = max(p, 1e-300)
-    detb = (a0 * (a1 * a2 - g12 * g12) - g01 * (g01 * a2 - g12 * g02) + g02 * (g01 * g12 - a1 * g02)) / (pp * pp * pp)
-    hr = min(1.0, max(-1.0, 0.5 * detb))
-    lmax = q + 2.0 * p * _cos_acos_third(hr)
-    ssum = max(3.0 * q - lmax, 1e-300)
-    prod = det * det / lmax
-    lmin = 2.0 * prod / (ssum + math.sqrt(max(ssum * ssum - 4.0 * prod, 0.0)))
-    return math.sqrt(min(max(lmin / lmax, 0.0), 1.0))
 
 
 @nb.njit(parallel=True, cache=True, fastmath=_FM)

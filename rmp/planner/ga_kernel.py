@@ -25,6 +25,7 @@ import numpy as np
 from rmp.estimators.first_order import p_f_one
 from rmp.kernels import icn_one, terms_one
 from rmp.planner.hit_or_miss import segment_ok
+from rmp.planner.segment_check import _golden_min, _icn_t
 
 # return codes of `evolve`
 CHUNK_DONE, NEED_P_F, STALLED, NEED_SEG_P_F = 0, 1, 2, 3
@@ -32,26 +33,32 @@ CHUNK_DONE, NEED_P_F, STALLED, NEED_SEG_P_F = 0, 1, 2, 3
 # sums of ICN and P_bar_F, and the M-length itself
 SEG_LOW, SEG_ZERO, SEG_ICN, SEG_PB, SEG_W = 0, 1, 2, 3, 4
 N_SEG = 5
-_GOLD = 0.6180339887498949
 # estimator modes
 EST_INLINE, EST_CALLBACK = 1, 2
 # st (float64 state vector) slots
 G, BEST_COST, BEST, LAST_IMPROVED = 0, 1, 2, 3
 
 
-@nb.njit(cache=True)
-def cost_one(wp, icn, pb, reliable, threshold, lam, nu1, nu2, m_diag):  # pragma: no cover - compiled
-    """C_reliable (eqs. 12-14, threshold = Reliable CICN) or C_unreliable (eqs. 8-11, threshold = CICN)."""
-    n = wp.shape[0]
+@nb.njit(cache=True, inline="always")
+def _spread(wp, m_diag):  # pragma: no cover - compiled
+    """(sum of |M dX|, sum of |M dX|^2) over the segments of one path (eq. 11's two factors)."""
     s1 = 0.0
     s2 = 0.0
-    for k in range(n - 1):
+    for k in range(wp.shape[0] - 1):
         q = 0.0
         for c in range(3):
             d = (wp[k + 1, c] - wp[k, c]) * m_diag[c]
             q += d * d
         s1 += math.sqrt(q)
         s2 += q
+    return s1, s2
+
+
+@nb.njit(cache=True)
+def cost_one(wp, icn, pb, reliable, threshold, lam, nu1, nu2, m_diag):  # pragma: no cover - compiled
+    """C_reliable (eqs. 12-14, threshold = Reliable CICN) or C_unreliable (eqs. 8-11, threshold = CICN)."""
+    n = wp.shape[0]
+    s1, s2 = _spread(wp, m_diag)
     n_low = 0
     n_zero = 0
     mean_icn = 0.0
@@ -83,15 +90,7 @@ def costs(wp, icn, pb, reliable, threshold, lam, nu1, nu2, m_diag):  # pragma: n
 def cost_path(wp, seg, reliable, lam, nu1, nu2, m_diag):  # pragma: no cover - compiled
     """Eqs. (8)-(14) with the counts and means over the path's samples (seg: (n_wp + 1, N_SEG))."""
     n = wp.shape[0]
-    s1 = 0.0
-    s2 = 0.0
-    for k in range(n - 1):
-        q = 0.0
-        for c in range(3):
-            d = (wp[k + 1, c] - wp[k, c]) * m_diag[c]
-            q += d * d
-        s1 += math.sqrt(q)
-        s2 += q
+    s1, s2 = _spread(wp, m_diag)
     n_low = 0.0
     n_zero = 0.0
     w = 0.0
@@ -123,14 +122,6 @@ def seg_samples(a, b, step, m_diag):  # pragma: no cover - compiled
 
 
 @nb.njit(cache=True)
-def _icn_at(a, b, t, geo, icnc, buf):  # pragma: no cover - compiled
-    k_, inv2l1, l1, modes, h_lc = icnc
-    terms_one(a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]), a[2] + t * (b[2] - a[2]), geo[0], geo[1],
-              geo[2], buf)
-    return icn_one(buf, k_, inv2l1, l1, 0, modes, h_lc)
-
-
-@nb.njit(cache=True)
 def seg_eval(a, b, is_last, geo, icnc, pc, threshold, reliable, est_mode, fo, pre, out):  # pragma: no cover
     """Path-mode sums of the segment a -> b into out (N_SEG,); pre: P_bar_F of its samples from Python
     (EST_CALLBACK), unused otherwise. pc = (on, step, eps, m_diag)."""
@@ -144,7 +135,7 @@ def seg_eval(a, b, is_last, geo, icnc, pc, threshold, reliable, est_mode, fo, pr
     si = 0.0
     sp = 0.0
     v_prev2 = 0.0
-    v_prev = _icn_at(a, b, 0.0, geo, icnc, t)
+    v_prev = _icn_t(a, b, 0.0, geo, icnc, t)
     for j in range(1, n + 1):
         tj = j / n
         terms_one(a[0] + tj * (b[0] - a[0]), a[1] + tj * (b[1] - a[1]), a[2] + tj * (b[2] - a[2]), geo[0], geo[1],
@@ -168,7 +159,7 @@ def seg_eval(a, b, is_last, geo, icnc, pc, threshold, reliable, est_mode, fo, pr
         sp += w * pb
         # a local minimum at sample j - 1 (interior) that might hide a dip below the threshold
         if j >= 2 and v_prev <= v_prev2 and v_prev <= v and threshold < v_prev < threshold + 0.02:
-            if _golden(a, b, (j - 2) / n, j / n, geo, icnc, t) <= threshold:
+            if _golden_min(a, b, (j - 2) / n, j / n, geo, icnc, t) <= threshold:
                 low += 1.0
         v_prev2 = v_prev
         v_prev = v
@@ -177,25 +168,6 @@ def seg_eval(a, b, is_last, geo, icnc, pc, threshold, reliable, est_mode, fo, pr
     out[SEG_ICN] = si
     out[SEG_PB] = sp
     out[SEG_W] = length
-
-
-@nb.njit(cache=True)
-def _golden(a, b, lo, hi, geo, icnc, buf):  # pragma: no cover - compiled
-    """Minimum ICN on t in [lo, hi] of the segment a -> b (golden-section search, 40 steps)."""
-    c = hi - _GOLD * (hi - lo)
-    d = lo + _GOLD * (hi - lo)
-    fc = _icn_at(a, b, c, geo, icnc, buf)
-    fd = _icn_at(a, b, d, geo, icnc, buf)
-    for _ in range(40):
-        if fc <= fd:
-            hi, d, fd = d, c, fc
-            c = hi - _GOLD * (hi - lo)
-            fc = _icn_at(a, b, c, geo, icnc, buf)
-        else:
-            lo, c, fc = c, d, fd
-            d = lo + _GOLD * (hi - lo)
-            fd = _icn_at(a, b, d, geo, icnc, buf)
-    return min(fc, fd)
 
 
 @nb.njit(cache=True)
