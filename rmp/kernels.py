@@ -51,11 +51,21 @@ def _pose_terms(poses, base, gamma, h, out):  # pragma: no cover - compiled
         terms_one(poses[n, 0], poses[n, 1], poses[n, 2], base, gamma, h, out[n])
 
 
+@nb.njit(cache=True)
+def _pose_terms_serial(poses, base, gamma, h, out):  # pragma: no cover - compiled
+    for n in range(poses.shape[0]):
+        terms_one(poses[n, 0], poses[n, 1], poses[n, 2], base, gamma, h, out[n])
+
+
+SERIAL_BELOW = 20_000  # work items under which a kernel runs on one thread: waking threads costs more
+
+
 def pose_terms(m: Manipulator, poses: np.ndarray) -> np.ndarray:
     """Per-pose constants, shape (N, 3, 6): dx, dy, |d|^2, 1/|d|, cos(alpha+gamma), sin(alpha+gamma)
     with d_i = C_i - A_i."""
     out = np.empty((poses.shape[0], 3, 6))
-    _pose_terms(np.ascontiguousarray(poses, float), m.base, np.asarray(m.gamma, float), float(m.h), out)
+    fn = _pose_terms_serial if poses.shape[0] < SERIAL_BELOW else _pose_terms
+    fn(np.ascontiguousarray(poses, float), m.base, np.asarray(m.gamma, float), float(m.h), out)
     return out
 
 
@@ -212,10 +222,20 @@ def sample_terms(l1: np.ndarray, l2: np.ndarray) -> tuple[np.ndarray, np.ndarray
     return (np.ascontiguousarray(l1 * l1 - l2 * l2), np.ascontiguousarray(0.5 / l1), np.ascontiguousarray(l1))
 
 
+@nb.njit(cache=True, fastmath=_FM)
+def _icn_matrix_serial(terms, k, inv2l1, l1, modes, h_lc, out):  # pragma: no cover - compiled
+    n, s = out.shape
+    for i in range(n):
+        t = terms[i]
+        for j in range(s):
+            out[i, j] = icn_one(t, k, inv2l1, l1, j, modes, h_lc)
+
+
 def icn_samples_numba(m: Manipulator, poses: np.ndarray, l1: np.ndarray, l2: np.ndarray) -> np.ndarray:
     """ICN for every pose and link-length sample: poses (N, 3), l1, l2 (S, 3) [m] -> (N, S)."""
     out = np.empty((poses.shape[0], np.shape(l1)[0]))
-    _icn_matrix(pose_terms(m, poses), *sample_terms(l1, l2), np.asarray(m.modes, float), m.h / m.lc, out)
+    fn = _icn_matrix_serial if out.size < SERIAL_BELOW else _icn_matrix
+    fn(pose_terms(m, poses), *sample_terms(l1, l2), np.asarray(m.modes, float), m.h / m.lc, out)
     return out
 
 

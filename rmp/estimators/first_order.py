@@ -71,6 +71,12 @@ def _p_f_batch(terms, args, out):  # pragma: no cover - compiled
         out[n] = p_f_one(terms[n], args)
 
 
+@nb.njit(cache=True)
+def _p_f_serial(terms, args, out):  # pragma: no cover - compiled
+    for n in range(terms.shape[0]):
+        out[n] = p_f_one(terms[n], args)
+
+
 class FirstOrderEstimator:
     """Delta-method P_F for a manipulator and uncertainty model (see module docstring)."""
 
@@ -119,5 +125,5 @@ class FirstOrderEstimator:
         """Raw P_F (N,) for poses (N, 3); eq. (6) is applied by `rmp.estimators.p_bar_f`."""
         poses = np.asarray(poses, float).reshape(-1, 3)
         out = np.empty(len(poses))
-        _p_f_batch(pose_terms(self.m, poses), self._args, out)
+        (_p_f_serial if len(poses) < 200 else _p_f_batch)(pose_terms(self.m, poses), self._args, out)
         return out
