@@ -71,7 +71,8 @@ class SceneView:
                             thickness=1.2, thickness_units="screen")
         for i, (text, xy, anchor) in enumerate(grid.labels):
             s.add_label(f"/grid/label_{i}", text, position=(*xy, Z_GRID), anchor=anchor, font_screen_scale=0.8)
-        self.view = sc.default_view(extent, 1.0)
+        lo, hi = grid.bounds
+        self.view = sc.default_view(np.array([lo - [0.03, 0.025], hi + [0.0, 0.02]]), 1.0)  # grid and its labels
         cam = server.initial_camera
         cam.fov, cam.near, cam.far = self.view.fov, 0.05, 50.0
         cam.position, cam.look_at = sc.orbit_position(self.view), self.view.target
@@ -173,9 +174,12 @@ class SceneView:
             if report is not None:
                 i = report.max_p_f_index if report.max_p_f > 0 else report.min_icn_index
                 self.worst.position = (*report.samples.poses[i, :2], Z_PATH + 0.002)
+                right = report.samples.poses[i, 0] > 0.0  # grows away from the panel, like the endpoint labels
+                self.worst_label.anchor = "top-right" if right else "top-left"
+                self.worst_label.position = (-0.008 if right else 0.008, -0.008, 0.0)
                 self.worst.color = MAGENTA if report.max_p_f > eps else GREEN
                 self.worst_label.text = f"worst: P_F {100 * report.max_p_f:.3g} %, min ICN {report.min_icn:.3f}"
-            self.worst.visible = self.worst_label.visible = report is not None
+            self.worst.visible = self.worst_label.visible = report is not None and line
 
     def mark_stale(self) -> None:
         with self.server.atomic():
@@ -220,9 +224,15 @@ class RunPanel:
                                           uplot.Series(label="best cost", stroke="red", width=2)),
                                   scales={"x": uplot.Scale(time=False, auto=True), "y": uplot.Scale(auto=True)},
                                   title="GA convergence (best cost per generation)", aspect=1.9)
+        self.plot_note = gui.add_markdown("*The graph planner has stages, not generations: the status line above "
+                                          "follows them. The convergence plot shows for the GA (Task, Planner).*")
         self.table = gui.add_html("")
         self.verify_btn = gui.add_button("Monte Carlo: waypoints and whole path", disabled=True)
         self.animate_btn = gui.add_button("Animate", disabled=True)
+
+    def show_plot(self, ga: bool) -> None:
+        """The convergence plot for GA runs; for the graph planner a note instead."""
+        self.plot.visible, self.plot_note.visible = ga, not ga
 
     def set_busy(self, busy: bool) -> None:
         self.stop_btn.disabled = not busy
@@ -293,11 +303,13 @@ class TaskPanel:
 
 
 class ComparePanel:
-    """The Compare tab: Keep plan, Compare strategies, the Plans table, and per kept plan a Hide/Show and a
-    Remove button."""
+    """The Compare tab: Keep plan, Compare strategies, the Plans table (`rmp.compare.KeptPlans`), and per
+    kept plan a Hide/Show and a Remove button. P_F(path) of each kept plan is measured on one background thread."""
 
-    def __init__(self, gui) -> None:
-        self.gui = gui
+    def __init__(self, gui, app) -> None:
+        from rmp.compare import KeptPlans
+
+        self.gui, self.app, self.book = gui, app, KeptPlans()
         self.keep_btn = gui.add_button("Keep plan", disabled=True, hint="keep the current plan in the scene and table")
         self.compare_btn = gui.add_button("Compare strategies", color="violet",
                                           hint="plan this task with the reliable and the unreliable strategy, with "
@@ -308,21 +320,129 @@ class ComparePanel:
         self.controls: dict[int, object] = {}
         with self.rows:
             self.clear_btn = gui.add_button("Remove all kept plans", disabled=True)
+        self.keep_btn.on_click(lambda _e: self.keep())
+        self.compare_btn.on_click(lambda _e: self.compare_strategies())
+        self.clear_btn.on_click(lambda _e: [self.action(p.number, "Remove") for p in list(self.book.plans)])
+        self._mc_lock = threading.Lock()
+        self._mc_thread: threading.Thread | None = None
+        self._mc_running = False
+        self.comparing = False
 
-    def add_row(self, plan, on_click) -> None:
-        with self.rows:
-            group = self.gui.add_button_group(f"#{plan.number} {plan.colour_name}", ("Hide", "Remove"),
-                                              hint=plan.label)
-        group.on_click(lambda e, n=plan.number: on_click(n, e.target.value))
-        self.controls[plan.number] = group
+    def compare_strategies(self) -> bool:
+        """Plan the current task with each strategy and planner (rmp.compare.VARIANTS); keep every result."""
+        from rmp.compare import compare_tasks
 
-    def set_shown(self, number: int, shown: bool) -> None:
-        self.controls[number].options = ("Hide" if shown else "Show", "Remove")
+        a = self.app
+        tasks = compare_tasks(a.session.task)
+        self.comparing = True
+        if not a.start_planning(tasks, on_result=self._on_result, text="Comparing strategies..."):
+            self.comparing = False
+            return False
+        self.msg.content = f"Comparing: {len(tasks)} plans (strategy x planner) of this task..."
+        return True
 
-    def remove_row(self, number: int) -> None:
-        ctl = self.controls.pop(number, None)
-        if ctl is not None:
-            ctl.remove()
+    def _on_result(self, task, result, error) -> None:
+        if result is None:
+            self.msg.content += f"\n\n{task.strategy} {task.planner}: **failed**: {error}"
+            return
+        self.keep_result(result, task)
+
+    def finished(self) -> str | None:
+        """After a run: a line for the status if it was a comparison, else None."""
+        if not self.comparing:
+            return None
+        self.comparing = False
+        self.msg.content = "Compared: every result is kept below; P_F(path) fills in as it is measured."
+        n = sum(p.task_key == self._current_key() for p in self.book.plans)
+        return f"compared strategies, {n} plans of this task kept (Compare tab). The current plan: "
+
+    def _current_key(self):
+        from rmp.compare import TaskKey
+
+        return TaskKey.of(self.app.session.task)
+
+    def keep(self) -> bool:
+        """Keep the current plan (its own colour and label, a row in the Plans table)."""
+        s = self.app.session
+        r = s.result
+        if r is None or s.running:
+            self.msg.content = "Nothing to keep: plan first (or wait for the plan to finish)."
+            return False
+        self.keep_result(r, s.result_task or s.task)
+        self.book.adopt_measurement(r, s.path_report)
+        self.app.view.draw_plan(r.waypoints, r.path, r.max_p_f, line=False)  # the kept copy draws it in colour
+        self.keep_btn.disabled = True
+        return True
+
+    def keep_result(self, result, task) -> None:
+        new = not self.book.contains(result)
+        plan = self.book.keep(result, task)
+        if new:
+            self.app.view.draw_kept(plan)
+            with self.rows:
+                group = self.gui.add_button_group(f"#{plan.number} {plan.colour_name}", ("Hide", "Remove"),
+                                                  hint=plan.label)
+            group.on_click(lambda e, n=plan.number: self.action(n, e.target.value))
+            self.controls[plan.number] = group
+            self.msg.content = f"Kept {plan.colour_name}: {plan.label} (T{plan.task_no})."
+        self.refresh()
+        self._measure()
+
+    def action(self, number: int, action: str) -> None:
+        """A kept plan's button: Hide, Show or Remove."""
+        try:
+            plan = self.book.get(number)
+        except RmpError:
+            return
+        view, s = self.app.view, self.app.session
+        if action == "Remove":
+            self.book.remove(number)
+            view.remove_kept(number)
+            ctl = self.controls.pop(number, None)
+            if ctl is not None:
+                ctl.remove()
+            if s.result is plan.result and not s.running:  # the current plan is drawn in white again
+                view.draw_plan(s.result.waypoints, s.result.path, s.result.max_p_f)
+                self.keep_btn.disabled = False
+        else:
+            shown = action == "Show"
+            self.book.set_visible(number, shown)
+            view.show_kept(number, shown)
+            self.controls[number].options = ("Hide" if shown else "Show", "Remove")
+        self.refresh()
+
+    def refresh(self) -> None:
+        self.table.content = self.book.table_html(self.app.session.task)
+        has = bool(self.book.plans)
+        self.clear_btn.disabled = not has
+        self.app.files.dl_plans.disabled = self.app.files.dl_bundle.disabled = not has
+
+    def _measure(self) -> None:
+        """Monte Carlo P_F(path) of every kept plan that lacks it, on one background thread."""
+        with self._mc_lock:
+            if self._mc_running:
+                return
+            self._mc_running = True
+        s = self.app.session
+
+        def work() -> None:
+            while True:
+                self.book.measure_pending(s.m, s.estimator, s.fmap.cicn, on_each=lambda _p: self.refresh())
+                with self._mc_lock:
+                    if not self.book.pending():
+                        self._mc_running = False
+                        return
+
+        self._mc_thread = threading.Thread(target=work, daemon=True, name="rmp-kept-mc")
+        self._mc_thread.start()
+
+    @property
+    def measuring(self) -> bool:
+        return self._mc_running
+
+    def wait_idle(self, timeout: float = 10.0) -> None:
+        if self._mc_thread is not None:
+            self._mc_thread.join(timeout)
 
 
 class MapPanel:
@@ -340,44 +460,120 @@ class MapPanel:
 
 
 class FilesPanel:
-    """The Files tab: downloads to this browser, and server-side exports into --out (for headless use)."""
+    """The Files tab: downloads to this browser (plan, trajectory, picture, the Plans table, every kept plan),
+    and server-side exports into --out (for headless use). Every error is one line in the panel."""
 
-    def __init__(self, gui, out_dir: Path) -> None:
-        self.dl_json = gui.add_button("Download plan (JSON)", disabled=True, icon=None)
+    def __init__(self, gui, app) -> None:
+        self.app = app
+        self.dl_json = gui.add_button("Download plan (JSON)", disabled=True)
         self.dl_csv = gui.add_button("Download trajectory (CSV)", disabled=True)
         self.dl_png = gui.add_button("Download picture (PNG)", hint="this view, with legend, scale bar and caption")
         self.dl_plans = gui.add_button("Download Plans table (CSV)", disabled=True)
         self.dl_bundle = gui.add_button("Download kept plans (JSON)", disabled=True)
         self.download_msg = gui.add_markdown("")
         with gui.add_folder("On the server", expand_by_default=False):
-            gui.add_markdown(f"Output folder: `{out_dir.resolve()}` (files are never overwritten)")
+            gui.add_markdown(f"Output folder: `{app.session.out_dir.resolve()}` (files are never overwritten)")
             self.shot_btn = gui.add_button("Screenshot (PNG)")
             self.json_btn = gui.add_button("Plan JSON", disabled=True)
             self.csv_btn = gui.add_button("Trajectory CSV", disabled=True)
             self.export_msg = gui.add_markdown("")
+        for btn, kind in ((self.dl_json, "plan"), (self.dl_csv, "trajectory"), (self.dl_png, "picture"),
+                          (self.dl_plans, "plans"), (self.dl_bundle, "kept")):
+            btn.on_click(lambda e, k=kind: self.download(e.client, k))
+        self.shot_btn.on_click(lambda e: self.screenshot(e.client))
+        self.json_btn.on_click(lambda _e: self.export(app.session.export_json))
+        self.csv_btn.on_click(lambda _e: self.export(app.session.export_trajectory))
+        self.last_export: Path | None = None
 
     def enable_plan(self, enabled: bool) -> None:
         for b in (self.dl_json, self.dl_csv, self.json_btn, self.csv_btn):
             b.disabled = not enabled
+
+    def payload(self, kind: str, client=None) -> tuple[str, bytes]:
+        """(file name, content) of a download: plan, trajectory, task, plans (the table, CSV), kept (every kept
+        plan, JSON) or picture (this client's view, annotated)."""
+        import json
+
+        s, book = self.app.session, self.app.book
+        if kind == "plan":
+            return f"{s.stem()}.json", s.plan_json().encode()
+        if kind == "trajectory":
+            return f"{s.stem()}_trajectory.csv", s.trajectory_csv().encode()
+        if kind == "task":
+            return "task.json", s.task_json().encode()
+        if kind == "plans":
+            return "plans.csv", book.table_csv().encode()
+        if kind == "kept":
+            return "kept_plans.json", json.dumps(book.bundle(), indent=2).encode()
+        if kind == "picture":
+            from rmp.session import png_bytes
+
+            return f"picture_{time.strftime('%Y%m%d-%H%M%S')}.png", png_bytes(self.render_picture(client))
+        raise InvalidParameter(f"unknown download {kind!r}")
+
+    def download(self, client, kind: str, msg=None) -> bool:
+        """Send a file to the browser that asked (its own downloads)."""
+        msg = msg or self.download_msg
+        try:
+            name, content = self.payload(kind, client)
+            if client is None:
+                raise RmpError("no browser to send the file to")
+            client.send_file_download(name, content, save_immediately=True)
+        except Exception as exc:  # noqa: BLE001 - every download error is shown in the panel, none escapes
+            msg.content = f"**Download failed:** {error_line(exc)}"
+            return False
+        msg.content = f"Sent `{name}` ({len(content):,} bytes) to this browser's downloads."
+        return True
+
+    def export(self, fn) -> Path | None:
+        self.last_export = None
+        try:
+            self.last_export = fn()
+            self.export_msg.content = f"Wrote `{self.last_export}`"
+        except Exception as exc:  # noqa: BLE001 - every export error is shown in the panel, none escapes
+            self.export_msg.content = f"**Export failed:** {error_line(exc)}"
+        return self.last_export
+
+    def caption(self) -> list[str]:
+        return self.app.session.caption() + self.app.book.caption_lines()
+
+    def picture(self, render: np.ndarray, m_per_px: float | None) -> np.ndarray:
+        """The render with the legend, a scale bar (top-down views) and the caption (with the kept plans)."""
+        from rmp.annotate import annotate
+
+        fmap, field = self.app.fmap, self.app.map_tab.field.value
+        _, vmin, vmax = fmap.display_field(fmap.alpha_index(self.app.session.task.alpha), field)
+        return annotate(over_white(render), field=field, vmin=vmin, vmax=vmax, caption=self.caption(),
+                        m_per_px=m_per_px)
+
+    def render_picture(self, client, width: int | None = None, height: int | None = None) -> np.ndarray:
+        """What `client` shows (its camera; its canvas size unless given), annotated."""
+        from rmp.annotate import top_view_scale
+
+        if client is None:
+            raise RmpError("a picture needs a connected browser (it renders the scene)")
+        cam = client.camera
+        width = width or int(min(max(cam.image_width, 200), 2400))
+        height = height or int(min(max(cam.image_height, 200), 2400))
+        img = client.get_render(height=height, width=width, transport_format="png")
+        return self.picture(img, top_view_scale(cam.position, cam.look_at, cam.fov, height))
+
+    def screenshot(self, client, width: int = 1200, height: int = 800) -> Path | None:
+        """A picture of `client`'s view into the output folder on the server."""
+        return self.export(lambda: self.app.session.export_png(self.render_picture(client, width, height)))
 
 
 class App:
     """The viser scene and panel for one `PlannerSession`; every browser tab sees the same state."""
 
     def __init__(self, server, session) -> None:
-        from rmp.compare import KeptPlans
-
         self.server, self.session = server, session
         self.fmap = session.fmap
-        self.book = KeptPlans()
         self._textures: dict[tuple[int, str], object] = {}
         self._syncing = False
         self._last_push = 0.0
         self._focus = "start"
         self._animating = threading.Event()
-        self._mc_lock = threading.Lock()
-        self._mc_running = False
-        self._comparing = False
         g = server.gui
         g.configure_theme(control_width="large", show_share_button=False)
         g.main_panel.dock_right()  # the canvas is what is left of the window: nothing drawn under the panel
@@ -392,24 +588,30 @@ class App:
         with tabs.add_tab("Task"):
             self.task_tab = TaskPanel(g, session)
         with tabs.add_tab("Compare"):
-            self.compare = ComparePanel(g)
+            self.compare = ComparePanel(g, self)
         with tabs.add_tab("Map"):
             self.map_tab = MapPanel(g)
         with tabs.add_tab("Files"):
-            self.files = FilesPanel(g, session.out_dir)
+            self.files = FilesPanel(g, self)
         self._wire()
+        self.run.show_plot(session.task.planner == "ga")
         self.refresh_map()
         self.refresh_task()
-        self.refresh_kept()
+        self.compare.refresh()
+
+    @property
+    def book(self):
+        """The kept plans (`rmp.compare.KeptPlans`)."""
+        return self.compare.book
 
     def _wire(self) -> None:
-        tt, r, c, mt, f = self.task_tab, self.run, self.compare, self.map_tab, self.files
+        tt, r, mt = self.task_tab, self.run, self.map_tab
         for w in tt.inputs:
             w.on_update(lambda _e: self._task_changed())
         tt.start_in.on_update(lambda _e: self._typed("start"))
         tt.goal_in.on_update(lambda _e: self._typed("goal"))
         tt.load_btn.on_upload(lambda e: self.load_task(e.target.value.name, e.target.value.content))
-        tt.save_btn.on_click(lambda e: self.download(e.client, "task"))
+        tt.save_btn.on_click(lambda e: self.files.download(e.client, "task", msg=tt.load_msg))
         for w in (mt.field, mt.map_visible, mt.opacity):
             w.on_update(lambda _e: self.refresh_map())
         mt.top_view_btn.on_click(lambda _e: self.view.reset_camera(self.server.get_clients().values()))
@@ -417,15 +619,6 @@ class App:
         r.stop_btn.on_click(lambda _e: self.stop())
         r.verify_btn.on_click(lambda _e: self.verify())
         r.animate_btn.on_click(lambda _e: threading.Thread(target=self.animate, daemon=True).start())
-        c.keep_btn.on_click(lambda _e: self.keep())
-        c.compare_btn.on_click(lambda _e: self.compare_strategies())
-        c.clear_btn.on_click(lambda _e: [self.kept_action(p.number, "Remove") for p in list(self.book.plans)])
-        for btn, kind in ((f.dl_json, "plan"), (f.dl_csv, "trajectory"), (f.dl_png, "picture"),
-                          (f.dl_plans, "plans"), (f.dl_bundle, "kept")):
-            btn.on_click(lambda e, k=kind: self.download(e.client, k))
-        f.shot_btn.on_click(lambda e: self.screenshot(e.client))
-        f.json_btn.on_click(lambda _e: self._export(self.session.export_json))
-        f.csv_btn.on_click(lambda _e: self._export(self.session.export_trajectory))
 
     # -- map ------------------------------------------------------------------------------------
     def _texture(self, k: int, field: str):
@@ -458,6 +651,8 @@ class App:
             self.run.plan_btn.disabled = True
             self.run.status.content = f"**Plan is disabled:** {exc}"
             return
+        if not self.session.running:
+            self.run.show_plot(self.session.task.planner == "ga")
         if alpha_changed:
             self.refresh_map()
             self.view.draw_mechanism(self._focus_pose())
@@ -520,7 +715,7 @@ class App:
             self.view.set_endpoint(name, RED if why else ORANGE if warn else GREEN,
                                    f"{name}: {why}" if why else f"{name} (accepted): {warn}" if warn else name)
         if self.book.plans:
-            self.refresh_kept()
+            self.compare.refresh()  # the current task's mark
         if s.running:
             return
         problem = s.problem()
@@ -551,6 +746,9 @@ class App:
         self.refresh_map()
         self.view.draw_mechanism(self._focus_pose())
         self.refresh_task()  # a task file: the current plan (if any) is now stale
+        self.run.show_plot(self.session.task.planner == "ga")
+        if result is not None and len(result.history):
+            self.run.plot.data = (result.history_generations.astype(float), result.history)
         if result is not None:
             self._show_result(result)
             self.run.status.content = "Loaded plan (metrics recomputed here): " + self._verdict(result)
@@ -560,47 +758,34 @@ class App:
     # -- planning -------------------------------------------------------------------------------
     def plan(self) -> bool:
         """Start a plan in the background (no second one while one runs)."""
+        return self.start_planning([self.session.task])
+
+    def start_planning(self, tasks: list, *, on_result=None, text: str = "Planning...") -> bool:
+        """Plan `tasks` one after another on the session's worker thread (one task: Plan; several: Compare)."""
         if self.session.running:
             self.run.status.content = "A plan is already running; press Stop first."
             return False
-        self._last_push = 0.0
-        if not self.session.start_plan(on_progress=self._on_progress, on_done=self._on_done):
-            self.run.status.content = f"**Plan is disabled:** {self.session.problem() or 'a plan is running'}"
+        problem = self.session.problem(tasks[0])
+        if problem is not None:
+            self.run.status.content = f"**Plan is disabled:** {problem}"
             return False
-        self._planning_started("Planning...")
-        return True
-
-    def _planning_started(self, text: str) -> None:
+        self._last_push = 0.0
+        # the panel says "busy" before the worker starts: a 20 ms graph plan may finish before this returns
         self.run.set_busy(True)
+        self.run.plot.data = (np.zeros(1), np.zeros(1))  # a GA run fills it
+        self.run.show_plot(any(t.planner == "ga" for t in tasks))
         self.compare.keep_btn.disabled = self.compare.compare_btn.disabled = True
         self.files.enable_plan(False)
         self.run.table.content = f"<p style='margin:0.3em 0.6em'>{text}</p>"
         self.run.status.content = text
-
-    def compare_strategies(self) -> bool:
-        """Plan the current task with each strategy and planner (rmp.compare.VARIANTS) and keep every result."""
-        from rmp.compare import compare_tasks
-
-        if self.session.running:
-            self.run.status.content = "A plan is already running; press Stop first."
+        if not self.session.start_batch(tasks, on_progress=self._on_progress, on_result=on_result,
+                                        on_done=self._on_done):  # a race with another tab: back as it was
+            self.run.set_busy(False)
+            self.refresh_task()
+            if self.session.result is not None:
+                self._show_result(self.session.result)
             return False
-        self._last_push = 0.0
-        tasks = compare_tasks(self.session.task)
-        self._comparing = True
-        if not self.session.start_batch(tasks, on_progress=self._on_progress, on_result=self._on_compare_result,
-                                        on_done=self._on_done):
-            self._comparing = False
-            self.run.status.content = f"**Compare is disabled:** {self.session.problem() or 'a plan is running'}"
-            return False
-        self.compare.msg.content = f"Comparing: {len(tasks)} plans (strategy x planner) of this task..."
-        self._planning_started("Comparing strategies...")
         return True
-
-    def _on_compare_result(self, task, result, error) -> None:
-        if result is None:
-            self.compare.msg.content += f"\n\n{task.strategy} {task.planner}: **failed**: {error}"
-            return
-        self._keep(result, task)
 
     def stop(self) -> None:
         self.session.stop(timeout=1.0)
@@ -617,7 +802,7 @@ class App:
         r = self.run
         which = f" {snap.batch[0]} of {snap.batch[1]}" if snap.batch[1] > 1 else ""
         with self.server.atomic():
-            if len(snap.generations):
+            if len(snap.generations) and snap.planner == "ga":  # the graph planner has stages, not generations
                 r.plot.data = (snap.generations, snap.best_cost)
             p = snap.progress
             if p is None:
@@ -650,7 +835,7 @@ class App:
 
     def _on_done(self, result, error) -> None:
         self.push()
-        comparing, self._comparing = self._comparing, False
+        compared = self.compare.finished()
         self.run.stop_btn.disabled = True
         if error or result is None:
             self.run.status.content = f"**Planning failed:** {error}"
@@ -662,18 +847,7 @@ class App:
             self.run.plot.data = (result.history_generations.astype(float), result.history)  # every improvement
         self.run.progress.value = 100.0  # finished (by max_generations, stall or Stop: the status says which)
         self._show_result(result)
-        done = "Done: " + self._verdict(result)
-        if comparing:
-            n = len([p for p in self.book.plans if p.task_key == self._task_key()])
-            done = (f"Done: compared strategies, {n} plans of this task kept (Compare tab). Shown in white: "
-                    + self._verdict(result))
-            self.compare.msg.content = "Compared: every result is kept below; P_F(path) fills in as it is measured."
-        self.run.status.content = done
-
-    def _task_key(self):
-        from rmp.compare import TaskKey
-
-        return TaskKey.of(self.session.task)
+        self.run.status.content = "Done: " + (compared or "") + self._verdict(result)
 
     def _show_result(self, result) -> None:
         """Draw the session's result, fill its tables and enable what needs a plan."""
@@ -701,7 +875,7 @@ class App:
             self.run.verify_btn.disabled = False
         self.book.adopt_measurement(self.session.result, self.session.path_report)
         self.show_table()
-        self.refresh_kept()
+        self.compare.refresh()
 
     def animate(self, fps: float = 30.0) -> None:
         if self._animating.is_set():
@@ -714,146 +888,10 @@ class App:
         finally:
             self._animating.clear()
 
-    # -- kept plans -----------------------------------------------------------------------------
-    def keep(self) -> bool:
-        """Keep the current plan (its own colour and label, a row in the Plans table)."""
-        r = self.session.result
-        if r is None or self.session.running:
-            self.compare.msg.content = "Nothing to keep: plan first (or wait for the plan to finish)."
-            return False
-        self._keep(r, self.session.result_task)
-        self.book.adopt_measurement(r, self.session.path_report)
-        self.view.draw_plan(r.waypoints, r.path, r.max_p_f, line=False)  # the kept copy draws it in colour
-        self.compare.keep_btn.disabled = True
-        return True
-
-    def _keep(self, result, task) -> None:
-        new = not self.book.contains(result)
-        plan = self.book.keep(result, task)
-        if new:
-            self.view.draw_kept(plan)
-            self.compare.add_row(plan, self.kept_action)
-            self.compare.msg.content = f"Kept {plan.colour_name}: {plan.label} (T{plan.task_no})."
-        self.refresh_kept()
-        self._measure_kept()
-
-    def kept_action(self, number: int, action: str) -> None:
-        """A kept plan's button: Hide, Show or Remove."""
-        try:
-            plan = self.book.get(number)
-        except RmpError:
-            return
-        if action == "Remove":
-            self.book.remove(number)
-            self.view.remove_kept(number)
-            self.compare.remove_row(number)
-            r = self.session.result
-            if r is plan.result and not self.session.running:  # the current plan is drawn in white again
-                self.view.draw_plan(r.waypoints, r.path, r.max_p_f)
-                self.compare.keep_btn.disabled = False
-        else:
-            shown = action == "Show"
-            self.book.set_visible(number, shown)
-            self.view.show_kept(number, shown)
-            self.compare.set_shown(number, shown)
-        self.refresh_kept()
-
-    def refresh_kept(self) -> None:
-        self.compare.table.content = self.book.table_html(self.session.task)
-        has = bool(self.book.plans)
-        self.compare.clear_btn.disabled = not has
-        self.files.dl_plans.disabled = self.files.dl_bundle.disabled = not has
-
-    def _measure_kept(self) -> None:
-        """Monte Carlo P_F(path) of every kept plan that lacks it, on one background thread."""
-        with self._mc_lock:
-            if self._mc_running:
-                return
-            self._mc_running = True
-        s = self.session
-
-        def work() -> None:
-            while True:
-                self.book.measure_pending(s.m, s.estimator, s.fmap.cicn, on_each=lambda _p: self.refresh_kept())
-                with self._mc_lock:
-                    if not self.book.pending():
-                        self._mc_running = False
-                        return
-
-        threading.Thread(target=work, daemon=True, name="rmp-kept-mc").start()
-
-    # -- downloads and exports ------------------------------------------------------------------
-    def payload(self, kind: str, client=None) -> tuple[str, bytes]:
-        """(file name, content) of a download: plan, trajectory, task, plans (the table, CSV), kept (every kept
-        plan, JSON) or picture (this client's view, annotated)."""
-        import json
-
-        s = self.session
-        if kind == "plan":
-            return f"{s.stem()}.json", s.plan_json().encode()
-        if kind == "trajectory":
-            return f"{s.stem()}_trajectory.csv", s.trajectory_csv().encode()
-        if kind == "task":
-            return "task.json", s.task_json().encode()
-        if kind == "plans":
-            return "plans.csv", self.book.table_csv().encode()
-        if kind == "kept":
-            return "kept_plans.json", json.dumps(self.book.bundle(), indent=2).encode()
-        if kind == "picture":
-            from rmp.session import png_bytes
-
-            return f"picture_{time.strftime('%Y%m%d-%H%M%S')}.png", png_bytes(self.render_picture(client))
-        raise InvalidParameter(f"unknown download {kind!r}")
-
-    def download(self, client, kind: str) -> bool:
-        """Send a file to the browser that asked (its own downloads); every error is shown in the panel."""
-        msg = self.files.download_msg if kind != "task" else self.task_tab.load_msg
-        try:
-            name, content = self.payload(kind, client)
-            if client is None:
-                raise RmpError("no browser to send the file to")
-            client.send_file_download(name, content, save_immediately=True)
-        except Exception as exc:  # noqa: BLE001 - every download error is shown in the panel, none escapes
-            msg.content = f"**Download failed:** {error_line(exc)}"
-            return False
-        msg.content = f"Sent `{name}` ({len(content):,} bytes) to this browser's downloads."
-        return True
-
-    def _export(self, fn) -> None:
-        self._last_export = None
-        try:
-            self._last_export = fn()
-            self.files.export_msg.content = f"Wrote `{self._last_export}`"
-        except Exception as exc:  # noqa: BLE001 - every export error is shown in the panel, none escapes
-            self.files.export_msg.content = f"**Export failed:** {error_line(exc)}"
-
-    def caption(self) -> list[str]:
-        return self.session.caption() + self.book.caption_lines()
-
-    def picture(self, render: np.ndarray, m_per_px: float | None) -> np.ndarray:
-        """The render with the legend, a scale bar (top-down views) and the caption (with the kept plans)."""
-        from rmp.annotate import annotate
-
-        field = self.map_tab.field.value
-        _, vmin, vmax = self.fmap.display_field(self.fmap.alpha_index(self.session.task.alpha), field)
-        return annotate(over_white(render), field=field, vmin=vmin, vmax=vmax, caption=self.caption(),
-                        m_per_px=m_per_px)
-
-    def render_picture(self, client, width: int | None = None, height: int | None = None) -> np.ndarray:
-        """What `client` shows (its camera; its canvas size unless given), annotated."""
-        from rmp.annotate import top_view_scale
-
-        if client is None:
-            raise RmpError("a picture needs a connected browser (it renders the scene)")
-        cam = client.camera
-        width = width or int(min(max(cam.image_width, 200), 2400))
-        height = height or int(min(max(cam.image_height, 200), 2400))
-        img = client.get_render(height=height, width=width, transport_format="png")
-        return self.picture(img, top_view_scale(cam.position, cam.look_at, cam.fov, height))
-
-    def screenshot(self, client, width: int = 1200, height: int = 800) -> Path | None:
-        self._export(lambda: self.session.export_png(self.render_picture(client, width, height)))
-        return getattr(self, "_last_export", None)
+    def wait_idle(self, timeout: float = 10.0) -> None:
+        """Wait for the planner and the kept plans' Monte Carlo (tests, before the server stops)."""
+        self.session.wait(timeout)
+        self.compare.wait_idle(timeout)
 
 
 def make_session(estimator: str, out_dir: str):
@@ -964,7 +1002,7 @@ def run_headless(args: argparse.Namespace) -> int:
                 url = f"http://127.0.0.1:{server.get_port()}/"
                 with HeadlessPage(url, width=args.width, height=args.height, executable=args.browser) as page:
                     img = render_view(server, page, view, args.width, args.height)
-                img = app.picture(img, top_view_scale(view.position, view.target, view.fov, args.height))
+                img = app.files.picture(img, top_view_scale(view.position, view.target, view.fov, args.height))
                 Image.fromarray(img).save(outs.temp("--screenshot"), format="PNG")
             if args.export_html:
                 outs.temp("--export-html").write_text(server.get_scene_serializer().as_html())

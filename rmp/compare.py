@@ -228,8 +228,8 @@ class KeptPlans:
         notes = [f"T{t}: {tasks[t - 1].describe()}" + (" (* the current task)" if tasks[t - 1] == cur else "")
                  for t in used]
         return table + "\n" + note("<br>".join(notes) + "<br>Along the whole path: min ICN and max P̄_F (first-"
-                                    "order estimate, eq. 6); P_F(path): Monte Carlo, n_s = 40,000. Faded rows are "
-                                    "hidden in the scene.", html=True)
+                                    "order estimate, eq. 6); P_F(path): Monte Carlo, n_s = 40,000 (0: no failure among "
+                                    "them, P_F(path) < 0.0075 % at 95 %). Faded rows are hidden in the scene.", html=True)
 
     def table_csv(self) -> str:
         """The Plans table as CSV (one row per kept plan, its task spelled out)."""

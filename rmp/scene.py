@@ -8,6 +8,10 @@
   interpolation of the values on the mesh triangles, then colormapped. Renderers that light and
   tone-map meshes (viser's glTF path does both) change the colors; a texture shown unlit keeps
   exactly the colormap's colors, so the legend (`colorbar_image`) matches what the user sees.
+- `metric_grid`, `default_view`, `orbit_position`: the app's labelled millimetre grid and its top-down,
+  near-orthographic start view (viser has no orthographic camera).
+- `plane_slider_offset`, `square_outline`: where viser's transform control draws its xy plane square, so
+  the app can centre it on an endpoint and outline it.
 """
 
 from __future__ import annotations
@@ -268,6 +272,12 @@ class MetricGrid:
     section: float
     labels: tuple[tuple[str, tuple[float, float], str], ...]
 
+    @property
+    def bounds(self) -> np.ndarray:
+        """(2, 2) corners (lo, hi) [m]."""
+        c, h = np.array(self.center), np.array(self.size) / 2
+        return np.array([c - h, c + h])
+
     def lines(self, step: float) -> np.ndarray:
         """(N, 2, 2) grid lines every `step` [m] (drawn as opaque lines under the map: viser's own grid is
         transparent and sorts above the map's texture)."""
@@ -281,17 +291,20 @@ class MetricGrid:
 
 
 def metric_grid(points_xy: np.ndarray, *, cell: float = 0.01, section: float = 0.05, label_every: float = 0.1,
-                margin: float = 0.02) -> MetricGrid:
-    """A grid with 10 mm cells and 50 mm sections that covers every point (K, 2) [m], its edges on multiples
-    of `label_every`, with labels in millimetres every `label_every` along the bottom and left edges."""
-    lo = np.floor((points_xy.min(axis=0) - margin) / label_every) * label_every
-    hi = np.ceil((points_xy.max(axis=0) + margin) / label_every) * label_every
-    xs = np.arange(round((hi[0] - lo[0]) / label_every) + 1) * label_every + lo[0]
-    ys = np.arange(round((hi[1] - lo[1]) / label_every) + 1) * label_every + lo[1]
-    labels = [(f"{1000 * x:.0f}", (float(x), float(lo[1])), "top-center") for x in xs]
-    labels += [(f"{1000 * y:.0f} ", (float(lo[0]), float(y)), "center-right") for y in ys[1:]]
-    labels += [("x [mm]", (float(hi[0]), float(lo[1] - 0.025)), "top-right"),
-               ("y [mm]", (float(lo[0]), float(hi[1] + 0.01)), "bottom-center")]
+                margin: float = 0.01) -> MetricGrid:
+    """A grid with 10 mm cells and 50 mm sections that covers every point (K, 2) [m] with its edges on
+    sections, labelled in millimetres every `label_every` along the bottom and left edges."""
+    lo = np.floor((points_xy.min(axis=0) - margin) / section + 1e-9) * section
+    hi = np.ceil((points_xy.max(axis=0) + margin) / section - 1e-9) * section
+
+    def ticks(a: float, b: float) -> np.ndarray:
+        k0, k1 = int(np.ceil(a / label_every - 1e-9)), int(np.floor(b / label_every + 1e-9))
+        return np.arange(k0, k1 + 1) * label_every
+
+    labels = [(f"{1000 * x:.0f}", (float(x), float(lo[1] - 0.004)), "top-center") for x in ticks(lo[0], hi[0])]
+    labels += [(f"{1000 * y:.0f}", (float(lo[0] - 0.004), float(y)), "center-right") for y in ticks(lo[1], hi[1])]
+    labels += [("x [mm]", (float((lo[0] + hi[0]) / 2 + label_every / 2), float(lo[1] - 0.004)), "top-center"),
+               ("y [mm]", (float(lo[0] - 0.004), float(hi[1] + 0.006)), "bottom-right")]
     return MetricGrid(center=(float((lo[0] + hi[0]) / 2), float((lo[1] + hi[1]) / 2)),
                       size=(float(hi[0] - lo[0]), float(hi[1] - lo[1])), cell=cell, section=section,
                       labels=tuple(labels))

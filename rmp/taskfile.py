@@ -148,6 +148,9 @@ def read_task_file(content: bytes | str, name: str = "the file") -> LoadedTask:
         raise InvalidTaskFile(f"{name} is not a JSON file ({type(exc).__name__}); load a task or plan JSON") from None
     if not isinstance(obj, dict):
         raise InvalidTaskFile(f"{name} holds a JSON {type(obj).__name__}, not a task or plan object")
+    if isinstance(obj.get("plans"), list) and "start" not in obj:
+        raise InvalidTaskFile(f"{name} holds {len(obj['plans'])} kept plans (Download kept plans); load one plan "
+                              "or task JSON")
     if "format" in obj and obj["format"] != FORMAT:
         raise InvalidTaskFile(f"{name} is a {json.dumps(obj['format'])[:30]} file, not an {FORMAT} file")
     is_plan = "waypoints" in obj
@@ -210,7 +213,8 @@ def plan_result(m, estimator, fmap, loaded: LoadedTask, *, reliable_cicn: float 
     from rmp.estimators import p_bar_f
     from rmp.kernels import nominal_icn
     from rmp.path import check_path
-    from rmp.planner.ga import GASettings, PlanResult, threshold_for
+    from rmp.planner.ga import GASettings, PlanResult
+    from rmp.planner.task import threshold_for
     from rmp.planner.graph import GraphSettings
     from rmp.reliable_cicn import reliable_cicn_at
 

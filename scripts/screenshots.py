@@ -1,6 +1,10 @@
-"""Screenshots of the app as a newcomer sees it, for the README (docs/figures/app_*.png).
+"""Screenshots of the app as a newcomer sees it at 1400 x 900, for the README (docs/figures/app_*.png).
 
     .venv/bin/python scripts/screenshots.py [--out docs/figures]
+
+app_start, app_midplan (a GA run: Plan / Stop, progress and convergence together), app_done (a graph
+plan and its tables), app_conditioning, app_compare (Compare strategies on the paper's task 1, the Plans
+table) and app_compare_picture (what Download picture sends for that view: render, legend, caption).
 """
 
 from __future__ import annotations
@@ -13,9 +17,18 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 import viser  # noqa: E402
+from PIL import Image  # noqa: E402
 
 import app as rmp_app  # noqa: E402
 from rmp.browser import HeadlessPage, hide_software_webgl_notice, wait_connected  # noqa: E402
+
+
+def wait(cond, timeout: float = 120.0) -> None:
+    t = time.monotonic()
+    while not cond():
+        if time.monotonic() - t > timeout:
+            raise TimeoutError("the app did not get there in time")
+        time.sleep(0.05)
 
 
 def main() -> None:
@@ -27,36 +40,46 @@ def main() -> None:
     session = rmp_app.make_session("first-order", "out")
     server = viser.ViserServer(host="127.0.0.1", port=rmp_app.free_port(), verbose=False)
     a = rmp_app.App(server, session)
-    with HeadlessPage(f"http://127.0.0.1:{server.get_port()}/", width=1500, height=1250) as page:
+    tt = a.task_tab
+    with HeadlessPage(f"http://127.0.0.1:{server.get_port()}/", width=1400, height=900) as page:
         wait_connected(page)
         page.wait_for_timeout(2500)
 
         def shot(name: str) -> None:
             hide_software_webgl_notice(page)
-            page.wait_for_timeout(800)
+            page.wait_for_timeout(1000)
             page.screenshot(path=str(out / f"app_{name}.png"))
             print(f"wrote {out / f'app_{name}.png'}")
 
+        def tab(name: str) -> None:
+            page.get_by_role("tab", name=name).click()
+
         shot("start")
-        a.g_max.value = 400_000
-        a.stall.value = 1.0
+        tt.planner.value = "ga"
+        tt.g_max.value, tt.stall.value = 400_000, 1.0
         a.plan()
-        time.sleep(2.0)
+        time.sleep(2.5)
         shot("midplan")
         a.stop()
-        a.g_max.value = 15_000
-        a.stall.value = 0.1
-        while a.session.running:
-            time.sleep(0.05)
+        wait(lambda: not session.running)
+        tt.planner.value = "graph"
+        tt.g_max.value, tt.stall.value = 15_000, 0.1
         a.plan()
-        a.session.wait()
-        time.sleep(0.5)
+        wait(lambda: not session.running and "Done" in a.run.status.content)
+        a.verify()
         shot("done")
-        a.field.value = "conditioning"
+        a.map_tab.field.value = "conditioning"
+        tab("Map")
         shot("conditioning")
-        a.height.value = True
-        page.wait_for_timeout(1500)
-        shot("heightfield")
+        a.map_tab.field.value = "failure"
+        a.compare.compare_strategies()  # paper task 1 (the app's default task)
+        wait(lambda: not session.running and "compared strategies" in a.run.status.content)
+        wait(lambda: not a.book.pending())
+        tab("Compare")
+        shot("compare")
+        client = next(iter(server.get_clients().values()))
+        Image.fromarray(a.files.render_picture(client)).save(out / "app_compare_picture.png")
+        print(f"wrote {out / 'app_compare_picture.png'}")
     server.stop()
 
 

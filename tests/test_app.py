@@ -28,13 +28,14 @@ def running_app(tmp_path):
     a = rmp_app.App(server, session)
     yield a
     session.stop()
+    a.wait_idle()
     server.stop()
 
 
 def _long_run(a):
-    a.planner.value = "ga"
-    a.g_max.value = 5_000_000
-    a.stall.value = 1.0
+    a.task_tab.planner.value = "ga"
+    a.task_tab.g_max.value = 5_000_000
+    a.task_tab.stall.value = 1.0
 
 
 def _wait(cond, timeout=20.0):
@@ -54,14 +55,14 @@ def test_plan_twice_does_not_start_a_second_run_and_stop_keeps_the_best(running_
     assert a.plan()
     assert _wait(lambda: a.session.snapshot().progress is not None)
     first = a.session._thread
-    assert not a.plan() and a.session._thread is first and "already running" in a.status.content
+    assert not a.plan() and a.session._thread is first and "already running" in a.run.status.content
     time.sleep(0.3)
     a.stop()
     assert not a.session.running
     assert _wait(lambda: a.session.result is not None)
-    assert a.session.result.stopped_by == "cancelled" and "stopped by" not in a.status.content
-    assert _wait(lambda: "cancelled" in a.status.content)
-    assert len(a.plot.data[0]) >= 2 and a.path.visible and not a.json_btn.disabled
+    assert a.session.result.stopped_by == "cancelled" and "stopped by" not in a.run.status.content
+    assert _wait(lambda: "cancelled" in a.run.status.content)
+    assert len(a.run.plot.data[0]) >= 2 and a.view.path.visible and not a.files.json_btn.disabled
 
 
 def test_convergence_streams_at_least_five_times_a_second(running_app):
@@ -75,36 +76,32 @@ def test_convergence_streams_at_least_five_times_a_second(running_app):
     a.stop()
     during = [t for t in pushes if t <= pushes[0] + 1.0]
     assert len(during) >= 5
-    assert len(a.plot.data[0]) >= 5 and np.all(np.diff(a.plot.data[0]) > 0)
+    assert len(a.run.plot.data[0]) >= 5 and np.all(np.diff(a.run.plot.data[0]) > 0)
 
 
 def test_invalid_handle_disables_plan_and_says_why(running_app):
     a = running_app
-    a.handles["goal"].position = (0.5, 0.5, rmp_app.Z_HANDLE)
-    a._handle_moved("goal")(None)
+    a.view.handles["goal"].position = (0.5, 0.5, rmp_app.Z_HANDLE)
+    a._handle_moved("goal")
     assert a.session.task.goal == (0.5, 0.5)
-    assert tuple(a.goal_in.value) == (0.5, 0.5)
-    assert a.plan_btn.disabled and "outside the workspace" in a.status.content
-    assert a.dots["goal"].color == rmp_app.RED and "outside" in a.labels["goal"].text
+    assert tuple(a.task_tab.goal_in.value) == (0.5, 0.5)
+    assert a.run.plan_btn.disabled and "outside the workspace" in a.run.status.content
+    assert a.view.dots["goal"].color == rmp_app.RED and "outside" in a.view.labels["goal"].text
     assert not a.plan()
-    a.goal_in.value = (0.14, -0.18)  # typing a valid goal moves the handle back
-    assert np.allclose(a.handles["goal"].position[:2], (0.14, -0.18))
-    assert not a.plan_btn.disabled and a.dots["goal"].color == rmp_app.GREEN
+    a.task_tab.goal_in.value = (0.14, -0.18)  # typing a valid goal moves the handle back
+    assert np.allclose(a.view.handles["goal"].position[:2], (0.14, -0.18))
+    assert not a.run.plan_btn.disabled and a.view.dots["goal"].color == rmp_app.GREEN
 
 
 def test_alpha_slider_switches_map_and_reliable_cicn(running_app):
     a = running_app
-    before = a.map_flat.image.copy()
-    a.alpha.value = 0
+    before = a.view.map_flat.image.copy()
+    a.task_tab.alpha.value = 0
     assert a.session.task.alpha == 0.0
-    assert "0.1742" in a.thresholds.content and "alpha = 0 deg" in a.legend_note.content
-    assert a.map_flat.image.shape != before.shape or not np.array_equal(a.map_flat.image, before)
-    a.field.value = "conditioning"
-    assert "ICN" in a.legend_note.content
-    a.height.value = True
-    assert a.map_height is not None and not a.map_flat.visible
-    a.height.value = False
-    assert a.map_height is None and a.map_flat.visible
+    assert "0.1742" in a.task_tab.thresholds.content and "alpha = 0 deg" in a.map_tab.legend_note.content
+    assert a.view.map_flat.image.shape != before.shape or not np.array_equal(a.view.map_flat.image, before)
+    a.map_tab.field.value = "conditioning"
+    assert "ICN" in a.map_tab.legend_note.content and a.view.map_flat.visible
 
 
 def test_app_cli_errors_are_one_line(tmp_path):
@@ -159,47 +156,82 @@ def test_page_connects_and_canvas_renders(running_app, page):
     assert page.get_by_role("button", name="Plan", exact=True).count() == 1
 
 
-@pytest.mark.e2e
-def test_dragging_the_start_handle_moves_the_task_and_the_mechanism(running_app, page):
-    a = running_app
+def _canvas_pixel(a, page, xyz):
+    """(client, canvas box, pixel (u, v) in the page) of a world point in the first tab's current view."""
     client = next(iter(a.server.get_clients().values()))
     cam = client.camera
     box = page.locator("canvas").first.bounding_box()
-    h = a.handles["start"]
+    u, v = project(np.array([xyz]), cam.position, cam.wxyz, cam.fov, box["width"], box["height"])[0]
+    return cam, box, (box["x"] + u, box["y"] + v)
+
+
+def _uniform_cells(fmap, k):
+    """Map nodes deep inside a high-P_F (yellow) and a low-P_F (purple) region at alpha index k."""
+    pf, xy, inside = fmap.p_f()[k], fmap.xy, fmap.in_workspace[k]
+    near = lambda i: np.hypot(*(xy - xy[i]).T) < 0.01  # noqa: E731
+    high = next(i for i in np.argsort(-pf) if inside[i] and pf[i] > 0.99 and (pf[near(i)] > 0.99).all()
+                and inside[near(i)].all())
+    low = next(i for i in np.argsort(np.hypot(*xy.T)) if inside[i] and (pf[near(i)] < 1e-3).all()
+               and inside[near(i)].all())
+    return high, low
+
+
+@pytest.mark.e2e
+def test_handles_drag_in_the_plane_one_to_one_and_stay_visible_over_every_map_colour(running_app, page):
+    """The plane square sits on the endpoint; one drag moves both coordinates, with the cursor, in the top view;
+    its black and white rim shows over the yellow and the purple ends of the map."""
+    a = running_app
+    h = a.view.handles["start"]
     p0 = np.array(h.position)
-    # grab the gizmo's x arrow (it points along +x from the handle) and pull it to the right
-    u, v = project(np.array([p0 + [0.045, 0.0, 0.0]]), cam.position, cam.wxyz, cam.fov, box["width"], box["height"])[0]
-    page.mouse.move(box["x"] + u, box["y"] + v)
+    cam, box, (u, v) = _canvas_pixel(a, page, p0)  # the square's centre is the endpoint
+    from rmp.annotate import top_view_scale
+
+    assert top_view_scale(cam.position, cam.look_at, cam.fov, box["height"]) is not None  # the default view: top-down
+    m_per_px = 2 * (cam.position[2] - p0[2]) * math.tan(cam.fov / 2) / box["height"]  # at the handle's height
+    page.mouse.move(u, v)
     page.mouse.down()
     for k in range(1, 11):
-        page.mouse.move(box["x"] + u + 6 * k, box["y"] + v, steps=2)
+        page.mouse.move(u + 6 * k, v - 4 * k, steps=2)  # right and up on screen: +x and +y in the top view
         page.wait_for_timeout(30)
     page.mouse.up()
-    assert _wait(lambda: a.session.task.start[0] > p0[0] + 0.02, 5)
+    assert _wait(lambda: np.allclose(a.view.handles["start"].position[:2], p0[:2] + m_per_px * np.array([60, 40]),
+                                     rtol=0, atol=0.02 * 60 * m_per_px), 5)
+    assert _wait(lambda: a.session.task.start == tuple(float(c) for c in h.position[:2]), 5)
     x, y = a.session.task.start
-    assert y == pytest.approx(p0[1], abs=1e-9)  # restricted to the arrow's axis, in the plane
-    assert h.position[2] == pytest.approx(p0[2])
-    platform = a.joints.points[6:9, :2].astype(float).mean(0)  # C_1..C_3 surround the platform centre
+    assert x - p0[0] == pytest.approx(60 * m_per_px, rel=0.02)  # one to one: 60 px right is 60 px of metres
+    assert y - p0[1] == pytest.approx(40 * m_per_px, rel=0.02)
+    assert h.position[2] == pytest.approx(p0[2])  # in the plane
+    platform = a.view.joints.points[6:9, :2].astype(float).mean(0)  # C_1..C_3 surround the platform centre
     assert np.allclose(platform, (x, y), atol=1e-3)
-    assert np.allclose(a.start_in.value, (round(x, 4), round(y, 4)))
+    assert np.allclose(a.task_tab.start_in.value, (round(x, 4), round(y, 4)))  # the typed fields follow
+    fmap = a.session.fmap
+    high, low = _uniform_cells(fmap, fmap.alpha_index(a.session.task.alpha))
+    a.task_tab.start_in.value = tuple(float(c) for c in fmap.xy[high])  # typed coordinates move the handles
+    a.task_tab.goal_in.value = tuple(float(c) for c in fmap.xy[low])
+    page.mouse.move(box["x"] + 5, box["y"] + 5)  # the pointer leaves the square (it is drawn yellow while hovered)
+    img = _render(a, page)
+    f = 300 / math.tan(TOP_VIEW.fov / 2)  # px per metre at distance 1 (the 600 px render)
+    for name, i in (("start", high), ("goal", low)):
+        assert np.allclose(a.view.handles[name].position[:2], fmap.xy[i])
+        u, v = project(np.array([[*fmap.xy[i], rmp_app.Z_HANDLE]]), TOP_VIEW.position, TOP_VIEW.wxyz, TOP_VIEW.fov,
+                       600, 600)[0]
+        half = int(0.6 * 0.0225 * f / (1 - rmp_app.Z_HANDLE)) + 2  # a little more than half the square
+        win = img[int(v) - half:int(v) + half + 1, int(u) - half:int(u) + half + 1].reshape(-1, 3).astype(int)
+        black, white = (win.max(axis=1) < 50).sum(), (win.min(axis=1) > 200).sum()
+        blue = ((win[:, 2] > win[:, 0] + 80) & (win[:, 2] > 150)).sum()
+        assert black > 15 and white > 15 and blue > 30, (name, black, white, blue)
 
 
 @pytest.mark.e2e
 def test_map_colors_match_the_colormap(running_app, page):
     a = running_app
-    for node in [*a.links, a.joints, *a.handles.values()]:
+    for node in [*a.view.links, a.view.joints, *a.view.handles.values()]:
         node.visible = False
     fmap = a.session.fmap
     k = fmap.alpha_index(a.session.task.alpha)
     pf = fmap.p_f()[k]
     xy = fmap.xy
-    # cells deep inside a uniform region (every node within 1 cm has the same colour bin)
-    near = lambda i: np.hypot(*(xy - xy[i]).T) < 0.01  # noqa: E731
-    inside = fmap.in_workspace[k]
-    high = next(i for i in np.argsort(-pf) if inside[i] and pf[i] > 0.99 and (pf[near(i)] > 0.99).all()
-                and inside[near(i)].all())
-    low = next(i for i in np.argsort(np.hypot(*xy.T)) if inside[i] and (pf[near(i)] < 1e-3).all()
-               and inside[near(i)].all())
+    high, low = _uniform_cells(fmap, k)  # cells deep inside a uniform region (every node within 1 cm alike)
     img = _render(a, page)
     uv = project(np.column_stack([xy[[high, low]], np.zeros(2)]), TOP_VIEW.position, TOP_VIEW.wxyz, TOP_VIEW.fov,
                  600, 600)
@@ -212,17 +244,17 @@ def test_map_colors_match_the_colormap(running_app, page):
 @pytest.mark.e2e
 def test_clicking_plan_grows_the_convergence_plot_and_draws_the_path(running_app, page):
     a = running_app
-    a.planner.value = "ga"
-    a.g_max.value = 4000
+    a.task_tab.planner.value = "ga"
+    a.task_tab.g_max.value = 4000
     page.get_by_role("button", name="Plan", exact=True).click()
     assert _wait(lambda: a.session.result is not None, 30)
-    assert _wait(lambda: "Done" in a.status.content)
-    gens, costs = a.plot.data
+    assert _wait(lambda: "Done" in a.run.status.content)
+    gens, costs = a.run.plot.data
     assert len(gens) > 10 and np.all(np.diff(costs) >= 0)
     page.get_by_text("Done:").first.wait_for(timeout=10_000)
     assert page.get_by_text("Done:").count() == 1
     img = _render(a, page)
-    for node in (a.path, a.path_under, a.waypoints):
+    for node in (a.view.path, a.view.path_under, a.view.waypoints):
         node.visible = False
     page.wait_for_timeout(500)
     without = _render(a, page)
@@ -250,8 +282,8 @@ def test_screenshot_export_renders_through_the_client(running_app, page, tmp_pat
     a = running_app
     client = next(iter(a.server.get_clients().values()))
     page.wait_for_timeout(1500)  # as a user would: the scene has arrived and been drawn
-    p1 = a.screenshot(client, width=400, height=300)
-    p2 = a.screenshot(client, width=400, height=300)
+    p1 = a.files.screenshot(client, width=400, height=300)
+    p2 = a.files.screenshot(client, width=400, height=300)
     from PIL import Image
 
     img = np.asarray(Image.open(p1).convert("RGB"))
@@ -259,7 +291,7 @@ def test_screenshot_export_renders_through_the_client(running_app, page, tmp_pat
     band = img[300:].reshape(-1, 3).astype(int)
     mid = colormap(np.array([0.5]), 0.0, 1.0)[0].astype(int)  # the colorbar is drawn in the band below the render
     assert (np.abs(band - mid).max(axis=1) < 12).sum() > 20
-    assert p1 != p2 and p1.parent == a.session.out_dir and str(p2.name) in a.export_msg.content
+    assert p1 != p2 and p1.parent == a.session.out_dir and str(p2.name) in a.files.export_msg.content
 
 
 @pytest.mark.e2e
@@ -269,7 +301,7 @@ def test_two_tabs_see_the_same_state(running_app, page):
     second.goto(page.url)
     wait_connected(second)
     assert _wait(lambda: len(a.server.get_clients()) == 2)
-    a.g_max.value = 2000
+    a.task_tab.g_max.value = 2000
     a.plan()
     assert _wait(lambda: a.session.result is not None)
     for pg in (page, second):
@@ -308,21 +340,21 @@ def test_headless_screenshot_json_and_html(tmp_path):
 def test_risk_along_the_path_is_drawn_and_a_changed_task_marks_the_plan_stale(running_app):
     """The paper's method on task 1 (seed 0) crosses a singularity between waypoints: the app shows where."""
     a = running_app
-    a.planner.value = "ga"
-    a.check.value = "waypoints"
+    a.task_tab.planner.value = "ga"
+    a.task_tab.check.value = "waypoints"
     assert a.session.task.settings.check == "waypoints"
     assert a.plan()
     assert _wait(lambda: not a.session.running and a.session.result is not None, 30)
-    assert _wait(lambda: "not reliable along the path" in a.status.content)
+    assert _wait(lambda: "not reliable along the path" in a.run.status.content)
     r = a.session.result
-    assert a.risk.visible and len(a.risk.points) > 10  # the stretches above EPS
-    assert a.worst.visible and "P_F 100 %" in a.worst_label.text
-    assert "Segments (whole motion)" in a.table.content and f"{r.path.min_icn:.4f}" in a.table.content
+    assert a.view.risk.visible and len(a.view.risk.points) > 10  # the stretches above EPS
+    assert a.view.worst.visible and "P_F 100 %" in a.view.worst_label.text
+    assert "Segments (whole motion)" in a.run.table.content and f"{r.path.min_icn:.4f}" in a.run.table.content
     a.verify()
-    assert "P_F(path) by Monte Carlo" in a.table.content and a.session.path_report.mc.p_f_path > 0.5
-    a.start_in.value = (-0.04, 0.21)  # the task changes: the old plan is stale
-    assert _wait(lambda: a._stale)
-    assert "Stale" in a.table.content and tuple(a.path.color) == rmp_app.STALE and not a.risk.visible
+    assert "P_F(path) by Monte Carlo" in a.run.table.content and a.session.path_report.mc.p_f_path > 0.5
+    a.task_tab.start_in.value = (-0.04, 0.21)  # the task changes: the old plan is stale
+    assert _wait(lambda: a.view.stale)
+    assert "Stale" in a.run.table.content and tuple(a.view.path.color) == rmp_app.STALE and not a.view.risk.visible
 
 
 @pytest.mark.e2e
@@ -338,12 +370,13 @@ def test_stop_is_done_within_a_second_with_five_tabs_open(running_app, page):
     page.get_by_role("button", name="Plan", exact=True).click()
     assert _wait(lambda: a.session.snapshot().progress is not None)
     time.sleep(2.0)  # a long history has built up and streams to five tabs
+    tabs[2].bring_to_front()  # as a user does: the tab they click Stop in is the one in front
     tabs[2].get_by_role("button", name="Stop", exact=True).click()
     assert _wait(lambda: a.session._cancel.is_set(), 5)  # the click reached the server
     t = time.monotonic()
-    assert _wait(lambda: "Done" in a.status.content, 5)
+    assert _wait(lambda: "Done" in a.run.status.content, 5)
     assert time.monotonic() - t < 1.0
-    assert len(a.plot.data[0]) <= 2100  # compacted, whatever the generation count
+    assert len(a.run.plot.data[0]) <= 2100  # compacted, whatever the generation count
 
 
 def test_export_errors_show_in_the_panel(tmp_path):
@@ -351,24 +384,185 @@ def test_export_errors_show_in_the_panel(tmp_path):
     server = viser.ViserServer(host="127.0.0.1", port=rmp_app.free_port(), verbose=False)
     try:
         a = rmp_app.App(server, rmp_app.make_session("first-order", str(tmp_path / "afile" / "out")))
-        a._export(lambda: a.session.export_png(np.zeros((4, 4, 3), np.uint8)))  # the folder is what fails
-        assert "Export failed" in a.export_msg.content and "afile" in a.export_msg.content
+        a.files.export(lambda: a.session.export_png(np.zeros((4, 4, 3), np.uint8)))  # the folder is what fails
+        assert "Export failed" in a.files.export_msg.content and "afile" in a.files.export_msg.content
     finally:
         server.stop()
 
 
 def test_endpoint_labels_grow_away_from_the_panel(running_app):
     a = running_app
-    a.goal_in.value = (0.15, -0.1)
-    a.start_in.value = (-0.05, 0.1)
-    assert a.labels["goal"].anchor == "bottom-right" and a.labels["start"].anchor == "bottom-left"
+    a.task_tab.goal_in.value = (0.15, -0.1)
+    a.task_tab.start_in.value = (-0.05, 0.1)
+    assert a.view.labels["goal"].anchor == "bottom-right" and a.view.labels["start"].anchor == "bottom-left"
 
 
 def test_graph_planner_is_the_default_and_plans_a_reliable_motion(running_app):
     a = running_app
-    assert a.planner.value == "graph" and a.session.task.planner == "graph"
+    assert a.task_tab.planner.value == "graph" and a.session.task.planner == "graph"
     assert a.plan()
     assert _wait(lambda: not a.session.running and a.session.result is not None, 30)
     r = a.session.result
-    assert r.planner == "graph" and r.feasible and "reliable along the whole path" in a.status.content
-    assert "lattice bound" in a.status.content and a.progress.value == 100.0
+    assert r.planner == "graph" and r.feasible and "reliable along the whole path" in a.run.status.content
+    assert "lattice bound" in a.run.status.content and a.run.progress.value == 100.0
+
+
+# -- kept plans, downloads, uploads ----------------------------------------------------------------
+def _plan_and_wait(a, timeout=60):
+    assert a.plan()
+    assert _wait(lambda: not a.session.running and a.session.result is not None and "Done" in a.run.status.content,
+                 timeout)
+    return a.session.result
+
+
+def test_compare_strategies_keeps_every_plan_with_its_task_and_measures_p_f_path(running_app):
+    """Task 1 of the paper: reliable and unreliable look alike, but P_F(path) differs by orders of magnitude."""
+    a = running_app
+    a.task_tab.g_max.value = 1500  # a short GA run: this checks the wiring, not the GA
+    assert a.compare.compare_strategies()
+    assert _wait(lambda: not a.session.running and "compared strategies" in a.run.status.content, 90)
+    plans = a.book.plans
+    assert [(p.result.strategy, p.result.planner) for p in plans] == [
+        ("reliable", "graph"), ("unreliable", "graph"), ("reliable", "ga"), ("unreliable", "ga")]
+    assert len({p.colour for p in plans}) == 4 and all(p.task_no == 1 for p in plans)
+    assert sorted(a.view.kept) == [1, 2, 3, 4] and "reliable · graph · seed 0" in a.view.kept[1][2].text
+    assert a.session.result is plans[0].result  # the edited task's strategy and planner: shown as current
+    assert not a.view.path.visible  # drawn in its kept colour, not twice
+    assert _wait(lambda: not a.book.pending(), 60)  # P_F(path) off the GUI thread
+    rel, unrel = plans[0], plans[1]
+    assert rel.p_f_path < 0.01 < 0.1 < unrel.p_f_path and rel.n_samples == 40_000
+    assert _wait(lambda: a.compare.table.content.count("<tr") == 5)
+    assert f"{100 * unrel.p_f_path:.3g}" in a.compare.table.content
+    a.task_tab.start_in.value = (-0.04, 0.21)  # the task changes: kept plans stay, marked as T1
+    assert len(a.book.plans) == 4 and "T1:" in a.compare.table.content and "current task" not in a.compare.table.content
+    r = _plan_and_wait(a)
+    assert a.compare.keep() and a.book.plans[-1].result is r and a.book.plans[-1].task_no == 2
+    a.compare.action(2, "Hide")
+    assert not a.book.get(2).visible and not a.view.kept[2][1].visible and a.compare.controls[2].options[0] == "Show"
+    a.compare.action(2, "Show")
+    assert a.view.kept[2][1].visible
+    a.compare.action(3, "Remove")
+    assert 3 not in a.view.kept and 3 not in a.compare.controls and len(a.book.plans) == 4
+    lines = a.files.caption()
+    assert any(ln.startswith("red: #1 reliable") and "P_F(path)" in ln for ln in lines)
+
+
+def test_download_payloads_carry_the_plan_and_the_task(running_app):
+    import csv as csvmod
+    import io
+
+    from rmp.taskfile import read_task_file
+
+    a = running_app
+    r = _plan_and_wait(a)
+    name, content = a.files.payload("plan")
+    assert name == "plan_reliable_graph_seed0.json" and json.loads(content)["waypoints"] == r.waypoints.tolist()
+    name, content = a.files.payload("trajectory")
+    rows = list(csvmod.reader(io.StringIO(content.decode())))
+    assert name.endswith("_trajectory.csv") and rows[0][:4] == ["s", "x", "y", "alpha"] and "p_f" in rows[0]
+    loaded = read_task_file(a.files.payload("task")[1])
+    assert loaded.start == a.session.task.start and loaded.planner == "graph"
+    assert a.compare.keep()
+    assert a.files.payload("plans")[1].decode().splitlines()[1].startswith("1,red,reliable,graph,0,T1")
+    assert json.loads(a.files.payload("kept")[1])["plans"][0]["label"] == "#1 reliable · graph · seed 0"
+    assert not a.files.download(None, "plan") and "Download failed" in a.files.download_msg.content
+
+
+@pytest.mark.parametrize("content, why", [
+    (b"\x89PNG\r\n", "not a JSON file"), (b"[1, 2]", "JSON list"), (b'{"goal": [0, 0, 0]}', "no \"start\""),
+    (b'{"start": [0, 0, 0.2], "goal": [0.1, 0, 0.2]}', "not one of the map's orientations"),
+    (b'{"start": [0, 0, 0], "goal": [0.1, 0, 0], "strategy": "fast"}', "\"strategy\" must be one of"),
+    (b'{"start": [0, 0], "goal": [0.1, 0, 0]}', "\"start\" must be [x, y, alpha]"),
+])
+def test_a_bad_upload_says_why_in_one_line_and_keeps_the_task(running_app, content, why):
+    a = running_app
+    before = a.session.task
+    assert not a.load_task("bad.json", content)
+    msg = a.task_tab.load_msg.content
+    assert msg.startswith("**Not loaded:**") and why in msg and "\n" not in msg and "Traceback" not in msg
+    assert a.session.task == before
+
+
+@pytest.mark.e2e
+def test_keep_two_plans_and_see_two_rows(running_app, page):
+    a = running_app
+    page.get_by_role("button", name="Plan", exact=True).click()
+    assert _wait(lambda: not a.session.running and a.session.result is not None and not a.compare.keep_btn.disabled, 30)
+    page.get_by_role("tab", name="Compare").click()
+    page.get_by_role("button", name="Keep plan").click()
+    assert _wait(lambda: len(a.book.plans) == 1, 10)
+    a.task_tab.strategy.value = "unreliable"
+    page.get_by_role("button", name="Plan", exact=True).click()
+    assert _wait(lambda: not a.session.running and a.session.result is not None
+                 and a.session.result.strategy == "unreliable" and not a.compare.keep_btn.disabled, 30)
+    page.get_by_role("button", name="Keep plan").click()
+    assert _wait(lambda: len(a.book.plans) == 2, 10)
+    rows = page.locator("table.rmp-plans tr")
+    rows.nth(2).wait_for(timeout=10_000)
+    assert rows.count() == 3  # the header and two plans, side by side
+    assert "reliable" in rows.nth(1).inner_text() and "unreliable" in rows.nth(2).inner_text()
+    page.get_by_role("button", name="Hide").first.click()  # #1's row of buttons
+    assert _wait(lambda: not a.book.get(1).visible, 5)
+    page.get_by_role("button", name="Remove", exact=True).nth(1).click()  # #2's
+    assert _wait(lambda: [p.number for p in a.book.plans] == [1], 5)
+    assert _wait(lambda: page.locator("table.rmp-plans tr").count() == 2, 5)
+
+
+@pytest.mark.e2e
+def test_download_arrives_in_the_browser_and_its_upload_restores_the_task_and_path(running_app, page, tmp_path):
+    a = running_app
+    r = _plan_and_wait(a)
+    page.get_by_role("tab", name="Files").click()
+    with page.expect_download(timeout=15_000) as info:
+        page.get_by_role("button", name="Download plan (JSON)").click()
+    dl = info.value
+    saved = tmp_path / dl.suggested_filename
+    dl.save_as(saved)
+    plan = json.loads(saved.read_text())
+    assert dl.suggested_filename == "plan_reliable_graph_seed0.json"
+    assert np.allclose(plan["waypoints"], r.waypoints) and plan["planner"] == "graph"
+    with page.expect_download(timeout=15_000) as info:
+        page.get_by_role("button", name="Download trajectory (CSV)").click()
+    assert Path(info.value.path()).read_text().startswith("s,x,y,alpha,theta_1")
+    with page.expect_download(timeout=30_000) as info:
+        page.get_by_role("button", name="Download picture (PNG)").click()
+    from PIL import Image
+
+    pic = np.asarray(Image.open(info.value.path()).convert("RGB"))
+    client = next(iter(a.server.get_clients().values()))
+    assert info.value.suggested_filename.endswith(".png") and pic.shape[1] == client.camera.image_width
+    assert pic.shape[0] > client.camera.image_height + 40 and pic.std() > 20  # the view, then legend and caption
+    a.task_tab.start_in.value = (-0.04, 0.21)  # another task, another strategy
+    a.task_tab.strategy.value = "unreliable"
+    assert a.session.task.start == (-0.04, 0.21)
+    page.get_by_role("tab", name="Task").click()
+    upload = page.locator("input[type=file]")
+    upload.set_input_files(files=[{"name": "bad.json", "mimeType": "application/json", "buffer": b"{oops"}])
+    page.get_by_text("Not loaded:").wait_for(timeout=10_000)  # one line in the panel, nothing else changed
+    assert a.session.task.start == (-0.04, 0.21)
+    upload.set_input_files(str(saved))
+    assert _wait(lambda: a.session.task.start == (-0.045, 0.215) and a.session.task.strategy == "reliable", 10)
+    page.get_by_text(f"Loaded {saved.name}").wait_for(timeout=10_000)  # the panel says what was loaded
+    assert np.allclose(a.session.result.waypoints, r.waypoints) and a.session.result.feasible
+    assert tuple(a.task_tab.start_in.value) == (-0.045, 0.215) and a.task_tab.strategy.value == "reliable"
+    assert np.allclose(a.view.handles["start"].position[:2], (-0.045, 0.215)) and a.view.path.visible
+
+
+@pytest.mark.e2e
+def test_plan_stop_progress_and_plot_are_visible_together_at_1400x900(running_app, page):
+    a = running_app
+    page.set_viewport_size({"width": 1400, "height": 900})
+    _long_run(a)
+    page.get_by_role("button", name="Plan", exact=True).click()
+    assert _wait(lambda: a.session.snapshot().progress is not None)
+    assert _wait(lambda: len(a.run.plot.data[0]) > 3)
+    page.wait_for_timeout(500)
+    boxes = {"plan": page.get_by_role("button", name="Plan", exact=True).bounding_box(),
+             "stop": page.get_by_role("button", name="Stop", exact=True).bounding_box(),
+             "progress": page.locator(".mantine-Progress-root").first.bounding_box(),
+             "plot": page.locator(".uplot").first.bounding_box()}
+    a.stop()
+    for name, b in boxes.items():
+        assert b is not None and b["width"] > 20 and b["height"] > 3, name
+        assert 0 <= b["x"] and b["x"] + b["width"] <= 1400 and 0 <= b["y"] and b["y"] + b["height"] <= 900, (name, b)
+    assert boxes["plot"]["height"] > 150  # a plot, not a sliver

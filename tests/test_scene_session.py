@@ -177,3 +177,70 @@ def test_annotated_picture_adds_colorbar_scale_and_caption():
     assert (out[:300].min(axis=-1) < 50).sum() > 100  # the scale bar, drawn on the render
     assert top_view_scale((0, 0, 1.0), (0, 0, 0), 0.72, 600) == pytest.approx(2 * math.tan(0.36) / 600)
     assert top_view_scale((0, -0.2, 0.5), (0, 0, 0), 0.72, 600) is None  # a tilted view has no single scale
+
+
+def test_metric_grid_covers_the_scene_on_round_millimetres():
+    from rmp.scene import metric_grid
+
+    pts = np.array([[-0.255, -0.286], [0.255, 0.426]])
+    g = metric_grid(pts)
+    lo, hi = g.bounds
+    assert np.all(lo <= pts.min(0)) and np.all(hi >= pts.max(0))
+    assert np.allclose(np.round(g.bounds / 0.05), g.bounds / 0.05)  # edges on 50 mm sections
+    texts = [t for t, _, _ in g.labels]
+    assert {"-200", "0", "200", "400", "x [mm]", "y [mm]"} <= set(texts)
+    lines = g.lines(g.section)
+    assert lines.shape[1:] == (2, 2) and np.isclose(lines[:, :, 0], 0.0).any()  # a line through x = 0
+    assert len(g.lines(g.cell)) == round(g.size[0] / g.cell) + round(g.size[1] / g.cell) + 2
+
+
+def test_default_view_is_top_down_near_orthographic_and_frames_the_scene():
+    from rmp.annotate import top_view_scale
+    from rmp.scene import NARROW_FOV, default_view, look_at_wxyz, orbit_position, project
+
+    pts = np.array([[-0.33, -0.33], [0.3, 0.47]])
+    v = default_view(pts, 1.0)
+    assert v.fov == NARROW_FOV and v.position[2] > 2.5  # far away: a 1 cm height changes the scale by < 0.5 %
+    pos = orbit_position(v)
+    assert np.linalg.norm(np.subtract(pos, v.target)) == pytest.approx(v.position[2])
+    assert top_view_scale(pos, v.target, v.fov, 900) == pytest.approx(top_view_scale(v.position, v.target, v.fov, 900),
+                                                                         rel=1e-6)  # the scale bar still applies
+    uv = project(np.column_stack([pts, np.zeros(2)]), pos, look_at_wxyz(pos, v.target, (0, 0, 1)), v.fov, 900, 900)
+    assert (uv > 0).all() and (uv < 900).all() and uv[1, 1] < uv[0, 1]  # inside, and +y up on screen
+
+
+def test_plane_handle_square_is_centred_on_the_endpoint():
+    from rmp.scene import PLANE_SLIDER_SIDE, plane_slider_offset, square_outline
+
+    dx, dy = plane_slider_offset(0.1)
+    assert dx == dy == pytest.approx(0.1 * 1.7 / 7)  # drei PivotControls' PlaneSlider geometry
+    sq = square_outline(PLANE_SLIDER_SIDE * 0.1)
+    assert sq.shape == (4, 2, 2) and np.allclose(sq.reshape(-1, 2).mean(0), 0) and np.isclose(np.ptp(sq[..., 0]), 0.0225)
+
+
+def test_session_batch_plans_each_task_and_keeps_the_edited_ones_result(session):
+    from dataclasses import replace
+
+    tasks = [replace(session.task, strategy="unreliable"), session.task]
+    seen = []
+    assert session.start_batch(tasks, on_result=lambda t, r, e: seen.append((t.strategy, r is not None, e)))
+    r = session.wait(60)
+    assert seen == [("unreliable", True, None), ("reliable", True, None)]
+    assert r.strategy == "reliable" and session.result_task == session.task  # the plan of the task being edited
+    assert session.snapshot().batch == (2, 2)
+
+
+def test_session_load_restores_task_and_path_and_trajectory_text_matches_the_file(session):
+    from rmp.taskfile import read_task_file
+
+    assert session.start_plan()
+    r = session.wait(30)
+    text = session.plan_json()
+    session.update(start=(-0.04, 0.21), strategy="unreliable")
+    loaded = session.load(read_task_file(text))
+    assert session.task.start == (-0.045, 0.215) and session.task.strategy == "reliable"
+    assert np.array_equal(loaded.waypoints, r.waypoints) and session.result is loaded and loaded.feasible
+    assert session.export_trajectory().read_bytes() == session.trajectory_csv().encode()
+    from rmp.session import png_bytes
+
+    assert png_bytes(np.zeros((4, 5, 3), np.uint8))[:8] == b"\x89PNG\r\n\x1a\n"
