@@ -427,7 +427,8 @@ class ComparePanel:
 
         def work() -> None:
             while True:
-                self.book.measure_pending(s.m, s.estimator, s.fmap.cicn, on_each=lambda _p: self.refresh())
+                self.book.measure_pending(s.m, s.estimator, s.fmap.cicn, on_each=lambda _p: self.refresh(),
+                                          uncertainty=s.robot.uncertainty)
                 with self._mc_lock:
                     if not self.book.pending():
                         self._mc_running = False
@@ -894,13 +895,17 @@ class App:
         self.compare.wait_idle(timeout)
 
 
-def make_session(estimator: str, out_dir: str):
-    from rmp.assets import load_estimator, load_paper_map
-    from rmp.manipulator import PAPER
+def make_session(estimator: str, out_dir: str, robot_file: str | None = None):
+    """A session for the robot of `robot_file` (default: the paper's); a new robot's map is built on first use."""
+    from rmp.assets import estimator_for
+    from rmp.cli import robot_map
+    from rmp.robot import load_robot
     from rmp.session import PlannerSession
 
-    fmap = load_paper_map()
-    return PlannerSession(PAPER, fmap, load_estimator(estimator, PAPER, cicn=fmap.cicn), out_dir)
+    robot = load_robot(robot_file)
+    est = estimator_for(robot, estimator)
+    fmap = robot_map(robot)
+    return PlannerSession(robot.manipulator, fmap, est, out_dir, robot=robot)
 
 
 def free_port(host: str = "127.0.0.1") -> int:
@@ -956,7 +961,7 @@ def run_headless(args: argparse.Namespace) -> int:
         raise InvalidParameter(f"--browser {args.browser} is not a file")
     if args.screenshot:
         find_chromium(args.browser)  # fail before planning if there is no browser
-    session = make_session(args.estimator, args.out)
+    session = make_session(args.estimator, args.out, args.robot)
     session.update(start=tuple(args.start[:2]), goal=tuple(args.goal[:2]), alpha=float(args.start[2]),
                    strategy=args.strategy, seed=args.seed, max_p_f=args.max_p_f, planner=args.planner,
                    graph_settings=dict(spacing=args.spacing, risk_weight=args.risk_weight),
@@ -1062,7 +1067,7 @@ def serve(args: argparse.Namespace) -> int:
     except RmpError as exc:
         out_problem = str(exc)
         print(f"app.py: warning: {out_problem}; exports will fail until it is fixed", file=sys.stderr, flush=True)
-    session = make_session(args.estimator, args.out)
+    session = make_session(args.estimator, args.out, args.robot)
     server = viser.ViserServer(host=args.host, port=args.port, verbose=False)
     if not loopback:
         print(f"app.py: warning: --host {args.host} is not a loopback address: anyone who can reach port "
@@ -1088,6 +1093,7 @@ def build_parser() -> OneLineParser:
     p.add_argument("--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1)")
     p.add_argument("--port", type=integer, default=8080, help="port (default 8080)")
     p.add_argument("--estimator", default="first-order", help="first-order (default) or ann")
+    p.add_argument("--robot", metavar="FILE.toml", help="the robot (default: the paper's, assets/robots/paper.toml)")
     p.add_argument("--out", default="out", help="folder for server-side exports (default out/)")
     h = p.add_argument_group("headless scripted mode")
     h.add_argument("--headless", action="store_true", help="plan without a GUI and write the outputs below")

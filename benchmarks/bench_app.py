@@ -30,20 +30,20 @@ def main() -> None:
     a = rmp_app.App(server, rmp_app.make_session("first-order", "out"))
     t = np.linspace(0, 2 * np.pi, args.updates)
     path = np.column_stack([0.08 * np.cos(t), 0.08 * np.sin(t)])
-    moved = a._handle_moved("start")
+    colors = np.array([(20, 20, 20)] * 3 + [rmp_app.BLUE] * 3 + [rmp_app.ORANGE] * 3, np.uint8)
     t0 = time.perf_counter()
     for xy in path:
-        a.handles["start"].position = (*xy, rmp_app.Z_HANDLE)
-        moved(None)
+        a.view.handles["start"].position = (*xy, rmp_app.Z_HANDLE)
+        a._handle_moved("start")
     fast = (time.perf_counter() - t0) / len(path)
     t0 = time.perf_counter()
     for xy in path:  # naive: new nodes every update
-        mech = mechanism(a.m, (*xy, a.session.task.alpha))
-        seg = a._z(mech.link_segments(), rmp_app.Z_ROBOT)
+        mech = mechanism(a.session.m, (*xy, a.session.task.alpha))
+        seg = rmp_app._z(mech.link_segments(), rmp_app.Z_ROBOT)
         for i, (name, color) in enumerate((("proximal", rmp_app.BLUE), ("distal", rmp_app.GREY),
                                            ("platform", rmp_app.ORANGE))):
             server.scene.add_line_segments(f"/naive/{name}", seg[3 * i:3 * i + 3], color, thickness=0.005)
-        server.scene.add_point_cloud("/naive/joints", a._joints(mech), a._joint_colors(), point_size=0.011)
+        server.scene.add_point_cloud("/naive/joints", a.view._joints(mech), colors, point_size=0.011)
         a.session.update(start=tuple(xy))
         a.refresh_task()
     naive = (time.perf_counter() - t0) / len(path)

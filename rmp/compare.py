@@ -159,13 +159,16 @@ class KeptPlans:
             return [p for p in self.plans if p.p_f_path is None and p.measure_error is None]
 
     @staticmethod
-    def measure(plan: KeptPlan, m, estimator, cicn: float, n_samples: int = N_SAMPLES) -> KeptPlan:
-        """Monte Carlo P_F(path) of one kept plan (n_s = n_samples), written into it."""
+    def measure(plan: KeptPlan, m, estimator, cicn: float, n_samples: int = N_SAMPLES,
+                uncertainty=None) -> KeptPlan:
+        """Monte Carlo P_F(path) of one kept plan (n_s = n_samples, the robot's `uncertainty`), written into it."""
         from rmp.path import check_path
+        from rmp.reliability import PAPER_UNCERTAINTY
 
         r = plan.result
         try:
-            rep = check_path(m, r.waypoints, estimator, cicn=cicn, threshold=r.threshold,
+            rep = check_path(m, r.waypoints, estimator, uncertainty=uncertainty or PAPER_UNCERTAINTY, cicn=cicn,
+                             threshold=r.threshold,
                              threshold_name=r.path.threshold_name, max_p_f=r.max_p_f, n_samples=n_samples)
         except RmpError as exc:
             plan.measure_error = str(exc)
@@ -173,14 +176,15 @@ class KeptPlans:
         plan.p_f_path, plan.p_f_path_se, plan.n_samples = float(rep.mc.p_f_path), float(rep.mc.se), n_samples
         return plan
 
-    def measure_pending(self, m, estimator, cicn: float, n_samples: int = N_SAMPLES, on_each=None) -> int:
+    def measure_pending(self, m, estimator, cicn: float, n_samples: int = N_SAMPLES, on_each=None,
+                        uncertainty=None) -> int:
         """Measure every kept plan without P_F(path) yet, one at a time; `on_each(plan)` after each."""
         done = 0
         while True:
             todo = self.pending()
             if not todo:
                 return done
-            self.measure(todo[0], m, estimator, cicn, n_samples)
+            self.measure(todo[0], m, estimator, cicn, n_samples, uncertainty)
             done += 1
             if on_each is not None:
                 on_each(todo[0])

@@ -82,8 +82,13 @@ class Task:
 class PlannerSession:
     """One manipulator, map and estimator; a task; at most one planner thread."""
 
-    def __init__(self, m: Manipulator, fmap: FailureMap, estimator, out_dir: str | Path = "out") -> None:
+    def __init__(self, m: Manipulator, fmap: FailureMap, estimator, out_dir: str | Path = "out", *,
+                 robot=None) -> None:
+        from rmp.robot import PAPER_ROBOT, Robot
+
         self.m, self.fmap, self.estimator = m, fmap, estimator
+        self.robot = robot or (PAPER_ROBOT if m == PAPER_ROBOT.manipulator else Robot(name="unnamed", manipulator=m,
+                                                                                  cicn=fmap.cicn))
         self.out_dir = Path(out_dir)
         self.task = Task()
         self._lock = threading.Lock()
@@ -252,7 +257,8 @@ class PlannerSession:
 
         if self.result is None:
             raise RmpError("no plan to verify yet")
-        self.p_f_mc = monte_carlo(self.m, self.result.waypoints, n_samples=n_samples, cicn=self.fmap.cicn).p_f
+        self.p_f_mc = monte_carlo(self.m, self.result.waypoints, uncertainty=self.robot.uncertainty,
+                                  n_samples=n_samples, cicn=self.fmap.cicn).p_f
         return self.p_f_mc
 
     def verify_path(self, n_samples: int = 40_000):
@@ -262,7 +268,8 @@ class PlannerSession:
         r = self.result
         if r is None:
             raise RmpError("no plan to verify yet")
-        self.path_report = check_path(self.m, r.waypoints, self.estimator, cicn=self.fmap.cicn, threshold=r.threshold,
+        self.path_report = check_path(self.m, r.waypoints, self.estimator, uncertainty=self.robot.uncertainty,
+                                      cicn=self.fmap.cicn, threshold=r.threshold,
                                       threshold_name=r.path.threshold_name, max_p_f=r.max_p_f, n_samples=n_samples)
         return self.path_report
 
@@ -283,7 +290,7 @@ class PlannerSession:
         """The plan as `rmp plan --json` writes it (with p_f_mc once verified)."""
         if self.result is None:
             raise RmpError("no plan to export yet")
-        d = self.result.to_dict()
+        d = {"robot": self.robot.to_dict(), **self.result.to_dict()}
         if self.p_f_mc is not None:
             d["p_f_mc"] = self.p_f_mc.tolist()
         if self.path_report is not None:
@@ -293,7 +300,7 @@ class PlannerSession:
     def caption(self) -> list[str]:
         """What a picture of this session shows, in words (angles in degrees): task, plan and path metrics."""
         t = self.task
-        lines = [f"rmp, 3RRR; task: start ({t.start[0]:.3f}, {t.start[1]:.3f}) m -> goal ({t.goal[0]:.3f}, "
+        lines = [f"rmp, {self.robot.name} ({self.robot.hash}); task: start ({t.start[0]:.3f}, {t.start[1]:.3f}) m -> goal ({t.goal[0]:.3f}, "
                  f"{t.goal[1]:.3f}) m at alpha {np.degrees(t.alpha):.1f} deg; strategy {t.strategy}, seed {t.seed}"]
         r = self.result
         if r is None:
