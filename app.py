@@ -945,7 +945,7 @@ def run_headless(args: argparse.Namespace) -> int:
     from rmp.planner import validate_task
 
     from rmp.outputs import Outputs
-    from rmp.scene import framing_view, scene_extent
+    from rmp.scene import default_view, scene_extent
 
     outs = Outputs(force=args.force)
     outs.add("--screenshot", args.screenshot, (".png",))
@@ -1002,7 +1002,7 @@ def run_headless(args: argparse.Namespace) -> int:
             if args.screenshot:
                 from rmp.annotate import top_view_scale
 
-                view = framing_view(scene_extent(session.m, session.fmap, session.animation_poses(0.01)),
+                view = default_view(scene_extent(session.m, session.fmap, session.animation_poses(0.01)),
                                     args.width / args.height)
                 url = f"http://127.0.0.1:{server.get_port()}/"
                 with HeadlessPage(url, width=args.width, height=args.height, executable=args.browser) as page:
