@@ -9,6 +9,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+from rmp.constants import PAPER_CICN
 from rmp.errors import InvalidParameter
 from rmp.manipulator import PAPER, Manipulator
 
@@ -25,7 +26,7 @@ def load_paper_map(m: Manipulator = PAPER, path: Path | None = None):
     return load_map(path or MAP_PATH, m)
 
 
-def load_estimator(name: str = DEFAULT_ESTIMATOR, m: Manipulator = PAPER, cicn: float = 0.1, ann_path: Path | None = None):
+def load_estimator(name: str = DEFAULT_ESTIMATOR, m: Manipulator = PAPER, cicn: float = PAPER_CICN, ann_path: Path | None = None):
     """An estimator by name: "first-order" (default, no file) or "ann" (the shipped network)."""
     if name == "first-order":
         from rmp.estimators.first_order import FirstOrderEstimator

@@ -18,6 +18,7 @@ from typing import Callable, Sequence
 import numpy as np
 
 from rmp import __version__
+from rmp.constants import DEFAULT_SAMPLES
 from rmp.errors import InvalidParameter, InvalidPose, RmpError
 from rmp.numbers import parse_number
 
@@ -214,7 +215,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("evaluate", help="Monte Carlo failure probabilities of given poses")
     _add_pose_args(p)
-    p.add_argument("--samples", type=integer, default=40_000, help="n_s, samples per pose (default 40000)")
+    p.add_argument("--samples", type=integer, default=DEFAULT_SAMPLES, help="n_s, samples per pose (default 40000)")
     p.add_argument("--cicn", type=number, default=None, help="critical ICN (default: the robot's, 0.1 for the paper's)")
     p.add_argument("--seed", type=seed_value, default=0, help="random seed (default 0)")
     add_robot_arg(p)
@@ -465,7 +466,7 @@ def _register_maps(sub: argparse._SubParsersAction) -> None:
     b.add_argument("--alphas", nargs="+", type=number, default=list(PAPER_ALPHAS), metavar="A",
                    help="orientations [rad] (default: the paper's five)")
     b.add_argument("--resolution", type=number, default=0.005, help="lattice spacing r_s [m] (default 0.005)")
-    b.add_argument("--samples", type=integer, default=40_000, help="n_s per cell (default 40000)")
+    b.add_argument("--samples", type=integer, default=DEFAULT_SAMPLES, help="n_s per cell (default 40000)")
     b.add_argument("--seed", type=seed_value, default=0)
     b.add_argument("--cicn", type=number, default=None, help="critical ICN (default: the robot's)")
     add_robot_arg(b)
@@ -725,7 +726,7 @@ def _register_plan(sub: argparse._SubParsersAction) -> None:
 
     c = sub.add_parser("check-path", help="reliability along a whole path (nominal ICN, P_F, Monte Carlo P_F(path))")
     c.add_argument("--path", required=True, metavar="FILE", help="CSV with header x,y,alpha, or a plan JSON")
-    c.add_argument("--samples", type=integer, default=40_000, help="n_s of the path Monte Carlo (default 40000)")
+    c.add_argument("--samples", type=integer, default=DEFAULT_SAMPLES, help="n_s of the path Monte Carlo (default 40000)")
     c.add_argument("--step", type=number, default=0.0005, help="sample step along the path [m] (default 0.0005)")
     c.add_argument("--cicn", type=number, default=None, help="critical ICN (default: the robot's)")
     add_robot_arg(c)

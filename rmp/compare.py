@@ -20,9 +20,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from rmp.constants import DEFAULT_SAMPLES
 from rmp.errors import RmpError
 
-N_SAMPLES = 40_000  # n_s of P_F(path) for a kept plan (about 0.2-1 s each)
+N_SAMPLES = DEFAULT_SAMPLES  # n_s of P_F(path) for a kept plan (about 0.2-1 s each)
 # (strategy, planner) of Compare strategies, in drawing order: the paper's comparison for each planner
 VARIANTS = (("reliable", "graph"), ("unreliable", "graph"), ("reliable", "ga"), ("unreliable", "ga"))
 # colours chosen away from viridis (purple-blue-green-yellow) and from the current plan (white, magenta);

@@ -18,6 +18,7 @@ from typing import Callable, Iterable
 
 import numpy as np
 
+from rmp.constants import PAPER_CICN, DEFAULT_SAMPLES
 from rmp.errors import AssetError, InvalidParameter
 from rmp.lattice import hex_lattice, lattice_xy, orbit_representatives, triangles
 from rmp.manipulator import Manipulator, icn, reach_radius  # noqa: F401  (reach_radius: re-exported)
@@ -154,9 +155,9 @@ class MapSpec:
 
     alphas: tuple[float, ...] = PAPER_ALPHAS
     resolution: float = 0.005
-    n_samples: int = 40_000
+    n_samples: int = DEFAULT_SAMPLES
     seed: int = 0
-    cicn: float = 0.1
+    cicn: float = PAPER_CICN
     chunk: int = 512
 
     def __post_init__(self) -> None:

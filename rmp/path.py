@@ -31,6 +31,7 @@ from dataclasses import dataclass, field
 import numba as nb
 import numpy as np
 
+from rmp.constants import PAPER_CICN, DEFAULT_SAMPLES
 from rmp.errors import InvalidParameter
 from rmp.kernels import (_FM, delta_one, delta_one_joints, icn_one, icn_one_joints, joint_terms, nominal_icn,
                          pose_terms, sample_terms)
@@ -269,8 +270,8 @@ class PathMonteCarlo:
 
 
 def path_monte_carlo(m: Manipulator, poses: np.ndarray, icn: np.ndarray, *,
-                     uncertainty: Uncertainty = PAPER_UNCERTAINTY, cicn: float = 0.1,
-                     n_samples: int = 40_000, seed: int = 0, exhaustive: bool = False) -> PathMonteCarlo:
+                     uncertainty: Uncertainty = PAPER_UNCERTAINTY, cicn: float = PAPER_CICN,
+                     n_samples: int = DEFAULT_SAMPLES, seed: int = 0, exhaustive: bool = False) -> PathMonteCarlo:
     """P_F(path): the fraction of link samples that fail at any of the points (K, 3); see module docstring."""
     cicn = check_cicn(cicn)
     n_samples = check_samples(n_samples)
@@ -411,8 +412,8 @@ def _segment_rows(sm: PathSamples, p_f: np.ndarray, n_seg: int) -> list[dict]:
 
 
 def check_path(m: Manipulator, waypoints, estimator, *, uncertainty: Uncertainty = PAPER_UNCERTAINTY,
-               cicn: float = 0.1, threshold: float | None = None, threshold_name: str = "CICN",
-               max_p_f: float = 0.001, n_samples: int | None = 40_000, seed: int = 0, step: float = DEFAULT_STEP,
+               cicn: float = PAPER_CICN, threshold: float | None = None, threshold_name: str = "CICN",
+               max_p_f: float = 0.001, n_samples: int | None = DEFAULT_SAMPLES, seed: int = 0, step: float = DEFAULT_STEP,
                exhaustive: bool = False) -> PathReport:
     """Reliability of the whole path `waypoints` (n, 3).
 

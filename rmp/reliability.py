@@ -18,6 +18,7 @@ from typing import Literal
 import numpy as np
 from scipy.special import ndtr
 
+from rmp.constants import PAPER_CICN, DEFAULT_SAMPLES
 from rmp.errors import InvalidParameter
 from rmp.kernels import icn_samples_robots, icn_stats_robots
 from rmp.manipulator import Manipulator, as_poses, icn
@@ -219,7 +220,7 @@ def resolve_backend(backend: Backend = "auto") -> tuple[str, str]:
 
 
 def monte_carlo(m: Manipulator, poses: np.ndarray, *, uncertainty: Uncertainty = PAPER_UNCERTAINTY,
-                n_samples: int = 40_000, cicn: float = 0.1, seed: int = 0, method: Method = "count",
+                n_samples: int = DEFAULT_SAMPLES, cicn: float = PAPER_CICN, seed: int = 0, method: Method = "count",
                 backend: Backend = "auto") -> FailureEstimate:
     """Monte Carlo failure probabilities of N poses (N, 3) (eqs. 1-5, 27).
 
@@ -265,6 +266,6 @@ def monte_carlo(m: Manipulator, poses: np.ndarray, *, uncertainty: Uncertainty =
 
 
 def icn_samples(m: Manipulator, poses: np.ndarray, *, uncertainty: Uncertainty = PAPER_UNCERTAINTY,
-                n_samples: int = 40_000, seed: int = 0) -> np.ndarray:
+                n_samples: int = DEFAULT_SAMPLES, seed: int = 0) -> np.ndarray:
     """The raw ICN_e samples, (N, S): for histograms and checks (joint errors included)."""
     return icn_samples_robots(m, as_poses(poses), sample_robots(m, uncertainty, n_samples, seed))

@@ -18,6 +18,7 @@ from typing import Callable
 
 import numpy as np
 
+from rmp.constants import DEFAULT_SAMPLES
 from rmp.maps import FailureMap
 from rmp.planner import GASettings, PlanResult
 
@@ -101,7 +102,7 @@ def tasks_for(robot, estimator) -> tuple[dict, list[str]]:
 
 
 def run_all(m, estimator, fmap: FailureMap, *, seeds: int = 20, settings: GASettings = GASettings(),
-            mc_samples: int = 40_000, progress: Callable[[int, int], None] | None = None,
+            mc_samples: int = DEFAULT_SAMPLES, progress: Callable[[int, int], None] | None = None,
             tasks: dict = TASKS, strategies=STRATEGIES, checks=CHECKS, uncertainty=None) -> list[Run]:
     """Plan every task x strategy x check for seeds 0..seeds-1 and verify each by Monte Carlo (waypoints
     and whole path, n_s = mc_samples)."""

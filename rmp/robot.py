@@ -41,8 +41,7 @@ from rmp.errors import InvalidParameter
 from rmp.manipulator import PAPER, Manipulator, in_workspace
 from rmp.reliability import PAPER_UNCERTAINTY, Uncertainty, check_cicn
 
-PAPER_CICN = 0.1  # the paper's critical ICN (Sec. 3)
-DEFAULT_SAMPLES = 40_000  # n_s, the paper's Monte Carlo samples per pose
+from rmp.constants import DEFAULT_SAMPLES, PAPER_CICN  # noqa: E402,F401  (re-exported)
 
 _KEYS = {
     "": {"name"},

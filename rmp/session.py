@@ -18,6 +18,7 @@ from typing import Callable
 
 import numpy as np
 
+from rmp.constants import DEFAULT_SAMPLES
 from rmp.errors import RmpError
 from rmp.manipulator import Manipulator
 from rmp.maps import FailureMap
@@ -251,7 +252,7 @@ class PlannerSession:
                             t.settings.max_generations, t.planner, self._batch)
 
     # -- results ----------------------------------------------------------------------------
-    def verify(self, n_samples: int = 40_000) -> np.ndarray:
+    def verify(self, n_samples: int = DEFAULT_SAMPLES) -> np.ndarray:
         """Monte Carlo P_F at every point of the result (n_s = n_samples)."""
         from rmp.reliability import monte_carlo
 
@@ -261,7 +262,7 @@ class PlannerSession:
                                   n_samples=n_samples, cicn=self.fmap.cicn).p_f
         return self.p_f_mc
 
-    def verify_path(self, n_samples: int = 40_000):
+    def verify_path(self, n_samples: int = DEFAULT_SAMPLES):
         """Whole-path check of the result with Monte Carlo P_F(path) (n_s = n_samples); kept as `path_report`."""
         from rmp.path import check_path
 

@@ -38,6 +38,7 @@ from typing import Literal
 
 import numpy as np
 
+from rmp.constants import PAPER_CICN
 from rmp.errors import InvalidParameter, InvalidTask, RmpError
 from rmp.estimators import p_bar_f
 from rmp.kernels import nominal_icn
@@ -125,7 +126,7 @@ def _constraint_text(label: str, threshold: float, eps: float) -> str:
     return text + (f" and P_F <= {eps:g}" if eps < 1.0 else "")
 
 
-def plan_ompl(m: Manipulator, estimator, start, goal, *, strategy: Strategy = "reliable", cicn: float = 0.1,
+def plan_ompl(m: Manipulator, estimator, start, goal, *, strategy: Strategy = "reliable", cicn: float = PAPER_CICN,
               reliable_cicn: float, max_p_f: float = 0.001, algorithm: Algorithm = "rrtstar",
               time_limit: float = 1.0, seed: int = 0, max_motion_checks: int | None = None,
               stats: dict | None = None) -> PlanResult:

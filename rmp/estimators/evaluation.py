@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from rmp.constants import PAPER_CICN, DEFAULT_SAMPLES
 from rmp.kernels import p_ws_closed_form
 from rmp.manipulator import Manipulator, icn
 from rmp.reliability import PAPER_UNCERTAINTY, LinkUncertainty, monte_carlo
@@ -16,7 +17,7 @@ from rmp.reliability import PAPER_UNCERTAINTY, LinkUncertainty, monte_carlo
 STRATA = ("cicn_band", "workspace_edge", "usable")
 
 
-def stratified_poses(m: Manipulator, *, cicn: float = 0.1, counts: tuple[int, int, int] = (300, 150, 100),
+def stratified_poses(m: Manipulator, *, cicn: float = PAPER_CICN, counts: tuple[int, int, int] = (300, 150, 100),
                      alpha_range: tuple[float, float] = (-np.pi / 6, np.pi / 6), seed: int = 1,
                      uncertainty: LinkUncertainty = PAPER_UNCERTAINTY) -> tuple[np.ndarray, np.ndarray]:
     """Poses (N, 3) and their stratum index (N,) (0: CICN band, 1: workspace edge, 2: usable)."""
@@ -37,8 +38,8 @@ def stratified_poses(m: Manipulator, *, cicn: float = 0.1, counts: tuple[int, in
     return poses, strata
 
 
-def compare(estimators: dict, m: Manipulator, poses: np.ndarray, strata: np.ndarray, *, n_samples: int = 40_000,
-            seed: int = 7, cicn: float = 0.1, uncertainty: LinkUncertainty = PAPER_UNCERTAINTY) -> dict:
+def compare(estimators: dict, m: Manipulator, poses: np.ndarray, strata: np.ndarray, *, n_samples: int = DEFAULT_SAMPLES,
+            seed: int = 7, cicn: float = PAPER_CICN, uncertainty: LinkUncertainty = PAPER_UNCERTAINTY) -> dict:
     """MAE and max |error| of each estimator's raw P_F against count Monte Carlo, overall and per stratum."""
     truth = monte_carlo(m, poses, n_samples=n_samples, seed=seed, cicn=cicn, uncertainty=uncertainty).p_f_count
     out = {}

@@ -26,6 +26,7 @@ import math
 import numba as nb
 import numpy as np
 
+from rmp.constants import PAPER_CICN
 from rmp.kernels import (_FM, delta_one, delta_one_joints, icn_one, icn_one_joints, joint_terms, p_ws_one,
                          pose_terms, sample_terms)
 from rmp.manipulator import Manipulator
@@ -83,7 +84,7 @@ class FirstOrderEstimator:
     name = "first-order"
     alpha_range = (-math.inf, math.inf)
 
-    def __init__(self, m: Manipulator, uncertainty: Uncertainty = PAPER_UNCERTAINTY, cicn: float = 0.1,
+    def __init__(self, m: Manipulator, uncertainty: Uncertainty = PAPER_UNCERTAINTY, cicn: float = PAPER_CICN,
                  *, second_order_mean: bool = True, edge_samples: int = 256, seed: int = 0) -> None:
         self.m, self.u, self.cicn = m, uncertainty, check_cicn(cicn)
         self.second_order_mean = second_order_mean

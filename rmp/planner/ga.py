@@ -37,6 +37,7 @@ from typing import Callable, Literal
 
 import numpy as np
 
+from rmp.constants import PAPER_CICN
 from rmp.errors import InvalidParameter, InvalidTask
 from rmp.estimators import p_bar_f
 from rmp.estimators.first_order import FirstOrderEstimator
@@ -266,7 +267,7 @@ def _fill_pre(m: Manipulator, estimator, a: np.ndarray, b: np.ndarray, threshold
         at += n
 
 
-def plan(m: Manipulator, estimator, start, goal, *, strategy: Strategy = "reliable", cicn: float = 0.1,
+def plan(m: Manipulator, estimator, start, goal, *, strategy: Strategy = "reliable", cicn: float = PAPER_CICN,
          reliable_cicn: float, settings: GASettings = GASettings(), seed: int = 0, max_p_f: float = 0.001,
          on_progress: Callable[[Progress], None] | None = None, report_every: int = 50,
          cancel: threading.Event | None = None) -> PlanResult:

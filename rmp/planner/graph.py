@@ -37,6 +37,7 @@ import numpy as np
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
+from rmp.constants import PAPER_CICN
 from rmp.errors import InvalidParameter, InvalidTask
 from rmp.estimators import p_bar_f
 from rmp.kernels import nominal_icn
@@ -308,7 +309,7 @@ def _risk_cost(m: Manipulator, estimator, cicn: float, weight: float) -> Callabl
     return cost
 
 
-def plan_graph(m: Manipulator, estimator, start, goal, *, strategy: Strategy = "reliable", cicn: float = 0.1,
+def plan_graph(m: Manipulator, estimator, start, goal, *, strategy: Strategy = "reliable", cicn: float = PAPER_CICN,
                reliable_cicn: float, max_p_f: float = 0.001, settings: GraphSettings = GraphSettings(),
                on_progress: Callable[[Progress], None] | None = None,
                cancel: threading.Event | None = None, seed: int = 0) -> PlanResult:
