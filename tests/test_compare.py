@@ -7,7 +7,6 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from rmp.assets import load_estimator, load_paper_map
 from rmp.compare import N_SAMPLES, PALETTE, VARIANTS, KeptPlans, TaskKey, compare_tasks
 from rmp.errors import RmpError
 from rmp.manipulator import PAPER
@@ -15,12 +14,6 @@ from rmp.planning import plan_task
 from rmp.session import Task
 
 TASK1 = Task()  # the paper's task 1 (the session's default)
-
-
-@pytest.fixture(scope="module")
-def env():
-    fmap = load_paper_map()
-    return fmap, load_estimator("first-order", PAPER, cicn=fmap.cicn)
 
 
 @pytest.fixture(scope="module")

@@ -113,3 +113,25 @@ def test_risk_weight_trades_length_for_lower_risk(est, rc):
     safe = plan_graph(PAPER, est, *TASK1, strategy="unreliable", reliable_cicn=rc,
                       settings=GraphSettings(risk_weight=50.0))
     assert safe.path_length > plain.path_length and safe.path.mean_p_f < plain.path.mean_p_f
+
+
+def test_lazy_validation_routes_around_a_wall_the_lattice_cannot_see():
+    """A thin wall between two lattice columns: the lattice path crosses it, the exact check removes those
+    edges, and the search goes round the wall's end."""
+    f, valid, adj, _ = _synthetic()
+    wall_x, wall_top = 0.00125, 0.01
+
+    def ok(a, b, last=False):
+        if (a[0] - wall_x) * (b[0] - wall_x) > 0:
+            return True
+        t = (wall_x - a[0]) / (b[0] - a[0])
+        return bool(abs(a[1] + t * (b[1] - a[1])) > wall_top)  # the wall is |y| <= wall_top at x = wall_x
+
+    a, b = np.array([-0.05, 0.0, 0.0]), np.array([0.05, 0.0, 0.0])
+    pts, lattice = solve_on_field(f, valid, adj, a, b, ok, GraphSettings())
+    assert all(ok(p, q) for p, q in zip(lattice[:-1], lattice[1:]))
+    assert all(ok(p, q) for p, q in zip(pts[:-1], pts[1:]))
+    assert np.abs(lattice[:, 1]).max() > wall_top  # it went round an end of the wall
+    exact = 2 * math.hypot(0.05, wall_top)  # to the wall's tip and on to the goal
+    length = np.linalg.norm(np.diff(pts[:, :2], axis=0), axis=1).sum()
+    assert exact <= length <= exact * 1.02

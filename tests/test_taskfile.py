@@ -7,17 +7,10 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from rmp.assets import load_estimator, load_paper_map
 from rmp.manipulator import PAPER
 from rmp.planning import plan_task
 from rmp.session import PlannerSession, Task
 from rmp.taskfile import InvalidTaskFile, plan_result, read_task_file, task_dict, task_json
-
-
-@pytest.fixture(scope="module")
-def env():
-    fmap = load_paper_map()
-    return fmap, load_estimator("first-order", PAPER, cicn=fmap.cicn)
 
 
 @pytest.fixture(scope="module")

@@ -162,7 +162,7 @@ def _path_length(pts: np.ndarray) -> float:
 
 def shortest_lattice_path(f: Field, valid: np.ndarray, adj: csr_matrix, start: np.ndarray, goal: np.ndarray,
                           ok: Callable[[np.ndarray, np.ndarray, bool], bool], *, connect_radius: float,
-                          cancel: threading.Event | None = None, max_repairs: int = 50) -> np.ndarray | None:
+                          cancel: threading.Event | None = None, max_repairs: int = 500) -> np.ndarray | None:
     """Dijkstra from start to goal (both (3,)) over the lattice with exactly checked start/goal links and
     lazily validated lattice edges; the path as poses (K, 3), or None if they are not connected."""
     ny, nx = valid.shape
@@ -192,7 +192,7 @@ def shortest_lattice_path(f: Field, valid: np.ndarray, adj: csr_matrix, start: n
     extra_c = [k for k, _ in s_links] + [g] * len(g_links)
     extra_w = [d for _, d in s_links] + [d for _, d in g_links]
     coo = adj.tocoo()
-    removed: set[tuple[int, int]] = set()
+    checked: set[tuple[int, int]] = set()  # lattice edges already found valid: never checked twice
     for _ in range(max_repairs):
         if cancel is not None and cancel.is_set():
             return None
@@ -208,18 +208,24 @@ def shortest_lattice_path(f: Field, valid: np.ndarray, adj: csr_matrix, start: n
             nodes.append(int(pred[nodes[-1]]))
         nodes = nodes[::-1]
         pts = np.array([start] + [pose(k) for k in nodes[1:-1]] + [goal])
-        bad = [(nodes[i], nodes[i + 1]) for i in range(1, len(nodes) - 2)
-               if not ok(pts[i], pts[i + 1], False)]
+        bad = []
+        for i in range(1, len(nodes) - 2):
+            edge = (min(nodes[i], nodes[i + 1]), max(nodes[i], nodes[i + 1]))
+            if edge in checked:
+                continue
+            if ok(pts[i], pts[i + 1], False):
+                checked.add(edge)
+            else:
+                bad.append(edge)
         if not bad:
             return pts
-        keep = np.ones(len(coo.data), bool)
-        for a, b in bad:
-            removed.add((a, b))
-            removed.add((b, a))
-        pairs = set(removed)
-        keep = np.array([(int(x), int(y)) not in pairs for x, y in zip(coo.row, coo.col)]) if pairs else keep
+        # drop the failing edges in both directions (keys row * n + col), vectorized
+        a, b = np.array(bad).T
+        drop = np.concatenate([a * n + b, b * n + a])
+        keep = ~np.isin(coo.row.astype(np.int64) * n + coo.col, drop)
         coo = csr_matrix((coo.data[keep], (coo.row[keep], coo.col[keep])), shape=(n, n)).tocoo()
-    return None
+    raise InvalidTask(f"the lattice search gave up after {max_repairs} repairs (lattice edges that failed the exact "
+                      "check); try a finer lattice spacing")
 
 
 def shortcut(pts: np.ndarray, ok: Callable[[np.ndarray, np.ndarray, bool], bool],
