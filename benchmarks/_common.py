@@ -7,7 +7,7 @@ from contextlib import contextmanager
 
 import numpy as np
 
-from rmp.manipulator import PAPER, in_workspace
+from rmp.arch.rrr3.model import PAPER, in_workspace
 
 
 def workspace_poses(n: int, seed: int = 0, alpha: tuple[float, float] = (-np.pi / 6, np.pi / 6)) -> np.ndarray:

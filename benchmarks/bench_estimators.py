@@ -14,7 +14,7 @@ import torch
 
 from _common import workspace_poses
 from rmp.assets import load_estimator
-from rmp.manipulator import PAPER, icn
+from rmp.arch.rrr3.model import PAPER, icn
 from rmp.reliability import monte_carlo
 
 

@@ -15,7 +15,7 @@ import time
 import numpy as np
 
 from bench_monte_carlo import naive_icn
-from rmp.manipulator import PAPER
+from rmp.arch.rrr3.model import PAPER
 from rmp.maps import MapSpec, build_map, plan_work
 from rmp.reliability import PAPER_UNCERTAINTY, sample_links
 

@@ -14,7 +14,7 @@ import json
 import numpy as np
 
 from _common import timer, workspace_poses
-from rmp.manipulator import PAPER
+from rmp.arch.rrr3.model import PAPER
 from rmp.reliability import PAPER_UNCERTAINTY, monte_carlo, resolve_backend, sample_links
 
 

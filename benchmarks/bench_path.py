@@ -19,8 +19,8 @@ from pathlib import Path
 import numpy as np
 
 from rmp.assets import load_estimator
-from rmp.kernels import icn_samples_numba
-from rmp.manipulator import PAPER
+from rmp.arch.rrr3.kernels import icn_samples_numba
+from rmp.arch.rrr3.model import PAPER
 from rmp.path import check_path
 from rmp.reliability import PAPER_UNCERTAINTY, sample_links
 from rmp.trajectory import densify

@@ -20,7 +20,7 @@ import numpy as np
 
 from rmp.assets import load_estimator, load_paper_map
 from rmp.estimators import p_bar_f
-from rmp.manipulator import PAPER
+from rmp.arch.rrr3.model import PAPER
 from rmp.planner import GASettings, plan, segments_valid
 from rmp.planner.ga import initial_population
 from rmp.planner.costs import cost_reliable
@@ -33,7 +33,7 @@ def naive_generations(est, wp, rcicn, generations: int, seed: int = 0) -> float:
     """Run the reliable GA loop in numpy on population wp (P, n + 2, 3); returns seconds per generation."""
     rng = np.random.default_rng(seed)
     s = GASettings()
-    from rmp.kernels import nominal_icn
+    from rmp.arch.rrr3.kernels import nominal_icn
 
     P, m, _ = wp.shape
     n = m - 2

@@ -25,8 +25,8 @@ import numpy as np
 from rmp.assets import load_estimator, load_paper_map
 from rmp.errors import RmpError
 from rmp.estimators import p_bar_f
-from rmp.kernels import nominal_icn
-from rmp.manipulator import PAPER
+from rmp.arch.rrr3.kernels import nominal_icn
+from rmp.arch.rrr3.model import PAPER
 from rmp.maps import reach_radius
 from rmp.path import check_path
 from rmp.planner import GASettings

@@ -27,7 +27,8 @@ def _numba_cache_fallback() -> None:
 _numba_cache_fallback()
 
 from rmp.errors import AssetError, InvalidParameter, InvalidPose, InvalidTask, RmpError  # noqa: E402
-from rmp.manipulator import PAPER, Manipulator, icn, in_workspace, inverse_kinematics, jacobians  # noqa: E402
+from rmp.arch import icn, in_workspace, inverse_kinematics  # noqa: E402
+from rmp.arch.rrr3.model import PAPER, Manipulator, jacobians  # noqa: E402  (the shipped architecture)
 from rmp.reliability import (PAPER_UNCERTAINTY, FailureEstimate, LinkUncertainty, Uncertainty,  # noqa: E402
                              monte_carlo)
 

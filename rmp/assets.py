@@ -11,7 +11,10 @@ from pathlib import Path
 
 from rmp.constants import PAPER_CICN
 from rmp.errors import InvalidParameter
-from rmp.manipulator import PAPER, Manipulator
+from rmp.arch import Geometry
+from rmp.robot import PAPER_ROBOT
+
+PAPER = PAPER_ROBOT.manipulator
 
 ASSETS = Path(os.environ.get("RMP_ASSETS") or Path(__file__).resolve().parent.parent / "assets")
 MAP_PATH = ASSETS / "paper_map.npz"
@@ -20,13 +23,13 @@ ESTIMATORS = ("first-order", "ann")
 DEFAULT_ESTIMATOR = "first-order"
 
 
-def load_paper_map(m: Manipulator = PAPER, path: Path | None = None):
+def load_paper_map(m: Geometry = PAPER, path: Path | None = None):
     from rmp.maps import load_map
 
     return load_map(path or MAP_PATH, m)
 
 
-def load_estimator(name: str = DEFAULT_ESTIMATOR, m: Manipulator = PAPER, cicn: float = PAPER_CICN, ann_path: Path | None = None):
+def load_estimator(name: str = DEFAULT_ESTIMATOR, m: Geometry = PAPER, cicn: float = PAPER_CICN, ann_path: Path | None = None):
     """An estimator by name: "first-order" (default, no file) or "ann" (the shipped network)."""
     if name == "first-order":
         from rmp.estimators.first_order import FirstOrderEstimator

@@ -145,7 +145,7 @@ def collect_poses(args: argparse.Namespace) -> np.ndarray:
         out = np.vstack([out, read_poses_csv(args.poses_file)])
     if len(out) == 0:
         raise InvalidParameter("give at least one --pose X Y ALPHA or a --poses-file")
-    from rmp.manipulator import as_poses
+    from rmp.poses import as_poses
 
     return as_poses(out)
 
@@ -365,7 +365,7 @@ def cmd_reliable_cicn(args: argparse.Namespace) -> int:
 def cmd_predict(args: argparse.Namespace) -> int:
     from rmp.assets import estimator_for
     from rmp.estimators import check_alpha, p_bar_f
-    from rmp.manipulator import icn
+    from rmp.arch import icn
     from rmp.reliable_cicn import reliable_cicn_at
 
     robot = robot_of(args)

@@ -20,8 +20,9 @@ import numpy as np
 
 from rmp.constants import PAPER_CICN, DEFAULT_SAMPLES
 from rmp.errors import AssetError, InvalidParameter
+from rmp.symmetry import three_fold
 from rmp.lattice import hex_lattice, lattice_xy, orbit_representatives, triangles
-from rmp.manipulator import Manipulator, icn, reach_radius  # noqa: F401  (reach_radius: re-exported)
+from rmp.arch import Geometry, arch_of, icn, reach_radius  # noqa: F401  (reach_radius: re-exported)
 from rmp.reliability import (PAPER_UNCERTAINTY, LinkUncertainty, apply_eq6, check_cicn, check_samples,
                              monte_carlo)
 
@@ -102,7 +103,7 @@ class FailureMap:
             return v, 0.0, float(v.max())
         raise InvalidParameter(f"map field must be failure or conditioning, got {name!r}")
 
-    def check_matches(self, m: Manipulator, u: LinkUncertainty = PAPER_UNCERTAINTY) -> None:
+    def check_matches(self, m: Geometry, u: LinkUncertainty = PAPER_UNCERTAINTY) -> None:
         """Raise AssetError if the map was made for another manipulator or uncertainty model."""
         want = {"manipulator": m.to_dict(), "uncertainty": u.to_dict()}
         for key, value in want.items():
@@ -131,7 +132,7 @@ def _atomic_savez(path: Path, **arrays) -> None:
     os.replace(tmp, path)
 
 
-def load_map(path: str | Path, manipulator: Manipulator | None = None,
+def load_map(path: str | Path, manipulator: Geometry | None = None,
              uncertainty: LinkUncertainty = PAPER_UNCERTAINTY) -> FailureMap:
     """Load a map; with `manipulator`, check that it was made for it (AssetError otherwise)."""
     path = Path(path)
@@ -169,23 +170,24 @@ class MapSpec:
             raise InvalidParameter(f"resolution must be > 0 [m], got {self.resolution}")
 
 
-def _meta(m: Manipulator, u: LinkUncertainty, spec: MapSpec) -> dict:
+def _meta(m: Geometry, u: LinkUncertainty, spec: MapSpec) -> dict:
     from rmp import __version__
 
-    return {"manipulator": m.to_dict(), "uncertainty": u.to_dict(), "n_samples": spec.n_samples, "seed": spec.seed,
+    arch = {} if arch_of(m).name == "3RRR" else {"architecture": arch_of(m).name}  # 3RRR maps: as before
+    return {**arch, "manipulator": m.to_dict(), "uncertainty": u.to_dict(), "n_samples": spec.n_samples, "seed": spec.seed,
             "cicn": spec.cicn, "resolution": spec.resolution, "alphas": [float(a) for a in spec.alphas],
             "lattice": "hex", "symmetry": "three-fold, orbit representatives", "rmp_version": __version__,
             "common_random_numbers": True}
 
 
-def mc_chunk(m: Manipulator, u: LinkUncertainty, poses: np.ndarray, n_samples: int, cicn: float,
+def mc_chunk(m: Geometry, u: LinkUncertainty, poses: np.ndarray, n_samples: int, cicn: float,
              seed: int) -> np.ndarray:
     """Monte Carlo of one chunk of poses (K, 3) -> (K, len(FIELDS)); a plain function so Dask can ship it."""
     est = monte_carlo(m, poses, uncertainty=u, n_samples=n_samples, cicn=cicn, seed=seed)
     return np.column_stack([getattr(est, f) for f in FIELDS])
 
 
-def plan_work(m: Manipulator, spec: MapSpec, u: LinkUncertainty = PAPER_UNCERTAINTY
+def plan_work(m: Geometry, spec: MapSpec, u: LinkUncertainty = PAPER_UNCERTAINTY
               ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Lattice, nominal ICN and the work list: returns ij, icn (A, M), reps (M,), work (W, 2) of (alpha k, node).
 
@@ -199,7 +201,7 @@ def plan_work(m: Manipulator, spec: MapSpec, u: LinkUncertainty = PAPER_UNCERTAI
     alphas = np.asarray(spec.alphas, float)
     poses = np.concatenate([np.column_stack([xy, np.full(len(xy), a)]) for a in alphas])
     nominal = icn(m, poses).reshape(len(alphas), len(xy))
-    if m.is_symmetric and len(set(u.sigma_l1)) == 1 and len(set(u.sigma_l2)) == 1:
+    if three_fold(m) and len(set(u.sigma_l1)) == 1 and len(set(u.sigma_l2)) == 1:
         reps = orbit_representatives(ij)
     else:
         reps = np.arange(len(ij))
@@ -208,7 +210,7 @@ def plan_work(m: Manipulator, spec: MapSpec, u: LinkUncertainty = PAPER_UNCERTAI
     return ij, nominal, reps, work, xy
 
 
-def build_map(m: Manipulator, spec: MapSpec = MapSpec(), *, uncertainty: LinkUncertainty = PAPER_UNCERTAINTY,
+def build_map(m: Geometry, spec: MapSpec = MapSpec(), *, uncertainty: LinkUncertainty = PAPER_UNCERTAINTY,
               partial_path: str | Path | None = None, client=None,
               progress: Callable[[int, int], None] | None = None) -> FailureMap:
     """Build failure and conditioning maps (Fig. 1) for every alpha of `spec`.

@@ -28,16 +28,15 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-import numba as nb
 import numpy as np
 
 from rmp.constants import PAPER_CICN, DEFAULT_SAMPLES
 from rmp.errors import InvalidParameter
-from rmp.kernels import (_FM, delta_one, delta_one_joints, icn_one, icn_one_joints, joint_terms, nominal_icn,
-                         pose_terms, sample_terms)
-from rmp.manipulator import Manipulator, as_poses, chain_vectors, fmt_pose
+from rmp.arch import Geometry as Manipulator
+from rmp.arch import arch_of, nominal_icn
 from rmp.planner.costs import M_DIAG
-from rmp.reliability import PAPER_UNCERTAINTY, Samples, Uncertainty, check_cicn, check_samples, sample_robots
+from rmp.poses import as_poses, fmt_pose
+from rmp.reliability import PAPER_UNCERTAINTY, Uncertainty, check_cicn, check_samples, sample_robots
 
 DEFAULT_STEP = 0.0005  # [m] base sampling step along the path
 P_F_LEVEL = 0.01  # "length with P_F above 1 %"
@@ -170,93 +169,6 @@ def _golden_min(m: Manipulator, wp: np.ndarray, k: np.ndarray, a: np.ndarray, b:
 
 
 # -- Monte Carlo over the whole path -----------------------------------------------------------------
-_BLOCK = 1024
-
-
-@nb.njit(parallel=True, cache=True, fastmath=_FM)
-def _path_fail(terms, k, inv2l1, l1, modes, h_lc, cicn, fail, counts):  # pragma: no cover - compiled
-    """fail[j]: sample j fails (ICN_e <= CICN, 0 included) at some point; counts[b, p]: failures of
-    point p among the samples of block b (blocks of _BLOCK samples, one thread each)."""
-    s = l1.shape[1]
-    n_blocks = (s + _BLOCK - 1) // _BLOCK
-    for b in nb.prange(n_blocks):
-        j0 = b * _BLOCK
-        n = min(_BLOCK, s - j0)
-        buf = np.empty(_BLOCK)
-        hit = np.zeros(_BLOCK, np.bool_)
-        for p in range(terms.shape[0]):
-            t = terms[p]
-            for jj in range(n):
-                buf[jj] = icn_one(t, k, inv2l1, l1, j0 + jj, modes, h_lc)
-            c = 0
-            for jj in range(n):
-                if buf[jj] <= cicn:
-                    c += 1
-                    hit[jj] = True
-            counts[b, p] = c
-        for jj in range(n):
-            fail[j0 + jj] = hit[jj]
-
-
-@nb.njit(parallel=True, cache=True)
-def _path_fail_joints(terms, k, inv2l1, l1, da, dc, modes, h, inv_lc, cicn, fail, counts):  # pragma: no cover
-    """`_path_fail` with joint-position errors."""
-    s = l1.shape[1]
-    n_blocks = (s + _BLOCK - 1) // _BLOCK
-    for b in nb.prange(n_blocks):
-        j0 = b * _BLOCK
-        n = min(_BLOCK, s - j0)
-        hit = np.zeros(_BLOCK, np.bool_)
-        for p in range(terms.shape[0]):
-            t = terms[p]
-            c = 0
-            for jj in range(n):
-                if icn_one_joints(t, k, inv2l1, l1, da, dc, j0 + jj, modes, h, inv_lc) <= cicn:
-                    c += 1
-                    hit[jj] = True
-            counts[b, p] = c
-        for jj in range(n):
-            fail[j0 + jj] = hit[jj]
-
-
-def screen_points(m: Manipulator, poses: np.ndarray, icn: np.ndarray, smp: Samples, uncertainty: Uncertainty,
-                  cicn: float) -> np.ndarray:
-    """(K,) bool: points at which some drawn robot might fail (see the module docstring)."""
-    from rmp.estimators.first_order import FirstOrderEstimator
-
-    l1, l2 = smp.l1, smp.l2
-    d = np.linalg.norm(chain_vectors(m, poses), axis=-1)  # (K, 3)
-    slack = np.zeros(3)
-    if smp.d_a is not None:  # |d_i| moves by at most |error of A_i| + |error of C_i| (triangle inequality)
-        slack = (np.linalg.norm(smp.d_a, axis=-1) + np.linalg.norm(smp.d_c, axis=-1)).max(axis=0)
-    closes = (d + slack <= (l1 + l2).min(axis=0)) & (d - slack >= np.abs(l1 - l2).max(axis=0))
-    u = uncertainty
-    cols = [(l1 - np.asarray(m.l1)) / np.where(np.asarray(u.sigma_l1) > 0, u.sigma_l1, 1.0),
-            (l2 - np.asarray(m.l2)) / np.where(np.asarray(u.sigma_l2) > 0, u.sigma_l2, 1.0)]
-    if smp.d_a is not None:
-        cols += [smp.d_a.reshape(len(l1), 6) / max(u.sigma_base_joint, 1e-300),
-                 smp.d_c.reshape(len(l1), 6) / max(u.sigma_platform_joint, 1e-300)]
-    z = np.concatenate(cols, axis=1)
-    z_norm = float(np.sqrt((z * z).sum(axis=1).max()))  # max_j |z_j|
-    # the delta-method spread |grad ICN| (sigma-scaled) from the first-order estimator's step sets
-    fo = FirstOrderEstimator(m, u, cicn, edge_samples=2)
-    spread = np.empty(len(poses))
-    _first_order_spread(pose_terms(m, poses), *fo.delta_sets, np.asarray(m.modes, float), m.h / m.lc, float(m.h),
-                        1.0 / m.lc, u.joints, spread)
-    safe = closes.all(axis=1) & (icn - cicn > 1.5 * z_norm * spread + 0.005)
-    return ~safe
-
-
-@nb.njit(parallel=True, cache=True)
-def _first_order_spread(terms, k, inv2l1, l1, dda, ddc, modes, h_lc, h, inv_lc, joints, out):  # pragma: no cover
-    """out[p] = sqrt(sum_q g_q^2), the delta-method ICN standard deviation at point p."""
-    for p in nb.prange(terms.shape[0]):
-        if joints:
-            out[p] = delta_one_joints(terms[p], k, inv2l1, l1, dda, ddc, modes, h, inv_lc, False)[2]
-        else:
-            out[p] = delta_one(terms[p], k, inv2l1, l1, modes, h_lc, False)[2]
-
-
 @dataclass(frozen=True)
 class PathMonteCarlo:
     """P_F(path) and per-point P_F from one shared sample matrix."""
@@ -276,23 +188,11 @@ def path_monte_carlo(m: Manipulator, poses: np.ndarray, icn: np.ndarray, *,
     cicn = check_cicn(cicn)
     n_samples = check_samples(n_samples)
     smp = sample_robots(m, uncertainty, n_samples, seed)
-    todo = np.ones(len(poses), bool) if exhaustive else screen_points(m, poses, icn, smp, uncertainty, cicn)
-    idx = np.nonzero(todo)[0]
-    fail = np.zeros(n_samples, np.bool_)
-    per_point = np.zeros(len(poses))
-    if len(idx):
-        counts = np.zeros(((n_samples + _BLOCK - 1) // _BLOCK, len(idx)), np.int64)
-        if smp.d_a is None:
-            _path_fail(pose_terms(m, poses[idx]), *sample_terms(smp.l1, smp.l2), np.asarray(m.modes, float),
-                       m.h / m.lc, float(cicn), fail, counts)
-        else:
-            _path_fail_joints(pose_terms(m, poses[idx]), *sample_terms(smp.l1, smp.l2),
-                              *joint_terms(smp.d_a, smp.d_c), np.asarray(m.modes, float), float(m.h), 1.0 / m.lc,
-                              float(cicn), fail, counts)
-        per_point[idx] = counts.sum(axis=0) / n_samples
+    fail, per_point, n_evaluated = arch_of(m).path_failures(m, poses, icn, smp, uncertainty, float(cicn),
+                                                            bool(exhaustive))
     p = float(fail.mean())
     return PathMonteCarlo(p_f_path=p, se=math.sqrt(p * (1 - p) / n_samples), p_f_points=per_point,
-                          n_samples=n_samples, seed=int(seed), n_evaluated=len(idx))
+                          n_samples=n_samples, seed=int(seed), n_evaluated=n_evaluated)
 
 
 # -- the report ---------------------------------------------------------------------------------------

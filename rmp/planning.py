@@ -19,7 +19,7 @@ from typing import Callable, Literal
 import numpy as np
 
 from rmp.errors import InvalidParameter
-from rmp.manipulator import Manipulator
+from rmp.arch import Geometry
 from rmp.maps import FailureMap
 from rmp.planner.ga import GASettings, PlanResult, Progress, plan
 from rmp.planner.graph import GraphSettings, plan_graph
@@ -28,7 +28,7 @@ Planner = Literal["graph", "ga"]
 PLANNERS = ("graph", "ga")
 
 
-def plan_task(m: Manipulator, estimator, fmap: FailureMap, start, goal, *, planner: Planner = "graph",
+def plan_task(m: Geometry, estimator, fmap: FailureMap, start, goal, *, planner: Planner = "graph",
               strategy: str = "reliable", seed: int = 0, max_p_f: float = 0.001,
               ga_settings: GASettings | None = None, graph_settings: GraphSettings | None = None,
               on_progress: Callable[[Progress], None] | None = None, report_every: int = 50,

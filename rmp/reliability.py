@@ -20,8 +20,8 @@ from scipy.special import ndtr
 
 from rmp.constants import PAPER_CICN, DEFAULT_SAMPLES
 from rmp.errors import InvalidParameter
-from rmp.kernels import icn_samples_robots, icn_stats_robots
-from rmp.manipulator import Manipulator, as_poses, icn
+from rmp.arch import Geometry, arch_of, icn
+from rmp.poses import as_poses
 
 Method = Literal["count", "gaussian"]
 Backend = Literal["auto", "numba", "torch"]
@@ -99,7 +99,7 @@ def check_workload(n_poses: int, n_samples: int, what: str = "Monte Carlo") -> N
                                f"evaluations exceeds {MAX_EVALUATIONS:.0e} (about 20 minutes here); use fewer")
 
 
-def sample_links(m: Manipulator, u: Uncertainty, n_samples: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
+def sample_links(m: Geometry, u: Uncertainty, n_samples: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
     """Seeded link-length samples l1, l2, each (S, 3) [m]."""
     z = np.random.default_rng(seed).standard_normal((check_samples(n_samples), 6))
     return (np.asarray(m.l1) + np.asarray(u.sigma_l1) * z[:, :3],
@@ -118,7 +118,7 @@ class Samples:
     d_c: np.ndarray | None = None
 
 
-def sample_robots(m: Manipulator, u: Uncertainty, n_samples: int, seed: int) -> Samples:
+def sample_robots(m: Geometry, u: Uncertainty, n_samples: int, seed: int) -> Samples:
     """Seeded robot samples. The link columns are drawn first, exactly as `sample_links` does, so a model
     without joint errors gives the very same samples as before joint errors existed."""
     rng = np.random.default_rng(seed)
@@ -182,12 +182,13 @@ def apply_eq6(p_f: np.ndarray, nominal_icn: np.ndarray, threshold: float) -> np.
     return np.where(nominal_icn > threshold, p_f, 1.0)
 
 
-def _stats_torch(m: Manipulator, poses: np.ndarray, l1: np.ndarray, l2: np.ndarray, cicn: float,
+def _stats_torch(m: Geometry, poses: np.ndarray, l1: np.ndarray, l2: np.ndarray, cicn: float,
                  shift: np.ndarray, device: str, chunk: int = 2_000_000) -> np.ndarray:
     import torch
 
-    from rmp.kernels import icn_samples_torch
-
+    icn_samples_torch = arch_of(m).icn_samples_torch
+    if icn_samples_torch is None:
+        raise InvalidParameter(f"the {arch_of(m).name} has no torch backend; use --backend numba")
     L1 = torch.as_tensor(l1, dtype=torch.float64, device=device)
     L2 = torch.as_tensor(l2, dtype=torch.float64, device=device)
     per = max(1, chunk // L1.shape[0])
@@ -219,7 +220,7 @@ def resolve_backend(backend: Backend = "auto") -> tuple[str, str]:
     return ("torch", "cuda") if cuda else ("numba", "cpu")
 
 
-def monte_carlo(m: Manipulator, poses: np.ndarray, *, uncertainty: Uncertainty = PAPER_UNCERTAINTY,
+def monte_carlo(m: Geometry, poses: np.ndarray, *, uncertainty: Uncertainty = PAPER_UNCERTAINTY,
                 n_samples: int = DEFAULT_SAMPLES, cicn: float = PAPER_CICN, seed: int = 0, method: Method = "count",
                 backend: Backend = "auto") -> FailureEstimate:
     """Monte Carlo failure probabilities of N poses (N, 3) (eqs. 1-5, 27).
@@ -243,7 +244,7 @@ def monte_carlo(m: Manipulator, poses: np.ndarray, *, uncertainty: Uncertainty =
             raise InvalidParameter("the torch backend has no joint-position errors yet; use --backend numba")
         which = "numba"
     if which == "numba":
-        st = icn_stats_robots(m, poses, smp, cicn, nominal)
+        st = arch_of(m).icn_stats(m, poses, smp, cicn, nominal)
     else:
         st = _stats_torch(m, poses, smp.l1, smp.l2, cicn, nominal, device)
     n = float(n_samples)
@@ -265,7 +266,7 @@ def monte_carlo(m: Manipulator, poses: np.ndarray, *, uncertainty: Uncertainty =
         cicn=cicn, n_samples=int(n_samples), seed=int(seed), method=method)
 
 
-def icn_samples(m: Manipulator, poses: np.ndarray, *, uncertainty: Uncertainty = PAPER_UNCERTAINTY,
+def icn_samples(m: Geometry, poses: np.ndarray, *, uncertainty: Uncertainty = PAPER_UNCERTAINTY,
                 n_samples: int = DEFAULT_SAMPLES, seed: int = 0) -> np.ndarray:
     """The raw ICN_e samples, (N, S): for histograms and checks (joint errors included)."""
-    return icn_samples_robots(m, as_poses(poses), sample_robots(m, uncertainty, n_samples, seed))
+    return arch_of(m).icn_samples(m, as_poses(poses), sample_robots(m, uncertainty, n_samples, seed))

@@ -29,42 +29,35 @@ from __future__ import annotations
 
 import hashlib
 import json
-import math
 import tomllib
 from dataclasses import dataclass, field
-from fractions import Fraction
 from pathlib import Path
 
 import numpy as np
 
 from rmp.errors import InvalidParameter
-from rmp.manipulator import PAPER, Manipulator, in_workspace
+from rmp.arch import Geometry, arch_of, architecture, in_workspace, reach_radius
+from rmp.tomlvalues import number as _number
+from rmp.tomlvalues import one_or_three as _one_or_three
 from rmp.reliability import PAPER_UNCERTAINTY, Uncertainty, check_cicn
 
 from rmp.constants import DEFAULT_SAMPLES, PAPER_CICN  # noqa: E402,F401  (re-exported)
 
+DEFAULT_ARCHITECTURE = "3RRR"
 _KEYS = {
-    "": {"name"},
-    "geometry": {"base_radius", "platform_radius", "l1", "l2", "gamma_deg", "modes"},
+    "": {"name", "architecture"},
     "uncertainty": {"sigma_l1", "sigma_l2", "sigma_base_joint", "sigma_platform_joint"},
     "failure": {"cicn"},
 }
 
 
-def deg_to_rad(deg: float) -> float:
-    """Degrees to radians, exactly n*pi/d when deg/180 is a simple fraction."""
-    f = Fraction(deg / 180.0).limit_denominator(3600)
-    if abs(float(f) - deg / 180.0) < 1e-15:
-        return f.numerator * math.pi / f.denominator
-    return math.radians(deg)
-
-
 @dataclass(frozen=True)
 class Robot:
-    """A 3RRR robot with its tolerances and failure threshold (defaults: the paper's)."""
+    """A robot (geometry of a registered architecture) with its tolerances and failure threshold (defaults:
+    the paper's 3RRR)."""
 
     name: str = "paper 3RRR"
-    manipulator: Manipulator = PAPER
+    manipulator: Geometry = architecture(DEFAULT_ARCHITECTURE).default
     uncertainty: Uncertainty = PAPER_UNCERTAINTY
     cicn: float = PAPER_CICN
     source: str | None = field(default=None, compare=False)  # the file it came from
@@ -73,13 +66,21 @@ class Robot:
         check_cicn(self.cicn, "[failure] cicn")
 
     @property
+    def arch(self):
+        """The `rmp.arch.Architecture` of the geometry."""
+        return arch_of(self.manipulator)
+
+    @property
     def values(self) -> dict:
         """Everything that defines the robot, as plain JSON values (what the hash covers)."""
         m, u = self.manipulator, self.uncertainty
-        return {"geometry": m.to_dict(), "uncertainty": {"sigma_l1": list(u.sigma_l1), "sigma_l2": list(u.sigma_l2),
-                                                        "sigma_base_joint": u.sigma_base_joint,
-                                                        "sigma_platform_joint": u.sigma_platform_joint},
-                "cicn": self.cicn}
+        out = {"geometry": m.to_dict(), "uncertainty": {"sigma_l1": list(u.sigma_l1), "sigma_l2": list(u.sigma_l2),
+                                                       "sigma_base_joint": u.sigma_base_joint,
+                                                       "sigma_platform_joint": u.sigma_platform_joint},
+               "cicn": self.cicn}
+        if self.arch.name != DEFAULT_ARCHITECTURE:  # the 3RRR's hashes stay those of the files without the key
+            out["architecture"] = self.arch.name
+        return out
 
     @property
     def hash(self) -> str:
@@ -96,14 +97,15 @@ class Robot:
         return {"name": self.name, "hash": self.hash}
 
     def to_toml(self) -> str:
-        m, u = self.manipulator, self.uncertainty
-        fmt = lambda v: repr(float(v))
-        triple = lambda t: fmt(t[0]) if len(set(t)) == 1 else "[" + ", ".join(fmt(x) for x in t) + "]"
+        """The robot file (round-trips through `robot_from_dict`)."""
+        from rmp.tomlvalues import triple
+
+        u, fmt = self.uncertainty, (lambda v: repr(float(v)))
+        head = [f"name = {json.dumps(self.name)}"]
+        if self.arch.name != DEFAULT_ARCHITECTURE:
+            head.append(f"architecture = {json.dumps(self.arch.name)}")
         return "\n".join([
-            f"name = {json.dumps(self.name)}", "[geometry]", f"base_radius = {fmt(m.a)}",
-            f"platform_radius = {fmt(m.h)}", f"l1 = {triple(m.l1)}", f"l2 = {triple(m.l2)}",
-            "gamma_deg = [" + ", ".join(fmt(round(math.degrees(g), 12)) for g in m.gamma) + "]",
-            "modes = [" + ", ".join(str(x) for x in m.modes) + "]", "[uncertainty]",
+            *head, *self.arch.geometry_toml(self.manipulator), "[uncertainty]",
             f"sigma_l1 = {triple(u.sigma_l1)}", f"sigma_l2 = {triple(u.sigma_l2)}",
             f"sigma_base_joint = {fmt(u.sigma_base_joint)}", f"sigma_platform_joint = {fmt(u.sigma_platform_joint)}",
             "[failure]", f"cicn = {fmt(self.cicn)}", ""])
@@ -112,56 +114,32 @@ class Robot:
 PAPER_ROBOT = Robot()
 
 
-def _number(where: str, v) -> float:
-    if isinstance(v, bool) or not isinstance(v, (int, float)):
-        raise InvalidParameter(f"{where} must be a number, got {v!r}")
-    v = float(v)
-    if not math.isfinite(v):
-        raise InvalidParameter(f"{where} must be finite, got {v}")
-    return v
-
-
-def _one_or_three(where: str, v) -> tuple[float, float, float]:
-    if isinstance(v, list):
-        if len(v) != 3:
-            raise InvalidParameter(f"{where} must be a number or three numbers (chains 1..3), got {len(v)}")
-        return tuple(_number(where, x) for x in v)  # type: ignore[return-value]
-    x = _number(where, v)
-    return (x, x, x)
-
-
 def robot_from_dict(doc: dict, source: str = "robot file") -> Robot:
     """A Robot from parsed TOML; InvalidParameter names the bad key."""
     where = lambda sec, key: f"{source}: [{sec}] {key}" if sec else f"{source}: {key}"
+    arch_name = doc.get("architecture", DEFAULT_ARCHITECTURE)
+    if not isinstance(arch_name, str):
+        raise InvalidParameter(f"{source}: architecture must be a string, got {arch_name!r}")
+    try:
+        arch = architecture(arch_name)
+    except InvalidParameter as exc:
+        raise InvalidParameter(f"{source}: {exc}") from None
+    keys = {**_KEYS, "geometry": arch.geometry_keys}
     for key, value in doc.items():
-        if key in _KEYS[""]:
+        if key in keys[""]:
             continue
-        if key not in _KEYS:
-            raise InvalidParameter(f"{source}: unknown key {key!r} (known: name, [geometry], [uncertainty], "
-                                   "[failure])")
+        if key not in keys:
+            raise InvalidParameter(f"{source}: unknown key {key!r} (known: name, architecture, [geometry], "
+                                   "[uncertainty], [failure])")
         if not isinstance(value, dict):
             raise InvalidParameter(f"{source}: {key} must be a table [{key}]")
         for k in value:
-            if k not in _KEYS[key]:
-                raise InvalidParameter(f"{source}: unknown key {k!r} in [{key}] (known: {', '.join(sorted(_KEYS[key]))})")
+            if k not in keys[key]:
+                raise InvalidParameter(f"{source}: unknown key {k!r} in [{key}] (known: {', '.join(sorted(keys[key]))})")
     g, u, f = doc.get("geometry", {}), doc.get("uncertainty", {}), doc.get("failure", {})
     name = doc.get("name", PAPER_ROBOT.name)
     if not isinstance(name, str) or not name.strip():
         raise InvalidParameter(f"{source}: name must be a non-empty string, got {name!r}")
-    a = _number(where("geometry", "base_radius"), g.get("base_radius", PAPER.a))
-    h = _number(where("geometry", "platform_radius"), g.get("platform_radius", PAPER.h))
-    l1 = _one_or_three(where("geometry", "l1"), g.get("l1", list(PAPER.l1)))
-    l2 = _one_or_three(where("geometry", "l2"), g.get("l2", list(PAPER.l2)))
-    for key, vals in (("base_radius", (a,)), ("platform_radius", (h,)), ("l1", l1), ("l2", l2)):
-        if not all(v > 0 for v in vals):
-            raise InvalidParameter(f"{where('geometry', key)} must be > 0 [m], got {vals if len(vals) > 1 else vals[0]}")
-    gam = g.get("gamma_deg", [90.0, 330.0, 210.0])
-    if not isinstance(gam, list) or len(gam) != 3:
-        raise InvalidParameter(f"{where('geometry', 'gamma_deg')} must be three angles [deg], got {gam!r}")
-    gamma = tuple(deg_to_rad(_number(where("geometry", "gamma_deg"), x)) for x in gam)
-    modes = g.get("modes", [-1, -1, -1])
-    if not isinstance(modes, list) or len(modes) != 3 or any(isinstance(x, bool) or x not in (-1, 1) for x in modes):
-        raise InvalidParameter(f"{where('geometry', 'modes')} must be three of -1 and +1, got {modes!r}")
     sig = {}
     for key in ("sigma_l1", "sigma_l2"):
         sig[key] = _one_or_three(where("uncertainty", key), u.get(key, 0.0006))
@@ -174,7 +152,7 @@ def robot_from_dict(doc: dict, source: str = "robot file") -> Robot:
     if not 0 < cicn < 1:
         raise InvalidParameter(f"{where('failure', 'cicn')} must lie in (0, 1), got {cicn}")
     try:
-        m = Manipulator(a=a, h=h, l1=l1, l2=l2, gamma=gamma, modes=tuple(int(x) for x in modes))
+        m = arch.geometry_from_table(g, lambda key: where("geometry", key))
         unc = Uncertainty(**sig)
     except InvalidParameter as exc:
         raise InvalidParameter(f"{source}: {exc}") from None
@@ -184,10 +162,8 @@ def robot_from_dict(doc: dict, source: str = "robot file") -> Robot:
     return Robot(name=name, manipulator=m, uncertainty=unc, cicn=cicn, source=source)
 
 
-def has_workspace(m: Manipulator, n: int = 161) -> bool:
-    """True if some pose closes all three chains (a grid over the reach disk at 13 orientations)."""
-    from rmp.maps import reach_radius
-
+def has_workspace(m: Geometry, n: int = 161) -> bool:
+    """True if some pose closes all chains (a grid over the reach disk at 13 orientations)."""
     r = reach_radius(m)
     ax = np.linspace(-r, r, n)
     X, Y = np.meshgrid(ax, ax)

@@ -23,7 +23,7 @@ import numpy as np
 import trimesh
 
 from rmp.errors import InvalidParameter
-from rmp.manipulator import Manipulator, inverse_kinematics
+from rmp.arch import Geometry, arch_of
 from rmp.maps import FailureMap
 
 FIELDS = {"failure": "P_bar_F (eq. 6)", "conditioning": "ICN"}
@@ -31,47 +31,14 @@ _TEX = {"failure": r"$\bar{P}_F$ (eq. 6)", "conditioning": "ICN (eq. 26)"}
 CMAP = "viridis"
 
 
-@dataclass(frozen=True)
-class Mechanism:
-    """Joint positions (3, 2) [m] of each kind and whether each chain closes."""
-
-    A: np.ndarray
-    B: np.ndarray
-    C: np.ndarray
-    reachable: np.ndarray  # (3,) bool
-
-    @property
-    def ok(self) -> bool:
-        return bool(self.reachable.all())
-
-    @property
-    def drawn_B(self) -> np.ndarray:
-        """B_i where chain i closes; A_i where it cannot (its links then collapse onto the base joint)."""
-        return np.where(self.reachable[:, None], self.B, self.A)
-
-    def joints(self) -> np.ndarray:
-        """(9, 2): A_1..A_3, B_1..B_3 (as drawn), C_1..C_3."""
-        return np.concatenate([self.A, self.drawn_B, self.C])
-
-    def link_segments(self) -> np.ndarray:
-        """(9, 2, 2): proximal links A-B, distal links B-C, platform edges C-C. A chain that cannot close is
-        drawn as collapsed onto A_i, so it shows as missing."""
-        B = self.drawn_B
-        prox = np.stack([self.A, B], axis=1)
-        dist = np.stack([B, np.where(self.reachable[:, None], self.C, self.A)], axis=1)
-        plat = np.stack([self.C, np.roll(self.C, -1, axis=0)], axis=1)
-        return np.concatenate([prox, dist, plat])
+def mechanism(m: Geometry, pose):
+    """The mechanism at one pose (x, y, alpha): `joints()` (K, 2), `link_segments()` (L, 2, 2) [m], `ok`."""
+    return arch_of(m).mechanism(m, pose)
 
 
-def mechanism(m: Manipulator, pose) -> Mechanism:
-    """The mechanism at one pose (x, y, alpha)."""
-    ik = inverse_kinematics(m, np.asarray(pose, float)[None])
-    return Mechanism(A=ik.A[0], B=ik.B[0], C=ik.C[0], reachable=ik.reachable[0])
-
-
-def base_triangle(m: Manipulator) -> np.ndarray:
-    """(3, 2, 2) edges of the fixed base triangle A_1 A_2 A_3."""
-    return np.stack([m.base, np.roll(m.base, -1, axis=0)], axis=1)
+def base_triangle(m: Geometry) -> np.ndarray:
+    """(E, 2, 2) edges of the fixed base (for the 3RRR the triangle A_1 A_2 A_3)."""
+    return arch_of(m).base_edges(m)
 
 
 def colormap(values: np.ndarray, vmin: float, vmax: float, name: str = CMAP) -> np.ndarray:
@@ -226,9 +193,9 @@ def framing_view(points_xy: np.ndarray, aspect: float, *, fov: float = 0.72, mar
     return View(position=(float(cx), float(cy), float(z)), target=(float(cx), float(cy), 0.0), fov=fov)
 
 
-def scene_extent(m: Manipulator, fmap: FailureMap, poses: np.ndarray) -> np.ndarray:
+def scene_extent(m: Geometry, fmap: FailureMap, poses: np.ndarray) -> np.ndarray:
     """Points (K, 2) [m] a picture must contain: the map's workspace and the mechanism at every pose (N, 3)."""
-    pts = [fmap.xy[fmap.in_workspace.any(axis=0)], m.base]
+    pts = [fmap.xy[fmap.in_workspace.any(axis=0)], base_triangle(m).reshape(-1, 2)]
     for pose in np.asarray(poses, float).reshape(-1, 3):
         pts.append(mechanism(m, pose).joints())
     return np.concatenate(pts)

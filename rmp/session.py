@@ -20,7 +20,7 @@ import numpy as np
 
 from rmp.constants import DEFAULT_SAMPLES
 from rmp.errors import RmpError
-from rmp.manipulator import Manipulator
+from rmp.arch import Geometry
 from rmp.maps import FailureMap
 from rmp.planner import GASettings, PlanResult, Progress
 from rmp.planner.graph import GraphSettings
@@ -83,7 +83,7 @@ class Task:
 class PlannerSession:
     """One manipulator, map and estimator; a task; at most one planner thread."""
 
-    def __init__(self, m: Manipulator, fmap: FailureMap, estimator, out_dir: str | Path = "out", *,
+    def __init__(self, m: Geometry, fmap: FailureMap, estimator, out_dir: str | Path = "out", *,
                  robot=None) -> None:
         from rmp.robot import PAPER_ROBOT, Robot
 

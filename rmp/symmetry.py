@@ -12,10 +12,17 @@ import math
 import numpy as np
 
 from rmp.errors import InvalidParameter
-from rmp.manipulator import Manipulator, as_poses
+from rmp.arch import Geometry, arch_of
+from rmp.poses import as_poses
 
 SECTOR = 2.0 * math.pi / 3.0
 SECTOR_START = -math.pi / 6.0  # sector [-30 deg, 90 deg): the fundamental sector holds chain 1's axis
+
+
+def three_fold(m: Geometry) -> bool:
+    """True when m's architecture has three-fold symmetry and this geometry has it."""
+    a = arch_of(m)
+    return a.symmetry_order == 3 and bool(a.is_symmetric(m))
 
 
 def rotate(poses: np.ndarray, turns: int | np.ndarray) -> np.ndarray:
@@ -35,13 +42,13 @@ def sector_turns(poses: np.ndarray) -> np.ndarray:
     return (-k) % 3
 
 
-def to_fundamental(m: Manipulator, poses: np.ndarray) -> np.ndarray:
+def to_fundamental(m: Geometry, poses: np.ndarray) -> np.ndarray:
     """Equivalent poses in the fundamental sector (same alpha), (N, 3).
 
     Raises:
         InvalidParameter: the manipulator is not three-fold symmetric.
     """
-    if not m.is_symmetric:
+    if not three_fold(m):
         raise InvalidParameter("the manipulator is not three-fold symmetric (chains differ); no sector mapping")
     poses = as_poses(poses)
     out = rotate(poses, sector_turns(poses))

@@ -211,7 +211,7 @@ def plan_result(m, estimator, fmap, loaded: LoadedTask, *, reliable_cicn: float 
     """The loaded plan as a `PlanResult` on this map and estimator: ICN, P_bar_F and the whole-path report
     recomputed; the file's record (cost, generations, history, time) kept as written."""
     from rmp.estimators import p_bar_f
-    from rmp.kernels import nominal_icn
+    from rmp.arch import nominal_icn
     from rmp.path import check_path
     from rmp.planner.ga import GASettings, PlanResult
     from rmp.planner.task import threshold_for

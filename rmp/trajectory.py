@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rmp.manipulator import Manipulator, inverse_kinematics
+from rmp.arch import Geometry, inverse_kinematics
 
 
 def densify(waypoints: np.ndarray, step: float = 0.001) -> tuple[np.ndarray, np.ndarray]:
@@ -32,7 +32,7 @@ def densify(waypoints: np.ndarray, step: float = 0.001) -> tuple[np.ndarray, np.
     return np.concatenate(pts), np.concatenate(s_all)
 
 
-def joint_trajectory(m: Manipulator, waypoints: np.ndarray, step: float = 0.001, *, estimator=None,
+def joint_trajectory(m: Geometry, waypoints: np.ndarray, step: float = 0.001, *, estimator=None,
                      cicn: float | None = None) -> dict[str, np.ndarray]:
     """Columns s [m], x, y [m], alpha, theta_1..3, beta_1..3 [rad] along the densified path; with an
     estimator also icn (nominal, eq. 26) and p_f (P_bar_F, eq. 6, for `cicn`) at every row."""
@@ -47,7 +47,7 @@ def joint_trajectory(m: Manipulator, waypoints: np.ndarray, step: float = 0.001,
         cols[f"beta_{i + 1}"] = beta[:, i]
     if estimator is not None:
         from rmp.estimators import p_bar_f
-        from rmp.kernels import nominal_icn
+        from rmp.arch import nominal_icn
 
         v = nominal_icn(m, poses)
         cols["icn"] = v

@@ -20,7 +20,9 @@ def warm_up() -> float:
 
     from rmp.assets import load_estimator
     from rmp.estimators import p_bar_f
-    from rmp.manipulator import PAPER
+    from rmp.robot import PAPER_ROBOT
+
+    PAPER = PAPER_ROBOT.manipulator
     from rmp.planner import GASettings, plan
     from rmp.path import check_path
     from rmp.reliability import monte_carlo

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from rmp.manipulator import PAPER, in_workspace
+from rmp.arch.rrr3.model import PAPER, in_workspace
 
 
 @pytest.fixture(scope="session")

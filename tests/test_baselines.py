@@ -10,7 +10,7 @@ from rmp.assets import load_estimator
 from rmp.baselines import OMPL_AVAILABLE, OMPL_MISSING_REASON, plan_ompl, point_valid
 from rmp.baselines import ompl_planner
 from rmp.errors import InvalidParameter, InvalidTask
-from rmp.manipulator import PAPER
+from rmp.arch.rrr3.model import PAPER
 from rmp.planner.segment_check import SegmentChecker
 
 A = math.pi / 6

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from rmp.cli import main
-from rmp.manipulator import PAPER, inverse_kinematics
+from rmp.arch.rrr3.model import PAPER, inverse_kinematics
 
 
 def test_plan_writes_json_figure_and_trajectory(tmp_path, capsys):

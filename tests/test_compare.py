@@ -9,7 +9,7 @@ import pytest
 
 from rmp.compare import N_SAMPLES, PALETTE, VARIANTS, KeptPlans, TaskKey, compare_tasks
 from rmp.errors import RmpError
-from rmp.manipulator import PAPER
+from rmp.arch.rrr3.model import PAPER
 from rmp.planning import plan_task
 from rmp.session import Task
 

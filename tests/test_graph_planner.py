@@ -8,7 +8,7 @@ import pytest
 
 from rmp.assets import load_estimator, load_paper_map
 from rmp.errors import InvalidTask
-from rmp.manipulator import PAPER
+from rmp.arch.rrr3.model import PAPER
 from rmp.path import check_path
 from rmp.planner.graph import Field, GraphSettings, _lattice_graph, plan_graph, solve_on_field
 from rmp.reliable_cicn import reliable_cicn_at
@@ -101,7 +101,7 @@ def test_infeasible_task_names_the_constraint(est):
     """At ICN > 0.3 the workspace at 30 deg falls apart into three islands near its edges (measured on a
     2.5 mm grid); a task from one island to another cannot be planned."""
     a, b = (0.049, -0.207, math.pi / 6), (-0.202, 0.065, math.pi / 6)
-    from rmp.kernels import nominal_icn
+    from rmp.arch.rrr3.kernels import nominal_icn
 
     assert (nominal_icn(PAPER, np.array([a, b])) > 0.305).all()
     with pytest.raises(InvalidTask, match=r"not connected .* ICN > Reliable CICN 0.3000 and P_F <= 0.001"):

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from rmp.errors import InvalidParameter, InvalidPose
-from rmp.kernels import icn_samples_numba, icn_samples_torch
-from rmp.manipulator import PAPER, Manipulator, icn, in_workspace, inverse_kinematics, jacobians, chain_vectors
+from rmp.arch.rrr3.kernels import icn_samples_numba, icn_samples_torch
+from rmp.arch.rrr3.model import PAPER, Manipulator, icn, in_workspace, inverse_kinematics, jacobians, chain_vectors
 
 
 def test_jacobian_matches_finite_differences(workspace_poses):

@@ -10,7 +10,7 @@ from rmp.estimators import p_bar_f
 from rmp.estimators.ann import load_ann, train_ann
 from rmp.estimators.first_order import FirstOrderEstimator
 from rmp.lattice import rotate_ij
-from rmp.manipulator import PAPER, Manipulator, icn
+from rmp.arch.rrr3.model import PAPER, Manipulator, icn
 from rmp.maps import MapSpec, build_map, load_map
 from rmp.reliability import monte_carlo
 from rmp.reliable_cicn import reliable_cicn

@@ -7,8 +7,8 @@ import pytest
 from scipy.optimize import minimize
 
 from rmp.assets import load_estimator
-from rmp.kernels import nominal_icn
-from rmp.manipulator import PAPER, icn
+from rmp.arch.rrr3.kernels import nominal_icn
+from rmp.arch.rrr3.model import PAPER, icn
 from rmp.path import _length_above, check_path, path_monte_carlo, sample_path
 from rmp.reliability import PAPER_UNCERTAINTY, monte_carlo, sample_links
 

@@ -6,7 +6,7 @@ import pytest
 
 from rmp.assets import load_estimator
 from rmp.errors import InvalidParameter, InvalidTask
-from rmp.manipulator import PAPER, in_workspace
+from rmp.arch.rrr3.model import PAPER, in_workspace
 from rmp.planner import GASettings, path_valid, plan, segments_valid
 from rmp.planner.costs import cost_reliable, cost_unreliable, spread
 

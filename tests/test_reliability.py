@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from rmp.errors import InvalidParameter
-from rmp.manipulator import PAPER, icn
+from rmp.arch.rrr3.model import PAPER, icn
 from rmp.reliability import LinkUncertainty, icn_samples, monte_carlo, sample_links
 from rmp.symmetry import rotate, to_fundamental, sector_turns
 
@@ -43,7 +43,7 @@ def test_rotation_with_relabelled_samples_is_exact():
     """Rotating the pose and permuting the per-chain samples the same way gives identical ICN_e."""
     edge = _pose_with_icn_near(0.101)
     l1, l2 = sample_links(PAPER, LinkUncertainty(), 2000, seed=3)
-    from rmp.kernels import icn_samples_numba
+    from rmp.arch.rrr3.kernels import icn_samples_numba
 
     base = icn_samples_numba(PAPER, edge[None], l1, l2)
     # chain i at R X plays the role of chain i+1 at X (gamma_i - 120 deg = gamma_{i+1})

@@ -6,7 +6,7 @@ import pytest
 
 from rmp.assets import load_estimator, load_paper_map
 from rmp.cli import main
-from rmp.manipulator import PAPER
+from rmp.arch.rrr3.model import PAPER
 from rmp.planner import GASettings
 from rmp.reproduce import PAPER as PAPER_TABLES, median_run, paper_metrics, run_all, summarize
 

@@ -11,8 +11,8 @@ import pytest
 from rmp.assets import PAPER_HASH, estimator_for, map_for
 from rmp.cli import main
 from rmp.errors import AssetError, InvalidParameter
-from rmp.kernels import icn_samples_robots, nominal_icn
-from rmp.manipulator import PAPER, Manipulator, icn, in_workspace
+from rmp.arch.rrr3.kernels import icn_samples_robots, nominal_icn
+from rmp.arch.rrr3.model import PAPER, Manipulator, icn, in_workspace
 from rmp.reliability import Uncertainty, monte_carlo, sample_robots
 from rmp.robot import PAPER_ROBOT, Robot, load_robot, robot_from_dict
 

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from rmp.assets import load_estimator, load_paper_map
-from rmp.manipulator import PAPER, icn, in_workspace
+from rmp.arch.rrr3.model import PAPER, icn, in_workspace
 from rmp.planner import GASettings, path_valid
 from rmp.scene import (TOP_VIEW, base_triangle, colorbar_image, colormap, look_at_wxyz, map_mesh, map_texture,
                        mechanism, project)

@@ -3,7 +3,7 @@
 import re
 
 from rmp.assets import load_estimator, load_paper_map
-from rmp.manipulator import PAPER
+from rmp.arch.rrr3.model import PAPER
 from rmp.session import PlannerSession
 from rmp.tables import html_table, result_tables
 

@@ -7,7 +7,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from rmp.manipulator import PAPER
+from rmp.arch.rrr3.model import PAPER
 from rmp.planning import plan_task
 from rmp.session import PlannerSession, Task
 from rmp.taskfile import InvalidTaskFile, plan_result, read_task_file, task_dict, task_json

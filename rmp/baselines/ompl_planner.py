@@ -41,8 +41,7 @@ import numpy as np
 from rmp.constants import PAPER_CICN
 from rmp.errors import InvalidParameter, InvalidTask, RmpError
 from rmp.estimators import p_bar_f
-from rmp.kernels import nominal_icn
-from rmp.manipulator import Manipulator
+from rmp.arch import Geometry, nominal_icn
 from rmp.maps import reach_radius
 from rmp.planner.ga import GASettings, PlanResult, Strategy, task_threshold, threshold_for, validate_task
 from rmp.planner.segment_check import SegmentChecker
@@ -92,7 +91,7 @@ if OMPL_AVAILABLE:
                 return False
 
 
-def _state_checker(m: Manipulator, estimator, *, cicn: float, threshold: float, eps: float, start: np.ndarray,
+def _state_checker(m: Geometry, estimator, *, cicn: float, threshold: float, eps: float, start: np.ndarray,
                    goal: np.ndarray):
     """f(x, y) -> bool: the planning constraint at one pose of the task's alpha (start and goal: True)."""
     alpha = float(start[2])
@@ -114,7 +113,7 @@ def _state_checker(m: Manipulator, estimator, *, cicn: float, threshold: float, 
     return valid
 
 
-def point_valid(m: Manipulator, estimator, poses, *, cicn: float, threshold: float, eps: float) -> np.ndarray:
+def point_valid(m: Geometry, estimator, poses, *, cicn: float, threshold: float, eps: float) -> np.ndarray:
     """The state constraint by its definition, (N,) bool: nominal ICN > threshold and P_bar_F (eq. 6) <= eps."""
     p = np.asarray(poses, float).reshape(-1, 3)
     v = nominal_icn(m, p)
@@ -126,7 +125,7 @@ def _constraint_text(label: str, threshold: float, eps: float) -> str:
     return text + (f" and P_F <= {eps:g}" if eps < 1.0 else "")
 
 
-def plan_ompl(m: Manipulator, estimator, start, goal, *, strategy: Strategy = "reliable", cicn: float = PAPER_CICN,
+def plan_ompl(m: Geometry, estimator, start, goal, *, strategy: Strategy = "reliable", cicn: float = PAPER_CICN,
               reliable_cicn: float, max_p_f: float = 0.001, algorithm: Algorithm = "rrtstar",
               time_limit: float = 1.0, seed: int = 0, max_motion_checks: int | None = None,
               stats: dict | None = None) -> PlanResult:

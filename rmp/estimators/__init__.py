@@ -11,7 +11,7 @@ from typing import Protocol
 import numpy as np
 
 from rmp.errors import InvalidParameter
-from rmp.manipulator import as_poses
+from rmp.poses import as_poses
 from rmp.reliability import apply_eq6
 
 

@@ -19,8 +19,7 @@ import torch
 from torch import nn
 
 from rmp.errors import AssetError
-from rmp.kernels import nominal_icn
-from rmp.manipulator import Manipulator
+from rmp.arch import Geometry, architecture, nominal_icn
 from rmp.estimators.mlp_kernel import FusedMLP
 from rmp.maps import FailureMap
 from rmp.symmetry import sector_turns, to_fundamental
@@ -57,7 +56,7 @@ class AnnEstimator:
         self._fused: FusedMLP | None = None
         self.cicn = float(meta["cicn"])
         self.alpha_range = (float(min(meta["alphas"])), float(max(meta["alphas"])))
-        self.m = Manipulator(**{k: tuple(v) if isinstance(v, list) else v for k, v in meta["manipulator"].items()})
+        self.m = architecture(meta.get("architecture", "3RRR")).geometry_from_dict(meta["manipulator"])
 
     def features(self, poses: np.ndarray, icn: np.ndarray | None = None) -> np.ndarray:
         poses = np.asarray(poses, float).reshape(-1, 3)
@@ -103,7 +102,7 @@ class AnnEstimator:
         return path
 
 
-def load_ann(path: str | Path, manipulator: Manipulator | None = None) -> AnnEstimator:
+def load_ann(path: str | Path, manipulator: Geometry | None = None) -> AnnEstimator:
     """Load weights safely (``weights_only=True``); AssetError if missing, corrupt or for another robot."""
     path = Path(path)
     if not path.is_file():
@@ -173,6 +172,7 @@ def train_ann(fmap: FailureMap, *, seed: int = 0, max_epochs: int = 20_000, pati
     finally:
         torch.set_num_threads(threads)
     meta = {"kind": "ann", "hidden": 17, "layers": 4, "seed": seed, "cicn": fmap.cicn, "alphas": fmap.meta["alphas"],
+            **({"architecture": fmap.meta["architecture"]} if "architecture" in fmap.meta else {}),
             "manipulator": fmap.meta["manipulator"], "uncertainty": fmap.meta["uncertainty"],
             "map": {k: fmap.meta[k] for k in ("n_samples", "seed", "resolution")}, "target": "p_f_count",
             "split": [len(tr), len(va), len(te)]}

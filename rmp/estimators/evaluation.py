@@ -10,14 +10,13 @@ from __future__ import annotations
 import numpy as np
 
 from rmp.constants import PAPER_CICN, DEFAULT_SAMPLES
-from rmp.kernels import p_ws_closed_form
-from rmp.manipulator import Manipulator, icn
+from rmp.arch import Geometry, arch_of, icn
 from rmp.reliability import PAPER_UNCERTAINTY, LinkUncertainty, monte_carlo
 
 STRATA = ("cicn_band", "workspace_edge", "usable")
 
 
-def stratified_poses(m: Manipulator, *, cicn: float = PAPER_CICN, counts: tuple[int, int, int] = (300, 150, 100),
+def stratified_poses(m: Geometry, *, cicn: float = PAPER_CICN, counts: tuple[int, int, int] = (300, 150, 100),
                      alpha_range: tuple[float, float] = (-np.pi / 6, np.pi / 6), seed: int = 1,
                      uncertainty: LinkUncertainty = PAPER_UNCERTAINTY) -> tuple[np.ndarray, np.ndarray]:
     """Poses (N, 3) and their stratum index (N,) (0: CICN band, 1: workspace edge, 2: usable)."""
@@ -28,7 +27,7 @@ def stratified_poses(m: Manipulator, *, cicn: float = PAPER_CICN, counts: tuple[
         p = np.column_stack([rng.uniform(-0.3, 0.3, 20000), rng.uniform(-0.3, 0.3, 20000),
                              rng.uniform(*alpha_range, 20000)])
         v = icn(m, p)
-        pws = p_ws_closed_form(m, uncertainty.sigma_l1, uncertainty.sigma_l2, p)
+        pws = arch_of(m).p_ws(m, uncertainty, p)
         masks = [(v > cicn) & (v <= cicn + 0.01), (v > cicn) & (pws > 1e-4) & (pws < 0.9999), v > cicn]
         for s in range(3):
             have = sum(len(g) for g in got[s])
@@ -38,7 +37,7 @@ def stratified_poses(m: Manipulator, *, cicn: float = PAPER_CICN, counts: tuple[
     return poses, strata
 
 
-def compare(estimators: dict, m: Manipulator, poses: np.ndarray, strata: np.ndarray, *, n_samples: int = DEFAULT_SAMPLES,
+def compare(estimators: dict, m: Geometry, poses: np.ndarray, strata: np.ndarray, *, n_samples: int = DEFAULT_SAMPLES,
             seed: int = 7, cicn: float = PAPER_CICN, uncertainty: LinkUncertainty = PAPER_UNCERTAINTY) -> dict:
     """MAE and max |error| of each estimator's raw P_F against count Monte Carlo, overall and per stratum."""
     truth = monte_carlo(m, poses, n_samples=n_samples, seed=seed, cicn=cicn, uncertainty=uncertainty).p_f_count

@@ -1,5 +1,8 @@
 """First-order (delta-method) estimator of P_F: no training, any alpha, CICN or geometry.
 
+The method, as the 3RRR implements it (`rmp.arch.rrr3.first_order`; another architecture supplies its own
+constants and kernel through `Architecture.first_order` and `rmp.arch.compiled.first_order_p_f`):
+
 - Workspace failure, closed form: chain i closes iff |l_i1 - l_i2| <= |d_i| <= l_i1 + l_i2, and
   |d_i| = |C_i - A_i| does not depend on the link lengths. With independent Gaussian links,
   l1 + l2 and l2 - l1 are Gaussian (and independent when sigma_1 = sigma_2, as in the paper;
@@ -26,56 +29,23 @@ import math
 import numba as nb
 import numpy as np
 
+from rmp.arch import arch_of, compiled
 from rmp.constants import PAPER_CICN
-from rmp.kernels import (_FM, delta_one, delta_one_joints, icn_one, icn_one_joints, joint_terms, p_ws_one,
-                         pose_terms, sample_terms)
-from rmp.manipulator import Manipulator
-from rmp.reliability import PAPER_UNCERTAINTY, Uncertainty, check_cicn, sample_robots
+from rmp.reliability import PAPER_UNCERTAINTY, Uncertainty, check_cicn
 
-
-@nb.njit(cache=True, fastmath=_FM)
-def p_f_one(t, args):  # pragma: no cover - compiled
-    """Raw first-order P_F of one pose (t: (3, 6) pose terms); args from `FirstOrderEstimator.kernel_args`."""
-    (mu_s, mu_d, s, dk, dinv, dl1, ek, einv, el1, n_edge, modes, h_lc, second, cicn,
-     joints, dda, ddc, eda, edc, h, inv_lc) = args
-    p_ws = p_ws_one(t, mu_s, mu_d, s)
-    if joints:
-        f0, mean, std = delta_one_joints(t, dk, dinv, dl1, dda, ddc, modes, h, inv_lc, second)
-    else:
-        f0, mean, std = delta_one(t, dk, dinv, dl1, modes, h_lc, second)
-    if f0 <= 0.0:
-        return 1.0
-    if n_edge > 0 and p_ws > 1e-3 and p_ws < 0.999:
-        s1 = 0.0  # one pass over the samples: sums of (ICN - f0) and its square over closed samples
-        s2 = 0.0
-        cnt = 0
-        for j in range(n_edge):
-            v = icn_one_joints(t, ek, einv, el1, eda, edc, j, modes, h, inv_lc) if joints else \
-                icn_one(t, ek, einv, el1, j, modes, h_lc)
-            if v > 0.0:
-                dv = v - f0
-                s1 += dv
-                s2 += dv * dv
-                cnt += 1
-        if cnt >= 8:
-            mean = f0 + s1 / cnt
-            std = math.sqrt(max(s2 - s1 * s1 / cnt, 0.0) / (cnt - 1))
-    sd = max(std, 1e-300)
-    r2 = 1.0 / math.sqrt(2.0)
-    p_icn = 0.5 * math.erfc(-(cicn - mean) / sd * r2) - 0.5 * math.erfc(mean / sd * r2)
-    return p_ws + (1.0 - p_ws) * p_icn
+compiled.loaded()
 
 
 @nb.njit(parallel=True, cache=True)
-def _p_f_batch(terms, args, out):  # pragma: no cover - compiled
+def _p_f_batch(terms, fo, out):  # pragma: no cover - compiled
     for n in nb.prange(terms.shape[0]):
-        out[n] = p_f_one(terms[n], args)
+        out[n] = compiled.first_order_p_f(fo, terms[n])
 
 
 @nb.njit(cache=True)
-def _p_f_serial(terms, args, out):  # pragma: no cover - compiled
+def _p_f_serial(terms, fo, out):  # pragma: no cover - compiled
     for n in range(terms.shape[0]):
-        out[n] = p_f_one(terms[n], args)
+        out[n] = compiled.first_order_p_f(fo, terms[n])
 
 
 class FirstOrderEstimator:
@@ -84,47 +54,22 @@ class FirstOrderEstimator:
     name = "first-order"
     alpha_range = (-math.inf, math.inf)
 
-    def __init__(self, m: Manipulator, uncertainty: Uncertainty = PAPER_UNCERTAINTY, cicn: float = PAPER_CICN,
+    def __init__(self, m, uncertainty: Uncertainty = PAPER_UNCERTAINTY, cicn: float = PAPER_CICN,
                  *, second_order_mean: bool = True, edge_samples: int = 256, seed: int = 0) -> None:
         self.m, self.u, self.cicn = m, uncertainty, check_cicn(cicn)
         self.second_order_mean = second_order_mean
         self.edge_samples = int(edge_samples)
-        u = uncertainty
-        sig = np.concatenate([u.sigma_l1, u.sigma_l2])
-        l1, l2 = np.asarray(m.l1), np.asarray(m.l2)
-        nq = 18 if u.joints else 6
-        steps = np.zeros((1 + 2 * nq, 6))
-        dda, ddc = np.zeros((1 + 2 * nq, 3, 2)), np.zeros((1 + 2 * nq, 3, 2))
-        for k in range(6):
-            steps[1 + 2 * k, k] = sig[k]
-            steps[2 + 2 * k, k] = -sig[k]
-        for q in range(12 if u.joints else 0):  # base joints x, y, then platform joints radial, tangential
-            arr, sd = (dda, u.sigma_base_joint) if q < 6 else (ddc, u.sigma_platform_joint)
-            i, c = divmod(q % 6, 2)
-            arr[13 + 2 * q, i, c] = sd
-            arr[14 + 2 * q, i, c] = -sd
-        edge = sample_robots(m, u, max(self.edge_samples, 2), seed)
-        s_reach = np.hypot(u.sigma_l1, u.sigma_l2)
-        if u.joints:
-            s_reach = np.sqrt(s_reach**2 + u.sigma_base_joint**2 + u.sigma_platform_joint**2)
-            jt = (True, *joint_terms(dda, ddc), *joint_terms(edge.d_a, edge.d_c), float(m.h), 1.0 / m.lc)
-        else:
-            z = np.zeros((3, 2, 1))
-            jt = (False, z, z, z, z, float(m.h), 1.0 / m.lc)
-        s_reach = np.maximum(s_reach, 1e-300)  # all link sigmas 0 and exact joints: deterministic reach
-        # the delta method's parameter sets (nominal, then +/- sigma_q): links as kernel constants, joint offsets
-        self.delta_sets = (*sample_terms(l1 + steps[:, :3], l2 + steps[:, 3:]), *jt[1:3])
-        self._args = (l1 + l2, l2 - l1, s_reach, *sample_terms(l1 + steps[:, :3], l2 + steps[:, 3:]),
-                      *sample_terms(edge.l1, edge.l2), self.edge_samples, np.asarray(m.modes, float), m.h / m.lc,
-                      bool(second_order_mean), float(self.cicn), *jt)
+        self.arch = arch_of(m)
+        self._args = self.arch.first_order(m, uncertainty, float(self.cicn), bool(second_order_mean),
+                                           self.edge_samples, seed)
 
     def kernel_args(self) -> tuple:
-        """The constants `p_f_one` needs (a tuple numba functions can take)."""
+        """The constants `rmp.arch.compiled.first_order_p_f` reads (the architecture's NamedTuple)."""
         return self._args
 
     def p_f(self, poses: np.ndarray, icn: np.ndarray | None = None) -> np.ndarray:
         """Raw P_F (N,) for poses (N, 3); eq. (6) is applied by `rmp.estimators.p_bar_f`."""
         poses = np.asarray(poses, float).reshape(-1, 3)
         out = np.empty(len(poses))
-        (_p_f_serial if len(poses) < 200 else _p_f_batch)(pose_terms(self.m, poses), self._args, out)
+        (_p_f_serial if len(poses) < 200 else _p_f_batch)(self.arch.pose_terms(self.m, poses), self._args, out)
         return out

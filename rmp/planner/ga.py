@@ -41,11 +41,9 @@ from rmp.constants import PAPER_CICN
 from rmp.errors import InvalidParameter, InvalidTask
 from rmp.estimators import p_bar_f
 from rmp.estimators.first_order import FirstOrderEstimator
-from rmp.kernels import nominal_icn, sample_terms
-from rmp.manipulator import Manipulator, reach_radius
+from rmp.arch import Geometry, kernel_constants, nominal_icn, reach_radius, segments_valid
 from rmp.planner.costs import M_DIAG
 from rmp.planner.ga_kernel import BEST, EST_CALLBACK, EST_INLINE, G, NEED_P_F, NEED_SEG_P_F, STALLED, costs, evolve
-from rmp.planner.hit_or_miss import constants, segments_valid
 from rmp.planner.task import (endpoint_problem, endpoint_warning, task_threshold, threshold_for,  # noqa: F401
                               validate_task)
 
@@ -193,19 +191,19 @@ class PlanResult:
 
 
 @lru_cache(maxsize=8)
-def _placeholder_args(m: Manipulator) -> tuple:
+def _placeholder_args(m: Geometry) -> tuple:
     """First-order kernel args of the right types, for runs that call their estimator from Python."""
     return FirstOrderEstimator(m).kernel_args()
 
 
-def _inline_args(m: Manipulator, estimator) -> tuple[int, tuple]:
+def _inline_args(m: Geometry, estimator) -> tuple[int, tuple]:
     """(estimator mode, first-order kernel args): inline when the estimator has a compiled kernel for m."""
     if getattr(estimator, "kernel_args", None) is not None and getattr(estimator, "m", None) == m:
         return EST_INLINE, estimator.kernel_args()
     return EST_CALLBACK, _placeholder_args(m)
 
 
-def initial_population(m: Manipulator, start: np.ndarray, goal: np.ndarray, n: int, P: int,
+def initial_population(m: Geometry, start: np.ndarray, goal: np.ndarray, n: int, P: int,
                        rng: np.random.Generator) -> np.ndarray:
     """Step 1 of Fig. 2: P paths (P, n + 2, 3) from start to goal whose n waypoints are uniform over the
     workspace at start's alpha, with every segment valid (hit-or-miss)."""
@@ -251,7 +249,7 @@ def initial_population(m: Manipulator, start: np.ndarray, goal: np.ndarray, n: i
     return wp
 
 
-def _fill_pre(m: Manipulator, estimator, a: np.ndarray, b: np.ndarray, threshold: float, pc: tuple,
+def _fill_pre(m: Geometry, estimator, a: np.ndarray, b: np.ndarray, threshold: float, pc: tuple,
               out: np.ndarray) -> None:
     """P_bar_F (eq. 7 with `threshold`) at the path-mode samples of each segment a[i] -> b[i] into out[i, :n_i]
     (for estimators without a compiled kernel)."""
@@ -267,7 +265,7 @@ def _fill_pre(m: Manipulator, estimator, a: np.ndarray, b: np.ndarray, threshold
         at += n
 
 
-def plan(m: Manipulator, estimator, start, goal, *, strategy: Strategy = "reliable", cicn: float = PAPER_CICN,
+def plan(m: Geometry, estimator, start, goal, *, strategy: Strategy = "reliable", cicn: float = PAPER_CICN,
          reliable_cicn: float, settings: GASettings = GASettings(), seed: int = 0, max_p_f: float = 0.001,
          on_progress: Callable[[Progress], None] | None = None, report_every: int = 50,
          cancel: threading.Event | None = None) -> PlanResult:
@@ -306,9 +304,7 @@ def plan(m: Manipulator, estimator, start, goal, *, strategy: Strategy = "reliab
     lam = s.lambda_r if reliable else s.lambda_u
     m_diag = np.asarray(s.m_diag, float)
 
-    base, gamma, r_in2, r_out2 = constants(m)
-    geo = (base, gamma, float(m.h), r_in2, r_out2)
-    icnc = (*sample_terms(np.asarray(m.l1)[None], np.asarray(m.l2)[None]), np.asarray(m.modes, float), m.h / m.lc)
+    kin = kernel_constants(m)
     est_mode, fo = _inline_args(m, estimator)
     pc = (path_mode, float(s.path_step), eps, m_diag)
     # path-mode buffers: per-segment sums, and P_bar_F of segment samples for estimators called from Python
@@ -323,7 +319,7 @@ def plan(m: Manipulator, estimator, start, goal, *, strategy: Strategy = "reliab
         if callback_path:
             for i in range(P):
                 _fill_pre(m, estimator, wp[i, :-1], wp[i, 1:], threshold, pc, pre_all[i])
-        all_segments(wp, geo, icnc, pc, threshold, reliable, est_mode, fo, pre_all, seg)
+        all_segments(wp, kin, pc, threshold, reliable, est_mode, fo, pre_all, seg)
         cost = np.array([cost_path(wp[i], seg[i], reliable, lam, s.nu1, s.nu2, m_diag) for i in range(P)])
     else:
         cost = costs(wp, icn, pb, reliable, threshold, lam, s.nu1, s.nu2, m_diag)
@@ -358,7 +354,7 @@ def plan(m: Manipulator, estimator, start, goal, *, strategy: Strategy = "reliab
             stopped_by = "cancelled"
             break
         g_end = min((int(st[G]) // chunk + 1) * chunk, s.max_generations)
-        code = evolve(wp, icn, pb, cost, st, history, rng, g_end, stall, resume, ga, geo, icnc, est_mode, fo,
+        code = evolve(wp, icn, pb, cost, st, history, rng, g_end, stall, resume, ga, kin, est_mode, fo,
                       child_wp, child_icn, child_pb, pending, pc, seg, child_seg, dirty, pre)
         resume = False
         if code == NEED_P_F:  # estimator without a compiled kernel: evaluate the new waypoints here

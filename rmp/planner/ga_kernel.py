@@ -3,7 +3,8 @@
 One call runs generations until a chunk boundary (for progress and cancellation), a stall, or
 a generation whose new waypoints need P_bar_F from an estimator that has no compiled kernel
 (then Python evaluates them, writes them into ``child_pb`` and calls again with ``resume``).
-With the first-order estimator its kernel (`rmp.estimators.first_order.p_f_one`) runs inline.
+With the first-order estimator its kernel (`rmp.arch.compiled.first_order_p_f`) runs inline. The loop knows no
+architecture: it calls only `rmp.arch.compiled` (pose terms, ICN, first-order P_F, hit-or-miss).
 
 The random stream is a numpy ``Generator`` passed in, so a seed gives the same plan everywhere.
 
@@ -22,10 +23,10 @@ import math
 import numba as nb
 import numpy as np
 
-from rmp.estimators.first_order import p_f_one
-from rmp.kernels import icn_one, terms_one
-from rmp.planner.hit_or_miss import segment_ok
+from rmp.arch import compiled
 from rmp.planner.segment_check import _golden_min, _icn_t
+
+compiled.loaded()
 
 # return codes of `evolve`
 CHUNK_DONE, NEED_P_F, STALLED, NEED_SEG_P_F = 0, 1, 2, 3
@@ -122,32 +123,31 @@ def seg_samples(a, b, step, m_diag):  # pragma: no cover - compiled
 
 
 @nb.njit(cache=True)
-def seg_eval(a, b, is_last, geo, icnc, pc, threshold, reliable, est_mode, fo, pre, out):  # pragma: no cover
+def seg_eval(a, b, is_last, kin, pc, threshold, reliable, est_mode, fo, pre, out):  # pragma: no cover
     """Path-mode sums of the segment a -> b into out (N_SEG,); pre: P_bar_F of its samples from Python
     (EST_CALLBACK), unused otherwise. pc = (on, step, eps, m_diag)."""
     step, eps, m_diag = pc[1], pc[2], pc[3]
     n, length = seg_samples(a, b, step, m_diag)
-    k_, inv2l1, l1, modes, h_lc = icnc
-    t = np.empty((3, 6))
+    t = compiled.new_scratch(kin)
     w = length / n
     low = 0.0
     zero = 0.0
     si = 0.0
     sp = 0.0
     v_prev2 = 0.0
-    v_prev = _icn_t(a, b, 0.0, geo, icnc, t)
+    v_prev = _icn_t(a, b, 0.0, kin, t)
     for j in range(1, n + 1):
         tj = j / n
-        terms_one(a[0] + tj * (b[0] - a[0]), a[1] + tj * (b[1] - a[1]), a[2] + tj * (b[2] - a[2]), geo[0], geo[1],
-                  geo[2], t)
-        v = icn_one(t, k_, inv2l1, l1, 0, modes, h_lc)
+        compiled.pose_terms(kin, a[0] + tj * (b[0] - a[0]), a[1] + tj * (b[1] - a[1]), a[2] + tj * (b[2] - a[2]),
+                            t)
+        v = compiled.nominal_icn(kin, t)
         counted = not (is_last and j == n)  # the goal is the task's, not the planner's
         pb = 0.0
         if reliable:
             if v <= threshold:
                 pb = 1.0  # eq. (7)
             elif est_mode == EST_INLINE:
-                pb = p_f_one(t, fo)
+                pb = compiled.first_order_p_f(fo, t)
             else:
                 pb = pre[j - 1]
         if counted:
@@ -159,7 +159,7 @@ def seg_eval(a, b, is_last, geo, icnc, pc, threshold, reliable, est_mode, fo, pr
         sp += w * pb
         # a local minimum at sample j - 1 (interior) that might hide a dip below the threshold
         if j >= 2 and v_prev <= v_prev2 and v_prev <= v and threshold < v_prev < threshold + 0.02:
-            if _golden_min(a, b, (j - 2) / n, j / n, geo, icnc, t) <= threshold:
+            if _golden_min(a, b, (j - 2) / n, j / n, kin, t) <= threshold:
                 low += 1.0
         v_prev2 = v_prev
         v_prev = v
@@ -171,12 +171,12 @@ def seg_eval(a, b, is_last, geo, icnc, pc, threshold, reliable, est_mode, fo, pr
 
 
 @nb.njit(cache=True)
-def all_segments(wp, geo, icnc, pc, threshold, reliable, est_mode, fo, pre, seg):  # pragma: no cover
+def all_segments(wp, kin, pc, threshold, reliable, est_mode, fo, pre, seg):  # pragma: no cover
     """seg[i, k] for every individual i and segment k of wp (P, n_wp + 2, 3); pre (P, n_wp + 1, cap)."""
     P, m, _ = wp.shape
     for i in range(P):
         for k in range(m - 1):
-            seg_eval(wp[i, k], wp[i, k + 1], k == m - 2, geo, icnc, pc, threshold, reliable, est_mode, fo,
+            seg_eval(wp[i, k], wp[i, k + 1], k == m - 2, kin, pc, threshold, reliable, est_mode, fo,
                      pre[i, k], seg[i, k])
 
 
@@ -190,24 +190,18 @@ def _roulette(cum, u):  # pragma: no cover - compiled
 
 
 @nb.njit(cache=True)
-def _seg(a, b, geo):  # pragma: no cover - compiled
-    base, gamma, h, r_in2, r_out2 = geo
-    return segment_ok(a[0], a[1], a[2], b[0], b[1], base, gamma, h, r_in2, r_out2)
-
-
-@nb.njit(cache=True)
-def _eval_dirty(child_wp, dirty, child_seg, geo, icnc, pc, threshold, reliable, est_mode, fo, pre):  # pragma: no cover
+def _eval_dirty(child_wp, dirty, child_seg, kin, pc, threshold, reliable, est_mode, fo, pre):  # pragma: no cover
     m = child_wp.shape[1]
     for w in range(2):
         for k in range(m - 1):
             if dirty[w, k]:
-                seg_eval(child_wp[w, k], child_wp[w, k + 1], k == m - 2, geo, icnc, pc, threshold, reliable,
+                seg_eval(child_wp[w, k], child_wp[w, k + 1], k == m - 2, kin, pc, threshold, reliable,
                          est_mode, fo, pre[w, k], child_seg[w, k])
                 dirty[w, k] = False
 
 
 @nb.njit(cache=True)
-def _breed(wp, cost, rng, ga, geo, icnc, est_mode, fo, child_wp, child_icn, child_pb, pending,
+def _breed(wp, cost, rng, ga, kin, est_mode, fo, child_wp, child_icn, child_pb, pending,
            icn, pb, pc, seg, child_seg, dirty, pre):  # pragma: no cover - compiled
     """Selection (eq. 15), crossover (Alg. 2) and mutation (Alg. 3) into the child buffers.
 
@@ -216,7 +210,6 @@ def _breed(wp, cost, rng, ga, geo, icnc, est_mode, fo, child_wp, child_icn, chil
     """
     p_mut, per_waypoint, std, reliable, threshold = ga[0], ga[1], ga[2], ga[3], ga[4]
     path = pc[0]
-    k_, inv2l1, l1, modes, h_lc = icnc
     P, m, _ = wp.shape
     n = m - 2
     cum = np.cumsum(cost)
@@ -240,7 +233,8 @@ def _breed(wp, cost, rng, ga, geo, icnc, est_mode, fo, child_wp, child_icn, chil
         child_seg[1] = seg[r2]
         dirty[:] = False
     ncr = int(rng.integers(1, n))  # crossover point in [1, n_wp - 1]
-    if _seg(wp[r1, ncr], wp[r2, ncr + 1], geo) and _seg(wp[r2, ncr], wp[r1, ncr + 1], geo):
+    if (compiled.segment_inside(kin, wp[r1, ncr], wp[r2, ncr + 1])
+            and compiled.segment_inside(kin, wp[r2, ncr], wp[r1, ncr + 1])):
         for k in range(ncr + 1, m):
             child_wp[0, k] = wp[r2, k]
             child_wp[1, k] = wp[r1, k]
@@ -256,7 +250,7 @@ def _breed(wp, cost, rng, ga, geo, icnc, est_mode, fo, child_wp, child_icn, chil
             dirty[1, ncr] = True
     pending[:] = False
     n_pending = 0
-    t = np.empty((3, 6))
+    t = compiled.new_scratch(kin)
     cand = np.empty(3)
     for w in range(2):
         whole = rng.random() < p_mut if per_waypoint == 0.0 else False
@@ -267,10 +261,11 @@ def _breed(wp, cost, rng, ga, geo, icnc, est_mode, fo, child_wp, child_icn, chil
             for _ in range(10_000):
                 for c in range(3):
                     cand[c] = child_wp[w, k, c] + std[c] * rng.standard_normal()
-                if _seg(child_wp[w, k - 1], cand, geo) and _seg(cand, child_wp[w, k + 1], geo):
+                if (compiled.segment_inside(kin, child_wp[w, k - 1], cand)
+                        and compiled.segment_inside(kin, cand, child_wp[w, k + 1])):
                     child_wp[w, k] = cand
-                    terms_one(cand[0], cand[1], cand[2], geo[0], geo[1], geo[2], t)
-                    v = icn_one(t, k_, inv2l1, l1, 0, modes, h_lc)
+                    compiled.pose_terms(kin, cand[0], cand[1], cand[2], t)
+                    v = compiled.nominal_icn(kin, t)
                     child_icn[w, k] = v
                     if path:
                         dirty[w, k - 1] = True
@@ -281,7 +276,7 @@ def _breed(wp, cost, rng, ga, geo, icnc, est_mode, fo, child_wp, child_icn, chil
                     elif v <= threshold:
                         child_pb[w, k] = 1.0  # eq. (7)
                     elif est_mode == EST_INLINE:
-                        child_pb[w, k] = p_f_one(t, fo)
+                        child_pb[w, k] = compiled.first_order_p_f(fo, t)
                     else:
                         pending[w, k] = True
                         n_pending += 1
@@ -293,12 +288,12 @@ def _breed(wp, cost, rng, ga, geo, icnc, est_mode, fo, child_wp, child_icn, chil
                     if dirty[w, k]:
                         n_pending += 1
             return n_pending
-        _eval_dirty(child_wp, dirty, child_seg, geo, icnc, pc, threshold, reliable != 0.0, est_mode, fo, pre)
+        _eval_dirty(child_wp, dirty, child_seg, kin, pc, threshold, reliable != 0.0, est_mode, fo, pre)
     return n_pending
 
 
 @nb.njit(cache=True)
-def evolve(wp, icn, pb, cost, st, history, rng, g_end, stall, resume, ga, geo, icnc, est_mode, fo,
+def evolve(wp, icn, pb, cost, st, history, rng, g_end, stall, resume, ga, kin, est_mode, fo,
            child_wp, child_icn, child_pb, pending, pc, seg, child_seg, dirty, pre):  # pragma: no cover - compiled
     """Run generations st[G] + 1 .. g_end in place; returns CHUNK_DONE, NEED_P_F, NEED_SEG_P_F or STALLED.
 
@@ -311,11 +306,11 @@ def evolve(wp, icn, pb, cost, st, history, rng, g_end, stall, resume, ga, geo, i
         if not resume:
             if st[G] >= g_end:
                 return CHUNK_DONE
-            if _breed(wp, cost, rng, ga, geo, icnc, est_mode, fo, child_wp, child_icn, child_pb, pending,
+            if _breed(wp, cost, rng, ga, kin, est_mode, fo, child_wp, child_icn, child_pb, pending,
                       icn, pb, pc, seg, child_seg, dirty, pre) > 0:
                 return NEED_SEG_P_F if path else NEED_P_F
         elif path:
-            _eval_dirty(child_wp, dirty, child_seg, geo, icnc, pc, threshold, reliable != 0.0, est_mode, fo, pre)
+            _eval_dirty(child_wp, dirty, child_seg, kin, pc, threshold, reliable != 0.0, est_mode, fo, pre)
         resume = False
         g = int(st[G]) + 1
         # the two children replace the two worst

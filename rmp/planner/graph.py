@@ -40,9 +40,8 @@ from scipy.sparse.csgraph import dijkstra
 from rmp.constants import PAPER_CICN
 from rmp.errors import InvalidParameter, InvalidTask
 from rmp.estimators import p_bar_f
-from rmp.kernels import nominal_icn
-from rmp.manipulator import Manipulator, fmt_pose
-from rmp.maps import reach_radius
+from rmp.arch import Geometry, nominal_icn, reach_radius
+from rmp.poses import fmt_pose
 from rmp.planner.ga import (PlanResult, Progress, Strategy, task_threshold, threshold_for,
                             validate_task)
 from rmp.planner.segment_check import SegmentChecker
@@ -96,7 +95,7 @@ def _estimator_key(estimator) -> tuple:
             None if u is None else (u.sigma_l1, u.sigma_l2), id(estimator) if u is None else 0)
 
 
-def field_for(m: Manipulator, estimator, alpha: float, spacing: float) -> Field:
+def field_for(m: Geometry, estimator, alpha: float, spacing: float) -> Field:
     """The lattice field of one alpha (computed once per robot, estimator, alpha and spacing)."""
     key = (m, _estimator_key(estimator), round(float(alpha), 12), round(float(spacing), 12))
     f = _FIELDS.get(key)
@@ -302,7 +301,7 @@ def solve_on_field(f: Field, valid: np.ndarray, adj: csr_matrix, start: np.ndarr
     return pts, lattice
 
 
-def _risk_cost(m: Manipulator, estimator, cicn: float, weight: float) -> Callable[[np.ndarray, np.ndarray], float]:
+def _risk_cost(m: Geometry, estimator, cicn: float, weight: float) -> Callable[[np.ndarray, np.ndarray], float]:
     """Cost of a segment: length + W * integral of P_bar_F ds (trapezoid, 1 mm samples)."""
 
     def cost(a: np.ndarray, b: np.ndarray) -> float:
@@ -315,7 +314,7 @@ def _risk_cost(m: Manipulator, estimator, cicn: float, weight: float) -> Callabl
     return cost
 
 
-def plan_graph(m: Manipulator, estimator, start, goal, *, strategy: Strategy = "reliable", cicn: float = PAPER_CICN,
+def plan_graph(m: Geometry, estimator, start, goal, *, strategy: Strategy = "reliable", cicn: float = PAPER_CICN,
                reliable_cicn: float, max_p_f: float = 0.001, settings: GraphSettings = GraphSettings(),
                on_progress: Callable[[Progress], None] | None = None,
                cancel: threading.Event | None = None, seed: int = 0) -> PlanResult:

@@ -18,64 +18,60 @@ import math
 import numba as nb
 import numpy as np
 
-from rmp.estimators.first_order import p_f_one
-from rmp.kernels import icn_one, sample_terms, terms_one
-from rmp.manipulator import Manipulator
+from rmp.arch import Geometry, compiled, kernel_constants
 from rmp.planner.costs import M_DIAG
-from rmp.planner.hit_or_miss import constants
+
+compiled.loaded()
 
 _GOLD = 0.6180339887498949
 
 
 @nb.njit(cache=True)
-def _icn_t(a, b, t, geo, icnc, buf):  # pragma: no cover - compiled
-    k_, inv2l1, l1, modes, h_lc = icnc
-    terms_one(a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]), a[2] + t * (b[2] - a[2]), geo[0], geo[1], geo[2], buf)
-    return icn_one(buf, k_, inv2l1, l1, 0, modes, h_lc)
+def _icn_t(a, b, t, kin, buf):  # pragma: no cover - compiled
+    compiled.pose_terms(kin, a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]), a[2] + t * (b[2] - a[2]), buf)
+    return compiled.nominal_icn(kin, buf)
 
 
 @nb.njit(cache=True)
-def _golden_min(a, b, lo, hi, geo, icnc, buf):  # pragma: no cover - compiled
+def _golden_min(a, b, lo, hi, kin, buf):  # pragma: no cover - compiled
     c = hi - _GOLD * (hi - lo)
     d = lo + _GOLD * (hi - lo)
-    fc = _icn_t(a, b, c, geo, icnc, buf)
-    fd = _icn_t(a, b, d, geo, icnc, buf)
+    fc = _icn_t(a, b, c, kin, buf)
+    fd = _icn_t(a, b, d, kin, buf)
     for _ in range(40):
         if fc <= fd:
             hi, d, fd = d, c, fc
             c = hi - _GOLD * (hi - lo)
-            fc = _icn_t(a, b, c, geo, icnc, buf)
+            fc = _icn_t(a, b, c, kin, buf)
         else:
             lo, c, fc = c, d, fd
             d = lo + _GOLD * (hi - lo)
-            fd = _icn_t(a, b, d, geo, icnc, buf)
+            fd = _icn_t(a, b, d, kin, buf)
     return min(fc, fd)
 
 
 @nb.njit(cache=True)
-def segment_violation(a, b, step, threshold, eps, exempt_end, m_diag, geo, icnc, fo, check_p_f):  # pragma: no cover
+def segment_violation(a, b, step, threshold, eps, exempt_end, m_diag, kin, fo, check_p_f):  # pragma: no cover
     """t in (0, 1] of the first point of a -> b that breaks the constraint, or -1.0 if none does."""
     q = 0.0
     for c in range(3):
         d = (b[c] - a[c]) * m_diag[c]
         q += d * d
     n = max(1, int(math.ceil(math.sqrt(q) / step)))
-    buf = np.empty((3, 6))
-    k_, inv2l1, l1, modes, h_lc = icnc
+    buf = compiled.new_scratch(kin)
     prev2 = np.inf
-    prev = _icn_t(a, b, 0.0, geo, icnc, buf)
+    prev = _icn_t(a, b, 0.0, kin, buf)
     for j in range(1, n + 1):
         t = j / n
-        terms_one(a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]), a[2] + t * (b[2] - a[2]), geo[0], geo[1],
-                  geo[2], buf)
-        v = icn_one(buf, k_, inv2l1, l1, 0, modes, h_lc)
+        compiled.pose_terms(kin, a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]), a[2] + t * (b[2] - a[2]), buf)
+        v = compiled.nominal_icn(kin, buf)
         last = j == n
         if v <= threshold and not (last and exempt_end):
             return t
-        if check_p_f and (v <= 0.0 or (v > 0.0 and p_f_one(buf, fo) > eps)):
+        if check_p_f and (v <= 0.0 or (v > 0.0 and compiled.first_order_p_f(fo, buf) > eps)):
             return t
         if j >= 2 and prev <= prev2 and prev <= v and prev < threshold + 0.02:
-            if _golden_min(a, b, (j - 2) / n, t, geo, icnc, buf) <= threshold:
+            if _golden_min(a, b, (j - 2) / n, t, kin, buf) <= threshold:
                 return (j - 1) / n
         prev2 = prev
         prev = v
@@ -85,13 +81,10 @@ def segment_violation(a, b, step, threshold, eps, exempt_end, m_diag, geo, icnc,
 class SegmentChecker:
     """`ok(a, b, is_last)` for one robot, estimator and constraint (see module docstring)."""
 
-    def __init__(self, m: Manipulator, estimator, *, cicn: float, threshold: float, eps: float,
+    def __init__(self, m: Geometry, estimator, *, cicn: float, threshold: float, eps: float,
                  step: float = 0.0005) -> None:
         self.m, self.estimator, self.cicn, self.threshold, self.eps, self.step = m, estimator, cicn, threshold, eps, step
-        base, gamma, r_in2, r_out2 = constants(m)
-        self._geo = (base, gamma, float(m.h), r_in2, r_out2)
-        self._icnc = (*sample_terms(np.asarray(m.l1)[None], np.asarray(m.l2)[None]), np.asarray(m.modes, float),
-                      m.h / m.lc)
+        self._kin = kernel_constants(m)
         self._m_diag = np.asarray(M_DIAG, float)
         compiled = getattr(estimator, "kernel_args", None) is not None and getattr(estimator, "m", None) == m
         self._fo = estimator.kernel_args() if compiled else None
@@ -103,8 +96,8 @@ class SegmentChecker:
         self.calls += 1
         a, b = np.asarray(a, float), np.asarray(b, float)
         if self.compiled:
-            return segment_violation(a, b, self.step, self.threshold, self.eps, is_last, self._m_diag, self._geo,
-                                     self._icnc, self._fo, self.eps < 1.0) < 0.0
+            return segment_violation(a, b, self.step, self.threshold, self.eps, is_last, self._m_diag, self._kin,
+                                     self._fo, self.eps < 1.0) < 0.0
         from rmp.path import check_path
 
         rep = check_path(self.m, np.array([a, b]), self.estimator, cicn=self.cicn, threshold=self.threshold,

@@ -15,8 +15,8 @@ import numpy as np
 
 from rmp.errors import InvalidParameter, InvalidTask
 from rmp.estimators import check_alpha, p_bar_f
-from rmp.kernels import nominal_icn
-from rmp.manipulator import Manipulator, as_poses, fmt_pose
+from rmp.arch import Geometry, nominal_icn
+from rmp.poses import as_poses, fmt_pose
 
 Strategy = Literal["reliable", "unreliable"]
 
@@ -26,7 +26,7 @@ def threshold_for(strategy: Strategy, cicn: float, reliable_cicn: float) -> tupl
     return (reliable_cicn, "Reliable CICN") if strategy == "reliable" else (cicn, "CICN")
 
 
-def endpoint_problem(m: Manipulator, pose: np.ndarray, cicn: float) -> str | None:
+def endpoint_problem(m: Geometry, pose: np.ndarray, cicn: float) -> str | None:
     """Why one start or goal pose (3,) cannot be planned from: "outside the workspace", "ICN ... <= CICN ...",
     or None."""
     v = float(nominal_icn(m, np.asarray(pose, float)[None])[0])
@@ -37,7 +37,7 @@ def endpoint_problem(m: Manipulator, pose: np.ndarray, cicn: float) -> str | Non
     return None
 
 
-def endpoint_warning(m: Manipulator, estimator, pose: np.ndarray, cicn: float, threshold: float,
+def endpoint_warning(m: Geometry, estimator, pose: np.ndarray, cicn: float, threshold: float,
                      label: str) -> str | None:
     """A warning for an endpoint with CICN < ICN <= threshold (it is accepted), giving its P_bar_F; else None."""
     v = float(nominal_icn(m, np.asarray(pose, float)[None])[0])
@@ -47,13 +47,13 @@ def endpoint_warning(m: Manipulator, estimator, pose: np.ndarray, cicn: float, t
     return f"ICN {v:.4f} <= {label} {threshold:.4f} (P_F {100 * p:.3g} %)"
 
 
-def task_threshold(m: Manipulator, start: np.ndarray, goal: np.ndarray, cicn: float, threshold: float) -> float:
+def task_threshold(m: Geometry, start: np.ndarray, goal: np.ndarray, cicn: float, threshold: float) -> float:
     """The strategy's threshold, lowered to 0.005 below an endpoint's ICN that lies under it (never below CICN)."""
     low = float(nominal_icn(m, np.array([start, goal])).min())
     return threshold if low > threshold else max(cicn, min(threshold, low - 0.005))
 
 
-def validate_task(m: Manipulator, estimator, start, goal, strategy: Strategy, cicn: float,
+def validate_task(m: Geometry, estimator, start, goal, strategy: Strategy, cicn: float,
                   reliable_cicn: float) -> tuple[np.ndarray, np.ndarray, list[str]]:
     """Check a task; returns start, goal as (3,) arrays and warnings (one line each).
 

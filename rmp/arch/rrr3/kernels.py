@@ -20,7 +20,7 @@ import math
 import numba as nb
 import numpy as np
 
-from rmp.manipulator import Manipulator, chain_vectors
+from rmp.arch.rrr3.model import Manipulator
 
 _TWO_PI_3 = 2.0 * math.pi / 3.0
 # Only flags that keep IEEE-identical results in SIMD and scalar code (no contraction, no reassociation):
@@ -240,7 +240,7 @@ def icn_samples_numba(m: Manipulator, poses: np.ndarray, l1: np.ndarray, l2: np.
 
 
 def nominal_icn(m: Manipulator, poses: np.ndarray) -> np.ndarray:
-    """ICN at the nominal link lengths, (N,): the fast equivalent of `rmp.manipulator.icn`."""
+    """ICN at the nominal link lengths, (N,): the fast equivalent of `rmp.arch.rrr3.model.icn`."""
     return icn_samples_numba(m, poses, np.asarray(m.l1)[None], np.asarray(m.l2)[None])[:, 0]
 
 

@@ -13,7 +13,7 @@ import math
 import numba as nb
 import numpy as np
 
-from rmp.manipulator import Manipulator
+from rmp.arch.rrr3.model import Manipulator
 
 
 @nb.njit(cache=True, inline="always")
@@ -65,8 +65,3 @@ def constants(m: Manipulator) -> tuple:
         c = _CACHE[m] = (np.ascontiguousarray(m.base, float), np.asarray(m.gamma, float), (l1 - l2) ** 2,
                          (l1 + l2) ** 2)
     return c
-
-
-def path_valid(m: Manipulator, waypoints: np.ndarray) -> bool:
-    """True if every segment of a path (n, 3) is valid."""
-    return bool(segments_valid(m, waypoints[:-1], waypoints[1:]).all())

@@ -1,0 +1,177 @@
+"""The architecture boundary: everything specific to one kind of parallel robot sits behind it.
+
+An architecture (today the 3RRR of the paper, `rmp.arch.rrr3`) is a package that builds one
+`Architecture` record and registers it. The maps, estimators, planners, path check, robot files and
+app never import an architecture's modules; they ask for the record of a geometry with `arch_of(m)`
+(or of a robot file's ``architecture`` key with `architecture(name)`) and call what it holds.
+
+Two levels:
+- Python (this record): kinematics, the fast nominal ICN, reach, robot-file tables, Monte Carlo
+  primitives, first-order constants, drawing. Shapes and units are those of the 3RRR functions.
+- Compiled (`rmp.arch.compiled`): a handful of numba functions (pose terms, ICN, first-order P_F,
+  one Monte Carlo sample, the hit-or-miss segment test) that the compiled GA loop, the exact segment
+  check and the path Monte Carlo call. Each architecture overloads them for its own constants types,
+  so the generic loops compile once per architecture and stay cacheable.
+
+Adding a second architecture (3RPR, say) means a package ``rmp/arch/<name>/`` that builds its record
+and its overloads, and one line in `_REGISTERED` below.
+"""
+
+from __future__ import annotations
+
+import importlib
+from dataclasses import dataclass
+from typing import Any, Callable
+
+from rmp.errors import InvalidParameter
+
+
+@dataclass(frozen=True)
+class Architecture:
+    """What the rest of rmp needs from one architecture. Poses are (N, 3) [m, m, rad]; m is its geometry.
+
+    Attributes:
+        name: the robot file's ``architecture`` value, e.g. "3RRR".
+        model: the frozen geometry dataclass (hashable; ``to_dict()`` gives its plain values).
+        default: the default geometry (for the 3RRR: the paper's).
+        symmetry_order: rotational symmetry order n of a symmetric geometry (poses rotated by 2 pi / n
+            about O, alpha kept, have the same P_F); 1 when there is none.
+        is_symmetric(m) -> bool: whether this geometry has that symmetry.
+        geometry_from_table(table, where) -> m: the robot file's [geometry] table (InvalidParameter names the key).
+        geometry_keys: the keys that table accepts.
+        geometry_toml(m) -> list[str]: the [geometry] lines of a robot file.
+        geometry_from_dict(d) -> m: the inverse of ``m.to_dict()`` (what maps and metamodels store).
+        inverse_kinematics(m, poses) -> object with theta (N, k) [rad], reachable (N, k) and in_workspace (N,).
+        icn(m, poses) -> (N,): reference ICN (numpy SVD); 0 outside the workspace.
+        nominal_icn(m, poses) -> (N,): the compiled equivalent, tested against `icn`.
+        jacobians(m, poses) -> (A (N, 3, 3), diag B (N, k)).
+        in_workspace(m, poses) -> (N,) bool.
+        reach_radius(m) -> float [m]: no pose farther than this from O is in the workspace.
+        segments_valid(m, p0, p1) -> (K,) bool: hit-or-miss (Alg. 1) of the straight segments p0[k] -> p1[k]
+            ((K, 3) each, alpha of p0 held): exact or conservative, as `compiled.segment_inside`.
+        mechanism(m, pose) -> drawing of one pose: ``joints()`` (K, 2), ``link_segments()`` (L, 2, 2) [m], ``ok``.
+        base_edges(m) -> (E, 2, 2): the fixed base's outline [m].
+        platform_outline(m, poses) -> (N, k, 2): the platform polygon at each pose [m].
+        sample_robots(m, u, n, seed) -> rmp.reliability.Samples: seeded manufacturing errors.
+        icn_samples(m, poses, samples) -> (N, S): ICN of every pose for every drawn robot.
+        icn_stats(m, poses, samples, cicn, shift) -> (N, 5): the Monte Carlo statistics of `monte_carlo`.
+        path_failures(m, poses, icn, samples, u, cicn, exhaustive) -> (fail (S,) bool, per_point (K,)):
+            which drawn robots fail somewhere on the points, and each point's failure fraction.
+        first_order(m, u, cicn, second_order_mean, edge_samples, seed) -> constants for
+            `rmp.arch.compiled.first_order_p_f`.
+        pose_terms(m, poses) -> (N, ...) per-pose scratch that the compiled functions read.
+        kernel_constants(m) -> constants for `rmp.arch.compiled.pose_terms`, `nominal_icn` and
+            `segment_inside` (a NamedTuple the overloads dispatch on).
+        p_ws(m, u, poses) -> (N,): closed-form (or first-order) workspace-failure probability.
+        scratch_shape: shape of one pose's scratch (what `pose_terms` returns per pose).
+        icn_samples_torch(m, poses, l1, l2, device) -> tensor (N, S), or None: the Monte Carlo as torch ops
+            (CUDA); links-only samples.
+    """
+
+    name: str
+    model: type
+    default: Any
+    symmetry_order: int
+    is_symmetric: Callable
+    geometry_from_table: Callable
+    geometry_keys: frozenset
+    geometry_toml: Callable
+    geometry_from_dict: Callable
+    inverse_kinematics: Callable
+    icn: Callable
+    nominal_icn: Callable
+    jacobians: Callable
+    in_workspace: Callable
+    reach_radius: Callable
+    segments_valid: Callable
+    mechanism: Callable
+    base_edges: Callable
+    platform_outline: Callable
+    sample_robots: Callable
+    icn_samples: Callable
+    icn_stats: Callable
+    path_failures: Callable
+    first_order: Callable
+    pose_terms: Callable
+    kernel_constants: Callable
+    p_ws: Callable
+    scratch_shape: tuple
+    icn_samples_torch: Callable | None = None
+
+
+# name -> module that defines ARCH; imported on first use
+_REGISTERED = {"3RRR": "rmp.arch.rrr3"}
+_LOADED: dict[str, Architecture] = {}
+
+
+def register(name: str, module: str) -> None:
+    """Register an architecture: `module` defines ``ARCH`` (an `Architecture`) and its compiled overloads."""
+    _REGISTERED[name] = module
+    _LOADED.pop(name, None)
+
+
+def names() -> list[str]:
+    """The registered architecture names."""
+    return list(_REGISTERED)
+
+
+def architecture(name: str) -> Architecture:
+    """The record of a registered architecture; InvalidParameter names an unknown one."""
+    if name not in _REGISTERED:
+        raise InvalidParameter(f"unknown architecture {name!r} (known: {', '.join(_REGISTERED)})")
+    if name not in _LOADED:
+        _LOADED[name] = importlib.import_module(_REGISTERED[name]).ARCH
+    return _LOADED[name]
+
+
+def arch_of(m: Any) -> Architecture:
+    """The record of the architecture whose geometry `m` is (its exact type)."""
+    for name in _REGISTERED:
+        a = architecture(name)
+        if type(m) is a.model:
+            return a
+    raise InvalidParameter(f"no registered architecture has geometry type {type(m).__name__}")
+
+
+Geometry = Any  # an architecture's geometry (its `Architecture.model` instance)
+
+
+# -- the record's functions, dispatched on the geometry (what generic modules import) ----------------
+def inverse_kinematics(m: Geometry, poses):
+    """`Architecture.inverse_kinematics` of m's architecture."""
+    return arch_of(m).inverse_kinematics(m, poses)
+
+
+def icn(m: Geometry, poses):
+    """Reference ICN (N,) of poses (N, 3); 0 outside the workspace."""
+    return arch_of(m).icn(m, poses)
+
+
+def nominal_icn(m: Geometry, poses):
+    """Compiled nominal ICN (N,) of poses (N, 3); equal to `icn` to rounding."""
+    return arch_of(m).nominal_icn(m, poses)
+
+
+def in_workspace(m: Geometry, poses):
+    """(N,) bool: every chain closes at the nominal geometry."""
+    return arch_of(m).in_workspace(m, poses)
+
+
+def reach_radius(m: Geometry) -> float:
+    """Radius [m] about O beyond which no pose is in the workspace."""
+    return arch_of(m).reach_radius(m)
+
+
+def kernel_constants(m: Geometry):
+    """The constants the compiled interface (`rmp.arch.compiled`) dispatches on."""
+    return arch_of(m).kernel_constants(m)
+
+
+def segments_valid(m: Geometry, p0, p1):
+    """(K,) bool: hit-or-miss (Alg. 1) of the segments p0[k] -> p1[k], (K, 3) each (broadcast)."""
+    return arch_of(m).segments_valid(m, p0, p1)
+
+
+def path_valid(m: Geometry, waypoints) -> bool:
+    """True if every segment of a path (n, 3) passes hit-or-miss."""
+    return bool(segments_valid(m, waypoints[:-1], waypoints[1:]).all())

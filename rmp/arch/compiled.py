@@ -1,0 +1,41 @@
+"""Compiled interface of an architecture: numba functions that generic compiled loops call.
+
+Each function here is a stub that every architecture overloads (``numba.extending.overload``) for
+its own constants types (NamedTuples). The compiled GA loop, the exact segment check and the
+first-order batch loops call only these, so they compile for any registered architecture, and each
+specialisation is cached on disk like any other numba function.
+
+- ``new_scratch(kin)``: an empty per-pose scratch array.
+- ``pose_terms(kin, x, y, alpha, t)``: fill the scratch t for the pose (x, y, alpha) [m, m, rad].
+- ``nominal_icn(kin, t)``: the nominal ICN of the pose whose scratch is t (0 outside the workspace).
+- ``first_order_p_f(fo, t)``: the first-order raw P_F of that pose (fo from ``Architecture.first_order``).
+- ``segment_inside(kin, a, b)``: hit-or-miss: True if the straight segment a -> b ((3,) poses, alpha
+  of a held, as in the paper's constant-orientation motions) lies inside the workspace; exact or
+  conservative (never True for a segment that leaves it).
+
+Python calls of the stubs raise: they exist only inside compiled code.
+"""
+
+from __future__ import annotations
+
+
+def _python_call(name: str):
+    def stub(*args):
+        raise TypeError(f"rmp.arch.compiled.{name} runs only inside numba-compiled code")
+    stub.__name__ = name
+    return stub
+
+
+new_scratch = _python_call("new_scratch")
+pose_terms = _python_call("pose_terms")
+nominal_icn = _python_call("nominal_icn")
+first_order_p_f = _python_call("first_order_p_f")
+segment_inside = _python_call("segment_inside")
+
+
+def loaded() -> None:
+    """Import every registered architecture so that its overloads exist before compiling a generic loop."""
+    from rmp import arch
+
+    for name in arch.names():
+        arch.architecture(name)

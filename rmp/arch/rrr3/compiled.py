@@ -1,0 +1,82 @@
+"""The 3RRR's overloads of `rmp.arch.compiled` (dispatch on `Kin` and `FirstOrderConstants`)."""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+from numba.extending import overload
+
+from rmp.arch import compiled
+from rmp.arch.rrr3.first_order import FirstOrderConstants, p_f_one
+from rmp.arch.rrr3.hit_or_miss import constants as reach_constants
+from rmp.arch.rrr3.hit_or_miss import segment_ok
+from rmp.arch.rrr3.kernels import icn_one, sample_terms, terms_one
+from rmp.arch.rrr3.model import Manipulator
+
+
+class Kin(NamedTuple):
+    """Nominal constants of one 3RRR for the compiled loops."""
+
+    base: np.ndarray  # (3, 2) base joints A_i [m]
+    gamma: np.ndarray  # (3,) [rad]
+    h: float  # platform radius [m]
+    r_in2: np.ndarray  # (3,) (l1 - l2)^2 [m^2]
+    r_out2: np.ndarray  # (3,) (l1 + l2)^2 [m^2]
+    k: np.ndarray  # (3, 1) L1^2 - L2^2 (one "sample": the nominal links)
+    inv2l1: np.ndarray  # (3, 1) 1 / (2 L1)
+    l1: np.ndarray  # (3, 1) L1
+    modes: np.ndarray  # (3,) working modes as floats
+    h_lc: float  # h / L_c
+
+
+_KIN: dict[Manipulator, Kin] = {}
+
+
+def kernel_constants(m: Manipulator) -> Kin:
+    """The `Kin` of a geometry (cached per geometry)."""
+    c = _KIN.get(m)
+    if c is None:
+        base, gamma, r_in2, r_out2 = reach_constants(m)
+        c = _KIN[m] = Kin(base, gamma, float(m.h), r_in2, r_out2,
+                          *sample_terms(np.asarray(m.l1)[None], np.asarray(m.l2)[None]),
+                          np.asarray(m.modes, float), m.h / m.lc)
+    return c
+
+
+def _is(t, cls) -> bool:
+    return getattr(t, "instance_class", None) is cls
+
+
+@overload(compiled.new_scratch, inline="always")
+def _new_scratch(kin):
+    if _is(kin, Kin):
+        return lambda kin: np.empty((3, 6))
+
+
+@overload(compiled.pose_terms, inline="always")
+def _pose_terms(kin, x, y, al, t):
+    if _is(kin, Kin):
+        return lambda kin, x, y, al, t: terms_one(x, y, al, kin.base, kin.gamma, kin.h, t)
+
+
+@overload(compiled.nominal_icn, inline="always")
+def _nominal_icn(kin, t):
+    if _is(kin, Kin):
+        return lambda kin, t: icn_one(t, kin.k, kin.inv2l1, kin.l1, 0, kin.modes, kin.h_lc)
+
+
+@overload(compiled.first_order_p_f, inline="always")
+def _first_order_p_f(fo, t):
+    if _is(fo, FirstOrderConstants):
+        return lambda fo, t: p_f_one(t, fo)
+
+
+@overload(compiled.segment_inside, inline="always")
+def _segment_inside(kin, a, b):
+    if _is(kin, Kin):
+        return lambda kin, a, b: segment_ok(a[0], a[1], a[2], b[0], b[1], kin.base, kin.gamma, kin.h, kin.r_in2,
+                                            kin.r_out2)
+
+
+SCRATCH_SHAPE = (3, 6)

@@ -1,0 +1,127 @@
+"""The 3RRR's first-order P_F kernel and its constants (the method: `rmp.estimators.first_order`).
+
+`constants` builds the delta method's parameter sets (nominal, then +/- sigma_q for the six links and,
+with joint errors, the twelve joint coordinates), the edge samples and the closed-form reach terms;
+`p_f_one` is the compiled P_F of one pose from its pose terms.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numba as nb
+import numpy as np
+
+from rmp.arch.rrr3.kernels import (_FM, delta_one, delta_one_joints, icn_one, icn_one_joints, joint_terms, p_ws_one,
+                                   pose_terms, sample_terms)
+from rmp.arch.rrr3.model import Manipulator
+
+
+class FirstOrderConstants(NamedTuple):
+    """What `p_f_one` reads. Link sets as kernel constants (3, S): k = L1^2 - L2^2, inv = 1 / (2 L1), L1."""
+
+    mu_s: np.ndarray  # (3,) nominal l1 + l2 [m]
+    mu_d: np.ndarray  # (3,) nominal l2 - l1 [m]
+    s: np.ndarray  # (3,) standard deviation of the reach condition [m]
+    dk: np.ndarray  # delta-method link sets
+    dinv: np.ndarray
+    dl1: np.ndarray
+    ek: np.ndarray  # edge samples' links
+    einv: np.ndarray
+    el1: np.ndarray
+    n_edge: int
+    modes: np.ndarray  # (3,) working modes as floats
+    h_lc: float  # h / L_c
+    second: bool  # second-order mean correction
+    cicn: float
+    joints: bool  # joint-position errors present
+    dda: np.ndarray  # delta-method joint offsets (3, 2, S)
+    ddc: np.ndarray
+    eda: np.ndarray  # edge samples' joint offsets (3, 2, S)
+    edc: np.ndarray
+    h: float
+    inv_lc: float
+
+
+@nb.njit(cache=True, fastmath=_FM)
+def p_f_one(t, args):  # pragma: no cover - compiled
+    """Raw first-order P_F of one pose (t: (3, 6) pose terms; args: FirstOrderConstants)."""
+    (mu_s, mu_d, s, dk, dinv, dl1, ek, einv, el1, n_edge, modes, h_lc, second, cicn,
+     joints, dda, ddc, eda, edc, h, inv_lc) = args
+    p_ws = p_ws_one(t, mu_s, mu_d, s)
+    if joints:
+        f0, mean, std = delta_one_joints(t, dk, dinv, dl1, dda, ddc, modes, h, inv_lc, second)
+    else:
+        f0, mean, std = delta_one(t, dk, dinv, dl1, modes, h_lc, second)
+    if f0 <= 0.0:
+        return 1.0
+    if n_edge > 0 and p_ws > 1e-3 and p_ws < 0.999:
+        s1 = 0.0  # one pass over the samples: sums of (ICN - f0) and its square over closed samples
+        s2 = 0.0
+        cnt = 0
+        for j in range(n_edge):
+            v = icn_one_joints(t, ek, einv, el1, eda, edc, j, modes, h, inv_lc) if joints else \
+                icn_one(t, ek, einv, el1, j, modes, h_lc)
+            if v > 0.0:
+                dv = v - f0
+                s1 += dv
+                s2 += dv * dv
+                cnt += 1
+        if cnt >= 8:
+            mean = f0 + s1 / cnt
+            std = math.sqrt(max(s2 - s1 * s1 / cnt, 0.0) / (cnt - 1))
+    sd = max(std, 1e-300)
+    r2 = 1.0 / math.sqrt(2.0)
+    p_icn = 0.5 * math.erfc(-(cicn - mean) / sd * r2) - 0.5 * math.erfc(mean / sd * r2)
+    return p_ws + (1.0 - p_ws) * p_icn
+
+
+def constants(m: Manipulator, u, cicn: float, second_order_mean: bool, edge_samples: int,
+              seed: int) -> FirstOrderConstants:
+    """The first-order constants for geometry m and uncertainty u (`rmp.reliability.Uncertainty`)."""
+    from rmp.reliability import sample_robots
+
+    sig = np.concatenate([u.sigma_l1, u.sigma_l2])
+    l1, l2 = np.asarray(m.l1), np.asarray(m.l2)
+    nq = 18 if u.joints else 6
+    steps = np.zeros((1 + 2 * nq, 6))
+    dda, ddc = np.zeros((1 + 2 * nq, 3, 2)), np.zeros((1 + 2 * nq, 3, 2))
+    for k in range(6):
+        steps[1 + 2 * k, k] = sig[k]
+        steps[2 + 2 * k, k] = -sig[k]
+    for q in range(12 if u.joints else 0):  # base joints x, y, then platform joints radial, tangential
+        arr, sd = (dda, u.sigma_base_joint) if q < 6 else (ddc, u.sigma_platform_joint)
+        i, c = divmod(q % 6, 2)
+        arr[13 + 2 * q, i, c] = sd
+        arr[14 + 2 * q, i, c] = -sd
+    edge = sample_robots(m, u, max(int(edge_samples), 2), seed)
+    s_reach = np.hypot(u.sigma_l1, u.sigma_l2)
+    if u.joints:
+        s_reach = np.sqrt(s_reach**2 + u.sigma_base_joint**2 + u.sigma_platform_joint**2)
+        jt = (True, *joint_terms(dda, ddc), *joint_terms(edge.d_a, edge.d_c), float(m.h), 1.0 / m.lc)
+    else:
+        z = np.zeros((3, 2, 1))
+        jt = (False, z, z, z, z, float(m.h), 1.0 / m.lc)
+    s_reach = np.maximum(s_reach, 1e-300)  # all link sigmas 0 and exact joints: deterministic reach
+    return FirstOrderConstants(l1 + l2, l2 - l1, s_reach, *sample_terms(l1 + steps[:, :3], l2 + steps[:, 3:]),
+                               *sample_terms(edge.l1, edge.l2), int(edge_samples), np.asarray(m.modes, float),
+                               m.h / m.lc, bool(second_order_mean), float(cicn), *jt)
+
+
+@nb.njit(parallel=True, cache=True)
+def _spread(terms, fo, out):  # pragma: no cover - compiled
+    """out[p] = sqrt(sum_q g_q^2), the delta-method ICN standard deviation at point p."""
+    for p in nb.prange(terms.shape[0]):
+        if fo.joints:
+            out[p] = delta_one_joints(terms[p], fo.dk, fo.dinv, fo.dl1, fo.dda, fo.ddc, fo.modes, fo.h, fo.inv_lc,
+                                      False)[2]
+        else:
+            out[p] = delta_one(terms[p], fo.dk, fo.dinv, fo.dl1, fo.modes, fo.h_lc, False)[2]
+
+
+def icn_spread(m: Manipulator, fo: FirstOrderConstants, poses: np.ndarray) -> np.ndarray:
+    """(K,) delta-method standard deviation of ICN_e at the poses (K, 3) (sigma-scaled |grad ICN|)."""
+    out = np.empty(len(poses))
+    _spread(pose_terms(m, poses), fo, out)
+    return out

@@ -1,0 +1,32 @@
+"""Poses (x, y, alpha) [m, m, rad]: validation and formatting shared by every architecture."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from rmp.errors import InvalidPose
+
+
+def as_poses(poses: np.ndarray | list, *, name: str = "pose") -> np.ndarray:
+    """Validate and return poses as a float64 array of shape (N, 3).
+
+    Raises:
+        InvalidPose: wrong shape, NaN or infinite values.
+    """
+    arr = np.asarray(poses, dtype=float)
+    if arr.ndim == 1:
+        arr = arr[None, :]
+    if arr.ndim != 2 or arr.shape[1] != 3:
+        raise InvalidPose(f"{name} must have 3 values (x, y, alpha), got shape {np.shape(poses)}")
+    bad = ~np.isfinite(arr).all(axis=1)
+    if bad.any():
+        raise InvalidPose(f"{name} {arr[bad][0].tolist()} has a NaN or infinite value")
+    return arr
+
+
+def fmt_pose(pose) -> str:
+    """A pose for messages: "(x, y) m, alpha A deg" (angles shown to users are in degrees)."""
+    x, y, a = (float(v) for v in np.asarray(pose, float).reshape(3))
+    return f"({x:.4f}, {y:.4f}) m, alpha {math.degrees(a):.2f} deg"

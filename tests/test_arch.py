@@ -1,0 +1,127 @@
+"""The architecture boundary (rmp.arch): registry, compiled interface, and a second architecture end to end."""
+
+from __future__ import annotations
+
+import ast
+import math
+from pathlib import Path
+
+import numba as nb
+import numpy as np
+import pytest
+
+from rmp import arch
+from rmp.arch import compiled
+from rmp.errors import InvalidParameter
+
+ROOT = Path(__file__).resolve().parents[1]
+A = math.pi / 6
+
+
+def test_no_module_outside_the_boundary_imports_an_architecture():
+    """Only rmp/arch (and the package's top-level re-exports) may name an architecture's modules."""
+    offenders = []
+    for path in sorted((ROOT / "rmp").rglob("*.py")):
+        rel = path.relative_to(ROOT).as_posix()
+        if rel.startswith("rmp/arch/") or rel == "rmp/__init__.py":
+            continue
+        for node in ast.walk(ast.parse(path.read_text())):
+            names = [node.module or ""] if isinstance(node, ast.ImportFrom) else \
+                [a.name for a in node.names] if isinstance(node, ast.Import) else []
+            offenders += [f"{rel}: {n}" for n in names if n.startswith("rmp.arch.") and n != "rmp.arch.compiled"]
+    app = ast.parse((ROOT / "app.py").read_text())
+    offenders += [f"app.py: {n.module}" for n in ast.walk(app) if isinstance(n, ast.ImportFrom)
+                  and (n.module or "").startswith("rmp.arch.")]
+    assert offenders == []
+
+
+def test_registry_names_and_unknown_architecture():
+    assert "3RRR" in arch.names()
+    rec = arch.architecture("3RRR")
+    assert rec.name == "3RRR" and rec.symmetry_order == 3
+    assert arch.arch_of(rec.default) is rec
+    with pytest.raises(InvalidParameter, match="unknown architecture '3RPR'"):
+        arch.architecture("3RPR")
+    with pytest.raises(InvalidParameter, match="no registered architecture has geometry type str"):
+        arch.arch_of("not a geometry")
+
+
+def test_compiled_stubs_refuse_python_calls():
+    with pytest.raises(TypeError, match="only inside numba"):
+        compiled.nominal_icn(None, None)
+
+
+@nb.njit(cache=False)
+def _icn_through_interface(kin, poses):  # pragma: no cover - compiled
+    out = np.empty(poses.shape[0])
+    t = compiled.new_scratch(kin)
+    for i in range(poses.shape[0]):
+        compiled.pose_terms(kin, poses[i, 0], poses[i, 1], poses[i, 2], t)
+        out[i] = compiled.nominal_icn(kin, t)
+    return out
+
+
+def test_compiled_interface_matches_the_reference_svd_icn():
+    m = arch.architecture("3RRR").default
+    rng = np.random.default_rng(3)
+    poses = np.column_stack([rng.uniform(-0.25, 0.25, 400), rng.uniform(-0.25, 0.25, 400), rng.uniform(-A, A, 400)])
+    got = _icn_through_interface(arch.kernel_constants(m), poses)
+    np.testing.assert_allclose(got, arch.icn(m, poses), atol=1e-10)
+    assert (got > 0).sum() > 100 and (got == 0).sum() > 10  # inside and outside both exercised
+
+
+def test_robot_file_architecture_key(tmp_path):
+    from rmp.robot import PAPER_ROBOT, load_robot
+
+    f = tmp_path / "r.toml"
+    f.write_text('architecture = "3RRR"\n')
+    assert load_robot(f).hash == PAPER_ROBOT.hash  # naming the default changes nothing
+    f.write_text('architecture = "3RPR"\n')
+    with pytest.raises(InvalidParameter, match=r"r.toml: unknown architecture '3RPR' \(known: 3RRR"):
+        load_robot(f)
+    f.write_text("architecture = 3\n")
+    with pytest.raises(InvalidParameter, match="architecture must be a string"):
+        load_robot(f)
+
+
+def test_robot_file_architecture_key_on_the_command_line(tmp_path, capsys):
+    from rmp.cli import main
+
+    f = tmp_path / "r.toml"
+    f.write_text('architecture = "3RPR"\n')
+    assert main(["evaluate", "--robot", str(f), "--pose", "0", "0", "0"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "unknown architecture '3RPR'" in err
+
+
+@pytest.fixture(scope="module")
+def twin():
+    arch.register("twin", "tests.arch_twin")
+    yield arch.architecture("twin")
+    arch._REGISTERED.pop("twin")
+    arch._LOADED.pop("twin", None)
+
+
+def test_a_second_architecture_plans_and_checks_through_the_boundary(twin):
+    """Registering a new architecture is enough for the GA (compiled loop), the graph planner, the
+    first-order estimator and the whole-path check; the twin's results equal the 3RRR's."""
+    from rmp.estimators.first_order import FirstOrderEstimator
+    from rmp.path import check_path
+    from rmp.planner import GASettings, plan
+    from rmp.planner.graph import GraphSettings, plan_graph
+
+    m3 = arch.architecture("3RRR").default
+    mt = twin.default
+    assert arch.arch_of(mt) is twin and arch.arch_of(m3).name == "3RRR"
+    start, goal = (-0.045, 0.215, A), (0.14, -0.18, A)
+    res = {}
+    for m in (m3, mt):
+        est = FirstOrderEstimator(m)
+        ga = plan(m, est, start, goal, reliable_cicn=0.105, settings=GASettings(max_generations=400), seed=4)
+        gr = plan_graph(m, est, start, goal, reliable_cicn=0.105, settings=GraphSettings(spacing=0.01))
+        rep = check_path(m, ga.waypoints, est, n_samples=2000)
+        res[type(m).__name__] = (ga.waypoints, ga.cost, gr.waypoints, rep.min_icn, rep.mc.p_f_path)
+    a, b = res["Manipulator"], res["Twin"]
+    np.testing.assert_array_equal(a[0], b[0])
+    assert a[1] == b[1] and a[3] == b[3] and a[4] == b[4]
+    np.testing.assert_array_equal(a[2], b[2])
