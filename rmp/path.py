@@ -32,7 +32,7 @@ import numpy as np
 
 from rmp.constants import PAPER_CICN, DEFAULT_SAMPLES
 from rmp.errors import InvalidParameter
-from rmp.arch import Geometry as Manipulator
+from rmp.arch import Geometry
 from rmp.arch import arch_of, nominal_icn
 from rmp.planner.costs import M_DIAG
 from rmp.poses import as_poses, fmt_pose
@@ -90,7 +90,7 @@ def _poses_at(wp: np.ndarray, seg: np.ndarray, t: np.ndarray) -> np.ndarray:
     return wp[seg] + t[:, None] * (wp[seg + 1] - wp[seg])
 
 
-def sample_path(m: Manipulator, waypoints, *, step: float = DEFAULT_STEP, max_dicn: float = 0.002) -> PathSamples:
+def sample_path(m: Geometry, waypoints, *, step: float = DEFAULT_STEP, max_dicn: float = 0.002) -> PathSamples:
     """Nominal ICN along the whole path at the resolution stated in the module docstring."""
     wp = as_path(waypoints)
     step = check_step(step)
@@ -148,7 +148,7 @@ def sample_path(m: Manipulator, waypoints, *, step: float = DEFAULT_STEP, max_di
     return PathSamples(poses=poses, seg=seg, t=t, s=cum[seg] + t * lengths[seg], icn=icn)
 
 
-def _golden_min(m: Manipulator, wp: np.ndarray, k: np.ndarray, a: np.ndarray, b: np.ndarray,
+def _golden_min(m: Geometry, wp: np.ndarray, k: np.ndarray, a: np.ndarray, b: np.ndarray,
                 iterations: int = 45) -> tuple[np.ndarray, np.ndarray]:
     """Vectorized golden-section search for the ICN minimum on each interval [a, b] of segment k;
     returns (k, t_min)."""
@@ -181,7 +181,7 @@ class PathMonteCarlo:
     n_evaluated: int  # points not screened out
 
 
-def path_monte_carlo(m: Manipulator, poses: np.ndarray, icn: np.ndarray, *,
+def path_monte_carlo(m: Geometry, poses: np.ndarray, icn: np.ndarray, *,
                      uncertainty: Uncertainty = PAPER_UNCERTAINTY, cicn: float = PAPER_CICN,
                      n_samples: int = DEFAULT_SAMPLES, seed: int = 0, exhaustive: bool = False) -> PathMonteCarlo:
     """P_F(path): the fraction of link samples that fail at any of the points (K, 3); see module docstring."""
@@ -311,7 +311,7 @@ def _segment_rows(sm: PathSamples, p_f: np.ndarray, n_seg: int) -> list[dict]:
     return rows
 
 
-def check_path(m: Manipulator, waypoints, estimator, *, uncertainty: Uncertainty = PAPER_UNCERTAINTY,
+def check_path(m: Geometry, waypoints, estimator, *, uncertainty: Uncertainty = PAPER_UNCERTAINTY,
                cicn: float = PAPER_CICN, threshold: float | None = None, threshold_name: str = "CICN",
                max_p_f: float = 0.001, n_samples: int | None = DEFAULT_SAMPLES, seed: int = 0, step: float = DEFAULT_STEP,
                exhaustive: bool = False) -> PathReport:
