@@ -1,7 +1,7 @@
 """rmp app: plan reliable paths for the 3RRR in the browser (viser), or headless.
 
     python app.py [--host 127.0.0.1] [--port 8080] [--estimator first-order|ann] [--out out]
-    python app.py --headless --start X Y A --goal X Y A [--strategy reliable|unreliable] [--seed S]
+    python app.py --headless --start X Y A0 --goal X Y A1 [--strategy reliable|unreliable] [--seed S]
                   [--generations G] [--population P] [--waypoints N] [--verify]
                   --screenshot OUT.png [--json OUT.json] [--export-html OUT.html]
 
@@ -12,6 +12,12 @@ files `rmp.taskfile`, the tables `rmp.tables`, the drawable geometry `rmp.scene`
 
 Panel: Plan / Stop, status and progress always on top; below them the tabs Plan (convergence plot and
 result), Task, Compare, Map and Files.
+
+Each endpoint has its own platform orientation (Task: start alpha, goal alpha; any value in the map's range):
+the path turns the platform linearly in (x, y, alpha) between waypoints, and shows the platform's outline at
+every waypoint. The map shown is the one at the alpha of the endpoint edited last, or of the point scrubbed
+along the plan (Plan tab): the stored map at one of its alphas, the estimator's values in between
+(`rmp.map_layer`).
 """
 
 from __future__ import annotations
@@ -21,6 +27,7 @@ import socket
 import sys
 import threading
 import time
+from collections import OrderedDict
 from pathlib import Path
 
 import numpy as np
@@ -35,6 +42,8 @@ WHITE, BLACK, MAGENTA, STALE = (255, 255, 255), (0, 0, 0), (230, 20, 140), (170,
 PUSH_PERIOD = 0.1  # seconds between GUI updates while planning (10 Hz)
 PANEL_WIDTH = 460  # [px] the panel, docked right: wide enough for the tables' columns
 HANDLE_SCALE = 0.1  # transform-control scale: its plane square is 22.5 mm, about 25 px in the default view
+ALPHA_STEP = 0.5  # [deg] the alpha sliders' step
+TEXTURES_KEPT = 24  # map textures cached (one per alpha and field, ~4 MB each)
 
 
 def _z(seg_xy: np.ndarray, z: float) -> np.ndarray:
@@ -62,7 +71,7 @@ class SceneView:
         self.server, self.session, self.sc = server, session, sc
         s, t, m = server.scene, session.task, session.m
         s.set_up_direction("+z")
-        poses = np.array([[*t.start, t.alpha], [*t.goal, t.alpha]])
+        poses = np.array(t.poses())
         extent = sc.scene_extent(m, session.fmap, poses)
         grid = sc.metric_grid(extent)
         s.add_line_segments("/grid/cells", _z(grid.lines(grid.cell), Z_GRID), (222, 222, 222), thickness=1.0,
@@ -96,6 +105,8 @@ class SceneView:
         self.worst_label = s.add_label("/plan/worst/label", "", position=(0.008, -0.008, 0.0), anchor="top-left")
         self.waypoints = s.add_point_cloud("/plan/waypoints", np.zeros((1, 3)), GREEN, point_size=0.013,
                                            point_shape="circle", point_shading="flat", visible=False)
+        # the platform's outline at every waypoint: a turning plan shows how the platform turns
+        self.platforms = s.add_line_segments("/plan/platforms", empty, ORANGE, thickness=0.002, visible=False)
         self.stale = False
         self.kept: dict[int, list] = {}
         self.handles, self.dots, self.labels = {}, {}, {}
@@ -164,6 +175,9 @@ class SceneView:
             self.waypoints.points = _z(wp[1:-1, :2], Z_PATH + 0.001)
             self.waypoints.colors = np.broadcast_to(np.array(GREEN, np.uint8), (len(wp) - 2, 3)).copy()
             self.waypoints.visible = line
+            self.platforms.points = _z(self.sc.platform_outlines(self.session.m, wp), Z_PATH - 0.001)
+            self.platforms.color = ORANGE
+            self.platforms.visible = True
             over = None
             if report is not None:
                 p_over = report.p_f > min(eps, 1.0)
@@ -184,7 +198,7 @@ class SceneView:
     def mark_stale(self) -> None:
         with self.server.atomic():
             self.stale = True
-            self.path.color = STALE
+            self.path.color = self.platforms.color = STALE
             self.risk.visible = self.worst.visible = self.worst_label.visible = False
 
     def draw_kept(self, plan) -> None:
@@ -208,7 +222,7 @@ class SceneView:
 
 class RunPanel:
     """On top of the panel: Plan, Stop, the status line and the progress bar. The Plan tab: the GA's
-    convergence plot, the result tables, Monte Carlo and Animate."""
+    convergence plot, the result tables, Monte Carlo, Animate and the scrubber along the plan."""
 
     def __init__(self, gui) -> None:
         self.plan_btn = gui.add_button("Plan", color="green")
@@ -229,6 +243,8 @@ class RunPanel:
         self.table = gui.add_html("")
         self.verify_btn = gui.add_button("Monte Carlo: waypoints and whole path", disabled=True)
         self.animate_btn = gui.add_button("Animate", disabled=True)
+        self.scrub = gui.add_slider("Along the plan [%]", 0.0, 100.0, 0.5, 0.0, disabled=True,
+                                    hint="the mechanism at this point of the plan; the map follows its alpha")
 
     def show_plot(self, ga: bool) -> None:
         """The convergence plot for GA runs; for the graph planner a note instead."""
@@ -238,13 +254,24 @@ class RunPanel:
         self.stop_btn.disabled = not busy
         if busy:
             self.plan_btn.disabled = True
-        for b in (self.verify_btn, self.animate_btn):
+        for b in (self.verify_btn, self.animate_btn, self.scrub):
             b.disabled = busy
 
 
+def alpha_from_slider(deg: float, current: float, alphas) -> float:
+    """A slider's alpha [deg] as radians: the task's own value while the slider shows it, a map alpha exactly
+    when the slider is on it (within 1e-6 deg), else radians(deg). Keeps alphas bit-identical through the panel."""
+    if abs(deg - np.degrees(current)) < 1e-6:
+        return float(current)
+    for a in alphas:
+        if abs(deg - np.degrees(a)) < 1e-6:
+            return float(a)
+    return float(np.radians(deg))
+
+
 class TaskPanel:
-    """The Task tab: planner, strategy, alpha, typed start and goal, seed, check, EPS, the thresholds;
-    Load task (upload) and Download task; the GA's settings folded below."""
+    """The Task tab: planner, strategy, the start's and the goal's alpha, typed start and goal, seed, check, EPS,
+    the thresholds; Load task (upload) and Download task; the GA's settings folded below."""
 
     def __init__(self, gui, session) -> None:
         t, s, fmap = session.task, session.task.settings, session.fmap
@@ -252,9 +279,17 @@ class TaskPanel:
                                         hint="graph: the shortest reliable motion (optimal up to a 2.5 mm lattice); "
                                              "ga: the paper's genetic planner")
         self.strategy = gui.add_dropdown("Strategy", ("reliable", "unreliable"), initial_value=t.strategy)
-        alphas = [int(round(np.degrees(a))) for a in fmap.alphas]
-        self.alpha = gui.add_slider("alpha [deg]", min(alphas), max(alphas), 15, int(round(np.degrees(t.alpha))),
-                                    marks=tuple(alphas), hint="constant platform orientation (the map's values)")
+        self.fmap_alphas = tuple(float(a) for a in fmap.alphas)
+        degs = sorted({round(float(np.degrees(a)), 6) for a in fmap.alphas})
+        lo, hi = degs[0], max(degs[-1], degs[0] + ALPHA_STEP)  # a one-alpha map: a slider that cannot move off it
+        marks = tuple((d, f"{d:g}") for d in degs)
+        self.alpha_start = gui.add_slider("Start alpha [deg]", lo, hi, ALPHA_STEP, self._deg(t.alpha_start),
+                                          marks=marks, disabled=len(degs) == 1,
+                                          hint="platform orientation at the start: any value in the map's range")
+        self.alpha_goal = gui.add_slider("Goal alpha [deg]", lo, hi, ALPHA_STEP, self._deg(t.alpha_goal),
+                                         marks=marks, disabled=len(degs) == 1,
+                                         hint="platform orientation at the goal: the path turns the platform "
+                                              "linearly in between")
         self.start_in = gui.add_vector2("Start x, y [m]", t.start, step=0.001)
         self.goal_in = gui.add_vector2("Goal x, y [m]", t.goal, step=0.001)
         self.seed = gui.add_number("Seed", t.seed, min=0, step=1)
@@ -275,15 +310,21 @@ class TaskPanel:
             self.var_xy = gui.add_number("Mutation variance x, y [m^2]", s.var_x, min=1e-6, step=0.01)
             self.stall = gui.add_number("Stall fraction of g_max", s.stall_fraction, min=0.01, max=1.0, step=0.05)
 
+    @staticmethod
+    def _deg(alpha: float) -> float:
+        return round(float(np.degrees(alpha)), 6) + 0.0
+
     @property
     def inputs(self) -> tuple:
-        """The widgets whose change is a task change (start and goal have their own callbacks)."""
-        return (self.planner, self.strategy, self.alpha, self.seed, self.check, self.eps, self.population, self.n_wp,
+        """The widgets whose change is a task change (start, goal and their alphas have their own callbacks)."""
+        return (self.planner, self.strategy, self.seed, self.check, self.eps, self.population, self.n_wp,
                 self.g_max, self.p_mut, self.var_xy, self.stall)
 
-    def values(self) -> dict:
-        """The task fields as `PlannerSession.update` takes them."""
-        return dict(planner=self.planner.value, strategy=self.strategy.value, alpha=float(np.radians(self.alpha.value)),
+    def values(self, task) -> dict:
+        """The task fields as `PlannerSession.update` takes them (`task`: the current one, for exact alphas)."""
+        return dict(planner=self.planner.value, strategy=self.strategy.value,
+                    alpha_start=alpha_from_slider(float(self.alpha_start.value), task.alpha_start, self.fmap_alphas),
+                    alpha_goal=alpha_from_slider(float(self.alpha_goal.value), task.alpha_goal, self.fmap_alphas),
                     seed=int(self.seed.value), max_p_f=float(self.eps.value),
                     settings=dict(population=int(self.population.value), waypoints=int(self.n_wp.value),
                                   max_generations=int(self.g_max.value), p_mutation=float(self.p_mut.value),
@@ -294,7 +335,7 @@ class TaskPanel:
         """Set every widget from `task` (the caller suppresses the change callbacks meanwhile)."""
         s = task.settings
         self.planner.value, self.strategy.value = task.planner, task.strategy
-        self.alpha.value = int(round(np.degrees(task.alpha)))
+        self.alpha_start.value, self.alpha_goal.value = self._deg(task.alpha_start), self._deg(task.alpha_goal)
         self.start_in.value = tuple(round(v, 4) for v in task.start)
         self.goal_in.value = tuple(round(v, 4) for v in task.goal)
         self.seed.value, self.check.value, self.eps.value = task.seed, s.check, task.max_p_f
@@ -542,8 +583,8 @@ class FilesPanel:
         """The render with the legend, a scale bar (top-down views) and the caption (with the kept plans)."""
         from rmp.annotate import annotate
 
-        fmap, field = self.app.fmap, self.app.map_tab.field.value
-        _, vmin, vmax = fmap.display_field(fmap.alpha_index(self.app.session.task.alpha), field)
+        field = self.app.map_tab.field.value
+        _, vmin, vmax = self.app.session.map_layer(self.app.map_alpha()[0]).display_field(field)
         return annotate(over_white(render), field=field, vmin=vmin, vmax=vmax, caption=self.caption(),
                         m_per_px=m_per_px)
 
@@ -570,10 +611,14 @@ class App:
     def __init__(self, server, session) -> None:
         self.server, self.session = server, session
         self.fmap = session.fmap
-        self._textures: dict[tuple[int, str], object] = {}
+        self._textures: OrderedDict[tuple[float, str], object] = OrderedDict()
+        self._map_lock = threading.Lock()
+        self._shown_map: tuple = ()  # (alpha key, field, opacity, visible) of the map on screen
         self._syncing = False
+        self._scrub_sync = False  # the app moves the scrubber itself
         self._last_push = 0.0
-        self._focus = "start"
+        self._focus = "start"  # the endpoint edited last
+        self._scrub_pose: np.ndarray | None = None  # the pose scrubbed along the plan, while the map follows it
         self._animating = threading.Event()
         g = server.gui
         g.configure_theme(control_width="large", show_share_button=False)
@@ -581,7 +626,7 @@ class App:
         g.main_panel.set_width(PANEL_WIDTH)
         self.view = SceneView(server, session, self._handle_moved)
         g.add_markdown("**rmp**: reliable motion planning for the 3RRR (Mech. Mach. Theory 2019). Drag the "
-                       "**start** and **goal** squares, pick a strategy (Task), press **Plan**.")
+                       "**start** and **goal** squares, set their alphas and a strategy (Task), press **Plan**.")
         self.run = RunPanel(g)
         tabs = g.add_tab_group()
         with tabs.add_tab("Plan"):
@@ -620,23 +665,70 @@ class App:
         r.stop_btn.on_click(lambda _e: self.stop())
         r.verify_btn.on_click(lambda _e: self.verify())
         r.animate_btn.on_click(lambda _e: threading.Thread(target=self.animate, daemon=True).start())
+        r.scrub.on_update(lambda _e: self.scrub())
+        tt.alpha_start.on_update(lambda _e: self._alpha_moved("start"))
+        tt.alpha_goal.on_update(lambda _e: self._alpha_moved("goal"))
 
     # -- map ------------------------------------------------------------------------------------
-    def _texture(self, k: int, field: str):
-        if (k, field) not in self._textures:
-            self._textures[(k, field)] = self.view.sc.map_texture(self.fmap, k, field)
-        return self._textures[(k, field)]
+    def _texture(self, layer, field: str):
+        """The layer's texture (`rmp.scene.map_texture`), the TEXTURES_KEPT most recent kept."""
+        key = (self.session.layers.key(layer.alpha), field)
+        with self._map_lock:
+            if key in self._textures:
+                self._textures.move_to_end(key)
+                return self._textures[key]
+        img = self.view.sc.map_texture(self.fmap, layer, field)
+        with self._map_lock:
+            self._textures[key] = img
+            while len(self._textures) > TEXTURES_KEPT:
+                self._textures.popitem(last=False)
+        return img
+
+    def map_alpha(self) -> tuple[float, str]:
+        """The alpha [rad] the map shows and whose it is: the point scrubbed along the plan, else the endpoint
+        edited last (handle, typed coordinates or its alpha slider)."""
+        if self._scrub_pose is not None:
+            return float(self._scrub_pose[2]), "the point scrubbed along the plan"
+        return self.session.task.endpoint_alpha(self._focus), self._focus
 
     def refresh_map(self) -> None:
-        """Show the selected field at the task's alpha (exact colours: an unlit texture) and its legend."""
+        """Show the selected field at `map_alpha` (exact colours: an unlit texture) and its legend. Callbacks may
+        overlap: a result whose alpha or field is no longer wanted when it is ready is not shown."""
         mt = self.map_tab
-        k = self.fmap.alpha_index(self.session.task.alpha)
+        alpha, whose = self.map_alpha()
         field = mt.field.value
-        _, vmin, vmax = self.fmap.display_field(k, field)
-        self.view.show_map(self._texture(k, field), mt.opacity.value, mt.map_visible.value)
-        mt.legend.image = self.view.sc.colorbar_image(field, vmin, round(vmax, 4))
-        mt.legend_note.content = (f"*{self.view.sc.FIELDS[field]} at alpha = {np.degrees(self.fmap.alphas[k]):.0f} "
-                                  "deg; holes and the outside are not drawn.*")
+        layer = self.session.map_layer(alpha)
+        img = self._texture(layer, field)
+        _, vmin, vmax = layer.display_field(field)
+        bar = self.view.sc.colorbar_image(field, vmin, round(vmax, 4))
+        with self._map_lock:
+            if self.map_alpha()[0] != alpha or mt.field.value != field:
+                return  # a newer request draws its own
+            shown = (self.session.layers.key(layer.alpha), field, mt.opacity.value, mt.map_visible.value)
+            if shown != self._shown_map:  # the texture is sent only when it changes (~1 MB)
+                self.view.show_map(img, mt.opacity.value, mt.map_visible.value)
+                mt.legend.image = bar
+                self._shown_map = shown
+            source = ("the stored map (Monte Carlo)" if layer.stored else
+                      f"the {layer.estimator} estimator (between the map's orientations)")
+            mt.legend_note.content = (f"*{self.view.sc.FIELDS[field]} at alpha = {np.degrees(alpha):.4g} deg "
+                                      f"({whose}), from {source}; holes and the outside are not drawn.*")
+
+    def _follow(self, name: str) -> None:
+        """Endpoint `name` is being edited: the map follows its alpha (no more the scrubbed point's)."""
+        before = self.map_alpha()
+        self._focus, self._scrub_pose = name, None
+        if self.map_alpha() != before:
+            self.refresh_map()
+
+    def scrub(self) -> None:
+        """The scrubber moved: the mechanism at that point of the plan, the map at its alpha."""
+        if self._scrub_sync or self.session.result is None or self.session.running:
+            return
+        pose = self.session.pose_along(float(self.run.scrub.value) / 100.0)
+        self._scrub_pose = pose
+        self.view.draw_mechanism(pose)
+        self.refresh_map()
 
     # -- task editing ---------------------------------------------------------------------------
     def _task_changed(self) -> None:
@@ -644,8 +736,7 @@ class App:
             return
         if self.session.running:
             self.run.status.content = "Planning: settings apply to the next plan."
-        values = self.task_tab.values()
-        alpha_changed = abs(values["alpha"] - self.session.task.alpha) > 1e-12
+        values = self.task_tab.values(self.session.task)
         try:
             self.session.update(**values)
         except RmpError as exc:
@@ -654,10 +745,16 @@ class App:
             return
         if not self.session.running:
             self.run.show_plot(self.session.task.planner == "ga")
-        if alpha_changed:
-            self.refresh_map()
-            self.view.draw_mechanism(self._focus_pose())
         self.refresh_task()
+
+    def _alpha_moved(self, name: str) -> None:
+        """The start's or the goal's alpha slider: the task, then the map and the mechanism at that endpoint."""
+        if self._syncing:
+            return
+        self._focus, self._scrub_pose = name, None
+        self._task_changed()
+        self.refresh_map()
+        self.view.draw_mechanism(self._focus_pose())
 
     def _set_typed(self, name: str, xy) -> None:
         self._syncing = True
@@ -668,9 +765,9 @@ class App:
 
     def _handle_moved(self, name: str) -> None:
         x, y = (float(v) for v in self.view.handles[name].position[:2])
-        self._focus = name
+        self._follow(name)
         self.session.update(**{name: (x, y)})
-        self.view.draw_mechanism((x, y, self.session.task.alpha))
+        self.view.draw_mechanism((x, y, self.session.task.endpoint_alpha(name)))
         self._set_typed(name, (x, y))
         self.refresh_task()
 
@@ -678,16 +775,17 @@ class App:
         if self._syncing:
             return
         xy = tuple(float(v) for v in (self.task_tab.start_in if name == "start" else self.task_tab.goal_in).value)
-        self._focus = name
+        self._follow(name)
         self.session.update(**{name: xy})
         h = self.view.handles[name]
         h.position = (*xy, h.position[2])
-        self.view.draw_mechanism((*xy, self.session.task.alpha))
+        self.view.draw_mechanism((*xy, self.session.task.endpoint_alpha(name)))
         self.refresh_task()
 
     def _focus_pose(self) -> tuple[float, float, float]:
+        """The pose of the endpoint edited last (x, y, alpha)."""
         t = self.session.task
-        return (*(t.start if self._focus == "start" else t.goal), t.alpha)
+        return (*(t.start if self._focus == "start" else t.goal), t.endpoint_alpha(self._focus))
 
     def mark_stale(self) -> None:
         """Grey the drawn plan and its table once the task differs from the one it was planned for."""
@@ -695,8 +793,8 @@ class App:
         if r is None or self.view.stale or self.session.running:
             return
         t = self.session.task
-        if (np.allclose(r.waypoints[0], [*t.start, t.alpha]) and np.allclose(r.waypoints[-1], [*t.goal, t.alpha])
-                and r.strategy == t.strategy):
+        start, goal = t.poses()
+        if np.allclose(r.waypoints[0], start) and np.allclose(r.waypoints[-1], goal) and r.strategy == t.strategy:
             return
         self.view.mark_stale()
         self.run.table.content = ("<p style='margin:0.3em 0.6em'><i>Stale: the task changed after this plan; press "
@@ -705,11 +803,15 @@ class App:
     def refresh_task(self) -> None:
         """Endpoint colours, thresholds text, and whether Plan is enabled (and why not)."""
         self.mark_stale()
-        s = self.session
+        s, t = self.session, self.session.task
         _, label = s.threshold()
-        self.task_tab.thresholds.content = (f"CICN = {s.fmap.cicn:g}; Reliable CICN = {s.reliable_cicn():.4f} (from "
-                                            f"the map, alpha = {np.degrees(s.task.alpha):.0f} deg). Threshold in "
-                                            f"use: {label}.")
+        if t.turns:
+            rc = (f"{s.reliable_cicn(t.alpha_start):.4f} at the start (alpha = {np.degrees(t.alpha_start):.4g} deg) "
+                  f"-> {s.reliable_cicn(t.alpha_goal):.4f} at the goal (alpha = {np.degrees(t.alpha_goal):.4g} deg), "
+                  "linear in alpha between the map's values")
+        else:
+            rc = f"{s.reliable_cicn():.4f} (from the map, alpha = {np.degrees(t.alpha_start):.4g} deg)"
+        self.task_tab.thresholds.content = f"CICN = {s.fmap.cicn:g}; Reliable CICN = {rc}. Threshold in use: {label}."
         for name in ("start", "goal"):
             why = s.endpoint_problem(name)
             warn = None if why else s.endpoint_warning(name)
@@ -743,7 +845,7 @@ class App:
                 h.position = (*getattr(self.session.task, n), h.position[2])
         finally:
             self._syncing = False
-        self._focus = "start"
+        self._focus, self._scrub_pose = "start", None
         self.refresh_map()
         self.view.draw_mechanism(self._focus_pose())
         self.refresh_task()  # a task file: the current plan (if any) is now stale
@@ -841,7 +943,7 @@ class App:
         if error or result is None:
             self.run.status.content = f"**Planning failed:** {error}"
             self.run.set_busy(False)
-            self.run.verify_btn.disabled = self.run.animate_btn.disabled = True
+            self.run.verify_btn.disabled = self.run.animate_btn.disabled = self.run.scrub.disabled = True
             self.refresh_task()
             return
         if result.planner == "ga":
@@ -853,6 +955,13 @@ class App:
     def _show_result(self, result) -> None:
         """Draw the session's result, fill its tables and enable what needs a plan."""
         self.view.draw_plan(result.waypoints, result.path, result.max_p_f, line=not self.book.contains(result))
+        self._scrub_sync = True
+        try:
+            self.run.scrub.value = 0.0  # a new plan: the scrubber at its start, the map back at the endpoint's alpha
+        finally:
+            self._scrub_sync = False
+        if self._scrub_pose is not None:
+            self._follow(self._focus)
         self.show_table()
         self.run.set_busy(False)
         self.run.plan_btn.disabled = self.compare.compare_btn.disabled = self.session.problem() is not None
@@ -942,7 +1051,6 @@ def run_headless(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     from rmp.browser import HeadlessPage, find_chromium
-    from rmp.planner import validate_task
 
     from rmp.outputs import Outputs
     from rmp.scene import default_view, scene_extent
@@ -962,16 +1070,15 @@ def run_headless(args: argparse.Namespace) -> int:
     if args.screenshot:
         find_chromium(args.browser)  # fail before planning if there is no browser
     session = make_session(args.estimator, args.out, args.robot)
-    session.update(start=tuple(args.start[:2]), goal=tuple(args.goal[:2]), alpha=float(args.start[2]),
+    session.update(start=tuple(args.start[:2]), goal=tuple(args.goal[:2]), alpha_start=float(args.start[2]),
+                   alpha_goal=float(args.goal[2]),
                    strategy=args.strategy, seed=args.seed, max_p_f=args.max_p_f, planner=args.planner,
                    graph_settings=dict(spacing=args.spacing, risk_weight=args.risk_weight),
                    settings=dict(max_generations=args.generations, population=args.population, waypoints=args.waypoints,
                                  check=args.check or "path"))
     if args.planner == "graph" and args.check == "waypoints":
         raise InvalidParameter("--check waypoints is the GA's paper mode; add --planner ga")
-    session.fmap.alpha_index(args.start[2])  # the scene needs a map at this alpha
-    validate_task(session.m, session.estimator, args.start, args.goal, args.strategy, session.fmap.cicn,
-                  session.reliable_cicn(args.start[2]))  # the planner's own check, on both poses as given
+    session.validate()  # both alphas in the map's range (the map is shown at any of them), then the planner's check
     server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
     try:
         app = App(server, session)
@@ -1117,7 +1224,7 @@ def main(argv: list[str] | None = None) -> int:
         args = build_parser().parse_args(protect_negative(argv_list))
         if args.headless:
             if args.start is None or args.goal is None:
-                raise InvalidParameter("--headless needs --start X Y A and --goal X Y A")
+                raise InvalidParameter("--headless needs --start X Y A0 and --goal X Y A1")
             return run_headless(args)
         if not 0 < args.port < 65536:
             raise InvalidParameter(f"--port must be in 1..65535, got {args.port}")

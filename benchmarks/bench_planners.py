@@ -8,7 +8,12 @@ Strategy: reliable, EPS = 0.001. A plan succeeds when its whole path passes the 
 path also gets P_F(path) by Monte Carlo (n_s = 40,000). The OMPL rows need the optional extra
 (`pip install -e .[baselines]`); without it they are skipped with the reason.
 
-    python benchmarks/bench_planners.py [--tasks-per-alpha 20] [--ompl-time 1.0] [--figure PATH]
+Turning tasks (`--turning N`, issue 11): N seeded tasks with alpha0 and alpha1 drawn uniformly in the map's
+range, endpoints as above (ICN above the Reliable CICN at their own alpha); the threshold is the Reliable
+CICN over alpha. The same columns; the paper's waypoint GA and the OMPL baselines plan at constant alpha
+only, so they do not take part there.
+
+    python benchmarks/bench_planners.py [--tasks-per-alpha 20] [--turning 40] [--ompl-time 1.0] [--figure PATH]
 """
 
 from __future__ import annotations
@@ -25,14 +30,15 @@ import numpy as np
 from rmp.assets import load_estimator, load_paper_map
 from rmp.errors import RmpError
 from rmp.estimators import p_bar_f
-from rmp.arch.rrr3.kernels import nominal_icn
-from rmp.arch.rrr3.model import PAPER
-from rmp.maps import reach_radius
+from rmp.arch import nominal_icn, reach_radius
+from rmp.robot import PAPER_ROBOT
 from rmp.path import check_path
 from rmp.planner import GASettings
 from rmp.planning import plan_task
 from rmp.reliable_cicn import reliable_cicn_at
 from rmp.reproduce import TASKS
+
+PAPER = PAPER_ROBOT.manipulator
 
 EPS = 0.001
 
@@ -53,6 +59,28 @@ def random_tasks(fmap, est, per_alpha: int, seed: int = 2026) -> list[tuple[str,
                 if found < per_alpha and np.linalg.norm(s[:2] - g[:2]) > 0.1:
                     out.append((f"alpha{np.degrees(a):+.0f}-{found}", s, g))
                     found += 1
+    return out
+
+
+def turning_tasks(fmap, est, n: int, seed: int = 2027) -> list[tuple[str, np.ndarray, np.ndarray]]:
+    """n seeded turning tasks: alphas uniform in the map's range, |alpha1 - alpha0| >= 5 deg, ends valid."""
+    from rmp.reliable_cicn import reliable_curve
+
+    rng = np.random.default_rng(seed)
+    r = reach_radius(PAPER)
+    curve = reliable_curve(fmap)
+    lo, hi = min(fmap.alphas), max(fmap.alphas)
+    out = []
+    while len(out) < n:
+        a0, a1 = rng.uniform(lo, hi, 2)
+        if abs(a1 - a0) < np.radians(5):
+            continue
+        p = np.column_stack([rng.uniform(-r, r, (2, 2)), [a0, a1]])
+        v = nominal_icn(PAPER, p)
+        if not (v > curve.at(p[:, 2])).all() or np.linalg.norm(p[0, :2] - p[1, :2]) <= 0.1:
+            continue
+        if (p_bar_f(est, p, v, fmap.cicn) <= EPS).all():
+            out.append((f"turn{np.degrees(a0):+.0f}to{np.degrees(a1):+.0f}-{len(out)}", p[0], p[1]))
     return out
 
 
@@ -89,21 +117,8 @@ def run_one(spec: dict, est, fmap, start, goal, seed: int = 0):
     return r, time.perf_counter() - t
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--tasks-per-alpha", type=int, default=20)
-    ap.add_argument("--ompl-time", type=float, default=1.0)
-    ap.add_argument("--samples", type=int, default=40_000)
-    ap.add_argument("--figure", default=None, help="write a PNG summary here")
-    ap.add_argument("--json", default=None, help="write all per-task results here")
-    args = ap.parse_args()
-    fmap = load_paper_map()
-    est = load_estimator("first-order", PAPER, cicn=fmap.cicn)
-    tasks = [(name, np.array(s), np.array(g)) for name, (s, g) in TASKS.items()]
-    tasks += random_tasks(fmap, est, args.tasks_per_alpha)
-    rows, skipped = planners(args.ompl_time)
-    plan_task(PAPER, est, fmap, *tasks[0][1:], planner="ga", ga_settings=GASettings(max_generations=50))  # warm-up
-    plan_task(PAPER, est, fmap, *tasks[0][1:], planner="graph")
+def run_tasks(tasks: list, rows: dict, est, fmap, samples: int) -> tuple[dict, dict]:
+    """Every planner of `rows` on every task: (per-task results, summary)."""
     from tqdm import tqdm
 
     results = {name: [] for name in rows}
@@ -114,11 +129,13 @@ def main() -> None:
             except RmpError as exc:
                 results[name].append({"task": tname, "ok": False, "error": str(exc), "time_s": None})
                 continue
-            rep = check_path(PAPER, r.waypoints, est, cicn=fmap.cicn, threshold=r.threshold, max_p_f=EPS,
-                             n_samples=args.samples)
+            thr = r.threshold if r.threshold_curve is None else r.threshold_curve
+            rep = check_path(PAPER, r.waypoints, est, cicn=fmap.cicn, threshold=thr, max_p_f=EPS,
+                             n_samples=samples)
             results[name].append({"task": tname, "ok": bool(rep.feasible), "length_m": r.path_length,
                                   "min_icn": rep.min_icn, "max_p_f": rep.max_p_f, "p_f_path": rep.mc.p_f_path,
-                                  "time_s": el, "bound_length_m": r.bound_length_m})
+                                  "time_s": el, "bound_length_m": r.bound_length_m,
+                                  "n_waypoints": len(r.waypoints)})
     summary = {}
     graph_ok = {x["task"] for x in results["graph"] if x["ok"]}
     any_ok = {x["task"] for rs in results.values() for x in rs if x["ok"]}
@@ -130,6 +147,7 @@ def main() -> None:
         pq = lambda v: [round(float(q), 4) for q in np.percentile(v, [25, 50, 75])] if len(v) else None
         summary[name] = {
             "tasks": len(rs), "success": len(ok), "success_rate": round(len(ok) / len(rs), 3),
+            "straight_segment_plans": sum(1 for x in ok if x.get("n_waypoints") == 2),
             "length_m_q25_median_q75": pq(lengths), "length_vs_graph_q25_median_q75 (successes)": pq(ratio),
             "min_icn_median": round(float(np.median([x["min_icn"] for x in rs if "min_icn" in x])), 4)
             if lengths.size else None,
@@ -140,16 +158,44 @@ def main() -> None:
             if any(x["time_s"] is not None for x in rs) else None,
         }
     g = [x for x in results["graph"] if x["ok"]]
-    out = {"tasks": len(tasks), "eps": EPS, "ompl_time_limit_s": args.ompl_time, "ompl_skipped": skipped,
+    out = {"tasks": len(tasks), "eps": EPS,
            "graph_succeeds_wherever_any_succeeds": any_ok <= graph_ok,
            "graph_max_p_f_path": max(x["p_f_path"] for x in g) if g else None,
            "graph_min_icn_over_tasks": min(x["min_icn"] for x in g) if g else None,
            "summary": summary}
+    return results, out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--tasks-per-alpha", type=int, default=20)
+    ap.add_argument("--ompl-time", type=float, default=1.0)
+    ap.add_argument("--turning", type=int, default=0, help="also N seeded turning tasks (alpha0 != alpha1)")
+    ap.add_argument("--samples", type=int, default=40_000)
+    ap.add_argument("--figure", default=None, help="write a PNG summary here")
+    ap.add_argument("--json", default=None, help="write all per-task results here")
+    args = ap.parse_args()
+    fmap = load_paper_map()
+    est = load_estimator("first-order", PAPER, cicn=fmap.cicn)
+    tasks = [(name, np.array(s), np.array(g)) for name, (s, g) in TASKS.items()]
+    tasks += random_tasks(fmap, est, args.tasks_per_alpha)
+    rows, skipped = planners(args.ompl_time)
+    plan_task(PAPER, est, fmap, *tasks[0][1:], planner="ga", ga_settings=GASettings(max_generations=50))  # warm-up
+    plan_task(PAPER, est, fmap, *tasks[0][1:], planner="graph")
+    results, out = run_tasks(tasks, rows, est, fmap, args.samples)
+    out.update({"ompl_time_limit_s": args.ompl_time, "ompl_skipped": skipped})
+    if args.turning:
+        turning_rows = {k: v for k, v in rows.items() if k in ("graph", "GA, whole path")}
+        t_results, t_out = run_tasks(turning_tasks(fmap, est, args.turning), turning_rows, est, fmap, args.samples)
+        out["turning"] = t_out
     print(json.dumps(out, indent=2))
     if args.json:
-        Path(args.json).write_text(json.dumps({"out": out, "results": results}, indent=1))
+        Path(args.json).write_text(json.dumps({"out": out, "results": results,
+                                               **({"turning": t_results} if args.turning else {})}, indent=1))
     if args.figure:
-        plot(results, summary, args.figure)
+        plot(results, out["summary"], args.figure)
+        if args.turning:
+            plot(t_results, t_out["summary"], str(Path(args.figure).with_name(Path(args.figure).stem + "_turning.png")))
 
 
 def plot(results: dict, summary: dict, path: str) -> None:

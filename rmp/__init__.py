@@ -13,7 +13,8 @@ def _numba_cache_fallback() -> None:
     if _os.environ.get("NUMBA_CACHE_DIR"):
         return
     here = _Path(__file__).resolve().parent
-    probe = [here, here / "__pycache__", here / "planner" / "__pycache__", here / "estimators" / "__pycache__"]
+    probe = [here, here / "__pycache__", here / "planner" / "__pycache__", here / "estimators" / "__pycache__",
+             here / "arch" / "rrr3" / "__pycache__"]
     if all(_os.access(d, _os.W_OK) for d in probe if d.exists()):
         return
     cache = _Path(_os.environ.get("XDG_CACHE_HOME") or _Path.home() / ".cache") / "rmp" / "numba"

@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import csv
 import json
+import math
 import os
 import re
 import sys
@@ -53,6 +54,11 @@ def _typed(fn: Callable[[str], float]) -> Callable[[str], float]:
 @_typed
 def number(text: str) -> float:
     return parse_number(text)
+
+
+def threshold_value(text: str):
+    """--threshold: a number, or the word 'reliable'."""
+    return "reliable" if text.strip().lower() == "reliable" else number(text)
 
 
 def _integer(text: str) -> int:
@@ -334,6 +340,16 @@ def cmd_maps_plot(args: argparse.Namespace) -> int:
     return 0
 
 
+def _curve_json(fmap) -> dict:
+    """The Reliable CICN over alpha: its knots, the model, and the curve sampled every degree."""
+    from rmp.reliable_cicn import reliable_curve
+
+    curve = reliable_curve(fmap)
+    deg = np.arange(math.ceil(math.degrees(min(curve.alphas)) - 1e-9), math.floor(math.degrees(max(curve.alphas)) + 1e-9)
+                    + 1)
+    return {**curve.to_dict(), "sampled": {"alpha_deg": deg.tolist(), "reliable_cicn": curve.at(np.radians(deg)).tolist()}}
+
+
 def cmd_reliable_cicn(args: argparse.Namespace) -> int:
     from rmp.reliable_cicn import CRITERION, reliable_cicn
 
@@ -347,7 +363,8 @@ def cmd_reliable_cicn(args: argparse.Namespace) -> int:
             obj = {"alpha": float(args.alpha), **per[float(args.alpha)].to_dict()}
         else:
             obj = {**pooled.to_dict(), "alpha": None,
-                   "per_alpha": [{"alpha": a, "reliable_cicn": t.reliable_cicn} for a, t in per.items()]}
+                   "per_alpha": [{"alpha": a, "reliable_cicn": t.reliable_cicn} for a, t in per.items()],
+                   "curve": _curve_json(fmap)}
         obj["cicn"] = fmap.cicn
         obj["robot"] = robot.to_dict()
         print(json.dumps(obj))
@@ -590,7 +607,8 @@ def cmd_plan(args: argparse.Namespace) -> int:
         est = estimator_for(robot, args.estimator)
         obj["p_f_mc"] = monte_carlo(m, result.waypoints, uncertainty=u, n_samples=DEFAULT_SAMPLES,
                                     cicn=fmap.cicn).p_f.tolist()
-        report = check_path(m, result.waypoints, est, uncertainty=u, cicn=fmap.cicn, threshold=result.threshold,
+        thr = result.threshold_curve if result.threshold_curve is not None else result.threshold
+        report = check_path(m, result.waypoints, est, uncertainty=u, cicn=fmap.cicn, threshold=thr,
                             threshold_name=report.threshold_name, max_p_f=result.max_p_f, n_samples=DEFAULT_SAMPLES)
         obj["path"] = report.to_dict()
     with outs:
@@ -607,12 +625,15 @@ def cmd_plan(args: argparse.Namespace) -> int:
             est = estimator_for(robot, args.estimator)
             write_csv(outs.temp("--trajectory"), joint_trajectory(m, result.waypoints, args.step, estimator=est))
     outputs = [p for p in (args.json, args.figure, args.trajectory) if p]
-    rows = [{"k": k, "x": float(w[0]), "y": float(w[1]), "icn": float(c), "p_f": float(p)}
-            for k, (w, c, p) in enumerate(zip(result.waypoints, result.icn, result.p_f))]
+    turns = result.threshold_curve is not None or np.ptp(result.waypoints[:, 2]) > 0
+    rows = [{"k": k, "x": float(w[0]), "y": float(w[1]), **({"alpha_deg": math.degrees(w[2])} if turns else {}),
+             "icn": float(c), "p_f": float(p)} for k, (w, c, p) in enumerate(zip(result.waypoints, result.icn, result.p_f))]
     if args.verify:
         for r, v in zip(rows, obj["p_f_mc"]):
             r["p_f_mc"] = v
-    how = (f"lattice {1000 * result.settings.spacing:g} mm, bound {result.bound_length_m:.4f} m"
+    lattice = result.settings.turn_spacing if result.planner == "graph" and turns else getattr(result.settings,
+                                                                                                   "spacing", 0)
+    how = (f"lattice {1000 * lattice:g} mm, bound {result.bound_length_m:.4f} m"
            if result.planner == "graph" else
            f"{result.settings.check} check, {result.generations} generations ({result.stopped_by})")
     print(f"{result.strategy} plan by the {result.planner} planner ({how}), {result.elapsed_s:.3f} s, length "
@@ -673,11 +694,22 @@ def cmd_check_path(args: argparse.Namespace) -> int:
         from rmp.assets import estimator_for
 
         est = estimator_for(robot, args.estimator)
-    threshold = cicn if args.threshold is None else float(args.threshold)
-    if not cicn <= threshold < 1:
-        raise InvalidParameter(f"--threshold must lie in [CICN, 1), got {threshold}")
+    if args.threshold == "reliable":  # the planners' constraint: the Reliable CICN over alpha from the robot's map
+        from rmp.reliable_cicn import reliable_curve
+
+        fmap = robot_map(robot)
+        if abs(fmap.cicn - cicn) > 1e-12:
+            raise InvalidParameter(f"--threshold reliable needs the map's CICN {fmap.cicn}, not --cicn {cicn}")
+        for a in (float(wp[:, 2].min()), float(wp[:, 2].max())):
+            fmap.check_alpha_range(a)
+        threshold, name = reliable_curve(fmap), "Reliable CICN"
+    else:
+        threshold = cicn if args.threshold is None else float(args.threshold)
+        if not cicn <= threshold < 1:
+            raise InvalidParameter(f"--threshold must lie in [CICN, 1), got {threshold}")
+        name = "CICN" if args.threshold is None else "threshold"
     rep = check_path(robot.manipulator, wp, est, uncertainty=robot.uncertainty, cicn=cicn, threshold=threshold,
-                     threshold_name="CICN" if args.threshold is None else "threshold", max_p_f=args.max_p_f,
+                     threshold_name=name, max_p_f=args.max_p_f,
                      n_samples=args.samples, seed=args.seed, step=args.step)
     if args.json:
         print(json.dumps({"robot": robot.to_dict(), **rep.to_dict()}))
@@ -730,7 +762,9 @@ def _register_plan(sub: argparse._SubParsersAction) -> None:
     c.add_argument("--step", type=number, default=0.0005, help="sample step along the path [m] (default 0.0005)")
     c.add_argument("--cicn", type=number, default=None, help="critical ICN (default: the robot's)")
     add_robot_arg(c)
-    c.add_argument("--threshold", type=number, help="ICN no point between the endpoints may reach (default CICN)")
+    c.add_argument("--threshold", type=threshold_value, metavar="ICN|reliable",
+                   help="ICN no point between the endpoints may reach (default CICN); 'reliable': the Reliable CICN "
+                        "over alpha from the robot's map, each point held to the value at its alpha (as the planners)")
     c.add_argument("--max-p-f", type=number, default=0.001, metavar="EPS", help="allowed P_F per point (default 0.001)")
     c.add_argument("--estimator", default="first-order", help="first-order (default) or ann")
     c.add_argument("--seed", type=seed_value, default=0)

@@ -34,22 +34,27 @@ PALETTE = (("red", (228, 26, 28)), ("orange", (255, 127, 0)), ("sky blue", (86, 
 
 @dataclass(frozen=True)
 class TaskKey:
-    """What makes two plans plans of the same task: start, goal (x, y) [m] and alpha [rad], rounded to
-    0.1 mm and 1e-6 rad (the panel shows 4 decimals)."""
+    """What makes two plans plans of the same task: start, goal (x, y) [m] and their alphas [rad], rounded to
+    0.1 mm and 1e-6 rad (the panel shows 4 decimals). `alpha_goal` is None at constant alpha."""
 
     start: tuple[float, float]
     goal: tuple[float, float]
     alpha: float
+    alpha_goal: float | None = None
 
     @classmethod
     def of(cls, task) -> "TaskKey":
         r = lambda v: round(float(v), 4) + 0.0  # noqa: E731 (+ 0.0: no -0.0)
-        return cls((r(task.start[0]), r(task.start[1])), (r(task.goal[0]), r(task.goal[1])),
-                   round(float(task.alpha), 6) + 0.0)
+        a0 = round(float(getattr(task, "alpha_start", task.alpha)), 6) + 0.0
+        a1 = round(float(getattr(task, "alpha_goal", task.alpha)), 6) + 0.0
+        return cls((r(task.start[0]), r(task.start[1])), (r(task.goal[0]), r(task.goal[1])), a0,
+                   None if a1 == a0 else a1)
 
     def describe(self) -> str:
+        turn = (f"alpha {math.degrees(self.alpha):.1f} -> {math.degrees(self.alpha_goal):.1f} deg"
+                if self.alpha_goal is not None else f"alpha {math.degrees(self.alpha):.0f} deg")
         return (f"start ({self.start[0]:.4f}, {self.start[1]:.4f}) m -> goal ({self.goal[0]:.4f}, "
-                f"{self.goal[1]:.4f}) m, alpha {math.degrees(self.alpha):.0f} deg")
+                f"{self.goal[1]:.4f}) m, {turn}")
 
 
 @dataclass

@@ -12,6 +12,10 @@ Resolution of the nominal-ICN search (`sample_path`), tested in ``tests/test_pat
   intervals (to 1e-9 of their length), and the minimizer is added to the samples.
 A dip can only be missed if it is narrower than the local step and shallower than the ICN's change
 across it (<= max_dicn).
+Turning segments (alpha changes) are searched the same way: their arc length in M includes alpha, so the
+default step is 0.5 mm in (x, y) or 0.87 mrad (0.05 deg) in alpha, and the same bisection and golden-section
+refinement apply in (x, y, alpha). A threshold that changes with alpha (the Reliable CICN over alpha)
+holds each sample to its value at the sample's alpha.
 
 Monte Carlo over the whole path (`path_monte_carlo`): a manufactured robot has one fixed set of link
 errors, so P_F(path) is the fraction of link samples for which the robot fails at some sample point
@@ -36,6 +40,7 @@ from rmp.arch import Geometry
 from rmp.arch import arch_of, nominal_icn
 from rmp.planner.costs import M_DIAG
 from rmp.poses import as_poses, fmt_pose
+from rmp.thresholds import Threshold, as_threshold
 from rmp.reliability import PAPER_UNCERTAINTY, Uncertainty, check_cicn, check_samples, sample_robots
 
 DEFAULT_STEP = 0.0005  # [m] base sampling step along the path
@@ -230,6 +235,14 @@ class PathReport:
     estimator: str
     mc: PathMonteCarlo | None = None
     segments: list[dict] = field(default_factory=list)
+    threshold_curve: Threshold | None = None  # a threshold that changes with alpha (then `threshold` is its value
+    # at the first waypoint); every sample is held to the value at its own alpha
+
+    def thresholds(self) -> np.ndarray:
+        """(K,) the threshold at each sample."""
+        if self.threshold_curve is None:
+            return np.full(len(self.samples.s), self.threshold)
+        return self.threshold_curve.at(self.samples.poses[:, 2])
 
     @property
     def min_icn_index(self) -> int:
@@ -259,9 +272,10 @@ class PathReport:
     def violations(self) -> list[str]:
         out = []
         icn = self.samples.icn[1:-1]
-        if len(icn) and icn.min() <= self.threshold:
-            i = 1 + int(np.argmin(icn))
-            out.append(f"ICN {icn.min():.4f} <= {self.threshold_name} {self.threshold:.4f} at "
+        margin = icn - self.thresholds()[1:-1]
+        if len(icn) and margin.min() <= 0:
+            i = 1 + int(np.argmin(margin))
+            out.append(f"ICN {self.samples.icn[i]:.4f} <= {self.threshold_name} {self.thresholds()[i]:.4f} at "
                        f"{fmt_pose(self.samples.poses[i])} (s = {self.samples.s[i]:.4f} m)")
         if self.max_p_f > self.max_p_f_allowed:
             i = self.max_p_f_index
@@ -288,6 +302,9 @@ class PathReport:
              "max_p_f_mc": float(self.p_f_mc.max()) if self.mc else None,
              "mc_points_evaluated": self.mc.n_evaluated if self.mc else 0,
              "feasible": self.feasible, "violations": self.violations(), "segments": self.segments}
+        if self.threshold_curve is not None:
+            d["threshold_curve"] = self.threshold_curve.to_dict()
+            d["alpha_range_deg"] = [math.degrees(float(sm.poses[:, 2].min())), math.degrees(float(sm.poses[:, 2].max()))]
         return d
 
     @property
@@ -312,14 +329,15 @@ def _segment_rows(sm: PathSamples, p_f: np.ndarray, n_seg: int) -> list[dict]:
 
 
 def check_path(m: Geometry, waypoints, estimator, *, uncertainty: Uncertainty = PAPER_UNCERTAINTY,
-               cicn: float = PAPER_CICN, threshold: float | None = None, threshold_name: str = "CICN",
+               cicn: float = PAPER_CICN, threshold: "float | Threshold | None" = None, threshold_name: str = "CICN",
                max_p_f: float = 0.001, n_samples: int | None = DEFAULT_SAMPLES, seed: int = 0, step: float = DEFAULT_STEP,
                exhaustive: bool = False) -> PathReport:
     """Reliability of the whole path `waypoints` (n, 3).
 
     Args:
         estimator: P_F estimator for P_bar_F along the path (its CICN must be `cicn`).
-        threshold: ICN that no point between the endpoints may reach (default: CICN).
+        threshold: ICN that no point between the endpoints may reach (default: CICN); a `Threshold` that
+            changes with alpha holds each point to its value at the point's alpha.
         max_p_f: EPS of the chance constraint P_bar_F <= EPS at every point.
         n_samples: n_s of the path Monte Carlo; None skips it.
     """
@@ -330,7 +348,7 @@ def check_path(m: Geometry, waypoints, estimator, *, uncertainty: Uncertainty = 
         raise InvalidParameter(f"the {estimator.name} estimator is for CICN {estimator.cicn}, not {cicn}")
     if not (math.isfinite(max_p_f) and 0.0 <= max_p_f <= 1.0):
         raise InvalidParameter(f"max P_F must lie in [0, 1], got {max_p_f}")
-    threshold = cicn if threshold is None else float(threshold)
+    thr = as_threshold(cicn if threshold is None else threshold)
     wp = as_path(waypoints)
     check_alpha(estimator, wp)
     sm = sample_path(m, wp, step=step)
@@ -339,6 +357,8 @@ def check_path(m: Geometry, waypoints, estimator, *, uncertainty: Uncertainty = 
     if n_samples is not None:
         mc = path_monte_carlo(m, sm.poses, sm.icn, uncertainty=uncertainty, cicn=cicn, n_samples=n_samples,
                               seed=seed, exhaustive=exhaustive)
-    return PathReport(samples=sm, p_f=pf, waypoints=wp, cicn=cicn, threshold=threshold, threshold_name=threshold_name,
-                      max_p_f_allowed=float(max_p_f), step=float(step), estimator=estimator.name, mc=mc,
-                      segments=_segment_rows(sm, pf, len(wp) - 1))
+    curve = None if thr.is_constant else thr
+    return PathReport(samples=sm, p_f=pf, waypoints=wp, cicn=cicn, threshold=float(thr.at(float(wp[0, 2]))),
+                      threshold_name=threshold_name, max_p_f_allowed=float(max_p_f), step=float(step),
+                      estimator=estimator.name, mc=mc, segments=_segment_rows(sm, pf, len(wp) - 1),
+                      threshold_curve=curve)

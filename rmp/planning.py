@@ -34,13 +34,15 @@ def plan_task(m: Geometry, estimator, fmap: FailureMap, start, goal, *, planner:
               on_progress: Callable[[Progress], None] | None = None, report_every: int = 50,
               cancel: threading.Event | None = None) -> PlanResult:
     """Plan start -> goal (each (x, y, alpha)) with the chosen planner; the map gives CICN and the Reliable CICN."""
-    from rmp.reliable_cicn import reliable_cicn_at
+    from rmp.reliable_cicn import reliable_cicn_at, reliable_curve
 
     if planner not in PLANNERS:
         raise InvalidParameter(f"planner must be one of {', '.join(PLANNERS)}, got {planner!r}")
-    alpha = float(np.asarray(start, float).reshape(-1)[2])
-    fmap.check_alpha_range(alpha)
-    rc = reliable_cicn_at(fmap, alpha)
+    alphas = [float(np.asarray(p, float).reshape(-1)[2]) for p in (start, goal)]
+    for a in alphas:
+        fmap.check_alpha_range(a)
+    # the Reliable CICN over alpha (a constant-alpha task uses its value there, as `reliable_cicn_at` gives it)
+    rc = reliable_curve(fmap) if abs(alphas[1] - alphas[0]) > 1e-12 else reliable_cicn_at(fmap, alphas[0])
     if planner == "graph":
         return plan_graph(m, estimator, start, goal, strategy=strategy, cicn=fmap.cicn, reliable_cicn=rc,
                           max_p_f=max_p_f, settings=graph_settings or GraphSettings(), on_progress=on_progress,

@@ -54,9 +54,28 @@ def draw_map(ax, fmap: FailureMap, k: int, kind: str, path: np.ndarray | None = 
     return art
 
 
+RELIABLE_CURVE_FIGURE = "reliable_cicn_over_alpha.png"
+
+
 def map_figure_names(fmap: FailureMap) -> list[str]:
-    """The file names `plot_maps` writes, one per alpha."""
-    return [f"maps_alpha_{np.degrees(a):+04.0f}deg.png" for a in fmap.alphas]
+    """The file names `plot_maps` writes: one per alpha, and the Reliable CICN over alpha."""
+    return [f"maps_alpha_{np.degrees(a):+04.0f}deg.png" for a in fmap.alphas] + [RELIABLE_CURVE_FIGURE]
+
+
+def draw_reliable_curve(ax, fmap: FailureMap) -> None:
+    """The Reliable CICN over alpha (`rmp.reliable_cicn.reliable_curve`): the map's values and the linear model."""
+    from rmp.reliable_cicn import reliable_curve
+
+    curve = reliable_curve(fmap)
+    a = np.linspace(min(curve.alphas), max(curve.alphas), 241)
+    ax.plot(np.degrees(a), curve.at(a), "-", color="tab:blue", label="Reliable CICN (linear between map alphas)")
+    ax.plot(np.degrees(curve.alphas), curve.values, "o", color="tab:blue", label="per map alpha (eq. 7 criterion)")
+    ax.axhline(fmap.cicn, color="0.4", ls="--", lw=1, label=f"CICN {fmap.cicn}")
+    ax.set_xlabel("alpha [deg]")
+    ax.set_ylabel("ICN threshold")
+    ax.set_title("Reliable CICN over alpha: the threshold of turning motions")
+    ax.grid(alpha=0.3)
+    ax.legend(loc="best", fontsize=8)
 
 
 def plot_maps(fmap: FailureMap, out_dir: str | Path) -> list[Path]:
@@ -75,6 +94,13 @@ def plot_maps(fmap: FailureMap, out_dir: str | Path) -> list[Path]:
         fig.savefig(p, dpi=110)
         plt.close(fig)
         written.append(p)
+    fig, ax = plt.subplots(figsize=(7, 4.2))
+    draw_reliable_curve(ax, fmap)
+    fig.tight_layout()
+    p = out_dir / RELIABLE_CURVE_FIGURE
+    fig.savefig(p, dpi=110)
+    plt.close(fig)
+    written.append(p)
     return written
 
 

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from rmp.maps import FailureMap
+from rmp.thresholds import Threshold
 
 CRITERION = "argmin_c sqrt((1 - W(c))^2 + (F(c) / F(CICN))^2), c >= CICN on a 1e-4 grid"
 
@@ -73,3 +74,11 @@ def reliable_cicn_at(fmap: FailureMap, alpha: float) -> float:
         return reliable_cicn(fmap).reliable_cicn
     order = np.argsort(a)
     return float(np.interp(alpha, a[order], values[order]))
+
+
+def reliable_curve(fmap: FailureMap) -> Threshold:
+    """The Reliable CICN over alpha: the map's per-alpha values, linear in between (as `reliable_cicn_at`),
+    constant beyond the map's alpha range (where no plan is made: planners keep alpha inside it)."""
+    a = np.asarray(fmap.alphas, float)
+    order = np.argsort(a)
+    return Threshold(tuple(a[order]), tuple(reliable_cicn(fmap, float(x)).reliable_cicn for x in a[order]))

@@ -3,7 +3,8 @@
 - `mechanism`: joints and links of the 3RRR at a pose (from the inverse kinematics).
 - `map_mesh`: a failure or conditioning map as a trimesh mesh (lattice nodes as vertices,
   lattice triangles fully inside the workspace as faces, colormapped vertex colors), flat or as
-  a height field.
+  a height field. A map is given by its alpha index k (a stored layer) or by a `rmp.map_layer.MapLayer`
+  (the map at any alpha).
 - `map_texture`: the same mesh rasterized to an RGBA image at a fixed pixel size, by linear
   interpolation of the values on the mesh triangles, then colormapped. Renderers that light and
   tone-map meshes (viser's glTF path does both) change the colors; a texture shown unlit keeps
@@ -12,6 +13,7 @@
   near-orthographic start view (viser has no orthographic camera).
 - `plane_slider_offset`, `square_outline`: where viser's transform control draws its xy plane square, so
   the app can centre it on an endpoint and outline it.
+- `platform_outlines`: the platform's edges at every waypoint of a path, so a turning motion shows.
 """
 
 from __future__ import annotations
@@ -24,6 +26,7 @@ import trimesh
 
 from rmp.errors import InvalidParameter
 from rmp.arch import Geometry, arch_of
+from rmp.map_layer import MapLayer, stored_layer
 from rmp.maps import FailureMap
 
 FIELDS = {"failure": "P_bar_F (eq. 6)", "conditioning": "ICN"}
@@ -50,20 +53,32 @@ def colormap(values: np.ndarray, vmin: float, vmax: float, name: str = CMAP) -> 
     return lut[np.round(t * 255).astype(int)]
 
 
-def _mesh_topology(fmap: FailureMap, k: int) -> tuple[np.ndarray, np.ndarray]:
-    """(nodes used (U,), faces (T, 3) indexing into them) of the map mesh at alpha index k."""
-    tri = fmap.inside_triangles(k)
+def platform_outlines(m: Geometry, poses) -> np.ndarray:
+    """(N * k, 2, 2) edges of the platform polygon (for the 3RRR the triangle C_1 C_2 C_3) at each pose (N, 3) [m]."""
+    poly = arch_of(m).platform_outline(m, np.asarray(poses, float).reshape(-1, 3))  # (N, k, 2)
+    return np.stack([poly, np.roll(poly, -1, axis=1)], axis=2).reshape(-1, 2, 2)
+
+
+def _layer(fmap: FailureMap, k: int | MapLayer) -> MapLayer:
+    return k if isinstance(k, MapLayer) else stored_layer(fmap, k)
+
+
+def _mesh_topology(layer: MapLayer) -> tuple[np.ndarray, np.ndarray]:
+    """(nodes used (U,), faces (T, 3) indexing into them) of the map mesh of a layer."""
+    tri = layer.triangles
     used, faces = np.unique(tri, return_inverse=True)
     return used, faces.reshape(tri.shape)
 
 
-def map_mesh(fmap: FailureMap, k: int, field: str, *, height: float = 0.0) -> trimesh.Trimesh:
-    """The map as a mesh: vertices (x, y, height * value / vmax) [m], vertex colours from the colormap.
+def map_mesh(fmap: FailureMap, k: int | MapLayer, field: str, *, height: float = 0.0) -> trimesh.Trimesh:
+    """The map at alpha index k (or the layer k) as a mesh: vertices (x, y, height * value / vmax) [m], vertex
+    colours from the colormap.
 
     Holes and the outside have no faces. height = 0 gives a flat map; > 0 a height field.
     """
-    values, vmin, vmax = fmap.display_field(k, field)
-    used, faces = _mesh_topology(fmap, k)
+    layer = _layer(fmap, k)
+    values, vmin, vmax = layer.display_field(field)
+    used, faces = _mesh_topology(layer)
     z = height * values[used] / max(vmax, 1e-300)
     verts = np.column_stack([fmap.xy[used], z])
     rgba = np.column_stack([colormap(values[used], vmin, vmax), np.full(len(used), 255, np.uint8)])
@@ -94,12 +109,14 @@ class MapImage:
         return out
 
 
-def map_texture(fmap: FailureMap, k: int, field: str, *, pixel: float = 0.001) -> MapImage:
-    """Rasterize `map_mesh` (flat) at `pixel` metres: linear interpolation on its triangles, colormapped."""
+def map_texture(fmap: FailureMap, k: int | MapLayer, field: str, *, pixel: float = 0.001) -> MapImage:
+    """Rasterize `map_mesh` (flat) of alpha index k (or the layer k) at `pixel` metres: linear interpolation on
+    its triangles, colormapped."""
     from matplotlib.tri import LinearTriInterpolator, Triangulation
 
-    values, vmin, vmax = fmap.display_field(k, field)
-    used, faces = _mesh_topology(fmap, k)  # the flat map_mesh's vertices and faces
+    layer = _layer(fmap, k)
+    values, vmin, vmax = layer.display_field(field)
+    used, faces = _mesh_topology(layer)  # the flat map_mesh's vertices and faces
     xy = fmap.xy[used]
     node = values[used]
     lo, hi = xy.min(0) - pixel, xy.max(0) + pixel

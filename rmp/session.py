@@ -12,7 +12,7 @@ import csv
 import json
 import threading
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Callable
 
@@ -21,6 +21,7 @@ import numpy as np
 from rmp.constants import DEFAULT_SAMPLES
 from rmp.errors import RmpError
 from rmp.arch import Geometry
+from rmp.map_layer import MapLayers
 from rmp.maps import FailureMap
 from rmp.planner import GASettings, PlanResult, Progress
 from rmp.planner.graph import GraphSettings
@@ -64,20 +65,61 @@ class Snapshot:
     batch: tuple[int, int] = (1, 1)  # (which, of how many) for a batch (Compare strategies)
 
 
-@dataclass
+DEFAULT_ALPHA = float(np.pi / 6)  # [rad] the paper's task 1
+
+
+@dataclass(init=False)
 class Task:
-    start: tuple[float, float] = (-0.045, 0.215)
-    goal: tuple[float, float] = (0.14, -0.18)
-    alpha: float = float(np.pi / 6)
-    strategy: Strategy = "reliable"
-    seed: int = 0
-    settings: GASettings = field(default_factory=GASettings)
-    max_p_f: float = 0.001  # EPS of the chance constraint (reliable strategy)
-    planner: str = "graph"  # "graph" (shortest reliable motion) or "ga" (the paper's)
-    graph_settings: GraphSettings = field(default_factory=GraphSettings)
+    """The task being edited: endpoints (x, y) [m] with their own platform orientations [rad], strategy, seed,
+    EPS and the planners' settings. A path is linear in (x, y, alpha) between waypoints, so a task with
+    alpha_start != alpha_goal turns the platform along the way.
+
+    `Task(alpha=a)` (and `replace(task, alpha=a)`, `session.update(alpha=a)`) sets both alphas: a
+    constant-orientation task, as before endpoints had their own. `task.alpha` reads the start's alpha (the
+    task's only alpha when it does not turn).
+    """
+
+    start: tuple[float, float]
+    goal: tuple[float, float]
+    alpha_start: float
+    alpha_goal: float
+    strategy: Strategy
+    seed: int
+    settings: GASettings
+    max_p_f: float  # EPS of the chance constraint (reliable strategy)
+    planner: str  # "graph" (shortest reliable motion) or "ga" (the paper's)
+    graph_settings: GraphSettings
+
+    def __init__(self, start: tuple[float, float] = (-0.045, 0.215), goal: tuple[float, float] = (0.14, -0.18),
+                 alpha_start: float = DEFAULT_ALPHA, alpha_goal: float | None = None, strategy: Strategy = "reliable",
+                 seed: int = 0, settings: GASettings | None = None, max_p_f: float = 0.001, planner: str = "graph",
+                 graph_settings: GraphSettings | None = None, *, alpha: float | None = None) -> None:
+        if alpha is not None:  # one alpha for both endpoints
+            alpha_start = alpha_goal = alpha
+        self.start, self.goal = start, goal
+        self.alpha_start = float(alpha_start)
+        self.alpha_goal = self.alpha_start if alpha_goal is None else float(alpha_goal)
+        self.strategy, self.seed, self.max_p_f, self.planner = strategy, seed, max_p_f, planner
+        self.settings = GASettings() if settings is None else settings
+        self.graph_settings = GraphSettings() if graph_settings is None else graph_settings
+
+    @property
+    def alpha(self) -> float:
+        """The start's alpha [rad] (the only one of a task that does not turn)."""
+        return self.alpha_start
+
+    @property
+    def turns(self) -> bool:
+        """Whether the platform turns: alpha_start != alpha_goal (beyond 1e-12 rad)."""
+        return abs(self.alpha_goal - self.alpha_start) > 1e-12
+
+    def endpoint_alpha(self, name: str) -> float:
+        """alpha [rad] of "start" or "goal"."""
+        return self.alpha_start if name == "start" else self.alpha_goal
 
     def poses(self) -> tuple[np.ndarray, np.ndarray]:
-        return (np.array([*self.start, self.alpha]), np.array([*self.goal, self.alpha]))
+        """(start, goal) as (x, y, alpha) arrays (3,) [m, m, rad]."""
+        return (np.array([*self.start, self.alpha_start]), np.array([*self.goal, self.alpha_goal]))
 
 
 class PlannerSession:
@@ -104,22 +146,46 @@ class PlannerSession:
         self.path_report = None  # rmp.path.PathReport with Monte Carlo, after verify_path
         self._error: str | None = None
         self._rc_cache: dict[float, float] = {}
+        self._rc_curve = None  # the Reliable CICN over alpha (`reliable_threshold`), made on first use
+        self.layers = MapLayers(fmap, m, estimator)  # the map at any alpha (`map_layer`)
         self._running_task: Task = self.task
         self._batch: tuple[int, int] = (1, 1)
 
     # -- the task ---------------------------------------------------------------------------
     def reliable_cicn(self, alpha: float | None = None) -> float:
-        a = self.task.alpha if alpha is None else float(alpha)
+        """The Reliable CICN at one alpha [rad] (default: the start's): the map's value at a map alpha, linear in
+        between (`rmp.reliable_cicn.reliable_cicn_at`)."""
+        a = self.task.alpha_start if alpha is None else float(alpha)
         if a not in self._rc_cache:
             self._rc_cache[a] = reliable_cicn_at(self.fmap, a)
         return self._rc_cache[a]
 
-    def threshold(self) -> tuple[float, str]:
-        """The ICN threshold of the task's strategy and its name ("CICN" or "Reliable CICN")."""
-        return threshold_for(self.task.strategy, self.fmap.cicn, self.reliable_cicn())
+    def reliable_threshold(self):
+        """What the planner's task check takes as the Reliable CICN: the curve over alpha
+        (`rmp.reliable_cicn.reliable_curve`) where the library has it, else the start's value."""
+        import rmp.reliable_cicn as rc
+
+        if not hasattr(rc, "reliable_curve"):
+            return self.reliable_cicn()
+        if self._rc_curve is None:
+            self._rc_curve = rc.reliable_curve(self.fmap)
+        return self._rc_curve
+
+    def threshold(self, name: str = "start") -> tuple[float, str]:
+        """The ICN threshold of the task's strategy at the alpha of endpoint `name`, and its name ("CICN" or
+        "Reliable CICN")."""
+        a = self.task.endpoint_alpha(name)
+        thr, label = threshold_for(self.task.strategy, self.fmap.cicn, self.reliable_cicn(a))
+        return float(thr.at(a) if hasattr(thr, "at") else thr), label
+
+    def map_layer(self, alpha: float):
+        """The failure and conditioning map at `alpha` [rad] (`rmp.map_layer.MapLayer`, cached): the stored map at a
+        map alpha, the estimator's values in between."""
+        return self.layers.at(alpha)
 
     def update(self, **changes) -> None:
-        """Change task fields (start, goal, alpha, strategy, seed, settings); a running plan keeps its own copy."""
+        """Change task fields (start, goal, alpha_start, alpha_goal or alpha for both, strategy, seed, settings);
+        a running plan keeps its own copy."""
         if "settings" in changes and isinstance(changes["settings"], dict):
             changes["settings"] = replace(self.task.settings, **changes["settings"])
         if "graph_settings" in changes and isinstance(changes["graph_settings"], dict):
@@ -135,14 +201,25 @@ class PlannerSession:
     def endpoint_warning(self, name: str) -> str | None:
         """A warning for an accepted endpoint with CICN < ICN <= the strategy's threshold (with its P_F)."""
         return endpoint_warning(self.m, self.estimator, self.task.poses()[0 if name == "start" else 1],
-                                self.fmap.cicn, *self.threshold())
+                                self.fmap.cicn, *self.threshold(name))
+
+    def validate(self, task: Task | None = None) -> list[str]:
+        """Check the current task (or `task`) as the planner will: both alphas in the map's range, then
+        `rmp.planner.validate_task`; returns its warnings. Raises RmpError (one line)."""
+        t = self.task if task is None else task
+        for name in ("start", "goal"):
+            try:
+                self.fmap.check_alpha_range(t.endpoint_alpha(name))
+            except RmpError as exc:
+                raise type(exc)(f"{name} {exc}") from None
+        start, goal = t.poses()
+        return validate_task(self.m, self.estimator, start, goal, t.strategy, self.fmap.cicn,
+                             self.reliable_threshold() if t.turns else self.reliable_cicn(t.alpha_start))[2]
 
     def problem(self, task: Task | None = None) -> str | None:
         """Why the current task (or `task`) cannot be planned (one line), or None."""
-        t = self.task if task is None else task
-        start, goal = t.poses()
         try:
-            validate_task(self.m, self.estimator, start, goal, t.strategy, self.fmap.cicn, self.reliable_cicn(t.alpha))
+            self.validate(task)
         except RmpError as exc:
             return str(exc)
         return None
@@ -270,7 +347,7 @@ class PlannerSession:
         if r is None:
             raise RmpError("no plan to verify yet")
         self.path_report = check_path(self.m, r.waypoints, self.estimator, uncertainty=self.robot.uncertainty,
-                                      cicn=self.fmap.cicn, threshold=r.threshold,
+                                      cicn=self.fmap.cicn, threshold=r.threshold if r.threshold_curve is None else r.threshold_curve,
                                       threshold_name=r.path.threshold_name, max_p_f=r.max_p_f, n_samples=n_samples)
         return self.path_report
 
@@ -301,14 +378,16 @@ class PlannerSession:
     def caption(self) -> list[str]:
         """What a picture of this session shows, in words (angles in degrees): task, plan and path metrics."""
         t = self.task
+        at = (f"alpha {np.degrees(t.alpha_start):.1f} -> {np.degrees(t.alpha_goal):.1f} deg" if t.turns
+              else f"at alpha {np.degrees(t.alpha_start):.1f} deg")
         lines = [f"rmp, {self.robot.name} ({self.robot.hash}); task: start ({t.start[0]:.3f}, {t.start[1]:.3f}) m -> goal ({t.goal[0]:.3f}, "
-                 f"{t.goal[1]:.3f}) m at alpha {np.degrees(t.alpha):.1f} deg; strategy {t.strategy}, seed {t.seed}"]
+                 f"{t.goal[1]:.3f}) m {at}; strategy {t.strategy}, seed {t.seed}"]
         r = self.result
         if r is None:
             return lines + ["no plan yet"]
         rep = self.path_report or r.path
         lines.append(f"planner {r.planner} ({r.settings.check} check), {r.estimator} estimator; "
-                     f"length {r.path_length:.3f} m; CICN {r.cicn:g}, threshold {r.threshold:.4f}")
+                     f"length {r.path_length:.3f} m; CICN {r.cicn:g}, threshold {describe_threshold(r.threshold)}")
         if rep is not None:
             mc = (f"; P_F(path) {100 * rep.mc.p_f_path:.3g} % (Monte Carlo, n_s {rep.mc.n_samples})"
                   if rep.mc is not None else "")
@@ -342,10 +421,13 @@ class PlannerSession:
         return buf.getvalue()
 
     def task_json(self) -> str:
-        """The task being edited as a task file (`rmp.taskfile`)."""
-        from rmp.taskfile import task_json
+        """The task being edited as a task file (`rmp.taskfile`), each endpoint with its own alpha."""
+        from rmp.taskfile import task_dict
 
-        return task_json(self.task)
+        d = task_dict(self.task)
+        d["start"] = [*map(float, self.task.start), float(self.task.alpha_start)]
+        d["goal"] = [*map(float, self.task.goal), float(self.task.alpha_goal)]
+        return json.dumps(d, indent=2)
 
     def load(self, loaded) -> PlanResult | None:
         """Make a `rmp.taskfile.LoadedTask` the task being edited; for a plan, also the result (its path
@@ -355,17 +437,21 @@ class PlannerSession:
 
         if self.running:
             raise RmpError("a plan is running; press Stop before loading a task")
-        try:
-            self.fmap.alpha_index(loaded.alpha)
-        except RmpError:
-            degs = ", ".join(f"{np.degrees(a):.0f}" for a in self.fmap.alphas)
-            raise InvalidTaskFile(f"alpha {np.degrees(loaded.alpha):.4g} deg is not one of the map's orientations "
-                                  f"({degs} deg)") from None
+        a0 = getattr(loaded, "alpha_start", None)  # a turning task file (once `rmp.taskfile` reads them)
+        a0 = float(loaded.alpha if a0 is None else a0)
+        a1 = getattr(loaded, "alpha_goal", None)
+        a1 = a0 if a1 is None else float(a1)
+        for name, a in (("start", a0), ("goal", a1)):
+            try:
+                self.fmap.check_alpha_range(a)
+            except RmpError as exc:
+                raise InvalidTaskFile(f"{name} {exc}") from None
         before = self.task
         try:
             self.update(**loaded.changes())
+            rc = self.reliable_threshold() if abs(a1 - a0) > 1e-12 else self.reliable_cicn(a0)
             result = plan_result(self.m, self.estimator, self.fmap, loaded,
-                                 reliable_cicn=self.reliable_cicn(loaded.alpha)) if loaded.kind == "plan" else None
+                                 reliable_cicn=rc) if loaded.kind == "plan" else None
         except RmpError as exc:
             self.task = before
             raise InvalidTaskFile(str(exc)) from None
@@ -393,9 +479,65 @@ class PlannerSession:
         return p
 
     def animation_poses(self, step: float = 0.004) -> np.ndarray:
-        """Poses (K, 3) along the result's path every `step` metres, for animating the mechanism."""
-        from rmp.trajectory import densify
-
+        """Poses (K, 3) along the result's path, for animating the mechanism: on every segment, linear in
+        (x, y, alpha) every `step` [m] of arc length in the metric of eq. (11) (`rmp.path.segment_lengths`; at
+        constant alpha that is the length in the plane), waypoints included, so a turning plan turns the
+        platform smoothly, also where it turns on the spot."""
         if self.result is None:
             return np.zeros((0, 3))
-        return densify(self.result.waypoints, step)[0]
+        return poses_along(self.result.waypoints, step)
+
+    def pose_along(self, fraction: float) -> np.ndarray:
+        """The pose (3,) at `fraction` in [0, 1] of the result's path (arc length in the metric of eq. (11)),
+        linear in (x, y, alpha) on its segment; for scrubbing along a plan."""
+        if self.result is None:
+            raise RmpError("no plan to scrub along yet")
+        return pose_at_fraction(self.result.waypoints, fraction)
+
+
+def describe_threshold(thr) -> str:
+    """An ICN threshold as text: a number, or the range of a threshold over alpha (`rmp.thresholds.Threshold`)."""
+    if not hasattr(thr, "at"):
+        return f"{float(thr):.4f}"
+    values = tuple(getattr(thr, "values", ()))
+    if values and len(set(values)) == 1:
+        return f"{values[0]:.4f}"
+    return f"{min(values):.4f}..{max(values):.4f} over alpha" if values else str(thr)
+
+
+def _arc(waypoints: np.ndarray) -> np.ndarray:
+    """Cumulative arc length (n,) [m] at the waypoints (n, 3), in the metric of eq. (11)."""
+    from rmp.path import segment_lengths
+
+    return np.concatenate([[0.0], np.cumsum(segment_lengths(np.asarray(waypoints, float)))])
+
+
+def pose_at_fraction(waypoints: np.ndarray, fraction: float) -> np.ndarray:
+    """The pose (3,) at `fraction` (clipped to [0, 1]) of the arc length of a path (n, 3); linear in (x, y, alpha)."""
+    wp = np.asarray(waypoints, float)
+    s = _arc(wp)
+    if s[-1] <= 0.0:
+        return wp[0].copy()
+    target = float(np.clip(fraction, 0.0, 1.0)) * s[-1]
+    k = int(np.clip(np.searchsorted(s, target, side="right") - 1, 0, len(wp) - 2))
+    t = (target - s[k]) / max(s[k + 1] - s[k], 1e-300)
+    if t >= 1.0:
+        return wp[k + 1].copy()  # the waypoint itself (the goal at fraction 1), not a rounded blend
+    return wp[k] + max(t, 0.0) * (wp[k + 1] - wp[k])
+
+
+def poses_along(waypoints: np.ndarray, step: float) -> np.ndarray:
+    """Poses (K, 3) on every segment of a path (n, 3), every `step` [m] of arc length (metric of eq. (11)), linear
+    in (x, y, alpha), the waypoints included."""
+    from rmp.path import MAX_POINTS, check_step, segment_lengths
+
+    wp = np.asarray(waypoints, float)
+    step = check_step(step)
+    lengths = segment_lengths(wp)
+    if lengths.sum() / step + len(wp) > MAX_POINTS:
+        raise RmpError(f"a path of {lengths.sum():.3f} m has more than {MAX_POINTS:,} poses at step {step:g} m")
+    pts = [wp[:1]]
+    for a, b, length in zip(wp[:-1], wp[1:], lengths):
+        t = np.linspace(0.0, 1.0, max(1, int(np.ceil(length / step))) + 1)[1:, None]
+        pts.append(a + t * (b - a))
+    return np.concatenate(pts)

@@ -3,7 +3,7 @@
 A task file (what the app's "Download task" writes)::
 
     {"format": "rmp-task", "version": 1,
-     "start": [x, y, alpha], "goal": [x, y, alpha],       # [m, m, rad]; both at the same alpha
+     "start": [x, y, alpha], "goal": [x, y, alpha],       # [m, m, rad]; different alphas: a turning motion
      "strategy": "reliable" | "unreliable", "planner": "graph" | "ga", "seed": 0,
      "max_p_f": 0.001,                                   # EPS of the chance constraint (reliable strategy)
      "check": "path" | "waypoints",                      # GA only; the graph planner always checks the path
@@ -57,10 +57,20 @@ class LoadedTask:
     graph: dict | None = None  # GraphSettings fields
     waypoints: np.ndarray | None = None
     plan: dict | None = None
+    alpha_goal: float | None = None  # the goal's alpha when it differs from the start's (a turning task)
+
+    @property
+    def alpha_start(self) -> float:
+        return self.alpha
+
+    @property
+    def turns(self) -> bool:
+        return self.alpha_goal is not None and abs(self.alpha_goal - self.alpha) > 1e-12
 
     def changes(self) -> dict:
         """Keyword arguments for `PlannerSession.update`."""
-        out: dict = dict(start=self.start, goal=self.goal, alpha=self.alpha, strategy=self.strategy,
+        alphas = (dict(alpha_start=self.alpha, alpha_goal=self.alpha_goal) if self.turns else dict(alpha=self.alpha))
+        out: dict = dict(start=self.start, goal=self.goal, **alphas, strategy=self.strategy,
                          planner=self.planner, seed=self.seed)
         if self.max_p_f is not None:
             out["max_p_f"] = self.max_p_f
@@ -77,14 +87,18 @@ class LoadedTask:
         """One line for the panel: what was loaded."""
         what = (f"a {self.strategy} {self.planner} plan ({len(self.waypoints)} waypoints)" if self.kind == "plan"
                 else f"a {self.strategy} {self.planner} task")
+        turn = (f"alpha {math.degrees(self.alpha):.1f} -> {math.degrees(self.alpha_goal):.1f} deg" if self.turns
+                else f"alpha {math.degrees(self.alpha):.1f} deg")
         return (f"{what}: start ({self.start[0]:.4f}, {self.start[1]:.4f}) m, goal ({self.goal[0]:.4f}, "
-                f"{self.goal[1]:.4f}) m, alpha {math.degrees(self.alpha):.1f} deg, seed {self.seed}")
+                f"{self.goal[1]:.4f}) m, {turn}, seed {self.seed}")
 
 
 def task_dict(task) -> dict:
     """The task file object of a `rmp.session.Task`."""
-    d = {"format": FORMAT, "version": VERSION, "start": [*map(float, task.start), float(task.alpha)],
-         "goal": [*map(float, task.goal), float(task.alpha)], "strategy": task.strategy, "planner": task.planner,
+    a0 = float(getattr(task, "alpha_start", task.alpha))
+    a1 = float(getattr(task, "alpha_goal", task.alpha))
+    d = {"format": FORMAT, "version": VERSION, "start": [*map(float, task.start), a0],
+         "goal": [*map(float, task.goal), a1], "strategy": task.strategy, "planner": task.planner,
          "seed": int(task.seed), "max_p_f": float(task.max_p_f), "check": task.settings.check}
     d["ga"] = {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(task.settings).items() if k != "check"}
     d["graph"] = {k: v for k, v in asdict(task.graph_settings).items() if k != "check"}
@@ -155,9 +169,6 @@ def read_task_file(content: bytes | str, name: str = "the file") -> LoadedTask:
         raise InvalidTaskFile(f"{name} is a {json.dumps(obj['format'])[:30]} file, not an {FORMAT} file")
     is_plan = "waypoints" in obj
     start, goal = _pose(obj, "start"), _pose(obj, "goal")
-    if abs(start[2] - goal[2]) > 1e-9:
-        raise InvalidTaskFile(f"start and goal must share alpha (constant-orientation planning), got "
-                              f"{math.degrees(start[2]):.4g} and {math.degrees(goal[2]):.4g} deg")
     strategy = _choice(obj, "strategy", STRATEGIES, "reliable")
     planner = _choice(obj, "planner", PLANNERS, "ga" if is_plan else "graph")  # old plan files are the GA's
     seed = obj.get("seed", 0)
@@ -187,7 +198,8 @@ def read_task_file(content: bytes | str, name: str = "the file") -> LoadedTask:
                       goal=(float(goal[0]), float(goal[1])), alpha=float(start[2]), strategy=strategy,
                       planner=planner, seed=int(seed), max_p_f=None if eps is None else float(eps),
                       check=check if planner == "ga" else None, ga=ga, graph=graph, waypoints=waypoints,
-                      plan=obj if is_plan else None)
+                      plan=obj if is_plan else None,
+                      alpha_goal=float(goal[2]) if abs(goal[2] - start[2]) > 1e-12 else None)
 
 
 def _waypoints(v, start: np.ndarray, goal: np.ndarray) -> np.ndarray:
@@ -202,8 +214,8 @@ def _waypoints(v, start: np.ndarray, goal: np.ndarray) -> np.ndarray:
         raise InvalidTaskFile(f"\"waypoints\": {len(wp):,} points; a plan has at most 10,000")
     if not (np.allclose(wp[0], start, atol=1e-9) and np.allclose(wp[-1], goal, atol=1e-9)):
         raise InvalidTaskFile("\"waypoints\" must begin at \"start\" and end at \"goal\"")
-    if np.abs(wp[:, 2] - start[2]).max() > 1e-9:
-        raise InvalidTaskFile("\"waypoints\" must all be at the start's alpha (constant-orientation planning)")
+    if abs(goal[2] - start[2]) <= 1e-9 and np.abs(wp[:, 2] - start[2]).max() > 1e-9:
+        raise InvalidTaskFile("\"waypoints\" must all be at the start's alpha (start and goal share it)")
     return wp
 
 
@@ -214,18 +226,27 @@ def plan_result(m, estimator, fmap, loaded: LoadedTask, *, reliable_cicn: float 
     from rmp.arch import nominal_icn
     from rmp.path import check_path
     from rmp.planner.ga import GASettings, PlanResult
-    from rmp.planner.task import threshold_for
+    from rmp.planner.task import task_threshold, threshold_for
     from rmp.planner.graph import GraphSettings
-    from rmp.reliable_cicn import reliable_cicn_at
+    from rmp.reliable_cicn import reliable_cicn_at, reliable_curve
 
     if loaded.waypoints is None or loaded.plan is None:
         raise InvalidTaskFile("a task file has no path to restore")
     d, wp = loaded.plan, loaded.waypoints
-    rc = reliable_cicn_at(fmap, loaded.alpha) if reliable_cicn is None else reliable_cicn
-    threshold, label = threshold_for(loaded.strategy, fmap.cicn, rc)
-    thr = d.get("threshold")
-    if isinstance(thr, (int, float)) and not isinstance(thr, bool) and math.isfinite(thr) and 0 < thr <= threshold:
-        threshold = float(thr)  # lowered for an accepted endpoint (an endpoint warning), as planned
+    curve = None
+    if loaded.turns:  # a turning plan: the Reliable CICN over alpha, lowered for accepted endpoints as planned
+        curve = reliable_curve(fmap) if reliable_cicn is None or isinstance(reliable_cicn, (int, float)) \
+            else reliable_cicn
+        rc = float(curve.at(loaded.alpha))
+        thr_obj, label = threshold_for(loaded.strategy, fmap.cicn, curve)
+        threshold = task_threshold(m, wp[0], wp[-1], fmap.cicn, thr_obj)
+    else:
+        rc = reliable_cicn_at(fmap, loaded.alpha) if reliable_cicn is None else float(reliable_cicn)
+        thr_obj, label = threshold_for(loaded.strategy, fmap.cicn, rc)
+        threshold = float(thr_obj.at(loaded.alpha))
+        thr = d.get("threshold")
+        if isinstance(thr, (int, float)) and not isinstance(thr, bool) and math.isfinite(thr) and 0 < thr <= threshold:
+            threshold = float(thr)  # lowered for an accepted endpoint (an endpoint warning), as planned
     eps = 1.0 if loaded.strategy == "unreliable" else float(loaded.max_p_f if loaded.max_p_f is not None else 0.001)
     settings = (GASettings(**{**(loaded.ga or {}), **({"check": loaded.check} if loaded.check else {})})
                 if loaded.planner == "ga" else GraphSettings(**(loaded.graph or {})))
@@ -251,11 +272,14 @@ def plan_result(m, estimator, fmap, loaded: LoadedTask, *, reliable_cicn: float 
         else "done"
     bound = d.get("bound_length_m")
     return PlanResult(strategy=loaded.strategy, seed=loaded.seed, waypoints=wp, icn=icn,
-                      p_f=p_bar_f(estimator, wp, icn, fmap.cicn), p_f_reliable=p_bar_f(estimator, wp, icn, rc),
+                      p_f=p_bar_f(estimator, wp, icn, fmap.cicn),
+                      p_f_reliable=p_bar_f(estimator, wp, icn, rc if curve is None else curve.at(wp[:, 2])),
                       cost=number("cost", math.nan), generations=int(number("generations", 0)), stopped_by=stopped,
                       history=hist, cicn=fmap.cicn, reliable_cicn=rc, estimator=estimator.name,
-                      elapsed_s=number("elapsed_s", 0.0), settings=settings, threshold=threshold, max_p_f=eps,
+                      elapsed_s=number("elapsed_s", 0.0), settings=settings,
+                      threshold=threshold if curve is None else float(threshold.at(loaded.alpha)), max_p_f=eps,
                       path=rep, warnings=[str(w) for w in d.get("warnings", []) if isinstance(w, str)][:20],
                       planner=loaded.planner,
                       bound_length_m=float(bound) if isinstance(bound, (int, float)) and not isinstance(bound, bool)
-                      else None, history_generations=hist_gen)
+                      else None, history_generations=hist_gen,
+                      threshold_curve=None if curve is None else threshold, reliable_cicn_curve=curve)

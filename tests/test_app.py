@@ -93,15 +93,33 @@ def test_invalid_handle_disables_plan_and_says_why(running_app):
     assert not a.run.plan_btn.disabled and a.view.dots["goal"].color == rmp_app.GREEN
 
 
-def test_alpha_slider_switches_map_and_reliable_cicn(running_app):
+def test_alpha_sliders_set_each_endpoint_and_the_map_follows_the_one_edited(running_app):
     a = running_app
+    tt, note = a.task_tab, lambda: a.map_tab.legend_note.content  # noqa: E731
+    assert tt.alpha_start.value == tt.alpha_goal.value == 30.0 and a.session.task.alpha_start == math.pi / 6
+    assert (tt.alpha_start.min, tt.alpha_start.max, tt.alpha_start.step) == (-30.0, 30.0, 0.5)
     before = a.view.map_flat.image.copy()
-    a.task_tab.alpha.value = 0
-    assert a.session.task.alpha == 0.0
-    assert "0.1742" in a.task_tab.thresholds.content and "alpha = 0 deg" in a.map_tab.legend_note.content
+    tt.alpha_start.value = 0.0
+    assert a.session.task.alpha_start == 0.0 and a.session.task.alpha_goal == math.pi / 6  # one endpoint only
+    assert "0.1742" in tt.thresholds.content and "alpha = 0 deg (start), from the stored map" in note()
     assert a.view.map_flat.image.shape != before.shape or not np.array_equal(a.view.map_flat.image, before)
+    stored = a.view.map_flat.image.copy()
+    tt.alpha_goal.value = 12.5  # between the map's alphas: no snapping, the estimator's map
+    assert a.session.task.alpha_goal == math.radians(12.5) and a.session.task.turns
+    assert "alpha = 12.5 deg (goal), from the first-order estimator" in note()
+    assert not np.array_equal(a.view.map_flat.image, stored)
+    assert "at the goal (alpha = 12.5 deg)" in tt.thresholds.content
+    platform = a.view.joints.points[6:9, :2].astype(float)  # the mechanism is drawn at the goal, turned to 12.5 deg
+    want = a.view.sc.platform_outlines(a.session.m, [[0.14, -0.18, math.radians(12.5)]])[:, 0]  # C_1, C_2, C_3
+    np.testing.assert_allclose(platform, want, atol=2e-4)  # viser keeps points as float16
+    at30 = a.view.sc.platform_outlines(a.session.m, [[0.14, -0.18, math.pi / 6]])[:, 0]
+    assert np.abs(platform - at30).max() > 0.005
+    tt.start_in.value = (-0.04, 0.21)  # editing the start: the map follows the start's alpha again
+    assert "alpha = 0 deg (start)" in note() and np.array_equal(a.view.map_flat.image, stored)
+    tt.alpha_goal.value = 30.0
+    assert a.session.task.alpha_goal == math.pi / 6  # the map's alpha exactly
     a.map_tab.field.value = "conditioning"
-    assert "ICN" in a.map_tab.legend_note.content and a.view.map_flat.visible
+    assert "ICN" in note() and a.view.map_flat.visible
 
 
 def test_app_cli_errors_are_one_line(tmp_path):
@@ -119,6 +137,68 @@ def test_app_cli_errors_are_one_line(tmp_path):
     assert code == 2 and "map file not found" in err and len(err.splitlines()) == 1
     code, err = run("--headless", *TASK)
     assert code == 2 and "--screenshot" in err
+
+
+TURN_TASK = ["--start", "-0.045", "0.215", "pi/6", "--goal", "0.14", "-0.18", "pi/9"]  # task 1 turning 30 -> 20 deg
+
+
+def _turning_plan(a, timeout=60):
+    a.task_tab.alpha_goal.value = 20.0
+    assert a.session.task.turns and a.session.problem() is None
+    assert a.plan()
+    assert _wait(lambda: not a.session.running and a.session.result is not None and "Done" in a.run.status.content,
+                 timeout)
+    return a.session.result
+
+
+def test_turning_plan_shows_the_platform_at_each_waypoint_scrubs_and_animates(running_app):
+    a = running_app
+    r = _turning_plan(a)
+    assert r.feasible and r.waypoints[0, 2] == math.pi / 6 and r.waypoints[-1, 2] == math.radians(20.0)
+    n = len(r.waypoints)
+    outlines = a.view.platforms.points.astype(float)
+    assert a.view.platforms.visible and outlines.shape == (3 * n, 2, 3)
+    want = a.view.sc.platform_outlines(a.session.m, r.waypoints)
+    np.testing.assert_allclose(outlines[..., :2], want, atol=2e-4)  # C_1 C_2 C_3 at every waypoint (float16)
+    assert not a.run.scrub.disabled and "(goal)" in a.map_tab.legend_note.content  # its slider was moved last
+    a.run.scrub.value = 50.0  # halfway along the plan: the mechanism there, the map at its alpha
+    pose = a.session.pose_along(0.5)
+    assert math.radians(20.0) - 1e-9 <= pose[2] <= math.pi / 6 + 1e-9
+    np.testing.assert_allclose(a.view.joints.points[6:9, :2].astype(float),
+                               a.view.sc.platform_outlines(a.session.m, [pose])[:, 0], atol=2e-4)
+    assert a.map_alpha()[0] == pose[2] and "scrubbed along the plan" in a.map_tab.legend_note.content
+    assert f"alpha = {math.degrees(pose[2]):.4g} deg" in a.map_tab.legend_note.content
+    a.run.scrub.value = 100.0
+    assert "alpha = 20 deg (the point scrubbed" in a.map_tab.legend_note.content
+    drawn = []
+    draw = a.view.draw_mechanism
+    a.view.draw_mechanism = lambda p: (drawn.append(np.asarray(p, float)), draw(p))
+    a.animate(fps=1000.0)
+    alphas = np.array(drawn)[:, 2]
+    assert alphas[0] == math.pi / 6 and alphas[-1] == math.radians(20.0) and len(alphas) > 50
+    assert np.abs(np.diff(alphas)).max() < math.radians(1.0)  # the platform turns smoothly
+    a.task_tab.goal_in.value = (0.14, -0.17)  # editing an endpoint: the map leaves the scrubbed point
+    assert "alpha = 20 deg (goal)" in a.map_tab.legend_note.content and a.view.stale
+    assert tuple(a.view.platforms.color) == rmp_app.STALE
+
+
+def test_headless_plans_a_turning_task(tmp_path):
+    r = subprocess.run([sys.executable, "app.py", "--headless", *TURN_TASK, "--json", str(tmp_path / "plan.json"),
+                        "--out", str(tmp_path / "o")], cwd=ROOT, capture_output=True, text=True, timeout=180)
+    assert r.returncode == 0, r.stderr
+    plan = json.loads((tmp_path / "plan.json").read_text())
+    assert plan["start"] == pytest.approx([-0.045, 0.215, math.pi / 6])
+    assert plan["goal"] == pytest.approx([0.14, -0.18, math.pi / 9])
+    assert "reliable: yes" in r.stdout
+
+
+def test_headless_alpha_outside_the_map_is_one_line(tmp_path):
+    r = subprocess.run([sys.executable, "app.py", "--headless", "--start", "-0.045", "0.215", "pi/6", "--goal", "0.14",
+                        "-0.18", "0.7", "--json", str(tmp_path / "x.json")], cwd=ROOT, capture_output=True, text=True,
+                       timeout=120)
+    err = r.stderr.strip()
+    assert r.returncode == 2 and "goal alpha 0.7 rad" in err and "outside the map's range" in err
+    assert len(err.splitlines()) == 1 and "Traceback" not in err
 
 
 # -- end to end, in headless Chromium ---------------------------------------------------------
@@ -470,7 +550,7 @@ def test_download_payloads_carry_the_plan_and_the_task(running_app):
 
 @pytest.mark.parametrize("content, why", [
     (b"\x89PNG\r\n", "not a JSON file"), (b"[1, 2]", "JSON list"), (b'{"goal": [0, 0, 0]}', "no \"start\""),
-    (b'{"start": [0, 0, 0.2], "goal": [0.1, 0, 0.2]}', "not one of the map's orientations"),
+    (b'{"start": [0, 0, 0.7], "goal": [0.1, 0, 0.7]}', "start alpha 0.7 rad (40.11 deg) is outside the map's range"),
     (b'{"start": [0, 0, 0], "goal": [0.1, 0, 0], "strategy": "fast"}', "\"strategy\" must be one of"),
     (b'{"start": [0, 0], "goal": [0.1, 0, 0]}', "\"start\" must be [x, y, alpha]"),
 ])
@@ -566,3 +646,32 @@ def test_plan_stop_progress_and_plot_are_visible_together_at_1400x900(running_ap
         assert b is not None and b["width"] > 20 and b["height"] > 3, name
         assert 0 <= b["x"] and b["x"] + b["width"] <= 1400 and 0 <= b["y"] and b["y"] + b["height"] <= 900, (name, b)
     assert boxes["plot"]["height"] > 150  # a plot, not a sliver
+
+
+@pytest.mark.e2e
+def test_turning_plan_on_screen_shows_the_platforms_and_the_map_at_the_scrubbed_alpha(running_app, page):
+    a = running_app
+    _turning_plan(a)
+    img = _render(a, page)
+    a.view.platforms.visible = False
+    page.wait_for_timeout(500)
+    without = _render(a, page)
+    assert (np.abs(img.astype(int) - without.astype(int)).max(axis=-1) > 60).sum() > 100  # the outlines show
+    for node in [*a.view.links, a.view.joints, a.view.path, a.view.path_under, a.view.waypoints, a.view.worst]:
+        node.visible = False  # the map alone
+    page.wait_for_timeout(500)
+    at_goal = _render(a, page)
+    a.run.scrub.value = 25.0  # between 30 and 20 deg: the estimator's map at the scrubbed alpha
+    alpha = a.map_alpha()[0]
+    assert math.radians(20.0) < alpha < math.pi / 6 and "scrubbed" in a.map_tab.legend_note.content
+    page.wait_for_timeout(500)
+    scrubbed = _render(a, page)
+    assert (np.abs(scrubbed.astype(int) - at_goal.astype(int)).max(axis=-1) > 30).sum() > 200  # another map
+    layer = a.session.map_layer(alpha)
+    xy, pf = a.session.fmap.xy, layer.p_f
+    near = lambda i: np.hypot(*(xy - xy[i]).T) < 0.01  # noqa: E731
+    low = next(i for i in np.argsort(np.hypot(*xy.T))
+               if layer.in_workspace[near(i)].all() and (pf[near(i)] < 1e-3).all())
+    u, v = project(np.array([[*xy[low], 0.0]]), TOP_VIEW.position, TOP_VIEW.wxyz, TOP_VIEW.fov, 600, 600)[0]
+    got = scrubbed[int(v) - 1:int(v) + 2, int(u) - 1:int(u) + 2].reshape(-1, 3).mean(0)
+    assert np.abs(got - colormap([pf[low]], 0.0, 1.0)[0]).max() <= 8  # the colormap's colour, unlit

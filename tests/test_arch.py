@@ -94,34 +94,56 @@ def test_robot_file_architecture_key_on_the_command_line(tmp_path, capsys):
     assert err.count("\n") == 1 and "unknown architecture '3RPR'" in err
 
 
-@pytest.fixture(scope="module")
-def twin():
-    arch.register("twin", "tests.arch_twin")
-    yield arch.architecture("twin")
-    arch._REGISTERED.pop("twin")
-    arch._LOADED.pop("twin", None)
+_TWIN_SCRIPT = """
+import json, math, sys
+import numpy as np
+from rmp import arch
+arch.register("twin", "tests.arch_twin")
+from rmp.estimators.first_order import FirstOrderEstimator
+from rmp.path import check_path
+from rmp.planner import GASettings, plan
+from rmp.planner.graph import GraphSettings, plan_graph
+
+kind = sys.argv[1] if len(sys.argv) > 1 else "twin"
+m = arch.architecture("twin" if kind == "twin" else "3RRR").default
+assert type(m).__name__ == ("Twin" if kind == "twin" else "Manipulator")
+A = math.pi / 6
+start, goal = (-0.045, 0.215, A), (0.14, -0.18, A)
+est = FirstOrderEstimator(m)
+ga = plan(m, est, start, goal, reliable_cicn=0.105, settings=GASettings(max_generations=400), seed=4)
+gr = plan_graph(m, est, start, goal, reliable_cicn=0.105, settings=GraphSettings(spacing=0.01))
+rep = check_path(m, ga.waypoints, est, n_samples=2000)
+OUT = {"arch": arch.arch_of(m).name, "ga": ga.waypoints.tolist(), "cost": ga.cost.hex(),
+                  "graph": gr.waypoints.tolist(), "min_icn": rep.min_icn.hex(), "p_f_path": rep.mc.p_f_path.hex()}
+if __name__ == "__main__":
+    print(json.dumps(OUT))
+"""
 
 
-def test_a_second_architecture_plans_and_checks_through_the_boundary(twin):
+def _run_twin(kind: str, cache: Path) -> dict:
+    """Run the script in a subprocess with its own numba cache: the twin's types live in tests/, so their
+    compiled specialisations must not enter the package's shared cache (the CLI could not unpickle them)."""
+    import json
+    import os
+    import subprocess
+    import sys
+
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(cache), "PYTHONPATH": str(ROOT)}
+    r = subprocess.run([sys.executable, "-c", _TWIN_SCRIPT, kind], capture_output=True, text=True, cwd=ROOT, env=env,
+                       timeout=900)
+    assert r.returncode == 0, r.stderr[-2000:]
+    return json.loads(r.stdout.strip().splitlines()[-1])
+
+
+def test_a_second_architecture_plans_and_checks_through_the_boundary(tmp_path):
     """Registering a new architecture is enough for the GA (compiled loop), the graph planner, the
-    first-order estimator and the whole-path check; the twin's results equal the 3RRR's."""
-    from rmp.estimators.first_order import FirstOrderEstimator
-    from rmp.path import check_path
-    from rmp.planner import GASettings, plan
-    from rmp.planner.graph import GraphSettings, plan_graph
-
-    m3 = arch.architecture("3RRR").default
-    mt = twin.default
-    assert arch.arch_of(mt) is twin and arch.arch_of(m3).name == "3RRR"
-    start, goal = (-0.045, 0.215, A), (0.14, -0.18, A)
-    res = {}
-    for m in (m3, mt):
-        est = FirstOrderEstimator(m)
-        ga = plan(m, est, start, goal, reliable_cicn=0.105, settings=GASettings(max_generations=400), seed=4)
-        gr = plan_graph(m, est, start, goal, reliable_cicn=0.105, settings=GraphSettings(spacing=0.01))
-        rep = check_path(m, ga.waypoints, est, n_samples=2000)
-        res[type(m).__name__] = (ga.waypoints, ga.cost, gr.waypoints, rep.min_icn, rep.mc.p_f_path)
-    a, b = res["Manipulator"], res["Twin"]
-    np.testing.assert_array_equal(a[0], b[0])
-    assert a[1] == b[1] and a[3] == b[3] and a[4] == b[4]
-    np.testing.assert_array_equal(a[2], b[2])
+    first-order estimator and the whole-path check; the twin's results equal the 3RRR's bit for bit."""
+    twin = _run_twin("twin", tmp_path / "numba")
+    scope = {"__name__": "reference"}
+    script = _TWIN_SCRIPT.replace("sys.argv[1] if len(sys.argv) > 1 else \"twin\"", "\"3RRR\"")
+    exec(script.replace('arch.register("twin", "tests.arch_twin")', ""), scope)  # in-process, cached kernels
+    ref = scope["OUT"]
+    assert twin["arch"] == "twin" and ref["arch"] == "3RRR"
+    for key in ("ga", "cost", "graph", "min_icn", "p_f_path"):
+        assert twin[key] == ref[key], key
+    assert len(ref["ga"]) == 10 and float.fromhex(ref["min_icn"]) > 0.05

@@ -100,7 +100,7 @@ CASES = [
     # plan
     ("rmp", ["plan", "--start", "0.5", "0.5", "pi/6", "--goal", "0.14", "-0.18", "pi/6"], "outside the workspace"),
     ("rmp", ["plan", "--start", "0.14", "-0.18", "pi/6", "--goal", "0.14", "-0.18", "pi/6"], "same pose"),
-    ("rmp", ["plan", "--start", "-0.045", "0.215", "0", "--goal", "0.14", "-0.18", "pi/6"], "constant alpha"),
+    ("rmp", ["plan", "--start", "0.1", "0.1", "0", "--goal", "-0.1", "-0.05", "0.7"], "outside the map's range"),
     ("rmp", ["plan", *T, "--strategy", "foo"], "invalid choice"),
     ("rmp", ["plan", *T, "--generations", "0"], "max_generations"),
     ("rmp", ["plan", *T, "--generations", "1e9"], "max_generations"),
@@ -138,8 +138,8 @@ CASES = [
     ("app", [*HL, "--json", "a.json", "--export-html", "a.json"], "extension"),
     ("app", ["--headless", "--start", "0.5", "0.5", "pi/6", "--goal", "0.14", "-0.18", "pi/6", "--json", "a.json"],
      "outside the workspace"),
-    ("app", ["--headless", "--start", "-0.045", "0.215", "0.1", "--goal", "0.14", "-0.18", "0.1", "--json", "a.json"],
-     "not in the map"),
+    ("app", ["--headless", "--start", "-0.045", "0.215", "0.7", "--goal", "0.14", "-0.18", "0.1", "--json", "a.json"],
+     "outside the map's range"),
     ("app", ["--port", "70000"], "--port"),
     ("app", ["--estimator", "foo"], "unknown estimator"),
 ]

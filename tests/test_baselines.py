@@ -126,7 +126,7 @@ def test_bad_settings(est, kw, text):
 @needs_ompl
 def test_bad_task_as_the_ga(est):
     with pytest.raises(InvalidTask, match="constant alpha"):
-        plan_ompl(PAPER, est, START, (0.14, -0.18, 0.0), reliable_cicn=RELIABLE_CICN)
+        plan_ompl(PAPER, est, START, (0.14, -0.18, 0.5), reliable_cicn=RELIABLE_CICN)
 
 
 @needs_ompl

@@ -135,7 +135,7 @@ def test_stall_stops_early(est):
 @pytest.mark.parametrize("start, goal, match", [
     ((0.4, 0.0, 0.5), (0.14, -0.18, 0.5), "outside the workspace"),
     ((0.14, -0.18, math.pi / 6), (0.14, -0.18, math.pi / 6), "same pose"),
-    ((0.0, 0.0, 0.0), (0.14, -0.18, math.pi / 6), "constant alpha"),
+    ((0.0, 0.0, 0.0), (0.14, -0.18, 0.0), "goal .* has ICN"),
     ((0.03, 0.15, math.pi / 6), (0.14, -0.18, math.pi / 6), "ICN"),
 ])
 def test_bad_tasks_fail_fast(est, start, goal, match):

@@ -9,7 +9,7 @@ import pytest
 
 from rmp.assets import load_estimator, load_paper_map
 from rmp.arch.rrr3.model import PAPER, icn, in_workspace
-from rmp.planner import GASettings, path_valid
+from rmp.planner import path_valid
 from rmp.scene import (TOP_VIEW, base_triangle, colorbar_image, colormap, look_at_wxyz, map_mesh, map_texture,
                        mechanism, project)
 from rmp.session import PlannerSession, unique_path
@@ -244,3 +244,84 @@ def test_session_load_restores_task_and_path_and_trajectory_text_matches_the_fil
     from rmp.session import png_bytes
 
     assert png_bytes(np.zeros((4, 5, 3), np.uint8))[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+# -- turning tasks: each endpoint with its own alpha -----------------------------------------------
+TURN = dict(alpha_start=math.pi / 6, alpha_goal=math.radians(20.0))  # task 1 turning 30 -> 20 deg (both valid)
+
+
+def test_task_keeps_one_alpha_tasks_as_they_were_and_gives_each_endpoint_its_own():
+    from dataclasses import replace
+
+    from rmp.session import Task
+
+    t = Task()
+    assert t.alpha_start == t.alpha_goal == t.alpha == math.pi / 6 and not t.turns
+    c = replace(t, alpha=0.0)  # the old single alpha sets both
+    assert (c.alpha_start, c.alpha_goal) == (0.0, 0.0) and c == Task(alpha=0.0) == Task(alpha_start=0.0)
+    turn = replace(t, alpha_goal=0.2)
+    assert turn.turns and turn.alpha == math.pi / 6 and replace(turn, seed=3).alpha_goal == 0.2
+    start, goal = turn.poses()
+    assert start.tolist() == [-0.045, 0.215, math.pi / 6] and goal.tolist() == [0.14, -0.18, 0.2]
+    assert turn.endpoint_alpha("goal") == 0.2 and turn.endpoint_alpha("start") == math.pi / 6
+
+
+def test_session_checks_each_alpha_and_writes_it_to_the_task_file(session):
+    session.update(alpha_goal=math.radians(31.0))
+    why = session.problem()
+    assert why.startswith("goal alpha") and "outside the map's range" in why and "\n" not in why
+    session.update(**TURN)
+    d = json.loads(session.task_json())
+    assert d["start"][2] == math.pi / 6 and d["goal"][2] == math.radians(20.0)
+    assert "alpha 30.0 -> 20.0 deg" in session.caption()[0]
+    assert session.threshold("goal")[0] == pytest.approx(session.reliable_cicn(math.radians(20.0)))
+    assert session.map_layer(math.radians(20.0)).source == "estimator" and session.map_layer(math.pi / 6).stored
+
+
+def test_animation_and_scrubbing_turn_the_platform_linearly_in_alpha(session):
+    from dataclasses import replace
+
+    from rmp.scene import platform_outlines
+    from rmp.session import pose_at_fraction, poses_along
+    from rmp.trajectory import densify
+
+    assert session.start_plan()
+    r = session.wait(30)
+    flat = session.animation_poses()
+    assert np.array_equal(flat, densify(r.waypoints, 0.004)[0])  # constant alpha: the poses as before
+    wp = np.array([[0.0, 0.0, 0.0], [0.04, 0.0, math.radians(20.0)], [0.04, 0.0, math.radians(-10.0)]])
+    session.result = replace(r, waypoints=wp)  # a turn on the way, then one on the spot
+    poses = session.animation_poses(0.004)
+    first = poses[poses[:, 0] < 0.04 - 1e-12]
+    np.testing.assert_allclose(first[:, 2], first[:, 0] / 0.04 * math.radians(20.0), atol=1e-12)  # linear
+    k = int(np.argmin(np.abs(poses[:, 0] - 0.02)))
+    on_spot = poses[np.isclose(poses[:, 0], 0.04)]
+    assert len(on_spot) > 20 and np.all(np.diff(on_spot[:, 2]) < 0)  # the platform turns on the spot, smoothly
+    assert np.abs(np.diff(poses[:, 2])).max() < math.radians(0.5)
+    s1 = float(np.hypot(0.04, math.radians(20.0) * 1.8 / math.pi))  # arc length in the metric of eq. (11)
+    s2 = math.radians(30.0) * 1.8 / math.pi
+    np.testing.assert_allclose(session.pose_along(0.5 * s1 / (s1 + s2)), [0.02, 0.0, math.radians(10.0)], atol=1e-12)
+    assert np.array_equal(session.pose_along(0.0), wp[0]) and np.array_equal(session.pose_along(1.0), wp[-1])
+    assert np.array_equal(pose_at_fraction(wp, 2.0), wp[-1]) and len(poses_along(wp, 0.01)) < len(poses)
+    edges = platform_outlines(PAPER, poses[[0, k]]).reshape(2, 3, 2, 2)  # C_1 C_2 C_3 at each pose
+    c = edges[:, :, 0].mean(axis=1)
+    turn = [math.atan2(*(e[0, 0] - cc)[::-1]) for e, cc in zip(edges, c)]
+    assert turn[1] - turn[0] == pytest.approx(poses[k, 2], abs=1e-9)  # the outline turns with alpha
+    np.testing.assert_allclose(np.linalg.norm(edges[:, :, 1] - edges[:, :, 0], axis=-1), math.sqrt(3) * PAPER.h)
+
+
+def test_session_plans_a_turning_task_reliably_with_each_planner(session):
+    session.update(**TURN, settings=dict(max_generations=1500))
+    assert session.problem() is None
+    for planner in ("graph", "ga"):
+        session.update(planner=planner)
+        assert session.start_plan()
+        r = session.wait(120)
+        assert r is not None, session.snapshot().error
+        ends = [[-0.045, 0.215, math.pi / 6], [0.14, -0.18, math.radians(20)]]
+        np.testing.assert_allclose(r.waypoints[[0, -1]], ends, atol=1e-12)
+        assert r.planner == planner and r.feasible and r.path.min_icn > session.fmap.cicn
+        poses = session.animation_poses()
+        assert poses[0, 2] == math.pi / 6 and poses[-1, 2] == math.radians(20.0)
+        lo, hi = r.waypoints[:, 2].min(), r.waypoints[:, 2].max()
+        assert lo - 1e-12 <= poses[:, 2].min() and poses[:, 2].max() <= hi + 1e-12  # alpha only between waypoints

@@ -48,7 +48,7 @@ class Architecture:
         in_workspace(m, poses) -> (N,) bool.
         reach_radius(m) -> float [m]: no pose farther than this from O is in the workspace.
         segments_valid(m, p0, p1) -> (K,) bool: hit-or-miss (Alg. 1) of the straight segments p0[k] -> p1[k]
-            ((K, 3) each, alpha of p0 held): exact or conservative, as `compiled.segment_inside`.
+            ((K, 3) each, linear in (x, y, alpha)): exact or conservative, as `compiled.segment_inside`.
         mechanism(m, pose) -> drawing of one pose: ``joints()`` (K, 2), ``link_segments()`` (L, 2, 2) [m], ``ok``.
         base_edges(m) -> (E, 2, 2): the fixed base's outline [m].
         platform_outline(m, poses) -> (N, k, 2): the platform polygon at each pose [m].

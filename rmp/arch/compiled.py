@@ -9,9 +9,8 @@ specialisation is cached on disk like any other numba function.
 - ``pose_terms(kin, x, y, alpha, t)``: fill the scratch t for the pose (x, y, alpha) [m, m, rad].
 - ``nominal_icn(kin, t)``: the nominal ICN of the pose whose scratch is t (0 outside the workspace).
 - ``first_order_p_f(fo, t)``: the first-order raw P_F of that pose (fo from ``Architecture.first_order``).
-- ``segment_inside(kin, a, b)``: hit-or-miss: True if the straight segment a -> b ((3,) poses, alpha
-  of a held, as in the paper's constant-orientation motions) lies inside the workspace; exact or
-  conservative (never True for a segment that leaves it).
+- ``segment_inside(kin, a, b)``: hit-or-miss: True if the straight segment a -> b ((3,) poses, linear in
+  (x, y, alpha)) lies inside the workspace; exact or conservative (never True for a segment that leaves it).
 
 Python calls of the stubs raise: they exist only inside compiled code.
 """

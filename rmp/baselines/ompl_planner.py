@@ -45,6 +45,7 @@ from rmp.arch import Geometry, nominal_icn
 from rmp.maps import reach_radius
 from rmp.planner.ga import GASettings, PlanResult, Strategy, task_threshold, threshold_for, validate_task
 from rmp.planner.segment_check import SegmentChecker
+from rmp.planner.task import turning
 
 Algorithm = Literal["rrtstar", "bitstar"]
 ALGORITHMS = ("rrtstar", "bitstar")
@@ -162,8 +163,11 @@ def plan_ompl(m: Geometry, estimator, start, goal, *, strategy: Strategy = "reli
     if abs(float(getattr(estimator, "cicn", cicn)) - cicn) > 1e-12:
         raise InvalidParameter(f"the {estimator.name} estimator is for CICN {estimator.cicn}, not {cicn}")
     start, goal, warnings = validate_task(m, estimator, start, goal, strategy, cicn, reliable_cicn)
+    if turning(start, goal):
+        raise InvalidTask("the OMPL baselines plan at constant alpha, in (x, y); plan a turning motion with the "
+                          "graph planner or the GA")
     base_threshold, label = threshold_for(strategy, cicn, reliable_cicn)
-    threshold = task_threshold(m, start, goal, cicn, base_threshold)
+    threshold = float(task_threshold(m, start, goal, cicn, base_threshold).at(float(start[2])))
     eps = float(max_p_f) if strategy == "reliable" else 1.0
     alpha = float(start[2])
     checker = SegmentChecker(m, estimator, cicn=cicn, threshold=threshold, eps=eps)

@@ -7,10 +7,13 @@ P_WS in (1e-4, 0.9999)); the rest are uniform over the usable workspace (ICN > C
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
 from rmp.constants import PAPER_CICN, DEFAULT_SAMPLES
 from rmp.arch import Geometry, arch_of, icn
+from rmp.errors import InvalidParameter
 from rmp.reliability import PAPER_UNCERTAINTY, LinkUncertainty, monte_carlo
 
 STRATA = ("cicn_band", "workspace_edge", "usable")
@@ -18,14 +21,30 @@ STRATA = ("cicn_band", "workspace_edge", "usable")
 
 def stratified_poses(m: Geometry, *, cicn: float = PAPER_CICN, counts: tuple[int, int, int] = (300, 150, 100),
                      alpha_range: tuple[float, float] = (-np.pi / 6, np.pi / 6), seed: int = 1,
-                     uncertainty: LinkUncertainty = PAPER_UNCERTAINTY) -> tuple[np.ndarray, np.ndarray]:
-    """Poses (N, 3) and their stratum index (N,) (0: CICN band, 1: workspace edge, 2: usable)."""
+                     uncertainty: LinkUncertainty = PAPER_UNCERTAINTY, alphas: Sequence[float] | None = None,
+                     alpha_margin: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Poses (N, 3) and their stratum index (N,) (0: CICN band, 1: workspace edge, 2: usable).
+
+    alpha [rad]: uniform in `alpha_range` (default); with `alphas` only, drawn uniformly from that set (e.g. a
+    map's grid alphas; `alpha_range` is then unused); with `alphas` and `alpha_margin` [rad], uniform in
+    `alpha_range` but at least `alpha_margin` from every value of `alphas` (off-grid).
+    """
+    if alpha_margin is not None and (alphas is None or not alpha_margin >= 0):
+        raise InvalidParameter(f"alpha_margin needs alphas and must be >= 0, got {alpha_margin}")
+    grid = None if alphas is None else np.asarray(alphas, float).ravel()
+    if grid is not None and (grid.size == 0 or not np.isfinite(grid).all()):
+        raise InvalidParameter("alphas must be a non-empty set of finite angles [rad]")
     rng = np.random.default_rng(seed)
     want = list(counts)
     got: list[list[np.ndarray]] = [[], [], []]
     while any(sum(len(g) for g in got[s]) < want[s] for s in range(3)):
         p = np.column_stack([rng.uniform(-0.3, 0.3, 20000), rng.uniform(-0.3, 0.3, 20000),
-                             rng.uniform(*alpha_range, 20000)])
+                             rng.uniform(*alpha_range, 20000) if grid is None or alpha_margin is not None
+                             else rng.choice(grid, 20000)])
+        if alpha_margin is not None:  # off-grid: drop poses whose alpha is within the margin of a set alpha
+            p = p[np.abs(p[:, 2, None] - grid[None, :]).min(axis=1) >= alpha_margin]
+            if not len(p):
+                raise InvalidParameter(f"alpha_margin {alpha_margin} rad leaves no alpha in {alpha_range}")
         v = icn(m, p)
         pws = arch_of(m).p_ws(m, uncertainty, p)
         masks = [(v > cicn) & (v <= cicn + 0.01), (v > cicn) & (pws > 1e-4) & (pws < 0.9999), v > cicn]

@@ -45,7 +45,8 @@ from rmp.arch import Geometry, kernel_constants, nominal_icn, reach_radius, segm
 from rmp.planner.costs import M_DIAG
 from rmp.planner.ga_kernel import BEST, EST_CALLBACK, EST_INLINE, G, NEED_P_F, NEED_SEG_P_F, STALLED, costs, evolve
 from rmp.planner.task import (endpoint_problem, endpoint_warning, task_threshold, threshold_for,  # noqa: F401
-                              validate_task)
+                              task_reliable_cicn, turning, validate_task)
+from rmp.thresholds import Threshold
 
 from rmp.planner.task import Strategy  # noqa: E402
 
@@ -63,7 +64,7 @@ class GASettings:
     stall_fraction: float = 0.1  # stop when the best is unchanged for stall_fraction * g_max generations
     var_x: float = 0.06
     var_y: float = 0.06
-    var_alpha: float = 0.0
+    var_alpha: float | None = None  # [rad^2]; None: 0 at constant alpha (the paper's), VAR_ALPHA_TURNING if it turns
     nu1: float = 10.0
     nu2: float = 5.0
     lambda_u: float = 0.1
@@ -84,7 +85,7 @@ class GASettings:
             (1 <= self.max_generations <= MAX_GENERATIONS and int(self.max_generations) == self.max_generations,
              f"max_generations must be an integer in [1, {MAX_GENERATIONS:,}]", self.max_generations),
             (0.0 < self.stall_fraction <= 1.0, "stall_fraction must lie in (0, 1]", self.stall_fraction),
-            (self.var_x > 0 and self.var_y > 0 and self.var_alpha >= 0,
+            (self.var_x > 0 and self.var_y > 0 and (self.var_alpha is None or self.var_alpha >= 0),
              "mutation variances must be > 0 (alpha: >= 0)", (self.var_x, self.var_y, self.var_alpha)),
             (self.nu1 > 1 and self.nu2 >= 0, "penalties need nu1 > 1 and nu2 >= 0", (self.nu1, self.nu2)),
             (self.lambda_u > 0 and self.lambda_r > 0, "lambda_u and lambda_r must be > 0",
@@ -99,10 +100,21 @@ class GASettings:
             if not ok:
                 raise InvalidParameter(f"{msg}, got {value!r}")
 
-    @property
-    def mutation_std(self) -> np.ndarray:
-        v = np.array([self.var_x, self.var_y, self.var_alpha])
+    def mutation_std(self, turning: bool = False) -> np.ndarray:
+        """Standard deviations (x [m], y [m], alpha [rad]) of a mutation; alpha's from `alpha_variance`."""
+        v = np.array([self.var_x, self.var_y, self.alpha_variance(turning)])
         return v if self.variance_is_std else np.sqrt(v)
+
+    def alpha_variance(self, turning: bool) -> float:
+        """var_alpha as set, or for None: 0 for a constant-alpha task, VAR_ALPHA_TURNING for a turning one."""
+        if self.var_alpha is not None:
+            return float(self.var_alpha)
+        return VAR_ALPHA_TURNING if turning else 0.0
+
+
+# mutation variance of alpha for turning tasks [rad^2] (std 0.1 rad = 5.7 deg): in the metric M a 0.1 rad turn
+# weighs as 57 mm, a quarter of the paper's x, y mutation std (0.245 m), so mutations stay mostly in range
+VAR_ALPHA_TURNING = 0.01
 
 
 def compact_history(generations: np.ndarray, best: np.ndarray, max_points: int = 2000) -> tuple[np.ndarray, np.ndarray]:
@@ -150,13 +162,16 @@ class PlanResult:
     elapsed_s: float
     settings: GASettings = field(default_factory=GASettings)
     population: np.ndarray | None = field(default=None, repr=False)  # final (P, n_wp + 2, 3), not in to_dict
-    threshold: float = math.nan  # the ICN no point between the endpoints may reach (after endpoint warnings)
+    threshold: float = math.nan  # the ICN no point between the endpoints may reach (after endpoint warnings),
+    # at the start's alpha; `threshold_curve` gives it over alpha for a turning task
     max_p_f: float = 1.0  # EPS of the chance constraint (1: none, the unreliable strategy)
     path: object | None = field(default=None, repr=False)  # rmp.path.PathReport of the returned plan
     warnings: list[str] = field(default_factory=list)
     planner: str = "ga"
     bound_length_m: float | None = None  # graph planner: the lattice path's length (optimal up to the lattice)
     history_generations: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    threshold_curve: Threshold | None = None  # turning tasks: the threshold over alpha (None: constant)
+    reliable_cicn_curve: Threshold | None = None  # turning tasks: the Reliable CICN over alpha
 
     @property
     def feasible(self) -> bool:
@@ -173,7 +188,9 @@ class PlanResult:
 
     @property
     def path_length(self) -> float:
-        return float(np.linalg.norm(np.diff(self.waypoints[:, :2], axis=0), axis=1).sum())
+        """Length in the metric M (eq. 11): the plane's length [m] at constant alpha; a turn adds 1.8/pi m per rad."""
+        d = np.diff(self.waypoints, axis=0) * np.asarray(M_DIAG, float)
+        return float(np.linalg.norm(d, axis=1).sum())
 
     def to_dict(self) -> dict:
         return {"strategy": self.strategy, "seed": self.seed, "start": self.waypoints[0].tolist(),
@@ -187,7 +204,10 @@ class PlanResult:
                 "bound_length_m": self.bound_length_m,
                 "check": self.settings.check, "threshold": self.threshold, "eps": self.max_p_f,
                 "feasible": self.feasible, "violations": self.path.violations() if self.path is not None else [],
-                "warnings": list(self.warnings), "settings": asdict(self.settings)}
+                "warnings": list(self.warnings), "settings": asdict(self.settings),
+                **({"threshold_curve": self.threshold_curve.to_dict()} if self.threshold_curve is not None else {}),
+                **({"reliable_cicn_curve": self.reliable_cicn_curve.to_dict()}
+                   if self.reliable_cicn_curve is not None else {})}
 
 
 @lru_cache(maxsize=8)
@@ -206,11 +226,11 @@ def _inline_args(m: Geometry, estimator) -> tuple[int, tuple]:
 def initial_population(m: Geometry, start: np.ndarray, goal: np.ndarray, n: int, P: int,
                        rng: np.random.Generator) -> np.ndarray:
     """Step 1 of Fig. 2: P paths (P, n + 2, 3) from start to goal whose n waypoints are uniform over the
-    workspace at start's alpha, with every segment valid (hit-or-miss)."""
-    alpha = start[2]
+    workspace, with every segment valid (hit-or-miss). Waypoint k has alpha0 + k / (n + 1) (alpha1 - alpha0):
+    the start's alpha at constant alpha (the paper), a linear schedule for a turning task."""
     radius = reach_radius(m)
 
-    def uniform_points(k: int) -> np.ndarray:
+    def uniform_points(k: int, alpha: float) -> np.ndarray:
         """k points uniform over the workspace at this alpha (rejection from the bounding disk)."""
         out = []
         have = 0
@@ -234,7 +254,7 @@ def initial_population(m: Geometry, start: np.ndarray, goal: np.ndarray, n: int,
             for _ in range(1000):
                 if len(need) == 0:
                     break
-                cand = uniform_points(len(need))
+                cand = uniform_points(len(need), start[2] + (goal[2] - start[2]) * (k / (n + 1)))
                 ok = segments_valid(m, wp[need, k - 1], cand)
                 if k == n:
                     ok &= segments_valid(m, cand, wp[need, -1])
@@ -249,7 +269,15 @@ def initial_population(m: Geometry, start: np.ndarray, goal: np.ndarray, n: int,
     return wp
 
 
-def _fill_pre(m: Geometry, estimator, a: np.ndarray, b: np.ndarray, threshold: float, pc: tuple,
+def _alpha_range(estimator, start: np.ndarray, goal: np.ndarray) -> tuple[float, float]:
+    """The alphas a waypoint may take: those between the endpoints' (as the graph planner's layers; a motion
+    that turns beyond them and back is longer in M), inside the estimator's range."""
+    lo, hi = getattr(estimator, "alpha_range", (-math.inf, math.inf))
+    a0, a1 = sorted((float(start[2]), float(goal[2])))
+    return max(a0, lo), min(a1, hi)
+
+
+def _fill_pre(m: Geometry, estimator, a: np.ndarray, b: np.ndarray, threshold: Threshold, pc: tuple,
               out: np.ndarray) -> None:
     """P_bar_F (eq. 7 with `threshold`) at the path-mode samples of each segment a[i] -> b[i] into out[i, :n_i]
     (for estimators without a compiled kernel)."""
@@ -258,7 +286,7 @@ def _fill_pre(m: Geometry, estimator, a: np.ndarray, b: np.ndarray, threshold: f
     ns = [seg_samples(x, y, pc[1], pc[3])[0] for x, y in zip(a, b)]
     poses = np.concatenate([x + (np.arange(1, n + 1) / n)[:, None] * (y - x) for x, y, n in zip(a, b, ns)])
     v = nominal_icn(m, poses)
-    p = p_bar_f(estimator, poses, v, threshold)
+    p = p_bar_f(estimator, poses, v, threshold.at(poses[:, 2]))
     at = 0
     for i, n in enumerate(ns):
         out[i, :n] = p[at:at + n]
@@ -286,15 +314,22 @@ def plan(m: Geometry, estimator, start, goal, *, strategy: Strategy = "reliable"
     if not (math.isfinite(max_p_f) and 0.0 < max_p_f <= 1.0):
         raise InvalidParameter(f"max P_F (EPS) must lie in (0, 1], got {max_p_f}")
     start, goal, warnings = validate_task(m, estimator, start, goal, strategy, cicn, reliable_cicn)
+    turns = turning(start, goal)
+    if turns and s.check == "waypoints":
+        raise InvalidParameter("check=waypoints is the paper's constant-alpha method; a turning task (start alpha "
+                               "!= goal alpha) is planned with check=path")
+    rc_curve = task_reliable_cicn(reliable_cicn, start, goal)
+    reliable_cicn = float(rc_curve.at(float(start[2])))  # the scalar the paper's waypoint mode uses
     rng = np.random.default_rng(seed)
     n, P = s.waypoints, s.population
     wp = initial_population(m, start, goal, n, P, rng)
 
     reliable = strategy == "reliable"
     path_mode = s.check == "path"
-    threshold, label = threshold_for(strategy, cicn, reliable_cicn)
+    thr, label = threshold_for(strategy, cicn, rc_curve)
     if path_mode:
-        threshold = task_threshold(m, start, goal, cicn, threshold)
+        thr = task_threshold(m, start, goal, cicn, thr)
+    threshold = float(thr.at(float(start[2])))  # constant-alpha tasks: the threshold
     eps = float(max_p_f) if reliable else 1.0
     icn = nominal_icn(m, wp.reshape(-1, 3)).reshape(P, n + 2)
     if reliable and not path_mode:
@@ -306,7 +341,7 @@ def plan(m: Geometry, estimator, start, goal, *, strategy: Strategy = "reliable"
 
     kin = kernel_constants(m)
     est_mode, fo = _inline_args(m, estimator)
-    pc = (path_mode, float(s.path_step), eps, m_diag)
+    pc = (path_mode, float(s.path_step), eps, m_diag, thr.table())
     # path-mode buffers: per-segment sums, and P_bar_F of segment samples for estimators called from Python
     cap = int(math.ceil(2 * (reach_radius(m) + 0.01) / s.path_step)) + 2 if path_mode else 1
     n_seg = n + 1 if path_mode else 1
@@ -318,13 +353,14 @@ def plan(m: Geometry, estimator, start, goal, *, strategy: Strategy = "reliable"
         pre_all = np.zeros((P, n_seg, cap if callback_path else 1))
         if callback_path:
             for i in range(P):
-                _fill_pre(m, estimator, wp[i, :-1], wp[i, 1:], threshold, pc, pre_all[i])
-        all_segments(wp, kin, pc, threshold, reliable, est_mode, fo, pre_all, seg)
+                _fill_pre(m, estimator, wp[i, :-1], wp[i, 1:], thr, pc, pre_all[i])
+        all_segments(wp, kin, pc, reliable, est_mode, fo, pre_all, seg)
         cost = np.array([cost_path(wp[i], seg[i], reliable, lam, s.nu1, s.nu2, m_diag) for i in range(P)])
     else:
         cost = costs(wp, icn, pb, reliable, threshold, lam, s.nu1, s.nu2, m_diag)
-    ga = (float(s.p_mutation), 1.0 if s.mutation_draw == "waypoint" else 0.0, s.mutation_std, float(reliable),
-          float(threshold), float(lam), float(s.nu1), float(s.nu2), m_diag)
+    a_lo, a_hi = _alpha_range(estimator, start, goal)
+    ga = (float(s.p_mutation), 1.0 if s.mutation_draw == "waypoint" else 0.0, s.mutation_std(turns), float(reliable),
+          float(threshold), float(lam), float(s.nu1), float(s.nu2), m_diag, a_lo, a_hi)
     child_wp, child_icn, child_pb = np.empty((2, n + 2, 3)), np.empty((2, n + 2)), np.empty((2, n + 2))
     pending = np.zeros((2, n + 2), np.bool_)
 
@@ -364,7 +400,7 @@ def plan(m: Geometry, estimator, start, goal, *, strategy: Strategy = "reliable"
             continue
         if code == NEED_SEG_P_F:  # the same for the samples of the new segments (path mode)
             for w, k in zip(*np.nonzero(dirty)):
-                _fill_pre(m, estimator, child_wp[w, k:k + 1], child_wp[w, k + 1:k + 2], threshold, pc, pre[w, k:k + 1])
+                _fill_pre(m, estimator, child_wp[w, k:k + 1], child_wp[w, k + 1:k + 2], thr, pc, pre[w, k:k + 1])
             resume = True
             continue
         if code == STALLED:
@@ -376,7 +412,7 @@ def plan(m: Geometry, estimator, start, goal, *, strategy: Strategy = "reliable"
             break
     g = int(st[G])
     best = int(np.argmax(cost))
-    check = dict(cicn=cicn, threshold=threshold, threshold_name=label, max_p_f=eps, n_samples=None)
+    check = dict(cicn=cicn, threshold=thr, threshold_name=label, max_p_f=eps, n_samples=None)
     report = check_path(m, wp[best], estimator, **check)
     if path_mode and not report.feasible:  # the best individual that passes the exact whole-path check
         for b in np.argsort(-cost, kind="stable")[1:]:
@@ -387,11 +423,12 @@ def plan(m: Geometry, estimator, start, goal, *, strategy: Strategy = "reliable"
     if on_progress is not None:
         on_progress(best_report(best))
     p6 = p_bar_f(estimator, wp[best], icn[best], cicn)
-    p7 = p_bar_f(estimator, wp[best], icn[best], reliable_cicn)
+    p7 = p_bar_f(estimator, wp[best], icn[best], rc_curve.at(wp[best][:, 2]))
     hist_g, hist = compact_history(np.arange(1, g + 1), history[:g])
     del history
     return PlanResult(strategy=strategy, seed=seed, waypoints=wp[best].copy(), icn=icn[best].copy(), p_f=p6,
                       p_f_reliable=p7, cost=float(cost[best]), generations=g, stopped_by=stopped_by,
                       history=hist, history_generations=hist_g, cicn=cicn, reliable_cicn=reliable_cicn, estimator=estimator.name,
                       elapsed_s=time.perf_counter() - t0, settings=s, population=wp.copy(), threshold=threshold,
-                      max_p_f=eps, path=report, warnings=warnings)
+                      max_p_f=eps, path=report, warnings=warnings, threshold_curve=thr if turns else None,
+                      reliable_cicn_curve=rc_curve if turns else None)

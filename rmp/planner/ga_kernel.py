@@ -25,6 +25,7 @@ import numpy as np
 
 from rmp.arch import compiled
 from rmp.planner.segment_check import _golden_min, _icn_t
+from rmp.thresholds import threshold_at
 
 compiled.loaded()
 
@@ -123,10 +124,11 @@ def seg_samples(a, b, step, m_diag):  # pragma: no cover - compiled
 
 
 @nb.njit(cache=True)
-def seg_eval(a, b, is_last, kin, pc, threshold, reliable, est_mode, fo, pre, out):  # pragma: no cover
+def seg_eval(a, b, is_last, kin, pc, reliable, est_mode, fo, pre, out):  # pragma: no cover
     """Path-mode sums of the segment a -> b into out (N_SEG,); pre: P_bar_F of its samples from Python
-    (EST_CALLBACK), unused otherwise. pc = (on, step, eps, m_diag)."""
-    step, eps, m_diag = pc[1], pc[2], pc[3]
+    (EST_CALLBACK), unused otherwise. pc = (on, step, eps, m_diag, thr): thr the threshold table over alpha
+    (`rmp.thresholds`), a single knot for a constant threshold."""
+    step, eps, m_diag, thr = pc[1], pc[2], pc[3], pc[4]
     n, length = seg_samples(a, b, step, m_diag)
     t = compiled.new_scratch(kin)
     w = length / n
@@ -136,11 +138,14 @@ def seg_eval(a, b, is_last, kin, pc, threshold, reliable, est_mode, fo, pre, out
     sp = 0.0
     v_prev2 = 0.0
     v_prev = _icn_t(a, b, 0.0, kin, t)
+    th_prev2 = threshold_at(thr, a[2])
+    th_prev = th_prev2
     for j in range(1, n + 1):
         tj = j / n
-        compiled.pose_terms(kin, a[0] + tj * (b[0] - a[0]), a[1] + tj * (b[1] - a[1]), a[2] + tj * (b[2] - a[2]),
-                            t)
+        al = a[2] + tj * (b[2] - a[2])
+        compiled.pose_terms(kin, a[0] + tj * (b[0] - a[0]), a[1] + tj * (b[1] - a[1]), al, t)
         v = compiled.nominal_icn(kin, t)
+        threshold = threshold_at(thr, al)
         counted = not (is_last and j == n)  # the goal is the task's, not the planner's
         pb = 0.0
         if reliable:
@@ -157,12 +162,15 @@ def seg_eval(a, b, is_last, kin, pc, threshold, reliable, est_mode, fo, pre, out
                 low += 1.0
         si += w * v
         sp += w * pb
-        # a local minimum at sample j - 1 (interior) that might hide a dip below the threshold
-        if j >= 2 and v_prev <= v_prev2 and v_prev <= v and threshold < v_prev < threshold + 0.02:
-            if _golden_min(a, b, (j - 2) / n, j / n, kin, t) <= threshold:
+        # a local minimum at sample j - 1 (interior) that might hide a dip below the threshold (the largest
+        # threshold of the bracket: the same number at constant alpha)
+        if j >= 2 and v_prev <= v_prev2 and v_prev <= v and th_prev < v_prev < th_prev + 0.02:
+            if _golden_min(a, b, (j - 2) / n, j / n, kin, t) <= max(th_prev2, th_prev, threshold):
                 low += 1.0
         v_prev2 = v_prev
         v_prev = v
+        th_prev2 = th_prev
+        th_prev = threshold
     out[SEG_LOW] = low
     out[SEG_ZERO] = zero
     out[SEG_ICN] = si
@@ -171,12 +179,12 @@ def seg_eval(a, b, is_last, kin, pc, threshold, reliable, est_mode, fo, pre, out
 
 
 @nb.njit(cache=True)
-def all_segments(wp, kin, pc, threshold, reliable, est_mode, fo, pre, seg):  # pragma: no cover
+def all_segments(wp, kin, pc, reliable, est_mode, fo, pre, seg):  # pragma: no cover
     """seg[i, k] for every individual i and segment k of wp (P, n_wp + 2, 3); pre (P, n_wp + 1, cap)."""
     P, m, _ = wp.shape
     for i in range(P):
         for k in range(m - 1):
-            seg_eval(wp[i, k], wp[i, k + 1], k == m - 2, kin, pc, threshold, reliable, est_mode, fo,
+            seg_eval(wp[i, k], wp[i, k + 1], k == m - 2, kin, pc, reliable, est_mode, fo,
                      pre[i, k], seg[i, k])
 
 
@@ -190,12 +198,12 @@ def _roulette(cum, u):  # pragma: no cover - compiled
 
 
 @nb.njit(cache=True)
-def _eval_dirty(child_wp, dirty, child_seg, kin, pc, threshold, reliable, est_mode, fo, pre):  # pragma: no cover
+def _eval_dirty(child_wp, dirty, child_seg, kin, pc, reliable, est_mode, fo, pre):  # pragma: no cover
     m = child_wp.shape[1]
     for w in range(2):
         for k in range(m - 1):
             if dirty[w, k]:
-                seg_eval(child_wp[w, k], child_wp[w, k + 1], k == m - 2, kin, pc, threshold, reliable,
+                seg_eval(child_wp[w, k], child_wp[w, k + 1], k == m - 2, kin, pc, reliable,
                          est_mode, fo, pre[w, k], child_seg[w, k])
                 dirty[w, k] = False
 
@@ -209,6 +217,7 @@ def _breed(wp, cost, rng, ga, kin, est_mode, fo, child_wp, child_icn, child_pb, 
     Python (EST_CALLBACK only).
     """
     p_mut, per_waypoint, std, reliable, threshold = ga[0], ga[1], ga[2], ga[3], ga[4]
+    alpha_lo, alpha_hi = ga[9], ga[10]
     path = pc[0]
     P, m, _ = wp.shape
     n = m - 2
@@ -261,6 +270,8 @@ def _breed(wp, cost, rng, ga, kin, est_mode, fo, child_wp, child_icn, child_pb, 
             for _ in range(10_000):
                 for c in range(3):
                     cand[c] = child_wp[w, k, c] + std[c] * rng.standard_normal()
+                if cand[2] < alpha_lo or cand[2] > alpha_hi:  # the estimator's (and task's) alpha range
+                    continue
                 if (compiled.segment_inside(kin, child_wp[w, k - 1], cand)
                         and compiled.segment_inside(kin, cand, child_wp[w, k + 1])):
                     child_wp[w, k] = cand
@@ -288,7 +299,7 @@ def _breed(wp, cost, rng, ga, kin, est_mode, fo, child_wp, child_icn, child_pb, 
                     if dirty[w, k]:
                         n_pending += 1
             return n_pending
-        _eval_dirty(child_wp, dirty, child_seg, kin, pc, threshold, reliable != 0.0, est_mode, fo, pre)
+        _eval_dirty(child_wp, dirty, child_seg, kin, pc, reliable != 0.0, est_mode, fo, pre)
     return n_pending
 
 
@@ -297,7 +308,7 @@ def evolve(wp, icn, pb, cost, st, history, rng, g_end, stall, resume, ga, kin, e
            child_wp, child_icn, child_pb, pending, pc, seg, child_seg, dirty, pre):  # pragma: no cover - compiled
     """Run generations st[G] + 1 .. g_end in place; returns CHUNK_DONE, NEED_P_F, NEED_SEG_P_F or STALLED.
 
-    ga = (p_mut, per_waypoint, std (3,), reliable, threshold, lambda, nu1, nu2, m_diag (3,));
+    ga = (p_mut, per_waypoint, std (3,), reliable, threshold, lambda, nu1, nu2, m_diag (3,), alpha_lo, alpha_hi);
     pc = (path mode, step, eps, m_diag (3,)); seg (P, n_wp + 1, N_SEG) and its child buffers (path mode).
     """
     reliable, threshold, lam, nu1, nu2, m_diag = ga[3], ga[4], ga[5], ga[6], ga[7], ga[8]
@@ -310,7 +321,7 @@ def evolve(wp, icn, pb, cost, st, history, rng, g_end, stall, resume, ga, kin, e
                       icn, pb, pc, seg, child_seg, dirty, pre) > 0:
                 return NEED_SEG_P_F if path else NEED_P_F
         elif path:
-            _eval_dirty(child_wp, dirty, child_seg, kin, pc, threshold, reliable != 0.0, est_mode, fo, pre)
+            _eval_dirty(child_wp, dirty, child_seg, kin, pc, reliable != 0.0, est_mode, fo, pre)
         resume = False
         g = int(st[G]) + 1
         # the two children replace the two worst

@@ -23,6 +23,17 @@ Method:
 6. The final path gets the same whole-path check as every plan (`rmp.path.check_path`); the result
    says ``feasible`` from it.
 A direct start-goal segment that passes the exact check is returned at once (it is optimal).
+
+Turning tasks (start alpha != goal alpha): the problem is the same in (x, y, alpha) with the metric M and
+each point held to the threshold at its own alpha (the Reliable CICN over alpha). The lattice has
+layers at alphas evenly spaced from the start's to the goal's (at most `turn_alpha_step` apart, 2 deg by
+default), each a square lattice of spacing `turn_spacing` (7.5 mm) with its own field; edges join the
+16-neighbourhood within a layer and, between neighbouring layers, every (i + di, j + dj) with
+|di|, |dj| <= `turn_stencil` (2), weighted by their M-length. Start and goal join their own layers. The
+search, lazy validation, shortcutting and smoothing are those above, in (x, y, alpha). Choices: the layers
+span only the alphas between the endpoints (a motion that turns beyond them and back is longer in M, and is
+not searched), and the lattice is coarser than at constant alpha to keep the graph within a few million
+edges on a laptop; the reported bound is the optimum on that lattice.
 """
 
 from __future__ import annotations
@@ -44,7 +55,10 @@ from rmp.arch import Geometry, nominal_icn, reach_radius
 from rmp.poses import fmt_pose
 from rmp.planner.ga import (PlanResult, Progress, Strategy, task_threshold, threshold_for,
                             validate_task)
+from rmp.planner.costs import M_DIAG
 from rmp.planner.segment_check import SegmentChecker
+from rmp.planner.task import task_reliable_cicn, turning
+from rmp.thresholds import Threshold
 
 _OFFSETS = [(1, 0), (0, 1), (1, 1), (1, -1), (2, 1), (1, 2), (2, -1), (1, -2)]  # undirected 16-neighbourhood
 
@@ -58,6 +72,9 @@ class GraphSettings:
     check_step: float = 0.0005  # [m] sample step of the exact segment check
     smoothing_rounds: int = 4
     check: str = "path"  # the graph planner always checks the whole path
+    turn_spacing: float = 0.0075  # [m] lattice spacing in x, y for a turning task
+    turn_alpha_step: float = math.radians(2.0)  # [rad] largest spacing of the alpha layers of a turning task
+    turn_stencil: int = 2  # edges between neighbouring alpha layers reach (i + di, j + dj), |di|, |dj| <= this
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.spacing) and 0.0005 <= self.spacing <= 0.02):
@@ -68,6 +85,13 @@ class GraphSettings:
             raise InvalidParameter(f"check step must lie in [1e-5, spacing] m, got {self.check_step}")
         if self.smoothing_rounds < 0:
             raise InvalidParameter(f"smoothing rounds must be >= 0, got {self.smoothing_rounds}")
+        if not (math.isfinite(self.turn_spacing) and 0.0025 <= self.turn_spacing <= 0.02):
+            raise InvalidParameter(f"turning lattice spacing must lie in [0.0025, 0.02] m, got {self.turn_spacing}")
+        if not (math.isfinite(self.turn_alpha_step) and math.radians(0.25) <= self.turn_alpha_step <= math.radians(10)):
+            raise InvalidParameter(f"alpha layer step must lie in [0.25, 10] deg, got "
+                                   f"{math.degrees(self.turn_alpha_step):.4g} deg")
+        if not (isinstance(self.turn_stencil, int) and 1 <= self.turn_stencil <= 4):
+            raise InvalidParameter(f"turning stencil must be an integer in [1, 4], got {self.turn_stencil!r}")
 
 
 @dataclass(frozen=True)
@@ -122,9 +146,21 @@ def _lattice_graph(f: Field, threshold: float, eps: float, risk_weight: float) -
         return g[1], g[2]
     ny, nx = f.icn.shape
     valid = (f.icn > threshold) & (f.p_f <= eps)
-    idx = np.arange(ny * nx).reshape(ny, nx)
+    rows, cols, w = _layer_edges(valid, f.p_f, f.spacing, risk_weight)
+    n = ny * nx
+    adj = csr_matrix((np.concatenate(w), (np.concatenate(rows), np.concatenate(cols))), shape=(n, n))
+    if len(_GRAPHS) > 32:
+        _GRAPHS.clear()
+    _GRAPHS[key] = (f, valid, adj)
+    return valid, adj
+
+
+def _layer_edges(valid: np.ndarray, p_f: np.ndarray, h: float, risk_weight: float, offset: int = 0) -> tuple:
+    """The 16-neighbourhood edges of one lattice layer (node ids + offset): lists of rows, cols, weights."""
+    ny, nx = valid.shape
+    idx = np.arange(ny * nx).reshape(ny, nx) + offset
+    pf = p_f.ravel()
     rows, cols, w = [], [], []
-    h = f.spacing
     for dx, dy in _OFFSETS:
         # the lattice nodes whose cells the edge crosses: for (2,1) the two nodes beside its middle
         need = [(0, 0), (dx, dy)]
@@ -142,21 +178,98 @@ def _lattice_graph(f: Field, threshold: float, eps: float, risk_weight: float) -
         length = h * math.hypot(dx, dy)
         wt = np.full(len(a), length)
         if risk_weight > 0:
-            pa, pb = f.p_f.ravel()[a], f.p_f.ravel()[b]
+            pa, pb = pf[a - offset], pf[b - offset]
             wt = wt + risk_weight * 0.5 * (pa + pb) * length
         rows += [a, b]
         cols += [b, a]
         w += [wt, wt]
-    n = ny * nx
+    return rows, cols, w
+
+
+@dataclass(frozen=True)
+class Layers:
+    """A turning task's lattice: one `Field` per alpha layer (alphas from the start's to the goal's), and the
+    graph over all of them: node id = layer * (ny * nx) + i * nx + j."""
+
+    fields: list
+    alphas: np.ndarray
+    valid: np.ndarray  # (n_layers, ny, nx)
+    adj: csr_matrix
+
+    @property
+    def per_layer(self) -> int:
+        return self.valid.shape[1] * self.valid.shape[2]
+
+    def pose(self, k: int) -> np.ndarray:
+        layer, r = divmod(k, self.per_layer)
+        nx = self.valid.shape[2]
+        f = self.fields[layer]
+        return np.array([f.x[r % nx], f.y[r // nx], self.alphas[layer]])
+
+
+def layers_for(m: Geometry, estimator, start: np.ndarray, goal: np.ndarray, threshold: Threshold, eps: float,
+               settings: GraphSettings) -> Layers:
+    """The layered lattice of a turning task (module docstring, "Turning tasks")."""
+    s = settings
+    n_layers = max(2, int(math.ceil(abs(goal[2] - start[2]) / s.turn_alpha_step)) + 1)
+    alphas = np.linspace(start[2], goal[2], n_layers)
+    alphas[0], alphas[-1] = start[2], goal[2]
+    fields = [field_for(m, estimator, float(a), s.turn_spacing) for a in alphas]
+    ny, nx = fields[0].icn.shape
+    per = ny * nx
+    valid = np.stack([(f.icn > threshold.at(float(a))) & (f.p_f <= eps) for f, a in zip(fields, alphas)])
+    rows, cols, w = [], [], []
+    for k, f in enumerate(fields):
+        r, c, wt = _layer_edges(valid[k], f.p_f, f.spacing, s.risk_weight, k * per)
+        rows += r
+        cols += c
+        w += wt
+    h, R = s.turn_spacing, s.turn_stencil
+    d_alpha = abs(alphas[1] - alphas[0]) * M_DIAG[2]  # one layer step in the metric M [m]
+    idx = np.arange(per).reshape(ny, nx)
+    for k in range(n_layers - 1):
+        for di in range(-R, R + 1):
+            for dj in range(-R, R + 1):
+                ys, ye = max(0, -di), ny - max(0, di)
+                xs, xe = max(0, -dj), nx - max(0, dj)
+                ok = valid[k, ys:ye, xs:xe] & valid[k + 1, ys + di:ye + di, xs + dj:xe + dj]
+                a = idx[ys:ye, xs:xe][ok] + k * per
+                b = idx[ys + di:ye + di, xs + dj:xe + dj][ok] + (k + 1) * per
+                length = math.sqrt((di * h) ** 2 + (dj * h) ** 2 + d_alpha**2)
+                wt = np.full(len(a), length)
+                if s.risk_weight > 0:
+                    pa = fields[k].p_f.ravel()[a - k * per]
+                    pb = fields[k + 1].p_f.ravel()[b - (k + 1) * per]
+                    wt = wt + s.risk_weight * 0.5 * (pa + pb) * length
+                rows += [a, b]
+                cols += [b, a]
+                w += [wt, wt]
+    n = n_layers * per
     adj = csr_matrix((np.concatenate(w), (np.concatenate(rows), np.concatenate(cols))), shape=(n, n))
-    if len(_GRAPHS) > 32:
-        _GRAPHS.clear()
-    _GRAPHS[key] = (f, valid, adj)
-    return valid, adj
+    return Layers(fields=fields, alphas=alphas, valid=valid, adj=adj)
+
+
+def solve_layers(lay: Layers, start: np.ndarray, goal: np.ndarray, ok: Callable[[np.ndarray, np.ndarray, bool], bool],
+                 settings: GraphSettings, report: Callable[[np.ndarray], None] = lambda pts: None,
+                 cancel: threading.Event | None = None,
+                 seg_cost: Callable[[np.ndarray, np.ndarray], float] | None = None
+                 ) -> tuple[np.ndarray, np.ndarray] | None:
+    """Steps 3-5 on a turning task's layers: (final path, lattice path), or None when not connected."""
+    radius = 2.01 * settings.turn_spacing
+    near_s = _near(lay.fields[0], lay.valid[0], start, radius)
+    near_g = _near(lay.fields[-1], lay.valid[-1], goal, radius, (len(lay.alphas) - 1) * lay.per_layer)
+    lattice = _search(lay.adj, lay.adj.shape[0], lay.pose, near_s, near_g, start, goal, ok, cancel, 500)
+    if lattice is None:
+        return None
+    return _refine(lattice, ok, settings, report, cancel, seg_cost), lattice
+
+
+_W = np.asarray(M_DIAG, float)
 
 
 def _path_length(pts: np.ndarray) -> float:
-    return float(np.linalg.norm(np.diff(pts[:, :2], axis=0), axis=1).sum())
+    """Length in the metric M: the plane's length at constant alpha."""
+    return float(np.linalg.norm(np.diff(pts, axis=0) * _W, axis=1).sum())
 
 
 def shortest_lattice_path(f: Field, valid: np.ndarray, adj: csr_matrix, start: np.ndarray, goal: np.ndarray,
@@ -165,25 +278,38 @@ def shortest_lattice_path(f: Field, valid: np.ndarray, adj: csr_matrix, start: n
     """Dijkstra from start to goal (both (3,)) over the lattice with exactly checked start/goal links and
     lazily validated lattice edges; the path as poses (K, 3), or None if they are not connected."""
     ny, nx = valid.shape
-    n = ny * nx
-    h = f.spacing
     alpha = start[2]
-
-    def near(p: np.ndarray) -> list[int]:
-        i0, j0 = int(round((p[1] - f.y[0]) / h)), int(round((p[0] - f.x[0]) / h))
-        r = int(math.ceil(connect_radius / h))
-        out = []
-        for i in range(max(0, i0 - r), min(ny, i0 + r + 1)):
-            for j in range(max(0, j0 - r), min(nx, j0 + r + 1)):
-                if valid[i, j] and math.hypot(f.x[j] - p[0], f.y[i] - p[1]) <= connect_radius:
-                    out.append(i * nx + j)
-        return out
 
     def pose(k: int) -> np.ndarray:
         return np.array([f.x[k % nx], f.y[k // nx], alpha])
 
-    s_links = [(k, math.dist(start[:2], pose(k)[:2])) for k in near(start) if ok(start, pose(k), False)]
-    g_links = [(k, math.dist(goal[:2], pose(k)[:2])) for k in near(goal) if ok(pose(k), goal, True)]
+    near_s = _near(f, valid, start, connect_radius)
+    near_g = _near(f, valid, goal, connect_radius)
+    return _search(adj, ny * nx, pose, near_s, near_g, start, goal, ok, cancel, max_repairs)
+
+
+def _near(f: Field, valid: np.ndarray, p: np.ndarray, radius: float, offset: int = 0) -> list[int]:
+    """Valid nodes of one lattice layer within `radius` of p in (x, y), as node ids + offset."""
+    ny, nx = valid.shape
+    h = f.spacing
+    i0, j0 = int(round((p[1] - f.y[0]) / h)), int(round((p[0] - f.x[0]) / h))
+    r = int(math.ceil(radius / h))
+    out = []
+    for i in range(max(0, i0 - r), min(ny, i0 + r + 1)):
+        for j in range(max(0, j0 - r), min(nx, j0 + r + 1)):
+            if valid[i, j] and math.hypot(f.x[j] - p[0], f.y[i] - p[1]) <= radius:
+                out.append(offset + i * nx + j)
+    return out
+
+
+def _search(adj: csr_matrix, n: int, pose: Callable[[int], np.ndarray], near_s: list[int], near_g: list[int],
+            start: np.ndarray, goal: np.ndarray, ok: Callable[[np.ndarray, np.ndarray, bool], bool],
+            cancel: threading.Event | None, max_repairs: int) -> np.ndarray | None:
+    """Dijkstra over n lattice nodes (`pose(k)` gives node k's pose) plus start and goal, joined to the nodes
+    near_s / near_g by exactly checked links; lattice edges of each found path are checked exactly and the
+    failing ones removed until a path passes (lazy validation)."""
+    s_links = [(k, _dist(start, pose(k))) for k in near_s if ok(start, pose(k), False)]
+    g_links = [(k, _dist(goal, pose(k))) for k in near_g if ok(pose(k), goal, True)]
     if not s_links or not g_links:
         return None
     s, g = n, n + 1
@@ -227,6 +353,13 @@ def shortest_lattice_path(f: Field, valid: np.ndarray, adj: csr_matrix, start: n
                       "check); try a finer lattice spacing")
 
 
+def _dist(a: np.ndarray, b: np.ndarray) -> float:
+    """Distance in the metric M (the plane's distance at equal alpha)."""
+    if a[2] == b[2]:
+        return math.dist(a[:2], b[:2])
+    return float(np.linalg.norm((b - a) * _W))
+
+
 def shortcut(pts: np.ndarray, ok: Callable[[np.ndarray, np.ndarray, bool], bool],
              seg_cost: Callable[[np.ndarray, np.ndarray], float] | None = None) -> np.ndarray:
     """Any-angle shortcutting: from each kept vertex, the farthest later vertex reachable by one checked segment.
@@ -263,12 +396,12 @@ def smooth(pts: np.ndarray, ok: Callable[[np.ndarray, np.ndarray, bool], bool], 
         moved = False
         for i in range(1, len(pts) - 1):
             a, v, b = pts[i - 1], pts[i], pts[i + 1]
-            d = b[:2] - a[:2]
-            t = float(np.clip(np.dot(v[:2] - a[:2], d) / max(np.dot(d, d), 1e-30), 0.0, 1.0))
+            d = (b - a) * _W  # in the metric M: the plane's at constant alpha
+            t = float(np.clip(np.dot((v - a) * _W, d) / max(np.dot(d, d), 1e-30), 0.0, 1.0))
             target = a + t * (b - a)
             for lam in (1.0, 0.5, 0.25):
                 cand = v + lam * (target - v)
-                if np.linalg.norm(cand[:2] - v[:2]) < 1e-7:
+                if np.linalg.norm((cand - v) * _W) < 1e-7:
                     break
                 if ok(a, cand, False) and ok(cand, b, i + 1 == len(pts) - 1):
                     pts[i] = cand
@@ -291,6 +424,13 @@ def solve_on_field(f: Field, valid: np.ndarray, adj: csr_matrix, start: np.ndarr
                                     cancel=cancel)
     if lattice is None:
         return None
+    return _refine(lattice, ok, settings, report, cancel, seg_cost), lattice
+
+
+def _refine(lattice: np.ndarray, ok: Callable[[np.ndarray, np.ndarray, bool], bool], settings: GraphSettings,
+            report: Callable[[np.ndarray], None], cancel: threading.Event | None,
+            seg_cost: Callable[[np.ndarray, np.ndarray], float] | None) -> np.ndarray:
+    """Steps 4-5: shortcutting, then smoothing and shortcutting again."""
     report(lattice)
     pts = shortcut(lattice, ok, seg_cost)
     report(pts)
@@ -298,14 +438,14 @@ def solve_on_field(f: Field, valid: np.ndarray, adj: csr_matrix, start: np.ndarr
             cancel is not None and cancel.is_set()):
         pts = shortcut(smooth(pts, ok, settings.smoothing_rounds), ok)
         report(pts)
-    return pts, lattice
+    return pts
 
 
 def _risk_cost(m: Geometry, estimator, cicn: float, weight: float) -> Callable[[np.ndarray, np.ndarray], float]:
     """Cost of a segment: length + W * integral of P_bar_F ds (trapezoid, 1 mm samples)."""
 
     def cost(a: np.ndarray, b: np.ndarray) -> float:
-        length = float(np.linalg.norm(b[:2] - a[:2]))
+        length = float(np.linalg.norm((b - a) * _W))
         n = max(2, int(math.ceil(length / 0.001)) + 1)
         q = a + np.linspace(0, 1, n)[:, None] * (b - a)
         p = p_bar_f(estimator, q, nominal_icn(m, q), cicn)
@@ -315,7 +455,7 @@ def _risk_cost(m: Geometry, estimator, cicn: float, weight: float) -> Callable[[
 
 
 def plan_graph(m: Geometry, estimator, start, goal, *, strategy: Strategy = "reliable", cicn: float = PAPER_CICN,
-               reliable_cicn: float, max_p_f: float = 0.001, settings: GraphSettings = GraphSettings(),
+               reliable_cicn: "float | Threshold", max_p_f: float = 0.001, settings: GraphSettings = GraphSettings(),
                on_progress: Callable[[Progress], None] | None = None,
                cancel: threading.Event | None = None, seed: int = 0) -> PlanResult:
     """The shortest motion from start to goal that meets the constraint (see module docstring).
@@ -330,8 +470,11 @@ def plan_graph(m: Geometry, estimator, start, goal, *, strategy: Strategy = "rel
     if not (math.isfinite(max_p_f) and 0.0 < max_p_f <= 1.0):
         raise InvalidParameter(f"max P_F (EPS) must lie in (0, 1], got {max_p_f}")
     start, goal, warnings = validate_task(m, estimator, start, goal, strategy, cicn, reliable_cicn)
-    threshold, label = threshold_for(strategy, cicn, reliable_cicn)
-    threshold = task_threshold(m, start, goal, cicn, threshold)
+    turns = turning(start, goal)
+    rc_curve = task_reliable_cicn(reliable_cicn, start, goal)
+    thr, label = threshold_for(strategy, cicn, rc_curve)
+    thr = task_threshold(m, start, goal, cicn, thr)
+    threshold = float(thr.at(float(start[2])))  # constant-alpha tasks: the threshold
     eps = float(max_p_f) if strategy == "reliable" else 1.0
     ends = np.array([start, goal])
     p_ends = p_bar_f(estimator, ends, nominal_icn(m, ends), cicn)
@@ -339,7 +482,7 @@ def plan_graph(m: Geometry, estimator, start, goal, *, strategy: Strategy = "rel
         if pe > eps:
             raise InvalidTask(f"{name} {fmt_pose(p)} has P_F {pe:.3g} > EPS {eps:g}: no motion from it meets the "
                               "chance constraint (raise --max-p-f or move the endpoint)")
-    checker = SegmentChecker(m, estimator, cicn=cicn, threshold=threshold, eps=eps, step=s.check_step)
+    checker = SegmentChecker(m, estimator, cicn=cicn, threshold=thr, eps=eps, step=s.check_step)
     ok = checker.ok
     stage = [0]
 
@@ -356,26 +499,36 @@ def plan_graph(m: Geometry, estimator, start, goal, *, strategy: Strategy = "rel
         pts = np.array([start, goal])
         bound = _path_length(pts)
     else:
-        f = field_for(m, estimator, start[2], s.spacing)
-        valid, adj = _lattice_graph(f, threshold, eps, s.risk_weight)
-        if cancelled():
-            raise InvalidTask("planning cancelled")
         seg_cost = _risk_cost(m, estimator, cicn, s.risk_weight) if s.risk_weight > 0 else None
-        found = solve_on_field(f, valid, adj, start, goal, ok, s, report, cancel, seg_cost)
+        if turns:
+            lay = layers_for(m, estimator, start, goal, thr, eps, s)
+            if cancelled():
+                raise InvalidTask("planning cancelled")
+            found = solve_layers(lay, start, goal, ok, s, report, cancel, seg_cost)
+            where = (f"graph search on a {1000 * s.turn_spacing:g} mm lattice in {len(lay.alphas)} alpha layers "
+                     f"from {math.degrees(start[2]):.4g} to {math.degrees(goal[2]):.4g} deg")
+        else:
+            f = field_for(m, estimator, start[2], s.spacing)
+            valid, adj = _lattice_graph(f, threshold, eps, s.risk_weight)
+            if cancelled():
+                raise InvalidTask("planning cancelled")
+            found = solve_on_field(f, valid, adj, start, goal, ok, s, report, cancel, seg_cost)
+            where = f"graph search on a {1000 * s.spacing:g} mm lattice"
         if cancelled():
             raise InvalidTask("planning cancelled")
         if found is None:
+            lo, hi = thr.span(float(start[2]), float(goal[2]))
+            level = f"{lo:.4f}" if hi - lo < 5e-5 else f"{lo:.4f}..{hi:.4f} (over alpha)"
             raise InvalidTask(f"start and goal are not connected by any motion that keeps ICN > {label} "
-                              f"{threshold:.4f} and P_F <= {eps:g} everywhere (graph search on a {1000 * s.spacing:g} "
-                              "mm lattice)")
+                              f"{level} and P_F <= {eps:g} everywhere ({where})")
         pts, lattice = found
         bound = _path_length(lattice)
         candidates = [pts, lattice]
-    rep = check_path(m, pts, estimator, cicn=cicn, threshold=threshold, threshold_name=label, max_p_f=eps,
+    rep = check_path(m, pts, estimator, cicn=cicn, threshold=thr, threshold_name=label, max_p_f=eps,
                      n_samples=None)
     if not rep.feasible and bound is not None and len(pts) > 2:  # should not happen: fall back, and say so below
         for alt in candidates[1:]:
-            r2 = check_path(m, alt, estimator, cicn=cicn, threshold=threshold, threshold_name=label, max_p_f=eps,
+            r2 = check_path(m, alt, estimator, cicn=cicn, threshold=thr, threshold_name=label, max_p_f=eps,
                             n_samples=None)
             if r2.feasible:
                 pts, rep = alt, r2
@@ -383,10 +536,11 @@ def plan_graph(m: Geometry, estimator, start, goal, *, strategy: Strategy = "rel
     icn = nominal_icn(m, pts)
     length = _path_length(pts)
     res = PlanResult(strategy=strategy, seed=int(seed), waypoints=pts, icn=icn, p_f=p_bar_f(estimator, pts, icn, cicn),
-                     p_f_reliable=p_bar_f(estimator, pts, icn, reliable_cicn), cost=length, generations=0,
-                     stopped_by="done", history=np.zeros(0), cicn=cicn, reliable_cicn=reliable_cicn,
+                     p_f_reliable=p_bar_f(estimator, pts, icn, rc_curve.at(pts[:, 2])), cost=length, generations=0,
+                     stopped_by="done", history=np.zeros(0), cicn=cicn, reliable_cicn=float(rc_curve.at(float(start[2]))),
                      estimator=estimator.name, elapsed_s=time.perf_counter() - t0, settings=s, threshold=threshold,
-                     max_p_f=eps, path=rep, warnings=warnings, planner="graph", bound_length_m=bound)
+                     max_p_f=eps, path=rep, warnings=warnings, planner="graph", bound_length_m=bound,
+                     threshold_curve=thr if turns else None, reliable_cicn_curve=rc_curve if turns else None)
     report(pts)
     return res
 

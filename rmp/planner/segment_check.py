@@ -20,6 +20,7 @@ import numpy as np
 
 from rmp.arch import Geometry, compiled, kernel_constants
 from rmp.planner.costs import M_DIAG
+from rmp.thresholds import Threshold, as_threshold, threshold_at
 
 compiled.loaded()
 
@@ -51,8 +52,9 @@ def _golden_min(a, b, lo, hi, kin, buf):  # pragma: no cover - compiled
 
 
 @nb.njit(cache=True)
-def segment_violation(a, b, step, threshold, eps, exempt_end, m_diag, kin, fo, check_p_f):  # pragma: no cover
-    """t in (0, 1] of the first point of a -> b that breaks the constraint, or -1.0 if none does."""
+def segment_violation(a, b, step, thr, eps, exempt_end, m_diag, kin, fo, check_p_f):  # pragma: no cover
+    """t in (0, 1] of the first point of a -> b that breaks the constraint, or -1.0 if none does.
+    thr: the threshold table over alpha (`rmp.thresholds.Threshold.table`)."""
     q = 0.0
     for c in range(3):
         d = (b[c] - a[c]) * m_diag[c]
@@ -61,34 +63,42 @@ def segment_violation(a, b, step, threshold, eps, exempt_end, m_diag, kin, fo, c
     buf = compiled.new_scratch(kin)
     prev2 = np.inf
     prev = _icn_t(a, b, 0.0, kin, buf)
+    th_prev2 = threshold_at(thr, a[2])
+    th_prev = th_prev2
     for j in range(1, n + 1):
         t = j / n
-        compiled.pose_terms(kin, a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]), a[2] + t * (b[2] - a[2]), buf)
+        al = a[2] + t * (b[2] - a[2])
+        compiled.pose_terms(kin, a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]), al, buf)
         v = compiled.nominal_icn(kin, buf)
+        threshold = threshold_at(thr, al)
         last = j == n
         if v <= threshold and not (last and exempt_end):
             return t
         if check_p_f and (v <= 0.0 or (v > 0.0 and compiled.first_order_p_f(fo, buf) > eps)):
             return t
-        if j >= 2 and prev <= prev2 and prev <= v and prev < threshold + 0.02:
-            if _golden_min(a, b, (j - 2) / n, t, kin, buf) <= threshold:
+        if j >= 2 and prev <= prev2 and prev <= v and prev < th_prev + 0.02:
+            if _golden_min(a, b, (j - 2) / n, t, kin, buf) <= max(th_prev2, th_prev, threshold):
                 return (j - 1) / n
         prev2 = prev
         prev = v
+        th_prev2 = th_prev
+        th_prev = threshold
     return -1.0
 
 
 class SegmentChecker:
     """`ok(a, b, is_last)` for one robot, estimator and constraint (see module docstring)."""
 
-    def __init__(self, m: Geometry, estimator, *, cicn: float, threshold: float, eps: float,
+    def __init__(self, m: Geometry, estimator, *, cicn: float, threshold: "float | Threshold", eps: float,
                  step: float = 0.0005) -> None:
-        self.m, self.estimator, self.cicn, self.threshold, self.eps, self.step = m, estimator, cicn, threshold, eps, step
+        self.m, self.estimator, self.cicn, self.eps, self.step = m, estimator, cicn, eps, step
+        self.threshold = as_threshold(threshold)
+        self._thr = self.threshold.table()
         self._kin = kernel_constants(m)
         self._m_diag = np.asarray(M_DIAG, float)
-        compiled = getattr(estimator, "kernel_args", None) is not None and getattr(estimator, "m", None) == m
-        self._fo = estimator.kernel_args() if compiled else None
-        self.compiled = compiled
+        inline = getattr(estimator, "kernel_args", None) is not None and getattr(estimator, "m", None) == m
+        self._fo = estimator.kernel_args() if inline else None
+        self.compiled = inline
         self.calls = 0
 
     def ok(self, a: np.ndarray, b: np.ndarray, is_last: bool = False) -> bool:
@@ -96,11 +106,12 @@ class SegmentChecker:
         self.calls += 1
         a, b = np.asarray(a, float), np.asarray(b, float)
         if self.compiled:
-            return segment_violation(a, b, self.step, self.threshold, self.eps, is_last, self._m_diag, self._kin,
+            return segment_violation(a, b, self.step, self._thr, self.eps, is_last, self._m_diag, self._kin,
                                      self._fo, self.eps < 1.0) < 0.0
         from rmp.path import check_path
 
         rep = check_path(self.m, np.array([a, b]), self.estimator, cicn=self.cicn, threshold=self.threshold,
                          max_p_f=self.eps, n_samples=None, step=self.step)
-        inner = rep.samples.icn[1:] if not is_last else rep.samples.icn[1:-1]
-        return bool((inner > self.threshold).all() and rep.p_f[1:].max() <= self.eps)
+        sl = slice(1, None) if not is_last else slice(1, -1)
+        inner, alphas = rep.samples.icn[sl], rep.samples.poses[sl, 2]
+        return bool((inner > self.threshold.at(alphas)).all() and rep.p_f[1:].max() <= self.eps)

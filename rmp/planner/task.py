@@ -4,11 +4,14 @@ Endpoints are the task's, not the planner's: each must be in the workspace with 
 CICN < ICN <= the strategy's threshold (the Reliable CICN for the reliable strategy) is accepted with a
 warning that gives its P_bar_F, and the threshold for that task is lowered to 0.005 below its ICN (never
 below CICN), so that a path can leave it.
+
+Turning tasks (start alpha != goal alpha) are planned with the threshold as a function of alpha
+(`rmp.thresholds.Threshold`: the Reliable CICN over alpha from the map, `rmp.reliable_cicn.reliable_curve`);
+every point is held to the threshold at its own alpha. A number is a constant threshold.
 """
 
 from __future__ import annotations
 
-import math
 from typing import Literal
 
 import numpy as np
@@ -17,13 +20,16 @@ from rmp.errors import InvalidParameter, InvalidTask
 from rmp.estimators import check_alpha, p_bar_f
 from rmp.arch import Geometry, nominal_icn
 from rmp.poses import as_poses, fmt_pose
+from rmp.thresholds import Threshold, as_threshold
 
 Strategy = Literal["reliable", "unreliable"]
 
 
-def threshold_for(strategy: Strategy, cicn: float, reliable_cicn: float) -> tuple[float, str]:
-    """The ICN threshold a strategy plans against, and its name."""
-    return (reliable_cicn, "Reliable CICN") if strategy == "reliable" else (cicn, "CICN")
+def threshold_for(strategy: Strategy, cicn: float, reliable_cicn: "float | Threshold") -> tuple[Threshold, str]:
+    """The ICN threshold (over alpha) a strategy plans against, and its name."""
+    if strategy == "reliable":
+        return as_threshold(reliable_cicn), "Reliable CICN"
+    return Threshold.constant(cicn), "CICN"
 
 
 def endpoint_problem(m: Geometry, pose: np.ndarray, cicn: float) -> str | None:
@@ -47,15 +53,35 @@ def endpoint_warning(m: Geometry, estimator, pose: np.ndarray, cicn: float, thre
     return f"ICN {v:.4f} <= {label} {threshold:.4f} (P_F {100 * p:.3g} %)"
 
 
-def task_threshold(m: Geometry, start: np.ndarray, goal: np.ndarray, cicn: float, threshold: float) -> float:
-    """The strategy's threshold, lowered to 0.005 below an endpoint's ICN that lies under it (never below CICN)."""
-    low = float(nominal_icn(m, np.array([start, goal])).min())
-    return threshold if low > threshold else max(cicn, min(threshold, low - 0.005))
+def task_threshold(m: Geometry, start: np.ndarray, goal: np.ndarray, cicn: float,
+                   threshold: "float | Threshold") -> Threshold:
+    """The strategy's threshold, lowered to 0.005 below an endpoint's ICN that lies under the threshold at its
+    alpha (never below CICN)."""
+    thr = as_threshold(threshold)
+    ends = np.array([start, goal])
+    v = nominal_icn(m, ends)
+    under = v <= np.array([thr.at(float(p[2])) for p in ends])
+    if not under.any():
+        return thr
+    return thr.lowered(float(v[under].min()) - 0.005, cicn)
+
+
+def turning(start: np.ndarray, goal: np.ndarray) -> bool:
+    """True when the task's orientation changes (start alpha != goal alpha)."""
+    return abs(float(start[2]) - float(goal[2])) > 1e-12
+
+
+def task_reliable_cicn(reliable_cicn: "float | Threshold", start: np.ndarray, goal: np.ndarray) -> Threshold:
+    """The Reliable CICN a task plans against: the curve for a turning task, its constant value at the task's
+    alpha otherwise (so a constant-alpha task computes exactly as before curves existed)."""
+    thr = as_threshold(reliable_cicn)
+    return thr if turning(start, goal) else Threshold.constant(float(thr.at(float(start[2]))))
 
 
 def validate_task(m: Geometry, estimator, start, goal, strategy: Strategy, cicn: float,
-                  reliable_cicn: float) -> tuple[np.ndarray, np.ndarray, list[str]]:
-    """Check a task; returns start, goal as (3,) arrays and warnings (one line each).
+                  reliable_cicn: "float | Threshold") -> tuple[np.ndarray, np.ndarray, list[str]]:
+    """Check a task; returns start, goal as (3,) arrays and warnings (one line each). Start and goal may have
+    different alphas (a turning motion); both must lie in the estimator's alpha range.
 
     Raises InvalidTask / InvalidParameter.
     """
@@ -64,18 +90,15 @@ def validate_task(m: Geometry, estimator, start, goal, strategy: Strategy, cicn:
     start, goal = as_poses(start, name="start")[0], as_poses(goal, name="goal")[0]
     if np.allclose(start, goal, atol=1e-12):
         raise InvalidTask(f"start and goal are the same pose {fmt_pose(start)}")
-    if abs(start[2] - goal[2]) > 1e-12:
-        raise InvalidTask(f"planning is at constant alpha (as in the paper): start alpha "
-                          f"{math.degrees(start[2]):.4g} deg != goal alpha {math.degrees(goal[2]):.4g} deg")
     check_alpha(estimator, np.array([start, goal]))
-    threshold, label = threshold_for(strategy, cicn, reliable_cicn)
+    thr, label = threshold_for(strategy, cicn, reliable_cicn)
     warnings = []
     for name, p in (("start", start), ("goal", goal)):
         why = endpoint_problem(m, p, cicn)
         if why is not None:
             verb = "is" if why.startswith("outside") else "has"
             raise InvalidTask(f"{name} {fmt_pose(p)} {verb} {why}")
-        w = endpoint_warning(m, estimator, p, cicn, threshold, label)
+        w = endpoint_warning(m, estimator, p, cicn, float(thr.at(float(p[2]))), label)
         if w is not None:
             warnings.append(f"{name} {fmt_pose(p)} has {w}; accepted")
     return start, goal, warnings
