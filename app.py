@@ -1073,7 +1073,8 @@ def run_headless(args: argparse.Namespace) -> int:
     session.update(start=tuple(args.start[:2]), goal=tuple(args.goal[:2]), alpha_start=float(args.start[2]),
                    alpha_goal=float(args.goal[2]),
                    strategy=args.strategy, seed=args.seed, max_p_f=args.max_p_f, planner=args.planner,
-                   graph_settings=dict(spacing=args.spacing, risk_weight=args.risk_weight),
+                   graph_settings=dict(spacing=args.spacing, risk_weight=args.risk_weight,
+                                       turn_spacing=args.turn_spacing),
                    settings=dict(max_generations=args.generations, population=args.population, waypoints=args.waypoints,
                                  check=args.check or "path"))
     if args.planner == "graph" and args.check == "waypoints":

@@ -9,8 +9,9 @@ path also gets P_F(path) by Monte Carlo (n_s = 40,000). The OMPL rows need the o
 (`pip install -e .[baselines]`); without it they are skipped with the reason.
 
 Turning tasks (`--turning N`, issue 11): N seeded tasks with alpha0 and alpha1 drawn uniformly in the map's
-range, endpoints as above (ICN above the Reliable CICN at their own alpha); the threshold is the Reliable
-CICN over alpha. The same columns; the paper's waypoint GA and the OMPL baselines plan at constant alpha
+range (at least 5 deg apart), endpoints as above (ICN above the Reliable CICN at their own alpha), kept only
+when the straight segment between them fails the constraint (otherwise the graph planner returns it at once:
+35 of 40 unfiltered tasks were such); the threshold is the Reliable CICN over alpha. The same columns; the paper's waypoint GA and the OMPL baselines plan at constant alpha
 only, so they do not take part there.
 
     python benchmarks/bench_planners.py [--tasks-per-alpha 20] [--turning 40] [--ompl-time 1.0] [--figure PATH]
@@ -63,7 +64,9 @@ def random_tasks(fmap, est, per_alpha: int, seed: int = 2026) -> list[tuple[str,
 
 
 def turning_tasks(fmap, est, n: int, seed: int = 2027) -> list[tuple[str, np.ndarray, np.ndarray]]:
-    """n seeded turning tasks: alphas uniform in the map's range, |alpha1 - alpha0| >= 5 deg, ends valid."""
+    """n seeded turning tasks: alphas uniform in the map's range, |alpha1 - alpha0| >= 5 deg, ends valid, the
+    straight segment not."""
+    from rmp.planner.segment_check import SegmentChecker
     from rmp.reliable_cicn import reliable_curve
 
     rng = np.random.default_rng(seed)
@@ -79,7 +82,8 @@ def turning_tasks(fmap, est, n: int, seed: int = 2027) -> list[tuple[str, np.nda
         v = nominal_icn(PAPER, p)
         if not (v > curve.at(p[:, 2])).all() or np.linalg.norm(p[0, :2] - p[1, :2]) <= 0.1:
             continue
-        if (p_bar_f(est, p, v, fmap.cicn) <= EPS).all():
+        direct = SegmentChecker(PAPER, est, cicn=fmap.cicn, threshold=curve, eps=EPS)
+        if (p_bar_f(est, p, v, fmap.cicn) <= EPS).all() and not direct.ok(p[0], p[1], True):
             out.append((f"turn{np.degrees(a0):+.0f}to{np.degrees(a1):+.0f}-{len(out)}", p[0], p[1]))
     return out
 

@@ -545,7 +545,12 @@ def _path_summary(rep) -> list[str]:
         lines.append(f"  P_F(path), Monte Carlo n_s = {d['n_samples']}: {100 * d['p_f_path']:.4g} % "
                      f"(SE {100 * d['p_f_path_se']:.2g} %); max point P_F {100 * d['max_p_f_mc']:.4g} %")
     verdict = "yes" if d["feasible"] else "no: " + "; ".join(d["violations"])
-    lines.append(f"  reliable (no point with ICN <= {d['threshold_name']} {d['threshold']:.4f} between the endpoints, "
+    level = f"{d['threshold']:.4f}"
+    if rep.threshold_curve is not None:  # a turning path: the threshold at each point's alpha
+        a = rep.samples.poses[:, 2]
+        lo, hi = rep.threshold_curve.span(float(a.min()), float(a.max()))
+        level = f"{lo:.4f}..{hi:.4f} (at each point's alpha)"
+    lines.append(f"  reliable (no point with ICN <= {d['threshold_name']} {level} between the endpoints, "
                  f"P_F <= {d['max_p_f_allowed']:g} everywhere): {verdict}")
     return lines
 
@@ -574,7 +579,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
         raise InvalidParameter("--check waypoints is the GA's paper mode; add --planner ga")
     settings = GASettings(population=args.population, waypoints=args.waypoints, max_generations=args.generations,
                           check=args.check or "path")
-    graph_settings = GraphSettings(spacing=args.spacing, risk_weight=args.risk_weight)
+    graph_settings = GraphSettings(spacing=args.spacing, risk_weight=args.risk_weight, turn_spacing=args.turn_spacing)
     bar = None
 
     def progress(p):
@@ -636,8 +641,12 @@ def cmd_plan(args: argparse.Namespace) -> int:
     how = (f"lattice {1000 * lattice:g} mm, bound {result.bound_length_m:.4f} m"
            if result.planner == "graph" else
            f"{result.settings.check} check, {result.generations} generations ({result.stopped_by})")
+    rc_text = f"{result.reliable_cicn:.4f}"
+    if result.reliable_cicn_curve is not None:
+        lo, hi = result.reliable_cicn_curve.span(float(result.waypoints[0, 2]), float(result.waypoints[-1, 2]))
+        rc_text = f"{lo:.4f}..{hi:.4f} over the turn"
     print(f"{result.strategy} plan by the {result.planner} planner ({how}), {result.elapsed_s:.3f} s, length "
-          f"{result.path_length:.4f} m; CICN {result.cicn}, Reliable CICN {result.reliable_cicn:.4f}")
+          f"{result.path_length:.4f} m; CICN {result.cicn}, Reliable CICN {rc_text}")
     for line in _path_summary(report):
         print(line)
     print("waypoints:")
@@ -702,7 +711,10 @@ def cmd_check_path(args: argparse.Namespace) -> int:
             raise InvalidParameter(f"--threshold reliable needs the map's CICN {fmap.cicn}, not --cicn {cicn}")
         for a in (float(wp[:, 2].min()), float(wp[:, 2].max())):
             fmap.check_alpha_range(a)
-        threshold, name = reliable_curve(fmap), "Reliable CICN"
+        from rmp.planner.task import task_threshold
+
+        # as the planners: lowered below an endpoint accepted between CICN and the Reliable CICN
+        threshold, name = task_threshold(robot.manipulator, wp[0], wp[-1], cicn, reliable_curve(fmap)), "Reliable CICN"
     else:
         threshold = cicn if args.threshold is None else float(args.threshold)
         if not cicn <= threshold < 1:
@@ -738,6 +750,8 @@ def add_task_args(p, *, required: bool = True) -> None:
     p.add_argument("--risk-weight", type=number, default=0.0, metavar="W",
                    help="graph only: minimize length + W * integral of P_F ds (default 0: shortest feasible)")
     p.add_argument("--spacing", type=number, default=0.0025, help="graph only: lattice spacing [m] (default 0.0025)")
+    p.add_argument("--turn-spacing", type=number, default=0.0075,
+                   help="graph only, turning tasks: lattice spacing of each alpha layer [m] (default 0.0075)")
     p.add_argument("--max-p-f", type=number, default=0.001, metavar="EPS",
                    help="chance constraint P_F <= EPS along the path, reliable strategy (default 0.001)")
 

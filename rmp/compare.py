@@ -248,12 +248,13 @@ class KeptPlans:
         buf = io.StringIO()
         w = csv.writer(buf)
         w.writerow(["number", "colour", "strategy", "planner", "seed", "task", "start_x", "start_y", "goal_x",
-                    "goal_y", "alpha_deg", "length_mm", "min_icn", "max_p_bar_f", "p_f_path", "p_f_path_se",
+                    "goal_y", "alpha_deg", "goal_alpha_deg", "length_mm", "min_icn", "max_p_bar_f", "p_f_path", "p_f_path_se",
                     "n_samples", "time_s", "feasible"])
         for p in plans:
             r, k = p.row(), p.task_key
             w.writerow([p.number, p.colour_name, r["strategy"], r["planner"], r["seed"], r["task"], k.start[0],
-                        k.start[1], k.goal[0], k.goal[1], f"{math.degrees(k.alpha):.6g}", f"{r['length_mm']:.4f}",
+                        k.start[1], k.goal[0], k.goal[1], f"{math.degrees(k.alpha):.6g}",
+                        f"{math.degrees(k.alpha if k.alpha_goal is None else k.alpha_goal):.6g}", f"{r['length_mm']:.4f}",
                         f"{r['min_icn']:.6g}", f"{r['max_p_f']:.6g}",
                         "" if r["p_f_path"] is None else f"{r['p_f_path']:.6g}",
                         "" if r["p_f_path_se"] is None else f"{r['p_f_path_se']:.3g}", p.n_samples or "",
@@ -264,7 +265,8 @@ class KeptPlans:
         """Every kept plan as its plan JSON (`rmp plan --json`) with label, colour, task and P_F(path)."""
         with self._lock:
             plans, tasks = list(self.plans), list(self.tasks)
-        return {"tasks": [{"task": f"T{i + 1}", "start": [*k.start, k.alpha], "goal": [*k.goal, k.alpha]}
+        return {"tasks": [{"task": f"T{i + 1}", "start": [*k.start, k.alpha],
+                           "goal": [*k.goal, k.alpha if k.alpha_goal is None else k.alpha_goal]}
                           for i, k in enumerate(tasks)],
                 "plans": [{**p.result.to_dict(), "label": p.label, "colour": p.colour_name, "task": f"T{p.task_no}",
                            "p_f_path": p.p_f_path, "p_f_path_se": p.p_f_path_se, "p_f_path_n_samples": p.n_samples}

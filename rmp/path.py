@@ -220,8 +220,9 @@ def _at(pose: np.ndarray) -> list[float]:
 class PathReport:
     """Reliability of a whole path (see module docstring). `to_dict` is the `rmp check-path --json` object.
 
-    `feasible` holds when no point between the endpoints has ICN <= `threshold` and P_bar_F <= `max_p_f`
-    everywhere (endpoints included); `violations` says where it fails.
+    `feasible` holds when no point between the endpoints has ICN <= its threshold (`thresholds()`: `threshold`,
+    or `threshold_curve` at the point's alpha) and P_bar_F <= `max_p_f` everywhere (endpoints included);
+    `violations` says where it fails.
     """
 
     samples: PathSamples
@@ -274,7 +275,8 @@ class PathReport:
         icn = self.samples.icn[1:-1]
         margin = icn - self.thresholds()[1:-1]
         if len(icn) and margin.min() <= 0:
-            i = 1 + int(np.argmin(margin))
+            # the lowest ICN at a constant threshold (as always), the deepest violation when it changes with alpha
+            i = 1 + int(np.argmin(icn if self.threshold_curve is None else margin))
             out.append(f"ICN {self.samples.icn[i]:.4f} <= {self.threshold_name} {self.thresholds()[i]:.4f} at "
                        f"{fmt_pose(self.samples.poses[i])} (s = {self.samples.s[i]:.4f} m)")
         if self.max_p_f > self.max_p_f_allowed:

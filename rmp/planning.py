@@ -16,10 +16,10 @@ from __future__ import annotations
 import threading
 from typing import Callable, Literal
 
-import numpy as np
 
 from rmp.errors import InvalidParameter
 from rmp.arch import Geometry
+from rmp.poses import as_poses
 from rmp.maps import FailureMap
 from rmp.planner.ga import GASettings, PlanResult, Progress, plan
 from rmp.planner.graph import GraphSettings, plan_graph
@@ -38,7 +38,7 @@ def plan_task(m: Geometry, estimator, fmap: FailureMap, start, goal, *, planner:
 
     if planner not in PLANNERS:
         raise InvalidParameter(f"planner must be one of {', '.join(PLANNERS)}, got {planner!r}")
-    alphas = [float(np.asarray(p, float).reshape(-1)[2]) for p in (start, goal)]
+    alphas = [float(as_poses(p, name=n)[0, 2]) for p, n in ((start, "start"), (goal, "goal"))]
     for a in alphas:
         fmap.check_alpha_range(a)
     # the Reliable CICN over alpha (a constant-alpha task uses its value there, as `reliable_cicn_at` gives it)

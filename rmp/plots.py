@@ -112,21 +112,27 @@ def plot_plan(fmap: FailureMap, result, path: str | Path) -> Path:
     eps = getattr(result, "max_p_f", 1.0)
     eps = 0.001 if eps >= 1.0 else eps
     fig, axes = plt.subplots(2, 2, figsize=(13, 10.5))
+    turn = np.ptp(result.waypoints[:, 2]) > 0
+    at = f" at the start's map alpha {np.degrees(fmap.alphas[k]):.0f} deg" if turn else ""
     draw_map(axes[0, 0], fmap, k, "conditioning", result.waypoints, rep, eps)
-    axes[0, 0].set_title("(a) Conditioning map")
+    axes[0, 0].set_title(f"(a) Conditioning map{at}")
     draw_map(axes[0, 1], fmap, k, "failure", result.waypoints, rep, eps)
-    axes[0, 1].set_title(f"(b) Failure map (path red where P_F > {eps:g})")
+    axes[0, 1].set_title(f"(b) Failure map{at} (path red where P_F > {eps:g})")
     ax = axes[1, 0]
     if rep is not None:
         sm = rep.samples
         ax.plot(sm.s, sm.icn, color="C0", label="ICN (nominal)")
         ax.axhline(result.cicn, color="C0", ls=":", label=f"CICN {result.cicn:g}")
-        if rep.threshold > result.cicn:
+        if rep.threshold_curve is not None:  # turning: the threshold at each point's alpha
+            ax.plot(sm.s, rep.thresholds(), color="C0", ls="--", label=f"{rep.threshold_name} at each point's alpha")
+        elif rep.threshold > result.cicn:
             ax.axhline(rep.threshold, color="C0", ls="--", label=f"{rep.threshold_name} {rep.threshold:.4f}")
-        ends = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(result.waypoints[:, :2], axis=0), axis=1))])
+        from rmp.path import segment_lengths
+
+        ends = np.concatenate([[0.0], np.cumsum(segment_lengths(result.waypoints))])  # M-length, as sm.s
         ax.plot(ends, np.interp(ends, sm.s, sm.icn), "o", color="lime", mec="k", ms=5, label="waypoints")
         ax.set_ylim(0, max(0.35, float(sm.icn.max()) * 1.05))
-        ax.set_xlabel("arc length s [m]")
+        ax.set_xlabel("arc length s [m] (metric M: alpha counts 1.8/pi m per rad)" if turn else "arc length s [m]")
         ax.set_ylabel("ICN")
         ax2 = ax.twinx()
         ax2.semilogy(sm.s, np.maximum(rep.p_f, 1e-12), color="C3", label="P_F (estimator)")

@@ -177,7 +177,7 @@ def gaussian_p_icn(mu: np.ndarray, sigma: np.ndarray, cicn: float) -> np.ndarray
     return np.where(sigma > 0, out, ((mu > 0) & (mu <= cicn)).astype(float))
 
 
-def apply_eq6(p_f: np.ndarray, nominal_icn: np.ndarray, threshold: float) -> np.ndarray:
+def apply_eq6(p_f: np.ndarray, nominal_icn: np.ndarray, threshold: "float | np.ndarray") -> np.ndarray:
     """P_bar_F (eq. 6, or eq. 7 with threshold = Reliable CICN): 1 where ICN <= threshold."""
     return np.where(nominal_icn > threshold, p_f, 1.0)
 

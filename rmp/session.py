@@ -27,7 +27,7 @@ from rmp.planner import GASettings, PlanResult, Progress
 from rmp.planner.graph import GraphSettings
 from rmp.planning import plan_task
 from rmp.planner.ga import Strategy, endpoint_problem, endpoint_warning, threshold_for, validate_task
-from rmp.reliable_cicn import reliable_cicn_at
+from rmp.reliable_cicn import reliable_cicn_at, reliable_curve
 
 
 def unique_path(folder: Path, stem: str, suffix: str) -> Path:
@@ -162,13 +162,9 @@ class PlannerSession:
 
     def reliable_threshold(self):
         """What the planner's task check takes as the Reliable CICN: the curve over alpha
-        (`rmp.reliable_cicn.reliable_curve`) where the library has it, else the start's value."""
-        import rmp.reliable_cicn as rc
-
-        if not hasattr(rc, "reliable_curve"):
-            return self.reliable_cicn()
+        (`rmp.reliable_cicn.reliable_curve`)."""
         if self._rc_curve is None:
-            self._rc_curve = rc.reliable_curve(self.fmap)
+            self._rc_curve = reliable_curve(self.fmap)
         return self._rc_curve
 
     def threshold(self, name: str = "start") -> tuple[float, str]:
@@ -386,8 +382,9 @@ class PlannerSession:
         if r is None:
             return lines + ["no plan yet"]
         rep = self.path_report or r.path
+        thr = describe_threshold(r.threshold if r.threshold_curve is None else r.threshold_curve)
         lines.append(f"planner {r.planner} ({r.settings.check} check), {r.estimator} estimator; "
-                     f"length {r.path_length:.3f} m; CICN {r.cicn:g}, threshold {describe_threshold(r.threshold)}")
+                     f"length {r.path_length:.3f} m; CICN {r.cicn:g}, threshold {thr}")
         if rep is not None:
             mc = (f"; P_F(path) {100 * rep.mc.p_f_path:.3g} % (Monte Carlo, n_s {rep.mc.n_samples})"
                   if rep.mc is not None else "")
@@ -437,10 +434,8 @@ class PlannerSession:
 
         if self.running:
             raise RmpError("a plan is running; press Stop before loading a task")
-        a0 = getattr(loaded, "alpha_start", None)  # a turning task file (once `rmp.taskfile` reads them)
-        a0 = float(loaded.alpha if a0 is None else a0)
-        a1 = getattr(loaded, "alpha_goal", None)
-        a1 = a0 if a1 is None else float(a1)
+        a0 = float(loaded.alpha_start)
+        a1 = a0 if loaded.alpha_goal is None else float(loaded.alpha_goal)
         for name, a in (("start", a0), ("goal", a1)):
             try:
                 self.fmap.check_alpha_range(a)

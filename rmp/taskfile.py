@@ -199,7 +199,7 @@ def read_task_file(content: bytes | str, name: str = "the file") -> LoadedTask:
                       planner=planner, seed=int(seed), max_p_f=None if eps is None else float(eps),
                       check=check if planner == "ga" else None, ga=ga, graph=graph, waypoints=waypoints,
                       plan=obj if is_plan else None,
-                      alpha_goal=float(goal[2]) if abs(goal[2] - start[2]) > 1e-12 else None)
+                      alpha_goal=float(goal[2]) if abs(goal[2] - start[2]) > 1e-9 else None)
 
 
 def _waypoints(v, start: np.ndarray, goal: np.ndarray) -> np.ndarray:
@@ -221,7 +221,9 @@ def _waypoints(v, start: np.ndarray, goal: np.ndarray) -> np.ndarray:
 
 def plan_result(m, estimator, fmap, loaded: LoadedTask, *, reliable_cicn: float | None = None):
     """The loaded plan as a `PlanResult` on this map and estimator: ICN, P_bar_F and the whole-path report
-    recomputed; the file's record (cost, generations, history, time) kept as written."""
+    recomputed; the file's record (cost, generations, history, time) kept as written. `reliable_cicn`: a number
+    or a `Threshold` (default: the map's); a turning plan needs the curve over alpha, so a number is not enough
+    for it and the map's `reliable_curve` is used."""
     from rmp.estimators import p_bar_f
     from rmp.arch import nominal_icn
     from rmp.path import check_path
@@ -229,6 +231,7 @@ def plan_result(m, estimator, fmap, loaded: LoadedTask, *, reliable_cicn: float 
     from rmp.planner.task import task_threshold, threshold_for
     from rmp.planner.graph import GraphSettings
     from rmp.reliable_cicn import reliable_cicn_at, reliable_curve
+    from rmp.thresholds import as_threshold
 
     if loaded.waypoints is None or loaded.plan is None:
         raise InvalidTaskFile("a task file has no path to restore")
@@ -241,7 +244,8 @@ def plan_result(m, estimator, fmap, loaded: LoadedTask, *, reliable_cicn: float 
         thr_obj, label = threshold_for(loaded.strategy, fmap.cicn, curve)
         threshold = task_threshold(m, wp[0], wp[-1], fmap.cicn, thr_obj)
     else:
-        rc = reliable_cicn_at(fmap, loaded.alpha) if reliable_cicn is None else float(reliable_cicn)
+        rc = reliable_cicn_at(fmap, loaded.alpha) if reliable_cicn is None else \
+            float(as_threshold(reliable_cicn).at(loaded.alpha))
         thr_obj, label = threshold_for(loaded.strategy, fmap.cicn, rc)
         threshold = float(thr_obj.at(loaded.alpha))
         thr = d.get("threshold")

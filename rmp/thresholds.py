@@ -31,7 +31,8 @@ class Threshold:
         if not a or len(a) != len(v):
             raise InvalidParameter(f"a threshold needs as many values as alphas (>= 1), got {len(a)} and {len(v)}")
         if any(not math.isfinite(x) for x in a + v) or any(b <= c for c, b in zip(a, a[1:])):
-            raise InvalidParameter(f"threshold knots must be finite with increasing alphas, got {a}")
+            raise InvalidParameter(f"threshold knots must be finite with increasing alphas, got alphas {a}, "
+                                   f"values {v}")
         object.__setattr__(self, "alphas", a)
         object.__setattr__(self, "values", v)
 
@@ -88,5 +89,5 @@ def threshold_at(tab, al):  # pragma: no cover - compiled
         i += 1
     if al == tab[i + 1, 0]:
         return tab[i + 1, 1]
-    w = (al - tab[i, 0]) / (tab[i + 1, 0] - tab[i, 0])
-    return tab[i, 1] + w * (tab[i + 1, 1] - tab[i, 1])
+    slope = (tab[i + 1, 1] - tab[i, 1]) / (tab[i + 1, 0] - tab[i, 0])
+    return slope * (al - tab[i, 0]) + tab[i, 1]  # np.interp's own arithmetic: the same bits as `Threshold.at`

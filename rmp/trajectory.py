@@ -11,19 +11,21 @@ from rmp.arch import Geometry, inverse_kinematics
 
 
 def densify(waypoints: np.ndarray, step: float = 0.001) -> tuple[np.ndarray, np.ndarray]:
-    """Points every `step` metres (in x, y) along a polyline (n, 3) and their arc length s [m]."""
-    from rmp.path import MAX_POINTS, check_step
+    """Points every `step` metres along a polyline (n, 3) and their arc length s [m], both in the metric M
+    (the plane's length at constant alpha; a turn in place is sampled too)."""
+    from rmp.path import MAX_POINTS, check_step, segment_lengths
 
     step = check_step(step)
-    total = float(np.linalg.norm(np.diff(waypoints[:, :2], axis=0), axis=1).sum())
+    lengths = segment_lengths(waypoints)
+    total = float(lengths.sum())
     if total / step + len(waypoints) > MAX_POINTS:
         from rmp.errors import InvalidParameter
 
         raise InvalidParameter(f"a trajectory of {total:.3f} m at step {step:g} m has more than {MAX_POINTS:,} rows; "
                                "use a larger --step")
     pts, s_all, s0 = [waypoints[:1]], [np.zeros(1)], 0.0
-    for a, b in zip(waypoints[:-1], waypoints[1:]):
-        length = float(np.linalg.norm(b[:2] - a[:2]))
+    for a, b, length in zip(waypoints[:-1], waypoints[1:], lengths):
+        length = float(length)
         k = max(1, int(np.ceil(length / step)))
         t = np.linspace(0, 1, k + 1)[1:, None]
         pts.append(a + t * (b - a))
@@ -34,17 +36,18 @@ def densify(waypoints: np.ndarray, step: float = 0.001) -> tuple[np.ndarray, np.
 
 def joint_trajectory(m: Geometry, waypoints: np.ndarray, step: float = 0.001, *, estimator=None,
                      cicn: float | None = None) -> dict[str, np.ndarray]:
-    """Columns s [m], x, y [m], alpha, theta_1..3, beta_1..3 [rad] along the densified path; with an
+    """Columns s [m] (metric M), x, y [m], alpha, theta_1..3, beta_1..3 [rad] along the densified path; with an
     estimator also icn (nominal, eq. 26) and p_f (P_bar_F, eq. 6, for `cicn`) at every row."""
     poses, s = densify(waypoints, step)
     ik = inverse_kinematics(m, poses)
     cols = {"s": s, "x": poses[:, 0], "y": poses[:, 1], "alpha": poses[:, 2]}
-    theta = np.unwrap(ik.theta, axis=0)
-    beta = np.unwrap(ik.beta, axis=0)
-    for i in range(3):
-        cols[f"theta_{i + 1}"] = theta[:, i]
-    for i in range(3):
-        cols[f"beta_{i + 1}"] = beta[:, i]
+    for name in ("theta", "beta"):  # actuated joints; the passive angles where the architecture gives them
+        arr = getattr(ik, name, None)
+        if arr is None:
+            continue
+        arr = np.unwrap(arr, axis=0)
+        for i in range(arr.shape[1]):
+            cols[f"{name}_{i + 1}"] = arr[:, i]
     if estimator is not None:
         from rmp.estimators import p_bar_f
         from rmp.arch import nominal_icn

@@ -15,20 +15,27 @@ from rmp.arch import compiled
 from rmp.errors import InvalidParameter
 
 ROOT = Path(__file__).resolve().parents[1]
+_ARCH_PACKAGES = sorted(p.name for p in (ROOT / "rmp" / "arch").iterdir() if (p / "__init__.py").exists())
 A = math.pi / 6
 
 
 def test_no_module_outside_the_boundary_imports_an_architecture():
-    """Only rmp/arch (and the package's top-level re-exports) may name an architecture's modules."""
+    """Only rmp/arch (and the package's top-level re-exports of the shipped 3RRR) may name an architecture's
+    modules: the library's other modules and app.py go through `rmp.arch`. (Benchmarks and tests may time or
+    check the 3RRR's kernels directly.)"""
     offenders = []
     for path in sorted((ROOT / "rmp").rglob("*.py")):
         rel = path.relative_to(ROOT).as_posix()
         if rel.startswith("rmp/arch/") or rel == "rmp/__init__.py":
             continue
-        for node in ast.walk(ast.parse(path.read_text())):
+        text = path.read_text()
+        for node in ast.walk(ast.parse(text)):
             names = [node.module or ""] if isinstance(node, ast.ImportFrom) else \
                 [a.name for a in node.names] if isinstance(node, ast.Import) else []
+            if isinstance(node, ast.ImportFrom) and node.module == "rmp.arch":  # from rmp.arch import rrr3
+                names += [f"rmp.arch.{a.name}" for a in node.names if a.name in _ARCH_PACKAGES]
             offenders += [f"{rel}: {n}" for n in names if n.startswith("rmp.arch.") and n != "rmp.arch.compiled"]
+        offenders += [f"{rel}: names {p}" for p in _ARCH_PACKAGES if f"rmp.arch.{p}" in text]  # importlib, strings
     app = ast.parse((ROOT / "app.py").read_text())
     offenders += [f"app.py: {n.module}" for n in ast.walk(app) if isinstance(n, ast.ImportFrom)
                   and (n.module or "").startswith("rmp.arch.")]

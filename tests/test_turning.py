@@ -224,3 +224,52 @@ def test_turning_plan_file_round_trips_through_the_task_reader(env, tmp_path, cu
     assert back.threshold_curve is not None and back.feasible
     np.testing.assert_array_equal(back.path.thresholds(), res.path.thresholds())
     assert "->" in loaded.describe()
+
+
+def test_long_turn_with_an_estimator_called_from_python(env):
+    """The ANN has no compiled kernel: the GA fills each new segment's P_bar_F from Python into a buffer sized
+    for the longest segment, a turn of 60 deg included (its M-length exceeds the reach disk's diameter)."""
+    from rmp.assets import load_estimator
+    from rmp.planner import GASettings, plan
+
+    fmap = env[0]
+    ann = load_estimator("ann", PAPER, cicn=fmap.cicn)
+    s, g = (0.1, 0.1, -math.pi / 6), (0.0, 0.0, math.pi / 6)
+    r = plan(PAPER, ann, s, g, reliable_cicn=reliable_curve(fmap), seed=0,
+             settings=GASettings(max_generations=150, population=16))
+    assert r.generations > 0 and np.isfinite(r.cost)
+    assert (r.waypoints[:, 2] >= -math.pi / 6 - 1e-12).all() and (r.waypoints[:, 2] <= math.pi / 6 + 1e-12).all()
+
+
+def test_alpha_never_mutates_at_constant_alpha(env):
+    from rmp.planner import GASettings, plan
+
+    fmap, est = env
+    a = math.pi / 6
+    s, g = (-0.045, 0.215, a), (0.14, -0.18, a)
+    base = plan(PAPER, est, s, g, reliable_cicn=0.1052, seed=3, settings=GASettings(max_generations=200))
+    wide = plan(PAPER, est, s, g, reliable_cicn=0.1052, seed=3,
+                settings=GASettings(max_generations=200, var_alpha=0.05))
+    assert (wide.waypoints[:, 2] == a).all()
+    np.testing.assert_array_equal(base.waypoints, wide.waypoints)
+
+
+def test_turning_lattice_too_large_is_one_line(env, curve):
+    from rmp.planner.graph import GraphSettings, layers_for
+
+    fmap, est = env
+    big = GraphSettings(turn_spacing=0.0025, turn_alpha_step=math.radians(0.25), turn_stencil=4)
+    with pytest.raises(InvalidParameter, match=r"turning lattice would have \d+ alpha layers .* M edges"):
+        layers_for(PAPER, est, START, GOAL, curve, 0.001, big)
+
+
+def test_segment_buffer_holds_the_longest_turning_segment():
+    from rmp.arch import reach_radius
+    from rmp.planner.ga import segment_capacity
+    from rmp.planner.ga_kernel import seg_samples
+
+    r = reach_radius(PAPER)
+    a, b = np.array([-r, 0.0, -math.pi / 6]), np.array([r, 0.0, math.pi / 6])
+    n, _ = seg_samples(a, b, 0.005, np.array([1.0, 1.0, 1.8 / math.pi]))
+    assert n > int(math.ceil(2 * (r + 0.01) / 0.005)) + 2  # more than a constant-alpha buffer holds
+    assert segment_capacity(PAPER, a, b, 0.005) >= n

@@ -41,7 +41,8 @@ class Architecture:
         geometry_keys: the keys that table accepts.
         geometry_toml(m) -> list[str]: the [geometry] lines of a robot file.
         geometry_from_dict(d) -> m: the inverse of ``m.to_dict()`` (what maps and metamodels store).
-        inverse_kinematics(m, poses) -> object with theta (N, k) [rad], reachable (N, k) and in_workspace (N,).
+        inverse_kinematics(m, poses) -> object with theta (N, k) [rad] (actuated joints), reachable (N, k) and
+            in_workspace (N,); optionally beta (N, k) [rad], passive joint angles (written to trajectories).
         icn(m, poses) -> (N,): reference ICN (numpy SVD); 0 outside the workspace.
         nominal_icn(m, poses) -> (N,): the compiled equivalent, tested against `icn`.
         jacobians(m, poses) -> (A (N, 3, 3), diag B (N, k)).

@@ -45,7 +45,7 @@ from rmp.arch import Geometry, nominal_icn
 from rmp.maps import reach_radius
 from rmp.planner.ga import GASettings, PlanResult, Strategy, task_threshold, threshold_for, validate_task
 from rmp.planner.segment_check import SegmentChecker
-from rmp.planner.task import turning
+from rmp.planner.task import task_reliable_cicn, turning
 
 Algorithm = Literal["rrtstar", "bitstar"]
 ALGORITHMS = ("rrtstar", "bitstar")
@@ -166,6 +166,7 @@ def plan_ompl(m: Geometry, estimator, start, goal, *, strategy: Strategy = "reli
     if turning(start, goal):
         raise InvalidTask("the OMPL baselines plan at constant alpha, in (x, y); plan a turning motion with the "
                           "graph planner or the GA")
+    reliable_cicn = float(task_reliable_cicn(reliable_cicn, start, goal).at(float(start[2])))  # a number or a curve
     base_threshold, label = threshold_for(strategy, cicn, reliable_cicn)
     threshold = float(task_threshold(m, start, goal, cicn, base_threshold).at(float(start[2])))
     eps = float(max_p_f) if strategy == "reliable" else 1.0

@@ -32,8 +32,9 @@ def check_alpha(est: Estimator, poses: np.ndarray) -> None:
                                f"{est.name} estimator covers [{np.degrees(lo):.4g}, {np.degrees(hi):.4g}] deg")
 
 
-def p_bar_f(est: Estimator, poses: np.ndarray, icn: np.ndarray, threshold: float) -> np.ndarray:
-    """P_bar_F (eq. 6 with threshold = CICN, eq. 7 with threshold = Reliable CICN), (N,).
+def p_bar_f(est: Estimator, poses: np.ndarray, icn: np.ndarray, threshold: "float | np.ndarray") -> np.ndarray:
+    """P_bar_F (eq. 6 with threshold = CICN, eq. 7 with threshold = Reliable CICN), (N,); threshold a number or
+    one per pose (N,) (the Reliable CICN at each pose's alpha).
 
     The estimator is only called where ICN > threshold (the paper's saving, Sec. 2.2.3).
     """

@@ -1,6 +1,6 @@
 """First-order (delta-method) estimator of P_F: no training, any alpha, CICN or geometry.
 
-The method, as the 3RRR implements it (`rmp.arch.rrr3.first_order`; another architecture supplies its own
+The method, as the 3RRR implements it (`rmp/arch/rrr3/first_order.py`; another architecture supplies its own
 constants and kernel through `Architecture.first_order` and `rmp.arch.compiled.first_order_p_f`):
 
 - Workspace failure, closed form: chain i closes iff |l_i1 - l_i2| <= |d_i| <= l_i1 + l_i2, and

@@ -64,7 +64,7 @@ class GASettings:
     stall_fraction: float = 0.1  # stop when the best is unchanged for stall_fraction * g_max generations
     var_x: float = 0.06
     var_y: float = 0.06
-    var_alpha: float | None = None  # [rad^2]; None: 0 at constant alpha (the paper's), VAR_ALPHA_TURNING if it turns
+    var_alpha: float | None = None  # [rad^2], turning tasks only (None: VAR_ALPHA_TURNING); alpha is fixed otherwise
     nu1: float = 10.0
     nu2: float = 5.0
     lambda_u: float = 0.1
@@ -100,16 +100,23 @@ class GASettings:
             if not ok:
                 raise InvalidParameter(f"{msg}, got {value!r}")
 
-    def mutation_std(self, turning: bool = False) -> np.ndarray:
-        """Standard deviations (x [m], y [m], alpha [rad]) of a mutation; alpha's from `alpha_variance`."""
-        v = np.array([self.var_x, self.var_y, self.alpha_variance(turning)])
-        return v if self.variance_is_std else np.sqrt(v)
+    @property
+    def mutation_std(self) -> np.ndarray:
+        """Standard deviations (x [m], y [m], alpha [rad]) of a mutation for a constant-alpha task."""
+        return self.mutation_std_for(False)
 
-    def alpha_variance(self, turning: bool) -> float:
-        """var_alpha as set, or for None: 0 for a constant-alpha task, VAR_ALPHA_TURNING for a turning one."""
-        if self.var_alpha is not None:
-            return float(self.var_alpha)
-        return VAR_ALPHA_TURNING if turning else 0.0
+    def mutation_std_for(self, turning: bool) -> np.ndarray:
+        """Standard deviations (x [m], y [m], alpha [rad]) of a mutation. At constant alpha the orientation is the
+        task's and never mutates (alpha 0 whatever var_alpha says); for a turning task alpha's is var_alpha, or
+        VAR_ALPHA_TURNING when var_alpha is None (with `variance_is_std`: its square root)."""
+        if not turning:
+            a = 0.0
+        elif self.var_alpha is None:
+            a = VAR_ALPHA_TURNING if not self.variance_is_std else math.sqrt(VAR_ALPHA_TURNING)
+        else:
+            a = float(self.var_alpha)
+        v = np.array([self.var_x, self.var_y, a])
+        return v if self.variance_is_std else np.sqrt(v)
 
 
 # mutation variance of alpha for turning tasks [rad^2] (std 0.1 rad = 5.7 deg): in the metric M a 0.1 rad turn
@@ -188,7 +195,7 @@ class PlanResult:
 
     @property
     def path_length(self) -> float:
-        """Length in the metric M (eq. 11): the plane's length [m] at constant alpha; a turn adds 1.8/pi m per rad."""
+        """Length in the metric M = diag(1, 1, 1.8/pi) of eq. (11): the plane's length [m] at constant alpha."""
         d = np.diff(self.waypoints, axis=0) * np.asarray(M_DIAG, float)
         return float(np.linalg.norm(d, axis=1).sum())
 
@@ -269,6 +276,13 @@ def initial_population(m: Geometry, start: np.ndarray, goal: np.ndarray, n: int,
     return wp
 
 
+def segment_capacity(m: Geometry, start: np.ndarray, goal: np.ndarray, step: float) -> int:
+    """Samples of the longest segment a waypoint pair can form: across the reach disk while turning over the
+    whole task (M-length), at `step` [m]."""
+    longest = math.hypot(2 * (reach_radius(m) + 0.01), M_DIAG[2] * abs(float(goal[2] - start[2])))
+    return int(math.ceil(longest / step)) + 2
+
+
 def _alpha_range(estimator, start: np.ndarray, goal: np.ndarray) -> tuple[float, float]:
     """The alphas a waypoint may take: those between the endpoints' (as the graph planner's layers; a motion
     that turns beyond them and back is longer in M), inside the estimator's range."""
@@ -297,11 +311,13 @@ def plan(m: Geometry, estimator, start, goal, *, strategy: Strategy = "reliable"
          reliable_cicn: float, settings: GASettings = GASettings(), seed: int = 0, max_p_f: float = 0.001,
          on_progress: Callable[[Progress], None] | None = None, report_every: int = 50,
          cancel: threading.Event | None = None) -> PlanResult:
-    """Plan a constant-alpha path from `start` to `goal` (each (x, y, alpha)) with the GA of Sec. 2.3.
+    """Plan a path from `start` to `goal` (each (x, y, alpha)) with the GA of Sec. 2.3; different alphas plan a
+    turning motion (check="path" only; `GASettings.mutation_std_for`).
 
     Args:
         estimator: P_F estimator (see `rmp.estimators`).
-        reliable_cicn: the Reliable CICN for this alpha (eq. 7; `rmp.reliable_cicn.reliable_cicn_at`).
+        reliable_cicn: the Reliable CICN (eq. 7): a number for a constant-alpha task (`reliable_cicn_at`), or a
+            `rmp.thresholds.Threshold` over alpha (`reliable_curve`), which a turning task needs.
         max_p_f: EPS, the chance constraint P_bar_F <= EPS along the path (reliable strategy only).
         on_progress: called every `report_every` generations and at the end.
         cancel: set it from another thread to stop; the best individual so far is returned.
@@ -315,6 +331,9 @@ def plan(m: Geometry, estimator, start, goal, *, strategy: Strategy = "reliable"
         raise InvalidParameter(f"max P_F (EPS) must lie in (0, 1], got {max_p_f}")
     start, goal, warnings = validate_task(m, estimator, start, goal, strategy, cicn, reliable_cicn)
     turns = turning(start, goal)
+    if turns and s.var_alpha == 0:
+        warnings.append("var_alpha is 0 on a turning task: every waypoint keeps its alpha on the initial linear "
+                        "schedule (leave var_alpha unset for the default)")
     if turns and s.check == "waypoints":
         raise InvalidParameter("check=waypoints is the paper's constant-alpha method; a turning task (start alpha "
                                "!= goal alpha) is planned with check=path")
@@ -343,7 +362,7 @@ def plan(m: Geometry, estimator, start, goal, *, strategy: Strategy = "reliable"
     est_mode, fo = _inline_args(m, estimator)
     pc = (path_mode, float(s.path_step), eps, m_diag, thr.table())
     # path-mode buffers: per-segment sums, and P_bar_F of segment samples for estimators called from Python
-    cap = int(math.ceil(2 * (reach_radius(m) + 0.01) / s.path_step)) + 2 if path_mode else 1
+    cap = segment_capacity(m, start, goal, s.path_step) if path_mode else 1
     n_seg = n + 1 if path_mode else 1
     seg = np.zeros((P, n_seg, N_SEG))
     child_seg, dirty = np.zeros((2, n_seg, N_SEG)), np.zeros((2, n_seg), np.bool_)
@@ -359,7 +378,7 @@ def plan(m: Geometry, estimator, start, goal, *, strategy: Strategy = "reliable"
     else:
         cost = costs(wp, icn, pb, reliable, threshold, lam, s.nu1, s.nu2, m_diag)
     a_lo, a_hi = _alpha_range(estimator, start, goal)
-    ga = (float(s.p_mutation), 1.0 if s.mutation_draw == "waypoint" else 0.0, s.mutation_std(turns), float(reliable),
+    ga = (float(s.p_mutation), 1.0 if s.mutation_draw == "waypoint" else 0.0, s.mutation_std_for(turns), float(reliable),
           float(threshold), float(lam), float(s.nu1), float(s.nu2), m_diag, a_lo, a_hi)
     child_wp, child_icn, child_pb = np.empty((2, n + 2, 3)), np.empty((2, n + 2)), np.empty((2, n + 2))
     pending = np.zeros((2, n + 2), np.bool_)

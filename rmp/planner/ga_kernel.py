@@ -309,7 +309,8 @@ def evolve(wp, icn, pb, cost, st, history, rng, g_end, stall, resume, ga, kin, e
     """Run generations st[G] + 1 .. g_end in place; returns CHUNK_DONE, NEED_P_F, NEED_SEG_P_F or STALLED.
 
     ga = (p_mut, per_waypoint, std (3,), reliable, threshold, lambda, nu1, nu2, m_diag (3,), alpha_lo, alpha_hi);
-    pc = (path mode, step, eps, m_diag (3,)); seg (P, n_wp + 1, N_SEG) and its child buffers (path mode).
+    pc = (path mode, step, eps, m_diag (3,), thr (K, 2) the threshold over alpha); seg (P, n_wp + 1, N_SEG) and
+    its child buffers (path mode).
     """
     reliable, threshold, lam, nu1, nu2, m_diag = ga[3], ga[4], ga[5], ga[6], ga[7], ga[8]
     path = pc[0]

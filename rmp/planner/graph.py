@@ -109,6 +109,7 @@ class Field:
         return float(self.x[1] - self.x[0])
 
 
+MAX_EDGE_SLOTS = 40_000_000  # lattice nodes x edges per node of a turning task's graph (~1 GB of work arrays)
 _FIELDS: dict[tuple, Field] = {}
 _GRAPHS: dict[tuple, tuple] = {}
 
@@ -212,6 +213,12 @@ def layers_for(m: Geometry, estimator, start: np.ndarray, goal: np.ndarray, thre
     """The layered lattice of a turning task (module docstring, "Turning tasks")."""
     s = settings
     n_layers = max(2, int(math.ceil(abs(goal[2] - start[2]) / s.turn_alpha_step)) + 1)
+    side = 2 * int(math.ceil(reach_radius(m) / s.turn_spacing)) + 1
+    slots = n_layers * side * side * (len(_OFFSETS) + (2 * s.turn_stencil + 1) ** 2)
+    if slots > MAX_EDGE_SLOTS:
+        raise InvalidParameter(f"the turning lattice would have {n_layers} alpha layers of {side} x {side} nodes and up "
+                               f"to {slots / 1e6:.0f} M edges (limit {MAX_EDGE_SLOTS / 1e6:.0f} M); raise the turning "
+                               "spacing or the alpha step, or lower the stencil")
     alphas = np.linspace(start[2], goal[2], n_layers)
     alphas[0], alphas[-1] = start[2], goal[2]
     fields = [field_for(m, estimator, float(a), s.turn_spacing) for a in alphas]
@@ -233,6 +240,10 @@ def layers_for(m: Geometry, estimator, start: np.ndarray, goal: np.ndarray, thre
                 ys, ye = max(0, -di), ny - max(0, di)
                 xs, xe = max(0, -dj), nx - max(0, dj)
                 ok = valid[k, ys:ye, xs:xe] & valid[k + 1, ys + di:ye + di, xs + dj:xe + dj]
+                # the nodes beside the edge's middle (for a 2-step), in both layers, as within a layer
+                fi, fj = int(di / 2), int(dj / 2)  # toward zero: for a 1-step these are the ends themselves
+                ci, cj = di - fi, dj - fj
+                ok &= valid[k, ys + fi:ye + fi, xs + fj:xe + fj] & valid[k + 1, ys + ci:ye + ci, xs + cj:xe + cj]
                 a = idx[ys:ye, xs:xe][ok] + k * per
                 b = idx[ys + di:ye + di, xs + dj:xe + dj][ok] + (k + 1) * per
                 length = math.sqrt((di * h) ** 2 + (dj * h) ** 2 + d_alpha**2)

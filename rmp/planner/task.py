@@ -90,6 +90,8 @@ def validate_task(m: Geometry, estimator, start, goal, strategy: Strategy, cicn:
     start, goal = as_poses(start, name="start")[0], as_poses(goal, name="goal")[0]
     if np.allclose(start, goal, atol=1e-12):
         raise InvalidTask(f"start and goal are the same pose {fmt_pose(start)}")
+    if not turning(start, goal):
+        goal = np.array([goal[0], goal[1], start[2]])  # within 1e-12 rad: the same orientation, exactly
     check_alpha(estimator, np.array([start, goal]))
     thr, label = threshold_for(strategy, cicn, reliable_cicn)
     warnings = []

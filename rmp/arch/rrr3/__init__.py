@@ -1,9 +1,9 @@
 """The 3RRR planar parallel manipulator of the paper (Sec. 3): its `Architecture` record.
 
 Modules: `model` (geometry, IK, Jacobians, reference ICN, reach), `kernels` (the compiled ICN and Monte
-Carlo kernels), `hit_or_miss` (exact segment test, Alg. 1), `first_order` (delta-method constants and
-kernel), `path_mc` (Monte Carlo over a path), `compiled` (overloads of `rmp.arch.compiled`), `drawing`,
-`robot_file` (the [geometry] table).
+Carlo kernels), `hit_or_miss` (segment test, Alg. 1: exact at constant alpha, conservative by 1 um when
+turning), `first_order` (delta-method constants and kernel), `path_mc` (Monte Carlo over a path), `compiled`
+(overloads of `rmp.arch.compiled`), `drawing`, `robot_file` (the [geometry] table).
 """
 
 from __future__ import annotations
