@@ -577,7 +577,7 @@ class FilesPanel:
         return self.last_export
 
     def caption(self) -> list[str]:
-        return self.app.session.caption() + self.app.book.caption_lines()
+        return self.app.session.caption(self.app.map_alpha()[0]) + self.app.book.caption_lines()
 
     def picture(self, render: np.ndarray, m_per_px: float | None) -> np.ndarray:
         """The render with the legend, a scale bar (top-down views) and the caption (with the kept plans)."""

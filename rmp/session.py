@@ -371,18 +371,22 @@ class PlannerSession:
             d["path"] = self.path_report.to_dict()
         return d
 
-    def caption(self) -> list[str]:
-        """What a picture of this session shows, in words (angles in degrees): task, plan and path metrics."""
+    def caption(self, map_alpha: float | None = None) -> list[str]:
+        """What a picture of this session shows, in words (angles in degrees): task, plan and path metrics; for a
+        turning task also the alpha of the map shown (`map_alpha`)."""
         t = self.task
         at = (f"alpha {np.degrees(t.alpha_start):.1f} -> {np.degrees(t.alpha_goal):.1f} deg" if t.turns
               else f"at alpha {np.degrees(t.alpha_start):.1f} deg")
+        if t.turns and map_alpha is not None:
+            at += f" (map shown at alpha {np.degrees(map_alpha):.1f} deg)"
         lines = [f"rmp, {self.robot.name} ({self.robot.hash}); task: start ({t.start[0]:.3f}, {t.start[1]:.3f}) m -> goal ({t.goal[0]:.3f}, "
                  f"{t.goal[1]:.3f}) m {at}; strategy {t.strategy}, seed {t.seed}"]
         r = self.result
         if r is None:
             return lines + ["no plan yet"]
         rep = self.path_report or r.path
-        thr = describe_threshold(r.threshold if r.threshold_curve is None else r.threshold_curve)
+        thr = describe_threshold(r.threshold if r.threshold_curve is None else r.threshold_curve,
+                                 (float(r.waypoints[0, 2]), float(r.waypoints[-1, 2])))
         lines.append(f"planner {r.planner} ({r.settings.check} check), {r.estimator} estimator; "
                      f"length {r.path_length:.3f} m; CICN {r.cicn:g}, threshold {thr}")
         if rep is not None:
@@ -490,13 +494,17 @@ class PlannerSession:
         return pose_at_fraction(self.result.waypoints, fraction)
 
 
-def describe_threshold(thr) -> str:
-    """An ICN threshold as text: a number, or the range of a threshold over alpha (`rmp.thresholds.Threshold`)."""
+def describe_threshold(thr, alphas: tuple[float, float] | None = None) -> str:
+    """An ICN threshold as text: a number, or the range of a threshold over alpha (`rmp.thresholds.Threshold`),
+    over the alphas `alphas` (a turn) when given, else over all its knots."""
     if not hasattr(thr, "at"):
         return f"{float(thr):.4f}"
     values = tuple(getattr(thr, "values", ()))
     if values and len(set(values)) == 1:
         return f"{values[0]:.4f}"
+    if alphas is not None:
+        lo, hi = thr.span(*alphas)
+        return f"{lo:.4f}..{hi:.4f} over the turn"
     return f"{min(values):.4f}..{max(values):.4f} over alpha" if values else str(thr)
 
 
