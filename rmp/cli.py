@@ -376,6 +376,8 @@ def cmd_reliable_cicn(args: argparse.Namespace) -> int:
                   f"mean P_F {t.mean_p_f[i]:.5f} vs {t.mean_p_f[0]:.5f} at CICN)")
         if args.alpha is None:
             print(f"  all alphas pooled: {pooled.reliable_cicn:.4f}")
+            print("  between map alphas (turning motions): linear in alpha through the values above "
+                  "(--json: \"curve\")")
     return 0
 
 

@@ -273,3 +273,22 @@ def test_segment_buffer_holds_the_longest_turning_segment():
     n, _ = seg_samples(a, b, 0.005, np.array([1.0, 1.0, 1.8 / math.pi]))
     assert n > int(math.ceil(2 * (r + 0.01) / 0.005)) + 2  # more than a constant-alpha buffer holds
     assert segment_capacity(PAPER, a, b, 0.005) >= n
+
+
+def test_whole_path_check_finds_a_singularity_crossed_by_a_pure_rotation(env):
+    """A turn in place at (0, 0.15) crosses a singularity near alpha = 30.8 deg: the check finds the dip to within
+    what a brute force at 1e-7 rad finds (the step in alpha alone is 0.87 mrad)."""
+    from rmp.path import check_path
+
+    fmap, est = env
+    wp = np.array([[0.0, 0.15, 0.3], [0.0, 0.15, 0.6]])
+    rep = check_path(PAPER, wp, est, cicn=fmap.cicn, n_samples=None)
+    a = np.linspace(0.53, 0.545, 150_001)
+    brute = nominal_icn(PAPER, np.column_stack([np.zeros_like(a), np.full_like(a, 0.15), a]))
+    assert brute.min() < 1e-5
+    assert rep.min_icn <= brute.min() + 1e-6
+    at = rep.samples.poses[rep.min_icn_index]
+    assert abs(at[2] - a[np.argmin(brute)]) < 1e-5 and at[0] == 0.0 and at[1] == 0.15
+    assert not rep.feasible and "ICN" in rep.violations()[0]
+    coarse = nominal_icn(PAPER, np.column_stack([np.zeros(346), np.full(346, 0.15), np.linspace(0.3, 0.6, 346)]))
+    assert coarse.min() > 100 * max(rep.min_icn, 1e-9)  # sampling at the base step alone would miss the depth
