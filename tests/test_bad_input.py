@@ -122,6 +122,12 @@ CASES = [
     # check-path, reproduce
     ("rmp", ["check-path", "--path", "missing.csv"], "not found"),
     ("rmp", ["check-path", "--path", "existing.json"], "waypoints"),
+    ("rmp", ["check-path", "--path", "big.csv", "--threshold", "foo"], "--threshold"),
+    ("rmp", ["check-path", "--path", "big.csv", "--threshold", "reliable", "--cicn", "0.12"], "map's CICN"),
+    ("rmp", ["plan", "--start", "0.148", "-0.0442", "-0.3119", "--goal", "-0.2465", "-0.0616", "0.4586",
+             "--turn-spacing", "0.001"], "turning lattice spacing"),
+    ("rmp", ["plan", "--planner", "ga", "--check", "waypoints", "--start", "0.148", "-0.0442", "-0.3119", "--goal",
+             "-0.2465", "-0.0616", "0.4586"], "constant-alpha method"),
     ("rmp", ["reproduce", "--seeds", "0", "--out", "r2"], "--seeds"),
     ("rmp", ["reproduce", "--out", "rep"], "exists"),
     ("rmp", ["reproduce", "--out", "afile.txt"], "not a folder"),
