@@ -143,15 +143,29 @@ def plot_plan(fmap: FailureMap, result, path: str | Path) -> Path:
         verdict = "reliable along the whole path" if rep.feasible else "NOT reliable:\n" + rep.violations()[0]
         ax.set_title(f"(c) Along the motion: {verdict}", fontsize=9)
     ax.grid(alpha=0.3)
-    axes[1, 1].step(result.history_generations, result.history, where="post", color="C0")
-    axes[1, 1].set_xlabel("generation")
-    axes[1, 1].set_ylabel("best cost")
-    axes[1, 1].set_title(f"(d) Convergence ({result.strategy}, stopped by {result.stopped_by})")
-    axes[1, 1].grid(alpha=0.3)
+    if len(result.history):
+        axes[1, 1].step(result.history_generations, result.history, where="post", color="C0")
+        axes[1, 1].set_xlabel("generation")
+        axes[1, 1].set_ylabel("best cost")
+        axes[1, 1].set_title(f"(d) Convergence ({result.strategy}, stopped by {result.stopped_by})")
+        axes[1, 1].grid(alpha=0.3)
+    else:  # a planner without generations (the graph planner): what it reports instead
+        bound = getattr(result, "bound_length_m", None)
+        lines = [f"{result.planner} planner: no generations",
+                 f"final length {result.path_length:.4f} m (metric M)"]
+        if bound is not None:
+            lines.append(f"lattice path (optimal on the lattice) {bound:.4f} m")
+        lines.append(f"{len(result.waypoints)} waypoints, {result.elapsed_s:.2f} s")
+        axes[1, 1].text(0.5, 0.5, "\n".join(lines), ha="center", va="center", fontsize=11,
+                        transform=axes[1, 1].transAxes)
+        axes[1, 1].set_axis_off()
+        axes[1, 1].set_title(f"(d) {result.planner} planner ({result.strategy})")
     check = getattr(result.settings, "check", "waypoints")
     extra = (f"; along the path: min ICN {rep.min_icn:.4f}, max P_F {100 * rep.max_p_f:.3g} %" if rep is not None
              else "")
-    fig.suptitle(f"{result.strategy} plan ({check} check), alpha = {np.degrees(result.waypoints[0, 2]):.0f} deg, "
+    a0, a1 = np.degrees(result.waypoints[0, 2]), np.degrees(result.waypoints[-1, 2])
+    alpha_text = f"alpha {a0:.1f} -> {a1:.1f} deg" if turn else f"alpha = {a0:.0f} deg"
+    fig.suptitle(f"{result.strategy} plan ({check} check), {alpha_text}, "
                  f"length {result.path_length:.3f} m{extra} ({result.estimator})")
     fig.tight_layout()
     path = Path(path)
