@@ -1074,7 +1074,7 @@ def run_headless(args: argparse.Namespace) -> int:
                    alpha_goal=float(args.goal[2]),
                    strategy=args.strategy, seed=args.seed, max_p_f=args.max_p_f, planner=args.planner,
                    graph_settings=dict(spacing=args.spacing, risk_weight=args.risk_weight,
-                                       turn_spacing=args.turn_spacing),
+                                       turn_spacing=args.turn_spacing, turn_margin=args.turn_margin),
                    settings=dict(max_generations=args.generations, population=args.population, waypoints=args.waypoints,
                                  check=args.check or "path"))
     if args.planner == "graph" and args.check == "waypoints":

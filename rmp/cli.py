@@ -581,7 +581,8 @@ def cmd_plan(args: argparse.Namespace) -> int:
         raise InvalidParameter("--check waypoints is the GA's paper mode; add --planner ga")
     settings = GASettings(population=args.population, waypoints=args.waypoints, max_generations=args.generations,
                           check=args.check or "path")
-    graph_settings = GraphSettings(spacing=args.spacing, risk_weight=args.risk_weight, turn_spacing=args.turn_spacing)
+    graph_settings = GraphSettings(spacing=args.spacing, risk_weight=args.risk_weight, turn_spacing=args.turn_spacing,
+                                   turn_margin=args.turn_margin)
     bar = None
 
     def progress(p):
@@ -754,6 +755,8 @@ def add_task_args(p, *, required: bool = True) -> None:
     p.add_argument("--spacing", type=number, default=0.0025, help="graph only: lattice spacing [m] (default 0.0025)")
     p.add_argument("--turn-spacing", type=number, default=0.0075,
                    help="graph only, turning tasks: lattice spacing of each alpha layer [m] (default 0.0075)")
+    p.add_argument("--turn-margin", type=number, default=0.0,
+                   help="graph only, turning tasks: also search alphas this far [rad] beyond the endpoints' (default 0)")
     p.add_argument("--max-p-f", type=number, default=0.001, metavar="EPS",
                    help="chance constraint P_F <= EPS along the path, reliable strategy (default 0.001)")
 

@@ -292,3 +292,26 @@ def test_whole_path_check_finds_a_singularity_crossed_by_a_pure_rotation(env):
     assert not rep.feasible and "ICN" in rep.violations()[0]
     coarse = nominal_icn(PAPER, np.column_stack([np.zeros(346), np.full(346, 0.15), np.linspace(0.3, 0.6, 346)]))
     assert coarse.min() > 100 * max(rep.min_icn, 1e-9)  # sampling at the base step alone would miss the depth
+
+
+def test_layer_alphas_hold_the_endpoints_exactly_within_the_step_and_the_range():
+    from rmp.planner.graph import layer_alphas
+
+    step = math.radians(2.0)
+    for a0, a1, margin in ((-0.3, 0.45, 0.0), (0.45, -0.3, math.radians(10)), (0.1, 0.12, math.radians(60))):
+        a = layer_alphas(a0, a1, step, margin, (-math.pi / 6, math.pi / 6))
+        assert (a == a0).sum() == 1 and (a == a1).sum() == 1
+        assert (np.diff(a) > 0).all() and np.diff(a).max() <= step + 1e-12
+        assert a[0] >= -math.pi / 6 and a[-1] <= math.pi / 6
+        assert a[0] == pytest.approx(max(min(a0, a1) - margin, -math.pi / 6))
+        assert a[-1] == pytest.approx(min(max(a0, a1) + margin, math.pi / 6))
+
+
+def test_turning_plan_with_a_margin_beyond_the_endpoints_alphas(env, curve):
+    from rmp.planner.graph import GraphSettings, plan_graph
+
+    fmap, est = env
+    r = plan_graph(PAPER, est, START, GOAL, reliable_cicn=curve,
+                   settings=GraphSettings(turn_margin=math.radians(5)))
+    assert r.feasible and r.path.threshold_curve is not None
+    assert (r.path.samples.icn[1:-1] > curve.at(r.path.samples.poses[1:-1, 2])).all()

@@ -30,10 +30,12 @@ layers at alphas evenly spaced from the start's to the goal's (at most `turn_alp
 default), each a square lattice of spacing `turn_spacing` (7.5 mm) with its own field; edges join the
 16-neighbourhood within a layer and, between neighbouring layers, every (i + di, j + dj) with
 |di|, |dj| <= `turn_stencil` (2), weighted by their M-length. Start and goal join their own layers. The
-search, lazy validation, shortcutting and smoothing are those above, in (x, y, alpha). Choices: the layers
-span only the alphas between the endpoints (a motion that turns beyond them and back is longer in M, and is
-not searched), and the lattice is coarser than at constant alpha to keep the graph within a few million
-edges on a laptop; the reported bound is the optimum on that lattice.
+search, lazy validation, shortcutting and smoothing are those above, in (x, y, alpha). Choices: by default the
+layers span only the alphas between the endpoints (a motion that turns beyond them and back is longer in M);
+`turn_margin` extends them beyond both ends, inside the range where the Reliable CICN and the estimator are
+known (on 40 benchmark tasks margins of 10, 30 and 60 deg solved no task more). The lattice is coarser than at
+constant alpha to keep the graph within a few million edges on a laptop; the reported bound is the optimum on
+that lattice.
 """
 
 from __future__ import annotations
@@ -75,6 +77,7 @@ class GraphSettings:
     turn_spacing: float = 0.0075  # [m] lattice spacing in x, y for a turning task
     turn_alpha_step: float = math.radians(2.0)  # [rad] largest spacing of the alpha layers of a turning task
     turn_stencil: int = 2  # edges between neighbouring alpha layers reach (i + di, j + dj), |di|, |dj| <= this
+    turn_margin: float = 0.0  # [rad] layers also this far beyond the endpoints' alphas (inside the allowed range)
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.spacing) and 0.0005 <= self.spacing <= 0.02):
@@ -90,6 +93,8 @@ class GraphSettings:
         if not (math.isfinite(self.turn_alpha_step) and math.radians(0.25) <= self.turn_alpha_step <= math.radians(10)):
             raise InvalidParameter(f"alpha layer step must lie in [0.25, 10] deg, got "
                                    f"{math.degrees(self.turn_alpha_step):.4g} deg")
+        if not (math.isfinite(self.turn_margin) and 0.0 <= self.turn_margin <= math.pi / 2):
+            raise InvalidParameter(f"turning margin must lie in [0, 90] deg, got {math.degrees(self.turn_margin):.4g} deg")
         if not (isinstance(self.turn_stencil, int) and 1 <= self.turn_stencil <= 4):
             raise InvalidParameter(f"turning stencil must be an integer in [1, 4], got {self.turn_stencil!r}")
 
@@ -208,19 +213,35 @@ class Layers:
         return np.array([f.x[r % nx], f.y[r // nx], self.alphas[layer]])
 
 
+def layer_alphas(a0: float, a1: float, step: float, margin: float = 0.0,
+                 allowed: tuple[float, float] = (-math.inf, math.inf)) -> np.ndarray:
+    """Ascending layer alphas [rad]: a0 and a1 exactly, at most `step` apart, from min - margin to max + margin
+    (clipped to `allowed`)."""
+    lo, hi = sorted((float(a0), float(a1)))
+    ext_lo, ext_hi = max(lo - margin, allowed[0]), min(hi + margin, allowed[1])
+
+    def piece(a: float, b: float) -> np.ndarray:
+        n = max(1, int(math.ceil((b - a) / step - 1e-12))) if b > a else 0
+        return np.linspace(a, b, n + 1)[:-1] if n else np.zeros(0)
+
+    out = np.concatenate([piece(min(ext_lo, lo), lo), piece(lo, hi), piece(hi, max(ext_hi, hi)), [max(ext_hi, hi)]])
+    out[np.argmin(np.abs(out - lo))], out[np.argmin(np.abs(out - hi))] = lo, hi  # exact, whatever the rounding
+    return out
+
+
 def layers_for(m: Geometry, estimator, start: np.ndarray, goal: np.ndarray, threshold: Threshold, eps: float,
-               settings: GraphSettings) -> Layers:
-    """The layered lattice of a turning task (module docstring, "Turning tasks")."""
+               settings: GraphSettings, allowed: tuple[float, float] = (-math.inf, math.inf)) -> Layers:
+    """The layered lattice of a turning task (module docstring, "Turning tasks"); with `turn_margin` the layers
+    extend beyond the endpoints' alphas within `allowed` [rad]."""
     s = settings
-    n_layers = max(2, int(math.ceil(abs(goal[2] - start[2]) / s.turn_alpha_step)) + 1)
+    alphas = layer_alphas(float(start[2]), float(goal[2]), s.turn_alpha_step, s.turn_margin, allowed)
+    n_layers = len(alphas)
     side = 2 * int(math.ceil(reach_radius(m) / s.turn_spacing)) + 1
     slots = n_layers * side * side * (len(_OFFSETS) + (2 * s.turn_stencil + 1) ** 2)
     if slots > MAX_EDGE_SLOTS:
         raise InvalidParameter(f"the turning lattice would have {n_layers} alpha layers of {side} x {side} nodes and up "
                                f"to {slots / 1e6:.0f} M edges (limit {MAX_EDGE_SLOTS / 1e6:.0f} M); raise the turning "
                                "spacing or the alpha step, or lower the stencil")
-    alphas = np.linspace(start[2], goal[2], n_layers)
-    alphas[0], alphas[-1] = start[2], goal[2]
     fields = [field_for(m, estimator, float(a), s.turn_spacing) for a in alphas]
     ny, nx = fields[0].icn.shape
     per = ny * nx
@@ -267,8 +288,9 @@ def solve_layers(lay: Layers, start: np.ndarray, goal: np.ndarray, ok: Callable[
                  ) -> tuple[np.ndarray, np.ndarray] | None:
     """Steps 3-5 on a turning task's layers: (final path, lattice path), or None when not connected."""
     radius = 2.01 * settings.turn_spacing
-    near_s = _near(lay.fields[0], lay.valid[0], start, radius)
-    near_g = _near(lay.fields[-1], lay.valid[-1], goal, radius, (len(lay.alphas) - 1) * lay.per_layer)
+    ks, kg = int(np.flatnonzero(lay.alphas == start[2])[0]), int(np.flatnonzero(lay.alphas == goal[2])[0])
+    near_s = _near(lay.fields[ks], lay.valid[ks], start, radius, ks * lay.per_layer)
+    near_g = _near(lay.fields[kg], lay.valid[kg], goal, radius, kg * lay.per_layer)
     lattice = _search(lay.adj, lay.adj.shape[0], lay.pose, near_s, near_g, start, goal, ok, cancel, 500)
     if lattice is None:
         return None
@@ -512,12 +534,15 @@ def plan_graph(m: Geometry, estimator, start, goal, *, strategy: Strategy = "rel
     else:
         seg_cost = _risk_cost(m, estimator, cicn, s.risk_weight) if s.risk_weight > 0 else None
         if turns:
-            lay = layers_for(m, estimator, start, goal, thr, eps, s)
+            lo, hi = getattr(estimator, "alpha_range", (-math.inf, math.inf))
+            if len(rc_curve.alphas) > 1:  # the Reliable CICN is known over the map's alphas only
+                lo, hi = max(lo, rc_curve.alphas[0]), min(hi, rc_curve.alphas[-1])
+            lay = layers_for(m, estimator, start, goal, thr, eps, s, (lo, hi))
             if cancelled():
                 raise InvalidTask("planning cancelled")
             found = solve_layers(lay, start, goal, ok, s, report, cancel, seg_cost)
             where = (f"graph search on a {1000 * s.turn_spacing:g} mm lattice in {len(lay.alphas)} alpha layers "
-                     f"from {math.degrees(start[2]):.4g} to {math.degrees(goal[2]):.4g} deg")
+                     f"from {math.degrees(lay.alphas[0]):.4g} to {math.degrees(lay.alphas[-1]):.4g} deg")
         else:
             f = field_for(m, estimator, start[2], s.spacing)
             valid, adj = _lattice_graph(f, threshold, eps, s.risk_weight)
