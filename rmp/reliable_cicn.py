@@ -67,13 +67,11 @@ def reliable_cicn(fmap: FailureMap, alpha: float | None = None) -> TradeOff:
 
 def reliable_cicn_at(fmap: FailureMap, alpha: float) -> float:
     """Reliable CICN for any alpha: the map's value at a map alpha, linear interpolation between
-    map alphas, and the value pooled over all map alphas outside their range."""
+    map alphas (`reliable_curve`), and the value pooled over all map alphas outside their range."""
     a = np.asarray(fmap.alphas)
-    values = np.array([reliable_cicn(fmap, float(x)).reliable_cicn for x in a])
     if alpha < a.min() - 1e-9 or alpha > a.max() + 1e-9:
         return reliable_cicn(fmap).reliable_cicn
-    order = np.argsort(a)
-    return float(np.interp(alpha, a[order], values[order]))
+    return float(reliable_curve(fmap).at(float(alpha)))
 
 
 def reliable_curve(fmap: FailureMap) -> Threshold:

@@ -228,7 +228,7 @@ def plan_result(m, estimator, fmap, loaded: LoadedTask, *, reliable_cicn: float 
     from rmp.arch import nominal_icn
     from rmp.path import check_path
     from rmp.planner.ga import GASettings, PlanResult
-    from rmp.planner.task import task_threshold, threshold_for
+    from rmp.planner.task import task_thresholds, threshold_for
     from rmp.planner.graph import GraphSettings
     from rmp.reliable_cicn import reliable_cicn_at, reliable_curve
     from rmp.thresholds import as_threshold
@@ -240,9 +240,8 @@ def plan_result(m, estimator, fmap, loaded: LoadedTask, *, reliable_cicn: float 
     if loaded.turns:  # a turning plan: the Reliable CICN over alpha, lowered for accepted endpoints as planned
         curve = reliable_curve(fmap) if reliable_cicn is None or isinstance(reliable_cicn, (int, float)) \
             else reliable_cicn
+        curve, threshold, label = task_thresholds(m, wp[0], wp[-1], loaded.strategy, fmap.cicn, curve)
         rc = float(curve.at(loaded.alpha))
-        thr_obj, label = threshold_for(loaded.strategy, fmap.cicn, curve)
-        threshold = task_threshold(m, wp[0], wp[-1], fmap.cicn, thr_obj)
     else:
         rc = reliable_cicn_at(fmap, loaded.alpha) if reliable_cicn is None else \
             float(as_threshold(reliable_cicn).at(loaded.alpha))

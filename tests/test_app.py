@@ -145,10 +145,7 @@ TURN_TASK = ["--start", "-0.045", "0.215", "pi/6", "--goal", "0.14", "-0.18", "p
 def _turning_plan(a, timeout=60):
     a.task_tab.alpha_goal.value = 20.0
     assert a.session.task.turns and a.session.problem() is None
-    assert a.plan()
-    assert _wait(lambda: not a.session.running and a.session.result is not None and "Done" in a.run.status.content,
-                 timeout)
-    return a.session.result
+    return _plan_and_wait(a, timeout)
 
 
 def test_turning_plan_shows_the_platform_at_each_waypoint_scrubs_and_animates(running_app):

@@ -64,7 +64,6 @@ class Architecture:
         kernel_constants(m) -> constants for `rmp.arch.compiled.pose_terms`, `nominal_icn` and
             `segment_inside` (a NamedTuple the overloads dispatch on).
         p_ws(m, u, poses) -> (N,): closed-form (or first-order) workspace-failure probability.
-        scratch_shape: shape of one pose's scratch (what `pose_terms` returns per pose).
         icn_samples_torch(m, poses, l1, l2, device) -> tensor (N, S), or None: the Monte Carlo as torch ops
             (CUDA); links-only samples.
     """
@@ -96,7 +95,6 @@ class Architecture:
     pose_terms: Callable
     kernel_constants: Callable
     p_ws: Callable
-    scratch_shape: tuple
     icn_samples_torch: Callable | None = None
 
 

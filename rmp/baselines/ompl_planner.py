@@ -43,9 +43,9 @@ from rmp.errors import InvalidParameter, InvalidTask, RmpError
 from rmp.estimators import p_bar_f
 from rmp.arch import Geometry, nominal_icn
 from rmp.maps import reach_radius
-from rmp.planner.ga import GASettings, PlanResult, Strategy, task_threshold, threshold_for, validate_task
+from rmp.planner.ga import GASettings, PlanResult, Strategy, validate_task
 from rmp.planner.segment_check import SegmentChecker
-from rmp.planner.task import task_reliable_cicn, turning
+from rmp.planner.task import task_thresholds, turning
 
 Algorithm = Literal["rrtstar", "bitstar"]
 ALGORITHMS = ("rrtstar", "bitstar")
@@ -166,9 +166,8 @@ def plan_ompl(m: Geometry, estimator, start, goal, *, strategy: Strategy = "reli
     if turning(start, goal):
         raise InvalidTask("the OMPL baselines plan at constant alpha, in (x, y); plan a turning motion with the "
                           "graph planner or the GA")
-    reliable_cicn = float(task_reliable_cicn(reliable_cicn, start, goal).at(float(start[2])))  # a number or a curve
-    base_threshold, label = threshold_for(strategy, cicn, reliable_cicn)
-    threshold = float(task_threshold(m, start, goal, cicn, base_threshold).at(float(start[2])))
+    rc, thr, label = task_thresholds(m, start, goal, strategy, cicn, reliable_cicn)  # constants (no turning)
+    reliable_cicn, threshold = float(rc.at(float(start[2]))), float(thr.at(float(start[2])))
     eps = float(max_p_f) if strategy == "reliable" else 1.0
     alpha = float(start[2])
     checker = SegmentChecker(m, estimator, cicn=cicn, threshold=threshold, eps=eps)

@@ -45,7 +45,7 @@ from rmp.arch import Geometry, kernel_constants, nominal_icn, reach_radius, segm
 from rmp.planner.costs import M_DIAG
 from rmp.planner.ga_kernel import BEST, EST_CALLBACK, EST_INLINE, G, NEED_P_F, NEED_SEG_P_F, STALLED, costs, evolve
 from rmp.planner.task import (endpoint_problem, endpoint_warning, task_threshold, threshold_for,  # noqa: F401
-                              task_reliable_cicn, turning, validate_task)
+                              task_thresholds, turning, validate_task)
 from rmp.thresholds import Threshold
 
 from rmp.planner.task import Strategy  # noqa: E402
@@ -337,17 +337,14 @@ def plan(m: Geometry, estimator, start, goal, *, strategy: Strategy = "reliable"
     if turns and s.check == "waypoints":
         raise InvalidParameter("check=waypoints is the paper's constant-alpha method; a turning task (start alpha "
                                "!= goal alpha) is planned with check=path")
-    rc_curve = task_reliable_cicn(reliable_cicn, start, goal)
+    path_mode = s.check == "path"
+    rc_curve, thr, label = task_thresholds(m, start, goal, strategy, cicn, reliable_cicn, lower=path_mode)
     reliable_cicn = float(rc_curve.at(float(start[2])))  # the scalar the paper's waypoint mode uses
     rng = np.random.default_rng(seed)
     n, P = s.waypoints, s.population
     wp = initial_population(m, start, goal, n, P, rng)
 
     reliable = strategy == "reliable"
-    path_mode = s.check == "path"
-    thr, label = threshold_for(strategy, cicn, rc_curve)
-    if path_mode:
-        thr = task_threshold(m, start, goal, cicn, thr)
     threshold = float(thr.at(float(start[2])))  # constant-alpha tasks: the threshold
     eps = float(max_p_f) if reliable else 1.0
     icn = nominal_icn(m, wp.reshape(-1, 3)).reshape(P, n + 2)

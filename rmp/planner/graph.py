@@ -55,11 +55,10 @@ from rmp.errors import InvalidParameter, InvalidTask
 from rmp.estimators import p_bar_f
 from rmp.arch import Geometry, nominal_icn, reach_radius
 from rmp.poses import fmt_pose
-from rmp.planner.ga import (PlanResult, Progress, Strategy, task_threshold, threshold_for,
-                            validate_task)
+from rmp.planner.ga import PlanResult, Progress, Strategy, validate_task
 from rmp.planner.costs import M_DIAG
 from rmp.planner.segment_check import SegmentChecker
-from rmp.planner.task import task_reliable_cicn, turning
+from rmp.planner.task import task_thresholds, turning
 from rmp.thresholds import Threshold
 
 _OFFSETS = [(1, 0), (0, 1), (1, 1), (1, -1), (2, 1), (1, 2), (2, -1), (1, -2)]  # undirected 16-neighbourhood
@@ -504,9 +503,7 @@ def plan_graph(m: Geometry, estimator, start, goal, *, strategy: Strategy = "rel
         raise InvalidParameter(f"max P_F (EPS) must lie in (0, 1], got {max_p_f}")
     start, goal, warnings = validate_task(m, estimator, start, goal, strategy, cicn, reliable_cicn)
     turns = turning(start, goal)
-    rc_curve = task_reliable_cicn(reliable_cicn, start, goal)
-    thr, label = threshold_for(strategy, cicn, rc_curve)
-    thr = task_threshold(m, start, goal, cicn, thr)
+    rc_curve, thr, label = task_thresholds(m, start, goal, strategy, cicn, reliable_cicn)
     threshold = float(thr.at(float(start[2])))  # constant-alpha tasks: the threshold
     eps = float(max_p_f) if strategy == "reliable" else 1.0
     ends = np.array([start, goal])

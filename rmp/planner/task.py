@@ -78,6 +78,16 @@ def task_reliable_cicn(reliable_cicn: "float | Threshold", start: np.ndarray, go
     return thr if turning(start, goal) else Threshold.constant(float(thr.at(float(start[2]))))
 
 
+def task_thresholds(m: Geometry, start: np.ndarray, goal: np.ndarray, strategy: Strategy, cicn: float,
+                    reliable_cicn: "float | Threshold", *, lower: bool = True) -> tuple[Threshold, Threshold, str]:
+    """What every planner plans against, for a validated task: (the Reliable CICN, the strategy's ICN threshold,
+    its name), each over alpha (constants for a constant-alpha task); `lower`: the threshold lowered for an
+    endpoint accepted below it (`task_threshold`)."""
+    rc = task_reliable_cicn(reliable_cicn, start, goal)
+    thr, label = threshold_for(strategy, cicn, rc)
+    return rc, (task_threshold(m, start, goal, cicn, thr) if lower else thr), label
+
+
 def validate_task(m: Geometry, estimator, start, goal, strategy: Strategy, cicn: float,
                   reliable_cicn: "float | Threshold") -> tuple[np.ndarray, np.ndarray, list[str]]:
     """Check a task; returns start, goal as (3,) arrays and warnings (one line each). Start and goal may have

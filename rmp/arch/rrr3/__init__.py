@@ -47,6 +47,5 @@ ARCH = Architecture(
     pose_terms=kernels.pose_terms,
     kernel_constants=_compiled.kernel_constants,
     p_ws=lambda m, u, poses: kernels.p_ws_closed_form(m, u.sigma_l1, u.sigma_l2, poses),
-    scratch_shape=_compiled.SCRATCH_SHAPE,
     icn_samples_torch=kernels.icn_samples_torch,
 )

@@ -77,6 +77,3 @@ def _segment_inside(kin, a, b):
     if _is(kin, Kin):
         return lambda kin, a, b: segment_ok(a[0], a[1], a[2], b[0], b[1], b[2], kin.base, kin.gamma, kin.h, kin.r_in2,
                                             kin.r_out2)
-
-
-SCRATCH_SHAPE = (3, 6)
