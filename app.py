@@ -34,6 +34,7 @@ import numpy as np
 
 from rmp.cli import OneLineParser, add_task_args, integer, protect_negative
 from rmp.errors import InvalidParameter, InvalidTask, RmpError
+from rmp.guard import describe_failure
 from rmp.scene import over_white
 
 Z_GRID, Z_MAP, Z_KEPT, Z_ROBOT, Z_PATH, Z_HANDLE = -0.002, 0.0, 0.002, 0.003, 0.006, 0.009
@@ -56,8 +57,6 @@ def _polyline(xy: np.ndarray, z: float) -> np.ndarray:
 
 
 def error_line(exc: BaseException) -> str:
-    from rmp.cli import describe_failure
-
     return describe_failure(exc)[0]
 
 

@@ -22,6 +22,7 @@ from rmp import __version__
 from rmp.constants import DEFAULT_SAMPLES
 from rmp.errors import InvalidParameter, InvalidPose, RmpError
 from rmp.numbers import parse_number
+from rmp.guard import debug_enabled, describe_failure, run_guarded  # noqa: F401  (re-exported)
 
 _NEG = re.compile(r"^-(\d|\.|\(|pi|e\b|tau)")
 
@@ -856,55 +857,6 @@ def _register_reproduce(sub: argparse._SubParsersAction) -> None:
 
 
 _EXTRA_COMMANDS.append(_register_reproduce)
-
-
-def debug_enabled(argv: Sequence[str]) -> bool:
-    return "--debug" in argv or os.environ.get("RMP_DEBUG", "") not in ("", "0")
-
-
-def describe_failure(exc: BaseException) -> tuple[str, int]:
-    """(one line, exit code) for a failure: 2 for bad input, files, memory or the environment, 1 for a bug."""
-    import zipfile
-
-    if isinstance(exc, RmpError):
-        return str(exc), 2
-    if isinstance(exc, MemoryError):
-        return "out of memory; ask for fewer samples, poses, generations or a coarser resolution", 2
-    if isinstance(exc, OSError):
-        where = f" {exc.filename}" if getattr(exc, "filename", None) else ""
-        return f"{exc.strerror or type(exc).__name__}{where}", 2
-    if isinstance(exc, (zipfile.BadZipFile, UnicodeDecodeError, ValueError)):
-        return f"{type(exc).__name__}: {exc}".splitlines()[0], 2
-    if isinstance(exc, RuntimeError) and "cache" in str(exc).lower():  # numba's cache folder
-        return (f"the numba cache cannot be used ({str(exc).splitlines()[0]}); set NUMBA_CACHE_DIR to a folder "
-                "you can write"), 2
-    return f"internal error (a bug): {type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}; " \
-           "rerun with --debug for the traceback", 1
-
-
-def run_guarded(prog: str, argv: Sequence[str], body: Callable[[list[str]], int]) -> int:
-    """Run a command body; every failure becomes one line on stderr (the traceback with --debug / RMP_DEBUG=1)."""
-    debug = debug_enabled(list(argv))
-    argv = [a for a in argv if a != "--debug"]
-    if not debug:
-        import warnings
-
-        warnings.simplefilter("ignore")  # library warnings would break the one-line contract
-    try:
-        return int(body(argv) or 0)
-    except KeyboardInterrupt:
-        print(f"{prog}: interrupted", file=sys.stderr)
-        return 130
-    except SystemExit as exc:  # argparse --help / --version
-        return int(exc.code or 0) if isinstance(exc.code, int) else 0
-    except BaseException as exc:  # noqa: BLE001 - this is the one place that turns failures into one line
-        if debug:
-            import traceback
-
-            traceback.print_exc()
-        line, code = describe_failure(exc)
-        print(f"{prog}: error: {line}", file=sys.stderr)
-        return code
 
 
 def main(argv: Sequence[str] | None = None) -> int:

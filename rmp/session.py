@@ -20,6 +20,7 @@ import numpy as np
 
 from rmp.constants import DEFAULT_SAMPLES
 from rmp.errors import RmpError
+from rmp.guard import describe_failure
 from rmp.arch import Geometry
 from rmp.map_layer import MapLayers
 from rmp.maps import FailureMap
@@ -272,8 +273,6 @@ class PlannerSession:
         except RmpError as exc:
             return None, str(exc)
         except Exception as exc:  # noqa: BLE001 - a worker thread must report, never die silently
-            from rmp.cli import describe_failure
-
             return None, describe_failure(exc)[0]
 
     def _run(self, tasks: list[Task], on_progress, on_result, on_done) -> None:
