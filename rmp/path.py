@@ -38,7 +38,7 @@ from rmp.constants import PAPER_CICN, DEFAULT_SAMPLES
 from rmp.errors import InvalidParameter
 from rmp.arch import Geometry
 from rmp.arch import arch_of, nominal_icn
-from rmp.planner.costs import M_DIAG
+from rmp.poses import M_DIAG
 from rmp.poses import as_poses, fmt_pose
 from rmp.thresholds import Threshold, as_threshold
 from rmp.reliability import PAPER_UNCERTAINTY, Uncertainty, check_cicn, check_samples, sample_robots

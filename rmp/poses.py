@@ -8,6 +8,9 @@ import numpy as np
 
 from rmp.errors import InvalidPose
 
+# The pose metric M of eq. (11): lengths in (x, y, alpha) weigh a turn of 1 rad as 1.8/pi m
+M_DIAG = (1.0, 1.0, 1.8 / math.pi)
+
 
 def as_poses(poses: np.ndarray | list, *, name: str = "pose") -> np.ndarray:
     """Validate and return poses as a float64 array of shape (N, 3).

@@ -24,33 +24,14 @@ from rmp.guard import describe_failure
 from rmp.arch import Geometry
 from rmp.map_layer import MapLayers
 from rmp.maps import FailureMap
-from rmp.planner import GASettings, PlanResult, Progress
-from rmp.planner.graph import GraphSettings
+from rmp.planner import PlanResult, Progress
 from rmp.planning import plan_task
-from rmp.planner.ga import Strategy, endpoint_problem, endpoint_warning, threshold_for, validate_task
+from rmp.planner.ga import endpoint_problem, endpoint_warning, threshold_for, validate_task
 from rmp.reliable_cicn import reliable_cicn_at, reliable_curve
-
-
-def unique_path(folder: Path, stem: str, suffix: str) -> Path:
-    """folder/stem.suffix, or stem-1, stem-2, ... if taken: nothing is ever overwritten."""
-    folder.mkdir(parents=True, exist_ok=True)
-    p = folder / f"{stem}{suffix}"
-    k = 1
-    while p.exists():
-        p = folder / f"{stem}-{k}{suffix}"
-        k += 1
-    return p
-
-
-def png_bytes(image: np.ndarray) -> bytes:
-    """An RGB(A) uint8 image (H, W, 3|4) as PNG file bytes."""
-    import io
-
-    from PIL import Image
-
-    buf = io.BytesIO()
-    Image.fromarray(np.ascontiguousarray(image)).save(buf, format="PNG")
-    return buf.getvalue()
+from rmp.along import pose_at_fraction, poses_along  # noqa: F401  (re-exported)
+from rmp.exports import png_bytes, unique_path  # noqa: F401  (re-exported)
+from rmp.task import DEFAULT_ALPHA, Task  # noqa: F401  (re-exported)
+from rmp.thresholds import describe_threshold  # noqa: F401  (re-exported)
 
 
 @dataclass
@@ -64,63 +45,6 @@ class Snapshot:
     max_generations: int
     planner: str = "graph"  # of the plan running (or last run)
     batch: tuple[int, int] = (1, 1)  # (which, of how many) for a batch (Compare strategies)
-
-
-DEFAULT_ALPHA = float(np.pi / 6)  # [rad] the paper's task 1
-
-
-@dataclass(init=False)
-class Task:
-    """The task being edited: endpoints (x, y) [m] with their own platform orientations [rad], strategy, seed,
-    EPS and the planners' settings. A path is linear in (x, y, alpha) between waypoints, so a task with
-    alpha_start != alpha_goal turns the platform along the way.
-
-    `Task(alpha=a)` (and `replace(task, alpha=a)`, `session.update(alpha=a)`) sets both alphas: a
-    constant-orientation task, as before endpoints had their own. `task.alpha` reads the start's alpha (the
-    task's only alpha when it does not turn).
-    """
-
-    start: tuple[float, float]
-    goal: tuple[float, float]
-    alpha_start: float
-    alpha_goal: float
-    strategy: Strategy
-    seed: int
-    settings: GASettings
-    max_p_f: float  # EPS of the chance constraint (reliable strategy)
-    planner: str  # "graph" (shortest reliable motion) or "ga" (the paper's)
-    graph_settings: GraphSettings
-
-    def __init__(self, start: tuple[float, float] = (-0.045, 0.215), goal: tuple[float, float] = (0.14, -0.18),
-                 alpha_start: float = DEFAULT_ALPHA, alpha_goal: float | None = None, strategy: Strategy = "reliable",
-                 seed: int = 0, settings: GASettings | None = None, max_p_f: float = 0.001, planner: str = "graph",
-                 graph_settings: GraphSettings | None = None, *, alpha: float | None = None) -> None:
-        if alpha is not None:  # one alpha for both endpoints
-            alpha_start = alpha_goal = alpha
-        self.start, self.goal = start, goal
-        self.alpha_start = float(alpha_start)
-        self.alpha_goal = self.alpha_start if alpha_goal is None else float(alpha_goal)
-        self.strategy, self.seed, self.max_p_f, self.planner = strategy, seed, max_p_f, planner
-        self.settings = GASettings() if settings is None else settings
-        self.graph_settings = GraphSettings() if graph_settings is None else graph_settings
-
-    @property
-    def alpha(self) -> float:
-        """The start's alpha [rad] (the only one of a task that does not turn)."""
-        return self.alpha_start
-
-    @property
-    def turns(self) -> bool:
-        """Whether the platform turns: alpha_start != alpha_goal (beyond 1e-12 rad)."""
-        return abs(self.alpha_goal - self.alpha_start) > 1e-12
-
-    def endpoint_alpha(self, name: str) -> float:
-        """alpha [rad] of "start" or "goal"."""
-        return self.alpha_start if name == "start" else self.alpha_goal
-
-    def poses(self) -> tuple[np.ndarray, np.ndarray]:
-        """(start, goal) as (x, y, alpha) arrays (3,) [m, m, rad]."""
-        return (np.array([*self.start, self.alpha_start]), np.array([*self.goal, self.alpha_goal]))
 
 
 class PlannerSession:
@@ -493,53 +417,3 @@ class PlannerSession:
         return pose_at_fraction(self.result.waypoints, fraction)
 
 
-def describe_threshold(thr, alphas: tuple[float, float] | None = None) -> str:
-    """An ICN threshold as text: a number, or the range of a threshold over alpha (`rmp.thresholds.Threshold`),
-    over the alphas `alphas` (a turn) when given, else over all its knots."""
-    if not hasattr(thr, "at"):
-        return f"{float(thr):.4f}"
-    values = tuple(getattr(thr, "values", ()))
-    if values and len(set(values)) == 1:
-        return f"{values[0]:.4f}"
-    if alphas is not None:
-        lo, hi = thr.span(*alphas)
-        return f"{lo:.4f}..{hi:.4f} over the turn"
-    return f"{min(values):.4f}..{max(values):.4f} over alpha" if values else str(thr)
-
-
-def _arc(waypoints: np.ndarray) -> np.ndarray:
-    """Cumulative arc length (n,) [m] at the waypoints (n, 3), in the metric of eq. (11)."""
-    from rmp.path import segment_lengths
-
-    return np.concatenate([[0.0], np.cumsum(segment_lengths(np.asarray(waypoints, float)))])
-
-
-def pose_at_fraction(waypoints: np.ndarray, fraction: float) -> np.ndarray:
-    """The pose (3,) at `fraction` (clipped to [0, 1]) of the arc length of a path (n, 3); linear in (x, y, alpha)."""
-    wp = np.asarray(waypoints, float)
-    s = _arc(wp)
-    if s[-1] <= 0.0:
-        return wp[0].copy()
-    target = float(np.clip(fraction, 0.0, 1.0)) * s[-1]
-    k = int(np.clip(np.searchsorted(s, target, side="right") - 1, 0, len(wp) - 2))
-    t = (target - s[k]) / max(s[k + 1] - s[k], 1e-300)
-    if t >= 1.0:
-        return wp[k + 1].copy()  # the waypoint itself (the goal at fraction 1), not a rounded blend
-    return wp[k] + max(t, 0.0) * (wp[k + 1] - wp[k])
-
-
-def poses_along(waypoints: np.ndarray, step: float) -> np.ndarray:
-    """Poses (K, 3) on every segment of a path (n, 3), every `step` [m] of arc length (metric of eq. (11)), linear
-    in (x, y, alpha), the waypoints included."""
-    from rmp.path import MAX_POINTS, check_step, segment_lengths
-
-    wp = np.asarray(waypoints, float)
-    step = check_step(step)
-    lengths = segment_lengths(wp)
-    if lengths.sum() / step + len(wp) > MAX_POINTS:
-        raise RmpError(f"a path of {lengths.sum():.3f} m has more than {MAX_POINTS:,} poses at step {step:g} m")
-    pts = [wp[:1]]
-    for a, b, length in zip(wp[:-1], wp[1:], lengths):
-        t = np.linspace(0.0, 1.0, max(1, int(np.ceil(length / step))) + 1)[1:, None]
-        pts.append(a + t * (b - a))
-    return np.concatenate(pts)

@@ -91,3 +91,17 @@ def threshold_at(tab, al):  # pragma: no cover - compiled
         return tab[i + 1, 1]
     slope = (tab[i + 1, 1] - tab[i, 1]) / (tab[i + 1, 0] - tab[i, 0])
     return slope * (al - tab[i, 0]) + tab[i, 1]  # np.interp's own arithmetic: the same bits as `Threshold.at`
+
+
+def describe_threshold(thr, alphas: tuple[float, float] | None = None) -> str:
+    """An ICN threshold as text: a number, or the range of a threshold over alpha (`rmp.thresholds.Threshold`),
+    over the alphas `alphas` (a turn) when given, else over all its knots."""
+    if not hasattr(thr, "at"):
+        return f"{float(thr):.4f}"
+    values = tuple(getattr(thr, "values", ()))
+    if values and len(set(values)) == 1:
+        return f"{values[0]:.4f}"
+    if alphas is not None:
+        lo, hi = thr.span(*alphas)
+        return f"{lo:.4f}..{hi:.4f} over the turn"
+    return f"{min(values):.4f}..{max(values):.4f} over alpha" if values else str(thr)

@@ -102,8 +102,24 @@ CASES = [
     ("rmp", ["plan", "--start", "0.14", "-0.18", "pi/6", "--goal", "0.14", "-0.18", "pi/6"], "same pose"),
     ("rmp", ["plan", "--start", "0.1", "0.1", "0", "--goal", "-0.1", "-0.05", "0.7"], "outside the map's range"),
     ("rmp", ["plan", *T, "--strategy", "foo"], "invalid choice"),
-    ("rmp", ["plan", *T, "--generations", "0"], "max_generations"),
-    ("rmp", ["plan", *T, "--generations", "1e9"], "max_generations"),
+    ("rmp", ["plan", *T, "--planner", "ga", "--generations", "0"], "max_generations"),
+    ("rmp", ["plan", *T, "--planner", "ga", "--generations", "1e9"], "max_generations"),
+    # flags that do not apply to the planner, strategy or task chosen
+    ("rmp", ["plan", *T, "--generations", "50"], "--generations does not apply to the graph planner"),
+    ("rmp", ["plan", *T, "--population", "50"], "--population does not apply"),
+    ("rmp", ["plan", *T, "--planner", "graph", "--waypoints", "4"], "--waypoints does not apply"),
+    ("rmp", ["plan", *T, "--seed", "3"], "--seed does not apply to the graph planner"),
+    ("rmp", ["plan", *T, "--planner", "ga", "--spacing", "0.005"], "--spacing does not apply to the GA"),
+    ("rmp", ["plan", *T, "--planner", "ga", "--risk-weight", "1"], "--risk-weight does not apply to the GA"),
+    ("rmp", ["plan", *T, "--turn-spacing", "0.01"], "--turn-spacing does not apply at constant alpha"),
+    ("rmp", ["plan", *T, "--turn-margin", "10deg"], "--turn-margin does not apply at constant alpha"),
+    ("rmp", ["plan", *T, "--strategy", "unreliable", "--max-p-f", "0.01"], "--max-p-f does not apply"),
+    ("rmp", ["plan", *T, "--step", "0.002"], "--step does not apply without --trajectory"),
+    ("rmp", ["plan", *T, "--json", "--json", "x"], "x"),
+    # angles with a unit
+    ("rmp", ["plan", "--start", "-0.045", "0.215", "30 degs", "--goal", "0.14", "-0.18", "30deg"], "not a number"),
+    ("rmp", ["evaluate", "--pose", "0", "0", "deg"], "not a number"),
+    ("rmp", ["reliable-cicn", "--alpha", "1e999deg"], "number"),
     ("rmp", ["plan", *T, "--population", "2"], "population"),
     ("rmp", ["plan", *T, "--waypoints", "1000"], "waypoints"),
     ("rmp", ["plan", *T, "--json", "o.json", "--trajectory", "o.json"], "extension"),
@@ -117,7 +133,7 @@ CASES = [
     ("rmp", ["plan", *T, "--max-p-f", "2"], "EPS"),
     ("rmp", ["plan", *T, "--check", "foo"], "invalid choice"),
     ("rmp", ["plan", *T, "--json", "afile.txt/o.json"], "afile.txt"),
-    ("rmp", ["plan", *T, "--seed", "1.5"], "not an integer"),
+    ("rmp", ["plan", *T, "--planner", "ga", "--seed", "1.5"], "not an integer"),
     ("rmp", ["plan", *T, "--estimator", "nope"], "unknown estimator"),
     # check-path, reproduce
     ("rmp", ["check-path", "--path", "missing.csv"], "not found"),
@@ -188,8 +204,8 @@ def test_bug_gives_one_line_and_debug_the_traceback(monkeypatch, capsys):
     def boom(args):
         raise ZeroDivisionError("a bug")
 
-    real = cli.cmd_predict
-    monkeypatch.setattr(cli, "cmd_predict", boom)
+    real = cli.estimates.cmd_predict
+    monkeypatch.setattr(cli.estimates, "cmd_predict", boom)
     parser = cli.build_parser  # the subcommand binds its function at parser build time
 
     def patched():

@@ -163,7 +163,7 @@ PAPER_MODE = __import__("json").loads(
 @pytest.mark.parametrize("case", PAPER_MODE, ids=lambda c: f"{c['task']}-{c['strategy']}-{c['seed']}")
 def test_waypoint_check_reproduces_the_paper_method_bit_for_bit(case):
     """check="waypoints" gives exactly the plans made before the whole-path check existed."""
-    from rmp.cli import run_plan
+    from rmp.planning import run_plan
     from rmp.reproduce import TASKS
 
     _, r = run_plan(*TASKS[case["task"]], planner="ga", strategy=case["strategy"], seed=case["seed"],

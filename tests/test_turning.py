@@ -148,7 +148,7 @@ def test_turning_plan_passes_rmp_check_path(tmp_path, capsys):
     for planner in ("graph", "ga"):
         f = tmp_path / f"{planner}.json"
         args = ["plan", "--planner", planner, "--start", *map(str, START), "--goal", *map(str, GOAL), "--json",
-                str(f), "--seed", "1"]
+                str(f), *(["--seed", "1"] if planner == "ga" else [])]
         assert main(args) == 0
         capsys.readouterr()
         assert main(["check-path", "--path", str(f), "--threshold", "reliable", "--json", "--samples", "4000"]) == 0

@@ -17,6 +17,14 @@ Python calls of the stubs raise: they exist only inside compiled code.
 
 from __future__ import annotations
 
+import warnings
+
+from numba.core.errors import NumbaIRAssumptionWarning
+
+# numba's own pedantic IR check ("Please report the warning ... to numba"): not about our code, and it
+# would break the one-line contract of the CLI; inlining a large overload body set it off (not done any more)
+warnings.filterwarnings("ignore", category=NumbaIRAssumptionWarning)
+
 
 def _python_call(name: str):
     def stub(*args):

@@ -6,11 +6,9 @@ their nominal ICN (P, n_wp + 2) and, for the reliable cost, P_bar_F (P, n_wp + 2
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
-M_DIAG = (1.0, 1.0, 1.8 / math.pi)
+from rmp.poses import M_DIAG
 
 
 def spread(waypoints: np.ndarray, m_diag=M_DIAG) -> np.ndarray:

@@ -31,7 +31,7 @@ from __future__ import annotations
 import math
 import threading
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass
 from functools import lru_cache
 from typing import Callable, Literal
 
@@ -42,13 +42,13 @@ from rmp.errors import InvalidParameter, InvalidTask
 from rmp.estimators import p_bar_f
 from rmp.estimators.first_order import FirstOrderEstimator
 from rmp.arch import Geometry, kernel_constants, nominal_icn, reach_radius, segments_valid
-from rmp.planner.costs import M_DIAG
+from rmp.poses import M_DIAG
+from rmp.planner.result import PlanResult, Progress, compact_history  # noqa: F401  (re-exported)
 from rmp.planner.ga_kernel import BEST, EST_CALLBACK, EST_INLINE, G, NEED_P_F, NEED_SEG_P_F, STALLED, costs, evolve
-from rmp.planner.task import (endpoint_problem, endpoint_warning, task_threshold, threshold_for,  # noqa: F401
+from rmp.planner.task import (Strategy, endpoint_problem, endpoint_warning, task_threshold, threshold_for,  # noqa: F401
                               task_thresholds, turning, validate_task)
 from rmp.thresholds import Threshold
 
-from rmp.planner.task import Strategy  # noqa: E402
 
 MAX_GENERATIONS = 20_000_000  # the per-generation history of one run: 160 MB
 
@@ -122,99 +122,6 @@ class GASettings:
 # mutation variance of alpha for turning tasks [rad^2] (std 0.1 rad = 5.7 deg): in the metric M a 0.1 rad turn
 # weighs as 57 mm, a quarter of the paper's x, y mutation std (0.245 m), so mutations stay mostly in range
 VAR_ALPHA_TURNING = 0.01
-
-
-def compact_history(generations: np.ndarray, best: np.ndarray, max_points: int = 2000) -> tuple[np.ndarray, np.ndarray]:
-    """A best-cost history (non-decreasing) reduced to its first point, every improvement (with the point just
-    before it, so a step plot stays exact) and its last point; beyond max_points, improvements are thinned
-    evenly (the first and last are kept). Returns (generations (K,), best (K,))."""
-    g, b = np.asarray(generations), np.asarray(best)
-    if len(b) <= 2:
-        return g.copy(), b.copy()
-    change = np.nonzero(b[1:] != b[:-1])[0] + 1
-    keep = np.unique(np.concatenate([[0, len(b) - 1], change, change - 1]))
-    if len(keep) > max_points:
-        keep = np.unique(np.concatenate([[0, len(b) - 1], keep[np.linspace(0, len(keep) - 1, max_points - 2).astype(int)]]))
-    return g[keep].copy(), b[keep].copy()
-
-
-@dataclass(frozen=True)
-class Progress:
-    """What the planner reports while it runs."""
-
-    generation: int
-    best_cost: float
-    best_waypoints: np.ndarray
-    mean_icn: float
-    mean_p_f: float
-
-
-@dataclass
-class PlanResult:
-    """A finished (or stopped) plan; per-point arrays have n_wp + 2 rows including start and goal."""
-
-    strategy: Strategy
-    seed: int
-    waypoints: np.ndarray
-    icn: np.ndarray
-    p_f: np.ndarray
-    p_f_reliable: np.ndarray
-    cost: float
-    generations: int
-    stopped_by: Literal["max_generations", "stall", "cancelled", "done"]  # "done": a planner without generations
-    history: np.ndarray  # best cost, compacted (`compact_history`): at generations `history_generations`
-    cicn: float
-    reliable_cicn: float
-    estimator: str
-    elapsed_s: float
-    settings: GASettings = field(default_factory=GASettings)
-    population: np.ndarray | None = field(default=None, repr=False)  # final (P, n_wp + 2, 3), not in to_dict
-    threshold: float = math.nan  # the ICN no point between the endpoints may reach (after endpoint warnings),
-    # at the start's alpha; `threshold_curve` gives it over alpha for a turning task
-    max_p_f: float = 1.0  # EPS of the chance constraint (1: none, the unreliable strategy)
-    path: object | None = field(default=None, repr=False)  # rmp.path.PathReport of the returned plan
-    warnings: list[str] = field(default_factory=list)
-    planner: str = "ga"
-    bound_length_m: float | None = None  # graph planner: the lattice path's length (optimal up to the lattice)
-    history_generations: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    threshold_curve: Threshold | None = None  # turning tasks: the threshold over alpha (None: constant)
-    reliable_cicn_curve: Threshold | None = None  # turning tasks: the Reliable CICN over alpha
-
-    @property
-    def feasible(self) -> bool:
-        """No point between the endpoints at or below `threshold`, and P_bar_F <= max_p_f everywhere."""
-        return bool(self.path.feasible) if self.path is not None else False
-
-    @property
-    def mean_icn(self) -> float:
-        return float(self.icn.mean())
-
-    @property
-    def mean_p_f(self) -> float:
-        return float(self.p_f.mean())
-
-    @property
-    def path_length(self) -> float:
-        """Length in the metric M = diag(1, 1, 1.8/pi) of eq. (11): the plane's length [m] at constant alpha."""
-        d = np.diff(self.waypoints, axis=0) * np.asarray(M_DIAG, float)
-        return float(np.linalg.norm(d, axis=1).sum())
-
-    def to_dict(self) -> dict:
-        return {"strategy": self.strategy, "seed": self.seed, "start": self.waypoints[0].tolist(),
-                "goal": self.waypoints[-1].tolist(), "waypoints": self.waypoints.tolist(), "icn": self.icn.tolist(),
-                "p_f": self.p_f.tolist(), "p_f_reliable": self.p_f_reliable.tolist(), "estimator": self.estimator,
-                "mean_icn": self.mean_icn, "mean_p_f": self.mean_p_f, "cost": self.cost,
-                "generations": self.generations, "stopped_by": self.stopped_by, "history": self.history.tolist(),
-                "history_generations": self.history_generations.astype(int).tolist(),
-                "cicn": self.cicn, "reliable_cicn": self.reliable_cicn, "elapsed_s": self.elapsed_s,
-                "path_length_m": self.path_length, "length_m": self.path_length, "planner": self.planner,
-                "bound_length_m": self.bound_length_m,
-                "check": self.settings.check, "threshold": self.threshold, "eps": self.max_p_f,
-                "feasible": self.feasible, "violations": self.path.violations() if self.path is not None else [],
-                "warnings": list(self.warnings), "settings": asdict(self.settings),
-                **({"threshold_curve": self.threshold_curve.to_dict()} if self.threshold_curve is not None else {}),
-                **({"reliable_cicn_curve": self.reliable_cicn_curve.to_dict()}
-                   if self.reliable_cicn_curve is not None else {})}
 
 
 @lru_cache(maxsize=8)

@@ -55,8 +55,10 @@ from rmp.errors import InvalidParameter, InvalidTask
 from rmp.estimators import p_bar_f
 from rmp.arch import Geometry, nominal_icn, reach_radius
 from rmp.poses import fmt_pose
-from rmp.planner.ga import PlanResult, Progress, Strategy, validate_task
-from rmp.planner.costs import M_DIAG
+from rmp.planner.ga import validate_task
+from rmp.planner.result import PlanResult, Progress
+from rmp.planner.task import Strategy
+from rmp.poses import M_DIAG
 from rmp.planner.segment_check import SegmentChecker
 from rmp.planner.task import task_thresholds, turning
 from rmp.thresholds import Threshold

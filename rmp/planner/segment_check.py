@@ -19,7 +19,7 @@ import numba as nb
 import numpy as np
 
 from rmp.arch import Geometry, compiled, kernel_constants
-from rmp.planner.costs import M_DIAG
+from rmp.poses import M_DIAG
 from rmp.thresholds import Threshold, as_threshold, threshold_at
 
 compiled.loaded()

@@ -72,7 +72,7 @@ def _first_order_p_f(fo, t):
         return lambda fo, t: p_f_one(t, fo)
 
 
-@overload(compiled.segment_inside, inline="always")
+@overload(compiled.segment_inside)  # not inlined: inlining its body set off numba's IR-assumption warnings
 def _segment_inside(kin, a, b):
     if _is(kin, Kin):
         return lambda kin, a, b: segment_ok(a[0], a[1], a[2], b[0], b[1], b[2], kin.base, kin.gamma, kin.h, kin.r_in2,

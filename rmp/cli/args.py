@@ -1,0 +1,173 @@
+"""Shared argument types and arguments of the `rmp` commands (and of ``app.py``).
+
+One convention per flag on every command:
+- numbers may be expressions (``pi/6``); angles are radians, or degrees with a ``deg`` suffix (``30deg``);
+- ``--json [PATH]``: one JSON object on stdout, or with PATH into that file (checked before any work,
+  written atomically, replaced only with ``--force``);
+- every flag's help states its unit and default, taken from the named constants.
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+from typing import Callable, Sequence
+
+from rmp.angles import parse_angle
+from rmp.errors import InvalidParameter
+from rmp.numbers import parse_number
+
+_NEG = re.compile(r"^-(\d|\.|\(|pi|e\b|tau)")
+GIVEN = "_given"  # namespace attribute: the dests the user typed (see `given`)
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """argparse whose errors are one line (an InvalidParameter: exit 2 in `main`)."""
+
+    def error(self, message: str) -> None:  # one line, exit 2
+        raise InvalidParameter(f"{self.prog}: {message}")
+
+
+def protect_negative(argv: Sequence[str]) -> list[str]:
+    """ "-pi/6" would look like an option to argparse; a leading space keeps it a value."""
+    return [" " + a if _NEG.match(a) else a for a in argv]
+
+
+def _typed(fn: Callable[[str], float]) -> Callable[[str], float]:
+    """An argparse type whose error message is ours (argparse otherwise says only "invalid value")."""
+
+    def parse(text: str):
+        try:
+            return fn(text)
+        except InvalidParameter as exc:
+            raise argparse.ArgumentTypeError(str(exc)) from None
+
+    parse.__name__ = fn.__name__
+    return parse
+
+
+@_typed
+def number(text: str) -> float:
+    """A number or expression (``0.2``, ``pi/6``)."""
+    return parse_number(text)
+
+
+@_typed
+def angle(text: str) -> float:
+    """An angle [rad]: radians, or degrees with a ``deg`` suffix."""
+    return parse_angle(text)
+
+
+def threshold_value(text: str):
+    """--threshold: a number, or the word 'reliable'."""
+    return "reliable" if text.strip().lower() == "reliable" else number(text)
+
+
+def _integer(text: str) -> int:
+    v = parse_number(text)
+    if v != int(v):
+        raise InvalidParameter(f"not an integer: {text.strip()!r}")
+    if abs(v) > 2**63:
+        raise InvalidParameter(f"integer out of range: {text.strip()!r}")
+    return int(v)
+
+
+integer = _typed(_integer)
+
+
+@_typed
+def seed_value(text: str) -> int:
+    """A random seed: an integer in [0, 2**63)."""
+    v = _integer(text)
+    if not 0 <= v < 2**63:
+        raise InvalidParameter(f"a seed must be an integer in [0, 2**63), got {text.strip()!r}")
+    return v
+
+
+def _record(namespace: argparse.Namespace, dest: str) -> None:
+    given = getattr(namespace, GIVEN, None)
+    if given is None:
+        given = set()
+        setattr(namespace, GIVEN, given)
+    given.add(dest)
+
+
+class _Store(argparse._StoreAction):
+    def __call__(self, parser, namespace, values, option_string=None):
+        _record(namespace, self.dest)
+        super().__call__(parser, namespace, values, option_string)
+
+
+class _StoreTrue(argparse._StoreTrueAction):
+    def __call__(self, parser, namespace, values, option_string=None):
+        _record(namespace, self.dest)
+        super().__call__(parser, namespace, values, option_string)
+
+
+class PoseAction(argparse.Action):
+    """X Y A: x [m], y [m], alpha [rad, or deg with a suffix]; ``append=True`` collects repeats."""
+
+    def __init__(self, option_strings, dest, append: bool = False, **kw):
+        kw.setdefault("nargs", 3)
+        super().__init__(option_strings, dest, **kw)
+        self.append = append
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        try:
+            pose = [parse_number(values[0]), parse_number(values[1]), parse_angle(values[2])]
+        except InvalidParameter as exc:
+            raise argparse.ArgumentError(self, str(exc)) from None
+        _record(namespace, self.dest)
+        if self.append:
+            setattr(namespace, self.dest, [*(getattr(namespace, self.dest) or []), pose])
+        else:
+            setattr(namespace, self.dest, pose)
+
+
+def tracked(p, *flags: str, **kw) -> argparse.Action:
+    """`add_argument` whose use is recorded, so that a flag that does not apply can be refused (`given`)."""
+    kw["action"] = _StoreTrue if kw.get("action") == "store_true" else kw.get("action", _Store)
+    return p.add_argument(*flags, **kw)
+
+
+def given(args: argparse.Namespace) -> set[str]:
+    """The dests of the tracked flags the user typed."""
+    return set(getattr(args, GIVEN, None) or ())
+
+
+def refuse_unless(args: argparse.Namespace, flags: dict[str, str], ok: bool, why: str) -> None:
+    """InvalidParameter for the first typed flag of `flags` (dest -> flag) when `ok` is false."""
+    if ok:
+        return
+    for dest, flag in flags.items():
+        if dest in given(args):
+            raise InvalidParameter(f"{flag} does not apply {why}")
+
+
+def add_json_arg(p, what: str = "the result") -> None:
+    """``--json [PATH]``: stdout without PATH (or with ``-``), else that file."""
+    p.add_argument("--json", nargs="?", const="-", default=None, metavar="PATH",
+                   help=f"{what} as one JSON object: on stdout, or with PATH written into that file (checked before "
+                        "any work, written atomically; an existing file is replaced only with --force)")
+
+
+def add_force_arg(p, what: str = "existing output files") -> None:
+    p.add_argument("--force", action="store_true", help=f"replace {what} (default: refuse)")
+
+
+def add_robot_arg(p) -> None:
+    p.add_argument("--robot", metavar="FILE.toml",
+                   help="the robot: geometry, tolerances and CICN (default: the paper's, assets/robots/paper.toml)")
+
+
+def add_pose_args(p) -> None:
+    """--pose X Y A (repeatable) and --poses-file."""
+    p.add_argument("--pose", action=PoseAction, append=True, metavar=("X", "Y", "A"),
+                   help="a pose: x [m], y [m], alpha [rad, or e.g. 30deg]; repeatable (default: none)")
+    p.add_argument("--poses-file", metavar="FILE.csv",
+                   help="CSV with header x,y,alpha [m, m, rad; an alpha may be written 30deg] (default: none)")
+
+
+def add_estimator_arg(p) -> None:
+    p.add_argument("--estimator", default="first-order", metavar="first-order|ann",
+                   help="P_bar_F estimator: first-order (default) or ann (the paper's metamodel)")

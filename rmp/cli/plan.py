@@ -1,0 +1,133 @@
+"""``rmp plan``: a reliable or unreliable motion, by the graph planner (default) or the paper's GA."""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+
+import numpy as np
+from tqdm import tqdm
+
+from rmp.assets import estimator_for
+from rmp.cli.args import (add_estimator_arg, add_force_arg, add_json_arg, add_robot_arg, number, refuse_unless,
+                          tracked)
+from rmp.cli.fmt import declare_json, emit_json, fmt_table, json_to_stdout, path_summary
+from rmp.cli.inputs import robot_map, robot_of
+from rmp.cli.task_args import add_task_args, check_task_flags, ga_settings, graph_settings
+from rmp.constants import DEFAULT_SAMPLES
+from rmp.outputs import Outputs
+from rmp.path import check_path, check_step
+from rmp.planning import run_plan
+from rmp.plots import plot_plan
+from rmp.reliability import monte_carlo
+from rmp.trajectory import joint_trajectory, write_csv
+
+DEFAULT_TRAJECTORY_STEP = 0.001  # [m] of M-length between trajectory rows
+
+
+def _verify(robot, fmap, result, estimator: str, obj: dict):
+    """Monte Carlo at every waypoint and the whole-path check (--verify); the path report."""
+    m, u = robot.manipulator, robot.uncertainty
+    est = estimator_for(robot, estimator)
+    obj["p_f_mc"] = monte_carlo(m, result.waypoints, uncertainty=u, n_samples=DEFAULT_SAMPLES,
+                                cicn=fmap.cicn).p_f.tolist()
+    thr = result.threshold_curve if result.threshold_curve is not None else result.threshold
+    report = check_path(m, result.waypoints, est, uncertainty=u, cicn=fmap.cicn, threshold=thr,
+                        threshold_name=result.path.threshold_name, max_p_f=result.max_p_f, n_samples=DEFAULT_SAMPLES)
+    obj["path"] = report.to_dict()
+    return report
+
+
+def _print_plan(result, report, obj: dict, verify: bool) -> None:
+    turns = result.threshold_curve is not None or np.ptp(result.waypoints[:, 2]) > 0
+    rows = [{"k": k, "x": float(w[0]), "y": float(w[1]), **({"alpha_deg": math.degrees(w[2])} if turns else {}),
+             "icn": float(c), "p_f": float(p)} for k, (w, c, p) in enumerate(zip(result.waypoints, result.icn,
+                                                                                  result.p_f))]
+    if verify:
+        for r, v in zip(rows, obj["p_f_mc"]):
+            r["p_f_mc"] = v
+    lattice = result.settings.turn_spacing if result.planner == "graph" and turns else getattr(result.settings,
+                                                                                                   "spacing", 0)
+    how = (f"lattice {1000 * lattice:g} mm, bound {result.bound_length_m:.4f} m"
+           if result.planner == "graph" else
+           f"{result.settings.check} check, {result.generations} generations ({result.stopped_by})")
+    rc_text = f"{result.reliable_cicn:.4f}"
+    if result.reliable_cicn_curve is not None:
+        lo, hi = result.reliable_cicn_curve.span(float(result.waypoints[0, 2]), float(result.waypoints[-1, 2]))
+        rc_text = f"{lo:.4f}..{hi:.4f} over the turn"
+    print(f"{result.strategy} plan by the {result.planner} planner ({how}), {result.elapsed_s:.3f} s, length "
+          f"{result.path_length:.4f} m; CICN {result.cicn}, Reliable CICN {rc_text}")
+    for line in path_summary(report):
+        print(line)
+    print("waypoints:")
+    print(fmt_table(rows, list(rows[0])))
+
+
+def cmd_plan(args: argparse.Namespace) -> int:
+    check_task_flags(args)
+    refuse_unless(args, {"step": "--step"}, bool(args.trajectory), "without --trajectory (the trajectory's step)")
+    outs = Outputs(force=args.force)
+    declare_json(outs, args)
+    outs.add("--figure", args.figure, (".png",))
+    outs.add("--trajectory", args.trajectory, (".csv",))
+    outs.check()
+    if args.trajectory:
+        check_step(args.step)
+    settings, gsettings = ga_settings(args), graph_settings(args)
+    bar = None
+
+    def progress(p):
+        nonlocal bar
+        if args.planner != "ga":
+            return
+        if bar is None:  # created on the first report, so a bad task prints only its error line
+            bar = tqdm(total=settings.max_generations, desc=f"{args.strategy} GA", unit="gen", file=sys.stderr,
+                       mininterval=0.3)
+        bar.n = p.generation
+        bar.set_postfix(cost=f"{p.best_cost:.4g}", icn=f"{p.mean_icn:.4f}", p_f=f"{p.mean_p_f:.2e}", refresh=False)
+        bar.refresh()
+
+    robot = robot_of(args)
+    fmap = robot_map(robot)
+    fmap, result = run_plan(args.start, args.goal, planner=args.planner, strategy=args.strategy, seed=args.seed,
+                            estimator=args.estimator, settings=settings, graph_settings=gsettings,
+                            max_p_f=args.max_p_f, on_progress=progress, robot=robot, fmap=fmap)
+    if bar is not None:
+        bar.close()
+    for w in result.warnings:
+        print(f"rmp: warning: {w}", file=sys.stderr)
+    obj = {"robot": robot.to_dict(), **result.to_dict()}
+    report = _verify(robot, fmap, result, args.estimator, obj) if args.verify else result.path
+    with outs:
+        emit_json(outs, args, obj, indent=2)
+        if args.figure:
+            plot_plan(fmap, result, outs.temp("--figure"))
+        if args.trajectory:
+            est = estimator_for(robot, args.estimator)
+            write_csv(outs.temp("--trajectory"),
+                      joint_trajectory(robot.manipulator, result.waypoints, args.step, estimator=est))
+    if not json_to_stdout(args):
+        _print_plan(result, report, obj, args.verify)
+    written = [p for p in (args.json, args.figure, args.trajectory) if p and p != "-"]
+    for p in written:
+        print(f"wrote {p}", file=sys.stderr if json_to_stdout(args) else sys.stdout)
+    return 0
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("plan", help="plan a reliable or unreliable motion (headless)")
+    add_task_args(p)
+    add_estimator_arg(p)
+    add_robot_arg(p)
+    p.add_argument("--verify", action="store_true",
+                   help=f"Monte Carlo P_F (n_s = {DEFAULT_SAMPLES}) at every waypoint and of the whole path "
+                        "(JSON key 'path') (default: off)")
+    add_json_arg(p, "the plan")
+    p.add_argument("--figure", metavar="PATH.png", help="a figure of the plan on the maps (default: none)")
+    p.add_argument("--trajectory", metavar="PATH.csv",
+                   help="joint-space path, densified every --step of M-length (default: none)")
+    tracked(p, "--step", type=number, default=DEFAULT_TRAJECTORY_STEP,
+            help=f"with --trajectory: its step [m of M-length] (default {DEFAULT_TRAJECTORY_STEP:g})")
+    add_force_arg(p)
+    p.set_defaults(func=cmd_plan)

@@ -1,0 +1,69 @@
+"""The planning task being edited: endpoints with their own orientations, strategy, seed, EPS, the planner and
+its settings. The app, the session and task files share this one record."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from rmp.constants import DEFAULT_MAX_P_F
+from rmp.planner.ga import GASettings
+from rmp.planner.graph import GraphSettings
+from rmp.planner.task import Strategy
+
+DEFAULT_ALPHA = float(np.pi / 6)  # [rad] the paper's task 1
+
+
+@dataclass(init=False)
+class Task:
+    """The task being edited: endpoints (x, y) [m] with their own platform orientations [rad], strategy, seed,
+    EPS and the planners' settings. A path is linear in (x, y, alpha) between waypoints, so a task with
+    alpha_start != alpha_goal turns the platform along the way.
+
+    `Task(alpha=a)` (and `replace(task, alpha=a)`, `session.update(alpha=a)`) sets both alphas: a
+    constant-orientation task, as before endpoints had their own. `task.alpha` reads the start's alpha (the
+    task's only alpha when it does not turn).
+    """
+
+    start: tuple[float, float]
+    goal: tuple[float, float]
+    alpha_start: float
+    alpha_goal: float
+    strategy: Strategy
+    seed: int
+    settings: GASettings
+    max_p_f: float  # EPS of the chance constraint (reliable strategy)
+    planner: str  # "graph" (shortest reliable motion) or "ga" (the paper's)
+    graph_settings: GraphSettings
+
+    def __init__(self, start: tuple[float, float] = (-0.045, 0.215), goal: tuple[float, float] = (0.14, -0.18),
+                 alpha_start: float = DEFAULT_ALPHA, alpha_goal: float | None = None, strategy: Strategy = "reliable",
+                 seed: int = 0, settings: GASettings | None = None, max_p_f: float = DEFAULT_MAX_P_F, planner: str = "graph",
+                 graph_settings: GraphSettings | None = None, *, alpha: float | None = None) -> None:
+        if alpha is not None:  # one alpha for both endpoints
+            alpha_start = alpha_goal = alpha
+        self.start, self.goal = start, goal
+        self.alpha_start = float(alpha_start)
+        self.alpha_goal = self.alpha_start if alpha_goal is None else float(alpha_goal)
+        self.strategy, self.seed, self.max_p_f, self.planner = strategy, seed, max_p_f, planner
+        self.settings = GASettings() if settings is None else settings
+        self.graph_settings = GraphSettings() if graph_settings is None else graph_settings
+
+    @property
+    def alpha(self) -> float:
+        """The start's alpha [rad] (the only one of a task that does not turn)."""
+        return self.alpha_start
+
+    @property
+    def turns(self) -> bool:
+        """Whether the platform turns: alpha_start != alpha_goal (beyond 1e-12 rad)."""
+        return abs(self.alpha_goal - self.alpha_start) > 1e-12
+
+    def endpoint_alpha(self, name: str) -> float:
+        """alpha [rad] of "start" or "goal"."""
+        return self.alpha_start if name == "start" else self.alpha_goal
+
+    def poses(self) -> tuple[np.ndarray, np.ndarray]:
+        """(start, goal) as (x, y, alpha) arrays (3,) [m, m, rad]."""
+        return (np.array([*self.start, self.alpha_start]), np.array([*self.goal, self.alpha_goal]))
