@@ -133,7 +133,7 @@ def run_tasks(tasks: list, rows: dict, est, fmap, samples: int) -> tuple[dict, d
             except RmpError as exc:
                 results[name].append({"task": tname, "ok": False, "error": str(exc), "time_s": None})
                 continue
-            thr = r.threshold if r.threshold_curve is None else r.threshold_curve
+            thr = r.icn_threshold
             rep = check_path(PAPER, r.waypoints, est, cicn=fmap.cicn, threshold=thr, max_p_f=EPS,
                              n_samples=samples)
             results[name].append({"task": tname, "ok": bool(rep.feasible), "length_m": r.path_length,

@@ -39,7 +39,7 @@ from rmp.errors import InvalidParameter
 from rmp.arch import Geometry
 from rmp.arch import arch_of, nominal_icn
 from rmp.poses import M_DIAG
-from rmp.poses import as_poses, fmt_pose
+from rmp.poses import TURN_TOLERANCE, as_poses, fmt_pose
 from rmp.thresholds import Threshold, as_threshold
 from rmp.reliability import PAPER_UNCERTAINTY, Uncertainty, check_cicn, check_samples, sample_robots
 
@@ -352,6 +352,8 @@ def check_path(m: Geometry, waypoints, estimator, *, uncertainty: Uncertainty = 
         raise InvalidParameter(f"max P_F must lie in [0, 1], got {max_p_f}")
     thr = as_threshold(cicn if threshold is None else threshold)
     wp = as_path(waypoints)
+    if np.ptp(wp[:, 2]) <= TURN_TOLERANCE:  # the path keeps one alpha: the threshold collapses to its value there
+        thr = Threshold.constant(float(thr.at(float(wp[0, 2]))))
     check_alpha(estimator, wp)
     sm = sample_path(m, wp, step=step)
     pf = p_bar_f(estimator, sm.poses, sm.icn, cicn)

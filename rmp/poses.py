@@ -12,6 +12,14 @@ from rmp.errors import InvalidPose
 M_DIAG = (1.0, 1.0, 1.8 / math.pi)
 
 
+TURN_TOLERANCE = 1e-12  # [rad] alphas closer than this are one orientation
+
+
+def turns(alpha_start: float, alpha_goal: float) -> bool:
+    """Whether a motion from alpha_start to alpha_goal [rad] turns the platform (beyond 1e-12 rad)."""
+    return abs(float(alpha_goal) - float(alpha_start)) > TURN_TOLERANCE
+
+
 def as_poses(poses: np.ndarray | list, *, name: str = "pose") -> np.ndarray:
     """Validate and return poses as a float64 array of shape (N, 3).
 

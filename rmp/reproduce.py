@@ -21,12 +21,12 @@ import numpy as np
 from rmp.constants import DEFAULT_SAMPLES
 from rmp.maps import FailureMap
 from rmp.planner import GASettings, PlanResult
+from rmp.planner.task import STRATEGIES
 
 TASKS = {
     "task1": ((-0.045, 0.215, math.pi / 6), (0.14, -0.18, math.pi / 6)),
     "task2": ((0.21, -0.035, math.pi / 6), (0.14, -0.18, math.pi / 6)),
 }
-STRATEGIES = ("reliable", "unreliable")
 CHECKS = ("waypoints", "path")
 
 # The paper's reported values (Tables 1-4 and the text of Sec. 4.2-4.3), for comparison only.

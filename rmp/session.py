@@ -266,7 +266,7 @@ class PlannerSession:
         if r is None:
             raise RmpError("no plan to verify yet")
         self.path_report = check_path(self.m, r.waypoints, self.estimator, uncertainty=self.robot.uncertainty,
-                                      cicn=self.fmap.cicn, threshold=r.threshold if r.threshold_curve is None else r.threshold_curve,
+                                      cicn=self.fmap.cicn, threshold=r.icn_threshold,
                                       threshold_name=r.path.threshold_name, max_p_f=r.max_p_f, n_samples=n_samples)
         return self.path_report
 
@@ -308,7 +308,7 @@ class PlannerSession:
         if r is None:
             return lines + ["no plan yet"]
         rep = self.path_report or r.path
-        thr = describe_threshold(r.threshold if r.threshold_curve is None else r.threshold_curve,
+        thr = describe_threshold(r.icn_threshold,
                                  (float(r.waypoints[0, 2]), float(r.waypoints[-1, 2])))
         lines.append(f"planner {r.planner} ({r.settings.check} check), {r.estimator} estimator; "
                      f"length {r.path_length:.3f} m; CICN {r.cicn:g}, threshold {thr}")

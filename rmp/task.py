@@ -11,6 +11,7 @@ from rmp.constants import DEFAULT_MAX_P_F
 from rmp.planner.ga import GASettings
 from rmp.planner.graph import GraphSettings
 from rmp.planner.task import Strategy
+from rmp.poses import turns
 
 DEFAULT_ALPHA = float(np.pi / 6)  # [rad] the paper's task 1
 
@@ -58,7 +59,7 @@ class Task:
     @property
     def turns(self) -> bool:
         """Whether the platform turns: alpha_start != alpha_goal (beyond 1e-12 rad)."""
-        return abs(self.alpha_goal - self.alpha_start) > 1e-12
+        return turns(self.alpha_start, self.alpha_goal)
 
     def endpoint_alpha(self, name: str) -> float:
         """alpha [rad] of "start" or "goal"."""

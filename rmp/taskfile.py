@@ -28,12 +28,13 @@ from dataclasses import asdict, dataclass, fields
 import numpy as np
 
 from rmp.errors import RmpError
+from rmp.planner.task import STRATEGIES
+from rmp.planning import PLANNERS
+from rmp.poses import turns
 
 FORMAT = "rmp-task"
 VERSION = 1
 MAX_BYTES = 5_000_000  # a plan JSON with a long GA history is ~100 kB; anything this big is not ours
-STRATEGIES = ("reliable", "unreliable")
-PLANNERS = ("graph", "ga")
 
 
 class InvalidTaskFile(RmpError):
@@ -65,7 +66,7 @@ class LoadedTask:
 
     @property
     def turns(self) -> bool:
-        return self.alpha_goal is not None and abs(self.alpha_goal - self.alpha) > 1e-12
+        return self.alpha_goal is not None and turns(self.alpha, self.alpha_goal)
 
     def changes(self) -> dict:
         """Keyword arguments for `PlannerSession.update`."""
@@ -278,11 +279,11 @@ def plan_result(m, estimator, fmap, loaded: LoadedTask, *, reliable_cicn: float 
                       p_f=p_bar_f(estimator, wp, icn, fmap.cicn),
                       p_f_reliable=p_bar_f(estimator, wp, icn, rc if curve is None else curve.at(wp[:, 2])),
                       cost=number("cost", math.nan), generations=int(number("generations", 0)), stopped_by=stopped,
-                      history=hist, cicn=fmap.cicn, reliable_cicn=rc, estimator=estimator.name,
+                      history=hist, cicn=fmap.cicn, reliable_cicns=as_threshold(rc) if curve is None else curve,
+                      estimator=estimator.name,
                       elapsed_s=number("elapsed_s", 0.0), settings=settings,
-                      threshold=threshold if curve is None else float(threshold.at(loaded.alpha)), max_p_f=eps,
+                      icn_threshold=as_threshold(threshold), max_p_f=eps,
                       path=rep, warnings=[str(w) for w in d.get("warnings", []) if isinstance(w, str)][:20],
                       planner=loaded.planner,
                       bound_length_m=float(bound) if isinstance(bound, (int, float)) and not isinstance(bound, bool)
-                      else None, history_generations=hist_gen,
-                      threshold_curve=None if curve is None else threshold, reliable_cicn_curve=curve)
+                      else None, history_generations=hist_gen)

@@ -43,6 +43,7 @@ from rmp.errors import InvalidParameter, InvalidTask, RmpError
 from rmp.estimators import p_bar_f
 from rmp.arch import Geometry, nominal_icn
 from rmp.maps import reach_radius
+from rmp.thresholds import as_threshold
 from rmp.planner.ga import GASettings, PlanResult, Strategy, validate_task
 from rmp.planner.segment_check import SegmentChecker
 from rmp.planner.task import task_thresholds, turning
@@ -252,6 +253,6 @@ def plan_ompl(m: Geometry, estimator, start, goal, *, strategy: Strategy = "reli
                       p_f_reliable=p_bar_f(estimator, waypoints, icn, reliable_cicn),
                       cost=float(np.linalg.norm(np.diff(waypoints[:, :2], axis=0), axis=1).sum()), generations=0,
                       stopped_by="max_generations", history=np.zeros(0), history_generations=np.zeros(0), cicn=cicn,
-                      reliable_cicn=reliable_cicn, estimator=estimator.name, elapsed_s=time.perf_counter() - t0,
-                      settings=GASettings(), threshold=threshold, max_p_f=eps, path=report, warnings=warnings,
+                      reliable_cicns=as_threshold(reliable_cicn), estimator=estimator.name, elapsed_s=time.perf_counter() - t0,
+                      settings=GASettings(), icn_threshold=as_threshold(threshold), max_p_f=eps, path=report, warnings=warnings,
                       planner=f"ompl-{algorithm}")

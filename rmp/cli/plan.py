@@ -32,7 +32,7 @@ def _verify(robot, fmap, result, estimator: str, obj: dict):
     est = estimator_for(robot, estimator)
     obj["p_f_mc"] = monte_carlo(m, result.waypoints, uncertainty=u, n_samples=DEFAULT_SAMPLES,
                                 cicn=fmap.cicn).p_f.tolist()
-    thr = result.threshold_curve if result.threshold_curve is not None else result.threshold
+    thr = result.icn_threshold
     report = check_path(m, result.waypoints, est, uncertainty=u, cicn=fmap.cicn, threshold=thr,
                         threshold_name=result.path.threshold_name, max_p_f=result.max_p_f, n_samples=DEFAULT_SAMPLES)
     obj["path"] = report.to_dict()

@@ -351,7 +351,6 @@ def plan(m: Geometry, estimator, start, goal, *, strategy: Strategy = "reliable"
     del history
     return PlanResult(strategy=strategy, seed=seed, waypoints=wp[best].copy(), icn=icn[best].copy(), p_f=p6,
                       p_f_reliable=p7, cost=float(cost[best]), generations=g, stopped_by=stopped_by,
-                      history=hist, history_generations=hist_g, cicn=cicn, reliable_cicn=reliable_cicn, estimator=estimator.name,
-                      elapsed_s=time.perf_counter() - t0, settings=s, population=wp.copy(), threshold=threshold,
-                      max_p_f=eps, path=report, warnings=warnings, threshold_curve=thr if turns else None,
-                      reliable_cicn_curve=rc_curve if turns else None)
+                      history=hist, history_generations=hist_g, cicn=cicn, reliable_cicns=rc_curve, estimator=estimator.name,
+                      elapsed_s=time.perf_counter() - t0, settings=s, population=wp.copy(), icn_threshold=thr,
+                      max_p_f=eps, path=report, warnings=warnings)

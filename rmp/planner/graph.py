@@ -572,10 +572,9 @@ def plan_graph(m: Geometry, estimator, start, goal, *, strategy: Strategy = "rel
     length = _path_length(pts)
     res = PlanResult(strategy=strategy, seed=int(seed), waypoints=pts, icn=icn, p_f=p_bar_f(estimator, pts, icn, cicn),
                      p_f_reliable=p_bar_f(estimator, pts, icn, rc_curve.at(pts[:, 2])), cost=length, generations=0,
-                     stopped_by="done", history=np.zeros(0), cicn=cicn, reliable_cicn=float(rc_curve.at(float(start[2]))),
-                     estimator=estimator.name, elapsed_s=time.perf_counter() - t0, settings=s, threshold=threshold,
-                     max_p_f=eps, path=rep, warnings=warnings, planner="graph", bound_length_m=bound,
-                     threshold_curve=thr if turns else None, reliable_cicn_curve=rc_curve if turns else None)
+                     stopped_by="done", history=np.zeros(0), cicn=cicn, reliable_cicns=rc_curve,
+                     estimator=estimator.name, elapsed_s=time.perf_counter() - t0, settings=s, icn_threshold=thr,
+                     max_p_f=eps, path=rep, warnings=warnings, planner="graph", bound_length_m=bound)
     report(pts)
     return res
 

@@ -9,7 +9,7 @@ from typing import Literal
 import numpy as np
 
 from rmp.planner.task import Strategy
-from rmp.poses import M_DIAG
+from rmp.poses import M_DIAG, turns
 from rmp.thresholds import Threshold
 
 def compact_history(generations: np.ndarray, best: np.ndarray, max_points: int = 2000) -> tuple[np.ndarray, np.ndarray]:
@@ -52,26 +52,51 @@ class PlanResult:
     stopped_by: Literal["max_generations", "stall", "cancelled", "done"]  # "done": a planner without generations
     history: np.ndarray  # best cost, compacted (`compact_history`): at generations `history_generations`
     cicn: float
-    reliable_cicn: float
+    reliable_cicns: Threshold  # the Reliable CICN over alpha (a constant for a constant-alpha task)
     estimator: str
     elapsed_s: float
     settings: object = None  # the planner's settings dataclass (GASettings, GraphSettings), given by every planner
     population: np.ndarray | None = field(default=None, repr=False)  # final (P, n_wp + 2, 3), not in to_dict
-    threshold: float = math.nan  # the ICN no point between the endpoints may reach (after endpoint warnings),
-    # at the start's alpha; `threshold_curve` gives it over alpha for a turning task
+    icn_threshold: Threshold | None = None  # the one ICN threshold no point between the endpoints
+    # may reach (after endpoint warnings), over alpha; the planners decide it (`rmp.planner.task.task_thresholds`)
     max_p_f: float = 1.0  # EPS of the chance constraint (1: none, the unreliable strategy)
     path: object | None = field(default=None, repr=False)  # rmp.path.PathReport of the returned plan
     warnings: list[str] = field(default_factory=list)
     planner: str = "ga"
     bound_length_m: float | None = None  # graph planner: the lattice path's length (optimal up to the lattice)
     history_generations: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    threshold_curve: Threshold | None = None  # turning tasks: the threshold over alpha (None: constant)
-    reliable_cicn_curve: Threshold | None = None  # turning tasks: the Reliable CICN over alpha
 
     @property
     def feasible(self) -> bool:
         """No point between the endpoints at or below `threshold`, and P_bar_F <= max_p_f everywhere."""
         return bool(self.path.feasible) if self.path is not None else False
+
+    @property
+    def turns(self) -> bool:
+        """Whether the platform turns between the endpoints."""
+        return turns(float(self.waypoints[0, 2]), float(self.waypoints[-1, 2]))
+
+    @property
+    def threshold(self) -> float:
+        """The ICN threshold at the start's alpha (the task's only one at constant alpha)."""
+        if self.icn_threshold is None:
+            return math.nan
+        return float(self.icn_threshold.at(float(self.waypoints[0, 2])))
+
+    @property
+    def threshold_curve(self) -> Threshold | None:
+        """The ICN threshold over alpha for a turning task; None at constant alpha."""
+        return self.icn_threshold if self.turns else None
+
+    @property
+    def reliable_cicn(self) -> float:
+        """The Reliable CICN at the start's alpha."""
+        return float(self.reliable_cicns.at(float(self.waypoints[0, 2])))
+
+    @property
+    def reliable_cicn_curve(self) -> Threshold | None:
+        """The Reliable CICN over alpha for a turning task; None at constant alpha."""
+        return self.reliable_cicns if self.turns else None
 
     @property
     def mean_icn(self) -> float:

@@ -19,10 +19,11 @@ import numpy as np
 from rmp.errors import InvalidParameter, InvalidTask
 from rmp.estimators import check_alpha, p_bar_f
 from rmp.arch import Geometry, nominal_icn
-from rmp.poses import as_poses, fmt_pose
+from rmp.poses import as_poses, fmt_pose, turns
 from rmp.thresholds import Threshold, as_threshold
 
 Strategy = Literal["reliable", "unreliable"]
+STRATEGIES: tuple[str, ...] = ("reliable", "unreliable")
 
 
 def threshold_for(strategy: Strategy, cicn: float, reliable_cicn: "float | Threshold") -> tuple[Threshold, str]:
@@ -68,7 +69,7 @@ def task_threshold(m: Geometry, start: np.ndarray, goal: np.ndarray, cicn: float
 
 def turning(start: np.ndarray, goal: np.ndarray) -> bool:
     """True when the task's orientation changes (start alpha != goal alpha)."""
-    return abs(float(start[2]) - float(goal[2])) > 1e-12
+    return turns(float(start[2]), float(goal[2]))
 
 
 def task_reliable_cicn(reliable_cicn: "float | Threshold", start: np.ndarray, goal: np.ndarray) -> Threshold:
