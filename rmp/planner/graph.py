@@ -58,7 +58,9 @@ from rmp.poses import fmt_pose
 from rmp.planner.ga import validate_task
 from rmp.planner.result import PlanResult, Progress
 from rmp.planner.task import Strategy
+from rmp.path import check_path, segment_lengths
 from rmp.poses import M_DIAG
+from rmp.planner.refine import distance_m as _dist, risk_cost as _risk_cost, shortcut, smooth
 from rmp.planner.segment_check import SegmentChecker
 from rmp.planner.task import task_thresholds, turning
 from rmp.thresholds import Threshold
@@ -303,7 +305,7 @@ _W = np.asarray(M_DIAG, float)
 
 def _path_length(pts: np.ndarray) -> float:
     """Length in the metric M: the plane's length at constant alpha."""
-    return float(np.linalg.norm(np.diff(pts, axis=0) * _W, axis=1).sum())
+    return float(segment_lengths(pts).sum())
 
 
 def shortest_lattice_path(f: Field, valid: np.ndarray, adj: csr_matrix, start: np.ndarray, goal: np.ndarray,
@@ -387,65 +389,6 @@ def _search(adj: csr_matrix, n: int, pose: Callable[[int], np.ndarray], near_s: 
                       "check); try a finer lattice spacing")
 
 
-def _dist(a: np.ndarray, b: np.ndarray) -> float:
-    """Distance in the metric M (the plane's distance at equal alpha)."""
-    if a[2] == b[2]:
-        return math.dist(a[:2], b[:2])
-    return float(np.linalg.norm((b - a) * _W))
-
-
-def shortcut(pts: np.ndarray, ok: Callable[[np.ndarray, np.ndarray, bool], bool],
-             seg_cost: Callable[[np.ndarray, np.ndarray], float] | None = None) -> np.ndarray:
-    """Any-angle shortcutting: from each kept vertex, the farthest later vertex reachable by one checked segment.
-
-    With `seg_cost` (risk-weighted planning) a shortcut must also cost no more than the stretch it replaces.
-    """
-    out = [pts[0]]
-    i, last = 0, len(pts) - 1
-    if seg_cost is not None:
-        edge = np.array([seg_cost(p, q) for p, q in zip(pts[:-1], pts[1:])])
-        prefix = np.concatenate([[0.0], np.cumsum(edge)])
-    while i < last:
-        lo, hi = i + 1, last  # lo is always reachable (an already checked edge); find the farthest
-        while lo < hi:
-            mid = (lo + hi + 1) // 2
-            if ok(pts[i], pts[mid], mid == last):
-                lo = mid
-            else:
-                hi = mid - 1
-        if seg_cost is not None:
-            while lo > i + 1 and seg_cost(pts[i], pts[lo]) > prefix[lo] - prefix[i] + 1e-12:
-                lo -= 1
-                while lo > i + 1 and not ok(pts[i], pts[lo], lo == last):
-                    lo -= 1
-        out.append(pts[lo])
-        i = lo
-    return np.array(out)
-
-
-def smooth(pts: np.ndarray, ok: Callable[[np.ndarray, np.ndarray, bool], bool], rounds: int) -> np.ndarray:
-    """Move interior vertices toward the chord of their neighbours while both new segments stay valid."""
-    pts = pts.copy()
-    for _ in range(rounds):
-        moved = False
-        for i in range(1, len(pts) - 1):
-            a, v, b = pts[i - 1], pts[i], pts[i + 1]
-            d = (b - a) * _W  # in the metric M: the plane's at constant alpha
-            t = float(np.clip(np.dot((v - a) * _W, d) / max(np.dot(d, d), 1e-30), 0.0, 1.0))
-            target = a + t * (b - a)
-            for lam in (1.0, 0.5, 0.25):
-                cand = v + lam * (target - v)
-                if np.linalg.norm((cand - v) * _W) < 1e-7:
-                    break
-                if ok(a, cand, False) and ok(cand, b, i + 1 == len(pts) - 1):
-                    pts[i] = cand
-                    moved = True
-                    break
-        if not moved:
-            break
-    return pts
-
-
 def solve_on_field(f: Field, valid: np.ndarray, adj: csr_matrix, start: np.ndarray, goal: np.ndarray,
                    ok: Callable[[np.ndarray, np.ndarray, bool], bool], settings: GraphSettings,
                    report: Callable[[np.ndarray], None] = lambda pts: None,
@@ -475,19 +418,6 @@ def _refine(lattice: np.ndarray, ok: Callable[[np.ndarray, np.ndarray, bool], bo
     return pts
 
 
-def _risk_cost(m: Geometry, estimator, cicn: float, weight: float) -> Callable[[np.ndarray, np.ndarray], float]:
-    """Cost of a segment: length + W * integral of P_bar_F ds (trapezoid, 1 mm samples)."""
-
-    def cost(a: np.ndarray, b: np.ndarray) -> float:
-        length = float(np.linalg.norm((b - a) * _W))
-        n = max(2, int(math.ceil(length / 0.001)) + 1)
-        q = a + np.linspace(0, 1, n)[:, None] * (b - a)
-        p = p_bar_f(estimator, q, nominal_icn(m, q), cicn)
-        return length + weight * float(np.trapezoid(p, dx=length / (n - 1)))
-
-    return cost
-
-
 def plan_graph(m: Geometry, estimator, start, goal, *, strategy: Strategy = "reliable", cicn: float = PAPER_CICN,
                reliable_cicn: "float | Threshold", max_p_f: float = 0.001, settings: GraphSettings = GraphSettings(),
                on_progress: Callable[[Progress], None] | None = None,
@@ -497,8 +427,6 @@ def plan_graph(m: Geometry, estimator, start, goal, *, strategy: Strategy = "rel
     Deterministic (`seed` is recorded only). `on_progress` is called after each stage; `cancel` stops
     between stages (InvalidTask "cancelled").
     """
-    from rmp.path import check_path
-
     t0 = time.perf_counter()
     s = settings
     if not (math.isfinite(max_p_f) and 0.0 < max_p_f <= 1.0):
