@@ -169,11 +169,10 @@ class KeptPlans:
                 uncertainty=None) -> KeptPlan:
         """Monte Carlo P_F(path) of one kept plan (n_s = n_samples, the robot's `uncertainty`), written into it."""
         from rmp.path import check_path
-        from rmp.reliability import PAPER_UNCERTAINTY
 
         r = plan.result
         try:
-            rep = check_path(m, r.waypoints, estimator, uncertainty=uncertainty or PAPER_UNCERTAINTY, cicn=cicn,
+            rep = check_path(m, r.waypoints, estimator, uncertainty=uncertainty, cicn=cicn,
                              threshold=r.threshold,
                              threshold_name=r.path.threshold_name, max_p_f=r.max_p_f, n_samples=n_samples)
         except RmpError as exc:

@@ -1,9 +1,9 @@
-"""A hexagonal lattice that 120-degree rotations map onto itself, exactly, in integer indices.
+"""A hexagonal lattice that 60-degree rotations (hence 120 and 180) map onto itself, exactly, in integer indices.
 
 Node (i, j) sits at r_s (i e1 + j e2) with e1 = (1, 0), e2 = (1/2, sqrt(3)/2): every node's six
 neighbours are r_s away (the paper's "minimum distance between grid cells"). A rotation by
-+120 degrees about O maps node (i, j) to node (-i - j, i), so symmetric equivalents of a node
-are nodes too and their values can be copied, not interpolated.
++60 degrees about O maps node (i, j) to node (-j, i + j), and by +120 degrees to (-i - j, i), so
+symmetric equivalents of a node are nodes too and their values can be copied, not interpolated.
 """
 
 from __future__ import annotations
@@ -40,11 +40,21 @@ def rotate_ij(ij: np.ndarray, turns: int = 1) -> np.ndarray:
     return out
 
 
-def orbit_representatives(ij: np.ndarray) -> np.ndarray:
-    """For each node, the row index of its orbit's representative (the lexicographically smallest
-    of the three rotated indices, which is itself in the lattice); shape (M,)."""
+def rotate_ij_60(ij: np.ndarray, turns: int = 1) -> np.ndarray:
+    """Indices of the nodes rotated by turns * 60 degrees."""
+    out = np.asarray(ij)
+    for _ in range(turns % 6):
+        out = np.column_stack([-out[:, 1], out[:, 0] + out[:, 1]])
+    return out
+
+
+def orbit_representatives(ij: np.ndarray, order: int = 3) -> np.ndarray:
+    """For each node, the row index of its orbit's representative under rotations by 360/order degrees (order
+    2, 3 or 6): the lexicographically smallest of the rotated indices, which is itself in the lattice; (M,)."""
+    if order not in (2, 3, 6):
+        raise InvalidParameter(f"the hexagonal lattice has no {order}-fold rotation; use 2, 3 or 6")
     index = {tuple(p): k for k, p in enumerate(ij.tolist())}
-    rot = np.stack([ij, rotate_ij(ij, 1), rotate_ij(ij, 2)], axis=0)  # (3, M, 2)
+    rot = np.stack([rotate_ij_60(ij, k * (6 // order)) for k in range(order)], axis=0)  # (order, M, 2)
     key = rot[..., 0] * 10_000_000 + rot[..., 1]
     best = rot[np.argmin(key, axis=0), np.arange(ij.shape[0])]
     return np.array([index[tuple(p)] for p in best.tolist()])

@@ -1,9 +1,10 @@
 """Failure and conditioning maps over the workspace (Sec. 2.2.3, Fig. 1, Fig. 5).
 
 A map holds, for each orientation alpha and each node of a hexagonal lattice of spacing r_s
-(see `rmp.lattice`), the nominal ICN and the Monte Carlo results. Monte Carlo runs only for one
-node per symmetry orbit (three-fold symmetry, Sec. 3); the other two nodes get copies, so the
-map is exactly symmetric. Maps are saved as ``.npz`` (numpy opens them without rmp) with a JSON
+(see `rmp.lattice`), the nominal ICN and the Monte Carlo results. When the robot and its error
+distribution have a rotational symmetry that the lattice shares (`rmp.symmetry`: the paper's 3RRR is
+three-fold, Sec. 3), Monte Carlo runs only for one node per orbit and the others get copies, so the map
+is exactly symmetric; otherwise every node is estimated. Maps are saved as ``.npz`` (numpy opens them without rmp) with a JSON
 ``meta`` entry that records everything that made them.
 """
 
@@ -20,11 +21,10 @@ import numpy as np
 
 from rmp.constants import PAPER_CICN, DEFAULT_SAMPLES
 from rmp.errors import AssetError, InvalidParameter
-from rmp.symmetry import three_fold
+from rmp.symmetry import rotation_order
 from rmp.lattice import hex_lattice, lattice_xy, orbit_representatives, triangles
-from rmp.arch import Geometry, arch_of, icn, reach_radius  # noqa: F401  (reach_radius: re-exported)
-from rmp.reliability import (PAPER_UNCERTAINTY, LinkUncertainty, apply_eq6, check_cicn, check_samples,
-                             monte_carlo)
+from rmp.arch import Geometry, arch_of, icn, reach_radius, uncertainty_of  # noqa: F401  (reach_radius: re-exported)
+from rmp.reliability import apply_eq6, check_cicn, check_samples, monte_carlo
 
 PAPER_ALPHAS = (-np.pi / 6, -np.pi / 12, 0.0, np.pi / 12, np.pi / 6)
 FIELDS = ("p_ws", "p_icn", "p_f_count", "p_f_gaussian", "icn_mean", "icn_std")
@@ -103,9 +103,11 @@ class FailureMap:
             return v, 0.0, float(v.max())
         raise InvalidParameter(f"map field must be failure or conditioning, got {name!r}")
 
-    def check_matches(self, m: Geometry, u: LinkUncertainty = PAPER_UNCERTAINTY) -> None:
-        """Raise AssetError if the map was made for another manipulator or uncertainty model."""
-        want = {"manipulator": m.to_dict(), "uncertainty": u.to_dict()}
+    def check_matches(self, m: Geometry, u=None) -> None:
+        """Raise AssetError if the map was made for another manipulator or uncertainty model (u None: m's default)."""
+        want = {"manipulator": m.to_dict(), "uncertainty": uncertainty_of(m, u).to_dict()}
+        if self.meta.get("architecture", "3RRR") != arch_of(m).name:
+            raise AssetError(f"map was made for a {self.meta.get('architecture', '3RRR')}, not a {arch_of(m).name}")
         for key, value in want.items():
             have = self.meta.get(key)
             if have is None or not _close(have, value):
@@ -133,7 +135,7 @@ def _atomic_savez(path: Path, **arrays) -> None:
 
 
 def load_map(path: str | Path, manipulator: Geometry | None = None,
-             uncertainty: LinkUncertainty = PAPER_UNCERTAINTY) -> FailureMap:
+             uncertainty=None) -> FailureMap:
     """Load a map; with `manipulator`, check that it was made for it (AssetError otherwise)."""
     path = Path(path)
     if not path.is_file():
@@ -170,47 +172,62 @@ class MapSpec:
             raise InvalidParameter(f"resolution must be > 0 [m], got {self.resolution}")
 
 
-def _meta(m: Geometry, u: LinkUncertainty, spec: MapSpec) -> dict:
+_SYMMETRY_LABEL = {1: "none, every node", 2: "two-fold, orbit representatives", 3: "three-fold, orbit representatives",
+                   6: "six-fold, orbit representatives"}
+
+
+def _meta(m: Geometry, u, spec: MapSpec) -> dict:
     from rmp import __version__
 
     arch = {} if arch_of(m).name == "3RRR" else {"architecture": arch_of(m).name}  # 3RRR maps: as before
     return {**arch, "manipulator": m.to_dict(), "uncertainty": u.to_dict(), "n_samples": spec.n_samples, "seed": spec.seed,
             "cicn": spec.cicn, "resolution": spec.resolution, "alphas": [float(a) for a in spec.alphas],
-            "lattice": "hex", "symmetry": "three-fold, orbit representatives", "rmp_version": __version__,
+            "lattice": "hex", "symmetry": _symmetry_label(m, u), "rmp_version": __version__,
             "common_random_numbers": True}
 
 
-def mc_chunk(m: Geometry, u: LinkUncertainty, poses: np.ndarray, n_samples: int, cicn: float,
+def _symmetry_label(m: Geometry, u) -> str:
+    """The meta's symmetry entry. A 3RRR map has always said three-fold (also when it had to estimate every
+    node), and keeps saying it so that its meta, and a resumed build's, stay as they were."""
+    order = lattice_order(m, u)
+    return _SYMMETRY_LABEL[3] if arch_of(m).name == "3RRR" else _SYMMETRY_LABEL[order]
+
+
+def lattice_order(m: Geometry, u) -> int:
+    """The symmetry order the map uses: the robot's (`rmp.symmetry.rotation_order`) if the hexagonal lattice
+    shares it (2, 3 or 6), else 1."""
+    order = rotation_order(m, u)
+    return order if order in (2, 3, 6) else 1
+
+
+def mc_chunk(m: Geometry, u, poses: np.ndarray, n_samples: int, cicn: float,
              seed: int) -> np.ndarray:
     """Monte Carlo of one chunk of poses (K, 3) -> (K, len(FIELDS)); a plain function so Dask can ship it."""
     est = monte_carlo(m, poses, uncertainty=u, n_samples=n_samples, cicn=cicn, seed=seed)
     return np.column_stack([getattr(est, f) for f in FIELDS])
 
 
-def plan_work(m: Geometry, spec: MapSpec, u: LinkUncertainty = PAPER_UNCERTAINTY
+def plan_work(m: Geometry, spec: MapSpec, u=None
               ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Lattice, nominal ICN and the work list: returns ij, icn (A, M), reps (M,), work (W, 2) of (alpha k, node).
 
-    Monte Carlo runs once per symmetry orbit when the robot and its error distribution are three-fold
-    symmetric: identical chains 120 deg apart, and equal sigmas per chain. Joint errors keep that: they are
-    i.i.d. isotropic per joint, so rotating the robot by 120 deg maps the distribution onto itself and P_F is
-    exactly symmetric, although a single drawn robot is not (the map estimates the probability, not a draw).
+    Monte Carlo runs once per symmetry orbit when the robot and its error distribution are symmetric
+    (`lattice_order`; for the 3RRR: identical chains 120 deg apart, equal sigmas per chain). P_F is then exactly
+    symmetric, although a single drawn robot is not (the map estimates the probability, not a draw).
     """
     ij = hex_lattice(spec.resolution, reach_radius(m))
     xy = lattice_xy(ij, spec.resolution)
     alphas = np.asarray(spec.alphas, float)
     poses = np.concatenate([np.column_stack([xy, np.full(len(xy), a)]) for a in alphas])
     nominal = icn(m, poses).reshape(len(alphas), len(xy))
-    if three_fold(m) and len(set(u.sigma_l1)) == 1 and len(set(u.sigma_l2)) == 1:
-        reps = orbit_representatives(ij)
-    else:
-        reps = np.arange(len(ij))
+    order = lattice_order(m, u)
+    reps = orbit_representatives(ij, order) if order > 1 else np.arange(len(ij))
     is_rep = reps == np.arange(len(ij))
     work = np.argwhere((nominal > 0) & is_rep[None])  # (W, 2): alpha index, node index
     return ij, nominal, reps, work, xy
 
 
-def build_map(m: Geometry, spec: MapSpec = MapSpec(), *, uncertainty: LinkUncertainty = PAPER_UNCERTAINTY,
+def build_map(m: Geometry, spec: MapSpec = MapSpec(), *, uncertainty=None,
               partial_path: str | Path | None = None, client=None,
               progress: Callable[[int, int], None] | None = None) -> FailureMap:
     """Build failure and conditioning maps (Fig. 1) for every alpha of `spec`.
@@ -221,6 +238,7 @@ def build_map(m: Geometry, spec: MapSpec = MapSpec(), *, uncertainty: LinkUncert
         client: a ``dask.distributed.Client``; chunks then run on its workers. None: in-process.
         progress: called with (cells done, cells total) after each chunk.
     """
+    uncertainty = uncertainty_of(m, uncertainty)
     ij, nominal, reps, work, xy = plan_work(m, spec, uncertainty)
     meta = _meta(m, uncertainty, spec)
     alphas = np.asarray(spec.alphas, float)

@@ -17,13 +17,13 @@ default step is 0.5 mm in (x, y) or 0.87 mrad (0.05 deg) in alpha, and the same 
 refinement apply in (x, y, alpha). A threshold that changes with alpha (the Reliable CICN over alpha)
 holds each sample to its value at the sample's alpha.
 
-Monte Carlo over the whole path (`path_monte_carlo`): a manufactured robot has one fixed set of link
-errors, so P_F(path) is the fraction of link samples for which the robot fails at some sample point
-(ICN_e <= CICN, or a chain cannot close). All points share one seeded sample matrix (common random
-numbers), so P_F(path) >= P_F of every single point, exactly. Points that no sample can fail are
-screened out first: every chain closes for the extreme sampled lengths (exact), and the nominal ICN
-exceeds CICN by more than 1.5 times the largest first-order change over the drawn link errors
-(|grad ICN| max_j |z_j|, Cauchy-Schwarz) plus 0.005, a margin for curvature. ``exhaustive=True``
+Monte Carlo over the whole path (`path_monte_carlo`): a manufactured robot has one fixed set of
+errors, so P_F(path) is the fraction of drawn robots that fail at some sample point (ICN_e <= CICN, or
+the robot leaves its workspace). All points share one seeded draw (common random numbers), so
+P_F(path) >= P_F of every single point, exactly. Points that no drawn robot can fail are screened out
+first, by the architecture (`Architecture.path_failures`): for the 3RRR, every chain closes for the extreme
+drawn errors (exact), and the nominal ICN exceeds CICN by more than 1.5 times the largest first-order change
+over the drawn errors (|grad ICN| max_j |z_j|, Cauchy-Schwarz) plus 0.005, a margin for curvature. ``exhaustive=True``
 switches the screening off; a test checks both agree on the paper's plans.
 """
 
@@ -37,11 +37,11 @@ import numpy as np
 from rmp.constants import PAPER_CICN, DEFAULT_SAMPLES
 from rmp.errors import InvalidParameter
 from rmp.arch import Geometry
-from rmp.arch import arch_of, nominal_icn
+from rmp.arch import arch_of, nominal_icn, uncertainty_of
 from rmp.planner.costs import M_DIAG
 from rmp.poses import as_poses, fmt_pose
 from rmp.thresholds import Threshold, as_threshold
-from rmp.reliability import PAPER_UNCERTAINTY, Uncertainty, check_cicn, check_samples, sample_robots
+from rmp.reliability import check_cicn, check_samples
 
 DEFAULT_STEP = 0.0005  # [m] base sampling step along the path
 P_F_LEVEL = 0.01  # "length with P_F above 1 %"
@@ -187,13 +187,15 @@ class PathMonteCarlo:
 
 
 def path_monte_carlo(m: Geometry, poses: np.ndarray, icn: np.ndarray, *,
-                     uncertainty: Uncertainty = PAPER_UNCERTAINTY, cicn: float = PAPER_CICN,
+                     uncertainty=None, cicn: float = PAPER_CICN,
                      n_samples: int = DEFAULT_SAMPLES, seed: int = 0, exhaustive: bool = False) -> PathMonteCarlo:
-    """P_F(path): the fraction of link samples that fail at any of the points (K, 3); see module docstring."""
+    """P_F(path): the fraction of drawn robots that fail at any of the points (K, 3); see module docstring.
+    uncertainty: the architecture's model (None: its default)."""
     cicn = check_cicn(cicn)
     n_samples = check_samples(n_samples)
-    smp = sample_robots(m, uncertainty, n_samples, seed)
-    fail, per_point, n_evaluated = arch_of(m).path_failures(m, poses, icn, smp, uncertainty, float(cicn),
+    a, uncertainty = arch_of(m), uncertainty_of(m, uncertainty)
+    smp = a.sample_robots(m, uncertainty, n_samples, seed)
+    fail, per_point, n_evaluated = a.path_failures(m, poses, icn, smp, uncertainty, float(cicn),
                                                             bool(exhaustive))
     p = float(fail.mean())
     return PathMonteCarlo(p_f_path=p, se=math.sqrt(p * (1 - p) / n_samples), p_f_points=per_point,
@@ -330,7 +332,7 @@ def _segment_rows(sm: PathSamples, p_f: np.ndarray, n_seg: int) -> list[dict]:
     return rows
 
 
-def check_path(m: Geometry, waypoints, estimator, *, uncertainty: Uncertainty = PAPER_UNCERTAINTY,
+def check_path(m: Geometry, waypoints, estimator, *, uncertainty=None,
                cicn: float = PAPER_CICN, threshold: "float | Threshold | None" = None, threshold_name: str = "CICN",
                max_p_f: float = 0.001, n_samples: int | None = DEFAULT_SAMPLES, seed: int = 0, step: float = DEFAULT_STEP,
                exhaustive: bool = False) -> PathReport:
@@ -338,6 +340,7 @@ def check_path(m: Geometry, waypoints, estimator, *, uncertainty: Uncertainty = 
 
     Args:
         estimator: P_F estimator for P_bar_F along the path (its CICN must be `cicn`).
+        uncertainty: the architecture's uncertainty model for the path Monte Carlo (None: its default).
         threshold: ICN that no point between the endpoints may reach (default: CICN); a `Threshold` that
             changes with alpha holds each point to its value at the point's alpha.
         max_p_f: EPS of the chance constraint P_bar_F <= EPS at every point.

@@ -112,10 +112,9 @@ def run_all(m, estimator, fmap: FailureMap, *, seeds: int = 20, settings: GASett
     from rmp.planner import plan
     from rmp.reliability import monte_carlo
     from rmp.reliable_cicn import reliable_cicn_at
+    from rmp.arch import uncertainty_of
 
-    from rmp.reliability import PAPER_UNCERTAINTY
-
-    u = uncertainty or PAPER_UNCERTAINTY
+    u = uncertainty_of(m, uncertainty)
     runs, total = [], len(tasks) * len(strategies) * len(checks) * seeds
     for task, (start, goal) in tasks.items():
         rc = reliable_cicn_at(fmap, start[2])

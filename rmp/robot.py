@@ -3,25 +3,16 @@
 One object owns these three concepts; every command, map, estimator and planner receives it.
 
 ```toml
-name = "paper 3RRR"
-[geometry]
-base_radius = 0.2598           # a [m], base joints A_i on this circle
-platform_radius = 0.0597       # h [m], platform joints C_i on this circle
-l1 = 0.191                     # proximal links [m]: a number, or three numbers (chains 1..3)
-l2 = 0.232                     # distal links [m]: a number or three
-gamma_deg = [90.0, 330.0, 210.0]   # angular positions of A_i and C_i [deg]
-modes = [-1, -1, -1]           # working mode per chain: -1 is the "-" of eq. (18), +1 its "+"
-[uncertainty]                  # standard deviations of independent normal errors
-sigma_l1 = 0.0006              # [m], a number or three
-sigma_l2 = 0.0006              # [m], a number or three
-sigma_base_joint = 0.0         # [m], isotropic x and y error of each base joint A_i
-sigma_platform_joint = 0.0     # [m], isotropic x and y error of each platform joint C_i
+name = "my robot"
+architecture = "3RRR"      # a registered architecture (`rmp.arch.names()`); default the paper's 3RRR
+[geometry]                 # the architecture's keys (its package's robot_file module documents them)
+[uncertainty]              # the architecture's uncertainty model (standard deviations [m])
 [failure]
 cicn = 0.1
 ```
 
-Every key has the paper's value as its default. Angles in degrees that are exact fractions of 180
-convert as n*pi/d (so 210 deg is exactly the 7*pi/6 the code always used). The content hash is a
+The [geometry] and [uncertainty] tables are read by the architecture's package (`Architecture.geometry_from_table`,
+`uncertainty_from_table`); every key has a default (for the 3RRR the paper's value). The content hash is a
 SHA-256 of the values (not of the file's text): comments, order and spelling of numbers do not matter.
 """
 
@@ -29,24 +20,24 @@ from __future__ import annotations
 
 import hashlib
 import json
+import sys
 import tomllib
+from typing import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from rmp.errors import InvalidParameter
-from rmp.arch import Geometry, arch_of, architecture, in_workspace, reach_radius
+from rmp.arch import Geometry, arch_of, architecture, in_workspace, reach_radius, uncertainty_of
 from rmp.tomlvalues import number as _number
-from rmp.tomlvalues import one_or_three as _one_or_three
-from rmp.reliability import PAPER_UNCERTAINTY, Uncertainty, check_cicn
+from rmp.reliability import check_cicn
 
 from rmp.constants import DEFAULT_SAMPLES, PAPER_CICN  # noqa: E402,F401  (re-exported)
 
 DEFAULT_ARCHITECTURE = "3RRR"
 _KEYS = {
     "": {"name", "architecture"},
-    "uncertainty": {"sigma_l1", "sigma_l2", "sigma_base_joint", "sigma_platform_joint"},
     "failure": {"cicn"},
 }
 
@@ -58,12 +49,13 @@ class Robot:
 
     name: str = "paper 3RRR"
     manipulator: Geometry = architecture(DEFAULT_ARCHITECTURE).default
-    uncertainty: Uncertainty = PAPER_UNCERTAINTY
+    uncertainty: object = architecture(DEFAULT_ARCHITECTURE).default_uncertainty
     cicn: float = PAPER_CICN
     source: str | None = field(default=None, compare=False)  # the file it came from
 
     def __post_init__(self) -> None:
         check_cicn(self.cicn, "[failure] cicn")
+        uncertainty_of(self.manipulator, self.uncertainty)  # the geometry's own kind of uncertainty model
 
     @property
     def arch(self):
@@ -73,14 +65,15 @@ class Robot:
     @property
     def values(self) -> dict:
         """Everything that defines the robot, as plain JSON values (what the hash covers)."""
-        m, u = self.manipulator, self.uncertainty
-        out = {"geometry": m.to_dict(), "uncertainty": {"sigma_l1": list(u.sigma_l1), "sigma_l2": list(u.sigma_l2),
-                                                       "sigma_base_joint": u.sigma_base_joint,
-                                                       "sigma_platform_joint": u.sigma_platform_joint},
-               "cicn": self.cicn}
+        out = {"geometry": self.manipulator.to_dict(), "uncertainty": self.uncertainty.values(), "cicn": self.cicn}
         if self.arch.name != DEFAULT_ARCHITECTURE:  # the 3RRR's hashes stay those of the files without the key
             out["architecture"] = self.arch.name
         return out
+
+    @property
+    def design_warnings(self) -> list[str]:
+        """Legal but doubtful designs of the geometry, one line each (`Architecture.design_warnings`)."""
+        return list(self.arch.design_warnings(self.manipulator))
 
     @property
     def hash(self) -> str:
@@ -98,16 +91,12 @@ class Robot:
 
     def to_toml(self) -> str:
         """The robot file (round-trips through `robot_from_dict`)."""
-        from rmp.tomlvalues import triple
-
-        u, fmt = self.uncertainty, (lambda v: repr(float(v)))
+        fmt = lambda v: repr(float(v))  # noqa: E731
         head = [f"name = {json.dumps(self.name)}"]
         if self.arch.name != DEFAULT_ARCHITECTURE:
             head.append(f"architecture = {json.dumps(self.arch.name)}")
         return "\n".join([
-            *head, *self.arch.geometry_toml(self.manipulator), "[uncertainty]",
-            f"sigma_l1 = {triple(u.sigma_l1)}", f"sigma_l2 = {triple(u.sigma_l2)}",
-            f"sigma_base_joint = {fmt(u.sigma_base_joint)}", f"sigma_platform_joint = {fmt(u.sigma_platform_joint)}",
+            *head, *self.arch.geometry_toml(self.manipulator), *self.arch.uncertainty_toml(self.uncertainty),
             "[failure]", f"cicn = {fmt(self.cicn)}", ""])
 
 
@@ -124,7 +113,7 @@ def robot_from_dict(doc: dict, source: str = "robot file") -> Robot:
         arch = architecture(arch_name)
     except InvalidParameter as exc:
         raise InvalidParameter(f"{source}: {exc}") from None
-    keys = {**_KEYS, "geometry": arch.geometry_keys}
+    keys = {**_KEYS, "geometry": arch.geometry_keys, "uncertainty": arch.uncertainty_keys}
     for key, value in doc.items():
         if key in keys[""]:
             continue
@@ -140,25 +129,20 @@ def robot_from_dict(doc: dict, source: str = "robot file") -> Robot:
     name = doc.get("name", PAPER_ROBOT.name)
     if not isinstance(name, str) or not name.strip():
         raise InvalidParameter(f"{source}: name must be a non-empty string, got {name!r}")
-    sig = {}
-    for key in ("sigma_l1", "sigma_l2"):
-        sig[key] = _one_or_three(where("uncertainty", key), u.get(key, 0.0006))
-    for key in ("sigma_base_joint", "sigma_platform_joint"):
-        sig[key] = _number(where("uncertainty", key), u.get(key, 0.0))
-    for key, v in sig.items():
-        if min(np.atleast_1d(v)) < 0:
-            raise InvalidParameter(f"{where('uncertainty', key)} must be >= 0 [m], got {v}")
+    try:
+        unc = arch.uncertainty_from_table(u, lambda key: where("uncertainty", key))
+    except InvalidParameter as exc:
+        raise InvalidParameter(exc.args[0] if exc.args[0].startswith(source) else f"{source}: {exc}") from None
     cicn = _number(where("failure", "cicn"), f.get("cicn", PAPER_CICN))
     if not 0 < cicn < 1:
         raise InvalidParameter(f"{where('failure', 'cicn')} must lie in (0, 1), got {cicn}")
     try:
         m = arch.geometry_from_table(g, lambda key: where("geometry", key))
-        unc = Uncertainty(**sig)
     except InvalidParameter as exc:
         raise InvalidParameter(f"{source}: {exc}") from None
     if not has_workspace(m):
         raise InvalidParameter(f"{source}: [geometry] gives an empty workspace (no pose at any orientation closes "
-                               "all three chains); check base_radius, platform_radius, l1 and l2")
+                               f"all three chains); check {arch.workspace_hint}")
     return Robot(name=name, manipulator=m, uncertainty=unc, cicn=cicn, source=source)
 
 
@@ -174,8 +158,14 @@ def has_workspace(m: Geometry, n: int = 161) -> bool:
     return False
 
 
-def load_robot(path: str | Path | None) -> Robot:
-    """The robot of a TOML file (None: the paper's); InvalidParameter names the bad key or the file."""
+def warn_on_stderr(line: str) -> None:
+    """The default `load_robot` warning: one line on stderr."""
+    print(f"rmp: warning: {line}", file=sys.stderr)
+
+
+def load_robot(path: str | Path | None, *, on_warning: Callable[[str], None] | None = warn_on_stderr) -> Robot:
+    """The robot of a TOML file (None: the paper's); InvalidParameter names the bad key or the file.
+    on_warning: called with each design warning (file-prefixed line); None: silent."""
     if path is None:
         return PAPER_ROBOT
     p = Path(path)
@@ -187,4 +177,7 @@ def load_robot(path: str | Path | None) -> Robot:
         raise InvalidParameter(f"{p}: not a text TOML file") from None
     except tomllib.TOMLDecodeError as exc:
         raise InvalidParameter(f"{p}: not valid TOML ({exc})") from None
-    return robot_from_dict(doc, str(p))
+    robot = robot_from_dict(doc, str(p))
+    for line in robot.design_warnings if on_warning is not None else ():
+        on_warning(f"{p}: {line}")
+    return robot

@@ -1,20 +1,21 @@
 """The architecture boundary: everything specific to one kind of parallel robot sits behind it.
 
-An architecture (today the 3RRR of the paper, `rmp.arch.rrr3`) is a package that builds one
+An architecture (the 3RRR of the paper, `rmp.arch.rrr3`; the planar 3RPR, `rmp.arch.rpr3`) is a package that builds one
 `Architecture` record and registers it. The maps, estimators, planners, path check, robot files and
 app never import an architecture's modules; they ask for the record of a geometry with `arch_of(m)`
 (or of a robot file's ``architecture`` key with `architecture(name)`) and call what it holds.
 
 Two levels:
-- Python (this record): kinematics, the fast nominal ICN, reach, robot-file tables, Monte Carlo
-  primitives, first-order constants, drawing. Shapes and units are those of the 3RRR functions.
+- Python (this record): kinematics, the fast nominal ICN, reach, robot-file tables, the uncertainty model
+  and its Monte Carlo primitives, symmetry, first-order constants, drawing.
 - Compiled (`rmp.arch.compiled`): a handful of numba functions (pose terms, ICN, first-order P_F,
   one Monte Carlo sample, the hit-or-miss segment test) that the compiled GA loop, the exact segment
   check and the path Monte Carlo call. Each architecture overloads them for its own constants types,
   so the generic loops compile once per architecture and stay cacheable.
 
-Adding a second architecture (3RPR, say) means a package ``rmp/arch/<name>/`` that builds its record
-and its overloads, and one line in `_REGISTERED` below.
+Adding an architecture means a package ``rmp/arch/<name>/`` that builds its record and its overloads, and
+one line in `_REGISTERED` below. No module outside ``rmp/arch/<name>/`` names that architecture's parameters
+(tested in ``tests/test_arch.py``).
 """
 
 from __future__ import annotations
@@ -34,12 +35,18 @@ class Architecture:
         name: the robot file's ``architecture`` value, e.g. "3RRR".
         model: the frozen geometry dataclass (hashable; ``to_dict()`` gives its plain values).
         default: the default geometry (for the 3RRR: the paper's).
-        symmetry_order: rotational symmetry order n of a symmetric geometry (poses rotated by 2 pi / n
-            about O, alpha kept, have the same P_F); 1 when there is none.
-        is_symmetric(m) -> bool: whether this geometry has that symmetry.
+        default_uncertainty: the default uncertainty model (a frozen dataclass of this architecture with
+            ``to_dict()`` (what maps store) and ``values()`` (what the robot's hash covers)).
+        symmetry(m, u) -> int: the rotation order n of the robot with its error distribution: poses rotated by
+            2 pi / n about O, alpha kept, have the same P_F; 1 when there is none.
         geometry_from_table(table, where) -> m: the robot file's [geometry] table (InvalidParameter names the key).
         geometry_keys: the keys that table accepts.
         geometry_toml(m) -> list[str]: the [geometry] lines of a robot file.
+        uncertainty_from_table(table, where) -> u: the robot file's [uncertainty] table.
+        uncertainty_keys: the keys that table accepts.
+        uncertainty_toml(u) -> list[str]: the [uncertainty] lines of a robot file.
+        workspace_hint: the [geometry] keys an empty workspace should make the user check (a phrase).
+        design_warnings(m) -> list[str]: legal but doubtful designs (one line each).
         geometry_from_dict(d) -> m: the inverse of ``m.to_dict()`` (what maps and metamodels store).
         inverse_kinematics(m, poses) -> object with theta (N, k) [rad] (actuated joints), reachable (N, k) and
             in_workspace (N,); optionally beta (N, k) [rad], passive joint angles (written to trajectories).
@@ -53,7 +60,8 @@ class Architecture:
         mechanism(m, pose) -> drawing of one pose: ``joints()`` (K, 2), ``link_segments()`` (L, 2, 2) [m], ``ok``.
         base_edges(m) -> (E, 2, 2): the fixed base's outline [m].
         platform_outline(m, poses) -> (N, k, 2): the platform polygon at each pose [m].
-        sample_robots(m, u, n, seed) -> rmp.reliability.Samples: seeded manufacturing errors.
+        sample_robots(m, u, n, seed) -> samples: seeded manufactured robots (opaque to generic code; ``len()``
+            gives their number).
         icn_samples(m, poses, samples) -> (N, S): ICN of every pose for every drawn robot.
         icn_stats(m, poses, samples, cicn, shift) -> (N, 5): the Monte Carlo statistics of `monte_carlo`.
         path_failures(m, poses, icn, samples, u, cicn, exhaustive) -> (fail (S,) bool, per_point (K,)):
@@ -64,18 +72,23 @@ class Architecture:
         kernel_constants(m) -> constants for `rmp.arch.compiled.pose_terms`, `nominal_icn` and
             `segment_inside` (a NamedTuple the overloads dispatch on).
         p_ws(m, u, poses) -> (N,): closed-form (or first-order) workspace-failure probability.
-        icn_samples_torch(m, poses, l1, l2, device) -> tensor (N, S), or None: the Monte Carlo as torch ops
-            (CUDA); links-only samples.
+        torch_samples(samples, device) -> tuple of tensors, or None where the torch backend cannot take them.
+        icn_samples_torch(m, poses, *tensors, device) -> tensor (N, S), or None: the Monte Carlo as torch ops.
     """
 
     name: str
     model: type
     default: Any
-    symmetry_order: int
-    is_symmetric: Callable
+    default_uncertainty: Any
+    symmetry: Callable
     geometry_from_table: Callable
     geometry_keys: frozenset
     geometry_toml: Callable
+    uncertainty_from_table: Callable
+    uncertainty_keys: frozenset
+    uncertainty_toml: Callable
+    workspace_hint: str
+    design_warnings: Callable
     geometry_from_dict: Callable
     inverse_kinematics: Callable
     icn: Callable
@@ -95,11 +108,12 @@ class Architecture:
     pose_terms: Callable
     kernel_constants: Callable
     p_ws: Callable
+    torch_samples: Callable | None = None
     icn_samples_torch: Callable | None = None
 
 
 # name -> module that defines ARCH; imported on first use
-_REGISTERED = {"3RRR": "rmp.arch.rrr3"}
+_REGISTERED = {"3RRR": "rmp.arch.rrr3", "3RPR": "rmp.arch.rpr3"}
 _LOADED: dict[str, Architecture] = {}
 
 
@@ -154,6 +168,22 @@ def nominal_icn(m: Geometry, poses):
 def in_workspace(m: Geometry, poses):
     """(N,) bool: every chain closes at the nominal geometry."""
     return arch_of(m).in_workspace(m, poses)
+
+
+def uncertainty_of(m: Geometry, u: Any = None) -> Any:
+    """u, or m's architecture's default uncertainty when None; InvalidParameter if u is another architecture's."""
+    a = arch_of(m)
+    if u is None:
+        return a.default_uncertainty
+    if type(u) is not type(a.default_uncertainty):
+        raise InvalidParameter(f"the {a.name} takes a {type(a.default_uncertainty).__name__} uncertainty model, "
+                               f"not a {type(u).__name__}")
+    return u
+
+
+def symmetry(m: Geometry, u: Any = None) -> int:
+    """Rotation order of the robot m with errors u (None: the default ones); 1 when there is no symmetry."""
+    return int(arch_of(m).symmetry(m, uncertainty_of(m, u)))
 
 
 def reach_radius(m: Geometry) -> float:

@@ -12,16 +12,16 @@ from collections.abc import Sequence
 import numpy as np
 
 from rmp.constants import PAPER_CICN, DEFAULT_SAMPLES
-from rmp.arch import Geometry, arch_of, icn
+from rmp.arch import Geometry, arch_of, icn, uncertainty_of
 from rmp.errors import InvalidParameter
-from rmp.reliability import PAPER_UNCERTAINTY, LinkUncertainty, monte_carlo
+from rmp.reliability import monte_carlo
 
 STRATA = ("cicn_band", "workspace_edge", "usable")
 
 
 def stratified_poses(m: Geometry, *, cicn: float = PAPER_CICN, counts: tuple[int, int, int] = (300, 150, 100),
                      alpha_range: tuple[float, float] = (-np.pi / 6, np.pi / 6), seed: int = 1,
-                     uncertainty: LinkUncertainty = PAPER_UNCERTAINTY, alphas: Sequence[float] | None = None,
+                     uncertainty=None, alphas: Sequence[float] | None = None,
                      alpha_margin: float | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Poses (N, 3) and their stratum index (N,) (0: CICN band, 1: workspace edge, 2: usable).
 
@@ -34,6 +34,7 @@ def stratified_poses(m: Geometry, *, cicn: float = PAPER_CICN, counts: tuple[int
     grid = None if alphas is None else np.asarray(alphas, float).ravel()
     if grid is not None and (grid.size == 0 or not np.isfinite(grid).all()):
         raise InvalidParameter("alphas must be a non-empty set of finite angles [rad]")
+    uncertainty = uncertainty_of(m, uncertainty)
     rng = np.random.default_rng(seed)
     want = list(counts)
     got: list[list[np.ndarray]] = [[], [], []]
@@ -57,7 +58,7 @@ def stratified_poses(m: Geometry, *, cicn: float = PAPER_CICN, counts: tuple[int
 
 
 def compare(estimators: dict, m: Geometry, poses: np.ndarray, strata: np.ndarray, *, n_samples: int = DEFAULT_SAMPLES,
-            seed: int = 7, cicn: float = PAPER_CICN, uncertainty: LinkUncertainty = PAPER_UNCERTAINTY) -> dict:
+            seed: int = 7, cicn: float = PAPER_CICN, uncertainty=None) -> dict:
     """MAE and max |error| of each estimator's raw P_F against count Monte Carlo, overall and per stratum."""
     truth = monte_carlo(m, poses, n_samples=n_samples, seed=seed, cicn=cicn, uncertainty=uncertainty).p_f_count
     out = {}

@@ -121,7 +121,7 @@ _GRAPHS: dict[tuple, tuple] = {}
 def _estimator_key(estimator) -> tuple:
     u = getattr(estimator, "u", None)
     return (estimator.name, float(estimator.cicn), getattr(estimator, "m", None),
-            None if u is None else (u.sigma_l1, u.sigma_l2), id(estimator) if u is None else 0)
+            u, id(estimator) if u is None else 0)
 
 
 def field_for(m: Geometry, estimator, alpha: float, spacing: float) -> Field:

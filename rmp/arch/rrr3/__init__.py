@@ -3,31 +3,47 @@
 Modules: `model` (geometry, IK, Jacobians, reference ICN, reach), `kernels` (the compiled ICN and Monte
 Carlo kernels), `hit_or_miss` (segment test, Alg. 1: exact at constant alpha, conservative by 1 um when
 turning), `first_order` (delta-method constants and kernel), `path_mc` (Monte Carlo over a path), `compiled`
-(overloads of `rmp.arch.compiled`), `drawing`, `robot_file` (the [geometry] table).
+(overloads of `rmp.arch.compiled`), `drawing`, `robot_file` (the [geometry] table), `uncertainty` (link and
+joint errors, robot samples, the [uncertainty] table).
 """
 
 from __future__ import annotations
 
 from rmp.arch import Architecture
 from rmp.arch.rrr3 import compiled as _compiled  # registers the overloads
-from rmp.arch.rrr3 import drawing, first_order, hit_or_miss, kernels, model, path_mc, robot_file
+from rmp.arch.rrr3 import drawing, first_order, hit_or_miss, kernels, model, path_mc, robot_file, uncertainty
 
 
-def _sample_robots(m, u, n, seed):
-    from rmp.reliability import sample_robots
+def _symmetry(m: model.Manipulator, u: uncertainty.Uncertainty) -> int:
+    """3 for identical chains 120 deg apart with equal sigmas per chain, else 1. Joint errors keep it: they are
+    i.i.d. isotropic per joint, so a 120 deg rotation maps their distribution onto itself."""
+    return 3 if m.is_symmetric and u.chains_alike else 1
 
-    return sample_robots(m, u, n, seed)
+
+def _torch_samples(smp: uncertainty.Samples, device: str):
+    """The link samples as float64 tensors on `device`; None with joint errors (no torch kernel for them)."""
+    if smp.d_a is not None:
+        return None
+    import torch
+
+    return (torch.as_tensor(smp.l1, dtype=torch.float64, device=device),
+            torch.as_tensor(smp.l2, dtype=torch.float64, device=device))
 
 
 ARCH = Architecture(
     name="3RRR",
     model=model.Manipulator,
     default=model.PAPER,
-    symmetry_order=3,
-    is_symmetric=lambda m: m.is_symmetric,
+    default_uncertainty=uncertainty.PAPER_UNCERTAINTY,
+    symmetry=_symmetry,
     geometry_from_table=robot_file.geometry_from_table,
     geometry_keys=robot_file.KEYS,
     geometry_toml=robot_file.geometry_toml,
+    uncertainty_from_table=uncertainty.uncertainty_from_table,
+    uncertainty_keys=uncertainty.KEYS,
+    uncertainty_toml=uncertainty.uncertainty_toml,
+    workspace_hint="base_radius, platform_radius, l1 and l2",
+    design_warnings=lambda m: [],
     geometry_from_dict=lambda d: model.Manipulator(**{k: tuple(v) if isinstance(v, list) else v for k, v in d.items()}),
     inverse_kinematics=model.inverse_kinematics,
     icn=model.icn,
@@ -39,7 +55,7 @@ ARCH = Architecture(
     mechanism=drawing.mechanism,
     base_edges=drawing.base_edges,
     platform_outline=drawing.platform_outline,
-    sample_robots=_sample_robots,
+    sample_robots=uncertainty.sample_robots,
     icn_samples=kernels.icn_samples_robots,
     icn_stats=kernels.icn_stats_robots,
     path_failures=path_mc.path_failures,
@@ -47,5 +63,6 @@ ARCH = Architecture(
     pose_terms=kernels.pose_terms,
     kernel_constants=_compiled.kernel_constants,
     p_ws=lambda m, u, poses: kernels.p_ws_closed_form(m, u.sigma_l1, u.sigma_l2, poses),
+    torch_samples=_torch_samples,
     icn_samples_torch=kernels.icn_samples_torch,
 )

@@ -3,6 +3,26 @@
 `constants` builds the delta method's parameter sets (nominal, then +/- sigma_q for the six links and,
 with joint errors, the twelve joint coordinates), the edge samples and the closed-form reach terms;
 `p_f_one` is the compiled P_F of one pose from its pose terms.
+
+The 3RRR's derivatives (the method: `rmp.estimators.first_order`):
+
+- Workspace failure, closed form: chain i closes iff |l_i1 - l_i2| <= |d_i| <= l_i1 + l_i2, and
+  |d_i| = |C_i - A_i| does not depend on the link lengths. With independent Gaussian links,
+  l1 + l2 and l2 - l1 are Gaussian (and independent when sigma_1 = sigma_2, as in the paper;
+  otherwise their product is an approximation), so
+  P(chain i closes) = P(l1 + l2 >= |d|) P(|l2 - l1| <= |d|), P_WS = 1 - prod_i P(chain i closes).
+- ICN failure: ICN_e ~ N(mu, s) with s^2 = grad ICN^T Sigma grad ICN and
+  mu = ICN + 1/2 sum_k H_kk sigma_k^2, both from central differences of step sigma_k in each of
+  the six link lengths (13 ICN evaluations per pose through the Monte Carlo kernel).
+- Near the workspace edge (closed-form P_WS in (1e-3, 0.999)) ICN is not smooth in the link
+  lengths (a chain straightens) and the delta method is poor; there the ICN moments conditional
+  on every chain closing come from `edge_samples` seeded link samples instead (the same samples
+  for every pose). Such poses are a few per cent of the workspace.
+- P_F = P_WS + (1 - P_WS) P(0 < ICN_e <= CICN), as eq. (5).
+- Joint-position errors (`Uncertainty.sigma_base_joint`, `sigma_platform_joint`): the delta method runs
+  over 18 parameters (6 links, 12 joint coordinates: 37 ICN evaluations), the edge samples include them,
+  and the closed-form P_WS adds their variance along d_i to both reach conditions (first order: |d_i|
+  moves by the projection of the two joint errors on d_i). Without them every number is as before.
 """
 
 from __future__ import annotations
@@ -16,6 +36,7 @@ import numpy as np
 from rmp.arch.rrr3.kernels import (_FM, delta_one, delta_one_joints, icn_one, icn_one_joints, joint_terms, p_ws_one,
                                    pose_terms, sample_terms)
 from rmp.arch.rrr3.model import Manipulator
+from rmp.arch.rrr3.uncertainty import sample_robots
 
 
 class FirstOrderConstants(NamedTuple):
@@ -79,9 +100,7 @@ def p_f_one(t, args):  # pragma: no cover - compiled
 
 def constants(m: Manipulator, u, cicn: float, second_order_mean: bool, edge_samples: int,
               seed: int) -> FirstOrderConstants:
-    """The first-order constants for geometry m and uncertainty u (`rmp.reliability.Uncertainty`)."""
-    from rmp.reliability import sample_robots
-
+    """The first-order constants for geometry m and uncertainty u (`rmp.arch.rrr3.uncertainty.Uncertainty`)."""
     sig = np.concatenate([u.sigma_l1, u.sigma_l2])
     l1, l2 = np.asarray(m.l1), np.asarray(m.l2)
     nq = 18 if u.joints else 6

@@ -1,0 +1,78 @@
+"""The 3RPR's overloads of `rmp.arch.compiled` (dispatch on `Kin` and `FirstOrderConstants`)."""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+from numba.extending import overload
+
+from rmp.arch import compiled
+from rmp.arch.rpr3.first_order import FirstOrderConstants, p_f_one
+from rmp.arch.rpr3.hit_or_miss import polar_platform, segment_ok
+from rmp.arch.rpr3.kernels import icn_one, limits, terms_one
+from rmp.arch.rpr3.model import Planar3RPR
+
+
+class Kin(NamedTuple):
+    """Nominal constants of one 3RPR for the compiled loops."""
+
+    base: np.ndarray  # (3, 2) A_i [m]
+    plat: np.ndarray  # (3, 2) c_i [m], platform frame
+    plat_r: np.ndarray  # (3,) |c_i| [m]
+    plat_g: np.ndarray  # (3,) polar angle of c_i [rad]
+    lo: float  # stroke [m]
+    hi: float
+    lo2: float
+    hi2: float
+    inv_lc: float
+    zero: np.ndarray  # (3, 2, 1) no joint error: the nominal "sample"
+
+
+_KIN: dict[Planar3RPR, Kin] = {}
+
+
+def kernel_constants(m: Planar3RPR) -> Kin:
+    """The `Kin` of a geometry (cached per geometry)."""
+    c = _KIN.get(m)
+    if c is None:
+        r, g = polar_platform(m)
+        lo2, hi2, inv_lc = limits(m)
+        c = _KIN[m] = Kin(np.ascontiguousarray(m.base, float), np.ascontiguousarray(m.platform, float), r, g,
+                          m.stroke[0], m.stroke[1], lo2, hi2, inv_lc, np.zeros((3, 2, 1)))
+    return c
+
+
+def _is(t, cls) -> bool:
+    return getattr(t, "instance_class", None) is cls
+
+
+@overload(compiled.new_scratch, inline="always")
+def _new_scratch(kin):
+    if _is(kin, Kin):
+        return lambda kin: np.empty((3, 6))
+
+
+@overload(compiled.pose_terms, inline="always")
+def _pose_terms(kin, x, y, al, t):
+    if _is(kin, Kin):
+        return lambda kin, x, y, al, t: terms_one(x, y, al, kin.base, kin.plat, t)
+
+
+@overload(compiled.nominal_icn, inline="always")
+def _nominal_icn(kin, t):
+    if _is(kin, Kin):
+        return lambda kin, t: icn_one(t, kin.zero, kin.zero, 0, kin.lo2, kin.hi2, kin.inv_lc)
+
+
+@overload(compiled.first_order_p_f, inline="always")
+def _first_order_p_f(fo, t):
+    if _is(fo, FirstOrderConstants):
+        return lambda fo, t: p_f_one(t, fo)
+
+
+@overload(compiled.segment_inside, inline="always")
+def _segment_inside(kin, a, b):
+    if _is(kin, Kin):
+        return lambda kin, a, b: segment_ok(a[0], a[1], a[2], b[0], b[1], b[2], kin.base, kin.plat_r, kin.plat_g,
+                                            kin.lo, kin.hi)

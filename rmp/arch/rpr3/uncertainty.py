@@ -1,0 +1,88 @@
+"""The 3RPR's uncertainty model: isotropic (x, y) errors of the base joints A_i and platform joints c_i, seeded
+robot samples, the robot file's [uncertainty] table.
+
+The actuated leg length is measured by the actuator, so its error is not a geometric tolerance here; the
+joints' positions are. Random numbers: one seeded (S, 12) standard-normal matrix per draw, shared by all poses
+(common random numbers): columns 0-5 the x, y of dA_1..3, columns 6-11 those of dc_1..3 (platform frame).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from rmp.constants import check_samples
+from rmp.errors import InvalidParameter
+from rmp.tomlvalues import fmt, number
+
+KEYS = frozenset({"sigma_base_joint", "sigma_platform_joint"})
+
+
+@dataclass(frozen=True)
+class JointUncertainty:
+    """Independent isotropic Gaussian errors [m]: each A_i is off by (N(0, sigma_base_joint), N(0, ...)) in the
+    base frame, each c_i by (N(0, sigma_platform_joint), ...) in the platform frame."""
+
+    sigma_base_joint: float = 0.0005
+    sigma_platform_joint: float = 0.0005
+
+    def __post_init__(self) -> None:
+        for name in ("sigma_base_joint", "sigma_platform_joint"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not (math.isfinite(v) and v >= 0):
+                raise InvalidParameter(f"{name} must be a finite value >= 0 [m], got {v!r}")
+            object.__setattr__(self, name, float(v))
+        if self.sigma_base_joint == 0 and self.sigma_platform_joint == 0:
+            raise InvalidParameter("at least one standard deviation must be > 0 (all are 0: nothing is uncertain)")
+
+    @property
+    def leg_sigma(self) -> float:
+        """Standard deviation of a leg length's first-order change: the two joint errors projected on u_i [m]."""
+        return math.hypot(self.sigma_base_joint, self.sigma_platform_joint)
+
+    def to_dict(self) -> dict:
+        return {"sigma_base_joint": self.sigma_base_joint, "sigma_platform_joint": self.sigma_platform_joint}
+
+    def values(self) -> dict:
+        return self.to_dict()
+
+
+DEFAULT_UNCERTAINTY = JointUncertainty()
+
+
+@dataclass(frozen=True)
+class Samples:
+    """S drawn robots: joint errors da (A_i, base frame) and dc (c_i, platform frame), each (3, 2, S) [m]
+    (the kernels' contiguous layout)."""
+
+    da: np.ndarray
+    dc: np.ndarray
+
+    def __len__(self) -> int:
+        return self.da.shape[2]
+
+
+def sample_robots(m, u: JointUncertainty, n_samples: int, seed: int) -> Samples:
+    """Seeded robot samples (see the module docstring)."""
+    z = np.random.default_rng(seed).standard_normal((check_samples(n_samples), 12))
+    da = u.sigma_base_joint * z[:, :6].reshape(-1, 3, 2)
+    dc = u.sigma_platform_joint * z[:, 6:].reshape(-1, 3, 2)
+    return Samples(np.ascontiguousarray(np.transpose(da, (1, 2, 0))), np.ascontiguousarray(np.transpose(dc, (1, 2, 0))))
+
+
+def uncertainty_from_table(t: dict, where) -> JointUncertainty:
+    """The [uncertainty] table (defaults 0.5 mm each); `where(key)` names a key in messages."""
+    vals = {}
+    for key in ("sigma_base_joint", "sigma_platform_joint"):
+        v = number(where(key), t.get(key, getattr(DEFAULT_UNCERTAINTY, key)))
+        if v < 0:
+            raise InvalidParameter(f"{where(key)} must be >= 0 [m], got {v}")
+        vals[key] = v
+    return JointUncertainty(**vals)
+
+
+def uncertainty_toml(u: JointUncertainty) -> list[str]:
+    return ["[uncertainty]", f"sigma_base_joint = {fmt(u.sigma_base_joint)}",
+            f"sigma_platform_joint = {fmt(u.sigma_platform_joint)}"]

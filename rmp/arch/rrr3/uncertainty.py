@@ -1,0 +1,135 @@
+"""The 3RRR's uncertainty model: link-length and joint-position errors, seeded robot samples, the robot file's
+[uncertainty] table.
+
+Random numbers: one seeded (S, 6) standard-normal matrix of link errors is drawn per call and shared by all
+poses (common random numbers); joint errors, when present, are drawn after it from the same generator.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from rmp.errors import InvalidParameter
+from rmp.constants import check_samples
+from rmp.tomlvalues import number, one_or_three, triple
+
+
+@dataclass(frozen=True)
+class Uncertainty:
+    """Independent Gaussian manufacturing errors of a 3RRR; standard deviations in metres.
+
+    - Link lengths l_ij ~ N(nominal, sigma) per chain (Sec. 3: the paper's only error source).
+    - ``sigma_base_joint``: each base joint A_i is off by an isotropic (x, y) error, fixed in the base.
+    - ``sigma_platform_joint``: each platform joint C_i is off by an isotropic error fixed in the platform;
+      it is drawn in the joint's own radial/tangential frame (radial along C_i - X), which for an isotropic
+      error has the same distribution as in any frame fixed to the platform.
+    Both joint errors are new to rmp (the paper names "only uncertainties in the links" as a limit).
+    """
+
+    sigma_l1: tuple[float, float, float] = (0.0006, 0.0006, 0.0006)
+    sigma_l2: tuple[float, float, float] = (0.0006, 0.0006, 0.0006)
+    sigma_base_joint: float = 0.0
+    sigma_platform_joint: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name in ("sigma_l1", "sigma_l2"):
+            v = getattr(self, name)
+            v = (float(v),) * 3 if isinstance(v, (int, float)) else tuple(float(x) for x in v)
+            if len(v) != 3 or not all(math.isfinite(x) and x >= 0 for x in v):
+                raise InvalidParameter(f"{name} must be 3 finite values >= 0 [m], got {v}")
+            object.__setattr__(self, name, v)
+        for name in ("sigma_base_joint", "sigma_platform_joint"):
+            v = float(getattr(self, name))
+            if not (math.isfinite(v) and v >= 0):
+                raise InvalidParameter(f"{name} must be a finite value >= 0 [m], got {v}")
+            object.__setattr__(self, name, v)
+        if not any(self.sigma_l1 + self.sigma_l2) and not self.joints:
+            raise InvalidParameter("at least one standard deviation must be > 0 (all are 0: nothing is uncertain)")
+
+    @property
+    def joints(self) -> bool:
+        """True when joint positions are uncertain too (the kernels then take the general path)."""
+        return self.sigma_base_joint > 0 or self.sigma_platform_joint > 0
+
+    @property
+    def chains_alike(self) -> bool:
+        """True when every chain has the same errors (what a symmetric map needs of the error distribution)."""
+        return len(set(self.sigma_l1)) == 1 and len(set(self.sigma_l2)) == 1
+
+    def to_dict(self) -> dict:
+        """What maps store (joint sigmas absent when zero, so maps made before joint errors existed still match)."""
+        d = {"sigma_l1": list(self.sigma_l1), "sigma_l2": list(self.sigma_l2)}
+        if self.joints:
+            d.update(sigma_base_joint=self.sigma_base_joint, sigma_platform_joint=self.sigma_platform_joint)
+        return d
+
+    def values(self) -> dict:
+        """Every value, as the robot's content hash covers them."""
+        return {"sigma_l1": list(self.sigma_l1), "sigma_l2": list(self.sigma_l2),
+                "sigma_base_joint": self.sigma_base_joint, "sigma_platform_joint": self.sigma_platform_joint}
+
+
+LinkUncertainty = Uncertainty  # the name before joint errors existed
+PAPER_UNCERTAINTY = Uncertainty()
+
+
+def sample_links(m, u: Uncertainty, n_samples: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """Seeded link-length samples l1, l2, each (S, 3) [m]."""
+    z = np.random.default_rng(seed).standard_normal((check_samples(n_samples), 6))
+    return (np.asarray(m.l1) + np.asarray(u.sigma_l1) * z[:, :3],
+            np.asarray(m.l2) + np.asarray(u.sigma_l2) * z[:, 3:])
+
+
+@dataclass(frozen=True)
+class Samples:
+    """One seeded draw of S manufactured robots: link lengths l1, l2 (S, 3) [m] and, when the joints are
+    uncertain, base-joint errors d_a (S, 3, 2) [m] (world x, y) and platform-joint errors d_c (S, 3, 2) [m]
+    (radial, tangential in each joint's frame); None when they are all zero."""
+
+    l1: np.ndarray
+    l2: np.ndarray
+    d_a: np.ndarray | None = None
+    d_c: np.ndarray | None = None
+
+    def __len__(self) -> int:
+        return self.l1.shape[0]
+
+
+def sample_robots(m, u: Uncertainty, n_samples: int, seed: int) -> Samples:
+    """Seeded robot samples. The link columns are drawn first, exactly as `sample_links` does, so a model
+    without joint errors gives the very same samples as before joint errors existed."""
+    rng = np.random.default_rng(seed)
+    z = rng.standard_normal((check_samples(n_samples), 6))
+    l1 = np.asarray(m.l1) + np.asarray(u.sigma_l1) * z[:, :3]
+    l2 = np.asarray(m.l2) + np.asarray(u.sigma_l2) * z[:, 3:]
+    if not u.joints:
+        return Samples(l1, l2)
+    w = rng.standard_normal((n_samples, 12))
+    return Samples(l1, l2, u.sigma_base_joint * w[:, :6].reshape(-1, 3, 2),
+                   u.sigma_platform_joint * w[:, 6:].reshape(-1, 3, 2))
+
+
+KEYS = frozenset({"sigma_l1", "sigma_l2", "sigma_base_joint", "sigma_platform_joint"})
+
+
+def uncertainty_from_table(t: dict, where) -> Uncertainty:
+    """The [uncertainty] table of a robot file (defaults: the paper's); `where(key)` names a key in messages."""
+    sig = {}
+    for key in ("sigma_l1", "sigma_l2"):
+        sig[key] = one_or_three(where(key), t.get(key, 0.0006))
+    for key in ("sigma_base_joint", "sigma_platform_joint"):
+        sig[key] = number(where(key), t.get(key, 0.0))
+    for key, v in sig.items():
+        if min(np.atleast_1d(v)) < 0:
+            raise InvalidParameter(f"{where(key)} must be >= 0 [m], got {v}")
+    return Uncertainty(**sig)
+
+
+def uncertainty_toml(u: Uncertainty) -> list[str]:
+    """The [uncertainty] lines of a robot file (round-trip through `uncertainty_from_table`)."""
+    fmt = lambda v: repr(float(v))  # noqa: E731
+    return ["[uncertainty]", f"sigma_l1 = {triple(u.sigma_l1)}", f"sigma_l2 = {triple(u.sigma_l2)}",
+            f"sigma_base_joint = {fmt(u.sigma_base_joint)}", f"sigma_platform_joint = {fmt(u.sigma_platform_joint)}"]
