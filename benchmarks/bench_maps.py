@@ -17,7 +17,7 @@ import numpy as np
 from bench_monte_carlo import naive_icn
 from rmp.arch.rrr3.model import PAPER
 from rmp.maps import MapSpec, build_map, plan_work
-from rmp.reliability import PAPER_UNCERTAINTY, sample_links
+from rmp.arch.rrr3.uncertainty import PAPER_UNCERTAINTY, sample_links
 
 
 def main() -> None:

@@ -15,7 +15,8 @@ import numpy as np
 
 from _common import timer, workspace_poses
 from rmp.arch.rrr3.model import PAPER
-from rmp.reliability import PAPER_UNCERTAINTY, monte_carlo, resolve_backend, sample_links
+from rmp.arch.rrr3.uncertainty import PAPER_UNCERTAINTY, sample_links
+from rmp.reliability import monte_carlo, resolve_backend
 
 
 def naive_icn(pose: np.ndarray, l1: np.ndarray, l2: np.ndarray, m=PAPER) -> np.ndarray:
@@ -62,7 +63,7 @@ def main() -> None:
         ref = naive_p_f(poses[: args.baseline_poses], args.samples, 0)
     # same samples, same answer (the engine counts ICN_e <= CICN incl. zeros, as P_WS + P_ICN)
     agree = np.array_equal(est.p_f_count[: args.baseline_poses], ref)
-    from rmp.reliability import Uncertainty
+    from rmp.arch.rrr3.uncertainty import Uncertainty
 
     joints = Uncertainty(sigma_base_joint=0.0003, sigma_platform_joint=0.0003)
     monte_carlo(PAPER, poses[:2], n_samples=1000, uncertainty=joints)  # JIT warm-up of the joint-error kernel

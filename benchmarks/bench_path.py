@@ -22,7 +22,7 @@ from rmp.assets import load_estimator
 from rmp.arch.rrr3.kernels import icn_samples_numba
 from rmp.arch.rrr3.model import PAPER
 from rmp.path import check_path
-from rmp.reliability import PAPER_UNCERTAINTY, sample_links
+from rmp.arch.rrr3.uncertainty import PAPER_UNCERTAINTY, sample_links
 from rmp.trajectory import densify
 
 REPORT = Path(__file__).resolve().parent.parent / "docs" / "reproduce" / "report.json"

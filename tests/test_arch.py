@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import ast
 import math
+import re
 from pathlib import Path
 
 import numba as nb
@@ -42,13 +43,60 @@ def test_no_module_outside_the_boundary_imports_an_architecture():
     assert offenders == []
 
 
+def _parameter_names(name: str) -> set[str]:
+    """The names that belong to one architecture: its geometry's fields, its robot-file keys and its uncertainty
+    model's fields, less the names every architecture shares and one-letter names."""
+    def own(a):
+        m, u = a.default, a.default_uncertainty
+        return ({f for f in m.to_dict()} | set(a.geometry_keys) | set(a.uncertainty_keys) | set(u.to_dict())
+                | set(getattr(u, "__dataclass_fields__", {})))
+    everyone = [own(arch.architecture(n)) for n in arch.names()]
+    shared = set.intersection(*everyone)
+    return {p for p in own(arch.architecture(name)) - shared if len(p) > 1}
+
+
+def _named_in(path: Path) -> set[str]:
+    """Identifiers, attribute and argument names of a module, and the parameter-like words (with a digit or an
+    underscore: l1, sigma_l2, base_joints) of its strings, docstrings too. Plain words ("failure modes", a plot's
+    stroke colour keyword) are prose."""
+    words = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Name):
+            words.add(node.id)
+        elif isinstance(node, ast.Attribute):
+            words.add(node.attr)
+        elif isinstance(node, ast.arg):
+            words.add(node.arg)
+        elif isinstance(node, ast.Constant) and isinstance(node.value, str):
+            words |= {w for w in re.findall(r"[A-Za-z_][A-Za-z0-9_]*", node.value) if re.search(r"[0-9_]", w)}
+    return words
+
+
+def test_no_module_outside_an_architecture_names_its_parameters():
+    """l1, l2, sigma_l1, modes, base_radius (3RRR), base_joints, stroke, characteristic_length (3RPR)...: only
+    the architecture's own package (and tests) may name them; generic modules and app.py go through the record."""
+    owners = {n: arch.architecture(n) for n in arch.names()}
+    offenders = []
+    for path in sorted([*(ROOT / "rmp").rglob("*.py"), ROOT / "app.py"]):
+        rel = path.relative_to(ROOT).as_posix()
+        words = _named_in(path)
+        for n in owners:
+            if rel.startswith("rmp/arch/") and rel.count("/") > 2:  # inside an architecture's package
+                continue
+            offenders += [f"{rel}: {w} ({n})" for w in sorted(words & _parameter_names(n))]
+    assert _parameter_names("3RRR") >= {"l1", "l2", "sigma_l1", "sigma_l2", "modes", "base_radius"}
+    assert _parameter_names("3RPR") >= {"base_joints", "stroke", "characteristic_length"}
+    assert offenders == []
+
+
 def test_registry_names_and_unknown_architecture():
-    assert "3RRR" in arch.names()
+    assert {"3RRR", "3RPR"} <= set(arch.names())
     rec = arch.architecture("3RRR")
-    assert rec.name == "3RRR" and rec.symmetry_order == 3
+    assert rec.name == "3RRR" and arch.symmetry(rec.default) == 3
+    assert arch.symmetry(arch.architecture("3RPR").default) == 1  # a generic 3RPR has no symmetry
     assert arch.arch_of(rec.default) is rec
-    with pytest.raises(InvalidParameter, match="unknown architecture '3RPR'"):
-        arch.architecture("3RPR")
+    with pytest.raises(InvalidParameter, match="unknown architecture '6RUS'"):
+        arch.architecture("6RUS")
     with pytest.raises(InvalidParameter, match="no registered architecture has geometry type str"):
         arch.arch_of("not a geometry")
 
@@ -83,8 +131,8 @@ def test_robot_file_architecture_key(tmp_path):
     f = tmp_path / "r.toml"
     f.write_text('architecture = "3RRR"\n')
     assert load_robot(f).hash == PAPER_ROBOT.hash  # naming the default changes nothing
-    f.write_text('architecture = "3RPR"\n')
-    with pytest.raises(InvalidParameter, match=r"r.toml: unknown architecture '3RPR' \(known: 3RRR"):
+    f.write_text('architecture = "6RUS"\n')
+    with pytest.raises(InvalidParameter, match=r"r.toml: unknown architecture '6RUS' \(known: 3RRR, 3RPR"):
         load_robot(f)
     f.write_text("architecture = 3\n")
     with pytest.raises(InvalidParameter, match="architecture must be a string"):
@@ -95,10 +143,10 @@ def test_robot_file_architecture_key_on_the_command_line(tmp_path, capsys):
     from rmp.cli import main
 
     f = tmp_path / "r.toml"
-    f.write_text('architecture = "3RPR"\n')
+    f.write_text('architecture = "6RUS"\n')
     assert main(["evaluate", "--robot", str(f), "--pose", "0", "0", "0"]) == 2
     err = capsys.readouterr().err
-    assert err.count("\n") == 1 and "unknown architecture '3RPR'" in err
+    assert err.count("\n") == 1 and "unknown architecture '6RUS'" in err
 
 
 _TWIN_SCRIPT = """

@@ -8,7 +8,7 @@ from rmp.arch.rrr3.model import PAPER
 from rmp.constants import PAPER_CICN
 from rmp.errors import InvalidParameter
 from rmp.estimators.evaluation import stratified_poses
-from rmp.reliability import PAPER_UNCERTAINTY
+from rmp.arch.rrr3.uncertainty import PAPER_UNCERTAINTY
 
 MAP_ALPHAS = np.radians([-30.0, -15.0, 0.0, 15.0, 30.0])  # those of assets/paper_map.npz
 MARGIN = np.radians(3.75)  # a quarter of the 15 deg spacing

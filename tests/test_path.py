@@ -10,7 +10,8 @@ from rmp.assets import load_estimator
 from rmp.arch.rrr3.kernels import nominal_icn
 from rmp.arch.rrr3.model import PAPER, icn
 from rmp.path import _length_above, check_path, path_monte_carlo, sample_path
-from rmp.reliability import PAPER_UNCERTAINTY, monte_carlo, sample_links
+from rmp.arch.rrr3.uncertainty import PAPER_UNCERTAINTY, sample_links
+from rmp.reliability import monte_carlo
 
 ALPHA = math.pi / 6
 

@@ -3,7 +3,8 @@ import pytest
 
 from rmp.errors import InvalidParameter
 from rmp.arch.rrr3.model import PAPER, icn
-from rmp.reliability import LinkUncertainty, icn_samples, monte_carlo, sample_links
+from rmp.arch.rrr3.uncertainty import LinkUncertainty, sample_links
+from rmp.reliability import icn_samples, monte_carlo
 from rmp.symmetry import rotate, to_fundamental, sector_turns
 
 

@@ -13,7 +13,8 @@ from rmp.cli import main
 from rmp.errors import AssetError, InvalidParameter
 from rmp.arch.rrr3.kernels import icn_samples_robots, nominal_icn
 from rmp.arch.rrr3.model import PAPER, Manipulator, icn, in_workspace
-from rmp.reliability import Uncertainty, monte_carlo, sample_robots
+from rmp.arch.rrr3.uncertainty import Uncertainty, sample_robots
+from rmp.reliability import monte_carlo
 from rmp.robot import PAPER_ROBOT, Robot, load_robot, robot_from_dict
 
 ROOT = Path(__file__).resolve().parent.parent

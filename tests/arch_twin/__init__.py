@@ -92,7 +92,7 @@ ARCH = replace(
         "inverse_kinematics", "icn", "nominal_icn", "jacobians", "in_workspace", "reach_radius", "segments_valid",
         "mechanism", "base_edges", "platform_outline", "sample_robots", "icn_samples", "icn_stats", "path_failures",
         "pose_terms", "p_ws")},
-    is_symmetric=lambda m: m.is_symmetric,
+    symmetry=lambda m, u: RRR3.symmetry(_as_rrr3(m), u),
     first_order=lambda m, *a: TwinFirstOrder(*RRR3.first_order(_as_rrr3(m), *a)),
     kernel_constants=lambda m: TwinKin(*rrr3_constants(_as_rrr3(m))),
     geometry_from_dict=lambda d: Twin(**{k: tuple(v) if isinstance(v, list) else v for k, v in d.items()}),
