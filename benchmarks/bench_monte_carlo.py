@@ -4,19 +4,25 @@ The baseline is what one writes first: for each pose, the paper's eq. (18) IK ov
 with numpy broadcasting, A' per sample (eqs. 22-25) and ``np.linalg.svd`` of the (S, 3, 3) stack.
 
     python benchmarks/bench_monte_carlo.py [--poses 300] [--baseline-poses 20] [--samples 40000]
+
+The planar 3RPR (assets/robots/3rpr.toml: joint errors of 0.5 mm) is timed in the same run on poses of its own
+workspace, next to the 3RRR's with and without joint errors.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+from pathlib import Path
 
 import numpy as np
 
 from _common import timer, workspace_poses
 from rmp.arch.rrr3.model import PAPER
 from rmp.arch.rrr3.uncertainty import PAPER_UNCERTAINTY, sample_links
+from rmp import arch
 from rmp.reliability import monte_carlo, resolve_backend
+from rmp.robot import load_robot
 
 
 def naive_icn(pose: np.ndarray, l1: np.ndarray, l2: np.ndarray, m=PAPER) -> np.ndarray:
@@ -69,12 +75,23 @@ def main() -> None:
     monte_carlo(PAPER, poses[:2], n_samples=1000, uncertainty=joints)  # JIT warm-up of the joint-error kernel
     with timer(t, "joints"):
         monte_carlo(PAPER, poses, n_samples=args.samples, uncertainty=joints, backend="numba")
+    rpr = load_robot(Path(__file__).resolve().parents[1] / "assets" / "robots" / "3rpr.toml", on_warning=None)
+    rng = np.random.default_rng(0)
+    cand = np.column_stack([rng.uniform(-0.3, 0.3, 40 * len(poses)), rng.uniform(-0.3, 0.3, 40 * len(poses)),
+                            rng.uniform(-np.pi / 6, np.pi / 6, 40 * len(poses))])
+    rpr_poses = cand[arch.in_workspace(rpr.manipulator, cand)][: len(poses)]
+    monte_carlo(rpr.manipulator, rpr_poses[:2], n_samples=1000, uncertainty=rpr.uncertainty)  # warm-up
+    with timer(t, "rpr3"):
+        monte_carlo(rpr.manipulator, rpr_poses, n_samples=args.samples, uncertainty=rpr.uncertainty, backend="numba")
     engine_ms = 1e3 * t["engine"] / len(poses)
     naive_ms = 1e3 * t["naive"] / args.baseline_poses
     result = {"backend": resolve_backend(args.backend), "n_samples": args.samples, "poses": len(poses),
               "engine_ms_per_pose": round(engine_ms, 3), "naive_ms_per_pose": round(naive_ms, 2),
               "speedup": round(naive_ms / engine_ms, 1), "paper_s_per_pose": 8.7, "same_counts": bool(agree),
-              "with_joint_errors_ms_per_pose": round(1e3 * t["joints"] / len(poses), 3)}
+              "with_joint_errors_ms_per_pose": round(1e3 * t["joints"] / len(poses), 3),
+              "us_per_pose": {"3RRR": round(1e6 * t["engine"] / len(poses), 1),
+                              "3RRR with joint errors": round(1e6 * t["joints"] / len(poses), 1),
+                              "3RPR (joint errors)": round(1e6 * t["rpr3"] / len(rpr_poses), 1)}}
     print(json.dumps(result, indent=2))
 
 
