@@ -14,7 +14,7 @@ from rmp.cli.fmt import declare_json, emit_json, json_to_stdout
 from rmp.cli.inputs import progress_bar, robot_map, robot_of
 from rmp.constants import DEFAULT_SAMPLES
 from rmp.errors import InvalidParameter
-from rmp.maps import PAPER_ALPHAS, MapSpec, build_map, reach_radius
+from rmp.maps import PAPER_ALPHAS, MapSpec, build_map, lattice_order, reach_radius
 from rmp.outputs import Outputs
 from rmp.plots import map_figure_names, plot_maps
 from rmp.reliability import MAX_EVALUATIONS
@@ -22,10 +22,10 @@ from rmp.reliability import MAX_EVALUATIONS
 DEFAULT_RESOLUTION = 0.005  # [m] r_s, the paper's lattice spacing
 
 
-def map_workload(spec, reach: float) -> float:
-    """ICN evaluations of a map build: lattice nodes in the reach disk x alphas / 3 (symmetry) x n_s."""
+def map_workload(spec, reach: float, order: int) -> float:
+    """ICN evaluations of a map build: lattice nodes in the reach disk x alphas / symmetry order x n_s."""
     nodes = np.pi * reach**2 / (spec.resolution**2 * np.sqrt(3) / 2)
-    return nodes * len(spec.alphas) / 3 * spec.n_samples
+    return nodes * len(spec.alphas) / order * spec.n_samples
 
 
 def _dask_client(args):
@@ -55,7 +55,7 @@ def cmd_maps_build(args: argparse.Namespace) -> int:
         raise InvalidParameter(f"--workers must be an integer in [1, 64], got {args.workers}")
     spec = MapSpec(alphas=tuple(args.alphas), resolution=args.resolution, n_samples=args.samples, seed=args.seed,
                    cicn=args.cicn)
-    work = map_workload(spec, reach_radius(robot.manipulator))
+    work = map_workload(spec, reach_radius(robot.manipulator), lattice_order(robot.manipulator, robot.uncertainty))
     if work > MAX_EVALUATIONS:
         raise InvalidParameter(f"this map needs about {work:.2g} ICN evaluations (resolution {spec.resolution:g} m, "
                                f"{len(spec.alphas)} alphas, n_s {spec.n_samples}), more than {MAX_EVALUATIONS:.0e}; "

@@ -19,6 +19,7 @@ from rmp.errors import InvalidParameter
 from rmp.outputs import Outputs
 from rmp.planner import GASettings
 from rmp.reliable_cicn import reliable_cicn_at
+from rmp.robot import DEFAULT_ARCHITECTURE as PAPER_ARCHITECTURE
 from rmp.reproduce import findings, report_files, run_all, tasks_for, write_report
 
 DEFAULT_SEEDS = 20
@@ -28,6 +29,9 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     if not 1 <= args.seeds <= 1000:
         raise InvalidParameter(f"--seeds must be an integer in [1, 1000], got {args.seeds}")
     robot = robot_of(args)
+    if robot.arch.name != PAPER_ARCHITECTURE:
+        raise InvalidParameter(f"reproduce runs the paper's {PAPER_ARCHITECTURE} tasks; {robot.name} is a "
+                               f"{robot.arch.name} (plan and check its own tasks with rmp plan and rmp check-path)")
     est = estimator_for(robot, args.estimator)
     tasks, skipped = tasks_for(robot, est)
     for line in skipped:

@@ -79,7 +79,7 @@ def _pf(fo, t):
         return lambda fo, t: p_f_one(t, fo)
 
 
-@overload(compiled.segment_inside, inline="always")
+@overload(compiled.segment_inside)  # not inlined (numba IR-assumption warnings)
 def _seg(kin, a, b):
     if getattr(kin, "instance_class", None) is TwinKin:
         return lambda kin, a, b: segment_ok(a[0], a[1], a[2], b[0], b[1], b[2], kin.base, kin.gamma, kin.h, kin.r_in2,
@@ -92,7 +92,7 @@ ARCH = replace(
         "inverse_kinematics", "icn", "nominal_icn", "jacobians", "in_workspace", "reach_radius", "segments_valid",
         "mechanism", "base_edges", "platform_outline", "sample_robots", "icn_samples", "icn_stats", "path_failures",
         "pose_terms", "p_ws")},
-    is_symmetric=lambda m: m.is_symmetric,
+    symmetry=lambda m, u: RRR3.symmetry(_as_rrr3(m), u),
     first_order=lambda m, *a: TwinFirstOrder(*RRR3.first_order(_as_rrr3(m), *a)),
     kernel_constants=lambda m: TwinKin(*rrr3_constants(_as_rrr3(m))),
     geometry_from_dict=lambda d: Twin(**{k: tuple(v) if isinstance(v, list) else v for k, v in d.items()}),
