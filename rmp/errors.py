@@ -21,3 +21,7 @@ class InvalidTask(RmpError):
 
 class AssetError(RmpError):
     """A map or model file is missing, corrupt, or was made for another manipulator."""
+
+
+class NoUsableWorkspace(InvalidTask):
+    """The robot has no usable workspace: no pose of its map's lattice has an ICN above its CICN (at some alpha)."""

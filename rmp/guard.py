@@ -14,14 +14,24 @@ import zipfile
 from typing import Callable, Sequence
 
 from rmp.errors import RmpError
+from rmp.quoting import escape
+
+DEBUG_WORDS = ("1", "true", "yes", "on")  # RMP_DEBUG values that show tracebacks (any case); all others do not
 
 
 def debug_enabled(argv: Sequence[str]) -> bool:
-    return "--debug" in argv or os.environ.get("RMP_DEBUG", "") not in ("", "0")
+    """--debug, or RMP_DEBUG set to 1, true, yes or on (``RMP_DEBUG=false``, ``0``, ``no``, ``off``: no traceback)."""
+    return "--debug" in argv or os.environ.get("RMP_DEBUG", "").strip().lower() in DEBUG_WORDS
 
 
 def describe_failure(exc: BaseException) -> tuple[str, int]:
-    """(one line, exit code) for a failure: 2 for bad input, files, memory or the environment, 1 for a bug."""
+    """(one line, exit code) for a failure: 2 for bad input, files, memory or the environment, 1 for a bug.
+    Control characters of whatever the message quotes (a file name with a newline) are escaped."""
+    line, code = _describe(exc)
+    return escape(line), code
+
+
+def _describe(exc: BaseException) -> tuple[str, int]:
     if isinstance(exc, RmpError):
         return str(exc), 2
     if isinstance(exc, MemoryError):

@@ -19,7 +19,7 @@ from typing import Callable, Iterable
 import numpy as np
 
 from rmp.constants import PAPER_CICN, DEFAULT_SAMPLES
-from rmp.errors import AssetError, InvalidParameter
+from rmp.errors import AssetError, InvalidParameter, NoUsableWorkspace
 from rmp.symmetry import three_fold
 from rmp.lattice import hex_lattice, lattice_xy, orbit_representatives, triangles
 from rmp.arch import Geometry, arch_of, icn, reach_radius  # noqa: F401  (reach_radius: re-exported)
@@ -210,6 +210,16 @@ def plan_work(m: Geometry, spec: MapSpec, u: LinkUncertainty = PAPER_UNCERTAINTY
     return ij, nominal, reps, work, xy
 
 
+def check_usable(icn: np.ndarray, alphas, cicn: float) -> None:
+    """NoUsableWorkspace unless every alpha has a lattice node with nominal ICN > CICN; icn (n_alpha, M)."""
+    empty = [float(a) for a, row in zip(alphas, np.asarray(icn).reshape(len(alphas), -1)) if not (row > cicn).any()]
+    if empty:
+        where = "at any map alpha" if len(empty) == len(alphas) else \
+            "at alpha " + ", ".join(f"{np.degrees(a):.4g}" for a in empty) + " deg"
+        raise NoUsableWorkspace(f"the robot has no usable workspace {where}: no pose of the map's lattice has an ICN "
+                                f"above its CICN {cicn:g} (check the geometry, or lower [failure] cicn)")
+
+
 def build_map(m: Geometry, spec: MapSpec = MapSpec(), *, uncertainty: LinkUncertainty = PAPER_UNCERTAINTY,
               partial_path: str | Path | None = None, client=None,
               progress: Callable[[int, int], None] | None = None) -> FailureMap:
@@ -222,6 +232,7 @@ def build_map(m: Geometry, spec: MapSpec = MapSpec(), *, uncertainty: LinkUncert
         progress: called with (cells done, cells total) after each chunk.
     """
     ij, nominal, reps, work, xy = plan_work(m, spec, uncertainty)
+    check_usable(nominal, spec.alphas, spec.cicn)  # before any Monte Carlo
     meta = _meta(m, uncertainty, spec)
     alphas = np.asarray(spec.alphas, float)
     results = np.zeros((len(work), len(FIELDS)))

@@ -12,11 +12,12 @@ the distance to the utopia point (W = 1, F = 0) with F normalized by F(CICN):
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from rmp.maps import FailureMap
+from rmp.maps import FailureMap, check_usable
 from rmp.thresholds import Threshold
 
 CRITERION = "argmin_c sqrt((1 - W(c))^2 + (F(c) / F(CICN))^2), c >= CICN on a 1e-4 grid"
@@ -60,8 +61,10 @@ def trade_off(icn: np.ndarray, p_f: np.ndarray, cicn: float, step: float = 1e-4,
 def reliable_cicn(fmap: FailureMap, alpha: float | None = None) -> TradeOff:
     """Reliable CICN for one alpha of the map, or pooled over all its alphas (alpha=None)."""
     if alpha is None:
+        check_usable(fmap.icn.reshape(1, -1), [math.nan], fmap.cicn)
         return trade_off(fmap.icn, fmap.p_f_count, fmap.cicn)
     k = fmap.alpha_index(alpha)
+    check_usable(fmap.icn[k][None], [fmap.alphas[k]], fmap.cicn)
     return trade_off(fmap.icn[k], fmap.p_f_count[k], fmap.cicn)
 
 

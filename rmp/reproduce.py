@@ -19,7 +19,8 @@ from typing import Callable
 import numpy as np
 
 from rmp.constants import DEFAULT_SAMPLES
-from rmp.maps import FailureMap
+from rmp.errors import InvalidTask
+from rmp.maps import FailureMap, MapSpec, check_usable, plan_work
 from rmp.planner import GASettings, PlanResult
 
 TASKS = {
@@ -86,7 +87,7 @@ class Run:
 
 def tasks_for(robot, estimator) -> tuple[dict, list[str]]:
     """The paper's tasks that are valid for a robot (both endpoints in its workspace with ICN > CICN), and why
-    the others are not."""
+    the others are not. NoUsableWorkspace (one line) when the robot has none; InvalidTask when no task is valid."""
     from rmp.errors import RmpError
     from rmp.planner import validate_task
 
@@ -98,6 +99,10 @@ def tasks_for(robot, estimator) -> tuple[dict, list[str]]:
             skipped.append(f"{name} skipped for {robot.name}: {exc}")
             continue
         ok[name] = (start, goal)
+    if not ok:
+        spec = MapSpec(cicn=robot.cicn)
+        check_usable(plan_work(robot.manipulator, spec, robot.uncertainty)[1], spec.alphas, spec.cicn)
+        raise InvalidTask(f"neither paper task is valid for {robot.name}: {'; '.join(skipped)}")
     return ok, skipped
 
 
