@@ -143,7 +143,7 @@ def load_map(path: str | Path, manipulator: Geometry | None = None,
             data = {k: z[k] for k in z.files}
         meta = json.loads(str(data.pop("meta")))
         fmap = FailureMap(meta=meta, **data)
-    except (OSError, ValueError, KeyError, TypeError) as exc:
+    except Exception as exc:  # empty (EOFError), truncated (BadZipFile, zlib.error), not ours: one answer
         raise AssetError(f"{path} is not a readable rmp map ({type(exc).__name__}: {exc})") from None
     if manipulator is not None:
         fmap.check_matches(manipulator, uncertainty)
@@ -239,9 +239,13 @@ def build_map(m: Geometry, spec: MapSpec = MapSpec(), *, uncertainty: LinkUncert
     done = np.zeros(len(work), bool)
     partial_path = Path(partial_path) if partial_path else None
     if partial_path and partial_path.is_file():
-        with np.load(partial_path, allow_pickle=False) as z:
-            if json.loads(str(z["meta"])) == meta and z["results"].shape == results.shape:
-                results, done = z["results"].copy(), z["done"].copy()
+        try:
+            with np.load(partial_path, allow_pickle=False) as z:
+                if json.loads(str(z["meta"])) == meta and z["results"].shape == results.shape:
+                    results, done = z["results"].copy(), z["done"].copy()
+        except Exception as exc:  # a partial file cut short (a full disk, a killed run)
+            raise AssetError(f"{partial_path} (an interrupted build) is not readable ({type(exc).__name__}); "
+                             "delete it to build from the start") from None
     chunks = [np.arange(a, min(a + spec.chunk, len(work))) for a in range(0, len(work), spec.chunk)]
     todo = [c for c in chunks if not done[c].all()]
 
