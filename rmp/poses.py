@@ -8,12 +8,13 @@ import numpy as np
 
 from rmp.errors import InvalidPose
 
+MAX_COORDINATE = 1e3  # |x|, |y| [m] and |alpha| [rad]: far beyond any manipulator, and far below float overflow
 
 def as_poses(poses: np.ndarray | list, *, name: str = "pose") -> np.ndarray:
     """Validate and return poses as a float64 array of shape (N, 3).
 
     Raises:
-        InvalidPose: wrong shape, NaN or infinite values.
+        InvalidPose: wrong shape, NaN or infinite values, or a value beyond `MAX_COORDINATE`.
     """
     arr = np.asarray(poses, dtype=float)
     if arr.ndim == 1:
@@ -23,6 +24,9 @@ def as_poses(poses: np.ndarray | list, *, name: str = "pose") -> np.ndarray:
     bad = ~np.isfinite(arr).all(axis=1)
     if bad.any():
         raise InvalidPose(f"{name} {arr[bad][0].tolist()} has a NaN or infinite value")
+    far = (np.abs(arr) > MAX_COORDINATE).any(axis=1)
+    if far.any():  # squares of 1e300 overflow inside the kinematics
+        raise InvalidPose(f"{name} {arr[far][0].tolist()} is beyond {MAX_COORDINATE:g} (m for x and y, rad for alpha)")
     return arr
 
 

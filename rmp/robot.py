@@ -85,7 +85,7 @@ class Robot:
     @property
     def hash(self) -> str:
         """Content hash (16 hex digits) of the values; the name is not part of it."""
-        blob = json.dumps(self.values, sort_keys=True, separators=(",", ":")).encode()
+        blob = json.dumps(_no_negative_zero(self.values), sort_keys=True, separators=(",", ":")).encode()
         return hashlib.sha256(blob).hexdigest()[:16]
 
     @property
@@ -109,6 +109,15 @@ class Robot:
             f"sigma_l1 = {triple(u.sigma_l1)}", f"sigma_l2 = {triple(u.sigma_l2)}",
             f"sigma_base_joint = {fmt(u.sigma_base_joint)}", f"sigma_platform_joint = {fmt(u.sigma_platform_joint)}",
             "[failure]", f"cicn = {fmt(self.cicn)}", ""])
+
+
+def _no_negative_zero(v):
+    """The values with -0.0 written as 0.0 (the same value; JSON would spell it differently)."""
+    if isinstance(v, dict):
+        return {k: _no_negative_zero(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [_no_negative_zero(x) for x in v]
+    return 0.0 if isinstance(v, float) and v == 0.0 else v
 
 
 PAPER_ROBOT = Robot()
@@ -155,7 +164,7 @@ def robot_from_dict(doc: dict, source: str = "robot file") -> Robot:
         m = arch.geometry_from_table(g, lambda key: where("geometry", key))
         unc = Uncertainty(**sig)
     except InvalidParameter as exc:
-        raise InvalidParameter(f"{source}: {exc}") from None
+        raise InvalidParameter(str(exc) if str(exc).startswith(source) else f"{source}: {exc}") from None
     if not has_workspace(m):
         raise InvalidParameter(f"{source}: [geometry] gives an empty workspace (no pose at any orientation closes "
                                "all three chains); check base_radius, platform_radius, l1 and l2")
@@ -182,7 +191,7 @@ def load_robot(path: str | Path | None) -> Robot:
     if not p.is_file():
         raise InvalidParameter(f"robot file not found: {p}")
     try:
-        doc = tomllib.loads(p.read_text())
+        doc = tomllib.loads(p.read_text(encoding="utf-8-sig"))  # as editors on Windows save it, with a BOM
     except UnicodeDecodeError:
         raise InvalidParameter(f"{p}: not a text TOML file") from None
     except tomllib.TOMLDecodeError as exc:

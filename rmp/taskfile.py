@@ -28,6 +28,9 @@ from dataclasses import asdict, dataclass, fields
 import numpy as np
 
 from rmp.errors import RmpError
+from rmp.jsonvalues import is_number, load_json, pose_rows
+from rmp.jsonvalues import number as json_number
+from rmp.numbers import SEED_MAX
 
 FORMAT = "rmp-task"
 VERSION = 1
@@ -111,16 +114,12 @@ def task_json(task) -> str:
 
 def _pose(obj: dict, key: str) -> np.ndarray:
     v = obj.get(key)
-    try:
-        arr = np.asarray(v, dtype=float)
-    except (TypeError, ValueError):
-        arr = np.zeros(0)
     if v is None:
         raise InvalidTaskFile(f"no \"{key}\": a task needs \"start\" and \"goal\" as [x, y, alpha]")
-    if arr.shape != (3,) or not np.isfinite(arr).all():
+    if not isinstance(v, list) or len(v) != 3 or not all(is_number(x) for x in v):
         raise InvalidTaskFile(f"\"{key}\" must be [x, y, alpha] (three finite numbers, metres and radians), "
                               f"got {json.dumps(v)[:60]}")
-    return arr
+    return np.array([json_number(x, f"\"{key}\"", InvalidTaskFile) for x in v])
 
 
 def _choice(obj: dict, key: str, options: tuple[str, ...], default: str) -> str:
@@ -137,11 +136,18 @@ def _settings(obj: dict, key: str, cls, drop: tuple[str, ...] = ("check",)) -> d
         return None
     if not isinstance(v, dict):
         raise InvalidTaskFile(f"\"{key}\" must be an object of settings, got {type(v).__name__}")
-    known = {f.name for f in fields(cls)} - set(drop)
+    known = {f.name: f.default for f in fields(cls) if f.name not in drop}
     out = {k: (tuple(x) if isinstance(x, list) else x) for k, x in v.items() if k in known}
+    for k, x in out.items():  # a bool is an int in Python: only a bool setting takes true / false
+        d = known[k]
+        if isinstance(x, bool) != isinstance(d, bool) or (is_number(d) and x is not None and not is_number(x)):
+            raise InvalidTaskFile(f"\"{key}\": {k} must be {'true or false' if isinstance(d, bool) else 'a number'}, "
+                                  f"got {json.dumps(x)[:30]}")
+        if is_number(x):
+            json_number(x, f"\"{key}\": {k}", InvalidTaskFile)  # finite, and not an integer too large for a float
     try:
         cls(**out)
-    except (RmpError, TypeError, ValueError) as exc:
+    except (RmpError, TypeError, ValueError, OverflowError) as exc:
         raise InvalidTaskFile(f"\"{key}\": {exc}") from None
     return out
 
@@ -155,11 +161,7 @@ def read_task_file(content: bytes | str, name: str = "the file") -> LoadedTask:
         raise InvalidTaskFile(f"{name} is {len(content):,} bytes; a task or plan file is at most {MAX_BYTES:,}")
     if not content:
         raise InvalidTaskFile(f"{name} is empty")
-    try:
-        text = content.decode("utf-8") if isinstance(content, bytes) else content
-        obj = json.loads(text)
-    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise InvalidTaskFile(f"{name} is not a JSON file ({type(exc).__name__}); load a task or plan JSON") from None
+    obj = load_json(content, name, InvalidTaskFile)
     if not isinstance(obj, dict):
         raise InvalidTaskFile(f"{name} holds a JSON {type(obj).__name__}, not a task or plan object")
     if isinstance(obj.get("plans"), list) and "start" not in obj:
@@ -172,12 +174,12 @@ def read_task_file(content: bytes | str, name: str = "the file") -> LoadedTask:
     strategy = _choice(obj, "strategy", STRATEGIES, "reliable")
     planner = _choice(obj, "planner", PLANNERS, "ga" if is_plan else "graph")  # old plan files are the GA's
     seed = obj.get("seed", 0)
-    if isinstance(seed, bool) or not isinstance(seed, (int, float)) or seed != int(seed) or not 0 <= seed < 2**63:
-        raise InvalidTaskFile(f"\"seed\" must be an integer in [0, 2**63), got {json.dumps(seed)[:30]}")
+    if not (isinstance(seed, int) or isinstance(seed, float) and seed.is_integer() and abs(seed) <= 2**53) \
+            or isinstance(seed, bool) or not 0 <= seed <= SEED_MAX:
+        raise InvalidTaskFile(f"\"seed\" must be an integer in [0, 2**64 - 1], got {json.dumps(seed)[:30]}")
     eps_key = "eps" if is_plan else "max_p_f"
     eps = obj.get(eps_key)
-    if eps is not None and (isinstance(eps, bool) or not isinstance(eps, (int, float))
-                            or not (0.0 < eps <= 1.0)):
+    if eps is not None and (not is_number(eps) or not (0.0 < eps <= 1.0)):
         raise InvalidTaskFile(f"\"{eps_key}\" must be a number in (0, 1], got {json.dumps(eps)[:30]}")
     if is_plan and strategy == "unreliable":
         eps = None  # its EPS is 1 (no constraint): not a setting to carry into the task
@@ -206,7 +208,9 @@ def _waypoints(v, start: np.ndarray, goal: np.ndarray) -> np.ndarray:
     from rmp.path import as_path
 
     try:
-        wp = as_path(np.asarray(v, dtype=float), name="plan's \"waypoints\"")
+        wp = as_path(pose_rows(v, "\"waypoints\"", InvalidTaskFile), name="plan's \"waypoints\"")
+    except InvalidTaskFile:
+        raise
     except (RmpError, TypeError, ValueError) as exc:
         msg = str(exc) if isinstance(exc, RmpError) else "must be a list of [x, y, alpha]"
         raise InvalidTaskFile(f"\"waypoints\": {msg}") from None
@@ -248,7 +252,7 @@ def plan_result(m, estimator, fmap, loaded: LoadedTask, *, reliable_cicn: float 
         thr_obj, label = threshold_for(loaded.strategy, fmap.cicn, rc)
         threshold = float(thr_obj.at(loaded.alpha))
         thr = d.get("threshold")
-        if isinstance(thr, (int, float)) and not isinstance(thr, bool) and math.isfinite(thr) and 0 < thr <= threshold:
+        if is_number(thr) and 0 < thr <= threshold:
             threshold = float(thr)  # lowered for an accepted endpoint (an endpoint warning), as planned
     eps = 1.0 if loaded.strategy == "unreliable" else float(loaded.max_p_f if loaded.max_p_f is not None else 0.001)
     settings = (GASettings(**{**(loaded.ga or {}), **({"check": loaded.check} if loaded.check else {})})
@@ -259,12 +263,12 @@ def plan_result(m, estimator, fmap, loaded: LoadedTask, *, reliable_cicn: float 
 
     def number(key: str, default: float) -> float:
         v = d.get(key, default)
-        return float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) else default
+        return float(v) if is_number(v) and abs(v) < 1e300 else default  # NaN, inf, 10**400: the default
 
     def array(key: str) -> np.ndarray:
         try:
             a = np.asarray(d.get(key, []), dtype=float).reshape(-1)
-        except (TypeError, ValueError):
+        except (TypeError, ValueError, OverflowError):
             return np.zeros(0)
         return a if np.isfinite(a).all() else np.zeros(0)
 
@@ -283,6 +287,5 @@ def plan_result(m, estimator, fmap, loaded: LoadedTask, *, reliable_cicn: float 
                       threshold=threshold if curve is None else float(threshold.at(loaded.alpha)), max_p_f=eps,
                       path=rep, warnings=[str(w) for w in d.get("warnings", []) if isinstance(w, str)][:20],
                       planner=loaded.planner,
-                      bound_length_m=float(bound) if isinstance(bound, (int, float)) and not isinstance(bound, bool)
-                      else None, history_generations=hist_gen,
+                      bound_length_m=float(bound) if is_number(bound) and abs(bound) < 1e300 else None, history_generations=hist_gen,
                       threshold_curve=None if curve is None else threshold, reliable_cicn_curve=curve)

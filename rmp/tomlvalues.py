@@ -11,7 +11,10 @@ def number(where: str, v) -> float:
     """A finite number from a TOML value; InvalidParameter names `where`."""
     if isinstance(v, bool) or not isinstance(v, (int, float)):
         raise InvalidParameter(f"{where} must be a number, got {v!r}")
-    v = float(v)
+    try:
+        v = float(v)
+    except OverflowError:  # an integer of hundreds of digits
+        raise InvalidParameter(f"{where} is too large, got an integer of {len(str(abs(v)))} digits") from None
     if not math.isfinite(v):
         raise InvalidParameter(f"{where} must be finite, got {v}")
     return v
