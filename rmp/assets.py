@@ -86,15 +86,31 @@ def map_for(robot, *, path: Path | None = None, progress=None):
         fmap = load_map(cached)
         check_map_for(fmap, robot, f"cached map {cached}")
         return fmap
+    usable = cache_usable(cached.parent)  # before the build: RMP_CACHE naming a file fails now, not after it
     spec = MapSpec(cicn=robot.cicn)
     fmap = build_map(robot.manipulator, spec, uncertainty=robot.uncertainty, progress=progress,
-                     partial_path=cached.with_name(cached.name + ".partial.npz"))
+                     partial_path=cached.with_name(cached.name + ".partial.npz") if usable else None)
     fmap.meta["robot"] = robot.to_dict()
-    try:
-        fmap.save(cached, overwrite=True)
-    except OSError:
-        pass  # an unwritable cache only costs a rebuild next time
+    if usable:
+        try:
+            fmap.save(cached, overwrite=True)
+        except OSError:
+            pass  # an unwritable cache only costs a rebuild next time
     return fmap
+
+
+def cache_usable(folder: Path) -> bool:
+    """Whether maps can be cached in `folder`: InvalidParameter (one line) if $RMP_CACHE names a folder that
+    cannot be used (a file, not writable); False if the default cache cannot (HOME not writable): no cache then."""
+    from rmp.outputs import check_folder
+
+    try:
+        check_folder(folder, "map cache")
+    except InvalidParameter as exc:
+        if os.environ.get("RMP_CACHE"):
+            raise InvalidParameter(f"RMP_CACHE={os.environ['RMP_CACHE']}: {exc}") from None
+        return False
+    return True
 
 
 def estimator_for(robot, name: str = DEFAULT_ESTIMATOR, ann_path: Path | None = None):

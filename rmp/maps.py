@@ -166,6 +166,11 @@ class MapSpec:
         check_cicn(self.cicn)
         if not self.alphas or not all(np.isfinite(self.alphas)):
             raise InvalidParameter(f"alphas must be finite numbers, got {self.alphas}")
+        a = np.sort(np.asarray(self.alphas, float))
+        if len(a) > 1 and np.diff(a).min() <= 1e-9:  # the map's readers find alphas by value (alpha_index, curve)
+            twice = float(a[1:][np.diff(a) <= 1e-9][0])
+            raise InvalidParameter(f"alphas must be different from each other, got {twice:g} rad twice in "
+                                   f"{[float(x) for x in self.alphas]}")
         if not (self.resolution > 0 and np.isfinite(self.resolution)):
             raise InvalidParameter(f"resolution must be > 0 [m], got {self.resolution}")
 
