@@ -116,7 +116,8 @@ def _pose(obj: dict, key: str) -> np.ndarray:
     v = obj.get(key)
     if v is None:
         raise InvalidTaskFile(f"no \"{key}\": a task needs \"start\" and \"goal\" as [x, y, alpha]")
-    if not isinstance(v, list) or len(v) != 3 or not all(is_number(x) for x in v):
+    if not isinstance(v, list) or len(v) != 3 or not all(is_number(x) and (isinstance(x, int) or math.isfinite(x))
+                                                          for x in v):
         raise InvalidTaskFile(f"\"{key}\" must be [x, y, alpha] (three finite numbers, metres and radians), "
                               f"got {json.dumps(v)[:60]}")
     return np.array([json_number(x, f"\"{key}\"", InvalidTaskFile) for x in v])
