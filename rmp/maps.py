@@ -20,7 +20,7 @@ from typing import Callable
 import numpy as np
 
 from rmp.constants import PAPER_CICN, DEFAULT_SAMPLES
-from rmp.errors import AssetError, InvalidParameter
+from rmp.errors import AssetError, InvalidParameter, NoUsableWorkspace
 from rmp.symmetry import rotation_order
 from rmp.lattice import hex_lattice, lattice_xy, orbit_representatives, triangles
 from rmp.arch import Geometry, arch_of, icn, reach_radius, uncertainty_of  # noqa: F401  (reach_radius: re-exported)
@@ -145,7 +145,7 @@ def load_map(path: str | Path, manipulator: Geometry | None = None,
             data = {k: z[k] for k in z.files}
         meta = json.loads(str(data.pop("meta")))
         fmap = FailureMap(meta=meta, **data)
-    except (OSError, ValueError, KeyError, TypeError) as exc:
+    except Exception as exc:  # empty (EOFError), truncated (BadZipFile, zlib.error), not ours: one answer
         raise AssetError(f"{path} is not a readable rmp map ({type(exc).__name__}: {exc})") from None
     if manipulator is not None:
         fmap.check_matches(manipulator, uncertainty)
@@ -168,6 +168,11 @@ class MapSpec:
         check_cicn(self.cicn)
         if not self.alphas or not all(np.isfinite(self.alphas)):
             raise InvalidParameter(f"alphas must be finite numbers, got {self.alphas}")
+        a = np.sort(np.asarray(self.alphas, float))
+        if len(a) > 1 and np.diff(a).min() <= 1e-9:  # the map's readers find alphas by value (alpha_index, curve)
+            twice = float(a[1:][np.diff(a) <= 1e-9][0])
+            raise InvalidParameter(f"alphas must be different from each other, got {twice:g} rad twice in "
+                                   f"{[float(x) for x in self.alphas]}")
         if not (self.resolution > 0 and np.isfinite(self.resolution)):
             raise InvalidParameter(f"resolution must be > 0 [m], got {self.resolution}")
 
@@ -227,6 +232,16 @@ def plan_work(m: Geometry, spec: MapSpec, u=None
     return ij, nominal, reps, work, xy
 
 
+def check_usable(icn: np.ndarray, alphas, cicn: float) -> None:
+    """NoUsableWorkspace unless every alpha has a lattice node with nominal ICN > CICN; icn (n_alpha, M)."""
+    empty = [float(a) for a, row in zip(alphas, np.asarray(icn).reshape(len(alphas), -1)) if not (row > cicn).any()]
+    if empty:
+        where = "at any map alpha" if len(empty) == len(alphas) else \
+            "at alpha " + ", ".join(f"{np.degrees(a):.4g}" for a in empty) + " deg"
+        raise NoUsableWorkspace(f"the robot has no usable workspace {where}: no pose of the map's lattice has an ICN "
+                                f"above its CICN {cicn:g} (check the geometry, or lower [failure] cicn)")
+
+
 def build_map(m: Geometry, spec: MapSpec = MapSpec(), *, uncertainty=None,
               partial_path: str | Path | None = None, client=None,
               progress: Callable[[int, int], None] | None = None) -> FailureMap:
@@ -240,15 +255,20 @@ def build_map(m: Geometry, spec: MapSpec = MapSpec(), *, uncertainty=None,
     """
     uncertainty = uncertainty_of(m, uncertainty)
     ij, nominal, reps, work, xy = plan_work(m, spec, uncertainty)
+    check_usable(nominal, spec.alphas, spec.cicn)  # before any Monte Carlo
     meta = _meta(m, uncertainty, spec)
     alphas = np.asarray(spec.alphas, float)
     results = np.zeros((len(work), len(FIELDS)))
     done = np.zeros(len(work), bool)
     partial_path = Path(partial_path) if partial_path else None
     if partial_path and partial_path.is_file():
-        with np.load(partial_path, allow_pickle=False) as z:
-            if json.loads(str(z["meta"])) == meta and z["results"].shape == results.shape:
-                results, done = z["results"].copy(), z["done"].copy()
+        try:
+            with np.load(partial_path, allow_pickle=False) as z:
+                if json.loads(str(z["meta"])) == meta and z["results"].shape == results.shape:
+                    results, done = z["results"].copy(), z["done"].copy()
+        except Exception as exc:  # a partial file cut short (a full disk, a killed run)
+            raise AssetError(f"{partial_path} (an interrupted build) is not readable ({type(exc).__name__}); "
+                             "delete it to build from the start") from None
     chunks = [np.arange(a, min(a + spec.chunk, len(work))) for a in range(0, len(work), spec.chunk)]
     todo = [c for c in chunks if not done[c].all()]
 

@@ -78,7 +78,7 @@ class Robot:
     @property
     def hash(self) -> str:
         """Content hash (16 hex digits) of the values; the name is not part of it."""
-        blob = json.dumps(self.values, sort_keys=True, separators=(",", ":")).encode()
+        blob = json.dumps(_no_negative_zero(self.values), sort_keys=True, separators=(",", ":")).encode()
         return hashlib.sha256(blob).hexdigest()[:16]
 
     @property
@@ -98,6 +98,15 @@ class Robot:
         return "\n".join([
             *head, *self.arch.geometry_toml(self.manipulator), *self.arch.uncertainty_toml(self.uncertainty),
             "[failure]", f"cicn = {fmt(self.cicn)}", ""])
+
+
+def _no_negative_zero(v):
+    """The values with -0.0 written as 0.0 (the same value; JSON would spell it differently)."""
+    if isinstance(v, dict):
+        return {k: _no_negative_zero(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [_no_negative_zero(x) for x in v]
+    return 0.0 if isinstance(v, float) and v == 0.0 else v
 
 
 PAPER_ROBOT = Robot()
@@ -139,7 +148,7 @@ def robot_from_dict(doc: dict, source: str = "robot file") -> Robot:
     try:
         m = arch.geometry_from_table(g, lambda key: where("geometry", key))
     except InvalidParameter as exc:
-        raise InvalidParameter(f"{source}: {exc}") from None
+        raise InvalidParameter(str(exc) if str(exc).startswith(source) else f"{source}: {exc}") from None
     if not has_workspace(m):
         raise InvalidParameter(f"{source}: [geometry] gives an empty workspace (no pose at any orientation closes "
                                f"all three chains); check {arch.workspace_hint}")
@@ -172,7 +181,7 @@ def load_robot(path: str | Path | None, *, on_warning: Callable[[str], None] | N
     if not p.is_file():
         raise InvalidParameter(f"robot file not found: {p}")
     try:
-        doc = tomllib.loads(p.read_text())
+        doc = tomllib.loads(p.read_text(encoding="utf-8-sig"))  # as editors on Windows save it, with a BOM
     except UnicodeDecodeError:
         raise InvalidParameter(f"{p}: not a text TOML file") from None
     except tomllib.TOMLDecodeError as exc:
