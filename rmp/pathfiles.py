@@ -1,7 +1,7 @@
 """Pose and path files: a CSV with header ``x,y,alpha``, or a plan JSON (its ``"waypoints"``).
 
 Both are read as spreadsheet programs save them (a UTF-8 byte-order mark is accepted) and every value is
-checked: a CSV cell through `rmp.numbers.parse_number` (so ``pi/6`` works and 120,000 characters do not),
+checked: a CSV cell through `rmp.numbers.parse_number` (an alpha through `rmp.angles.parse_angle`: ``30deg``; so ``pi/6`` works and 120,000 characters do not),
 a JSON value as a JSON number (``true`` is not 1). Every problem is one line that names the file.
 """
 
@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
+from rmp.angles import parse_angle
 from rmp.errors import InvalidParameter, InvalidPose, RmpError
 from rmp.jsonvalues import load_json, pose_rows
 from rmp.numbers import parse_number
@@ -53,7 +54,7 @@ def _read_rows(p: Path, reader) -> np.ndarray:
         try:
             if len(row) < 3:
                 raise InvalidPose("short row")
-            rows.append([parse_number(v) for v in row[:3]])
+            rows.append([parse_number(row[0]), parse_number(row[1]), parse_angle(row[2])])
         except RmpError as exc:
             raise InvalidPose(f"{p}:{n}: bad pose row {[v[:20] for v in row[:6]]} ({exc})") from None
     if not rows:

@@ -243,16 +243,14 @@ CLI_CASES = [
     ("rmp", ["check-path", "--path", "boolrow.json"], "must be a number"),
     ("rmp", ["evaluate", "--pose", "0", "0", "0", "--seed", "18446744073709551616"], "2**64 - 1"),
 ]
-_CLI_PENDING = pytest.mark.xfail(strict=True, reason="rmp/cli.py does not call rmp.pathfiles / rmp.numbers yet")
 
 
-@pytest.mark.parametrize("prog, argv, msg", [pytest.param(*c, marks=_CLI_PENDING) for c in CLI_CASES],
+@pytest.mark.parametrize("prog, argv, msg", CLI_CASES,
                          ids=[f"{c[0]} {' '.join(c[1])}"[:90] for c in CLI_CASES])
 def test_bad_input_through_the_cli_readers(tmp_path, monkeypatch, capsys, prog, argv, msg):
     test_bad_input_is_one_line_exit_2_and_changes_nothing(tmp_path, monkeypatch, capsys, prog, argv, msg)
 
 
-@_CLI_PENDING
 @pytest.mark.parametrize("argv", [["--path", "bom.csv"], ["--path", "-1.csv"], ["--path", "bom.json"],
                                   ["--path", "ok.csv", "--seed", "18446744073709551615"]])
 def test_good_input_through_the_cli_readers(tmp_path, monkeypatch, capsys, argv):
@@ -266,7 +264,6 @@ def test_good_input_through_the_cli_readers(tmp_path, monkeypatch, capsys, argv)
     assert main(["check-path", *argv, "--samples", "2", "--json"]) == 0, capsys.readouterr().err
 
 
-@_CLI_PENDING
 def test_a_seed_above_2_53_keeps_every_digit(tmp_path, monkeypatch, capsys):
     assert main(["evaluate", "--pose", "0", "0", "0", "--samples", "2", "--seed", str(2**53 + 1), "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["seed"] == 2**53 + 1
@@ -497,7 +494,7 @@ def test_a_file_that_appears_during_the_work_is_kept(tmp_path, kind):
 def test_two_plans_onto_one_json_second_refused(tmp_path, monkeypatch, capsys):
     import rmp.cli as cli
 
-    real = cli.run_plan
+    real = cli.plan.run_plan
 
     def first_run_finishes_meanwhile(*a, **k):
         out = real(*a, **k)
@@ -505,7 +502,7 @@ def test_two_plans_onto_one_json_second_refused(tmp_path, monkeypatch, capsys):
         return out
 
     monkeypatch.chdir(tmp_path)
-    monkeypatch.setattr(cli, "run_plan", first_run_finishes_meanwhile)
+    monkeypatch.setattr(cli.plan, "run_plan", first_run_finishes_meanwhile)
     assert main(["plan", *T, "--json", "o.json"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "appeared" in err[0] and "--force" in err[0]

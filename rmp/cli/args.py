@@ -15,9 +15,9 @@ from typing import Callable, Sequence
 
 from rmp.angles import parse_angle
 from rmp.errors import InvalidParameter
-from rmp.numbers import parse_number
+from rmp.numbers import parse_integer, parse_number, parse_seed
 
-_NEG = re.compile(r"^-(\d|\.|\(|pi|e\b|tau)")
+_NEG = re.compile(r"^-[-+]*(\d|\.|\(|pi|e\b|tau)")
 GIVEN = "_given"  # namespace attribute: the dests the user typed (see `given`)
 
 
@@ -28,9 +28,23 @@ class OneLineParser(argparse.ArgumentParser):
         raise InvalidParameter(f"{self.prog}: {message}")
 
 
+# options whose one value is a file name: "--path -1.csv" is passed on as "--path=-1.csv"
+PATH_OPTIONS = frozenset({"--path", "--poses-file", "--json", "--robot", "--map", "--out", "--figure", "--trajectory",
+                          "--screenshot", "--export-html", "--browser"})
+
+
 def protect_negative(argv: Sequence[str]) -> list[str]:
-    """ "-pi/6" would look like an option to argparse; a leading space keeps it a value."""
-    return [" " + a if _NEG.match(a) else a for a in argv]
+    """Values that start with "-" would look like options to argparse: a number ("-pi/6") gets a leading space
+    (numbers are parsed stripped), a file name after an option that takes one is joined to it with "="."""
+    out: list[str] = []
+    for a in argv:
+        if out and out[-1] in PATH_OPTIONS and a.startswith("-") and a != "-" and not a.startswith("--"):
+            out[-1] = f"{out[-1]}={a}"
+        elif _NEG.match(a):
+            out.append(" " + a)
+        else:
+            out.append(a)
+    return out
 
 
 def _typed(fn: Callable[[str], float]) -> Callable[[str], float]:
@@ -63,25 +77,16 @@ def threshold_value(text: str):
     return "reliable" if text.strip().lower() == "reliable" else number(text)
 
 
-def _integer(text: str) -> int:
-    v = parse_number(text)
-    if v != int(v):
-        raise InvalidParameter(f"not an integer: {text.strip()!r}")
-    if abs(v) > 2**63:
-        raise InvalidParameter(f"integer out of range: {text.strip()!r}")
-    return int(v)
-
-
-integer = _typed(_integer)
+@_typed
+def integer(text: str) -> int:
+    """An integer, read exactly (``18446744073709551615``) or from an expression of integral value (``1e4``)."""
+    return parse_integer(text, -2**63, 2**63, "an integer")
 
 
 @_typed
 def seed_value(text: str) -> int:
-    """A random seed: an integer in [0, 2**63)."""
-    v = _integer(text)
-    if not 0 <= v < 2**63:
-        raise InvalidParameter(f"a seed must be an integer in [0, 2**63), got {text.strip()!r}")
-    return v
+    """A random seed: an integer in [0, 2**64 - 1], read exactly."""
+    return parse_seed(text)
 
 
 def _record(namespace: argparse.Namespace, dest: str) -> None:

@@ -20,6 +20,7 @@ from rmp.outputs import Outputs
 from rmp.path import check_path, check_step
 from rmp.planning import run_plan
 from rmp.plots import plot_plan
+from rmp.quoting import escape
 from rmp.reliability import monte_carlo
 from rmp.trajectory import joint_trajectory, write_csv
 
@@ -96,7 +97,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
     if bar is not None:
         bar.close()
     for w in result.warnings:
-        print(f"rmp: warning: {w}", file=sys.stderr)
+        print(f"rmp: warning: {escape(w)}", file=sys.stderr)
     obj = {"robot": robot.to_dict(), **result.to_dict()}
     report = _verify(robot, fmap, result, args.estimator, obj) if args.verify else result.path
     with outs:

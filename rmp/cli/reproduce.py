@@ -18,6 +18,7 @@ from rmp.constants import DEFAULT_SAMPLES
 from rmp.errors import InvalidParameter
 from rmp.outputs import Outputs
 from rmp.planner import GASettings
+from rmp.quoting import escape
 from rmp.reliable_cicn import reliable_cicn_at
 from rmp.robot import DEFAULT_ARCHITECTURE as PAPER_ARCHITECTURE
 from rmp.reproduce import findings, report_files, run_all, tasks_for, write_report
@@ -35,7 +36,7 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     est = estimator_for(robot, args.estimator)
     tasks, skipped = tasks_for(robot, est)
     for line in skipped:
-        print(f"rmp: warning: {line}", file=sys.stderr)
+        print(f"rmp: warning: {escape(line)}", file=sys.stderr)
     if not tasks:
         raise InvalidParameter(f"neither paper task is valid for {robot.name}: {'; '.join(skipped)}")
     outs = Outputs(force=args.force)
