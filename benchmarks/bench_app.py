@@ -18,7 +18,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 import viser  # noqa: E402
 
-import app as rmp_app  # noqa: E402
+from rmp.app import App, free_port, make_session  # noqa: E402
+from rmp.app.scene_view import BLUE, GREY, ORANGE, Z_HANDLE, Z_ROBOT, at_z  # noqa: E402
 from rmp.scene import mechanism  # noqa: E402
 
 
@@ -26,22 +27,22 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--updates", type=int, default=300)
     args = ap.parse_args()
-    server = viser.ViserServer(host="127.0.0.1", port=rmp_app.free_port(), verbose=False)
-    a = rmp_app.App(server, rmp_app.make_session("first-order", "out"))
+    server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
+    a = App(server, make_session("first-order", "out"))
     t = np.linspace(0, 2 * np.pi, args.updates)
     path = np.column_stack([0.08 * np.cos(t), 0.08 * np.sin(t)])
-    colors = np.array([(20, 20, 20)] * 3 + [rmp_app.BLUE] * 3 + [rmp_app.ORANGE] * 3, np.uint8)
+    colors = np.array([(20, 20, 20)] * 3 + [BLUE] * 3 + [ORANGE] * 3, np.uint8)
     t0 = time.perf_counter()
     for xy in path:
-        a.view.handles["start"].position = (*xy, rmp_app.Z_HANDLE)
+        a.view.handles["start"].position = (*xy, Z_HANDLE)
         a._handle_moved("start")
     fast = (time.perf_counter() - t0) / len(path)
     t0 = time.perf_counter()
     for xy in path:  # naive: new nodes every update
         mech = mechanism(a.session.m, (*xy, a.session.task.alpha))
-        seg = rmp_app._z(mech.link_segments(), rmp_app.Z_ROBOT)
-        for i, (name, color) in enumerate((("proximal", rmp_app.BLUE), ("distal", rmp_app.GREY),
-                                           ("platform", rmp_app.ORANGE))):
+        seg = at_z(mech.link_segments(), Z_ROBOT)
+        for i, (name, color) in enumerate((("proximal", BLUE), ("distal", GREY),
+                                           ("platform", ORANGE))):
             server.scene.add_line_segments(f"/naive/{name}", seg[3 * i:3 * i + 3], color, thickness=0.005)
         server.scene.add_point_cloud("/naive/joints", a.view._joints(mech), colors, point_size=0.011)
         a.session.update(start=tuple(xy))

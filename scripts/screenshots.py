@@ -19,7 +19,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 import viser  # noqa: E402
 from PIL import Image  # noqa: E402
 
-import app as rmp_app  # noqa: E402
+from rmp.app import App, free_port, make_session  # noqa: E402
 from rmp.browser import HeadlessPage, hide_software_webgl_notice, wait_connected  # noqa: E402
 
 
@@ -37,9 +37,9 @@ def main() -> None:
     args = ap.parse_args()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    session = rmp_app.make_session("first-order", "out")
-    server = viser.ViserServer(host="127.0.0.1", port=rmp_app.free_port(), verbose=False)
-    a = rmp_app.App(server, session)
+    session = make_session("first-order", "out")
+    server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
+    a = App(server, session)
     tt = a.task_tab
     with HeadlessPage(f"http://127.0.0.1:{server.get_port()}/", width=1400, height=900) as page:
         wait_connected(page)

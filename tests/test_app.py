@@ -1,5 +1,6 @@
 """The viser app: its wiring without a browser, then end to end in headless Chromium (marker e2e)."""
 
+import ast
 import json
 import math
 import os
@@ -12,7 +13,8 @@ import numpy as np
 import pytest
 import viser
 
-import app as rmp_app
+from rmp.app import App, free_port, make_session, render_view
+from rmp.app.scene_view import GREEN, RED, STALE, Z_HANDLE
 from rmp.browser import HeadlessPage, find_chromium, wait_connected
 from rmp.errors import RmpError
 from rmp.scene import TOP_VIEW, colormap, project
@@ -23,9 +25,9 @@ TASK = ["--start", "-0.045", "0.215", "pi/6", "--goal", "0.14", "-0.18", "pi/6"]
 
 @pytest.fixture()
 def running_app(tmp_path):
-    server = viser.ViserServer(host="127.0.0.1", port=rmp_app.free_port(), verbose=False)
-    session = rmp_app.make_session("first-order", str(tmp_path / "out"))
-    a = rmp_app.App(server, session)
+    server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
+    session = make_session("first-order", str(tmp_path / "out"))
+    a = App(server, session)
     yield a
     session.stop()
     a.wait_idle()
@@ -48,6 +50,38 @@ def _wait(cond, timeout=20.0):
 
 
 # -- wiring, no browser ------------------------------------------------------------------------
+def _rmp_imports(path: Path) -> set[str]:
+    """The rmp modules a file imports (`from rmp.x import y` counts rmp.x, and rmp.x.y when that is a module)."""
+    out = set()
+    for n in ast.walk(ast.parse(path.read_text())):
+        names = [a.name for a in n.names] if isinstance(n, ast.Import) else \
+            [n.module or ""] + [f"{n.module}.{a.name}" for a in n.names] if isinstance(n, ast.ImportFrom) else []
+        out |= {m for m in names if m.split(".")[0] == "rmp" and _module_file(m) is not None}
+    return out
+
+
+def _module_file(name: str) -> Path | None:
+    base = ROOT.joinpath(*name.split("."))
+    return next((p for p in (base.with_suffix(".py"), base / "__init__.py") if p.is_file()), None)
+
+
+def test_the_app_package_is_small_acyclic_and_the_library_never_imports_it():
+    app_modules = sorted((ROOT / "rmp" / "app").rglob("*.py"))
+    assert len(app_modules) >= 11 and len((ROOT / "app.py").read_text().splitlines()) <= 100
+    assert max(len(p.read_text().splitlines()) for p in app_modules) <= 500
+    library = [p for p in (ROOT / "rmp").rglob("*.py") if "app" not in p.relative_to(ROOT / "rmp").parts[:1]]
+    assert [p for p in library if any(m.startswith("rmp.app") for m in _rmp_imports(p))] == []
+    graph = {".".join(p.relative_to(ROOT).with_suffix("").parts).removesuffix(".__init__"): p for p in app_modules}
+    edges = {m: {d for d in _rmp_imports(p) if d in graph and d != m} for m, p in graph.items()}
+
+    def cycle_from(m, stack):
+        if m in stack:
+            return stack[stack.index(m):] + [m]
+        return next((c for d in sorted(edges[m]) if (c := cycle_from(d, stack + [m]))), None)
+
+    assert [c for m in graph if (c := cycle_from(m, []))] == []
+
+
 def test_plan_twice_does_not_start_a_second_run_and_stop_keeps_the_best(running_app):
     a = running_app
     _long_run(a)
@@ -81,16 +115,16 @@ def test_convergence_streams_at_least_five_times_a_second(running_app):
 
 def test_invalid_handle_disables_plan_and_says_why(running_app):
     a = running_app
-    a.view.handles["goal"].position = (0.5, 0.5, rmp_app.Z_HANDLE)
+    a.view.handles["goal"].position = (0.5, 0.5, Z_HANDLE)
     a._handle_moved("goal")
     assert a.session.task.goal == (0.5, 0.5)
     assert tuple(a.task_tab.goal_in.value) == (0.5, 0.5)
     assert a.run.plan_btn.disabled and "outside the workspace" in a.run.status.content
-    assert a.view.dots["goal"].color == rmp_app.RED and "outside" in a.view.labels["goal"].text
+    assert a.view.dots["goal"].color == RED and "outside" in a.view.labels["goal"].text
     assert not a.plan()
     a.task_tab.goal_in.value = (0.14, -0.18)  # typing a valid goal moves the handle back
     assert np.allclose(a.view.handles["goal"].position[:2], (0.14, -0.18))
-    assert not a.run.plan_btn.disabled and a.view.dots["goal"].color == rmp_app.GREEN
+    assert not a.run.plan_btn.disabled and a.view.dots["goal"].color == GREEN
 
 
 def test_alpha_sliders_set_each_endpoint_and_the_map_follows_the_one_edited(running_app):
@@ -176,7 +210,7 @@ def test_turning_plan_shows_the_platform_at_each_waypoint_scrubs_and_animates(ru
     assert np.abs(np.diff(alphas)).max() < math.radians(1.0)  # the platform turns smoothly
     a.task_tab.goal_in.value = (0.14, -0.17)  # editing an endpoint: the map leaves the scrubbed point
     assert "alpha = 20 deg (goal)" in a.map_tab.legend_note.content and a.view.stale
-    assert tuple(a.view.platforms.color) == rmp_app.STALE
+    assert tuple(a.view.platforms.color) == STALE
 
 
 def test_headless_plans_a_turning_task(tmp_path):
@@ -220,7 +254,7 @@ def page(running_app):
 
 
 def _render(a, page, w=600, h=600):
-    return rmp_app.render_view(a.server, page, TOP_VIEW, w, h)
+    return render_view(a.server, page, TOP_VIEW, w, h)
 
 
 @pytest.mark.e2e
@@ -290,9 +324,9 @@ def test_handles_drag_in_the_plane_one_to_one_and_stay_visible_over_every_map_co
     f = 300 / math.tan(TOP_VIEW.fov / 2)  # px per metre at distance 1 (the 600 px render)
     for name, i in (("start", high), ("goal", low)):
         assert np.allclose(a.view.handles[name].position[:2], fmap.xy[i])
-        u, v = project(np.array([[*fmap.xy[i], rmp_app.Z_HANDLE]]), TOP_VIEW.position, TOP_VIEW.wxyz, TOP_VIEW.fov,
+        u, v = project(np.array([[*fmap.xy[i], Z_HANDLE]]), TOP_VIEW.position, TOP_VIEW.wxyz, TOP_VIEW.fov,
                        600, 600)[0]
-        half = int(0.6 * 0.0225 * f / (1 - rmp_app.Z_HANDLE)) + 2  # a little more than half the square
+        half = int(0.6 * 0.0225 * f / (1 - Z_HANDLE)) + 2  # a little more than half the square
         win = img[int(v) - half:int(v) + half + 1, int(u) - half:int(u) + half + 1].reshape(-1, 3).astype(int)
         black, white = (win.max(axis=1) < 50).sum(), (win.min(axis=1) > 200).sum()
         blue = ((win[:, 2] > win[:, 0] + 80) & (win[:, 2] > 150)).sum()
@@ -431,7 +465,7 @@ def test_risk_along_the_path_is_drawn_and_a_changed_task_marks_the_plan_stale(ru
     assert "P_F(path) by Monte Carlo" in a.run.table.content and a.session.path_report.mc.p_f_path > 0.5
     a.task_tab.start_in.value = (-0.04, 0.21)  # the task changes: the old plan is stale
     assert _wait(lambda: a.view.stale)
-    assert "Stale" in a.run.table.content and tuple(a.view.path.color) == rmp_app.STALE and not a.view.risk.visible
+    assert "Stale" in a.run.table.content and tuple(a.view.path.color) == STALE and not a.view.risk.visible
 
 
 @pytest.mark.e2e
@@ -458,9 +492,9 @@ def test_stop_is_done_within_a_second_with_five_tabs_open(running_app, page):
 
 def test_export_errors_show_in_the_panel(tmp_path):
     (tmp_path / "afile").write_text("x")
-    server = viser.ViserServer(host="127.0.0.1", port=rmp_app.free_port(), verbose=False)
+    server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
     try:
-        a = rmp_app.App(server, rmp_app.make_session("first-order", str(tmp_path / "afile" / "out")))
+        a = App(server, make_session("first-order", str(tmp_path / "afile" / "out")))
         a.files.export(lambda: a.session.export_png(np.zeros((4, 4, 3), np.uint8)))  # the folder is what fails
         assert "Export failed" in a.files.export_msg.content and "afile" in a.files.export_msg.content
     finally:

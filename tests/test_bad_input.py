@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import app as rmp_app
+import app as app_py
 from rmp.assets import ASSETS
 from rmp.cli import main
 
@@ -156,7 +156,7 @@ def test_bad_input_is_one_line_exit_2_and_changes_nothing(tmp_path, monkeypatch,
     _user_files(tmp_path)
     monkeypatch.chdir(tmp_path)
     before, assets = _state(tmp_path), _state(ASSETS)
-    code = main(argv) if prog == "rmp" else rmp_app.main(argv)
+    code = main(argv) if prog == "rmp" else app_py.main(argv)
     err = capsys.readouterr().err
     lines = [ln for ln in err.splitlines() if ln.strip()]
     assert code == 2, err

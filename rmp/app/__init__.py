@@ -1,0 +1,37 @@
+"""The rmp app: plan reliable paths for a parallel manipulator in the browser (viser), or headless.
+
+`app.py` at the repository's top parses the arguments and starts one of the two runs below. The session
+(task, planner thread, exports) is `rmp.session.PlannerSession`, kept plans `rmp.compare`, task files
+`rmp.taskfile`, the tables `rmp.tables`, the drawable geometry `rmp.scene`, the browser driver
+`rmp.browser`: the library knows nothing of this package.
+
+Layout, one concept per module:
+
+    scene_view.py   SceneView: the 3D scene (grid, map, mechanism, plans, handles), its heights and colours
+    panels/         one module per part of the panel: run.py (Plan, Stop, status, progress; the Plan tab),
+                    task.py, compare.py, map.py, files.py (the tabs). A sub-package, not five flat
+                    `*_panel.py` files: they are one family (a panel builds widgets and shows values), as
+                    mink's `tasks/` and `limits/`, and the package's top then lists what is not a panel.
+    controller.py   App: the scene and the panels wired to one PlannerSession (what a click or drag does)
+    upload.py       the upload door: a task or plan file read for this session's robot, failures in one line
+    launch.py       what both runs start with: the session for a robot, a viser server quiet about
+                    connections that are not browsers
+    headless.py     `app.py --headless`: plan one task, write JSON, screenshot and HTML
+    serve.py        the interactive app: check the address, serve until Ctrl+C
+
+Panel: Plan / Stop, status and progress always on top; below them the tabs Plan (convergence plot and
+result), Task, Compare, Map and Files.
+
+Each endpoint has its own platform orientation (Task: start alpha, goal alpha; any value in the map's range):
+the path turns the platform linearly in (x, y, alpha) between waypoints, and shows the platform's outline at
+every waypoint. The map shown is the one at the alpha of the endpoint edited last, or of the point scrubbed
+along the plan (Plan tab): the stored map at one of its alphas, the estimator's values in between
+(`rmp.map_layer`).
+"""
+
+from rmp.app.controller import App as App
+from rmp.app.headless import render_view as render_view
+from rmp.app.headless import run_headless as run_headless
+from rmp.app.launch import free_port as free_port
+from rmp.app.launch import make_session as make_session
+from rmp.app.serve import serve as serve

@@ -1,0 +1,424 @@
+"""The App: the scene view and the five panels wired to one `rmp.session.PlannerSession`.
+
+Every browser tab sees the same state. The panels only build widgets and show values; what a click or a
+drag does (update the task, plan, keep, load, refresh the map) is decided here.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from collections import OrderedDict
+
+import numpy as np
+
+from rmp.app.panels.compare import ComparePanel
+from rmp.app.panels.files import FilesPanel
+from rmp.app.panels.map import MapPanel
+from rmp.app.panels.run import RunPanel
+from rmp.app.panels.task import TaskPanel
+from rmp.app.scene_view import GREEN, ORANGE, RED, SceneView
+from rmp.app.upload import read_upload, shown_name, upload_failure
+from rmp.errors import RmpError
+from rmp.tables import result_tables
+
+PUSH_PERIOD = 0.1  # seconds between GUI updates while planning (10 Hz)
+PANEL_WIDTH = 460  # [px] the panel, docked right: wide enough for the tables' columns
+TEXTURES_KEPT = 24  # map textures cached (one per alpha and field, ~4 MB each)
+
+
+class App:
+    """The viser scene and panel for one `PlannerSession`; every browser tab sees the same state."""
+
+    def __init__(self, server, session) -> None:
+        self.server, self.session = server, session
+        self.fmap = session.fmap
+        self._textures: OrderedDict[tuple[float, str], object] = OrderedDict()
+        self._map_lock = threading.Lock()
+        self._shown_map: tuple = ()  # (alpha key, field, opacity, visible) of the map on screen
+        self._syncing = False
+        self._scrub_sync = False  # the app moves the scrubber itself
+        self._last_push = 0.0
+        self._focus = "start"  # the endpoint edited last
+        self._scrub_pose: np.ndarray | None = None  # the pose scrubbed along the plan, while the map follows it
+        self._animating = threading.Event()
+        g = server.gui
+        g.configure_theme(control_width="large", show_share_button=False)
+        g.main_panel.dock_right()  # the canvas is what is left of the window: nothing drawn under the panel
+        g.main_panel.set_width(PANEL_WIDTH)
+        self.view = SceneView(server, session, self._handle_moved)
+        g.add_markdown("**rmp**: reliable motion planning for the 3RRR (Mech. Mach. Theory 2019). Drag the "
+                       "**start** and **goal** squares, set their alphas and a strategy (Task), press **Plan**.")
+        self.run = RunPanel(g)
+        tabs = g.add_tab_group()
+        with tabs.add_tab("Plan"):
+            self.run.build_tab(g)
+        with tabs.add_tab("Task"):
+            self.task_tab = TaskPanel(g, session)
+        with tabs.add_tab("Compare"):
+            self.compare = ComparePanel(g, self)
+        with tabs.add_tab("Map"):
+            self.map_tab = MapPanel(g)
+        with tabs.add_tab("Files"):
+            self.files = FilesPanel(g, self)
+        self._wire()
+        self.run.show_plot(session.task.planner == "ga")
+        self.refresh_map()
+        self.refresh_task()
+        self.compare.refresh()
+
+    @property
+    def book(self):
+        """The kept plans (`rmp.compare.KeptPlans`)."""
+        return self.compare.book
+
+    def _wire(self) -> None:
+        tt, r, mt = self.task_tab, self.run, self.map_tab
+        for w in tt.inputs:
+            w.on_update(lambda _e: self._task_changed())
+        tt.start_in.on_update(lambda _e: self._typed("start"))
+        tt.goal_in.on_update(lambda _e: self._typed("goal"))
+        tt.load_btn.on_upload(lambda e: self.load_task(e.target.value.name, e.target.value.content))
+        tt.save_btn.on_click(lambda e: self.files.download(e.client, "task", msg=tt.load_msg))
+        for w in (mt.field, mt.map_visible, mt.opacity):
+            w.on_update(lambda _e: self.refresh_map())
+        mt.top_view_btn.on_click(lambda _e: self.view.reset_camera(self.server.get_clients().values()))
+        r.plan_btn.on_click(lambda _e: self.plan())
+        r.stop_btn.on_click(lambda _e: self.stop())
+        r.verify_btn.on_click(lambda _e: self.verify())
+        r.animate_btn.on_click(lambda _e: threading.Thread(target=self.animate, daemon=True).start())
+        r.scrub.on_update(lambda _e: self.scrub())
+        tt.alpha_start.on_update(lambda _e: self._alpha_moved("start"))
+        tt.alpha_goal.on_update(lambda _e: self._alpha_moved("goal"))
+
+    # -- map ------------------------------------------------------------------------------------
+    def _texture(self, layer, field: str):
+        """The layer's texture (`rmp.scene.map_texture`), the TEXTURES_KEPT most recent kept."""
+        key = (self.session.layers.key(layer.alpha), field)
+        with self._map_lock:
+            if key in self._textures:
+                self._textures.move_to_end(key)
+                return self._textures[key]
+        img = self.view.sc.map_texture(self.fmap, layer, field)
+        with self._map_lock:
+            self._textures[key] = img
+            while len(self._textures) > TEXTURES_KEPT:
+                self._textures.popitem(last=False)
+        return img
+
+    def map_alpha(self) -> tuple[float, str]:
+        """The alpha [rad] the map shows and whose it is: the point scrubbed along the plan, else the endpoint
+        edited last (handle, typed coordinates or its alpha slider)."""
+        if self._scrub_pose is not None:
+            return float(self._scrub_pose[2]), "the point scrubbed along the plan"
+        return self.session.task.endpoint_alpha(self._focus), self._focus
+
+    def refresh_map(self) -> None:
+        """Show the selected field at `map_alpha` (exact colours: an unlit texture) and its legend. Callbacks may
+        overlap: a result whose alpha or field is no longer wanted when it is ready is not shown."""
+        mt = self.map_tab
+        alpha, whose = self.map_alpha()
+        field = mt.field.value
+        layer = self.session.map_layer(alpha)
+        img = self._texture(layer, field)
+        _, vmin, vmax = layer.display_field(field)
+        bar = self.view.sc.colorbar_image(field, vmin, round(vmax, 4))
+        with self._map_lock:
+            if self.map_alpha()[0] != alpha or mt.field.value != field:
+                return  # a newer request draws its own
+            shown = (self.session.layers.key(layer.alpha), field, mt.opacity.value, mt.map_visible.value)
+            if shown != self._shown_map:  # the texture is sent only when it changes (~1 MB)
+                self.view.show_map(img, mt.opacity.value, mt.map_visible.value)
+                mt.legend.image = bar
+                self._shown_map = shown
+            source = ("the stored map (Monte Carlo)" if layer.stored else
+                      f"the {layer.estimator} estimator (between the map's orientations)")
+            mt.legend_note.content = (f"*{self.view.sc.FIELDS[field]} at alpha = {np.degrees(alpha):.4g} deg "
+                                      f"({whose}), from {source}; holes and the outside are not drawn.*")
+
+    def _follow(self, name: str) -> None:
+        """Endpoint `name` is being edited: the map follows its alpha (no more the scrubbed point's)."""
+        before = self.map_alpha()
+        self._focus, self._scrub_pose = name, None
+        if self.map_alpha() != before:
+            self.refresh_map()
+
+    def scrub(self) -> None:
+        """The scrubber moved: the mechanism at that point of the plan, the map at its alpha."""
+        if self._scrub_sync or self.session.result is None or self.session.running:
+            return
+        pose = self.session.pose_along(float(self.run.scrub.value) / 100.0)
+        self._scrub_pose = pose
+        self.view.draw_mechanism(pose)
+        self.refresh_map()
+
+    # -- task editing ---------------------------------------------------------------------------
+    def _task_changed(self) -> None:
+        if self._syncing:
+            return
+        if self.session.running:
+            self.run.status.content = "Planning: settings apply to the next plan."
+        values = self.task_tab.values(self.session.task)
+        try:
+            self.session.update(**values)
+        except RmpError as exc:
+            self.run.plan_btn.disabled = True
+            self.run.status.content = f"**Plan is disabled:** {exc}"
+            return
+        if not self.session.running:
+            self.run.show_plot(self.session.task.planner == "ga")
+        self.refresh_task()
+
+    def _alpha_moved(self, name: str) -> None:
+        """The start's or the goal's alpha slider: the task, then the map and the mechanism at that endpoint."""
+        if self._syncing:
+            return
+        self._focus, self._scrub_pose = name, None
+        self._task_changed()
+        self.refresh_map()
+        self.view.draw_mechanism(self._focus_pose())
+
+    def _set_typed(self, name: str, xy) -> None:
+        self._syncing = True
+        try:
+            widget = self.task_tab.start_in if name == "start" else self.task_tab.goal_in
+            widget.value = tuple(round(v, 4) for v in xy)
+        finally:
+            self._syncing = False
+
+    def _handle_moved(self, name: str) -> None:
+        x, y = (float(v) for v in self.view.handles[name].position[:2])
+        self._follow(name)
+        self.session.update(**{name: (x, y)})
+        self.view.draw_mechanism((x, y, self.session.task.endpoint_alpha(name)))
+        self._set_typed(name, (x, y))
+        self.refresh_task()
+
+    def _typed(self, name: str) -> None:
+        if self._syncing:
+            return
+        xy = tuple(float(v) for v in (self.task_tab.start_in if name == "start" else self.task_tab.goal_in).value)
+        self._follow(name)
+        self.session.update(**{name: xy})
+        h = self.view.handles[name]
+        h.position = (*xy, h.position[2])
+        self.view.draw_mechanism((*xy, self.session.task.endpoint_alpha(name)))
+        self.refresh_task()
+
+    def _focus_pose(self) -> tuple[float, float, float]:
+        """The pose of the endpoint edited last (x, y, alpha)."""
+        t = self.session.task
+        return (*(t.start if self._focus == "start" else t.goal), t.endpoint_alpha(self._focus))
+
+    def mark_stale(self) -> None:
+        """Grey the drawn plan and its table once the task differs from the one it was planned for."""
+        r = self.session.result
+        if r is None or self.view.stale or self.session.running:
+            return
+        t = self.session.task
+        start, goal = t.poses()
+        if np.allclose(r.waypoints[0], start) and np.allclose(r.waypoints[-1], goal) and r.strategy == t.strategy:
+            return
+        self.view.mark_stale()
+        self.run.table.content = ("<p style='margin:0.3em 0.6em'><i>Stale: the task changed after this plan; press "
+                                  "Plan for the current task.</i></p>\n" + self.run.table.content)
+
+    def refresh_task(self) -> None:
+        """Endpoint colours, thresholds text, and whether Plan is enabled (and why not)."""
+        self.mark_stale()
+        s, t = self.session, self.session.task
+        _, label = s.threshold()
+        if t.turns:
+            rc = (f"{s.reliable_cicn(t.alpha_start):.4f} at the start (alpha = {np.degrees(t.alpha_start):.4g} deg) "
+                  f"-> {s.reliable_cicn(t.alpha_goal):.4f} at the goal (alpha = {np.degrees(t.alpha_goal):.4g} deg), "
+                  "linear in alpha between the map's values")
+        else:
+            rc = f"{s.reliable_cicn():.4f} (from the map, alpha = {np.degrees(t.alpha_start):.4g} deg)"
+        self.task_tab.thresholds.content = f"CICN = {s.fmap.cicn:g}; Reliable CICN = {rc}. Threshold in use: {label}."
+        for name in ("start", "goal"):
+            why = s.endpoint_problem(name)
+            warn = None if why else s.endpoint_warning(name)
+            self.view.set_endpoint(name, RED if why else ORANGE if warn else GREEN,
+                                   f"{name}: {why}" if why else f"{name} (accepted): {warn}" if warn else name)
+        if self.book.plans:
+            self.compare.refresh()  # the current task's mark
+        if s.running:
+            return
+        problem = s.problem()
+        self.run.plan_btn.disabled = problem is not None
+        self.compare.compare_btn.disabled = problem is not None
+        self.run.status.content = f"**Plan is disabled:** {problem}" if problem else "Ready."
+
+    def load_task(self, name: str, content: bytes) -> bool:
+        """Load an uploaded task file or plan JSON (`rmp.app.upload`); a bad file says why in one line, the task
+        stays as it was."""
+        msg = self.task_tab.load_msg
+        try:
+            loaded = read_upload(name, content, self.session.robot)
+            result = self.session.load(loaded)
+        except Exception as exc:  # noqa: BLE001 - an upload never raises into the GUI
+            msg.content = f"**Not loaded:** {upload_failure(shown_name(name), exc)}"
+            return False
+        self._syncing = True
+        try:
+            self.task_tab.show(self.session.task)
+            for n in ("start", "goal"):
+                h = self.view.handles[n]
+                h.position = (*getattr(self.session.task, n), h.position[2])
+        finally:
+            self._syncing = False
+        self._focus, self._scrub_pose = "start", None
+        self.refresh_map()
+        self.view.draw_mechanism(self._focus_pose())
+        self.refresh_task()  # a task file: the current plan (if any) is now stale
+        self.run.show_plot(self.session.task.planner == "ga")
+        if result is not None and len(result.history):
+            self.run.plot.data = (result.history_generations.astype(float), result.history)
+        if result is not None:
+            self._show_result(result)
+            self.run.status.content = "Loaded plan (metrics recomputed here): " + self._verdict(result)
+        msg.content = f"Loaded `{shown_name(name)}`: {loaded.describe()}."
+        return True
+
+    # -- planning -------------------------------------------------------------------------------
+    def plan(self) -> bool:
+        """Start a plan in the background (no second one while one runs)."""
+        return self.start_planning([self.session.task])
+
+    def start_planning(self, tasks: list, *, on_result=None, text: str = "Planning...") -> bool:
+        """Plan `tasks` one after another on the session's worker thread (one task: Plan; several: Compare)."""
+        if self.session.running:
+            self.run.status.content = "A plan is already running; press Stop first."
+            return False
+        problem = self.session.problem(tasks[0])
+        if problem is not None:
+            self.run.status.content = f"**Plan is disabled:** {problem}"
+            return False
+        self._last_push = 0.0
+        # the panel says "busy" before the worker starts: a 20 ms graph plan may finish before this returns
+        self.run.set_busy(True)
+        self.run.plot.data = (np.zeros(1), np.zeros(1))  # a GA run fills it
+        self.run.show_plot(any(t.planner == "ga" for t in tasks))
+        self.compare.keep_btn.disabled = self.compare.compare_btn.disabled = True
+        self.files.enable_plan(False)
+        self.run.table.content = f"<p style='margin:0.3em 0.6em'>{text}</p>"
+        self.run.status.content = text
+        if not self.session.start_batch(tasks, on_progress=self._on_progress, on_result=on_result,
+                                        on_done=self._on_done):  # a race with another tab: back as it was
+            self.run.set_busy(False)
+            self.refresh_task()
+            if self.session.result is not None:
+                self._show_result(self.session.result)
+            return False
+        return True
+
+    def stop(self) -> None:
+        self.session.stop(timeout=1.0)
+
+    def _on_progress(self, _p) -> None:
+        now = time.monotonic()
+        if now - self._last_push >= PUSH_PERIOD:
+            self._last_push = now
+            self.push()
+
+    def push(self) -> None:
+        """Send the planner's live state (convergence, progress, best path so far) to every tab."""
+        snap = self.session.snapshot()
+        r = self.run
+        which = f" {snap.batch[0]} of {snap.batch[1]}" if snap.batch[1] > 1 else ""
+        with self.server.atomic():
+            if len(snap.generations) and snap.planner == "ga":  # the graph planner has stages, not generations
+                r.plot.data = (snap.generations, snap.best_cost)
+            p = snap.progress
+            if p is None:
+                return
+            if snap.planner == "graph":
+                r.progress.value = min(100.0, 25.0 * p.generation)
+                if snap.running:
+                    r.status.content = (f"Planning{which} (graph): stage {p.generation} of 4, length so far "
+                                        f"{-p.best_cost:.4f} m")
+            else:
+                r.progress.value = 100.0 * p.generation / max(snap.max_generations, 1)
+                if snap.running:
+                    r.status.content = (f"Planning{which} (ga): generation {p.generation:,} / "
+                                        f"{snap.max_generations:,}, best cost {p.best_cost:.4g}, mean ICN "
+                                        f"{p.mean_icn:.4f}, mean P_F {100 * p.mean_p_f:.3f} %")
+            self.view.draw_plan(p.best_waypoints)
+
+    @staticmethod
+    def _verdict(result) -> str:
+        rep = result.path
+        verdict = ("**reliable along the whole path**" if result.feasible else
+                   "**not reliable along the path**: " + "; ".join(rep.violations()))
+        how = (f"graph planner, length {result.path_length:.4f} m"
+               + (f" (lattice bound {result.bound_length_m:.4f} m)" if result.bound_length_m else "")
+               if result.planner == "graph" else
+               f"{result.generations:,} generations ({result.stopped_by.replace('_', ' ')}), "
+               f"{result.settings.check} check, length {result.path_length:.4f} m")
+        return (f"{how}, {result.elapsed_s:.2f} s. Along the path: min ICN {rep.min_icn:.4f}, max P_F "
+                f"{100 * rep.max_p_f:.3g} % ({result.estimator}); {verdict}.")
+
+    def _on_done(self, result, error) -> None:
+        self.push()
+        compared = self.compare.finished()
+        self.run.stop_btn.disabled = True
+        if error or result is None:
+            self.run.status.content = f"**Planning failed:** {error}"
+            self.run.set_busy(False)
+            self.run.verify_btn.disabled = self.run.animate_btn.disabled = self.run.scrub.disabled = True
+            self.refresh_task()
+            return
+        if result.planner == "ga":
+            self.run.plot.data = (result.history_generations.astype(float), result.history)  # every improvement
+        self.run.progress.value = 100.0  # finished (by max_generations, stall or Stop: the status says which)
+        self._show_result(result)
+        self.run.status.content = "Done: " + (compared or "") + self._verdict(result)
+
+    def _show_result(self, result) -> None:
+        """Draw the session's result, fill its tables and enable what needs a plan."""
+        self.view.draw_plan(result.waypoints, result.path, result.max_p_f, line=not self.book.contains(result))
+        self._scrub_sync = True
+        try:
+            self.run.scrub.value = 0.0  # a new plan: the scrubber at its start, the map back at the endpoint's alpha
+        finally:
+            self._scrub_sync = False
+        if self._scrub_pose is not None:
+            self._follow(self._focus)
+        self.show_table()
+        self.run.set_busy(False)
+        self.run.plan_btn.disabled = self.compare.compare_btn.disabled = self.session.problem() is not None
+        self.compare.keep_btn.disabled = self.book.contains(result)
+        self.files.enable_plan(True)
+
+    def show_table(self) -> None:
+        s = self.session
+        self.run.table.content = result_tables(s.rows(), s.result, s.path_report)
+
+    def verify(self) -> None:
+        self.run.verify_btn.disabled = True
+        self.run.table.content += ("<p style='margin:0.3em 0.6em'><i>Monte Carlo running (n_s = 40,000 per waypoint "
+                                   "and for the whole path)...</i></p>")
+        try:
+            self.session.verify()
+            self.session.verify_path()
+        finally:
+            self.run.verify_btn.disabled = False
+        self.book.adopt_measurement(self.session.result, self.session.path_report)
+        self.show_table()
+        self.compare.refresh()
+
+    def animate(self, fps: float = 30.0) -> None:
+        if self._animating.is_set():
+            return
+        self._animating.set()
+        try:
+            for pose in self.session.animation_poses():
+                self.view.draw_mechanism(pose)
+                time.sleep(1.0 / fps)
+        finally:
+            self._animating.clear()
+
+    def wait_idle(self, timeout: float = 10.0) -> None:
+        """Wait for the planner and the kept plans' Monte Carlo (tests, before the server stops)."""
+        self.session.wait(timeout)
+        self.compare.wait_idle(timeout)

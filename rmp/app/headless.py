@@ -1,0 +1,155 @@
+"""`app.py --headless`: plan one task without a GUI, then write the plan JSON (a file, or stdout), a
+screenshot rendered by headless Chromium, and the scene as standalone HTML.
+
+Every output is checked, and its folder created and a temporary file written in it, before any planning:
+an output that cannot be written fails in one line before the work, and a failure later leaves the file
+system as it was (`rmp.outputs.Outputs`).
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+from PIL import Image
+from tqdm import tqdm
+
+from rmp.annotate import top_view_scale
+from rmp.app.controller import App
+from rmp.app.launch import free_port, make_session, start_server
+from rmp.browser import HeadlessPage, check_browser, find_chromium, wait_connected
+from rmp.errors import InvalidParameter, InvalidTask, RmpError
+from rmp.outputs import Outputs
+from rmp.scene import default_view, over_white, scene_extent
+
+SIZE_PX = (200, 4096)  # [px] the screenshot's allowed width and height
+STDOUT = "-"  # `--json` alone or `--json -`: the plan JSON on stdout
+
+
+def wait_for_client(server, timeout: float = 30.0):
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < timeout:
+        clients = server.get_clients()
+        if clients:
+            return next(iter(clients.values()))
+        time.sleep(0.05)
+    raise RmpError(f"no browser connected to the app within {timeout:.0f} s")
+
+
+def render_view(server, page, view, width: int, height: int) -> np.ndarray:
+    """A PNG render (RGB, over white) of the scene from `view` by the browser behind `page`."""
+    wait_connected(page)
+    client = wait_for_client(server)
+    page.wait_for_timeout(1500)  # let textures and meshes arrive and draw
+    img = client.get_render(height=height, width=width, wxyz=view.wxyz, position=view.position, fov=view.fov,
+                            transport_format="png", timeout=60)
+    return over_white(img)
+
+
+def prepare_outputs(args: argparse.Namespace) -> tuple[Outputs, dict[str, Path]]:
+    """The outputs, checked (`Outputs.check`), their folders created and a temporary file written into each:
+    (outputs, temporary path per option). One line (InvalidParameter) for any that cannot be written."""
+    outs = Outputs(force=args.force)
+    outs.add("--screenshot", args.screenshot, (".png",))
+    outs.add("--json", None if args.json == STDOUT else args.json, (".json",))
+    outs.add("--export-html", args.export_html, (".html",))
+    if not outs.files and args.json != STDOUT:
+        raise InvalidParameter("--headless needs at least one of --screenshot, --json, --export-html")
+    outs.check()
+    for name, v in (("--width", args.width), ("--height", args.height)):
+        if not SIZE_PX[0] <= v <= SIZE_PX[1]:
+            raise InvalidParameter(f"{name} must be an integer in [{SIZE_PX[0]}, {SIZE_PX[1]}] pixels, got {v}")
+    if args.screenshot:  # fail before planning if there is no browser, or the one named is none
+        if args.browser is not None:
+            check_browser(args.browser, "--browser")
+        find_chromium(args.browser)
+    temps: dict[str, Path] = {}
+    for option, (path, _) in outs.files.items():
+        try:
+            temps[option] = outs.temp(option)
+        except OSError as exc:
+            outs.discard()
+            raise InvalidParameter(f"{option} {path}: the folder {path.parent} cannot be created or written into "
+                                   f"({exc.strerror or type(exc).__name__})") from None
+    return outs, temps
+
+
+def plan_and_write(args: argparse.Namespace, outs: Outputs, temps: dict[str, Path]) -> tuple[object, str | None]:
+    """Plan the task of `args` in an App without a browser, write the outputs; (PlanResult, plan JSON or None)."""
+    with outs:  # on any failure below: the temporaries and the folders made for them are removed
+        session = make_session(args.estimator, args.out, args.robot)
+        session.update(start=tuple(args.start[:2]), goal=tuple(args.goal[:2]), alpha_start=float(args.start[2]),
+                       alpha_goal=float(args.goal[2]),
+                       strategy=args.strategy, seed=args.seed, max_p_f=args.max_p_f, planner=args.planner,
+                       graph_settings=dict(spacing=args.spacing, risk_weight=args.risk_weight,
+                                           turn_spacing=args.turn_spacing, turn_margin=args.turn_margin),
+                       settings=dict(max_generations=args.generations, population=args.population,
+                                     waypoints=args.waypoints, check=args.check or "path"))
+        if args.planner == "graph" and args.check == "waypoints":
+            raise InvalidParameter("--check waypoints is the GA's paper mode; add --planner ga")
+        session.validate()  # both alphas in the map's range (the map is shown at any of them), then the planner's
+        server = start_server("127.0.0.1", free_port())
+        try:
+            app = App(server, session)
+            app.map_tab.field.value = args.map
+            ga = args.planner == "ga"
+            bar = tqdm(total=args.generations if ga else 4, desc=f"{args.strategy} {args.planner}",
+                       unit="gen" if ga else "stage", file=sys.stderr, mininterval=0.3)
+
+            def progress(p):
+                bar.n = min(p.generation, bar.total)
+                bar.refresh()
+                app._on_progress(p)
+
+            session.start_plan(on_progress=progress, on_done=app._on_done)
+            result = session.wait()
+            bar.close()
+            if result is None:
+                raise InvalidTask(session.snapshot().error or "planning failed")
+            app.view.draw_mechanism(result.waypoints[0])
+            if args.verify:
+                session.verify()
+                session.verify_path()
+            for w in result.warnings:
+                print(f"app.py: warning: {w}", file=sys.stderr)
+            plan_json = session.plan_json() if args.json else None
+            if "--json" in temps:
+                temps["--json"].write_text(plan_json)
+            if args.screenshot:
+                view = default_view(scene_extent(session.m, session.fmap, session.animation_poses(0.01)),
+                                    args.width / args.height)
+                url = f"http://127.0.0.1:{server.get_port()}/"
+                with HeadlessPage(url, width=args.width, height=args.height, executable=args.browser) as page:
+                    img = render_view(server, page, view, args.width, args.height)
+                img = app.files.picture(img, top_view_scale(view.position, view.target, view.fov, args.height))
+                Image.fromarray(img).save(temps["--screenshot"], format="PNG")
+            if args.export_html:
+                temps["--export-html"].write_text(server.get_scene_serializer().as_html())
+        finally:
+            server.stop()
+    return result, plan_json
+
+
+def run_headless(args: argparse.Namespace) -> int:
+    """The headless run (see the module docstring); with `--json` alone, stdout holds the plan JSON only: the
+    summary, the "wrote" lines and whatever viser prints go to stderr."""
+    outs, temps = prepare_outputs(args)
+    to_stdout = args.json == STDOUT
+    report = sys.stderr if to_stdout else sys.stdout
+    with contextlib.redirect_stdout(report):
+        result, plan_json = plan_and_write(args, outs, temps)
+    if to_stdout:
+        print(plan_json, flush=True)
+    rep = result.path
+    print(f"{result.strategy} plan by the {result.planner} planner ({result.settings.check} check), "
+          f"{result.elapsed_s:.2f} s, length {result.path_length:.4f} m; along the path: min ICN {rep.min_icn:.4f}, "
+          f"max P_F {100 * rep.max_p_f:.3g} % ({result.estimator}), reliable: {'yes' if result.feasible else 'no'}",
+          file=report)
+    for p in (None if to_stdout else args.json, args.screenshot, args.export_html):
+        if p:
+            print(f"wrote {p}", file=report)
+    return 0

@@ -1,0 +1,77 @@
+"""What both ways of running the app start with: the session for a robot and a viser server whose log
+stays quiet about connections that are not browsers."""
+
+from __future__ import annotations
+
+import logging
+import socket
+import sys
+
+import viser
+from tqdm import tqdm
+
+from rmp.assets import cache_dir, estimator_for, map_for
+from rmp.robot import Robot, load_robot
+from rmp.session import PlannerSession
+
+HANDSHAKE_FAILED = "opening handshake failed"  # websockets' record for a connection that never sent a request
+
+
+class NotABrowser(logging.Filter):
+    """Drops websockets' "opening handshake failed" records (each with a ~30-line traceback): a TCP connection
+    that closes before a valid HTTP request (a health check, a port probe) is no error of the app. viser
+    filters them only after the first valid request; this filter holds from the start."""
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        return record.getMessage() != HANDSHAKE_FAILED
+
+
+_NOT_A_BROWSER = NotABrowser()
+
+
+def quiet_handshakes() -> None:
+    """Install `NotABrowser` on websockets' server logger (once)."""
+    log = logging.getLogger("websockets.server")
+    if _NOT_A_BROWSER not in log.filters:
+        log.addFilter(_NOT_A_BROWSER)
+
+
+def start_server(host: str, port: int) -> viser.ViserServer:
+    """A viser server on `host`, at `port` or the next free one (viser's choice), with `quiet_handshakes`."""
+    quiet_handshakes()
+    return viser.ViserServer(host=host, port=port, verbose=False)
+
+
+def robot_map(robot: Robot):
+    """The robot's map: the shipped one, or built on first use with a progress bar (as `rmp`'s) and cached."""
+    bar = None
+
+    def progress(done: int, total: int) -> None:
+        nonlocal bar
+        if bar is None:
+            print(f"rmp: building the map of {robot.name} ({robot.hash}) once; it is cached in {cache_dir()}",
+                  file=sys.stderr)
+            bar = tqdm(total=total, desc="map (first use)", unit="cell", file=sys.stderr, dynamic_ncols=True,
+                       mininterval=0.5)
+        bar.n = done
+        bar.refresh()
+
+    try:
+        return map_for(robot, progress=progress)
+    finally:
+        if bar is not None:
+            bar.close()
+
+
+def make_session(estimator: str, out_dir: str, robot_file: str | None = None) -> PlannerSession:
+    """A session for the robot of `robot_file` (default: the paper's); a new robot's map is built on first use."""
+    robot = load_robot(robot_file)
+    est = estimator_for(robot, estimator)
+    fmap = robot_map(robot)
+    return PlannerSession(robot.manipulator, fmap, est, out_dir, robot=robot)
+
+
+def free_port(host: str = "127.0.0.1") -> int:
+    with socket.socket() as s:
+        s.bind((host, 0))
+        return int(s.getsockname()[1])

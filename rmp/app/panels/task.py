@@ -1,0 +1,93 @@
+"""The Task tab: planner, strategy, endpoints and their alphas, seed, check, EPS, thresholds, load and
+download of task files, the GA's settings."""
+
+from __future__ import annotations
+
+import numpy as np
+
+ALPHA_STEP = 0.5  # [deg] the alpha sliders' step
+
+
+def alpha_from_slider(deg: float, current: float, alphas) -> float:
+    """A slider's alpha [deg] as radians: the task's own value while the slider shows it, a map alpha exactly
+    when the slider is on it (within 1e-6 deg), else radians(deg). Keeps alphas bit-identical through the panel."""
+    if abs(deg - np.degrees(current)) < 1e-6:
+        return float(current)
+    for a in alphas:
+        if abs(deg - np.degrees(a)) < 1e-6:
+            return float(a)
+    return float(np.radians(deg))
+
+
+class TaskPanel:
+    """The Task tab: planner, strategy, the start's and the goal's alpha, typed start and goal, seed, check, EPS,
+    the thresholds; Load task (upload) and Download task; the GA's settings folded below."""
+
+    def __init__(self, gui, session) -> None:
+        t, s, fmap = session.task, session.task.settings, session.fmap
+        self.planner = gui.add_dropdown("Planner", ("graph", "ga"), initial_value=t.planner,
+                                        hint="graph: the shortest reliable motion (optimal up to a 2.5 mm lattice); "
+                                             "ga: the paper's genetic planner")
+        self.strategy = gui.add_dropdown("Strategy", ("reliable", "unreliable"), initial_value=t.strategy)
+        self.fmap_alphas = tuple(float(a) for a in fmap.alphas)
+        degs = sorted({round(float(np.degrees(a)), 6) for a in fmap.alphas})
+        lo, hi = degs[0], max(degs[-1], degs[0] + ALPHA_STEP)  # a one-alpha map: a slider that cannot move off it
+        marks = tuple((d, f"{d:g}") for d in degs)
+        self.alpha_start = gui.add_slider("Start alpha [deg]", lo, hi, ALPHA_STEP, self._deg(t.alpha_start),
+                                          marks=marks, disabled=len(degs) == 1,
+                                          hint="platform orientation at the start: any value in the map's range")
+        self.alpha_goal = gui.add_slider("Goal alpha [deg]", lo, hi, ALPHA_STEP, self._deg(t.alpha_goal),
+                                         marks=marks, disabled=len(degs) == 1,
+                                         hint="platform orientation at the goal: the path turns the platform "
+                                              "linearly in between")
+        self.start_in = gui.add_vector2("Start x, y [m]", t.start, step=0.001)
+        self.goal_in = gui.add_vector2("Goal x, y [m]", t.goal, step=0.001)
+        self.seed = gui.add_number("Seed", t.seed, min=0, step=1)
+        self.check = gui.add_dropdown("Check along", ("path", "waypoints"), initial_value=s.check,
+                                      hint="path: the whole motion (default); waypoints: the paper's method (GA)")
+        self.eps = gui.add_number("Max P_F along the path", t.max_p_f, min=1e-9, max=1.0, step=0.0001,
+                                  hint="chance constraint EPS of the reliable strategy")
+        self.thresholds = gui.add_markdown("")
+        self.load_btn = gui.add_upload_button("Load task or plan (JSON)", mime_type="application/json,.json",
+                                              hint="a task file, or a plan JSON from the app or `rmp plan --json`")
+        self.save_btn = gui.add_button("Download task (JSON)")
+        self.load_msg = gui.add_markdown("")
+        with gui.add_folder("GA settings (paper defaults)", expand_by_default=False):
+            self.population = gui.add_number("Population p_ga", s.population, min=4, step=1)
+            self.n_wp = gui.add_number("Waypoints n_wp", s.waypoints, min=2, step=1)
+            self.g_max = gui.add_number("Max generations g_max", s.max_generations, min=1, step=1000)
+            self.p_mut = gui.add_number("Mutation probability", s.p_mutation, min=0.0, max=1.0, step=0.01)
+            self.var_xy = gui.add_number("Mutation variance x, y [m^2]", s.var_x, min=1e-6, step=0.01)
+            self.stall = gui.add_number("Stall fraction of g_max", s.stall_fraction, min=0.01, max=1.0, step=0.05)
+
+    @staticmethod
+    def _deg(alpha: float) -> float:
+        return round(float(np.degrees(alpha)), 6) + 0.0
+
+    @property
+    def inputs(self) -> tuple:
+        """The widgets whose change is a task change (start, goal and their alphas have their own callbacks)."""
+        return (self.planner, self.strategy, self.seed, self.check, self.eps, self.population, self.n_wp,
+                self.g_max, self.p_mut, self.var_xy, self.stall)
+
+    def values(self, task) -> dict:
+        """The task fields as `PlannerSession.update` takes them (`task`: the current one, for exact alphas)."""
+        return dict(planner=self.planner.value, strategy=self.strategy.value,
+                    alpha_start=alpha_from_slider(float(self.alpha_start.value), task.alpha_start, self.fmap_alphas),
+                    alpha_goal=alpha_from_slider(float(self.alpha_goal.value), task.alpha_goal, self.fmap_alphas),
+                    seed=int(self.seed.value), max_p_f=float(self.eps.value),
+                    settings=dict(population=int(self.population.value), waypoints=int(self.n_wp.value),
+                                  max_generations=int(self.g_max.value), p_mutation=float(self.p_mut.value),
+                                  var_x=float(self.var_xy.value), var_y=float(self.var_xy.value),
+                                  stall_fraction=float(self.stall.value), check=self.check.value))
+
+    def show(self, task) -> None:
+        """Set every widget from `task` (the caller suppresses the change callbacks meanwhile)."""
+        s = task.settings
+        self.planner.value, self.strategy.value = task.planner, task.strategy
+        self.alpha_start.value, self.alpha_goal.value = self._deg(task.alpha_start), self._deg(task.alpha_goal)
+        self.start_in.value = tuple(round(v, 4) for v in task.start)
+        self.goal_in.value = tuple(round(v, 4) for v in task.goal)
+        self.seed.value, self.check.value, self.eps.value = task.seed, s.check, task.max_p_f
+        self.population.value, self.n_wp.value, self.g_max.value = s.population, s.waypoints, s.max_generations
+        self.p_mut.value, self.var_xy.value, self.stall.value = s.p_mutation, s.var_x, s.stall_fraction

@@ -1,0 +1,181 @@
+"""The 3D scene of the app: metric grid, map texture, mechanism, the current and the kept plans, and the
+start and goal handles. Also the scene's heights (z [m], so that layers never fight) and colours (RGB)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from rmp import scene as sc
+
+Z_GRID, Z_MAP, Z_KEPT, Z_ROBOT, Z_PATH, Z_HANDLE = -0.002, 0.0, 0.002, 0.003, 0.006, 0.009
+GREEN, RED, ORANGE, BLUE, GREY = (40, 180, 60), (220, 30, 30), (240, 140, 20), (40, 70, 160), (110, 110, 120)
+WHITE, BLACK, MAGENTA, STALE = (255, 255, 255), (0, 0, 0), (230, 20, 140), (170, 170, 170)
+HANDLE_SCALE = 0.1  # transform-control scale: its plane square is 22.5 mm, about 25 px in the default view
+
+
+def at_z(seg_xy: np.ndarray, z: float) -> np.ndarray:
+    """(..., 2) points -> (..., 3) at height z [m]."""
+    return np.concatenate([seg_xy, np.full(seg_xy.shape[:-1] + (1,), z)], axis=-1)
+
+
+def polyline(xy: np.ndarray, z: float) -> np.ndarray:
+    """(n, 2) points -> (n - 1, 2, 3) segments at height z."""
+    return at_z(np.stack([xy[:-1], xy[1:]], axis=1), z)
+
+
+class SceneView:
+    """The 3D scene: metric grid, map, mechanism, the current plan, kept plans, and the start and goal
+    handles (one plane square each: a drag moves x and y together)."""
+
+    def __init__(self, server, session, on_handle_moved) -> None:
+        self.server, self.session, self.sc = server, session, sc
+        s, t, m = server.scene, session.task, session.m
+        s.set_up_direction("+z")
+        poses = np.array(t.poses())
+        extent = sc.scene_extent(m, session.fmap, poses)
+        grid = sc.metric_grid(extent)
+        s.add_line_segments("/grid/cells", at_z(grid.lines(grid.cell), Z_GRID), (222, 222, 222), thickness=1.0,
+                            thickness_units="screen")
+        s.add_line_segments("/grid/sections", at_z(grid.lines(grid.section), Z_GRID + 0.0002), (165, 165, 165),
+                            thickness=1.2, thickness_units="screen")
+        for i, (text, xy, anchor) in enumerate(grid.labels):
+            s.add_label(f"/grid/label_{i}", text, position=(*xy, Z_GRID), anchor=anchor, font_screen_scale=0.8)
+        lo, hi = grid.bounds
+        self.view = sc.default_view(np.array([lo - [0.03, 0.025], hi + [0.0, 0.02]]), 1.0)  # grid and its labels
+        cam = server.initial_camera
+        cam.fov, cam.near, cam.far = self.view.fov, 0.05, 50.0
+        cam.position, cam.look_at = sc.orbit_position(self.view), self.view.target
+        self.base = s.add_line_segments("/robot/base", at_z(sc.base_triangle(m), Z_ROBOT), (90, 90, 90),
+                                        thickness=0.002)
+        seg = at_z(sc.mechanism(m, poses[0]).link_segments(), Z_ROBOT)
+        # one node per colour: uniform colours render as given, per-vertex line colours come out lighter
+        self.links = [s.add_line_segments(f"/robot/{name}", seg[3 * i:3 * i + 3], color, thickness=0.005)
+                      for i, (name, color) in enumerate((("proximal", BLUE), ("distal", GREY), ("platform", ORANGE)))]
+        self.joints = s.add_point_cloud("/robot/joints", self._joints(sc.mechanism(m, poses[0])),
+                                        np.array([(20, 20, 20)] * 3 + [BLUE] * 3 + [ORANGE] * 3, np.uint8),
+                                        point_size=0.011, point_shape="circle", point_shading="flat")
+        self.map_flat = s.add_image("/map/flat", np.zeros((2, 2, 4), np.uint8), 0.1, 0.1, position=(0, 0, Z_MAP),
+                                    cast_shadow=False, receive_shadow=False)
+        # the current plan: a white line on a black underlay; stretches with P_bar_F > EPS in magenta on top
+        empty = np.zeros((1, 2, 3))
+        self.path_under = s.add_line_segments("/plan/under", empty, BLACK, thickness=0.007, visible=False)
+        self.path = s.add_line_segments("/plan/path", empty, WHITE, thickness=0.004, visible=False)
+        self.risk = s.add_line_segments("/plan/risk", empty, MAGENTA, thickness=0.008, visible=False)
+        self.worst = s.add_icosphere("/plan/worst", radius=0.005, color=MAGENTA, visible=False)
+        self.worst_label = s.add_label("/plan/worst/label", "", position=(0.008, -0.008, 0.0), anchor="top-left")
+        self.waypoints = s.add_point_cloud("/plan/waypoints", np.zeros((1, 3)), GREEN, point_size=0.013,
+                                           point_shape="circle", point_shading="flat", visible=False)
+        # the platform's outline at every waypoint: a turning plan shows how the platform turns
+        self.platforms = s.add_line_segments("/plan/platforms", empty, ORANGE, thickness=0.002, visible=False)
+        self.stale = False
+        self.kept: dict[int, list] = {}
+        self.handles, self.dots, self.labels = {}, {}, {}
+        off = sc.plane_slider_offset(HANDLE_SCALE)
+        side = sc.PLANE_SLIDER_SIDE * HANDLE_SCALE
+        for name, xy in (("start", t.start), ("goal", t.goal)):
+            # the frame shifts the control so that its plane square is centred on the endpoint
+            s.add_frame(f"/{name}_frame", show_axes=False, position=(-off[0], -off[1], 0.0))
+            h = s.add_transform_controls(f"/{name}_frame/{name}", scale=HANDLE_SCALE, active_axes=(True, True, False),
+                                         disable_axes=True, disable_rotations=True, depth_test=True,
+                                         position=(*xy, Z_HANDLE))
+            ring = at_z(sc.square_outline(side), 0.0005) + np.array([off[0], off[1], 0.0])
+            s.add_line_segments(f"{h.name}/ring_black", ring, BLACK, thickness=0.0035)
+            s.add_line_segments(f"{h.name}/ring_white", ring + [0, 0, 0.0003], WHITE, thickness=0.0012)
+            self.dots[name] = s.add_icosphere(f"{h.name}/dot", radius=0.006, color=GREEN, position=(*off, 0.002))
+            self.labels[name] = s.add_label(f"{h.name}/label", name, position=(off[0] + 0.016, off[1] + 0.016, 0.0),
+                                            anchor="bottom-left")
+            h.on_update(lambda _e, n=name: on_handle_moved(n))
+            self.handles[name] = h
+
+    def _joints(self, mech) -> np.ndarray:
+        return at_z(mech.joints(), Z_ROBOT + 0.001)
+
+    def reset_camera(self, clients) -> None:
+        """Every client back to the default top view."""
+        for c in clients:
+            c.camera.fov = self.view.fov
+            c.camera.look_at = self.view.target
+            c.camera.position = self.sc.orbit_position(self.view)
+
+    def draw_mechanism(self, pose) -> None:
+        mech = self.sc.mechanism(self.session.m, pose)
+        seg = at_z(mech.link_segments(), Z_ROBOT)
+        with self.server.atomic():
+            for i, node in enumerate(self.links):
+                node.points = seg[3 * i:3 * i + 3]
+            self.joints.points = self._joints(mech)
+
+    def show_map(self, img, opacity: float, visible: bool) -> None:
+        """`img` (a `rmp.scene.MapImage`) as an unlit texture: the colours on screen are the colormap's."""
+        with self.server.atomic():
+            self.map_flat.image = img.with_opacity(opacity)[::-1]  # viser: row 0 at -y
+            self.map_flat.render_width, self.map_flat.render_height = img.size_m
+            self.map_flat.position = (*img.center, Z_MAP)
+            self.map_flat.visible = visible
+
+    def set_endpoint(self, name: str, color, text: str) -> None:
+        right = self.handles[name].position[0] > 0.0  # labels grow away from the panel on the right
+        off = self.sc.plane_slider_offset(HANDLE_SCALE)
+        self.dots[name].color = color
+        self.labels[name].text = text
+        self.labels[name].anchor = "bottom-right" if right else "bottom-left"
+        self.labels[name].position = (off[0] + (-0.016 if right else 0.016), off[1] + 0.016, 0.0)
+
+    def draw_plan(self, wp: np.ndarray, report=None, eps: float = 0.001, *, line: bool = True) -> None:
+        """The path (n, 3); with a `rmp.path.PathReport`, the stretches with P_bar_F > eps and the worst point.
+        `line=False` leaves out the white line (a kept plan draws it in its own colour)."""
+        pts = wp[:, :2] if report is None else report.samples.poses[:, :2]
+        seg = polyline(pts, Z_PATH)
+        with self.server.atomic():
+            self.stale = False
+            self.path.color = WHITE
+            self.path_under.points = seg - np.array([0, 0, 0.0005])
+            self.path.points = seg
+            self.path_under.visible = self.path.visible = line
+            self.waypoints.points = at_z(wp[1:-1, :2], Z_PATH + 0.001)
+            self.waypoints.colors = np.broadcast_to(np.array(GREEN, np.uint8), (len(wp) - 2, 3)).copy()
+            self.waypoints.visible = line
+            self.platforms.points = at_z(self.sc.platform_outlines(self.session.m, wp), Z_PATH - 0.001)
+            self.platforms.color = ORANGE
+            self.platforms.visible = True
+            over = None
+            if report is not None:
+                p_over = report.p_f > min(eps, 1.0)
+                over = p_over[:-1] | p_over[1:]
+            self.risk.visible = over is not None and bool(over.any())
+            if self.risk.visible:
+                self.risk.points = seg[over] + np.array([0, 0, 0.0005])
+            if report is not None:
+                i = report.max_p_f_index if report.max_p_f > 0 else report.min_icn_index
+                self.worst.position = (*report.samples.poses[i, :2], Z_PATH + 0.002)
+                right = report.samples.poses[i, 0] > 0.0  # grows away from the panel, like the endpoint labels
+                self.worst_label.anchor = "top-right" if right else "top-left"
+                self.worst_label.position = (-0.008 if right else 0.008, -0.008, 0.0)
+                self.worst.color = MAGENTA if report.max_p_f > eps else GREEN
+                self.worst_label.text = f"worst: P_F {100 * report.max_p_f:.3g} %, min ICN {report.min_icn:.3f}"
+            self.worst.visible = self.worst_label.visible = report is not None and line
+
+    def mark_stale(self) -> None:
+        with self.server.atomic():
+            self.stale = True
+            self.path.color = self.platforms.color = STALE
+            self.risk.visible = self.worst.visible = self.worst_label.visible = False
+
+    def draw_kept(self, plan) -> None:
+        n, s = plan.number, self.server.scene
+        seg = polyline(plan.result.waypoints[:, :2], Z_KEPT)
+        x, y = plan.label_point()
+        self.kept[n] = [s.add_line_segments(f"/kept/{n}/under", seg - [0, 0, 0.0005], BLACK, thickness=0.0065),
+                        s.add_line_segments(f"/kept/{n}/line", seg, plan.colour, thickness=0.0035),
+                        s.add_label(f"/kept/{n}/label", f"{plan.colour_name}: {plan.scene_label}",
+                                    position=(x + 0.006, y, Z_KEPT), anchor="center-left", font_screen_scale=0.85)]
+
+    def show_kept(self, number: int, visible: bool) -> None:
+        with self.server.atomic():
+            for node in self.kept.get(number, []):
+                node.visible = visible
+
+    def remove_kept(self, number: int) -> None:
+        for node in self.kept.pop(number, []):
+            node.remove()
+
