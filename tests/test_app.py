@@ -424,7 +424,7 @@ def test_two_tabs_see_the_same_state(running_app, page):
 def test_headless_screenshot_json_and_html(tmp_path):
     _chromium()
     out = tmp_path / "shot.png"
-    args = [sys.executable, "app.py", "--headless", *TASK, "--generations", "2000", "--screenshot", str(out),
+    args = [sys.executable, "app.py", "--headless", *TASK, "--screenshot", str(out),
             "--width", "640", "--height", "480", "--json", str(tmp_path / "plan.json"),
             "--export-html", str(tmp_path / "scene.html"), "--out", str(tmp_path / "o")]
     r = subprocess.run(args, cwd=ROOT, capture_output=True, text=True, timeout=180)

@@ -21,7 +21,7 @@ from rmp.cli import main
 
 ROOT = Path(__file__).resolve().parent.parent
 T = ["--start", "-0.045", "0.215", "pi/6", "--goal", "0.14", "-0.18", "pi/6"]
-HL = ["--headless", *T, "--generations", "50"]
+HL = ["--headless", *T]
 
 
 def _user_files(d: Path) -> None:

@@ -22,6 +22,7 @@ from rmp.annotate import top_view_scale
 from rmp.app.controller import App
 from rmp.app.launch import free_port, make_session, start_server
 from rmp.browser import HeadlessPage, check_browser, find_chromium, wait_connected
+from rmp.cli.task_args import check_task_flags
 from rmp.errors import InvalidParameter, InvalidTask, RmpError
 from rmp.outputs import Outputs
 from rmp.scene import default_view, over_white, scene_extent
@@ -53,6 +54,7 @@ def render_view(server, page, view, width: int, height: int) -> np.ndarray:
 def prepare_outputs(args: argparse.Namespace) -> tuple[Outputs, dict[str, Path]]:
     """The outputs, checked (`Outputs.check`), their folders created and a temporary file written into each:
     (outputs, temporary path per option). One line (InvalidParameter) for any that cannot be written."""
+    check_task_flags(args)  # as `rmp plan`: a typed flag that does not apply is refused
     outs = Outputs(force=args.force)
     outs.add("--screenshot", args.screenshot, (".png",))
     outs.add("--json", None if args.json == STDOUT else args.json, (".json",))
@@ -89,8 +91,6 @@ def plan_and_write(args: argparse.Namespace, outs: Outputs, temps: dict[str, Pat
                                            turn_spacing=args.turn_spacing, turn_margin=args.turn_margin),
                        settings=dict(max_generations=args.generations, population=args.population,
                                      waypoints=args.waypoints, check=args.check or "path"))
-        if args.planner == "graph" and args.check == "waypoints":
-            raise InvalidParameter("--check waypoints is the GA's paper mode; add --planner ga")
         session.validate()  # both alphas in the map's range (the map is shown at any of them), then the planner's
         server = start_server("127.0.0.1", free_port())
         try:

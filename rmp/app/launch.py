@@ -5,13 +5,11 @@ from __future__ import annotations
 
 import logging
 import socket
-import sys
 
 import viser
-from tqdm import tqdm
-
-from rmp.assets import cache_dir, estimator_for, map_for
-from rmp.robot import Robot, load_robot
+from rmp.assets import estimator_for
+from rmp.progress import robot_map
+from rmp.robot import load_robot
 from rmp.session import PlannerSession
 
 HANDSHAKE_FAILED = "opening handshake failed"  # websockets' record for a connection that never sent a request
@@ -40,27 +38,6 @@ def start_server(host: str, port: int) -> viser.ViserServer:
     """A viser server on `host`, at `port` or the next free one (viser's choice), with `quiet_handshakes`."""
     quiet_handshakes()
     return viser.ViserServer(host=host, port=port, verbose=False)
-
-
-def robot_map(robot: Robot):
-    """The robot's map: the shipped one, or built on first use with a progress bar (as `rmp`'s) and cached."""
-    bar = None
-
-    def progress(done: int, total: int) -> None:
-        nonlocal bar
-        if bar is None:
-            print(f"rmp: building the map of {robot.name} ({robot.hash}) once; it is cached in {cache_dir()}",
-                  file=sys.stderr)
-            bar = tqdm(total=total, desc="map (first use)", unit="cell", file=sys.stderr, dynamic_ncols=True,
-                       mininterval=0.5)
-        bar.n = done
-        bar.refresh()
-
-    try:
-        return map_for(robot, progress=progress)
-    finally:
-        if bar is not None:
-            bar.close()
 
 
 def make_session(estimator: str, out_dir: str, robot_file: str | None = None) -> PlannerSession:

@@ -13,7 +13,7 @@ from typing import Sequence
 from rmp import __version__
 from rmp.cli import assets_cmd, check_path, estimates, evaluate, maps, plan, reproduce
 from rmp.cli.args import OneLineParser, integer, number, protect_negative, seed_value  # noqa: F401  (app.py)
-from rmp.cli.inputs import robot_map  # noqa: F401  (app.py)
+from rmp.progress import robot_map  # noqa: F401  (re-exported)
 from rmp.cli.task_args import add_task_args, check_task_flags  # noqa: F401  (app.py)
 from rmp.guard import run_guarded  # noqa: F401  (app.py)
 
