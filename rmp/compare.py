@@ -22,6 +22,7 @@ import numpy as np
 
 from rmp.constants import DEFAULT_SAMPLES
 from rmp.errors import RmpError
+from rmp.task import Task
 
 N_SAMPLES = DEFAULT_SAMPLES  # n_s of P_F(path) for a kept plan (about 0.2-1 s each)
 # (strategy, planner) of Compare strategies, in drawing order: the paper's comparison for each planner
@@ -32,31 +33,6 @@ PALETTE = (("red", (228, 26, 28)), ("orange", (255, 127, 0)), ("sky blue", (86, 
            ("pink", (247, 129, 191)), ("brown", (166, 86, 40)), ("light grey", (200, 200, 200)))
 
 
-@dataclass(frozen=True)
-class TaskKey:
-    """What makes two plans plans of the same task: start, goal (x, y) [m] and their alphas [rad], rounded to
-    0.1 mm and 1e-6 rad (the panel shows 4 decimals). `alpha_goal` is None at constant alpha."""
-
-    start: tuple[float, float]
-    goal: tuple[float, float]
-    alpha: float
-    alpha_goal: float | None = None
-
-    @classmethod
-    def of(cls, task) -> "TaskKey":
-        r = lambda v: round(float(v), 4) + 0.0  # noqa: E731 (+ 0.0: no -0.0)
-        a0 = round(float(getattr(task, "alpha_start", task.alpha)), 6) + 0.0
-        a1 = round(float(getattr(task, "alpha_goal", task.alpha)), 6) + 0.0
-        return cls((r(task.start[0]), r(task.start[1])), (r(task.goal[0]), r(task.goal[1])), a0,
-                   None if a1 == a0 else a1)
-
-    def describe(self) -> str:
-        turn = (f"alpha {math.degrees(self.alpha):.1f} -> {math.degrees(self.alpha_goal):.1f} deg"
-                if self.alpha_goal is not None else f"alpha {math.degrees(self.alpha):.0f} deg")
-        return (f"start ({self.start[0]:.4f}, {self.start[1]:.4f}) m -> goal ({self.goal[0]:.4f}, "
-                f"{self.goal[1]:.4f}) m, {turn}")
-
-
 @dataclass
 class KeptPlan:
     """One kept plan. `p_f_path` (with its standard error) is None until measured."""
@@ -64,7 +40,7 @@ class KeptPlan:
     number: int
     result: object  # rmp.planner.ga.PlanResult
     task_no: int
-    task_key: TaskKey
+    task_key: Task  # the task's endpoints (`Task.endpoints`)
     colour_name: str
     colour: tuple[int, int, int]
     visible: bool = True
@@ -108,7 +84,7 @@ class KeptPlans:
     """The kept plans, in the order kept, and the tasks they belong to."""
 
     plans: list[KeptPlan] = field(default_factory=list)
-    tasks: list[TaskKey] = field(default_factory=list)
+    tasks: list[Task] = field(default_factory=list)  # endpoints of each task, in the order first kept
     _next: int = 1
     _lock: threading.Lock = field(default_factory=threading.Lock, repr=False)
 
@@ -120,7 +96,7 @@ class KeptPlans:
             for p in self.plans:
                 if p.result is result:
                     return p
-            key = TaskKey.of(task)
+            key = task.endpoints()
             if key not in self.tasks:
                 self.tasks.append(key)
             used = {p.colour_name for p in self.plans}
@@ -155,7 +131,7 @@ class KeptPlans:
 
     def task_no(self, task) -> int | None:
         """The number of `task` (a Task) among the kept plans' tasks, or None if no kept plan has it."""
-        key = TaskKey.of(task)
+        key = task.endpoints()
         with self._lock:
             return self.tasks.index(key) + 1 if key in self.tasks else None
 
@@ -219,7 +195,7 @@ class KeptPlans:
         if not plans:
             return note("No kept plans yet. <b>Keep plan</b> keeps the current plan; <b>Compare strategies</b> "
                         "plans this task with each strategy and planner and keeps every result.", html=True)
-        cur = TaskKey.of(current_task) if current_task is not None else None
+        cur = current_task.endpoints() if current_task is not None else None
         body = []
         for p in plans:
             r = p.row()
@@ -252,8 +228,8 @@ class KeptPlans:
         for p in plans:
             r, k = p.row(), p.task_key
             w.writerow([p.number, p.colour_name, r["strategy"], r["planner"], r["seed"], r["task"], k.start[0],
-                        k.start[1], k.goal[0], k.goal[1], f"{math.degrees(k.alpha):.6g}",
-                        f"{math.degrees(k.alpha if k.alpha_goal is None else k.alpha_goal):.6g}", f"{r['length_mm']:.4f}",
+                        k.start[1], k.goal[0], k.goal[1], f"{math.degrees(k.alpha_start):.6g}",
+                        f"{math.degrees(k.alpha_goal):.6g}", f"{r['length_mm']:.4f}",
                         f"{r['min_icn']:.6g}", f"{r['max_p_f']:.6g}",
                         "" if r["p_f_path"] is None else f"{r['p_f_path']:.6g}",
                         "" if r["p_f_path_se"] is None else f"{r['p_f_path_se']:.3g}", p.n_samples or "",
@@ -265,7 +241,7 @@ class KeptPlans:
         with self._lock:
             plans, tasks = list(self.plans), list(self.tasks)
         return {"tasks": [{"task": f"T{i + 1}", "start": [*k.start, k.alpha],
-                           "goal": [*k.goal, k.alpha if k.alpha_goal is None else k.alpha_goal]}
+                           "goal": [*k.goal, k.alpha_goal]}
                           for i, k in enumerate(tasks)],
                 "plans": [{**p.result.to_dict(), "label": p.label, "colour": p.colour_name, "task": f"T{p.task_no}",
                            "p_f_path": p.p_f_path, "p_f_path_se": p.p_f_path_se, "p_f_path_n_samples": p.n_samples}

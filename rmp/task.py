@@ -3,6 +3,7 @@ its settings. The app, the session and task files share this one record."""
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -16,7 +17,7 @@ from rmp.poses import turns
 DEFAULT_ALPHA = float(np.pi / 6)  # [rad] the paper's task 1
 
 
-@dataclass(init=False)
+@dataclass(init=False, frozen=True)
 class Task:
     """The task being edited: endpoints (x, y) [m] with their own platform orientations [rad], strategy, seed,
     EPS and the planners' settings. A path is linear in (x, y, alpha) between waypoints, so a task with
@@ -24,7 +25,8 @@ class Task:
 
     `Task(alpha=a)` (and `replace(task, alpha=a)`, `session.update(alpha=a)`) sets both alphas: a
     constant-orientation task, as before endpoints had their own. `task.alpha` reads the start's alpha (the
-    task's only alpha when it does not turn).
+    task's only alpha when it does not turn). Frozen and hashable: `endpoints()` is what makes two plans plans
+    of the same task (Compare).
     """
 
     start: tuple[float, float]
@@ -40,16 +42,17 @@ class Task:
 
     def __init__(self, start: tuple[float, float] = (-0.045, 0.215), goal: tuple[float, float] = (0.14, -0.18),
                  alpha_start: float = DEFAULT_ALPHA, alpha_goal: float | None = None, strategy: Strategy = "reliable",
-                 seed: int = 0, settings: GASettings | None = None, max_p_f: float = DEFAULT_MAX_P_F, planner: str = "graph",
-                 graph_settings: GraphSettings | None = None, *, alpha: float | None = None) -> None:
+                 seed: int = 0, settings: GASettings | None = None, max_p_f: float = DEFAULT_MAX_P_F,
+                 planner: str = "graph", graph_settings: GraphSettings | None = None, *,
+                 alpha: float | None = None) -> None:
         if alpha is not None:  # one alpha for both endpoints
             alpha_start = alpha_goal = alpha
-        self.start, self.goal = start, goal
-        self.alpha_start = float(alpha_start)
-        self.alpha_goal = self.alpha_start if alpha_goal is None else float(alpha_goal)
-        self.strategy, self.seed, self.max_p_f, self.planner = strategy, seed, max_p_f, planner
-        self.settings = GASettings() if settings is None else settings
-        self.graph_settings = GraphSettings() if graph_settings is None else graph_settings
+        values = dict(start=tuple(start), goal=tuple(goal), alpha_start=float(alpha_start),
+                      alpha_goal=float(alpha_start if alpha_goal is None else alpha_goal), strategy=strategy,
+                      seed=seed, settings=GASettings() if settings is None else settings, max_p_f=max_p_f,
+                      planner=planner, graph_settings=GraphSettings() if graph_settings is None else graph_settings)
+        for name, value in values.items():
+            object.__setattr__(self, name, value)
 
     @property
     def alpha(self) -> float:
@@ -68,3 +71,17 @@ class Task:
     def poses(self) -> tuple[np.ndarray, np.ndarray]:
         """(start, goal) as (x, y, alpha) arrays (3,) [m, m, rad]."""
         return (np.array([*self.start, self.alpha_start]), np.array([*self.goal, self.alpha_goal]))
+
+    def endpoints(self) -> "Task":
+        """The task's endpoints alone, rounded to 0.1 mm and 1e-6 rad (the panel shows 4 decimals), every other
+        field its default: equal for two plans of the same task, whatever their strategy, planner or seed."""
+        r = lambda v: round(float(v), 4) + 0.0  # noqa: E731 (+ 0.0: no -0.0)
+        a0, a1 = round(self.alpha_start, 6) + 0.0, round(self.alpha_goal, 6) + 0.0
+        return Task((r(self.start[0]), r(self.start[1])), (r(self.goal[0]), r(self.goal[1])), a0, a1)
+
+    def describe(self) -> str:
+        """The endpoints in words: "start (x, y) m -> goal (x, y) m, alpha A deg" (or the turn A0 -> A1 deg)."""
+        turn = (f"alpha {math.degrees(self.alpha_start):.1f} -> {math.degrees(self.alpha_goal):.1f} deg"
+                if self.turns else f"alpha {math.degrees(self.alpha_start):.0f} deg")
+        return (f"start ({self.start[0]:.4f}, {self.start[1]:.4f}) m -> goal ({self.goal[0]:.4f}, "
+                f"{self.goal[1]:.4f}) m, {turn}")

@@ -7,7 +7,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from rmp.compare import N_SAMPLES, PALETTE, VARIANTS, KeptPlans, TaskKey, compare_tasks
+from rmp.compare import N_SAMPLES, PALETTE, VARIANTS, KeptPlans, compare_tasks
 from rmp.errors import RmpError
 from rmp.arch.rrr3.model import PAPER
 from rmp.planning import plan_task
@@ -51,9 +51,11 @@ def test_the_same_result_is_kept_once_and_a_removed_plans_colour_is_reused(plans
 
 
 def test_task_key_rounds_to_what_the_panel_shows():
-    assert TaskKey.of(replace(TASK1, start=(-0.04500001, 0.215))) == TaskKey.of(TASK1)
-    assert TaskKey.of(replace(TASK1, start=(-0.0451, 0.215))) != TaskKey.of(TASK1)
-    assert TaskKey.of(TASK1).describe() == "start (-0.0450, 0.2150) m -> goal (0.1400, -0.1800) m, alpha 30 deg"
+    assert replace(TASK1, start=(-0.04500001, 0.215)).endpoints() == TASK1.endpoints()
+    assert replace(TASK1, start=(-0.0451, 0.215)).endpoints() != TASK1.endpoints()
+    assert replace(TASK1, strategy="unreliable", planner="ga", seed=4).endpoints() == TASK1.endpoints()
+    assert hash(replace(TASK1, seed=4).endpoints()) == hash(TASK1.endpoints())
+    assert TASK1.endpoints().describe() == "start (-0.0450, 0.2150) m -> goal (0.1400, -0.1800) m, alpha 30 deg"
 
 
 def test_reliable_and_unreliable_plans_look_alike_but_p_f_path_differs_by_orders_of_magnitude(plans, env):

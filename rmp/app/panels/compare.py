@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import threading
 
-from rmp.compare import KeptPlans, TaskKey, compare_tasks
+from rmp.compare import KeptPlans, compare_tasks
 from rmp.errors import RmpError
 
 
@@ -60,7 +60,7 @@ class ComparePanel:
         return f"compared strategies, {n} plans of this task kept (Compare tab). The current plan: "
 
     def _current_key(self):
-        return TaskKey.of(self.app.session.task)
+        return self.app.session.task.endpoints()
 
     def keep(self) -> bool:
         """Keep the current plan (its own colour and label, a row in the Plans table)."""
