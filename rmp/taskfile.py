@@ -155,7 +155,15 @@ def _settings(obj: dict, key: str, cls, drop: tuple[str, ...] = ("check",)) -> d
 
 
 def read_task_file(content: bytes | str, name: str = "the file") -> LoadedTask:
-    """A task from a task file or a plan JSON (see the module docstring); InvalidTaskFile if it is neither."""
+    """A task from a task file or a plan JSON (see the module docstring); InvalidTaskFile (one line naming the file)
+    if it is neither."""
+    try:
+        return _read_task_file(content, name)
+    except InvalidTaskFile as exc:
+        raise exc if str(exc).startswith(name) else InvalidTaskFile(f"{name}: {exc}") from None
+
+
+def _read_task_file(content: bytes | str, name: str) -> LoadedTask:
     from rmp.planner.ga import GASettings
     from rmp.planner.graph import GraphSettings
 

@@ -400,7 +400,7 @@ _TASK = '"goal": [0.14, -0.18, 0.5236]'
     ('{"start": [-0.045, 0.215, 0.5236], ' + _TASK + ', "graph": {"spacing": 1' + "0" * 400 + "}}", "too large"),
     ('{"start": [1' + "0" * 400 + ", 0, 0], " + _TASK + "}", "too large"),
     ('{"start": ' + "[" * 50_000 + "]" * 50_000 + ", " + _TASK + "}", "too deeply"),
-    ('{"start": [-0.045, 0.215, 0.5236], ' + _TASK + ', "seed": 1' + "0" * 5000 + "}", "not a readable JSON"),
+    ('{"start": [-0.045, 0.215, 0.5236], ' + _TASK + ', "seed": 1' + "0" * 5000 + "}", "more than 4,300 digits"),
     ('{"start": [-0.045, 0.215, 0.5236], ' + _TASK + ', "seed": 18446744073709551616}', "seed"),
 ])
 def test_task_files_check_types_depth_and_size(content, msg):

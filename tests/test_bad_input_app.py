@@ -43,7 +43,7 @@ CASES = [
     (["--port", "0"], "--port must be in 1..65535"),
     (["--port", "70000"], "--port must be in 1..65535"),
     (["--port", "-1"], "--port must be in 1..65535"),
-    (["--port", "99999999999999999999"], "--port: integer out of range"),
+    (["--port", "99999999999999999999"], "--port: an integer must lie in"),
     (["--port", "80.5"], "not an integer"),
     (["--port", "http"], "--port"),
     ([*HL, "--json", "a.json", "--port", "70000"], "--port must be in 1..65535"),
@@ -76,10 +76,11 @@ CASES = [
     ([*HL, "--json", "a.json", "--browser", "/usr/bin/chromium"], "--browser applies only with --screenshot"),
     ([*HL, "--json", "a.json", "--map", "conditioning"], "--map applies only with --screenshot or --export-html"),
     # outputs whose folder cannot be created or written: found before any planning
-    ([*HL, "--screenshot", "/sys/x/y.png"], "--screenshot /sys/x/y.png"),
-    ([*HL, "--json", "/proc/nope/a.json"], "--json /proc/nope/a.json"),
-    ([*HL, "--json", "/sys/a.json"], "--json /sys/a.json"),
-    ([*HL, "--json", "a.json", "--export-html", "/proc/nope/deeper/s.html"], "--export-html /proc/nope/deeper"),
+    ([*HL, "--screenshot", "/sys/x/y.png"], "--screenshot folder /sys/x cannot be written"),
+    ([*HL, "--json", "/proc/nope/a.json"], "--json folder /proc/nope cannot be written"),
+    ([*HL, "--json", "/sys/a.json"], "--json folder /sys cannot be written"),
+    ([*HL, "--json", "a.json", "--export-html", "/proc/nope/deeper/s.html"],
+     "--export-html folder /proc/nope/deeper cannot be written"),
     ([*HL, "--json", "afile.txt/sub/a.json"], "afile.txt"),
 ]
 
@@ -233,12 +234,12 @@ START_GOAL = '"start": [-0.045, 0.215, 0.5236], "goal": [0.14, -0.18, 0.5236]'
 
 
 @pytest.mark.parametrize("content, why", [
-    (b"[" * 100_000 + b"]" * 100_000, "nested too deeply"),
-    (("{" + START_GOAL + ', "x": ' + "[" * 100_000 + "]" * 100_000 + "}").encode(), "nested too deeply"),
-    (b'{"a": ' * 50_000 + b"1" + b"}" * 50_000, "nested too deeply"),
+    (b"[" * 100_000 + b"]" * 100_000, "too deeply"),
+    (("{" + START_GOAL + ', "x": ' + "[" * 100_000 + "]" * 100_000 + "}").encode(), "too deeply"),
+    (b'{"a": ' * 50_000 + b"1" + b"}" * 50_000, "too deeply"),
     (("{" + START_GOAL + ', "seed": ' + "9" * 5000 + "}").encode(), "more than 4,300 digits"),
     (('{"start": [' + "9" * 4000 + ', 0.215, 0.5236], "goal": [0.14, -0.18, 0.5236]}').encode(), "too large"),
-    (("{" + START_GOAL + ', "seed": 1e999}').encode(), "too large"),
+    (("{" + START_GOAL + ', "seed": 1e999}').encode(), "\"seed\" must be an integer"),
     (("{" + START_GOAL + ', "waypoints": [[-0.045, 0.215, 0.5236], [' + "9" * 4000
       + ', 0, 0.5236], [0.14, -0.18, 0.5236]]}').encode(), "too large"),
 ], ids=["deep list", "deep inside a task", "deep objects", "5000 digits", "4000-digit x", "seed 1e999",

@@ -60,17 +60,16 @@ def serve(args: argparse.Namespace) -> int:
         print(f"app.py: warning: --host {args.host} is not a loopback address: anyone who can reach port "
               f"{server.get_port()} can drive this app and write files into {Path(args.out).resolve()}",
               file=sys.stderr, flush=True)
-    app = App(server, session)
-    if out_problem:
-        app.files.export_msg.content = f"**Exports will fail:** {out_problem}"
-    if server.get_port() != args.port:
-        print(f"rmp app: port {args.port} is busy; using {server.get_port()}", flush=True)
-    print(f"rmp app: open http://{args.host}:{server.get_port()}/ in a browser (Ctrl+C to quit)", flush=True)
-    try:
+    try:  # Ctrl+C at any point from here on quits cleanly
+        app = App(server, session)
+        if out_problem:
+            app.files.export_msg.content = f"**Exports will fail:** {out_problem}"
+        if server.get_port() != args.port:
+            print(f"rmp app: port {args.port} is busy; using {server.get_port()}", flush=True)
+        print(f"rmp app: open http://{args.host}:{server.get_port()}/ in a browser (Ctrl+C to quit)", flush=True)
         while True:
             time.sleep(1.0)
     except KeyboardInterrupt:
         session.stop()
         server.stop()
     return 0
-
