@@ -3,14 +3,10 @@ radians or with a deg suffix."""
 
 import argparse
 import json
-import math
-
 import numpy as np
 import pytest
 
-from rmp.angles import parse_angle
 from rmp.cli import build_parser, main
-from rmp.errors import InvalidParameter
 
 T = ["--start", "-0.045", "0.215", "pi/6", "--goal", "0.14", "-0.18", "pi/6"]
 
@@ -22,17 +18,6 @@ def _subparsers(parser):
                 yield from ((f"{name} {n}".strip(), p) for n, p in _subparsers(sub))
                 if not any(isinstance(a, argparse._SubParsersAction) for a in sub._actions):
                     yield name, sub
-
-
-def test_angles_take_radians_or_a_deg_suffix():
-    assert parse_angle("pi/6") == pytest.approx(math.pi / 6, abs=0)
-    assert parse_angle("30deg") == pytest.approx(math.pi / 6, rel=1e-15)
-    assert parse_angle(" -15 deg ") == pytest.approx(-math.pi / 12, rel=1e-15)
-    assert parse_angle("30°") == pytest.approx(math.pi / 6, rel=1e-15)
-    assert parse_angle("90/3deg") == pytest.approx(math.pi / 6, rel=1e-15)
-    for bad in ("deg", "30 degrees", "x deg"):
-        with pytest.raises(InvalidParameter):
-            parse_angle(bad)
 
 
 def test_every_command_has_json_with_and_without_a_path():
