@@ -1,4 +1,6 @@
-"""Joint-space trajectory along a planned path: actuator angles theta_i and beta_i, densified."""
+"""Joint-space trajectory along a planned path, densified: the joint values the architecture lists
+(`rmp.arch.Architecture.joint_columns`: for the 3RRR the actuated angles theta_i and the distal angles beta_i
+[rad], for the 3RPR the actuated leg lengths rho_i [m] and the leg directions beta_i [rad])."""
 
 from __future__ import annotations
 
@@ -7,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rmp.arch import Geometry, inverse_kinematics
+from rmp.arch import Geometry, JointColumns, arch_of, inverse_kinematics
 
 
 def densify(waypoints: np.ndarray, step: float = 0.001) -> tuple[np.ndarray, np.ndarray]:
@@ -36,18 +38,18 @@ def densify(waypoints: np.ndarray, step: float = 0.001) -> tuple[np.ndarray, np.
 
 def joint_trajectory(m: Geometry, waypoints: np.ndarray, step: float = 0.001, *, estimator=None,
                      cicn: float | None = None) -> dict[str, np.ndarray]:
-    """Columns s [m] (metric M), x, y [m], alpha, theta_1..3, beta_1..3 [rad] along the densified path; with an
-    estimator also icn (nominal, eq. 26) and p_f (P_bar_F, eq. 6, for `cicn`) at every row."""
+    """Columns s [m] (metric M), x, y [m], alpha [rad], then the architecture's joint columns (`joint_columns`:
+    e.g. theta_1..3, beta_1..3 [rad] for the 3RRR) along the densified path; with an estimator also icn (nominal,
+    eq. 26) and p_f (P_bar_F, eq. 6, for `cicn`) at every row."""
     poses, s = densify(waypoints, step)
     ik = inverse_kinematics(m, poses)
     cols = {"s": s, "x": poses[:, 0], "y": poses[:, 1], "alpha": poses[:, 2]}
-    for name in ("theta", "beta"):  # actuated joints; the passive angles where the architecture gives them
-        arr = getattr(ik, name, None)
-        if arr is None:
-            continue
-        arr = np.unwrap(arr, axis=0)
+    for jc in joint_columns(m):
+        arr = np.asarray(getattr(ik, jc.source))
+        if jc.unit == "rad":  # angles continue across +-pi; lengths are as they are
+            arr = np.unwrap(arr, axis=0)
         for i in range(arr.shape[1]):
-            cols[f"{name}_{i + 1}"] = arr[:, i]
+            cols[f"{jc.name}_{i + 1}"] = arr[:, i]
     if estimator is not None:
         from rmp.estimators import p_bar_f
         from rmp.arch import nominal_icn
@@ -56,6 +58,11 @@ def joint_trajectory(m: Geometry, waypoints: np.ndarray, step: float = 0.001, *,
         cols["icn"] = v
         cols["p_f"] = p_bar_f(estimator, poses, v, estimator.cicn if cicn is None else cicn)
     return cols
+
+
+def joint_columns(m: Geometry) -> tuple[JointColumns, ...]:
+    """The joint values m's architecture lists in a trajectory (names, units, which are actuated)."""
+    return arch_of(m).joint_columns
 
 
 def write_csv(path: str | Path, cols: dict[str, np.ndarray]) -> None:

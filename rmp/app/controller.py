@@ -19,6 +19,7 @@ from rmp.app.panels.run import RunPanel
 from rmp.app.panels.task import TaskPanel
 from rmp.app.scene_view import GREEN, ORANGE, RED, SceneView
 from rmp.app.upload import read_upload, shown_name, upload_failure
+from rmp.arch import arch_of
 from rmp.errors import RmpError
 from rmp.tables import result_tables
 
@@ -47,7 +48,8 @@ class App:
         g.main_panel.dock_right()  # the canvas is what is left of the window: nothing drawn under the panel
         g.main_panel.set_width(PANEL_WIDTH)
         self.view = SceneView(server, session, self._handle_moved)
-        g.add_markdown("**rmp**: reliable motion planning for the 3RRR (Mech. Mach. Theory 2019). Drag the "
+        g.add_markdown(f"**rmp**: reliable motion planning for the {arch_of(session.m).name} (Mech. Mach. Theory "
+                       "2019). Drag the "
                        "**start** and **goal** squares, set their alphas and a strategy (Task), press **Plan**.")
         self.run = RunPanel(g)
         tabs = g.add_tab_group()
@@ -176,7 +178,9 @@ class App:
         self._focus, self._scrub_pose = name, None
         self._task_changed()
         self.refresh_map()
-        self.view.draw_mechanism(self._focus_pose())
+        before = self.view.mechanism_problem
+        if self.view.draw_mechanism(self._focus_pose()) != before and not self.session.running:
+            self.refresh_task()  # the status says why the mechanism shown cannot take its pose
 
     def _set_typed(self, name: str, xy) -> None:
         self._syncing = True
@@ -247,7 +251,12 @@ class App:
         problem = s.problem()
         self.run.plan_btn.disabled = problem is not None
         self.compare.compare_btn.disabled = problem is not None
-        self.run.status.content = f"**Plan is disabled:** {problem}" if problem else "Ready."
+        self.run.status.content = (f"**Plan is disabled:** {problem}" if problem else "Ready.") + self._mechanism_note()
+
+    def _mechanism_note(self) -> str:
+        """Why the mechanism drawn cannot take its pose (drawn as the architecture shows such a pose), or ''."""
+        why = self.view.mechanism_problem
+        return f" The mechanism shown cannot take this pose: {why}." if why else ""
 
     def load_task(self, name: str, content: bytes) -> bool:
         """Load an uploaded task file or plan JSON (`rmp.app.upload`); a bad file says why in one line, the task

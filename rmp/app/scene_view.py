@@ -10,6 +10,11 @@ from rmp import scene as sc
 Z_GRID, Z_MAP, Z_KEPT, Z_ROBOT, Z_PATH, Z_HANDLE = -0.002, 0.0, 0.002, 0.003, 0.006, 0.009
 GREEN, RED, ORANGE, BLUE, GREY = (40, 180, 60), (220, 30, 30), (240, 140, 20), (40, 70, 160), (110, 110, 120)
 WHITE, BLACK, MAGENTA, STALE = (255, 255, 255), (0, 0, 0), (230, 20, 140), (170, 170, 170)
+HOUSING = (70, 74, 84)
+# colours of the drawing roles (`rmp.arch.drawing.ROLES`): base joints, actuated links or rods, passive links,
+# actuator cylinders, the platform, a pose the mechanism cannot take
+ROLE_COLOURS = {"base": (20, 20, 20), "actuated": BLUE, "passive": GREY, "housing": HOUSING, "platform": ORANGE,
+                "warning": RED}
 HANDLE_SCALE = 0.1  # transform-control scale: its plane square is 22.5 mm, about 25 px in the default view
 
 
@@ -21,6 +26,11 @@ def at_z(seg_xy: np.ndarray, z: float) -> np.ndarray:
 def polyline(xy: np.ndarray, z: float) -> np.ndarray:
     """(n, 2) points -> (n - 1, 2, 3) segments at height z."""
     return at_z(np.stack([xy[:-1], xy[1:]], axis=1), z)
+
+
+def _joint_colours(roles) -> np.ndarray:
+    """(K, 3) uint8 colours of joints with these roles."""
+    return np.array([ROLE_COLOURS[r] for r in roles], np.uint8)
 
 
 class SceneView:
@@ -47,13 +57,16 @@ class SceneView:
         cam.position, cam.look_at = sc.orbit_position(self.view), self.view.target
         self.base = s.add_line_segments("/robot/base", at_z(sc.base_triangle(m), Z_ROBOT), (90, 90, 90),
                                         thickness=0.002)
-        seg = at_z(sc.mechanism(m, poses[0]).link_segments(), Z_ROBOT)
-        # one node per colour: uniform colours render as given, per-vertex line colours come out lighter
-        self.links = [s.add_line_segments(f"/robot/{name}", seg[3 * i:3 * i + 3], color, thickness=0.005)
-                      for i, (name, color) in enumerate((("proximal", BLUE), ("distal", GREY), ("platform", ORANGE)))]
-        self.joints = s.add_point_cloud("/robot/joints", self._joints(sc.mechanism(m, poses[0])),
-                                        np.array([(20, 20, 20)] * 3 + [BLUE] * 3 + [ORANGE] * 3, np.uint8),
+        mech = sc.mechanism(m, poses[0])
+        # one node per part of the architecture's drawing: uniform colours render as given, per-vertex line
+        # colours come out lighter
+        self.links = [s.add_line_segments(f"/robot/{p.name}", at_z(p.segments, Z_ROBOT), ROLE_COLOURS[p.role],
+                                          thickness=p.width) for p in mech.parts()]
+        self._roles = [p.role for p in mech.parts()]
+        self._joint_roles = list(mech.joint_roles())
+        self.joints = s.add_point_cloud("/robot/joints", self._joints(mech), _joint_colours(self._joint_roles),
                                         point_size=0.011, point_shape="circle", point_shading="flat")
+        self.mechanism_problem: str | None = mech.problem  # why the drawn pose cannot be taken, or None
         self.map_flat = s.add_image("/map/flat", np.zeros((2, 2, 4), np.uint8), 0.1, 0.1, position=(0, 0, Z_MAP),
                                     cast_shadow=False, receive_shadow=False)
         # the current plan: a white line on a black underlay; stretches with P_bar_F > EPS in magenta on top
@@ -97,13 +110,22 @@ class SceneView:
             c.camera.look_at = self.view.target
             c.camera.position = self.sc.orbit_position(self.view)
 
-    def draw_mechanism(self, pose) -> None:
+    def draw_mechanism(self, pose) -> str | None:
+        """The mechanism at `pose` (x, y, alpha), as the architecture's drawing gives it (a pose it cannot take in
+        its warning colour, or as it decides); returns why the pose cannot be taken, or None."""
         mech = self.sc.mechanism(self.session.m, pose)
-        seg = at_z(mech.link_segments(), Z_ROBOT)
+        parts = mech.parts()
         with self.server.atomic():
-            for i, node in enumerate(self.links):
-                node.points = seg[3 * i:3 * i + 3]
+            for i, (node, p) in enumerate(zip(self.links, parts)):
+                node.points = at_z(p.segments, Z_ROBOT)
+                if p.role != self._roles[i]:
+                    node.colors, self._roles[i] = np.array(ROLE_COLOURS[p.role], np.uint8), p.role
             self.joints.points = self._joints(mech)
+            roles = list(mech.joint_roles())
+            if roles != self._joint_roles:
+                self.joints.colors, self._joint_roles = _joint_colours(roles), roles
+        self.mechanism_problem = mech.problem
+        return mech.problem
 
     def show_map(self, img, opacity: float, visible: bool) -> None:
         """`img` (a `rmp.scene.MapImage`) as an unlit texture: the colours on screen are the colormap's."""

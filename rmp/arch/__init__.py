@@ -28,6 +28,30 @@ from rmp.errors import InvalidParameter
 
 
 @dataclass(frozen=True)
+class JointColumns:
+    """One family of joint values along a trajectory: columns `name`_1..k from the inverse kinematics' attribute
+    `source` (N, k), in `unit` ("rad": unwrapped along the path; "m": as they are).
+
+    Attributes:
+        name: the column prefix, e.g. "theta".
+        source: the attribute of `Architecture.inverse_kinematics`'s result, e.g. "theta".
+        unit: "rad" or "m".
+        meaning: what the values are, for a reader (e.g. "actuated base-joint angles").
+        actuated: whether these are the actuated joints.
+    """
+
+    name: str
+    source: str
+    unit: str
+    meaning: str
+    actuated: bool
+
+    def __post_init__(self) -> None:
+        if self.unit not in ("rad", "m"):
+            raise ValueError(f"joint unit must be rad or m, got {self.unit!r}")
+
+
+@dataclass(frozen=True)
 class Architecture:
     """What the rest of rmp needs from one architecture. Poses are (N, 3) [m, m, rad]; m is its geometry.
 
@@ -48,8 +72,8 @@ class Architecture:
         workspace_hint: the [geometry] keys an empty workspace should make the user check (a phrase).
         design_warnings(m) -> list[str]: legal but doubtful designs (one line each).
         geometry_from_dict(d) -> m: the inverse of ``m.to_dict()`` (what maps and metamodels store).
-        inverse_kinematics(m, poses) -> object with theta (N, k) [rad] (actuated joints), reachable (N, k) and
-            in_workspace (N,); optionally beta (N, k) [rad], passive joint angles (written to trajectories).
+        inverse_kinematics(m, poses) -> object with theta (N, k) (actuated joints, in the unit `joint_columns`
+            says), reachable (N, k) and in_workspace (N,); and what else `joint_columns` names.
         icn(m, poses) -> (N,): reference ICN (numpy SVD); 0 outside the workspace.
         nominal_icn(m, poses) -> (N,): the compiled equivalent, tested against `icn`.
         jacobians(m, poses) -> (A (N, 3, 3), diag B (N, k)).
@@ -74,6 +98,7 @@ class Architecture:
         p_ws(m, u, poses) -> (N,): closed-form (or first-order) workspace-failure probability.
         torch_samples(samples, device) -> tuple of tensors, or None where the torch backend cannot take them.
         icn_samples_torch(m, poses, *tensors, device) -> tensor (N, S), or None: the Monte Carlo as torch ops.
+        joint_columns: the joint values a trajectory lists (`JointColumns`: names, units, which are actuated).
     """
 
     name: str
@@ -110,6 +135,7 @@ class Architecture:
     p_ws: Callable
     torch_samples: Callable | None = None
     icn_samples_torch: Callable | None = None
+    joint_columns: tuple[JointColumns, ...] = ()
 
 
 # name -> module that defines ARCH; imported on first use

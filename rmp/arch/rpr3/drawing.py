@@ -3,8 +3,10 @@ B_i), the base outline and the platform outline.
 
 A leg is drawn as an actuator whose cylinder has the retracted length stroke_min: the fixed part runs from A_i
 along u_i for stroke_min, the sliding part from there to B_i (its length rho_i - stroke_min is the extension,
-in [0, stroke_max - stroke_min] inside the workspace). An app draws the fixed part as a wide cylinder and the
-sliding part as a thinner one.
+in [0, stroke_max - stroke_min] inside the workspace). `parts()` gives the app the cylinders (housing,
+12 mm wide), the rods (actuated, 5 mm) and the platform. At a pose where a leg is outside its stroke the legs
+are not drawn as actuators (a cylinder cannot shrink, a rod cannot leave it): each leg is a plain line
+A_i -> B_i and the whole mechanism is in the warning role, and `problem` says which leg and why.
 """
 
 from __future__ import annotations
@@ -13,8 +15,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from rmp.arch.drawing import Part
 from rmp.arch.rpr3.model import Planar3RPR, inverse_kinematics, platform_joints
 from rmp.poses import as_poses
+
+
+CYLINDER_WIDTH, ROD_WIDTH, PLATFORM_WIDTH = 0.012, 0.005, 0.005  # [m] as drawn
 
 
 @dataclass(frozen=True)
@@ -60,6 +66,30 @@ class Mechanism:
         """(9, 2, 2): fixed parts, sliding parts, platform edges B-B."""
         plat = np.stack([self.B, np.roll(self.B, -1, axis=0)], axis=1)
         return np.concatenate([self.fixed_parts(), self.sliding_parts(), plat])
+
+    def parts(self) -> list[Part]:
+        """Cylinders (housing), rods (actuated), platform edges; outside the stroke, each leg as one line
+        A_i -> B_i, the cylinders collapsed onto A_i, everything in the warning role."""
+        plat = np.stack([self.B, np.roll(self.B, -1, axis=0)], axis=1)
+        if self.ok:
+            return [Part("cylinder", self.fixed_parts(), CYLINDER_WIDTH, "housing"),
+                    Part("rod", self.sliding_parts(), ROD_WIDTH, "actuated"),
+                    Part("platform", plat, PLATFORM_WIDTH, "platform")]
+        return [Part("cylinder", np.stack([self.A, self.A], axis=1), CYLINDER_WIDTH, "warning"),
+                Part("rod", np.stack([self.A, self.B], axis=1), ROD_WIDTH, "warning"),
+                Part("platform", plat, PLATFORM_WIDTH, "warning")]
+
+    def joint_roles(self) -> list[str]:
+        """The colour role of each of `joints()`: base joints, platform joints (warning outside the stroke)."""
+        return ["base"] * 3 + ["platform" if self.ok else "warning"] * 3
+
+    @property
+    def problem(self) -> str | None:
+        """Which legs are outside the stroke and by how much, or None."""
+        lo, hi = self.stroke
+        bad = [f"leg {i + 1} is {r:.4f} m long, {'below' if r < lo else 'above'} its stroke [{lo:g}, {hi:g}] m"
+               for i, r in enumerate(self.rho) if not self.reachable[i]]
+        return "; ".join(bad) or None
 
 
 def mechanism(m: Planar3RPR, pose) -> Mechanism:

@@ -9,7 +9,7 @@ joint errors, robot samples, the [uncertainty] table).
 
 from __future__ import annotations
 
-from rmp.arch import Architecture
+from rmp.arch import Architecture, JointColumns
 from rmp.arch.rrr3 import compiled as _compiled  # registers the overloads
 from rmp.arch.rrr3 import drawing, first_order, hit_or_miss, kernels, model, path_mc, robot_file, uncertainty
 
@@ -65,4 +65,6 @@ ARCH = Architecture(
     p_ws=lambda m, u, poses: kernels.p_ws_closed_form(m, u.sigma_l1, u.sigma_l2, poses),
     torch_samples=_torch_samples,
     icn_samples_torch=kernels.icn_samples_torch,
+    joint_columns=(JointColumns("theta", "theta", "rad", "actuated base-joint angles theta_i", True),
+                   JointColumns("beta", "beta", "rad", "distal link angles beta_i (eq. 22)", False)),
 )

@@ -1,4 +1,5 @@
-"""Drawing the 3RRR: joint positions and link segments at a pose, the base triangle, the platform outline."""
+"""Drawing the 3RRR: joint positions and link segments at a pose (as `rmp.arch.drawing` parts: proximal links
+actuated, distal links passive, the platform), the base triangle, the platform outline."""
 
 from __future__ import annotations
 
@@ -6,8 +7,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from rmp.arch.drawing import Part
 from rmp.arch.rrr3.model import Manipulator, inverse_kinematics, platform_joints
 from rmp.poses import as_poses
+
+
+LINK_WIDTH = 0.005  # [m] the drawn links
 
 
 @dataclass(frozen=True)
@@ -40,6 +45,23 @@ class Mechanism:
         dist = np.stack([B, np.where(self.reachable[:, None], self.C, self.A)], axis=1)
         plat = np.stack([self.C, np.roll(self.C, -1, axis=0)], axis=1)
         return np.concatenate([prox, dist, plat])
+
+    def parts(self) -> list[Part]:
+        """Proximal links (actuated), distal links (passive), platform edges; 5 mm lines. A chain that cannot
+        close is collapsed onto its base joint (`link_segments`)."""
+        seg = self.link_segments()
+        return [Part("proximal", seg[0:3], LINK_WIDTH, "actuated"), Part("distal", seg[3:6], LINK_WIDTH, "passive"),
+                Part("platform", seg[6:9], LINK_WIDTH, "platform")]
+
+    def joint_roles(self) -> list[str]:
+        """The colour role of each of `joints()`: base joints, the actuated links' ends, the platform joints."""
+        return ["base"] * 3 + ["actuated"] * 3 + ["platform"] * 3
+
+    @property
+    def problem(self) -> str | None:
+        """Why the pose cannot be taken (the chains that cannot close), or None."""
+        bad = [str(i + 1) for i in np.flatnonzero(~self.reachable)]
+        return None if not bad else f"chain{'s' if len(bad) > 1 else ''} {', '.join(bad)} cannot close"
 
 
 def mechanism(m: Manipulator, pose) -> Mechanism:
