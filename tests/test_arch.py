@@ -1,4 +1,5 @@
-"""The architecture boundary (rmp.arch): registry, compiled interface, and a second architecture end to end."""
+"""The architecture boundary (rmp.arch): registry, compiled interface, and a second architecture (the 3RPR,
+registered by `register` alone) end to end."""
 
 from __future__ import annotations
 
@@ -149,56 +150,53 @@ def test_robot_file_architecture_key_on_the_command_line(tmp_path, capsys):
     assert err.count("\n") == 1 and "unknown architecture '6RUS'" in err
 
 
-_TWIN_SCRIPT = """
-import json, math, sys
+_SECOND_SCRIPT = """
+import json
 import numpy as np
 from rmp import arch
-arch.register("twin", "tests.arch_twin")
+if REGISTER:  # the 3RPR enters only by `register`, as a new architecture's package would
+    del arch._REGISTERED["3RPR"]
+    assert "3RPR" not in arch.names()
+    arch.register("3RPR", "rmp.arch.rpr3")
 from rmp.estimators.first_order import FirstOrderEstimator
 from rmp.path import check_path
 from rmp.planner import GASettings, plan
 from rmp.planner.graph import GraphSettings, plan_graph
 
-kind = sys.argv[1] if len(sys.argv) > 1 else "twin"
-m = arch.architecture("twin" if kind == "twin" else "3RRR").default
-assert type(m).__name__ == ("Twin" if kind == "twin" else "Manipulator")
-A = math.pi / 6
-start, goal = (-0.045, 0.215, A), (0.14, -0.18, A)
+m = arch.architecture("3RPR").default
+assert arch.arch_of(m).name == "3RPR" and type(m).__name__ != "Manipulator"
+start, goal = (-0.23, -0.05, 0.0), (-0.06, -0.12, 0.0)  # round the stroke notch: a detour
 est = FirstOrderEstimator(m)
 ga = plan(m, est, start, goal, reliable_cicn=0.105, settings=GASettings(max_generations=400), seed=4)
 gr = plan_graph(m, est, start, goal, reliable_cicn=0.105, settings=GraphSettings(spacing=0.01))
-rep = check_path(m, ga.waypoints, est, n_samples=2000)
+rep = check_path(m, ga.waypoints, est, n_samples=2000, threshold=0.105)
+rep_gr = check_path(m, gr.waypoints, est, n_samples=2000, threshold=0.105)
 OUT = {"arch": arch.arch_of(m).name, "ga": ga.waypoints.tolist(), "cost": ga.cost.hex(),
-                  "graph": gr.waypoints.tolist(), "min_icn": rep.min_icn.hex(), "p_f_path": rep.mc.p_f_path.hex()}
+       "graph": gr.waypoints.tolist(), "min_icn": rep.min_icn.hex(), "p_f_path": rep.mc.p_f_path.hex(),
+       "feasible": [bool(rep.feasible), bool(rep_gr.feasible)], "straight_ok": bool(arch.path_valid(m, np.array([start, goal])))}
 if __name__ == "__main__":
     print(json.dumps(OUT))
 """
 
 
-def _run_twin(kind: str, cache: Path) -> dict:
-    """Run the script in a subprocess with its own numba cache: the twin's types live in tests/, so their
-    compiled specialisations must not enter the package's shared cache (the CLI could not unpickle them)."""
+def test_a_second_architecture_plans_and_checks_through_the_boundary():
+    """A registered architecture other than the 3RRR is enough for the GA (compiled loop), the graph planner, the
+    first-order estimator and the whole-path check: the 3RPR, registered in a fresh process by `register` alone,
+    plans a detour with both planners that passes the check, and its results equal bit for bit those of the
+    package's own registration (in this process, cached kernels)."""
     import json
     import os
     import subprocess
     import sys
 
-    env = {**os.environ, "NUMBA_CACHE_DIR": str(cache), "PYTHONPATH": str(ROOT)}
-    r = subprocess.run([sys.executable, "-c", _TWIN_SCRIPT, kind], capture_output=True, text=True, cwd=ROOT, env=env,
-                       timeout=900)
+    r = subprocess.run([sys.executable, "-c", "REGISTER = True\n" + _SECOND_SCRIPT], capture_output=True, text=True,
+                       cwd=ROOT, env={**os.environ, "PYTHONPATH": str(ROOT)}, timeout=900)
     assert r.returncode == 0, r.stderr[-2000:]
-    return json.loads(r.stdout.strip().splitlines()[-1])
-
-
-def test_a_second_architecture_plans_and_checks_through_the_boundary(tmp_path):
-    """Registering a new architecture is enough for the GA (compiled loop), the graph planner, the
-    first-order estimator and the whole-path check; the twin's results equal the 3RRR's bit for bit."""
-    twin = _run_twin("twin", tmp_path / "numba")
-    scope = {"__name__": "reference"}
-    script = _TWIN_SCRIPT.replace("sys.argv[1] if len(sys.argv) > 1 else \"twin\"", "\"3RRR\"")
-    exec(script.replace('arch.register("twin", "tests.arch_twin")', ""), scope)  # in-process, cached kernels
+    registered = json.loads(r.stdout.strip().splitlines()[-1])
+    scope = {"__name__": "reference", "REGISTER": False}
+    exec(_SECOND_SCRIPT, scope)
     ref = scope["OUT"]
-    assert twin["arch"] == "twin" and ref["arch"] == "3RRR"
-    for key in ("ga", "cost", "graph", "min_icn", "p_f_path"):
-        assert twin[key] == ref[key], key
-    assert len(ref["ga"]) == 10 and float.fromhex(ref["min_icn"]) > 0.05
+    assert registered == ref
+    assert ref["arch"] == "3RPR" and len(ref["ga"]) == 10 and float.fromhex(ref["min_icn"]) > 0.105
+    assert ref["feasible"] == [True, True] and not ref["straight_ok"]  # both detour, and both pass
+    assert len(ref["graph"]) > 2

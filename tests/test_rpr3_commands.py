@@ -237,6 +237,7 @@ def test_app_plans_compares_keeps_and_exports_the_3rpr(app3rpr):
     r = a.session.result
     assert r.feasible and r.planner == "graph" and "reliable along the whole path" in a.run.status.content
     name, content = a.files.payload("trajectory")
+    assert name.endswith("_trajectory.csv")
     header = content.decode().splitlines()[0].split(",")
     assert header[4:10] == ["rho_1", "rho_2", "rho_3", "beta_1", "beta_2", "beta_3"]
     plan = json.loads(a.files.payload("plan")[1])

@@ -19,7 +19,6 @@ from rmp.arch.drawing import Part
 from rmp.arch.rpr3.model import Planar3RPR, inverse_kinematics, platform_joints
 from rmp.poses import as_poses
 
-
 CYLINDER_WIDTH, ROD_WIDTH, PLATFORM_WIDTH = 0.012, 0.005, 0.005  # [m] as drawn
 
 

@@ -11,7 +11,6 @@ from rmp.arch.drawing import Part
 from rmp.arch.rrr3.model import Manipulator, inverse_kinematics, platform_joints
 from rmp.poses import as_poses
 
-
 LINK_WIDTH = 0.005  # [m] the drawn links
 
 
