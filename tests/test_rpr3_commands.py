@@ -253,3 +253,39 @@ def test_app_plans_compares_keeps_and_exports_the_3rpr(app3rpr):
     a.run.scrub.value = 50.0  # the scrubber draws the machine along the plan: inside the stroke everywhere
     a.scrub()
     assert a.view.mechanism_problem is None and tuple(a.view.links[1].colors) == BLUE
+
+
+@pytest.mark.e2e
+def test_in_the_browser_plan_draws_the_3rpr_and_its_path(app3rpr):
+    """One browser check: the page connects, Plan clicked in the page plans the 3RPR's detour, and the render shows
+    its cylinders and rods; hiding the mechanism's nodes changes the picture (they are on screen)."""
+    try:
+        find_chromium()
+    except RmpError as exc:
+        if os.environ.get("CI"):
+            pytest.fail(f"e2e tests need Chromium in CI: {exc}")
+        pytest.skip(str(exc))
+    from rmp.app import render_view
+    from rmp.browser import HeadlessPage, wait_connected
+    from rmp.scene import TOP_VIEW
+
+    a = app3rpr
+    _at_alpha_zero(a)
+    _drag(a, "start", (-0.23, -0.05))
+    _drag(a, "goal", (-0.06, -0.12))
+    url = f"http://127.0.0.1:{a.server.get_port()}/"
+    with HeadlessPage(url, width=1280, height=800) as page:
+        wait_connected(page)
+        assert _wait(lambda: len(a.server.get_clients()) == 1)
+        page.get_by_role("button", name="Plan", exact=True).click()
+        assert _wait(lambda: a.session.result is not None and "Done" in a.run.status.content, 60)
+        assert a.session.result.feasible
+        page.get_by_text("Done:").first.wait_for(timeout=10_000)
+        img = render_view(a.server, page, TOP_VIEW, 600, 600).astype(int)
+        for colour in (HOUSING, BLUE):
+            assert (np.abs(img - colour).sum(-1) < 40).sum() > 20, colour
+        for node in a.view.links:
+            node.visible = False
+        page.wait_for_timeout(500)
+        without = render_view(a.server, page, TOP_VIEW, 600, 600).astype(int)
+        assert (np.abs(img - without).max(axis=-1) > 60).sum() > 200
