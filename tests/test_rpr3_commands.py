@@ -280,7 +280,7 @@ def test_in_the_browser_plan_draws_the_3rpr_and_its_path(app3rpr):
         page.get_by_role("button", name="Plan", exact=True).click()
         assert _wait(lambda: a.session.result is not None and "Done" in a.run.status.content, 60)
         assert a.session.result.feasible
-        page.get_by_text("Done:").first.wait_for(timeout=10_000)
+        page.get_by_text("Done:").first.wait_for(timeout=30_000)  # the page shows it too (slow under load)
         img = render_view(a.server, page, TOP_VIEW, 600, 600).astype(int)
         for colour in (HOUSING, BLUE):
             assert (np.abs(img - colour).sum(-1) < 40).sum() > 20, colour
