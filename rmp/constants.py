@@ -6,6 +6,7 @@ from rmp.errors import InvalidParameter
 PAPER_CICN = 0.1  # the paper's critical ICN
 DEFAULT_SAMPLES = 40_000  # n_s, the paper's Monte Carlo samples per pose
 DEFAULT_MAX_P_F = 0.001  # EPS, the chance constraint on P_bar_F at each point (reliable strategy)
+DEFAULT_LINK_RADIUS = 0.005  # [m] every link a capsule of this radius when a robot file has no [collision] table
 
 MAX_SAMPLES = 10_000_000  # n_s: the sample matrix and its per-sample constants take ~1.2 GB at this size
 

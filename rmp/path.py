@@ -34,7 +34,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from rmp.constants import PAPER_CICN, DEFAULT_SAMPLES
+from rmp.clearance import PathClearance, path_clearance
+from rmp.constants import DEFAULT_LINK_RADIUS, PAPER_CICN, DEFAULT_SAMPLES
 from rmp.errors import InvalidParameter
 from rmp.arch import Geometry
 from rmp.arch import arch_of, nominal_icn, uncertainty_of
@@ -239,6 +240,7 @@ class PathReport:
     segments: list[dict] = field(default_factory=list)
     threshold_curve: Threshold | None = None  # a threshold that changes with alpha (then `threshold` is its value
     # at the first waypoint); every sample is held to the value at its own alpha
+    clearance: PathClearance | None = None  # with obstacles: the clearance along the path (`rmp.clearance`)
 
     def thresholds(self) -> np.ndarray:
         """(K,) the threshold at each sample."""
@@ -284,6 +286,8 @@ class PathReport:
             i = self.max_p_f_index
             out.append(f"P_F {self.max_p_f:.3g} > {self.max_p_f_allowed:g} at "
                        f"{fmt_pose(self.samples.poses[i])} (s = {self.samples.s[i]:.4f} m)")
+        if self.clearance is not None and self.clearance.violation():
+            out.append(self.clearance.violation())
         return out
 
     @property
@@ -308,6 +312,8 @@ class PathReport:
         if self.threshold_curve is not None:
             d["threshold_curve"] = self.threshold_curve.to_dict()
             d["alpha_range_deg"] = [math.degrees(float(sm.poses[:, 2].min())), math.degrees(float(sm.poses[:, 2].max()))]
+        if self.clearance is not None:
+            d.update(self.clearance.to_dict())
         return d
 
     @property
@@ -334,7 +340,7 @@ def _segment_rows(sm: PathSamples, p_f: np.ndarray, n_seg: int) -> list[dict]:
 def check_path(m: Geometry, waypoints, estimator, *, uncertainty=None,
                cicn: float = PAPER_CICN, threshold: "float | Threshold | None" = None, threshold_name: str = "CICN",
                max_p_f: float = 0.001, n_samples: int | None = DEFAULT_SAMPLES, seed: int = 0, step: float = DEFAULT_STEP,
-               exhaustive: bool = False) -> PathReport:
+               exhaustive: bool = False, obstacles=None, link_radius: float = DEFAULT_LINK_RADIUS) -> PathReport:
     """Reliability of the whole path `waypoints` (n, 3).
 
     Args:
@@ -344,6 +350,9 @@ def check_path(m: Geometry, waypoints, estimator, *, uncertainty=None,
             changes with alpha holds each point to its value at the point's alpha.
         max_p_f: EPS of the chance constraint P_bar_F <= EPS at every point.
         n_samples: n_s of the path Monte Carlo; None skips it.
+        obstacles: `rmp.obstacles.Obstacles`; when given (and not empty) the clearance along the path (at the
+            samples, its dips refined) is part of the report, and a path that touches one is not feasible.
+        link_radius: the collision model's capsule radius [m] (the robot's [collision] link_radius).
     """
     from rmp.estimators import check_alpha, p_bar_f
 
@@ -364,7 +373,8 @@ def check_path(m: Geometry, waypoints, estimator, *, uncertainty=None,
         mc = path_monte_carlo(m, sm.poses, sm.icn, uncertainty=uncertainty, cicn=cicn, n_samples=n_samples,
                               seed=seed, exhaustive=exhaustive)
     curve = None if thr.is_constant else thr
+    clear = path_clearance(m, wp, sm.seg, sm.t, sm.s, obstacles, link_radius) if obstacles else None
     return PathReport(samples=sm, p_f=pf, waypoints=wp, cicn=cicn, threshold=float(thr.at(float(wp[0, 2]))),
                       threshold_name=threshold_name, max_p_f_allowed=float(max_p_f), step=float(step),
                       estimator=estimator.name, mc=mc, segments=_segment_rows(sm, pf, len(wp) - 1),
-                      threshold_curve=curve)
+                      threshold_curve=curve, clearance=clear)

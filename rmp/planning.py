@@ -17,7 +17,9 @@ import threading
 from typing import Callable, Literal
 
 
+from rmp.constants import DEFAULT_LINK_RADIUS
 from rmp.errors import InvalidParameter
+from rmp.obstacles import Obstacles
 from rmp.arch import Geometry
 from rmp.poses import as_poses
 from rmp.maps import FailureMap
@@ -32,8 +34,10 @@ def plan_task(m: Geometry, estimator, fmap: FailureMap, start, goal, *, planner:
               strategy: str = "reliable", seed: int = 0, max_p_f: float = 0.001,
               ga_settings: GASettings | None = None, graph_settings: GraphSettings | None = None,
               on_progress: Callable[[Progress], None] | None = None, report_every: int = 50,
-              cancel: threading.Event | None = None) -> PlanResult:
-    """Plan start -> goal (each (x, y, alpha)) with the chosen planner; the map gives CICN and the Reliable CICN."""
+              cancel: threading.Event | None = None, obstacles: Obstacles | None = None,
+              link_radius: float = DEFAULT_LINK_RADIUS) -> PlanResult:
+    """Plan start -> goal (each (x, y, alpha)) with the chosen planner; the map gives CICN and the Reliable CICN.
+    With `obstacles` the plan keeps the mechanism (capsules of `link_radius` [m]) clear of them (`rmp.clearance`)."""
     from rmp.reliable_cicn import reliable_cicn_at, reliable_curve
 
     if planner not in PLANNERS:
@@ -46,17 +50,19 @@ def plan_task(m: Geometry, estimator, fmap: FailureMap, start, goal, *, planner:
     if planner == "graph":
         return plan_graph(m, estimator, start, goal, strategy=strategy, cicn=fmap.cicn, reliable_cicn=rc,
                           max_p_f=max_p_f, settings=graph_settings or GraphSettings(), on_progress=on_progress,
-                          cancel=cancel, seed=seed)
+                          cancel=cancel, seed=seed, obstacles=obstacles, link_radius=link_radius)
     return plan(m, estimator, start, goal, strategy=strategy, cicn=fmap.cicn, reliable_cicn=rc,
                 settings=ga_settings or GASettings(), seed=seed, max_p_f=max_p_f, on_progress=on_progress,
-                report_every=report_every, cancel=cancel)
+                report_every=report_every, cancel=cancel, obstacles=obstacles, link_radius=link_radius)
 
 
 def run_plan(start, goal, *, planner: Planner = "graph", strategy: str = "reliable", seed: int = 0,
              estimator: str = "first-order", settings: GASettings | None = None,
              graph_settings: GraphSettings | None = None, max_p_f: float = 0.001, on_progress=None,
-             cancel=None, robot=None, fmap: FailureMap | None = None) -> tuple[FailureMap, PlanResult]:
-    """Plan for a robot (`rmp.robot.Robot`, default the paper's) on its map and estimator; returns (map, result)."""
+             cancel=None, robot=None, fmap: FailureMap | None = None,
+             obstacles: Obstacles | None = None) -> tuple[FailureMap, PlanResult]:
+    """Plan for a robot (`rmp.robot.Robot`, default the paper's) on its map and estimator; returns (map, result).
+    obstacles: kept clear of by the robot's collision model (its [collision] link_radius)."""
     from rmp.assets import estimator_for, map_for
     from rmp.robot import PAPER_ROBOT
 
@@ -65,4 +71,5 @@ def run_plan(start, goal, *, planner: Planner = "graph", strategy: str = "reliab
     est = estimator_for(robot, estimator)
     return fmap, plan_task(robot.manipulator, est, fmap, start, goal, planner=planner, strategy=strategy, seed=seed,
                            max_p_f=max_p_f, ga_settings=settings, graph_settings=graph_settings,
-                           on_progress=on_progress, cancel=cancel)
+                           on_progress=on_progress, cancel=cancel, obstacles=obstacles,
+                           link_radius=robot.link_radius)

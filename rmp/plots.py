@@ -54,6 +54,26 @@ def draw_map(ax, fmap: FailureMap, k: int, kind: str, path: np.ndarray | None = 
     return art
 
 
+def draw_obstacles(ax, obstacles, m=None, pose=None, link_radius: float = 0.0) -> None:
+    """The obstacles (`rmp.obstacles.Obstacles`) in grey at their true size; given the geometry m and a pose, the
+    mechanism's collision bodies there (links and platform, drawn `link_radius` [m] wide) in orange."""
+    from matplotlib.patches import Circle as CirclePatch, Polygon as PolygonPatch
+
+    for c in obstacles.circles:
+        ax.add_patch(CirclePatch(c.center, c.radius, fc="0.55", ec="0.2", lw=0.8, zorder=5))
+    for q in obstacles.polygons:
+        ax.add_patch(PolygonPatch(np.array(q.points), closed=True, fc="0.55", ec="0.2", lw=0.8, zorder=5))
+    if m is not None and pose is not None:
+        from rmp.arch import arch_of
+
+        links, plat = arch_of(m).bodies(m, np.asarray(pose, float)[None])
+        for a, b in links[0]:
+            ax.plot([a[0], b[0]], [a[1], b[1]], "-", color="orange", lw=1.5, zorder=6, solid_capstyle="round")
+        ring = np.vstack([plat[0], plat[0][:1]])
+        ax.plot(ring[:, 0], ring[:, 1], "-", color="orange", lw=1.5, zorder=6,
+                label=f"mechanism at the smallest clearance (links {1000 * link_radius:g} mm radius)")
+
+
 RELIABLE_CURVE_FIGURE = "reliable_cicn_over_alpha.png"
 
 
@@ -104,9 +124,10 @@ def plot_maps(fmap: FailureMap, out_dir: str | Path) -> list[Path]:
     return written
 
 
-def plot_plan(fmap: FailureMap, result, path: str | Path) -> Path:
+def plot_plan(fmap: FailureMap, result, path: str | Path, *, m=None) -> Path:
     """Figs. 6-9 and more: conditioning and failure maps with the path (red where P_bar_F > EPS), ICN and
-    P_bar_F along the whole motion, and the convergence graph."""
+    P_bar_F along the whole motion, and the convergence graph. With obstacles (`result.obstacles`) they are drawn
+    grey at their true size, and, given the geometry m, the mechanism at the path's smallest clearance."""
     k = int(np.argmin(np.abs(fmap.alphas - result.waypoints[0, 2])))
     rep = getattr(result, "path", None)
     eps = getattr(result, "max_p_f", 1.0)
@@ -118,6 +139,14 @@ def plot_plan(fmap: FailureMap, result, path: str | Path) -> Path:
     axes[0, 0].set_title(f"(a) Conditioning map{at}")
     draw_map(axes[0, 1], fmap, k, "failure", result.waypoints, rep, eps)
     axes[0, 1].set_title(f"(b) Failure map{at} (path red where P_F > {eps:g})")
+    if getattr(result, "obstacles", None):
+        clear = getattr(rep, "clearance", None)
+        for ax in axes[0]:
+            draw_obstacles(ax, result.obstacles, m, None if clear is None else clear.poses[clear.index],
+                           result.link_radius or 0.0)
+        if clear is not None:
+            axes[0, 0].set_title(f"(a) Conditioning map{at}, obstacles grey (smallest clearance "
+                                 f"{1000 * clear.min:.1f} mm)")
     ax = axes[1, 0]
     if rep is not None:
         sm = rep.samples

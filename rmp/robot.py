@@ -9,17 +9,22 @@ architecture = "3RRR"      # a registered architecture (`rmp.arch.names()`); def
 [uncertainty]              # the architecture's uncertainty model (standard deviations [m])
 [failure]
 cicn = 0.1
+[collision]
+link_radius = 0.005        # [m] every link a capsule of this radius, the platform inflated by it (`rmp.clearance`)
 ```
 
 The [geometry] and [uncertainty] tables are read by the architecture's package (`Architecture.geometry_from_table`,
 `uncertainty_from_table`); every key has a default (for the 3RRR the paper's value). The content hash is a
-SHA-256 of the values (not of the file's text): comments, order and spelling of numbers do not matter.
+SHA-256 of the values (not of the file's text): comments, order and spelling of numbers do not matter. The
+[collision] table is not part of it (maps and estimators do not depend on it); what depends on it (the planners'
+obstacle fields, plans with obstacles) records the link radius itself.
 """
 
 from __future__ import annotations
 
 import hashlib
 import json
+import math
 import sys
 import tomllib
 from typing import Callable
@@ -33,12 +38,13 @@ from rmp.arch import Geometry, arch_of, architecture, in_workspace, reach_radius
 from rmp.tomlvalues import number as _number
 from rmp.reliability import check_cicn
 
-from rmp.constants import DEFAULT_SAMPLES, PAPER_CICN  # noqa: E402,F401  (re-exported)
+from rmp.constants import DEFAULT_LINK_RADIUS, DEFAULT_SAMPLES, PAPER_CICN  # noqa: E402,F401  (re-exported)
 
 DEFAULT_ARCHITECTURE = "3RRR"
 _KEYS = {
     "": {"name", "architecture"},
     "failure": {"cicn"},
+    "collision": {"link_radius"},
 }
 
 
@@ -52,9 +58,12 @@ class Robot:
     uncertainty: object = architecture(DEFAULT_ARCHITECTURE).default_uncertainty
     cicn: float = PAPER_CICN
     source: str | None = field(default=None, compare=False)  # the file it came from
+    link_radius: float = DEFAULT_LINK_RADIUS  # [m] the collision model's capsule radius ([collision] link_radius)
 
     def __post_init__(self) -> None:
         check_cicn(self.cicn, "[failure] cicn")
+        if not (math.isfinite(self.link_radius) and 0.0 <= self.link_radius <= 0.1):
+            raise InvalidParameter(f"[collision] link_radius must lie in [0, 0.1] m, got {self.link_radius}")
         uncertainty_of(self.manipulator, self.uncertainty)  # the geometry's own kind of uncertainty model
 
     @property
@@ -68,7 +77,7 @@ class Robot:
         out = {"geometry": self.manipulator.to_dict(), "uncertainty": self.uncertainty.values(), "cicn": self.cicn}
         if self.arch.name != DEFAULT_ARCHITECTURE:  # the 3RRR's hashes stay those of the files without the key
             out["architecture"] = self.arch.name
-        return out
+        return out  # not the link radius: maps and estimators do not depend on it (obstacle caches name it)
 
     @property
     def design_warnings(self) -> list[str]:
@@ -97,7 +106,9 @@ class Robot:
             head.append(f"architecture = {json.dumps(self.arch.name)}")
         return "\n".join([
             *head, *self.arch.geometry_toml(self.manipulator), *self.arch.uncertainty_toml(self.uncertainty),
-            "[failure]", f"cicn = {fmt(self.cicn)}", ""])
+            "[failure]", f"cicn = {fmt(self.cicn)}",
+            *(["[collision]", f"link_radius = {fmt(self.link_radius)}"] if self.link_radius != DEFAULT_LINK_RADIUS
+              else []), ""])
 
 
 def _no_negative_zero(v):
@@ -128,13 +139,16 @@ def robot_from_dict(doc: dict, source: str = "robot file") -> Robot:
             continue
         if key not in keys:
             raise InvalidParameter(f"{source}: unknown key {key!r} (known: name, architecture, [geometry], "
-                                   "[uncertainty], [failure])")
+                                   "[uncertainty], [failure], [collision])")
         if not isinstance(value, dict):
             raise InvalidParameter(f"{source}: {key} must be a table [{key}]")
         for k in value:
             if k not in keys[key]:
                 raise InvalidParameter(f"{source}: unknown key {k!r} in [{key}] (known: {', '.join(sorted(keys[key]))})")
     g, u, f = doc.get("geometry", {}), doc.get("uncertainty", {}), doc.get("failure", {})
+    r = _number(where("collision", "link_radius"), doc.get("collision", {}).get("link_radius", DEFAULT_LINK_RADIUS))
+    if not 0.0 <= r <= 0.1:
+        raise InvalidParameter(f"{where('collision', 'link_radius')} must lie in [0, 0.1] m, got {r:g}")
     name = doc.get("name", PAPER_ROBOT.name)
     if not isinstance(name, str) or not name.strip():
         raise InvalidParameter(f"{source}: name must be a non-empty string, got {name!r}")
@@ -152,7 +166,7 @@ def robot_from_dict(doc: dict, source: str = "robot file") -> Robot:
     if not has_workspace(m):
         raise InvalidParameter(f"{source}: [geometry] gives an empty workspace (no pose at any orientation closes "
                                f"all three chains); check {arch.workspace_hint}")
-    return Robot(name=name, manipulator=m, uncertainty=unc, cicn=cicn, source=source)
+    return Robot(name=name, manipulator=m, uncertainty=unc, cicn=cicn, source=source, link_radius=r)
 
 
 def has_workspace(m: Geometry, n: int = 161) -> bool:

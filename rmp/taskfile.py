@@ -7,7 +7,8 @@ A task file (what the app's "Download task" writes)::
      "strategy": "reliable" | "unreliable", "planner": "graph" | "ga", "seed": 0,
      "max_p_f": 0.001,                                   # EPS of the chance constraint (reliable strategy)
      "check": "path" | "waypoints",                      # GA only; the graph planner always checks the path
-     "ga": {...GASettings fields...}}                    # optional; missing fields keep their defaults
+     "ga": {...GASettings fields...},                    # optional; missing fields keep their defaults
+     "obstacles": {"circle": [...], "polygon": [...]}}   # optional; the obstacle file's keys (`rmp.obstacles`)
 
 Only "start" and "goal" are required. A plan JSON (`rmp plan --json`, the app's "Download plan") is read
 as the task it was planned for ("eps" is its EPS, "settings" its planner's settings) plus its
@@ -27,7 +28,9 @@ from dataclasses import asdict, dataclass, fields
 
 import numpy as np
 
-from rmp.errors import RmpError
+from rmp.constants import DEFAULT_LINK_RADIUS
+from rmp.errors import InvalidParameter, RmpError
+from rmp.obstacles import Obstacles, obstacles_from_dict
 from rmp.planner.task import STRATEGIES
 from rmp.planning import PLANNERS
 from rmp.poses import turns
@@ -62,6 +65,7 @@ class LoadedTask:
     waypoints: np.ndarray | None = None
     plan: dict | None = None
     alpha_goal: float | None = None  # the goal's alpha when it differs from the start's (a turning task)
+    obstacles: Obstacles | None = None  # the task's obstacles (None: the file has none)
 
     @property
     def alpha_start(self) -> float:
@@ -85,6 +89,8 @@ class LoadedTask:
             out["settings"] = ga
         if self.graph:
             out["graph_settings"] = dict(self.graph)
+        if self.obstacles is not None:
+            out["obstacles"] = self.obstacles
         return out
 
     def describe(self) -> str:
@@ -106,6 +112,8 @@ def task_dict(task) -> dict:
          "seed": int(task.seed), "max_p_f": float(task.max_p_f), "check": task.settings.check}
     d["ga"] = {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(task.settings).items() if k != "check"}
     d["graph"] = {k: v for k, v in asdict(task.graph_settings).items() if k != "check"}
+    if getattr(task, "obstacles", None):
+        d["obstacles"] = task.obstacles.to_dict()
     return d
 
 
@@ -198,12 +206,18 @@ def read_task_file(content: bytes | str, name: str = "the file") -> LoadedTask:
     waypoints = None
     if is_plan:
         waypoints = _waypoints(obj["waypoints"], start, goal)
+    obstacles = None
+    if "obstacles" in obj:
+        try:
+            obstacles = obstacles_from_dict(obj["obstacles"], f"{name}: \"obstacles\"")
+        except InvalidParameter as exc:
+            raise InvalidTaskFile(str(exc)) from None
     return LoadedTask(kind="plan" if is_plan else "task", start=(float(start[0]), float(start[1])),
                       goal=(float(goal[0]), float(goal[1])), alpha=float(start[2]), strategy=strategy,
                       planner=planner, seed=int(seed), max_p_f=None if eps is None else float(eps),
                       check=check if planner == "ga" else None, ga=ga, graph=graph, waypoints=waypoints,
                       plan=obj if is_plan else None,
-                      alpha_goal=float(goal[2]) if abs(goal[2] - start[2]) > 1e-9 else None)
+                      alpha_goal=float(goal[2]) if abs(goal[2] - start[2]) > 1e-9 else None, obstacles=obstacles)
 
 
 def _waypoints(v, start: np.ndarray, goal: np.ndarray) -> np.ndarray:
@@ -260,8 +274,11 @@ def plan_result(m, estimator, fmap, loaded: LoadedTask, *, reliable_cicn: float 
     settings = (GASettings(**{**(loaded.ga or {}), **({"check": loaded.check} if loaded.check else {})})
                 if loaded.planner == "ga" else GraphSettings(**(loaded.graph or {})))
     icn = nominal_icn(m, wp)
+    radius = d.get("link_radius_m")
+    radius = float(radius) if is_number(radius) and 0 <= radius <= 0.1 else DEFAULT_LINK_RADIUS
+    ob = loaded.obstacles or None
     rep = check_path(m, wp, estimator, cicn=fmap.cicn, threshold=threshold, threshold_name=label, max_p_f=eps,
-                     n_samples=None)
+                     n_samples=None, obstacles=ob, link_radius=radius)
 
     def number(key: str, default: float) -> float:
         v = d.get(key, default)
@@ -291,4 +308,4 @@ def plan_result(m, estimator, fmap, loaded: LoadedTask, *, reliable_cicn: float 
                       path=rep, warnings=[str(w) for w in d.get("warnings", []) if isinstance(w, str)][:20],
                       planner=loaded.planner,
                       bound_length_m=float(bound) if is_number(bound) and abs(bound) < 1e300 else None,
-                      history_generations=hist_gen)
+                      history_generations=hist_gen, obstacles=ob, link_radius=radius if ob else None)

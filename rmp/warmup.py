@@ -44,3 +44,24 @@ def warm_up() -> float:
 
 if __name__ == "__main__":
     print(f"rmp: kernels compiled and cached in {warm_up():.1f} s", file=sys.stderr)
+
+
+def load_kernels(m, estimator, obstacles=None) -> float:
+    """Load the planners' compiled kernels from numba's disk cache into this process (numba's start-up, ~0.4 s
+    once per process; nothing is compiled when the cache is warm), so that a front door can do it before a plan's
+    clock starts (`rmp plan`: its ``elapsed_s`` then times the planning). Returns the seconds it took."""
+    import numpy as np
+
+    from rmp.arch import nominal_icn
+    from rmp.clearance import clearance
+    from rmp.estimators import p_bar_f
+    from rmp.planner.segment_check import SegmentChecker
+
+    t = time.perf_counter()
+    p = np.array([[0.0, 0.0, 0.0]])
+    p_bar_f(estimator, p, nominal_icn(m, p), estimator.cicn)
+    SegmentChecker(m, estimator, cicn=estimator.cicn, threshold=estimator.cicn, eps=1.0,
+                   obstacles=obstacles).ok(p[0], p[0])
+    if obstacles:
+        clearance(m, p, obstacles)
+    return time.perf_counter() - t

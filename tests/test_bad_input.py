@@ -60,6 +60,34 @@ def _user_files(d: Path) -> None:
     (d / "newline.toml").write_text('name = "two\\nlines"\n[geometry]\nl1 = 0.15\n')  # no paper task fits
     (d / "ok.csv").write_text("x,y,alpha\n0,0,0\n0.01,0,0\n")
     os.symlink("nowhere.json", d / "dangling.json")
+    for name, text in BAD_OBSTACLES.items():  # obstacle files (issue 19)
+        (d / name).write_text(text)
+
+
+_SQ = "[[0.2, 0.05], [0.23, 0.05], [0.23, 0.08], [0.2, 0.08]]"
+BAD_OBSTACLES = {
+    "ob_neg.toml": "[[circle]]\ncenter = [0.12, -0.02]\nradius = -0.015\n",
+    "ob_zero.toml": "[[circle]]\ncenter = [0.12, -0.02]\nradius = 0\n",
+    "ob_two.toml": "[[polygon]]\npoints = [[0.2, 0.05], [0.23, 0.05]]\n",
+    "ob_none.toml": "[[polygon]]\npoints = []\n",
+    "ob_bowtie.toml": "[[polygon]]\npoints = [[0.2, 0.05], [0.23, 0.08], [0.23, 0.05], [0.2, 0.08]]\n",
+    "ob_repeat.toml": f"[[polygon]]\npoints = {_SQ}\n[[polygon]]\npoints = [[0, 0], [0.1, 0], [0, 0], [0, 0.1]]\n",
+    "ob_line.toml": "[[polygon]]\npoints = [[0, 0], [0.1, 0], [0.2, 0]]\n",
+    "ob_key.toml": "[[box]]\ncenter = [0, 0]\n",
+    "ob_inner.toml": "[[circle]]\ncentre = [0.12, -0.02]\nradius = 0.01\n",
+    "ob_missing.toml": "[[circle]]\ncenter = [0.12, -0.02]\n",
+    "ob_text.toml": "[[circle]]\ncenter = [\"a\", 0]\nradius = 0.01\n",
+    "ob_bool.toml": "[[circle]]\ncenter = [0.1, 0]\nradius = true\n",
+    "ob_boolpt.toml": "[[polygon]]\npoints = [[0, 0], [0.1, false], [0, 0.1]]\n",
+    "ob_short.toml": "[[circle]]\ncenter = [0.1]\nradius = 0.01\n",
+    "ob_inf.toml": "[[circle]]\ncenter = [inf, 0]\nradius = 0.01\n",
+    "ob_table.toml": "circle = 3\n",
+    "ob_bad.toml": "[[circle]\n",
+    "ob_start.toml": "[[circle]]\ncenter = [-0.045, 0.215]\nradius = 0.01\n",  # on task 1's start
+    "ob_wall.toml": "[[circle]]\ncenter = [0.025, 0.08]\nradius = 0.01\n",  # cuts task 1 off
+    "robot_lr.toml": "[collision]\nlink_radius = -0.001\n",
+    "robot_lrkey.toml": "[collision]\nradius = 0.004\n",
+}
 
 
 def _state(d: Path) -> dict:
@@ -227,6 +255,31 @@ CASES = [
     ("rmp", ["plan", *T, "--json", "dangling.json"], "exists"),
     ("rmp", ["maps", "build", "--out", "m.npz", "--alphas", "0.5", "-0.5", "0.5"], "different"),
     ("rmp", ["maps", "build", "--out", "m.npz", "--alphas", "0", "-0"], "different"),
+    # obstacle files (issue 19): one line naming the entry
+    ("rmp", ["plan", *T, "--obstacles", "ob_neg.toml"], "[[circle]] 1: radius must be > 0"),
+    ("rmp", ["plan", *T, "--obstacles", "ob_zero.toml"], "radius must be > 0"),
+    ("rmp", ["check-path", "--path", "ok.csv", "--obstacles", "ob_neg.toml"], "ob_neg.toml: [[circle]] 1"),
+    ("rmp", ["plan", *T, "--obstacles", "ob_two.toml"], "[[polygon]] 1: points must be at least 3"),
+    ("rmp", ["plan", *T, "--obstacles", "ob_none.toml"], "at least 3"),
+    ("rmp", ["plan", *T, "--obstacles", "ob_bowtie.toml"], "self-intersecting"),
+    ("rmp", ["plan", *T, "--obstacles", "ob_repeat.toml"], "[[polygon]] 2: points repeat"),
+    ("rmp", ["check-path", "--path", "ok.csv", "--obstacles", "ob_line.toml"], "no area"),
+    ("rmp", ["plan", *T, "--obstacles", "ob_key.toml"], "unknown key 'box'"),
+    ("rmp", ["plan", *T, "--obstacles", "ob_inner.toml"], "[[circle]] 1: unknown key 'centre'"),
+    ("rmp", ["check-path", "--path", "ok.csv", "--obstacles", "ob_missing.toml"], "missing key 'radius'"),
+    ("rmp", ["plan", *T, "--obstacles", "ob_text.toml"], "center must be a number"),
+    ("rmp", ["plan", *T, "--obstacles", "ob_bool.toml"], "radius must be a number, got True"),
+    ("rmp", ["check-path", "--path", "ok.csv", "--obstacles", "ob_boolpt.toml"], "point 2 must be a number"),
+    ("rmp", ["plan", *T, "--obstacles", "ob_short.toml"], "two numbers"),
+    ("rmp", ["plan", *T, "--obstacles", "ob_inf.toml"], "finite"),
+    ("rmp", ["plan", *T, "--obstacles", "ob_table.toml"], "array of tables"),
+    ("rmp", ["plan", *T, "--obstacles", "ob_bad.toml"], "not valid TOML"),
+    ("rmp", ["plan", *T, "--obstacles", "binary.csv"], "not a text TOML"),
+    ("rmp", ["plan", *T, "--obstacles", "nowhere.toml"], "obstacle file not found"),
+    ("rmp", ["plan", *T, "--obstacles", "ob_start.toml"], "the start is in collision"),
+    ("rmp", ["plan", *T, "--obstacles", "ob_wall.toml"], "clear of the 1 obstacle everywhere"),
+    ("rmp", ["plan", *T, "--robot", "robot_lr.toml"], "[collision] link_radius must lie in [0, 0.1]"),
+    ("rmp", ["plan", *T, "--robot", "robot_lrkey.toml"], "unknown key 'radius' in [collision]"),
 ]
 
 

@@ -60,6 +60,10 @@ class Architecture:
         mechanism(m, pose) -> drawing of one pose: ``joints()`` (K, 2), ``link_segments()`` (L, 2, 2) [m], ``ok``.
         base_edges(m) -> (E, 2, 2): the fixed base's outline [m].
         platform_outline(m, poses) -> (N, k, 2): the platform polygon at each pose [m].
+        bodies(m, poses) -> (links (N, L, 2, 2), platform (N, k, 2)) [m]: the collision model's bodies (`rmp.clearance`):
+            each link the axis of a capsule, the platform its joint polygon (both inflated by the robot's link
+            radius), nominal geometry; the reference of the compiled `compiled.bodies`.
+        link_names: the L links' names, in the order of `bodies` (for messages).
         sample_robots(m, u, n, seed) -> samples: seeded manufactured robots (opaque to generic code; ``len()``
             gives their number).
         icn_samples(m, poses, samples) -> (N, S): ICN of every pose for every drawn robot.
@@ -110,6 +114,8 @@ class Architecture:
     p_ws: Callable
     torch_samples: Callable | None = None
     icn_samples_torch: Callable | None = None
+    bodies: Callable | None = None
+    link_names: tuple = ()
 
 
 # name -> module that defines ARCH; imported on first use

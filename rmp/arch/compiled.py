@@ -11,6 +11,9 @@ specialisation is cached on disk like any other numba function.
 - ``first_order_p_f(fo, t)``: the first-order raw P_F of that pose (fo from ``Architecture.first_order``).
 - ``segment_inside(kin, a, b)``: hit-or-miss: True if the straight segment a -> b ((3,) poses, linear in
   (x, y, alpha)) lies inside the workspace; exact or conservative (never True for a segment that leaves it).
+- ``new_bodies(kin)``: empty (segments (L, 2, 2), platform (k, 2)) arrays for ``bodies``.
+- ``bodies(kin, x, y, alpha, segs, plat)``: fill the link segments [m] (each the axis of a capsule) and the
+  platform's joint polygon at the pose, nominal geometry (`Architecture.bodies` is the numpy reference).
 
 Python calls of the stubs raise: they exist only inside compiled code.
 """
@@ -38,6 +41,8 @@ pose_terms = _python_call("pose_terms")
 nominal_icn = _python_call("nominal_icn")
 first_order_p_f = _python_call("first_order_p_f")
 segment_inside = _python_call("segment_inside")
+new_bodies = _python_call("new_bodies")
+bodies = _python_call("bodies")
 
 
 def loaded() -> None:

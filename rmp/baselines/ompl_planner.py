@@ -28,6 +28,8 @@ How the constraint reaches OMPL:
   a time limit still makes the number of iterations -- hence the path -- depend on the machine.
   `max_motion_checks` stops after that many motion checks instead, which is reproducible.
 - OMPL's console logging is silenced while planning (and restored after).
+- Obstacles (`rmp.obstacles`): the same `SegmentChecker` with the obstacles, so motions and states keep a
+  clearance > 0 (`rmp.clearance`) exactly as the graph planner's segments do, and the final report includes it.
 """
 
 from __future__ import annotations
@@ -38,7 +40,8 @@ from typing import Literal
 
 import numpy as np
 
-from rmp.constants import PAPER_CICN
+from rmp.clearance import clearance, refuse_colliding_endpoints
+from rmp.constants import DEFAULT_LINK_RADIUS, PAPER_CICN
 from rmp.errors import InvalidParameter, InvalidTask, RmpError
 from rmp.estimators import p_bar_f
 from rmp.arch import Geometry, nominal_icn
@@ -94,11 +97,12 @@ if OMPL_AVAILABLE:
 
 
 def _state_checker(m: Geometry, estimator, *, cicn: float, threshold: float, eps: float, start: np.ndarray,
-                   goal: np.ndarray):
+                   goal: np.ndarray, obstacles=None, link_radius: float = DEFAULT_LINK_RADIUS):
     """f(x, y) -> bool: the planning constraint at one pose of the task's alpha (start and goal: True)."""
     alpha = float(start[2])
     ends = {(float(start[0]), float(start[1])), (float(goal[0]), float(goal[1]))}
-    point = SegmentChecker(m, estimator, cicn=cicn, threshold=threshold, eps=eps)
+    point = SegmentChecker(m, estimator, cicn=cicn, threshold=threshold, eps=eps, obstacles=obstacles,
+                           link_radius=link_radius)
     if point.compiled:
         def valid(x: float, y: float) -> bool:
             if (x, y) in ends:
@@ -111,7 +115,8 @@ def _state_checker(m: Geometry, estimator, *, cicn: float, threshold: float, eps
                 return True
             p = np.array([[x, y, alpha]])
             v = nominal_icn(m, p)
-            return bool(v[0] > threshold and p_bar_f(estimator, p, v, cicn)[0] <= eps)
+            return bool(v[0] > threshold and p_bar_f(estimator, p, v, cicn)[0] <= eps
+                        and (not obstacles or clearance(m, p, obstacles, link_radius).value[0] > 0))
     return valid
 
 
@@ -130,7 +135,7 @@ def _constraint_text(label: str, threshold: float, eps: float) -> str:
 def plan_ompl(m: Geometry, estimator, start, goal, *, strategy: Strategy = "reliable", cicn: float = PAPER_CICN,
               reliable_cicn: float, max_p_f: float = 0.001, algorithm: Algorithm = "rrtstar",
               time_limit: float = 1.0, seed: int = 0, max_motion_checks: int | None = None,
-              stats: dict | None = None) -> PlanResult:
+              stats: dict | None = None, obstacles=None, link_radius: float = DEFAULT_LINK_RADIUS) -> PlanResult:
     """Plan a constant-alpha path from `start` to `goal` (each (x, y, alpha)) with OMPL's RRT* or BIT*.
 
     Args:
@@ -142,6 +147,7 @@ def plan_ompl(m: Geometry, estimator, start, goal, *, strategy: Strategy = "reli
         seed: seeds OMPL's random numbers (see module docstring for what that makes reproducible).
         max_motion_checks: also stop after this many motion checks (reproducible for a seed).
         stats: if given, filled with "motion_checks", "state_checks", "status", "solve_s".
+        obstacles: `rmp.obstacles.Obstacles` to keep clear of (capsules of `link_radius` [m]).
 
     Raises:
         InvalidTask: bad task (as the GA), or no exact solution within the limits (never an approximate one).
@@ -164,6 +170,8 @@ def plan_ompl(m: Geometry, estimator, start, goal, *, strategy: Strategy = "reli
     if abs(float(getattr(estimator, "cicn", cicn)) - cicn) > 1e-12:
         raise InvalidParameter(f"the {estimator.name} estimator is for CICN {estimator.cicn}, not {cicn}")
     start, goal, warnings = validate_task(m, estimator, start, goal, strategy, cicn, reliable_cicn)
+    refuse_colliding_endpoints(m, start, goal, obstacles, link_radius)
+    obstacles = obstacles or None
     if turning(start, goal):
         raise InvalidTask("the OMPL baselines plan at constant alpha, in (x, y); plan a turning motion with the "
                           "graph planner or the GA")
@@ -171,8 +179,10 @@ def plan_ompl(m: Geometry, estimator, start, goal, *, strategy: Strategy = "reli
     reliable_cicn, threshold = float(rc.at(float(start[2]))), float(thr.at(float(start[2])))
     eps = float(max_p_f) if strategy == "reliable" else 1.0
     alpha = float(start[2])
-    checker = SegmentChecker(m, estimator, cicn=cicn, threshold=threshold, eps=eps)
-    state_ok = _state_checker(m, estimator, cicn=cicn, threshold=threshold, eps=eps, start=start, goal=goal)
+    checker = SegmentChecker(m, estimator, cicn=cicn, threshold=threshold, eps=eps, obstacles=obstacles,
+                             link_radius=link_radius)
+    state_ok = _state_checker(m, estimator, cicn=cicn, threshold=threshold, eps=eps, start=start, goal=goal,
+                              obstacles=obstacles, link_radius=link_radius)
 
     old_level = ou.getLogLevel()
     ou.setLogLevel(ou.LOG_NONE)
@@ -232,6 +242,7 @@ def plan_ompl(m: Geometry, estimator, start, goal, *, strategy: Strategy = "reli
         stats.update(motion_checks=validator.calls, state_checks=n_states[0], status=str(status), solve_s=solve_s)
     limits = f"{time_limit:g} s" + (f" / {max_motion_checks} motion checks" if max_motion_checks is not None else "")
     fail = f"OMPL {algorithm} found no motion within {limits} that keeps {_constraint_text(label, threshold, eps)}"
+    fail += f" clear of the {obstacles.count_text()}" if obstacles else ""
     if xy is None or len(xy) < 2 or not (np.array_equal(xy[0], start[:2]) and np.array_equal(xy[-1], goal[:2])):
         raise InvalidTask(fail)
     keep = np.ones(len(xy), bool)
@@ -247,7 +258,7 @@ def plan_ompl(m: Geometry, estimator, start, goal, *, strategy: Strategy = "reli
 
     icn = nominal_icn(m, waypoints)
     report = check_path(m, waypoints, estimator, cicn=cicn, threshold=threshold, threshold_name=label, max_p_f=eps,
-                        n_samples=None)
+                        n_samples=None, obstacles=obstacles, link_radius=link_radius)
     return PlanResult(strategy=strategy, seed=int(seed), waypoints=waypoints, icn=icn,
                       p_f=p_bar_f(estimator, waypoints, icn, cicn),
                       p_f_reliable=p_bar_f(estimator, waypoints, icn, reliable_cicn),
@@ -255,4 +266,4 @@ def plan_ompl(m: Geometry, estimator, start, goal, *, strategy: Strategy = "reli
                       stopped_by="max_generations", history=np.zeros(0), history_generations=np.zeros(0), cicn=cicn,
                       reliable_cicns=as_threshold(reliable_cicn), estimator=estimator.name, elapsed_s=time.perf_counter() - t0,
                       settings=GASettings(), icn_threshold=as_threshold(threshold), max_p_f=eps, path=report, warnings=warnings,
-                      planner=f"ompl-{algorithm}")
+                      planner=f"ompl-{algorithm}", obstacles=obstacles, link_radius=link_radius if obstacles else None)

@@ -165,6 +165,13 @@ def add_robot_arg(p) -> None:
                    help="the robot: geometry, tolerances and CICN (default: the paper's, assets/robots/paper.toml)")
 
 
+def add_obstacles_arg(p) -> None:
+    p.add_argument("--obstacles", metavar="FILE.toml",
+                   help="obstacles to keep the links and platform clear of: [[circle]] center, radius and [[polygon]] "
+                        "points [m], base frame; capsule radius from the robot's [collision] link_radius "
+                        "(default 0.005 m) (default: no obstacles)")
+
+
 def add_pose_args(p) -> None:
     """--pose X Y A (repeatable) and --poses-file."""
     p.add_argument("--pose", action=PoseAction, append=True, metavar=("X", "Y", "A"),

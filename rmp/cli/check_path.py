@@ -5,10 +5,10 @@ from __future__ import annotations
 import argparse
 
 from rmp.assets import estimator_for
-from rmp.cli.args import (add_estimator_arg, add_force_arg, add_json_arg, add_robot_arg, integer, number, seed_value,
-                          threshold_value)
+from rmp.cli.args import (add_estimator_arg, add_force_arg, add_json_arg, add_obstacles_arg, add_robot_arg, integer,
+                          number, seed_value, threshold_value)
 from rmp.cli.fmt import declare_json, emit_json, fmt_table, json_to_stdout, path_summary
-from rmp.cli.inputs import read_path_file, robot_map, robot_of
+from rmp.cli.inputs import obstacles_of, read_path_file, robot_map, robot_of
 from rmp.constants import DEFAULT_MAX_P_F, DEFAULT_SAMPLES
 from rmp.errors import InvalidParameter
 from rmp.estimators.first_order import FirstOrderEstimator
@@ -40,6 +40,7 @@ def cmd_check_path(args: argparse.Namespace) -> int:
     declare_json(outs, args)
     outs.check()
     robot = robot_of(args)
+    obstacles = obstacles_of(args)
     cicn = check_cicn(robot.cicn if args.cicn is None else args.cicn)
     check_step(args.step)
     check_samples(args.samples)
@@ -51,7 +52,7 @@ def cmd_check_path(args: argparse.Namespace) -> int:
     threshold, name = _threshold(args, robot, wp, cicn)
     rep = check_path(robot.manipulator, wp, est, uncertainty=robot.uncertainty, cicn=cicn, threshold=threshold,
                      threshold_name=name, max_p_f=args.max_p_f, n_samples=args.samples, seed=args.seed,
-                     step=args.step)
+                     step=args.step, obstacles=obstacles, link_radius=robot.link_radius)
     with outs:
         emit_json(outs, args, {"robot": robot.to_dict(), **rep.to_dict()})
     if not json_to_stdout(args):
@@ -71,6 +72,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help=f"sample step along the path [m of M-length] (default {DEFAULT_STEP:g}), refined at dips")
     c.add_argument("--cicn", type=number, default=None, help="critical ICN (default: the robot's)")
     add_robot_arg(c)
+    add_obstacles_arg(c)
     c.add_argument("--threshold", type=threshold_value, metavar="ICN|reliable",
                    help="ICN no point between the endpoints may reach (default CICN); 'reliable': the Reliable CICN "
                         "over alpha from the robot's map, each point held to the value at its alpha (as the planners)")

@@ -53,6 +53,10 @@ def path_summary(rep) -> list[str]:
     if d["p_f_path"] is not None:
         lines.append(f"  P_F(path), Monte Carlo n_s = {d['n_samples']}: {100 * d['p_f_path']:.4g} % "
                      f"(SE {100 * d['p_f_path_se']:.2g} %); max point P_F {100 * d['max_p_f_mc']:.4g} %")
+    if "min_clearance_m" in d:
+        lines.append(f"  min clearance to the obstacles {1000 * d['min_clearance_m']:.2f} mm ({d['min_clearance_body']} "
+                     f"to {d['min_clearance_obstacle']}) at {np.round(d['min_clearance_at'], 4).tolist()} "
+                     f"(s = {d['min_clearance_s_m']:.4f} m)")
     verdict = "yes" if d["feasible"] else "no: " + "; ".join(d["violations"])
     level = f"{d['threshold']:.4f}"
     if rep.threshold_curve is not None:  # a turning path: the threshold at each point's alpha

@@ -8,6 +8,7 @@ import argparse
 import numpy as np
 
 from rmp.errors import InvalidParameter
+from rmp.obstacles import load_obstacles
 from rmp.pathfiles import read_path_file, read_poses_csv  # noqa: F401  (re-exported)
 from rmp.poses import as_poses
 from rmp.progress import progress_bar, robot_map  # noqa: F401  (re-exported)
@@ -17,6 +18,11 @@ from rmp.robot import load_robot
 def robot_of(args: argparse.Namespace):
     """The `--robot` file's robot (default: the paper's 3RRR)."""
     return load_robot(getattr(args, "robot", None))
+
+
+def obstacles_of(args: argparse.Namespace):
+    """The `--obstacles` file's obstacles (default: none)."""
+    return load_obstacles(getattr(args, "obstacles", None))
 
 
 def collect_poses(args: argparse.Namespace) -> np.ndarray:

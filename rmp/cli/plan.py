@@ -10,10 +10,10 @@ import numpy as np
 from tqdm import tqdm
 
 from rmp.assets import estimator_for
-from rmp.cli.args import (add_estimator_arg, add_force_arg, add_json_arg, add_robot_arg, number, refuse_unless,
-                          tracked)
+from rmp.cli.args import (add_estimator_arg, add_force_arg, add_json_arg, add_obstacles_arg, add_robot_arg, number,
+                          refuse_unless, tracked)
 from rmp.cli.fmt import declare_json, emit_json, fmt_table, json_to_stdout, path_summary
-from rmp.cli.inputs import robot_map, robot_of
+from rmp.cli.inputs import obstacles_of, robot_map, robot_of
 from rmp.cli.task_args import add_task_args, check_task_flags, ga_settings, graph_settings
 from rmp.constants import DEFAULT_SAMPLES
 from rmp.outputs import Outputs
@@ -23,6 +23,7 @@ from rmp.plots import plot_plan
 from rmp.quoting import escape
 from rmp.reliability import monte_carlo
 from rmp.trajectory import joint_trajectory, write_csv
+from rmp.warmup import load_kernels
 
 DEFAULT_TRAJECTORY_STEP = 0.001  # [m] of M-length between trajectory rows
 
@@ -35,7 +36,8 @@ def _verify(robot, fmap, result, estimator: str, obj: dict):
                                 cicn=fmap.cicn).p_f.tolist()
     thr = result.icn_threshold
     report = check_path(m, result.waypoints, est, uncertainty=u, cicn=fmap.cicn, threshold=thr,
-                        threshold_name=result.path.threshold_name, max_p_f=result.max_p_f, n_samples=DEFAULT_SAMPLES)
+                        threshold_name=result.path.threshold_name, max_p_f=result.max_p_f, n_samples=DEFAULT_SAMPLES,
+                        obstacles=result.obstacles, link_radius=robot.link_radius)
     obj["path"] = report.to_dict()
     return report
 
@@ -90,10 +92,12 @@ def cmd_plan(args: argparse.Namespace) -> int:
         bar.refresh()
 
     robot = robot_of(args)
+    obstacles = obstacles_of(args)
     fmap = robot_map(robot)
+    load_kernels(robot.manipulator, estimator_for(robot, args.estimator), obstacles)  # numba's start-up, off the clock
     fmap, result = run_plan(args.start, args.goal, planner=args.planner, strategy=args.strategy, seed=args.seed,
                             estimator=args.estimator, settings=settings, graph_settings=gsettings,
-                            max_p_f=args.max_p_f, on_progress=progress, robot=robot, fmap=fmap)
+                            max_p_f=args.max_p_f, on_progress=progress, robot=robot, fmap=fmap, obstacles=obstacles)
     if bar is not None:
         bar.close()
     for w in result.warnings:
@@ -103,7 +107,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
     with outs:
         emit_json(outs, args, obj, indent=2)
         if args.figure:
-            plot_plan(fmap, result, outs.temp("--figure"))
+            plot_plan(fmap, result, outs.temp("--figure"), m=robot.manipulator)
         if args.trajectory:
             est = estimator_for(robot, args.estimator)
             write_csv(outs.temp("--trajectory"),
@@ -121,6 +125,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_task_args(p)
     add_estimator_arg(p)
     add_robot_arg(p)
+    add_obstacles_arg(p)
     p.add_argument("--verify", action="store_true",
                    help=f"Monte Carlo P_F (n_s = {DEFAULT_SAMPLES}) at every waypoint and of the whole path "
                         "(JSON key 'path') (default: off)")

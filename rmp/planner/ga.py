@@ -37,11 +37,13 @@ from typing import Callable, Literal
 
 import numpy as np
 
-from rmp.constants import PAPER_CICN
+from rmp.clearance import packed, refuse_colliding_endpoints
+from rmp.constants import DEFAULT_LINK_RADIUS, PAPER_CICN
 from rmp.errors import InvalidParameter, InvalidTask
 from rmp.estimators import p_bar_f
 from rmp.estimators.first_order import FirstOrderEstimator
 from rmp.arch import Geometry, kernel_constants, nominal_icn, reach_radius, segments_valid
+from rmp.obstacles import Obstacles
 from rmp.poses import M_DIAG
 from rmp.planner.result import PlanResult, Progress, compact_history  # noqa: F401  (re-exported)
 from rmp.planner.ga_kernel import BEST, EST_CALLBACK, EST_INLINE, G, NEED_P_F, NEED_SEG_P_F, STALLED, costs, evolve
@@ -50,6 +52,9 @@ from rmp.planner.task import (Strategy, endpoint_problem, endpoint_warning, task
 from rmp.thresholds import Threshold
 
 
+GA_CLEARANCE_MARGIN = 0.002  # [m] the GA's penalty counts a sample within this of an obstacle as a collision: its
+# samples are path_step (5 mm) apart, so a path clear at every sample can still touch between them; the exact final
+# check holds the true clearance > 0
 MAX_GENERATIONS = 20_000_000  # the per-generation history of one run: 160 MB
 
 
@@ -217,7 +222,8 @@ def _fill_pre(m: Geometry, estimator, a: np.ndarray, b: np.ndarray, threshold: T
 def plan(m: Geometry, estimator, start, goal, *, strategy: Strategy = "reliable", cicn: float = PAPER_CICN,
          reliable_cicn: float, settings: GASettings = GASettings(), seed: int = 0, max_p_f: float = 0.001,
          on_progress: Callable[[Progress], None] | None = None, report_every: int = 50,
-         cancel: threading.Event | None = None) -> PlanResult:
+         cancel: threading.Event | None = None, obstacles: Obstacles | None = None,
+         link_radius: float = DEFAULT_LINK_RADIUS) -> PlanResult:
     """Plan a path from `start` to `goal` (each (x, y, alpha)) with the GA of Sec. 2.3; different alphas plan a
     turning motion (check="path" only; `GASettings.mutation_std_for`).
 
@@ -228,6 +234,9 @@ def plan(m: Geometry, estimator, start, goal, *, strategy: Strategy = "reliable"
         max_p_f: EPS, the chance constraint P_bar_F <= EPS along the path (reliable strategy only).
         on_progress: called every `report_every` generations and at the end.
         cancel: set it from another thread to stop; the best individual so far is returned.
+        obstacles: `rmp.obstacles.Obstacles` to keep clear of (capsules of `link_radius` [m], `rmp.clearance`):
+            a sample in collision is penalised as a failure (path mode only), and the exact final check includes
+            the clearance.
     """
     from rmp.path import check_path
     from rmp.planner.ga_kernel import N_SEG, all_segments, cost_path
@@ -237,6 +246,11 @@ def plan(m: Geometry, estimator, start, goal, *, strategy: Strategy = "reliable"
     if not (math.isfinite(max_p_f) and 0.0 < max_p_f <= 1.0):
         raise InvalidParameter(f"max P_F (EPS) must lie in (0, 1], got {max_p_f}")
     start, goal, warnings = validate_task(m, estimator, start, goal, strategy, cicn, reliable_cicn)
+    refuse_colliding_endpoints(m, start, goal, obstacles, link_radius)
+    obstacles = obstacles or None
+    if obstacles is not None and s.check == "waypoints":
+        raise InvalidParameter("obstacles are avoided along the whole path: plan with check=path, not the paper's "
+                               "waypoint check")
     turns = turning(start, goal)
     if turns and s.var_alpha == 0:
         warnings.append("var_alpha is 0 on a turning task: every waypoint keeps its alpha on the initial linear "
@@ -264,7 +278,8 @@ def plan(m: Geometry, estimator, start, goal, *, strategy: Strategy = "reliable"
 
     kin = kernel_constants(m)
     est_mode, fo = _inline_args(m, estimator)
-    pc = (path_mode, float(s.path_step), eps, m_diag, thr.table())
+    pc = (path_mode, float(s.path_step), eps, m_diag, thr.table(),
+          packed(obstacles or Obstacles(), link_radius + GA_CLEARANCE_MARGIN))
     # path-mode buffers: per-segment sums, and P_bar_F of segment samples for estimators called from Python
     cap = segment_capacity(m, start, goal, s.path_step) if path_mode else 1
     n_seg = n + 1 if path_mode else 1
@@ -335,7 +350,8 @@ def plan(m: Geometry, estimator, start, goal, *, strategy: Strategy = "reliable"
             break
     g = int(st[G])
     best = int(np.argmax(cost))
-    check = dict(cicn=cicn, threshold=thr, threshold_name=label, max_p_f=eps, n_samples=None)
+    check = dict(cicn=cicn, threshold=thr, threshold_name=label, max_p_f=eps, n_samples=None, obstacles=obstacles,
+                 link_radius=link_radius)
     report = check_path(m, wp[best], estimator, **check)
     if path_mode and not report.feasible:  # the best individual that passes the exact whole-path check
         for b in np.argsort(-cost, kind="stable")[1:]:
@@ -353,4 +369,5 @@ def plan(m: Geometry, estimator, start, goal, *, strategy: Strategy = "reliable"
                       p_f_reliable=p7, cost=float(cost[best]), generations=g, stopped_by=stopped_by,
                       history=hist, history_generations=hist_g, cicn=cicn, reliable_cicns=rc_curve, estimator=estimator.name,
                       elapsed_s=time.perf_counter() - t0, settings=s, population=wp.copy(), icn_threshold=thr,
-                      max_p_f=eps, path=report, warnings=warnings)
+                      max_p_f=eps, path=report, warnings=warnings, obstacles=obstacles,
+                      link_radius=link_radius if obstacles else None)

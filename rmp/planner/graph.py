@@ -50,16 +50,19 @@ import numpy as np
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
-from rmp.constants import PAPER_CICN
+from rmp.clearance import refuse_colliding_endpoints
+from rmp.constants import DEFAULT_LINK_RADIUS, PAPER_CICN
 from rmp.errors import InvalidParameter, InvalidTask
 from rmp.estimators import p_bar_f
 from rmp.arch import Geometry, nominal_icn, reach_radius
+from rmp.obstacles import Obstacles
 from rmp.poses import fmt_pose
 from rmp.planner.ga import validate_task
 from rmp.planner.result import PlanResult, Progress
 from rmp.planner.task import Strategy
 from rmp.path import check_path, segment_lengths
 from rmp.poses import M_DIAG
+from rmp.planner.field import Field, clear_field, field_for
 from rmp.planner.refine import distance_m as _dist, risk_cost as _risk_cost, shortcut, smooth
 from rmp.planner.segment_check import SegmentChecker
 from rmp.planner.task import task_thresholds, turning
@@ -102,65 +105,28 @@ class GraphSettings:
             raise InvalidParameter(f"turning stencil must be an integer in [1, 4], got {self.turn_stencil!r}")
 
 
-@dataclass(frozen=True)
-class Field:
-    """Nominal ICN and P_bar_F (eq. 6) on a square lattice: x (nx,), y (ny,), icn and p_f (ny, nx)."""
-
-    x: np.ndarray
-    y: np.ndarray
-    icn: np.ndarray
-    p_f: np.ndarray
-    alpha: float
-
-    @property
-    def spacing(self) -> float:
-        return float(self.x[1] - self.x[0])
-
-
 MAX_EDGE_SLOTS = 40_000_000  # lattice nodes x edges per node of a turning task's graph (~1 GB of work arrays)
-_FIELDS: dict[tuple, Field] = {}
 _GRAPHS: dict[tuple, tuple] = {}
 
 
-def _estimator_key(estimator) -> tuple:
-    u = getattr(estimator, "u", None)
-    return (estimator.name, float(estimator.cicn), getattr(estimator, "m", None),
-            u, id(estimator) if u is None else 0)
-
-
-def field_for(m: Geometry, estimator, alpha: float, spacing: float) -> Field:
-    """The lattice field of one alpha (computed once per robot, estimator, alpha and spacing)."""
-    key = (m, _estimator_key(estimator), round(float(alpha), 12), round(float(spacing), 12))
-    f = _FIELDS.get(key)
-    if f is None:
-        r = reach_radius(m)
-        n = int(math.ceil(r / spacing))
-        axis = np.arange(-n, n + 1) * spacing
-        X, Y = np.meshgrid(axis, axis)
-        poses = np.column_stack([X.ravel(), Y.ravel(), np.full(X.size, float(alpha))])
-        v = nominal_icn(m, poses)
-        p = p_bar_f(estimator, poses, v, estimator.cicn)
-        f = Field(x=axis, y=axis.copy(), icn=v.reshape(X.shape), p_f=p.reshape(X.shape), alpha=float(alpha))
-        if len(_FIELDS) > 32:
-            _FIELDS.clear()
-        _FIELDS[key] = f
-    return f
-
-
-def _lattice_graph(f: Field, threshold: float, eps: float, risk_weight: float) -> tuple:
-    """(valid (ny, nx) bool, CSR adjacency over all lattice nodes); cached per field and constraint."""
-    key = (id(f), threshold, eps, risk_weight)
+def _lattice_graph(f: Field, threshold: float, eps: float, risk_weight: float,
+                   clear: np.ndarray | None = None) -> tuple:
+    """(valid (ny, nx) bool, CSR adjacency over all lattice nodes); cached per field and constraint. clear: the
+    nodes clear of the obstacles (`rmp.planner.field.clear_field`), None without obstacles."""
+    key = (id(f), threshold, eps, risk_weight, None if clear is None else id(clear))
     g = _GRAPHS.get(key)
-    if g is not None and g[0] is f:
+    if g is not None and g[0] is f and g[3] is clear:
         return g[1], g[2]
     ny, nx = f.icn.shape
     valid = (f.icn > threshold) & (f.p_f <= eps)
+    if clear is not None:
+        valid &= clear
     rows, cols, w = _layer_edges(valid, f.p_f, f.spacing, risk_weight)
     n = ny * nx
     adj = csr_matrix((np.concatenate(w), (np.concatenate(rows), np.concatenate(cols))), shape=(n, n))
     if len(_GRAPHS) > 32:
         _GRAPHS.clear()
-    _GRAPHS[key] = (f, valid, adj)
+    _GRAPHS[key] = (f, valid, adj, clear)
     return valid, adj
 
 
@@ -233,9 +199,11 @@ def layer_alphas(a0: float, a1: float, step: float, margin: float = 0.0,
 
 
 def layers_for(m: Geometry, estimator, start: np.ndarray, goal: np.ndarray, threshold: Threshold, eps: float,
-               settings: GraphSettings, allowed: tuple[float, float] = (-math.inf, math.inf)) -> Layers:
+               settings: GraphSettings, allowed: tuple[float, float] = (-math.inf, math.inf),
+               clear=None) -> Layers:
     """The layered lattice of a turning task (module docstring, "Turning tasks"); with `turn_margin` the layers
-    extend beyond the endpoints' alphas within `allowed` [rad]."""
+    extend beyond the endpoints' alphas within `allowed` [rad]. clear(field) -> (ny, nx) bool: the nodes clear of
+    the obstacles (None: no obstacles)."""
     s = settings
     alphas = layer_alphas(float(start[2]), float(goal[2]), s.turn_alpha_step, s.turn_margin, allowed)
     n_layers = len(alphas)
@@ -248,7 +216,8 @@ def layers_for(m: Geometry, estimator, start: np.ndarray, goal: np.ndarray, thre
     fields = [field_for(m, estimator, float(a), s.turn_spacing) for a in alphas]
     ny, nx = fields[0].icn.shape
     per = ny * nx
-    valid = np.stack([(f.icn > threshold.at(float(a))) & (f.p_f <= eps) for f, a in zip(fields, alphas)])
+    valid = np.stack([(f.icn > threshold.at(float(a))) & (f.p_f <= eps) & (True if clear is None else clear(f))
+                      for f, a in zip(fields, alphas)])
     rows, cols, w = [], [], []
     for k, f in enumerate(fields):
         r, c, wt = _layer_edges(valid[k], f.p_f, f.spacing, s.risk_weight, k * per)
@@ -421,17 +390,22 @@ def _refine(lattice: np.ndarray, ok: Callable[[np.ndarray, np.ndarray, bool], bo
 def plan_graph(m: Geometry, estimator, start, goal, *, strategy: Strategy = "reliable", cicn: float = PAPER_CICN,
                reliable_cicn: "float | Threshold", max_p_f: float = 0.001, settings: GraphSettings = GraphSettings(),
                on_progress: Callable[[Progress], None] | None = None,
-               cancel: threading.Event | None = None, seed: int = 0) -> PlanResult:
+               cancel: threading.Event | None = None, seed: int = 0, obstacles: Obstacles | None = None,
+               link_radius: float = DEFAULT_LINK_RADIUS) -> PlanResult:
     """The shortest motion from start to goal that meets the constraint (see module docstring).
 
     Deterministic (`seed` is recorded only). `on_progress` is called after each stage; `cancel` stops
-    between stages (InvalidTask "cancelled").
+    between stages (InvalidTask "cancelled"). With `obstacles` (`rmp.obstacles`) every point also keeps a
+    clearance > 0 (`rmp.clearance`, capsules of `link_radius` [m]): lattice nodes are kept only when clear
+    (`rmp.planner.field.clear_field`), and every segment's exact check and the final path check include it.
     """
     t0 = time.perf_counter()
     s = settings
     if not (math.isfinite(max_p_f) and 0.0 < max_p_f <= 1.0):
         raise InvalidParameter(f"max P_F (EPS) must lie in (0, 1], got {max_p_f}")
     start, goal, warnings = validate_task(m, estimator, start, goal, strategy, cicn, reliable_cicn)
+    refuse_colliding_endpoints(m, start, goal, obstacles, link_radius)
+    obstacles = obstacles or None
     turns = turning(start, goal)
     rc_curve, thr, label = task_thresholds(m, start, goal, strategy, cicn, reliable_cicn)
     threshold = float(thr.at(float(start[2])))  # constant-alpha tasks: the threshold
@@ -442,7 +416,9 @@ def plan_graph(m: Geometry, estimator, start, goal, *, strategy: Strategy = "rel
         if pe > eps:
             raise InvalidTask(f"{name} {fmt_pose(p)} has P_F {pe:.3g} > EPS {eps:g}: no motion from it meets the "
                               "chance constraint (raise --max-p-f or move the endpoint)")
-    checker = SegmentChecker(m, estimator, cicn=cicn, threshold=thr, eps=eps, step=s.check_step)
+    checker = SegmentChecker(m, estimator, cicn=cicn, threshold=thr, eps=eps, step=s.check_step, obstacles=obstacles,
+                             link_radius=link_radius)
+    clear = None if obstacles is None else (lambda f: clear_field(m, f, obstacles, link_radius))
     ok = checker.ok
     stage = [0]
 
@@ -464,7 +440,7 @@ def plan_graph(m: Geometry, estimator, start, goal, *, strategy: Strategy = "rel
             lo, hi = getattr(estimator, "alpha_range", (-math.inf, math.inf))
             if len(rc_curve.alphas) > 1:  # the Reliable CICN is known over the map's alphas only
                 lo, hi = max(lo, rc_curve.alphas[0]), min(hi, rc_curve.alphas[-1])
-            lay = layers_for(m, estimator, start, goal, thr, eps, s, (lo, hi))
+            lay = layers_for(m, estimator, start, goal, thr, eps, s, (lo, hi), clear)
             if cancelled():
                 raise InvalidTask("planning cancelled")
             found = solve_layers(lay, start, goal, ok, s, report, cancel, seg_cost)
@@ -472,7 +448,7 @@ def plan_graph(m: Geometry, estimator, start, goal, *, strategy: Strategy = "rel
                      f"from {math.degrees(lay.alphas[0]):.4g} to {math.degrees(lay.alphas[-1]):.4g} deg")
         else:
             f = field_for(m, estimator, start[2], s.spacing)
-            valid, adj = _lattice_graph(f, threshold, eps, s.risk_weight)
+            valid, adj = _lattice_graph(f, threshold, eps, s.risk_weight, None if clear is None else clear(f))
             if cancelled():
                 raise InvalidTask("planning cancelled")
             found = solve_on_field(f, valid, adj, start, goal, ok, s, report, cancel, seg_cost)
@@ -482,17 +458,19 @@ def plan_graph(m: Geometry, estimator, start, goal, *, strategy: Strategy = "rel
         if found is None:
             lo, hi = thr.span(float(start[2]), float(goal[2]))
             level = f"{lo:.4f}" if hi - lo < 5e-5 else f"{lo:.4f}..{hi:.4f} (over alpha)"
+            kept = f" and clear of the {obstacles.count_text()}" if obstacles else ""
             raise InvalidTask(f"start and goal are not connected by any motion that keeps ICN > {label} "
-                              f"{level} and P_F <= {eps:g} everywhere ({where})")
+                              f"{level} and P_F <= {eps:g}{kept} everywhere ({where})")
         pts, lattice = found
         bound = _path_length(lattice)
         candidates = [pts, lattice]
+    judged = dict(obstacles=obstacles, link_radius=link_radius)
     rep = check_path(m, pts, estimator, cicn=cicn, threshold=thr, threshold_name=label, max_p_f=eps,
-                     n_samples=None)
+                     n_samples=None, **judged)
     if not rep.feasible and bound is not None and len(pts) > 2:  # should not happen: fall back, and say so below
         for alt in candidates[1:]:
             r2 = check_path(m, alt, estimator, cicn=cicn, threshold=thr, threshold_name=label, max_p_f=eps,
-                            n_samples=None)
+                            n_samples=None, **judged)
             if r2.feasible:
                 pts, rep = alt, r2
                 break
@@ -502,7 +480,8 @@ def plan_graph(m: Geometry, estimator, start, goal, *, strategy: Strategy = "rel
                      p_f_reliable=p_bar_f(estimator, pts, icn, rc_curve.at(pts[:, 2])), cost=length, generations=0,
                      stopped_by="done", history=np.zeros(0), cicn=cicn, reliable_cicns=rc_curve,
                      estimator=estimator.name, elapsed_s=time.perf_counter() - t0, settings=s, icn_threshold=thr,
-                     max_p_f=eps, path=rep, warnings=warnings, planner="graph", bound_length_m=bound)
+                     max_p_f=eps, path=rep, warnings=warnings, planner="graph", bound_length_m=bound,
+                     obstacles=obstacles, link_radius=link_radius if obstacles else None)
     report(pts)
     return res
 

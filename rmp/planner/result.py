@@ -65,6 +65,8 @@ class PlanResult:
     planner: str = "ga"
     bound_length_m: float | None = None  # graph planner: the lattice path's length (optimal up to the lattice)
     history_generations: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    obstacles: object | None = None  # rmp.obstacles.Obstacles the plan avoids (None: none)
+    link_radius: float | None = None  # [m] the collision model's capsule radius, with obstacles
 
     @property
     def feasible(self) -> bool:
@@ -127,4 +129,12 @@ class PlanResult:
                 "warnings": list(self.warnings), "settings": asdict(self.settings),
                 **({"threshold_curve": self.threshold_curve.to_dict()} if self.threshold_curve is not None else {}),
                 **({"reliable_cicn_curve": self.reliable_cicn_curve.to_dict()}
-                   if self.reliable_cicn_curve is not None else {})}
+                   if self.reliable_cicn_curve is not None else {}),
+                **(self._obstacle_dict() if self.obstacles else {})}
+
+    def _obstacle_dict(self) -> dict:
+        """The obstacles (the obstacle file's keys), the link radius and the path's smallest clearance."""
+        clear = getattr(self.path, "clearance", None)
+        return {"obstacles": self.obstacles.to_dict(), "link_radius_m": self.link_radius,
+                **({"min_clearance_m": clear.min, "min_clearance_at": clear.to_dict()["min_clearance_at"]}
+                   if clear is not None else {})}

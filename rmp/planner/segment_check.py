@@ -9,6 +9,9 @@ samples is found. Other estimators go through `rmp.path.check_path` on the segme
 The segment's first point is not checked (it is the start, or the end of the previous segment,
 checked there); its last point is checked, with the ICN test skipped when it is the goal (the
 task's own pose, accepted with a warning when it lies below the threshold).
+
+With obstacles, every point (but a) must also keep a clearance > 0 (`rmp.clearance.segment_collision`: the same
+samples, dips of the clearance refined), the goal included.
 """
 
 from __future__ import annotations
@@ -19,6 +22,8 @@ import numba as nb
 import numpy as np
 
 from rmp.arch import Geometry, compiled, kernel_constants
+from rmp.clearance import packed, segment_collision
+from rmp.constants import DEFAULT_LINK_RADIUS
 from rmp.poses import M_DIAG
 from rmp.thresholds import Threshold, as_threshold, threshold_at
 
@@ -90,8 +95,10 @@ class SegmentChecker:
     """`ok(a, b, is_last)` for one robot, estimator and constraint (see module docstring)."""
 
     def __init__(self, m: Geometry, estimator, *, cicn: float, threshold: "float | Threshold", eps: float,
-                 step: float = 0.0005) -> None:
+                 step: float = 0.0005, obstacles=None, link_radius: float = DEFAULT_LINK_RADIUS) -> None:
         self.m, self.estimator, self.cicn, self.eps, self.step = m, estimator, cicn, eps, step
+        self.obstacles, self.link_radius = obstacles, link_radius
+        self._ob = packed(obstacles, link_radius) if obstacles else None
         self.threshold = as_threshold(threshold)
         self._thr = self.threshold.table()
         self._kin = kernel_constants(m)
@@ -105,6 +112,11 @@ class SegmentChecker:
         """True if every point of a -> b (but a) meets the constraint."""
         self.calls += 1
         a, b = np.asarray(a, float), np.asarray(b, float)
+        if not self._ok_icn(a, b, is_last):
+            return False
+        return self._ob is None or segment_collision(a, b, self.step, self._m_diag, self._kin, self._ob) < 0.0
+
+    def _ok_icn(self, a: np.ndarray, b: np.ndarray, is_last: bool) -> bool:
         if self.compiled:
             return segment_violation(a, b, self.step, self._thr, self.eps, is_last, self._m_diag, self._kin,
                                      self._fo, self.eps < 1.0) < 0.0

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from rmp.arch import Architecture
 from rmp.arch.rrr3 import compiled as _compiled  # registers the overloads
-from rmp.arch.rrr3 import drawing, first_order, hit_or_miss, kernels, model, path_mc, robot_file, uncertainty
+from rmp.arch.rrr3 import collision, drawing, first_order, hit_or_miss, kernels, model, path_mc, robot_file, uncertainty
 
 
 def _symmetry(m: model.Manipulator, u: uncertainty.Uncertainty) -> int:
@@ -55,6 +55,8 @@ ARCH = Architecture(
     mechanism=drawing.mechanism,
     base_edges=drawing.base_edges,
     platform_outline=drawing.platform_outline,
+    bodies=collision.bodies,
+    link_names=collision.LINK_NAMES,
     sample_robots=uncertainty.sample_robots,
     icn_samples=kernels.icn_samples_robots,
     icn_stats=kernels.icn_stats_robots,

@@ -8,6 +8,7 @@ import numpy as np
 from numba.extending import overload
 
 from rmp.arch import compiled
+from rmp.arch.rrr3.collision import N_LINKS, bodies_one
 from rmp.arch.rrr3.first_order import FirstOrderConstants, p_f_one
 from rmp.arch.rrr3.hit_or_miss import constants as reach_constants
 from rmp.arch.rrr3.hit_or_miss import segment_ok
@@ -77,3 +78,15 @@ def _segment_inside(kin, a, b):
     if _is(kin, Kin):
         return lambda kin, a, b: segment_ok(a[0], a[1], a[2], b[0], b[1], b[2], kin.base, kin.gamma, kin.h, kin.r_in2,
                                             kin.r_out2)
+
+
+@overload(compiled.new_bodies, inline="always")
+def _new_bodies(kin):
+    if _is(kin, Kin):
+        return lambda kin: (np.empty((N_LINKS, 2, 2)), np.empty((3, 2)))
+
+
+@overload(compiled.bodies, inline="always")
+def _bodies(kin, x, y, al, segs, plat):
+    if _is(kin, Kin):
+        return lambda kin, x, y, al, segs, plat: bodies_one(x, y, al, kin.base, kin.gamma, kin.h, kin.k, kin.inv2l1, kin.l1, kin.modes, segs, plat)
