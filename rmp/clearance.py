@@ -213,8 +213,12 @@ def segment_collision(a, b, step, m_diag, kin, ob):  # pragma: no cover - compil
         v = _clear_t(a, b, t, kin, ob, segs, plat)
         if v <= 0.0:
             return t
-        if j >= 2 and prev <= prev2 and prev <= v and prev < REFINE_BELOW:
-            tm, vm = golden_min_clearance(a, b, (j - 2) / n, t, kin, ob, segs, plat)
+        if prev <= prev2 and prev <= v and prev < REFINE_BELOW:  # a local minimum at sample j - 1 (a: j = 1)
+            tm, vm = golden_min_clearance(a, b, max(j - 2, 0) / n, t, kin, ob, segs, plat)
+            if vm <= 0.0:
+                return tm
+        if j == n and v <= prev and v < REFINE_BELOW:  # at the end b
+            tm, vm = golden_min_clearance(a, b, (j - 1) / n, 1.0, kin, ob, segs, plat)
             if vm <= 0.0:
                 return tm
         prev2 = prev

@@ -193,7 +193,8 @@ class PlannerSession:
             return plan_task(self.m, self.estimator, self.fmap, start, goal, planner=task.planner,
                              strategy=task.strategy, seed=task.seed, max_p_f=task.max_p_f, ga_settings=task.settings,
                              graph_settings=task.graph_settings, on_progress=progress, report_every=250,
-                             cancel=self._cancel), None
+                             cancel=self._cancel, obstacles=task.obstacles or None,
+                             link_radius=self.robot.link_radius), None
         except RmpError as exc:
             return None, str(exc)
         except Exception as exc:  # noqa: BLE001 - a worker thread must report, never die silently
@@ -267,7 +268,8 @@ class PlannerSession:
             raise RmpError("no plan to verify yet")
         self.path_report = check_path(self.m, r.waypoints, self.estimator, uncertainty=self.robot.uncertainty,
                                       cicn=self.fmap.cicn, threshold=r.icn_threshold,
-                                      threshold_name=r.path.threshold_name, max_p_f=r.max_p_f, n_samples=n_samples)
+                                      threshold_name=r.path.threshold_name, max_p_f=r.max_p_f, n_samples=n_samples,
+                                      obstacles=r.obstacles, link_radius=self.robot.link_radius)
         return self.path_report
 
     def rows(self) -> list[dict]:

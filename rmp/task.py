@@ -1,5 +1,5 @@
 """The planning task being edited: endpoints with their own orientations, strategy, seed, EPS, the planner and
-its settings. The app, the session and task files share this one record."""
+its settings, and the obstacles. The app, the session and task files share this one record."""
 
 from __future__ import annotations
 
@@ -10,6 +10,7 @@ import numpy as np
 from rmp.constants import DEFAULT_MAX_P_F
 from rmp.planner.ga import GASettings
 from rmp.planner.graph import GraphSettings
+from rmp.obstacles import NO_OBSTACLES, Obstacles
 from rmp.planner.task import Strategy
 from rmp.poses import turns
 
@@ -37,11 +38,13 @@ class Task:
     max_p_f: float  # EPS of the chance constraint (reliable strategy)
     planner: str  # "graph" (shortest reliable motion) or "ga" (the paper's)
     graph_settings: GraphSettings
+    obstacles: Obstacles  # the work cell's obstacles (`rmp.obstacles`; none by default)
 
     def __init__(self, start: tuple[float, float] = (-0.045, 0.215), goal: tuple[float, float] = (0.14, -0.18),
                  alpha_start: float = DEFAULT_ALPHA, alpha_goal: float | None = None, strategy: Strategy = "reliable",
                  seed: int = 0, settings: GASettings | None = None, max_p_f: float = DEFAULT_MAX_P_F, planner: str = "graph",
-                 graph_settings: GraphSettings | None = None, *, alpha: float | None = None) -> None:
+                 graph_settings: GraphSettings | None = None, obstacles: Obstacles | None = None, *,
+                 alpha: float | None = None) -> None:
         if alpha is not None:  # one alpha for both endpoints
             alpha_start = alpha_goal = alpha
         self.start, self.goal = start, goal
@@ -50,6 +53,7 @@ class Task:
         self.strategy, self.seed, self.max_p_f, self.planner = strategy, seed, max_p_f, planner
         self.settings = GASettings() if settings is None else settings
         self.graph_settings = GraphSettings() if graph_settings is None else graph_settings
+        self.obstacles = NO_OBSTACLES if obstacles is None else obstacles
 
     @property
     def alpha(self) -> float:
