@@ -1,6 +1,7 @@
 """rmp app: plan reliable paths for the 3RRR in the browser (viser), or headless.
 
-    python app.py [--host 127.0.0.1] [--port 8080] [--estimator first-order|ann] [--robot FILE.toml] [--out out]
+    python app.py [--host 127.0.0.1] [--port 8080] [--estimator first-order|ann] [--robot FILE.toml]
+                  [--obstacles FILE.toml] [--out out]
     python app.py --headless --start X Y A0 --goal X Y A1 [--strategy reliable|unreliable] [--seed S]
                   [--generations G] [--population P] [--waypoints N] [--verify]
                   --screenshot OUT.png [--json [OUT.json]] [--export-html OUT.html]
@@ -31,6 +32,9 @@ def build_parser() -> OneLineParser:
     p.add_argument("--port", type=integer, default=8080, help=f"port in {PORTS[0]}..{PORTS[1]} (default 8080)")
     p.add_argument("--estimator", default="first-order", help="first-order (default) or ann")
     p.add_argument("--robot", metavar="FILE.toml", help="the robot (default: the paper's, assets/robots/paper.toml)")
+    p.add_argument("--obstacles", metavar="FILE.toml",
+                   help="obstacles of the work cell ([[circle]] center, radius; [[polygon]] points [m]), drawn grey and "
+                        "avoided by every plan (default: none)")
     p.add_argument("--out", default="out", help="folder for server-side exports (default out/)")
     h = p.add_argument_group("headless scripted mode")
     h.add_argument("--headless", action="store_true", help="plan without a GUI and write the outputs below")

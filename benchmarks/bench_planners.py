@@ -14,7 +14,14 @@ when the straight segment between them fails the constraint (otherwise the graph
 35 of 40 unfiltered tasks were such); the threshold is the Reliable CICN over alpha. The same columns; the paper's waypoint GA and the OMPL baselines plan at constant alpha
 only, so they do not take part there.
 
+Obstacle cases (`--obstacles FILE ...`, issue 19): the paper's tasks with each obstacle file, every planner above
+(the paper's waypoint GA cannot take obstacles), judged by the same check with the obstacles (clearance > 0 at every
+point, dips refined). Each row also gives the smallest clearance, and the graph planner's time once its fields are
+cached (median of 5 repeats in this process) next to its first plan's. `--obstacles-only` skips the random tasks.
+
     python benchmarks/bench_planners.py [--tasks-per-alpha 20] [--turning 40] [--ompl-time 1.0] [--figure PATH]
+    python benchmarks/bench_planners.py --obstacles docs/obstacles_example.toml tests/data/obstacles_task1.toml \
+        --obstacles-only
 """
 
 from __future__ import annotations
@@ -32,6 +39,7 @@ from rmp.assets import load_estimator, load_paper_map
 from rmp.errors import RmpError
 from rmp.estimators import p_bar_f
 from rmp.arch import nominal_icn, reach_radius
+from rmp.obstacles import load_obstacles
 from rmp.robot import PAPER_ROBOT
 from rmp.path import check_path
 from rmp.planner import GASettings
@@ -107,18 +115,46 @@ def planners(ompl_time: float):
     return rows, skipped
 
 
-def run_one(spec: dict, est, fmap, start, goal, seed: int = 0):
+def run_one(spec: dict, est, fmap, start, goal, seed: int = 0, obstacles=None):
     t = time.perf_counter()
     if "ompl" in spec:
         rc = reliable_cicn_at(fmap, float(start[2]))
         r = spec["fn"](PAPER, est, start, goal, cicn=fmap.cicn, reliable_cicn=rc, max_p_f=EPS, algorithm=spec["ompl"],
-                       time_limit=spec["time_limit"], seed=seed)
+                       time_limit=spec["time_limit"], seed=seed, obstacles=obstacles)
     else:
         kw = {k: v for k, v in spec.items() if k in ("planner", "ga_settings")}
         if "ga_settings" in kw:
             kw["ga_settings"] = replace(kw["ga_settings"])
-        r = plan_task(PAPER, est, fmap, start, goal, max_p_f=EPS, seed=seed, **kw)
+        r = plan_task(PAPER, est, fmap, start, goal, max_p_f=EPS, seed=seed, obstacles=obstacles, **kw)
     return r, time.perf_counter() - t
+
+
+def obstacle_cases(files: list[str], rows: dict, est, fmap, samples: int) -> list[dict]:
+    """Every planner of `rows` (but the waypoint GA) on the paper's tasks with each obstacle file: one row each."""
+    out = []
+    for f in files:
+        ob = load_obstacles(f)
+        for tname, (s, g) in TASKS.items():
+            s, g = np.array(s), np.array(g)
+            for name, spec in rows.items():
+                if spec.get("ga_settings") is not None and spec["ga_settings"].check == "waypoints":
+                    continue
+                row = {"obstacles": f, "n_obstacles": len(ob), "task": tname, "planner": name}
+                try:
+                    r, el = run_one(spec, est, fmap, s, g, obstacles=ob)
+                except RmpError as exc:
+                    out.append({**row, "ok": False, "error": str(exc)})
+                    continue
+                rep = check_path(PAPER, r.waypoints, est, cicn=fmap.cicn, threshold=r.icn_threshold, max_p_f=EPS,
+                                 n_samples=samples, obstacles=ob, link_radius=PAPER_ROBOT.link_radius)
+                row.update(ok=bool(rep.feasible), length_m=round(r.path_length, 4),
+                           min_clearance_mm=round(1000 * rep.clearance.min, 2), p_f_path=rep.mc.p_f_path,
+                           time_s=round(el, 4), violations=rep.violations())
+                if name == "graph":  # once its fields are cached (memory here; disk for a new process)
+                    times = [run_one(spec, est, fmap, s, g, obstacles=ob)[0].elapsed_s for _ in range(5)]
+                    row["cached_elapsed_s_median"] = round(float(np.median(times)), 4)
+                out.append(row)
+    return out
 
 
 def run_tasks(tasks: list, rows: dict, est, fmap, samples: int) -> tuple[dict, dict]:
@@ -178,9 +214,18 @@ def main() -> None:
     ap.add_argument("--samples", type=int, default=40_000)
     ap.add_argument("--figure", default=None, help="write a PNG summary here")
     ap.add_argument("--json", default=None, help="write all per-task results here")
+    ap.add_argument("--obstacles", nargs="+", default=[], metavar="FILE.toml",
+                    help="also the paper's tasks with each of these obstacle files (issue 19)")
+    ap.add_argument("--obstacles-only", action="store_true", help="only the obstacle cases")
     args = ap.parse_args()
     fmap = load_paper_map()
     est = load_estimator("first-order", PAPER, cicn=fmap.cicn)
+    if args.obstacles_only:
+        rows, skipped = planners(args.ompl_time)
+        plan_task(PAPER, est, fmap, *[np.array(p) for p in next(iter(TASKS.values()))], planner="graph")  # warm-up
+        print(json.dumps({"obstacle_cases": obstacle_cases(args.obstacles, rows, est, fmap, args.samples),
+                          "ompl_time_limit_s": args.ompl_time, "ompl_skipped": skipped}, indent=2))
+        return
     tasks = [(name, np.array(s), np.array(g)) for name, (s, g) in TASKS.items()]
     tasks += random_tasks(fmap, est, args.tasks_per_alpha)
     rows, skipped = planners(args.ompl_time)
@@ -188,6 +233,8 @@ def main() -> None:
     plan_task(PAPER, est, fmap, *tasks[0][1:], planner="graph")
     results, out = run_tasks(tasks, rows, est, fmap, args.samples)
     out.update({"ompl_time_limit_s": args.ompl_time, "ompl_skipped": skipped})
+    if args.obstacles:
+        out["obstacle_cases"] = obstacle_cases(args.obstacles, rows, est, fmap, args.samples)
     if args.turning:
         turning_rows = {k: v for k, v in rows.items() if k in ("graph", "GA, whole path")}
         t_results, t_out = run_tasks(turning_tasks(fmap, est, args.turning), turning_rows, est, fmap, args.samples)

@@ -17,6 +17,7 @@ from rmp.app.panels.files import FilesPanel
 from rmp.app.panels.map import MapPanel
 from rmp.app.panels.run import RunPanel
 from rmp.app.panels.task import TaskPanel
+from rmp.app.obstacle_view import ObstacleView
 from rmp.app.scene_view import GREEN, ORANGE, RED, SceneView
 from rmp.app.upload import read_upload, shown_name, upload_failure
 from rmp.errors import RmpError
@@ -47,6 +48,7 @@ class App:
         g.main_panel.dock_right()  # the canvas is what is left of the window: nothing drawn under the panel
         g.main_panel.set_width(PANEL_WIDTH)
         self.view = SceneView(server, session, self._handle_moved)
+        self.obstacle_view = ObstacleView(server, session)
         g.add_markdown("**rmp**: reliable motion planning for the 3RRR (Mech. Mach. Theory 2019). Drag the "
                        "**start** and **goal** squares, set their alphas and a strategy (Task), press **Plan**.")
         self.run = RunPanel(g)
@@ -149,7 +151,7 @@ class App:
             return
         pose = self.session.pose_along(float(self.run.scrub.value) / 100.0)
         self._scrub_pose = pose
-        self.view.draw_mechanism(pose)
+        self._draw_mechanism(pose)
         self.refresh_map()
 
     # -- task editing ---------------------------------------------------------------------------
@@ -176,7 +178,7 @@ class App:
         self._focus, self._scrub_pose = name, None
         self._task_changed()
         self.refresh_map()
-        self.view.draw_mechanism(self._focus_pose())
+        self._draw_mechanism(self._focus_pose())
 
     def _set_typed(self, name: str, xy) -> None:
         self._syncing = True
@@ -186,11 +188,16 @@ class App:
         finally:
             self._syncing = False
 
+    def _draw_mechanism(self, pose) -> None:
+        """The mechanism at `pose`, red where it touches an obstacle."""
+        self.view.draw_mechanism(pose)
+        self.obstacle_view.show_contact(pose)
+
     def _handle_moved(self, name: str) -> None:
         x, y = (float(v) for v in self.view.handles[name].position[:2])
         self._follow(name)
         self.session.update(**{name: (x, y)})
-        self.view.draw_mechanism((x, y, self.session.task.endpoint_alpha(name)))
+        self._draw_mechanism((x, y, self.session.task.endpoint_alpha(name)))
         self._set_typed(name, (x, y))
         self.refresh_task()
 
@@ -202,7 +209,7 @@ class App:
         self.session.update(**{name: xy})
         h = self.view.handles[name]
         h.position = (*xy, h.position[2])
-        self.view.draw_mechanism((*xy, self.session.task.endpoint_alpha(name)))
+        self._draw_mechanism((*xy, self.session.task.endpoint_alpha(name)))
         self.refresh_task()
 
     def _focus_pose(self) -> tuple[float, float, float]:
@@ -269,7 +276,7 @@ class App:
             self._syncing = False
         self._focus, self._scrub_pose = "start", None
         self.refresh_map()
-        self.view.draw_mechanism(self._focus_pose())
+        self._draw_mechanism(self._focus_pose())
         self.refresh_task()  # a task file: the current plan (if any) is now stale
         self.run.show_plot(self.session.task.planner == "ga")
         if result is not None and len(result.history):
@@ -413,7 +420,7 @@ class App:
         self._animating.set()
         try:
             for pose in self.session.animation_poses():
-                self.view.draw_mechanism(pose)
+                self._draw_mechanism(pose)
                 time.sleep(1.0 / fps)
         finally:
             self._animating.clear()

@@ -83,7 +83,7 @@ def prepare_outputs(args: argparse.Namespace) -> tuple[Outputs, dict[str, Path]]
 def plan_and_write(args: argparse.Namespace, outs: Outputs, temps: dict[str, Path]) -> tuple[object, str | None]:
     """Plan the task of `args` in an App without a browser, write the outputs; (PlanResult, plan JSON or None)."""
     with outs:  # on any failure below: the temporaries and the folders made for them are removed
-        session = make_session(args.estimator, args.out, args.robot)
+        session = make_session(args.estimator, args.out, args.robot, getattr(args, "obstacles", None))
         session.update(start=tuple(args.start[:2]), goal=tuple(args.goal[:2]), alpha_start=float(args.start[2]),
                        alpha_goal=float(args.goal[2]),
                        strategy=args.strategy, seed=args.seed, max_p_f=args.max_p_f, planner=args.planner,

@@ -10,6 +10,7 @@ import viser
 from rmp.assets import estimator_for
 from rmp.progress import robot_map
 from rmp.robot import load_robot
+from rmp.obstacles import load_obstacles
 from rmp.session import PlannerSession
 
 HANDSHAKE_FAILED = "opening handshake failed"  # websockets' record for a connection that never sent a request
@@ -40,12 +41,17 @@ def start_server(host: str, port: int) -> viser.ViserServer:
     return viser.ViserServer(host=host, port=port, verbose=False)
 
 
-def make_session(estimator: str, out_dir: str, robot_file: str | None = None) -> PlannerSession:
-    """A session for the robot of `robot_file` (default: the paper's); a new robot's map is built on first use."""
+def make_session(estimator: str, out_dir: str, robot_file: str | None = None,
+                 obstacles_file: str | None = None) -> PlannerSession:
+    """A session for the robot of `robot_file` (default: the paper's), with the obstacles of `obstacles_file`
+    (default: none); a new robot's map is built on first use."""
     robot = load_robot(robot_file)
+    obstacles = load_obstacles(obstacles_file)
     est = estimator_for(robot, estimator)
     fmap = robot_map(robot)
-    return PlannerSession(robot.manipulator, fmap, est, out_dir, robot=robot)
+    session = PlannerSession(robot.manipulator, fmap, est, out_dir, robot=robot)
+    session.update(obstacles=obstacles)
+    return session
 
 
 def free_port(host: str = "127.0.0.1") -> int:
