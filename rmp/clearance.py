@@ -23,6 +23,8 @@ from dataclasses import dataclass
 
 import numba as nb
 import numpy as np
+from numba.core import types
+from numba.extending import overload
 
 from rmp.arch import Geometry, arch_of, compiled, kernel_constants
 from rmp.constants import DEFAULT_LINK_RADIUS
@@ -224,6 +226,24 @@ def segment_collision(a, b, step, m_diag, kin, ob):  # pragma: no cover - compil
         prev2 = prev
         prev = v
     return -1.0
+
+
+def collides(kin, ob, x, y, al):  # pragma: no cover - replaced by its overload inside compiled code
+    """Inside compiled code: True if the pose (x, y, al) touches an obstacle (clearance <= 0); ob None: False, and
+    the architecture's bodies are never compiled (an architecture without them still plans without obstacles)."""
+    raise TypeError("rmp.clearance.collides runs only inside numba-compiled code")
+
+
+@overload(collides)
+def _collides(kin, ob, x, y, al):
+    if isinstance(ob, types.NoneType):
+        return lambda kin, ob, x, y, al: False
+
+    def impl(kin, ob, x, y, al):  # pragma: no cover - compiled
+        segs, plat = compiled.new_bodies(kin)
+        return pose_clearance(kin, x, y, al, ob, segs, plat)[0] <= 0.0
+
+    return impl
 
 
 def packed(obstacles: Obstacles, link_radius: float) -> tuple:

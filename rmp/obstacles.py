@@ -103,12 +103,12 @@ class Obstacles:
         off = np.concatenate([[0], np.cumsum([len(q.points) for q in self.polygons])]).astype(np.int64)
         return circles, pts, off
 
-    def with_circle(self, center: tuple[float, float], radius: float) -> "Obstacles":
+    def with_circle(self, center: tuple[float, float], radius: float) -> Obstacles:
         """A copy with one more circle (checked as a file's entry)."""
         c = _circle({"center": list(center), "radius": radius}, f"circle {len(self.circles) + 1}")
         return Obstacles(self.circles + (c,), self.polygons)
 
-    def without(self, k: int) -> "Obstacles":
+    def without(self, k: int) -> Obstacles:
         """A copy without obstacle k (numbered as `name`)."""
         nc = len(self.circles)
         if k < nc:

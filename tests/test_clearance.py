@@ -5,11 +5,9 @@ import math
 import numpy as np
 import pytest
 
-from rmp.arch import arch_of, architecture
-from rmp.clearance import clearance, path_clearance, segment_collision, packed
-from rmp.arch import kernel_constants
+from rmp.arch import arch_of, architecture, kernel_constants
+from rmp.clearance import clearance, packed, path_clearance, segment_collision
 from rmp.obstacles import Circle, Obstacles, Polygon
-from rmp.path import sample_path
 from rmp.poses import M_DIAG
 
 

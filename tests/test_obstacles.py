@@ -5,7 +5,13 @@ import json
 import pytest
 
 from rmp.errors import InvalidParameter
-from rmp.obstacles import Circle, Obstacles, Polygon, load_obstacles, obstacles_from_dict
+from rmp.obstacles import (
+    Circle,
+    Obstacles,
+    Polygon,
+    load_obstacles,
+    obstacles_from_dict,
+)
 from rmp.robot import PAPER_ROBOT, robot_from_dict
 from rmp.taskfile import read_task_file
 
@@ -71,7 +77,7 @@ def test_the_robot_file_collision_table():
     r = robot_from_dict({"collision": {"link_radius": 0.008}})
     assert r.link_radius == 0.008 and PAPER_ROBOT.link_radius == 0.005
     assert r.hash == PAPER_ROBOT.hash == robot_from_dict({}).hash  # the maps and estimators do not depend on it
-    assert robot_from_dict({"collision": {"link_radius": 0.008}, **{}}).to_toml().endswith(
+    assert robot_from_dict({"collision": {"link_radius": 0.008}, }).to_toml().endswith(
         "[collision]\nlink_radius = 0.008\n")
     assert "[collision]" not in PAPER_ROBOT.to_toml()
     with pytest.raises(InvalidParameter, match=r"\[collision\] link_radius must lie in \[0, 0.1\] m"):

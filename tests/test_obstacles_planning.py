@@ -9,11 +9,12 @@ import numpy as np
 import pytest
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
+from test_clearance import hand_clearance
 
 from rmp.arch import nominal_icn
-from rmp.assets import estimator_for, map_for
-from rmp.cli import main
+from rmp.assets import estimator_for
 from rmp.clearance import clearance
+from rmp.cli import main
 from rmp.errors import InvalidTask
 from rmp.estimators import p_bar_f
 from rmp.obstacles import Circle, Obstacles, load_obstacles
@@ -22,7 +23,6 @@ from rmp.planning import run_plan
 from rmp.reliable_cicn import reliable_cicn_at
 from rmp.robot import PAPER_ROBOT
 from rmp.taskfile import plan_result, read_task_file
-from test_clearance import hand_clearance
 
 DATA = Path(__file__).resolve().parent / "data"
 FIXTURE = DATA / "obstacles_task1.toml"
@@ -110,7 +110,7 @@ def _grid_search_length(fmap, ob, h=0.00125):
         cols.append(idx[ys + dy:ye + dy, xs + dx:xe + dx][both])
         w.append(np.full(both.sum(), h * math.hypot(dx, dy)))
     g = csr_matrix((np.concatenate(w), (np.concatenate(rows), np.concatenate(cols))), shape=(X.size, X.size))
-    near = lambda p: int(idx[int(round((p[1] + n * h) / h)), int(round((p[0] + n * h) / h))])  # noqa: E731
+    near = lambda p: int(idx[int(round((p[1] + n * h) / h)), int(round((p[0] + n * h) / h))])
     s, t = near(START), near(GOAL)
     assert ok.ravel()[s] and ok.ravel()[t]
     return float(dijkstra(g, directed=False, indices=s)[t])

@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from rmp.arch import arch_of
 from rmp.app.scene_view import RED, Z_ROBOT, at_z
+from rmp.arch import arch_of
 from rmp.clearance import clearance
 from rmp.obstacles import Obstacles
 

@@ -279,7 +279,7 @@ def plan(m: Geometry, estimator, start, goal, *, strategy: Strategy = "reliable"
     kin = kernel_constants(m)
     est_mode, fo = _inline_args(m, estimator)
     pc = (path_mode, float(s.path_step), eps, m_diag, thr.table(),
-          packed(obstacles or Obstacles(), link_radius + GA_CLEARANCE_MARGIN))
+          packed(obstacles, link_radius + GA_CLEARANCE_MARGIN) if obstacles else None)
     # path-mode buffers: per-segment sums, and P_bar_F of segment samples for estimators called from Python
     cap = segment_capacity(m, start, goal, s.path_step) if path_mode else 1
     n_seg = n + 1 if path_mode else 1

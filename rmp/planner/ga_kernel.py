@@ -15,7 +15,7 @@ ICN and P_bar_F then run over the path's samples (arc-length weighted) instead o
 Each local minimum of a segment's samples near the threshold is refined by golden-section search,
 so a dip between samples is counted too. The goal is exempt from the counts (it is the task's).
 
-Obstacles (``pc[5]``, `rmp.clearance.packed`; empty arrays without obstacles): in path mode a sample whose
+Obstacles (``pc[5]``, `rmp.clearance.packed`; None without obstacles): in path mode a sample whose
 clearance is <= 0 counts as a failure like one below the threshold (the same penalty, eqs. 12-14), so the
 population is pushed off the obstacles; the exact final check (`rmp.path.check_path` with the obstacles) then
 picks the best individual that is clear everywhere, dips between samples included.
@@ -29,7 +29,7 @@ import numba as nb
 import numpy as np
 
 from rmp.arch import compiled
-from rmp.clearance import pose_clearance
+from rmp.clearance import collides
 from rmp.planner.segment_check import _golden_min, _icn_t
 from rmp.thresholds import threshold_at
 
@@ -133,12 +133,10 @@ def seg_samples(a, b, step, m_diag):  # pragma: no cover - compiled
 def seg_eval(a, b, is_last, kin, pc, reliable, est_mode, fo, pre, out):  # pragma: no cover
     """Path-mode sums of the segment a -> b into out (N_SEG,); pre: P_bar_F of its samples from Python
     (EST_CALLBACK), unused otherwise. pc = (on, step, eps, m_diag, thr, ob): thr the threshold table over alpha
-    (`rmp.thresholds`), a single knot for a constant threshold; ob the obstacles (`rmp.clearance.packed`)."""
+    (`rmp.thresholds`), a single knot for a constant threshold; ob the obstacles (`rmp.clearance.packed`, or None)."""
     step, eps, m_diag, thr, ob = pc[1], pc[2], pc[3], pc[4], pc[5]
     n, length = seg_samples(a, b, step, m_diag)
     t = compiled.new_scratch(kin)
-    has_obstacles = ob[0].shape[0] > 0 or ob[2].shape[0] > 1
-    segs, plat = compiled.new_bodies(kin)
     w = length / n
     low = 0.0
     zero = 0.0
@@ -168,8 +166,7 @@ def seg_eval(a, b, is_last, kin, pc, reliable, est_mode, fo, pre, out):  # pragm
                 zero += 1.0
             elif v <= threshold or (reliable and pb > eps):
                 low += 1.0
-            elif has_obstacles and pose_clearance(kin, a[0] + tj * (b[0] - a[0]), a[1] + tj * (b[1] - a[1]), al, ob,
-                                                  segs, plat)[0] <= 0.0:
+            elif collides(kin, ob, a[0] + tj * (b[0] - a[0]), a[1] + tj * (b[1] - a[1]), al):
                 low += 1.0
         si += w * v
         sp += w * pb
