@@ -1,5 +1,5 @@
 """The planning task being edited: endpoints with their own orientations, strategy, seed, EPS, the planner and
-its settings. The app, the session and task files share this one record."""
+its settings, and the obstacles. The app, the session and task files share this one record."""
 
 from __future__ import annotations
 
@@ -11,6 +11,7 @@ import numpy as np
 from rmp.constants import DEFAULT_MAX_P_F
 from rmp.planner.ga import GASettings
 from rmp.planner.graph import GraphSettings
+from rmp.obstacles import NO_OBSTACLES, Obstacles
 from rmp.planner.task import Strategy
 from rmp.poses import turns
 
@@ -39,18 +40,20 @@ class Task:
     max_p_f: float  # EPS of the chance constraint (reliable strategy)
     planner: str  # "graph" (shortest reliable motion) or "ga" (the paper's)
     graph_settings: GraphSettings
+    obstacles: Obstacles  # the work cell's obstacles (`rmp.obstacles`; none by default)
 
     def __init__(self, start: tuple[float, float] = (-0.045, 0.215), goal: tuple[float, float] = (0.14, -0.18),
                  alpha_start: float = DEFAULT_ALPHA, alpha_goal: float | None = None, strategy: Strategy = "reliable",
                  seed: int = 0, settings: GASettings | None = None, max_p_f: float = DEFAULT_MAX_P_F,
-                 planner: str = "graph", graph_settings: GraphSettings | None = None, *,
-                 alpha: float | None = None) -> None:
+                 planner: str = "graph", graph_settings: GraphSettings | None = None, obstacles: Obstacles | None = None,
+                 *, alpha: float | None = None) -> None:
         if alpha is not None:  # one alpha for both endpoints
             alpha_start = alpha_goal = alpha
         values = dict(start=tuple(start), goal=tuple(goal), alpha_start=float(alpha_start),
                       alpha_goal=float(alpha_start if alpha_goal is None else alpha_goal), strategy=strategy,
                       seed=seed, settings=GASettings() if settings is None else settings, max_p_f=max_p_f,
-                      planner=planner, graph_settings=GraphSettings() if graph_settings is None else graph_settings)
+                      planner=planner, graph_settings=GraphSettings() if graph_settings is None else graph_settings,
+                      obstacles=NO_OBSTACLES if obstacles is None else obstacles)
         for name, value in values.items():
             object.__setattr__(self, name, value)
 
@@ -77,7 +80,8 @@ class Task:
         field its default: equal for two plans of the same task, whatever their strategy, planner or seed."""
         r = lambda v: round(float(v), 4) + 0.0  # noqa: E731 (+ 0.0: no -0.0)
         a0, a1 = round(self.alpha_start, 6) + 0.0, round(self.alpha_goal, 6) + 0.0
-        return Task((r(self.start[0]), r(self.start[1])), (r(self.goal[0]), r(self.goal[1])), a0, a1)
+        return Task((r(self.start[0]), r(self.start[1])), (r(self.goal[0]), r(self.goal[1])), a0, a1,
+                    obstacles=self.obstacles)
 
     def describe(self) -> str:
         """The endpoints in words: "start (x, y) m -> goal (x, y) m, alpha A deg" (or the turn A0 -> A1 deg)."""
