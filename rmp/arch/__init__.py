@@ -28,6 +28,24 @@ from rmp.errors import InvalidParameter
 
 
 @dataclass(frozen=True)
+class Tolerance:
+    """One independent tolerance parameter of an uncertainty model.
+
+    Attributes:
+        name: how the user reads it: the robot file's key, with the chain in brackets where the key holds one value
+            per chain (``key[2]``: chain 2).
+        key: the robot file's [uncertainty] key it sits under.
+        sigma: its standard deviation [m].
+        columns: the columns of ``Architecture.draw_normals`` that it scales (one per error coordinate).
+    """
+
+    name: str
+    key: str
+    sigma: float
+    columns: tuple[int, ...]
+
+
+@dataclass(frozen=True)
 class Architecture:
     """What the rest of rmp needs from one architecture. Poses are (N, 3) [m, m, rad]; m is its geometry.
 
@@ -36,7 +54,10 @@ class Architecture:
         model: the frozen geometry dataclass (hashable; ``to_dict()`` gives its plain values).
         default: the default geometry (for the 3RRR: the paper's).
         default_uncertainty: the default uncertainty model (a frozen dataclass of this architecture with
-            ``to_dict()`` (what maps store) and ``values()`` (what the robot's hash covers)).
+            ``to_dict()`` (what maps store), ``values()`` (what the robot's hash covers, in the robot file's keys),
+            ``tolerances()`` (its independent tolerance parameters, a tuple of `Tolerance`) and
+            ``scaled(factors)`` (the model with every standard deviation times one factor, or parameter j's times
+            factors[j], in the order of ``tolerances()``)).
         symmetry(m, u) -> int: the rotation order n of the robot with its error distribution: poses rotated by
             2 pi / n about O, alpha kept, have the same P_F; 1 when there is none.
         geometry_from_table(table, where) -> m: the robot file's [geometry] table (InvalidParameter names the key).
@@ -72,6 +93,11 @@ class Architecture:
         kernel_constants(m) -> constants for `rmp.arch.compiled.pose_terms`, `nominal_icn` and
             `segment_inside` (a NamedTuple the overloads dispatch on).
         p_ws(m, u, poses) -> (N,): closed-form (or first-order) workspace-failure probability.
+        draw_normals(u, n, seed) -> (n, D): the seeded standard-normal errors behind `sample_robots` (D columns,
+            each driving one error coordinate; ``Tolerance.columns`` says which parameter scales which).
+        robots_from_normals(m, u, z) -> samples: the robots of normals z (S, D) at the standard deviations of u;
+            ``sample_robots(m, u, n, seed)`` is ``robots_from_normals(m, u, draw_normals(u, n, seed))``, so the same
+            normals at ``u.scaled(k)`` are common random numbers across k.
         torch_samples(samples, device) -> tuple of tensors, or None where the torch backend cannot take them.
         icn_samples_torch(m, poses, *tensors, device) -> tensor (N, S), or None: the Monte Carlo as torch ops.
     """
@@ -108,6 +134,8 @@ class Architecture:
     pose_terms: Callable
     kernel_constants: Callable
     p_ws: Callable
+    draw_normals: Callable
+    robots_from_normals: Callable
     torch_samples: Callable | None = None
     icn_samples_torch: Callable | None = None
 

@@ -30,7 +30,7 @@ class OneLineParser(argparse.ArgumentParser):
 
 # options whose one value is a file name: "--path -1.csv" is passed on as "--path=-1.csv"
 PATH_OPTIONS = frozenset({"--path", "--poses-file", "--json", "--robot", "--map", "--out", "--figure", "--trajectory",
-                          "--screenshot", "--export-html", "--browser"})
+                          "--screenshot", "--export-html", "--browser", "--write-robot"})
 
 
 def protect_negative(argv: Sequence[str]) -> list[str]:

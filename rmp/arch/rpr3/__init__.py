@@ -53,4 +53,6 @@ ARCH = Architecture(
     pose_terms=kernels.pose_terms,
     kernel_constants=_compiled.kernel_constants,
     p_ws=kernels.p_ws,
+    draw_normals=uncertainty.draw_normals,
+    robots_from_normals=uncertainty.robots_from_normals,
 )

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from rmp.arch import Tolerance
 from rmp.constants import check_samples
 from rmp.errors import InvalidParameter
 from rmp.tomlvalues import fmt, number
@@ -48,6 +49,17 @@ class JointUncertainty:
     def values(self) -> dict:
         return self.to_dict()
 
+    def tolerances(self) -> tuple[Tolerance, ...]:
+        """The two tolerance parameters: the base joints (columns 0-5 of `draw_normals`), the platform joints (6-11)."""
+        return (Tolerance("sigma_base_joint", "sigma_base_joint", self.sigma_base_joint, tuple(range(6))),
+                Tolerance("sigma_platform_joint", "sigma_platform_joint", self.sigma_platform_joint,
+                          tuple(range(6, 12))))
+
+    def scaled(self, factors) -> "JointUncertainty":
+        """Both sigmas times `factors` (a number), or parameter j's times factors[j] (`tolerances()` order)."""
+        f = np.broadcast_to(np.asarray(factors, float), (2,))
+        return JointUncertainty(float(f[0] * self.sigma_base_joint), float(f[1] * self.sigma_platform_joint))
+
 
 DEFAULT_UNCERTAINTY = JointUncertainty()
 
@@ -64,12 +76,21 @@ class Samples:
         return self.da.shape[2]
 
 
-def sample_robots(m, u: JointUncertainty, n_samples: int, seed: int) -> Samples:
-    """Seeded robot samples (see the module docstring)."""
-    z = np.random.default_rng(seed).standard_normal((check_samples(n_samples), 12))
+def draw_normals(u: JointUncertainty, n_samples: int, seed: int) -> np.ndarray:
+    """The seeded (S, 12) standard normals of `sample_robots` (see the module docstring)."""
+    return np.random.default_rng(seed).standard_normal((check_samples(n_samples), 12))
+
+
+def robots_from_normals(m, u: JointUncertainty, z: np.ndarray) -> Samples:
+    """The robots of standard normals z (S, 12) at the standard deviations of u."""
     da = u.sigma_base_joint * z[:, :6].reshape(-1, 3, 2)
     dc = u.sigma_platform_joint * z[:, 6:].reshape(-1, 3, 2)
     return Samples(np.ascontiguousarray(np.transpose(da, (1, 2, 0))), np.ascontiguousarray(np.transpose(dc, (1, 2, 0))))
+
+
+def sample_robots(m, u: JointUncertainty, n_samples: int, seed: int) -> Samples:
+    """Seeded robot samples: `robots_from_normals` of `draw_normals` (common random numbers across models)."""
+    return robots_from_normals(m, u, draw_normals(u, n_samples, seed))
 
 
 def uncertainty_from_table(t: dict, where) -> JointUncertainty:

@@ -63,6 +63,8 @@ ARCH = Architecture(
     pose_terms=kernels.pose_terms,
     kernel_constants=_compiled.kernel_constants,
     p_ws=lambda m, u, poses: kernels.p_ws_closed_form(m, u.sigma_l1, u.sigma_l2, poses),
+    draw_normals=uncertainty.draw_normals,
+    robots_from_normals=uncertainty.robots_from_normals,
     torch_samples=_torch_samples,
     icn_samples_torch=kernels.icn_samples_torch,
 )

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from rmp.arch import Tolerance
 from rmp.errors import InvalidParameter
 from rmp.constants import check_samples
 from rmp.tomlvalues import number, one_or_three, triple
@@ -71,6 +72,21 @@ class Uncertainty:
         return {"sigma_l1": list(self.sigma_l1), "sigma_l2": list(self.sigma_l2),
                 "sigma_base_joint": self.sigma_base_joint, "sigma_platform_joint": self.sigma_platform_joint}
 
+    def tolerances(self) -> tuple[Tolerance, ...]:
+        """The eight tolerance parameters: each link of each chain (columns 0-5 of `draw_normals`), then the base
+        and the platform joints (columns 6-11 and 12-17, present when the joints are uncertain)."""
+        links = tuple(Tolerance(f"{key}[{i + 1}]", key, s, (3 * c + i,))
+                      for c, key in enumerate(("sigma_l1", "sigma_l2")) for i, s in enumerate(getattr(self, key)))
+        return links + (Tolerance("sigma_base_joint", "sigma_base_joint", self.sigma_base_joint, tuple(range(6, 12))),
+                        Tolerance("sigma_platform_joint", "sigma_platform_joint", self.sigma_platform_joint,
+                                  tuple(range(12, 18))))
+
+    def scaled(self, factors) -> "Uncertainty":
+        """Every sigma times `factors` (a number), or parameter j's times factors[j] (`tolerances()` order)."""
+        f = np.broadcast_to(np.asarray(factors, float), (8,))
+        return Uncertainty(tuple(f[:3] * self.sigma_l1), tuple(f[3:6] * self.sigma_l2),
+                           float(f[6] * self.sigma_base_joint), float(f[7] * self.sigma_platform_joint))
+
 
 LinkUncertainty = Uncertainty  # the name before joint errors existed
 PAPER_UNCERTAINTY = Uncertainty()
@@ -98,18 +114,32 @@ class Samples:
         return self.l1.shape[0]
 
 
-def sample_robots(m, u: Uncertainty, n_samples: int, seed: int) -> Samples:
-    """Seeded robot samples. The link columns are drawn first, exactly as `sample_links` does, so a model
-    without joint errors gives the very same samples as before joint errors existed."""
+def draw_normals(u: Uncertainty, n_samples: int, seed: int) -> np.ndarray:
+    """The seeded standard normals of `sample_robots`, (S, 6) or with joint errors (S, 18): the link columns are
+    drawn first, exactly as `sample_links` does, so a model without joint errors gives the very same samples as
+    before joint errors existed; then the 12 joint coordinates (base x, y per joint, platform radial, tangential)."""
     rng = np.random.default_rng(seed)
     z = rng.standard_normal((check_samples(n_samples), 6))
+    if not u.joints:
+        return z
+    return np.concatenate([z, rng.standard_normal((n_samples, 12))], axis=1)
+
+
+def robots_from_normals(m, u: Uncertainty, z: np.ndarray) -> Samples:
+    """The robots of standard normals z (S, 6 or 18) at the standard deviations of u."""
     l1 = np.asarray(m.l1) + np.asarray(u.sigma_l1) * z[:, :3]
-    l2 = np.asarray(m.l2) + np.asarray(u.sigma_l2) * z[:, 3:]
+    l2 = np.asarray(m.l2) + np.asarray(u.sigma_l2) * z[:, 3:6]
     if not u.joints:
         return Samples(l1, l2)
-    w = rng.standard_normal((n_samples, 12))
-    return Samples(l1, l2, u.sigma_base_joint * w[:, :6].reshape(-1, 3, 2),
-                   u.sigma_platform_joint * w[:, 6:].reshape(-1, 3, 2))
+    if z.shape[1] < 18:
+        raise InvalidParameter("these normals were drawn without joint errors; draw them with a model that has them")
+    return Samples(l1, l2, u.sigma_base_joint * z[:, 6:12].reshape(-1, 3, 2),
+                   u.sigma_platform_joint * z[:, 12:18].reshape(-1, 3, 2))
+
+
+def sample_robots(m, u: Uncertainty, n_samples: int, seed: int) -> Samples:
+    """Seeded robot samples: `robots_from_normals` of `draw_normals` (common random numbers across models)."""
+    return robots_from_normals(m, u, draw_normals(u, n_samples, seed))
 
 
 KEYS = frozenset({"sigma_l1", "sigma_l2", "sigma_base_joint", "sigma_platform_joint"})
