@@ -1,4 +1,4 @@
-"""PNG figures: failure and conditioning maps (Fig. 5 style), paths and convergence (Figs. 6-9)."""
+"""PNG figures: failure and conditioning maps (Fig. 5 style), paths and convergence (Figs. 6-9), tolerance allocation."""
 
 from __future__ import annotations
 
@@ -12,6 +12,7 @@ import numpy as np  # noqa: E402
 from matplotlib.tri import Triangulation  # noqa: E402
 
 from rmp.maps import FailureMap  # noqa: E402
+from rmp.tolerances import clopper_pearson  # noqa: E402
 
 
 def _triangulation(fmap: FailureMap, k: int) -> Triangulation:
@@ -167,6 +168,79 @@ def plot_plan(fmap: FailureMap, result, path: str | Path) -> Path:
     alpha_text = f"alpha {a0:.1f} -> {a1:.1f} deg" if turn else f"alpha = {a0:.0f} deg"
     fig.suptitle(f"{result.strategy} plan ({check} check), {alpha_text}, "
                  f"length {result.path_length:.3f} m{extra} ({result.estimator})")
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path
+
+
+# -- tolerance allocation (rmp.tolerances) ------------------------------------------------------------
+def draw_contributions(ax, contributions: list[dict]) -> None:
+    """Ranked contributions (`ToleranceAllocation.contributions`) as horizontal bars, the largest on top."""
+    rows = [c for c in contributions if c["sigma"] > 0]
+    names = [f"{c['parameter']} ({1000 * c['sigma']:.3g} mm)" for c in rows]
+    ax.barh(np.arange(len(rows))[::-1], [100 * c["share"] for c in rows], color="C1")
+    ax.set_yticks(np.arange(len(rows))[::-1], names, fontsize=8)
+    ax.set_xlabel("share of the ICN margin's variance on the decisive stretch [%]")
+    ax.set_xlim(0, 100)
+    ax.grid(alpha=0.3, axis="x")
+
+
+def contributions_image(contributions: list[dict], title: str, width_in: float = 4.6) -> np.ndarray:
+    """The bar chart of `draw_contributions` as an RGB image (H, W, 3) uint8 (the app's Tolerances section)."""
+    n = sum(c["sigma"] > 0 for c in contributions)
+    fig, ax = plt.subplots(figsize=(width_in, 0.9 + 0.28 * n), dpi=100)
+    draw_contributions(ax, contributions)
+    ax.set_title(title, fontsize=9)
+    fig.tight_layout()
+    fig.canvas.draw()
+    img = np.asarray(fig.canvas.buffer_rgba())[..., :3].copy()
+    plt.close(fig)
+    return img
+
+
+def plot_tolerances(result, path: str | Path) -> Path:
+    """The allocation of `rmp.tolerances`: (a) nominal ICN and per-point P_F at sigma * k along the path with the
+    decisive stretch, (b) P_F(path) against the factor on the drawn robots (with the 95 % bound and EPS), (c) the
+    ranked contributions."""
+    d = result.to_dict()
+    sm, n = result.samples, result.n_samples
+    fig, axes = plt.subplots(1, 3, figsize=(16, 4.6))
+    ax = axes[0]
+    ax.plot(sm.s, sm.icn, color="C0", label="ICN (nominal)")
+    ax.axhline(result.robot.cicn, color="C0", ls=":", label=f"CICN {result.robot.cicn:g}")
+    st = d["stretch"]
+    if st:
+        ax.axvspan(st["s_from_m"], st["s_to_m"], color="C3", alpha=0.2, label="decisive stretch")
+    ax.set_xlabel("arc length s [m]")
+    ax.set_ylabel("ICN")
+    ax.set_ylim(0, max(0.35, float(sm.icn.max()) * 1.05))
+    ax2 = ax.twinx()
+    ax2.plot(sm.s, result.common.lo.per_point, color="C3", lw=1, label="P_F per point at sigma * k")
+    ax2.set_ylabel("P_F per point at sigma * k", color="C3")
+    ax.legend(loc="upper right", fontsize=8)
+    ax.set_title("(a) along the motion", fontsize=10)
+    ax = axes[1]
+    steps = sorted({(s["k"], s["failures"]) for s in d["bisection"]})
+    ks = np.array([s[0] for s in steps])
+    c = np.array([s[1] for s in steps])
+    hi = np.array([clopper_pearson(int(x), n)[1] for x in c])
+    ax.semilogy(ks[c > 0], c[c > 0] / n, "o-", color="C0", ms=4, label="P_F(path), drawn robots (0 not drawn)")
+    ax.semilogy(ks, hi, "s--", color="C0", ms=3, alpha=0.6, label="upper end of the 95 % interval")
+    ax.axhline(result.eps, color="C3", ls=":", label=f"EPS {result.eps:g}")
+    ax.axvline(result.scale, color="k", lw=1, label=f"k = {result.scale:.4g}")
+    ax.set_xscale("log")
+    ax.set_xlabel("factor on every sigma")
+    ax.set_ylabel("P_F(path)")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3, which="both")
+    ax.set_title(f"(b) the bisection, n_s = {n:,}, common random numbers", fontsize=10)
+    draw_contributions(axes[2], d["contributions"])
+    axes[2].set_title("(c) contributions at sigma * k (first-order variance shares)", fontsize=10)
+    fig.suptitle(f"How tight must {result.robot.name} be for this motion ({sm.length:.3f} m)? Every sigma x "
+                 f"{result.scale:.4g}: P_F(path) {d['p_f_path_text']} <= {result.eps:g}")
     fig.tight_layout()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)

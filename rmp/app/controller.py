@@ -17,6 +17,7 @@ from rmp.app.panels.files import FilesPanel
 from rmp.app.panels.map import MapPanel
 from rmp.app.panels.run import RunPanel
 from rmp.app.panels.task import TaskPanel
+from rmp.app.panels.tolerances import TolerancesPanel
 from rmp.app.scene_view import GREEN, ORANGE, RED, SceneView
 from rmp.app.upload import read_upload, shown_name, upload_failure
 from rmp.errors import RmpError
@@ -61,6 +62,8 @@ class App:
             self.map_tab = MapPanel(g)
         with tabs.add_tab("Files"):
             self.files = FilesPanel(g, self)
+        with tabs.add_tab("Tolerances"):
+            self.tolerances = TolerancesPanel(g, self)
         self._wire()
         self.run.show_plot(session.task.planner == "ga")
         self.refresh_map()
@@ -422,3 +425,4 @@ class App:
         """Wait for the planner and the kept plans' Monte Carlo (tests, before the server stops)."""
         self.session.wait(timeout)
         self.compare.wait_idle(timeout)
+        self.tolerances.wait(timeout)

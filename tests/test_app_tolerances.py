@@ -1,0 +1,47 @@
+"""The app's Tolerances tab (rmp.app.panels.tolerances) through the App object, no browser."""
+
+import time
+
+import pytest
+import viser
+
+from rmp.app import App, free_port, make_session
+from rmp.robot import load_robot
+
+
+@pytest.fixture()
+def running_app(tmp_path):
+    server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
+    session = make_session("first-order", str(tmp_path / "out"))
+    a = App(server, session)
+    yield a
+    session.stop()
+    a.wait_idle()
+    server.stop()
+
+
+def test_tolerances_tab_allocates_off_the_gui_thread_and_writes_the_robot_file(running_app):
+    a = running_app
+    tt = a.tolerances
+    assert not tt.start() and "Plan first" in tt.status.content  # no plan yet
+    a.plan()  # paper task 1 is the app's start task; the graph planner
+    a.session.wait(30)
+    assert a.session.result is not None
+    tt.samples.value = 20_000
+    seen = []
+    t = time.monotonic()
+    assert tt.start()
+    assert time.monotonic() - t < 0.5 and tt.running  # the click returns at once; the work runs in a thread
+    while tt.running:
+        seen.append(tt.progress.value)
+        time.sleep(0.05)
+    tt.wait(60)
+    r = tt.result
+    assert r is not None and 0.8 < r.scale < 1.1 and r.failures <= r.c_max
+    assert f"k = {r.scale:.4g}" in tt.status.content and "mm" in tt.status.content
+    assert tt.progress.value == 100.0 and any(0 < v < 100 for v in seen)
+    assert tt.chart.image.shape[0] > 100 and not tt.write_btn.disabled
+    p1, p2 = tt.write(), tt.write()
+    assert p1 != p2 and p1.parent == a.session.out_dir and p2.name == "robot_tolerances-1.toml"  # never overwritten
+    written = load_robot(p1)
+    assert written.uncertainty == r.uncertainty and written.manipulator == a.session.robot.manipulator
