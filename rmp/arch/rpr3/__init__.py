@@ -58,4 +58,6 @@ ARCH = Architecture(
     joint_columns=(JointColumns("rho", "theta", "m", "actuated leg lengths rho_i = |B_i - A_i|", True),
                    JointColumns("beta", "beta", "rad", "leg directions beta_i (the passive base-joint angles)",
                                 False)),
+    draw_normals=uncertainty.draw_normals,
+    robots_from_normals=uncertainty.robots_from_normals,
 )
