@@ -74,6 +74,11 @@ class Architecture:
         p_ws(m, u, poses) -> (N,): closed-form (or first-order) workspace-failure probability.
         torch_samples(samples, device) -> tuple of tensors, or None where the torch backend cannot take them.
         icn_samples_torch(m, poses, *tensors, device) -> tensor (N, S), or None: the Monte Carlo as torch ops.
+        normal_dim(u) -> int: d, the independent standard normals behind one drawn robot.
+        robots_from_normal(m, u, z) -> samples: the robots of standard-normal vectors z (S, d), in the columns'
+            order of `sample_robots` (what the rare-event estimators, `rmp.rare`, move in).
+        reach_slack(m, poses, samples) -> (N, S) [m]: how far each drawn robot is from leaving its workspace at
+            each pose (< 0: outside); the graded part of the failure margin (`rmp.rare.limit_state`).
     """
 
     name: str
@@ -110,6 +115,9 @@ class Architecture:
     p_ws: Callable
     torch_samples: Callable | None = None
     icn_samples_torch: Callable | None = None
+    normal_dim: Callable | None = None
+    robots_from_normal: Callable | None = None
+    reach_slack: Callable | None = None
 
 
 # name -> module that defines ARCH; imported on first use

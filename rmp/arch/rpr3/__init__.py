@@ -53,4 +53,7 @@ ARCH = Architecture(
     pose_terms=kernels.pose_terms,
     kernel_constants=_compiled.kernel_constants,
     p_ws=kernels.p_ws,
+    normal_dim=uncertainty.normal_dim,
+    robots_from_normal=uncertainty.robots_from_normal,
+    reach_slack=uncertainty.reach_slack,
 )

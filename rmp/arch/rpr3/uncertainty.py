@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from rmp.arch.rpr3.kernels import pose_terms
 from rmp.constants import check_samples
 from rmp.errors import InvalidParameter
 from rmp.tomlvalues import fmt, number
@@ -86,3 +87,32 @@ def uncertainty_from_table(t: dict, where) -> JointUncertainty:
 def uncertainty_toml(u: JointUncertainty) -> list[str]:
     return ["[uncertainty]", f"sigma_base_joint = {fmt(u.sigma_base_joint)}",
             f"sigma_platform_joint = {fmt(u.sigma_platform_joint)}"]
+
+
+# -- standard-normal space (what the rare-event estimators move in) -----------------------------------
+def normal_dim(u: JointUncertainty) -> int:
+    """d = 12 independent standard normals per robot: x, y of dA_1..3, then of dc_1..3."""
+    return 12
+
+
+def robots_from_normal(m, u: JointUncertainty, z: np.ndarray) -> Samples:
+    """Robots from standard-normal vectors z (S, 12), columns as `sample_robots` draws them (so the robots of
+    `sample_robots(m, u, n, seed)` are those of its (n, 12) draw)."""
+    z = np.asarray(z, float)
+    if z.ndim != 2 or z.shape[1] != 12:
+        raise InvalidParameter(f"standard-normal robots need shape (S, 12), got {z.shape}")
+    da = u.sigma_base_joint * z[:, :6].reshape(-1, 3, 2)
+    dc = u.sigma_platform_joint * z[:, 6:].reshape(-1, 3, 2)
+    return Samples(np.ascontiguousarray(np.transpose(da, (1, 2, 0))), np.ascontiguousarray(np.transpose(dc, (1, 2, 0))))
+
+
+def reach_slack(m, poses: np.ndarray, smp: Samples) -> np.ndarray:
+    """(N, S) [m]: how far each drawn robot's legs are from leaving their stroke at each pose,
+    min_i min(rho_i - stroke_min, stroke_max - rho_i); < 0: a leg is outside it."""
+    t = pose_terms(m, poses)  # (N, 3, 6): dx, dy, rx, ry, cos, sin
+    ca, sa = t[:, :, 4, None], t[:, :, 5, None]  # (N, 3, 1)
+    dcx, dcy = smp.dc[None, :, 0, :], smp.dc[None, :, 1, :]  # (1, 3, S)
+    dx = t[:, :, 0, None] + ca * dcx - sa * dcy - smp.da[None, :, 0, :]
+    dy = t[:, :, 1, None] + sa * dcx + ca * dcy - smp.da[None, :, 1, :]
+    rho = np.hypot(dx, dy)  # (N, 3, S)
+    return np.minimum(rho - m.stroke[0], m.stroke[1] - rho).min(axis=1)

@@ -65,4 +65,7 @@ ARCH = Architecture(
     p_ws=lambda m, u, poses: kernels.p_ws_closed_form(m, u.sigma_l1, u.sigma_l2, poses),
     torch_samples=_torch_samples,
     icn_samples_torch=kernels.icn_samples_torch,
+    normal_dim=uncertainty.normal_dim,
+    robots_from_normal=uncertainty.robots_from_normal,
+    reach_slack=uncertainty.reach_slack,
 )

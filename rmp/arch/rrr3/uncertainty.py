@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from rmp.arch.rrr3.kernels import pose_terms
 from rmp.errors import InvalidParameter
 from rmp.constants import check_samples
 from rmp.tomlvalues import number, one_or_three, triple
@@ -133,3 +134,39 @@ def uncertainty_toml(u: Uncertainty) -> list[str]:
     fmt = lambda v: repr(float(v))  # noqa: E731
     return ["[uncertainty]", f"sigma_l1 = {triple(u.sigma_l1)}", f"sigma_l2 = {triple(u.sigma_l2)}",
             f"sigma_base_joint = {fmt(u.sigma_base_joint)}", f"sigma_platform_joint = {fmt(u.sigma_platform_joint)}"]
+
+
+# -- standard-normal space (what the rare-event estimators move in) -----------------------------------
+def normal_dim(u: Uncertainty) -> int:
+    """d, the number of independent standard normals behind one robot: 6 links, plus 12 joint coordinates."""
+    return 18 if u.joints else 6
+
+
+def robots_from_normal(m, u: Uncertainty, z: np.ndarray) -> Samples:
+    """Robots from standard-normal vectors z (S, d) (d = `normal_dim(u)`), the columns in `sample_robots`' order:
+    l1 (3), l2 (3), then when the joints are uncertain d_a (3 x 2) and d_c (3 x 2). The robots drawn by
+    `sample_robots(m, u, n, seed)` are those of the columns [first (n, 6) draw, second (n, 12) draw]."""
+    z = np.asarray(z, float)
+    if z.ndim != 2 or z.shape[1] != normal_dim(u):
+        raise InvalidParameter(f"standard-normal robots need shape (S, {normal_dim(u)}), got {z.shape}")
+    l1 = np.asarray(m.l1) + np.asarray(u.sigma_l1) * z[:, :3]
+    l2 = np.asarray(m.l2) + np.asarray(u.sigma_l2) * z[:, 3:6]
+    if not u.joints:
+        return Samples(l1, l2)
+    return Samples(l1, l2, u.sigma_base_joint * z[:, 6:12].reshape(-1, 3, 2),
+                   u.sigma_platform_joint * z[:, 12:].reshape(-1, 3, 2))
+
+
+def reach_slack(m, poses: np.ndarray, smp: Samples) -> np.ndarray:
+    """(N, S) [m]: how far every chain of each drawn robot is from not closing at each pose,
+    min_i min(l1 + l2 - |d_i|, |d_i| - |l1 - l2|) with d_i = C_i - A_i (joint errors included); < 0: it cannot."""
+    t = pose_terms(m, np.asarray(poses, float).reshape(-1, 3))  # (N, 3, 6): dx, dy, |d|^2, 1/|d|, cos, sin
+    dx, dy = t[:, None, :, 0], t[:, None, :, 1]  # (N, 1, 3)
+    if smp.d_a is not None:
+        ca, sa = t[:, None, :, 4], t[:, None, :, 5]
+        dcr, dct = smp.d_c[None, :, :, 0], smp.d_c[None, :, :, 1]  # (1, S, 3)
+        dx = dx + dcr * ca - dct * sa - smp.d_a[None, :, :, 0]
+        dy = dy + dcr * sa + dct * ca - smp.d_a[None, :, :, 1]
+    d = np.hypot(dx, dy)  # (N, S or 1, 3)
+    s = np.minimum(smp.l1 + smp.l2 - d, d - np.abs(smp.l1 - smp.l2))  # (N, S, 3)
+    return s.min(axis=-1)
