@@ -36,6 +36,7 @@ import numpy as np
 
 from rmp.constants import PAPER_CICN, DEFAULT_SAMPLES
 from rmp.errors import InvalidParameter
+from rmp.intervals import ci95
 from rmp.arch import Geometry
 from rmp.arch import arch_of, nominal_icn, uncertainty_of
 from rmp.poses import M_DIAG, TURN_TOLERANCE, as_poses, fmt_pose
@@ -304,11 +305,23 @@ class PathReport:
              "p_f_path": self.mc.p_f_path if self.mc else None, "p_f_path_se": self.mc.se if self.mc else None,
              "max_p_f_mc": float(self.p_f_mc.max()) if self.mc else None,
              "mc_points_evaluated": self.mc.n_evaluated if self.mc else 0,
+             "p_f_path_ci95": ci95(self.mc.p_f_path, self.mc.n_samples) if self.mc else None,
+             "max_p_f_mc_ci95": self.max_p_f_mc_ci95,
              "feasible": self.feasible, "violations": self.violations(), "segments": self.segments}
         if self.threshold_curve is not None:
             d["threshold_curve"] = self.threshold_curve.to_dict()
             d["alpha_range_deg"] = [math.degrees(float(sm.poses[:, 2].min())), math.degrees(float(sm.poses[:, 2].max()))]
         return d
+
+    @property
+    def max_p_f_mc_ci95(self) -> list[float] | None:
+        """Exact 95 % interval of the largest Monte Carlo point P_F ([1, 1] where eq. 6 set it)."""
+        if self.mc is None:
+            return None
+        i = int(np.argmax(self.p_f_mc))
+        if self.samples.icn[i] <= self.cicn:
+            return [1.0, 1.0]
+        return ci95(self.mc.p_f_points[i], self.mc.n_samples)
 
     @property
     def p_f_mc(self) -> np.ndarray | None:

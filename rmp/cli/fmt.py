@@ -7,6 +7,7 @@ from typing import Sequence
 
 import numpy as np
 
+from rmp.intervals import fmt_p
 from rmp.outputs import Outputs
 
 
@@ -51,8 +52,8 @@ def path_summary(rep) -> list[str]:
              f"  max P_F {100 * d['max_p_f']:.4g} % at {np.round(d['max_p_f_at'], 4).tolist()}; arc-length mean "
              f"{100 * d['mean_p_f']:.4g} %; length with P_F > 1 %: {1000 * d['length_above_1pct_m']:.1f} mm"]
     if d["p_f_path"] is not None:
-        lines.append(f"  P_F(path), Monte Carlo n_s = {d['n_samples']}: {100 * d['p_f_path']:.4g} % "
-                     f"(SE {100 * d['p_f_path_se']:.2g} %); max point P_F {100 * d['max_p_f_mc']:.4g} %")
+        lines.append(f"  P_F(path), Monte Carlo n_s = {d['n_samples']}: {fmt_p(d['p_f_path'], d['p_f_path_ci95'], percent=True)} "
+                     f"(exact 95 % interval); max point P_F {fmt_p(d['max_p_f_mc'], d['max_p_f_mc_ci95'], percent=True)}")
     verdict = "yes" if d["feasible"] else "no: " + "; ".join(d["violations"])
     level = f"{d['threshold']:.4f}"
     if rep.threshold_curve is not None:  # a turning path: the threshold at each point's alpha

@@ -10,6 +10,7 @@ import numpy as np
 from tqdm import tqdm
 
 from rmp.assets import estimator_for
+from rmp.chance import plan_with_path_bound
 from rmp.cli.args import (add_estimator_arg, add_force_arg, add_json_arg, add_robot_arg, number, refuse_unless,
                           tracked)
 from rmp.cli.fmt import declare_json, emit_json, fmt_table, json_to_stdout, path_summary
@@ -17,6 +18,7 @@ from rmp.cli.inputs import robot_map, robot_of
 from rmp.cli.task_args import add_task_args, check_task_flags, ga_settings, graph_settings
 from rmp.constants import DEFAULT_SAMPLES
 from rmp.outputs import Outputs
+from rmp.intervals import ci95_or_one, fmt_p
 from rmp.path import check_path, check_step
 from rmp.planning import run_plan
 from rmp.plots import plot_plan
@@ -31,8 +33,9 @@ def _verify(robot, fmap, result, estimator: str, obj: dict):
     """Monte Carlo at every waypoint and the whole-path check (--verify); the path report."""
     m, u = robot.manipulator, robot.uncertainty
     est = estimator_for(robot, estimator)
-    obj["p_f_mc"] = monte_carlo(m, result.waypoints, uncertainty=u, n_samples=DEFAULT_SAMPLES,
-                                cicn=fmap.cicn).p_f.tolist()
+    mc = monte_carlo(m, result.waypoints, uncertainty=u, n_samples=DEFAULT_SAMPLES, cicn=fmap.cicn)
+    obj["p_f_mc"] = mc.p_f.tolist()
+    obj["p_f_mc_ci95"] = ci95_or_one(mc.p_f_count, mc.n_samples, ~(mc.icn > mc.cicn))
     thr = result.icn_threshold
     report = check_path(m, result.waypoints, est, uncertainty=u, cicn=fmap.cicn, threshold=thr,
                         threshold_name=result.path.threshold_name, max_p_f=result.max_p_f, n_samples=DEFAULT_SAMPLES)
@@ -46,8 +49,9 @@ def _print_plan(result, report, obj: dict, verify: bool) -> None:
              "icn": float(c), "p_f": float(p)} for k, (w, c, p) in enumerate(zip(result.waypoints, result.icn,
                                                                                   result.p_f))]
     if verify:
-        for r, v in zip(rows, obj["p_f_mc"]):
+        for r, v, iv in zip(rows, obj["p_f_mc"], obj["p_f_mc_ci95"]):
             r["p_f_mc"] = v
+            r["p_f_mc (95 %)"] = fmt_p(v, iv)
     lattice = result.settings.turn_spacing if result.planner == "graph" and turns else getattr(result.settings,
                                                                                                    "spacing", 0)
     how = (f"lattice {1000 * lattice:g} mm, bound {result.bound_length_m:.4f} m"
@@ -91,14 +95,25 @@ def cmd_plan(args: argparse.Namespace) -> int:
 
     robot = robot_of(args)
     fmap = robot_map(robot)
-    fmap, result = run_plan(args.start, args.goal, planner=args.planner, strategy=args.strategy, seed=args.seed,
-                            estimator=args.estimator, settings=settings, graph_settings=gsettings,
-                            max_p_f=args.max_p_f, on_progress=progress, robot=robot, fmap=fmap)
+
+    def plan_at(eps: float):
+        return run_plan(args.start, args.goal, planner=args.planner, strategy=args.strategy, seed=args.seed,
+                        estimator=args.estimator, settings=settings, graph_settings=gsettings,
+                        max_p_f=eps, on_progress=progress, robot=robot, fmap=fmap)[1]
+
+    bound = None
+    if args.max_p_f_path is None:
+        result = plan_at(args.max_p_f)
+    else:  # the chance constraint on the whole motion (rmp.chance)
+        bound = plan_with_path_bound(plan_at, robot.manipulator, estimator_for(robot, args.estimator),
+                                     uncertainty=robot.uncertainty, cicn=fmap.cicn, max_p_f_path=args.max_p_f_path,
+                                     eps0=args.max_p_f, seed=args.seed)
+        result = bound.result
     if bar is not None:
         bar.close()
     for w in result.warnings:
         print(f"rmp: warning: {escape(w)}", file=sys.stderr)
-    obj = {"robot": robot.to_dict(), **result.to_dict()}
+    obj = {"robot": robot.to_dict(), **result.to_dict(), **(bound.to_dict() if bound else {})}
     report = _verify(robot, fmap, result, args.estimator, obj) if args.verify else result.path
     with outs:
         emit_json(outs, args, obj, indent=2)
@@ -110,6 +125,10 @@ def cmd_plan(args: argparse.Namespace) -> int:
                       joint_trajectory(robot.manipulator, result.waypoints, args.step, estimator=est))
     if not json_to_stdout(args):
         _print_plan(result, report, obj, args.verify)
+        if bound is not None:
+            print(f"P_F(path) <= {bound.max_p_f_path:g} held: {fmt_p(bound.p_f_path, bound.ci95)} "
+                  f"(path Monte Carlo, n_s = {bound.n_samples:,}, seed {bound.seed}) at per-point EPS {bound.eps:.3g}, "
+                  f"after {len(bound.tries)} plan(s)")
     written = [p for p in (args.json, args.figure, args.trajectory) if p and p != "-"]
     for p in written:
         print(f"wrote {p}", file=sys.stderr if json_to_stdout(args) else sys.stdout)

@@ -7,6 +7,7 @@ import argparse
 import math
 from dataclasses import fields
 
+from rmp.chance import check_max_p_f_path
 from rmp.cli.args import PoseAction, angle, integer, number, refuse_unless, seed_value, tracked
 from rmp.constants import DEFAULT_MAX_P_F
 from rmp.errors import InvalidParameter
@@ -62,7 +63,11 @@ def add_task_args(p, *, required: bool = True) -> None:
                  f"(default {math.degrees(_default(gr, 'turn_margin')):g})")
     tracked(p, "--max-p-f", type=number, default=DEFAULT_MAX_P_F, metavar="EPS",
             help=f"reliable strategy only: the chance constraint P_bar_F <= EPS at every point (default "
-                 f"{DEFAULT_MAX_P_F:g})")
+                 f"{DEFAULT_MAX_P_F:g}); with --max-p-f-path, the loosest EPS tried")
+    tracked(p, "--max-p-f-path", type=number, default=None, metavar="EPS_PATH",
+            help="reliable strategy only: hold P_F(path), the fraction of robots that fail anywhere on the motion, "
+                 "<= EPS_PATH in (0, 1) by its upper 95 %% bound (path Monte Carlo), tightening the per-point EPS "
+                 "(default: none)")
 
 
 def check_task_flags(args: argparse.Namespace) -> None:
@@ -74,8 +79,10 @@ def check_task_flags(args: argparse.Namespace) -> None:
     turning = args.start is not None and args.goal is not None and args.start[2] != args.goal[2]
     refuse_unless(args, TURN_FLAGS, turning, "at constant alpha (a turning-task setting: the start's and goal's "
                                              "alphas are equal)")
-    refuse_unless(args, {"max_p_f": "--max-p-f"}, args.strategy == "reliable",
+    refuse_unless(args, {"max_p_f": "--max-p-f", "max_p_f_path": "--max-p-f-path"}, args.strategy == "reliable",
                   "to the unreliable strategy (it has no chance constraint)")
+    if getattr(args, "max_p_f_path", None) is not None:
+        check_max_p_f_path(args.max_p_f_path)
 
 
 def ga_settings(args: argparse.Namespace) -> GASettings:
