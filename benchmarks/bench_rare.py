@@ -8,7 +8,7 @@ benchmarks/data/rare_reference.json (`--make-reference`, a few minutes).
 
 Beside it, on the same limit state g(z) (`rmp.rare.limit_state`, standard-normal space): OpenTURNS'
 SubsetSampling (p0 0.1, one run of 10^4 robots per level, its own CoV estimate) and FORM
-(Cobyla from z = 0, P_F = Phi(-beta)), from the `baselines` extra; skipped with the reason when absent;
+(AbdoRackwitz from z = 0, P_F = Phi(-beta); flagged when its design point is not on g = 0), from the `baselines` extra; skipped with the reason when absent;
 and crude Monte Carlo at the default n_s = 40,000 (what `rmp evaluate` gives without --method).
 
     python benchmarks/bench_rare.py [--make-reference] [--target-cov 0.1] [--out docs/bench_rare.json]
@@ -86,15 +86,21 @@ def openturns_subset(g, dim, target_cov: float, seed: int) -> dict:
 
 
 def openturns_form(g, dim) -> dict:
-    solver = ot.Cobyla()
+    solver = ot.AbdoRackwitz()
     solver.setStartingPoint(ot.Point(dim, 0.0))
     algo = ot.FORM(solver, _ot_limit_state(g, dim))
     t0 = time.perf_counter()
-    algo.run()
+    try:
+        algo.run()
+    except RuntimeError as exc:  # the solver gave up
+        return {"p_f": None, "converged": False, "why": str(exc)[:200], "n_calls": g.n_calls,
+                "time_s": time.perf_counter() - t0}
     r = algo.getResult()
     beta = r.getHasoferReliabilityIndex()
+    u = np.array(r.getStandardSpaceDesignPoint())
     return {"p_f": float(r.getEventProbability()), "beta": beta, "n_calls": g.n_calls,
-            "design_point": list(r.getStandardSpaceDesignPoint()), "time_s": time.perf_counter() - t0}
+            "converged": bool(beta < 30 and abs(float(g(u[None])[0])) < 1e-3), "design_point": u.tolist(),
+            "time_s": time.perf_counter() - t0}
 
 
 def main() -> None:
@@ -134,7 +140,8 @@ def main() -> None:
         if ot is not None:
             o, f = row["openturns_subset"], row["openturns_form"]
             line += (f" | OT subset {o['p_f']:.3e} cov {o['cov']:.3f} {o['n_calls']} calls {o['time_s']:.2f} s"
-                     f" | FORM {f['p_f']:.3e} ({f['n_calls']} calls)")
+                     f" | FORM {f['p_f'] if f['p_f'] is not None else 'failed'} ({f['n_calls']} calls, "
+                     f"converged {f['converged']})")
         print(line)
     a.out.write_text(json.dumps({"target_cov": a.target_cov, "seed": a.seed, "two_regions_pose": list(TWO_REGIONS),
                                  "rows": out}, indent=2))

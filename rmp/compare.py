@@ -22,6 +22,7 @@ import numpy as np
 
 from rmp.constants import DEFAULT_SAMPLES
 from rmp.errors import RmpError
+from rmp.intervals import ci95, fmt_p
 
 N_SAMPLES = DEFAULT_SAMPLES  # n_s of P_F(path) for a kept plan (about 0.2-1 s each)
 # (strategy, planner) of Compare strategies, in drawing order: the paper's comparison for each planner
@@ -90,8 +91,23 @@ class KeptPlan:
         return {"number": self.number, "colour": self.colour_name, "strategy": r.strategy, "planner": r.planner,
                 "seed": int(r.seed), "task": f"T{self.task_no}", "length_mm": 1000.0 * float(rep.samples.length),
                 "min_icn": float(rep.min_icn), "max_p_f": float(rep.max_p_f), "p_f_path": self.p_f_path,
-                "p_f_path_se": self.p_f_path_se, "time_s": float(r.elapsed_s), "feasible": bool(r.feasible),
-                "visible": self.visible}
+                "p_f_path_se": self.p_f_path_se, "p_f_path_ci95": self.p_f_path_ci95,
+                "time_s": float(r.elapsed_s), "feasible": bool(r.feasible), "visible": self.visible}
+
+    @property
+    def p_f_path_ci95(self) -> list[float] | None:
+        """Exact 95 % interval of P_F(path) (None until measured)."""
+        if self.p_f_path is None or not self.n_samples:
+            return None
+        return ci95(self.p_f_path, self.n_samples)
+
+    @property
+    def p_f_path_text(self) -> str | None:
+        """P_F(path) in % with its interval, a zero count as its bound ("< 0.0092 % (95 %)")."""
+        iv = self.p_f_path_ci95
+        if iv is None:
+            return None if self.p_f_path is None else f"{100 * self.p_f_path:.3g} %"
+        return fmt_p(self.p_f_path, iv, percent=True)
 
     def label_point(self) -> np.ndarray:
         """(x, y) [m] where the label sits: along the path at a fraction that differs between plans, so the
@@ -226,7 +242,7 @@ class KeptPlans:
             swatch = (f"<span title='{p.colour_name}' style='display:inline-block;width:0.9em;height:0.9em;"
                       f"background:rgb{p.colour};border:1px solid #000;vertical-align:-0.1em'></span>&nbsp;{p.number}")
             pf = ("…" if r["p_f_path"] is None and p.measure_error is None else "n/a" if r["p_f_path"] is None
-                  else f"{100 * r['p_f_path']:.3g}")
+                  else p.p_f_path_text.replace(" %", ""))
             body.append([swatch, f"{r['strategy']}<br>{r['planner']} · seed {r['seed']}",
                          f"T{p.task_no}" + ("*" if cur == p.task_key else ""), f"{r['length_mm']:.1f}",
                          f"{r['min_icn']:.4f}", f"{100 * r['max_p_f']:.3g}", pf, f"{r['time_s']:.2f}"])
@@ -248,7 +264,7 @@ class KeptPlans:
         w = csv.writer(buf)
         w.writerow(["number", "colour", "strategy", "planner", "seed", "task", "start_x", "start_y", "goal_x",
                     "goal_y", "alpha_deg", "goal_alpha_deg", "length_mm", "min_icn", "max_p_bar_f", "p_f_path", "p_f_path_se",
-                    "n_samples", "time_s", "feasible"])
+                    "n_samples", "time_s", "feasible", "p_f_path_ci95_lo", "p_f_path_ci95_hi"])
         for p in plans:
             r, k = p.row(), p.task_key
             w.writerow([p.number, p.colour_name, r["strategy"], r["planner"], r["seed"], r["task"], k.start[0],
@@ -257,7 +273,8 @@ class KeptPlans:
                         f"{r['min_icn']:.6g}", f"{r['max_p_f']:.6g}",
                         "" if r["p_f_path"] is None else f"{r['p_f_path']:.6g}",
                         "" if r["p_f_path_se"] is None else f"{r['p_f_path_se']:.3g}", p.n_samples or "",
-                        f"{r['time_s']:.4f}", int(r["feasible"])])
+                        f"{r['time_s']:.4f}", int(r["feasible"]),
+                        *(("", "") if r["p_f_path_ci95"] is None else (f"{v:.6g}" for v in r["p_f_path_ci95"]))])
         return buf.getvalue()
 
     def bundle(self) -> dict:
@@ -268,7 +285,8 @@ class KeptPlans:
                            "goal": [*k.goal, k.alpha if k.alpha_goal is None else k.alpha_goal]}
                           for i, k in enumerate(tasks)],
                 "plans": [{**p.result.to_dict(), "label": p.label, "colour": p.colour_name, "task": f"T{p.task_no}",
-                           "p_f_path": p.p_f_path, "p_f_path_se": p.p_f_path_se, "p_f_path_n_samples": p.n_samples}
+                           "p_f_path": p.p_f_path, "p_f_path_se": p.p_f_path_se, "p_f_path_n_samples": p.n_samples,
+                           "p_f_path_ci95": p.p_f_path_ci95}
                           for p in plans]}
 
     def caption_lines(self) -> list[str]:
@@ -278,7 +296,7 @@ class KeptPlans:
         lines = []
         for p in plans:
             r = p.row()
-            pf = "" if r["p_f_path"] is None else f", P_F(path) {100 * r['p_f_path']:.3g} %"
+            pf = "" if r["p_f_path"] is None else f", P_F(path) {p.p_f_path_text}"
             lines.append(f"{p.colour_name}: {p.label}, T{p.task_no}: {r['length_mm']:.1f} mm, min ICN "
                          f"{r['min_icn']:.4f}, max P_F {100 * r['max_p_f']:.3g} %{pf}")
         if plans:

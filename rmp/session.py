@@ -25,6 +25,8 @@ from rmp.arch import Geometry
 from rmp.map_layer import MapLayers
 from rmp.maps import FailureMap
 from rmp.planner import PlanResult, Progress
+from rmp.chance import plan_with_path_bound
+from rmp.intervals import ci95, ci95_or_one, fmt_p
 from rmp.planning import plan_task
 from rmp.planner.ga import endpoint_problem, endpoint_warning, threshold_for, validate_task
 from rmp.reliable_cicn import reliable_cicn_at, reliable_curve
@@ -68,6 +70,8 @@ class PlannerSession:
         self.result: PlanResult | None = None
         self.result_task: Task | None = None  # the task `result` was planned for (or loaded with)
         self.p_f_mc: np.ndarray | None = None
+        self.p_f_mc_ci95: list | None = None  # exact 95 % intervals of p_f_mc ([1, 1] where eq. 6 set 1)
+        self._path_bounds: dict[int, tuple] = {}  # id(result) -> (result, rmp.chance keys) of --max-p-f-path plans
         self.path_report = None  # rmp.path.PathReport with Monte Carlo, after verify_path
         self._error: str | None = None
         self._rc_cache: dict[float, float] = {}
@@ -189,11 +193,21 @@ class PlannerSession:
         problem = self.problem(task)
         if problem is not None:
             return None, problem
-        try:
+        def plan_at(eps: float) -> PlanResult:
             return plan_task(self.m, self.estimator, self.fmap, start, goal, planner=task.planner,
-                             strategy=task.strategy, seed=task.seed, max_p_f=task.max_p_f, ga_settings=task.settings,
+                             strategy=task.strategy, seed=task.seed, max_p_f=eps, ga_settings=task.settings,
                              graph_settings=task.graph_settings, on_progress=progress, report_every=250,
-                             cancel=self._cancel), None
+                             cancel=self._cancel)
+
+        try:
+            if task.max_p_f_path is None or task.strategy != "reliable":
+                return plan_at(task.max_p_f), None
+            bound = plan_with_path_bound(plan_at, self.m, self.estimator, uncertainty=self.robot.uncertainty,
+                                         cicn=self.fmap.cicn, max_p_f_path=task.max_p_f_path, eps0=task.max_p_f,
+                                         seed=task.seed)
+            with self._lock:
+                self._path_bounds[id(bound.result)] = (bound.result, bound.to_dict())
+            return bound.result, None
         except RmpError as exc:
             return None, str(exc)
         except Exception as exc:  # noqa: BLE001 - a worker thread must report, never die silently
@@ -254,8 +268,10 @@ class PlannerSession:
 
         if self.result is None:
             raise RmpError("no plan to verify yet")
-        self.p_f_mc = monte_carlo(self.m, self.result.waypoints, uncertainty=self.robot.uncertainty,
-                                  n_samples=n_samples, cicn=self.fmap.cicn).p_f
+        mc = monte_carlo(self.m, self.result.waypoints, uncertainty=self.robot.uncertainty,
+                         n_samples=n_samples, cicn=self.fmap.cicn)
+        self.p_f_mc_ci95 = ci95_or_one(mc.p_f_count, mc.n_samples, ~(mc.icn > mc.cicn))
+        self.p_f_mc = mc.p_f
         return self.p_f_mc
 
     def verify_path(self, n_samples: int = DEFAULT_SAMPLES):
@@ -270,6 +286,12 @@ class PlannerSession:
                                       threshold_name=r.path.threshold_name, max_p_f=r.max_p_f, n_samples=n_samples)
         return self.path_report
 
+    def path_bound(self) -> dict:
+        """The `rmp.chance` keys of the result (max_p_f_path, p_f_path, p_f_path_ci95, ...); {} when planned without."""
+        with self._lock:
+            kept = self._path_bounds.get(id(self.result))
+        return kept[1] if kept is not None and kept[0] is self.result else {}
+
     def rows(self) -> list[dict]:
         """Per point of the result: k, x, y, ICN, P_bar_F (eq. 6), and Monte Carlo P_F once verified."""
         r = self.result
@@ -280,6 +302,7 @@ class PlannerSession:
             row = {"k": k, "x": float(w[0]), "y": float(w[1]), "icn": float(c), "p_f": float(p)}
             if self.p_f_mc is not None:
                 row["p_f_mc"] = float(self.p_f_mc[k])
+                row["p_f_mc_ci95"] = self.p_f_mc_ci95[k]
             out.append(row)
         return out
 
@@ -287,9 +310,10 @@ class PlannerSession:
         """The plan as `rmp plan --json` writes it (with p_f_mc once verified)."""
         if self.result is None:
             raise RmpError("no plan to export yet")
-        d = {"robot": self.robot.to_dict(), **self.result.to_dict()}
+        d = {"robot": self.robot.to_dict(), **self.result.to_dict(), **self.path_bound()}
         if self.p_f_mc is not None:
             d["p_f_mc"] = self.p_f_mc.tolist()
+            d["p_f_mc_ci95"] = self.p_f_mc_ci95
         if self.path_report is not None:
             d["path"] = self.path_report.to_dict()
         return d
@@ -313,10 +337,14 @@ class PlannerSession:
         lines.append(f"planner {r.planner} ({r.settings.check} check), {r.estimator} estimator; "
                      f"length {r.path_length:.3f} m; CICN {r.cicn:g}, threshold {thr}")
         if rep is not None:
-            mc = (f"; P_F(path) {100 * rep.mc.p_f_path:.3g} % (Monte Carlo, n_s {rep.mc.n_samples})"
-                  if rep.mc is not None else "")
+            mc = (f"; P_F(path) {fmt_p(rep.mc.p_f_path, ci95(rep.mc.p_f_path, rep.mc.n_samples), percent=True)} "
+                  f"(Monte Carlo, n_s {rep.mc.n_samples}, 95 %)" if rep.mc is not None else "")
             lines.append(f"along the path: min ICN {rep.min_icn:.4f}, max P_F {100 * rep.max_p_f:.3g} %{mc}; "
                          f"reliable: {'yes' if rep.feasible else 'no'}")
+        b = self.path_bound()
+        if b:
+            lines.append(f"P_F(path) <= {b['max_p_f_path']:g} held: {fmt_p(b['p_f_path'], b['p_f_path_ci95'])} "
+                         f"(n_s {b['p_f_path_samples']}) at per-point EPS {b['p_f_path_eps']:.3g}")
         return lines
 
     def stem(self) -> str:

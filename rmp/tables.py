@@ -10,6 +10,8 @@ from __future__ import annotations
 
 from html import escape
 
+from rmp.intervals import ci95, fmt_p
+
 TABLE_STYLE = "border-collapse:collapse;font-size:0.78em;margin:0.2em 0.5em;font-variant-numeric:tabular-nums"
 NOTE_STYLE = "font-size:0.8em;margin:0.3em 0.6em"
 
@@ -43,9 +45,10 @@ def result_tables(rows: list[dict], result, path_report=None) -> str:
     if not rows:
         return note("No plan yet.")
     mc = "p_f_mc" in rows[0]
-    head = ["k", "x [m]", "y [m]", "ICN", "P̄_F [%]"] + (["MC P_F [%]"] if mc else [])
+    head = ["k", "x [m]", "y [m]", "ICN", "P̄_F [%]"] + (["MC P_F [%], 95 %"] if mc else [])
     body = [[str(r["k"]), f"{r['x']:.4f}", f"{r['y']:.4f}", f"{r['icn']:.4f}", f"{100 * r['p_f']:.3f}"]
-            + ([f"{100 * r['p_f_mc']:.3f}"] if mc else []) for r in rows]
+            + ([fmt_p(r["p_f_mc"], r["p_f_mc_ci95"], percent=True) if "p_f_mc_ci95" in r else f"{100 * r['p_f_mc']:.3f}"]
+               if mc else []) for r in rows]
     out = [heading("Waypoints"), html_table(head, body, "rrrrrr"[:len(head)], css_class="rmp-waypoints")]
     if result is not None and result.path is not None:
         seg = [[f"{s['k']}→{s['k'] + 1}", f"{1000 * s['length_m']:.1f}", f"{s['min_icn']:.4f}",
@@ -54,7 +57,8 @@ def result_tables(rows: list[dict], result, path_report=None) -> str:
                 html_table(["seg", "length [mm]", "min ICN", "max P̄_F [%]"], seg, "lrrr", css_class="rmp-segments")]
         p = result.path
         mc_line = (f"P_F(path) by Monte Carlo (n_s = {path_report.mc.n_samples:,}): "
-                   f"<b>{100 * path_report.mc.p_f_path:.3g} %</b> (SE {100 * path_report.mc.se:.2g} %)"
+                   f"<b>{fmt_p(path_report.mc.p_f_path, ci95(path_report.mc.p_f_path, path_report.mc.n_samples), percent=True)}"
+                   f"</b> (exact 95 % interval)"
                    if path_report is not None and path_report.mc is not None else
                    "P_F(path): press <i>Monte Carlo</i> below")
         out.append(note(f"<b>Path:</b> {p.samples.length:.3f} m, min ICN {p.min_icn:.4f}, max P̄_F "

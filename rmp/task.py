@@ -37,11 +37,13 @@ class Task:
     max_p_f: float  # EPS of the chance constraint (reliable strategy)
     planner: str  # "graph" (shortest reliable motion) or "ga" (the paper's)
     graph_settings: GraphSettings
+    max_p_f_path: float | None  # EPS_PATH: P_F(path) held by its upper 95 % bound (rmp.chance); None: off
 
     def __init__(self, start: tuple[float, float] = (-0.045, 0.215), goal: tuple[float, float] = (0.14, -0.18),
                  alpha_start: float = DEFAULT_ALPHA, alpha_goal: float | None = None, strategy: Strategy = "reliable",
                  seed: int = 0, settings: GASettings | None = None, max_p_f: float = DEFAULT_MAX_P_F, planner: str = "graph",
-                 graph_settings: GraphSettings | None = None, *, alpha: float | None = None) -> None:
+                 graph_settings: GraphSettings | None = None, max_p_f_path: float | None = None, *,
+                 alpha: float | None = None) -> None:
         if alpha is not None:  # one alpha for both endpoints
             alpha_start = alpha_goal = alpha
         self.start, self.goal = start, goal
@@ -50,6 +52,7 @@ class Task:
         self.strategy, self.seed, self.max_p_f, self.planner = strategy, seed, max_p_f, planner
         self.settings = GASettings() if settings is None else settings
         self.graph_settings = GraphSettings() if graph_settings is None else graph_settings
+        self.max_p_f_path = None if max_p_f_path is None else float(max_p_f_path)
 
     @property
     def alpha(self) -> float:

@@ -15,8 +15,9 @@ def test_evaluate_json_has_exactly_the_documented_keys(capsys):
     assert out["robot"] == {"name": "paper 3RRR", "hash": "7f3c879136e1f231"}
     assert out["n_samples"] == 2000 and out["cicn"] == 0.1 and out["method"] == "count"
     keys = {"x", "y", "alpha", "in_workspace", "icn", "p_ws", "p_icn", "p_f", "p_f_count", "p_f_gaussian",
-            "icn_mean", "icn_std"}
+            "icn_mean", "icn_std", "p_f_ci95", "p_f_count_ci95"}
     assert [set(p) for p in out["poses"]] == [keys, keys]
+    assert out["poses"][0]["p_f"] == 0 and out["poses"][0]["p_f_ci95"] == pytest.approx([0, 1 - 0.025 ** (1 / 2000)])
     assert out["poses"][0]["alpha"] == pytest.approx(0.5235987756)
     assert out["poses"][1]["alpha"] == pytest.approx(-0.5235987756)
     assert out["poses"][0]["icn"] == pytest.approx(0.1345, abs=1e-4)

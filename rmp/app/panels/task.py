@@ -47,6 +47,10 @@ class TaskPanel:
                                       hint="path: the whole motion (default); waypoints: the paper's method (GA)")
         self.eps = gui.add_number("Max P_F along the path", t.max_p_f, min=1e-9, max=1.0, step=0.0001,
                                   hint="chance constraint EPS of the reliable strategy")
+        self.eps_path = gui.add_number("Max P_F(path), whole motion (0: off)", t.max_p_f_path or 0.0, min=0.0,
+                                       max=0.999999, step=0.0001,
+                                       hint="reliable strategy: hold P_F(path), the fraction of robots failing "
+                                            "anywhere on the motion, by its upper 95 % bound; tightens the EPS above")
         self.thresholds = gui.add_markdown("")
         self.load_btn = gui.add_upload_button("Load task or plan (JSON)", mime_type="application/json,.json",
                                               hint="a task file, or a plan JSON from the app or `rmp plan --json`")
@@ -67,7 +71,7 @@ class TaskPanel:
     @property
     def inputs(self) -> tuple:
         """The widgets whose change is a task change (start, goal and their alphas have their own callbacks)."""
-        return (self.planner, self.strategy, self.seed, self.check, self.eps, self.population, self.n_wp,
+        return (self.planner, self.strategy, self.seed, self.check, self.eps, self.eps_path, self.population, self.n_wp,
                 self.g_max, self.p_mut, self.var_xy, self.stall)
 
     def values(self, task) -> dict:
@@ -76,6 +80,7 @@ class TaskPanel:
                     alpha_start=alpha_from_slider(float(self.alpha_start.value), task.alpha_start, self.fmap_alphas),
                     alpha_goal=alpha_from_slider(float(self.alpha_goal.value), task.alpha_goal, self.fmap_alphas),
                     seed=int(self.seed.value), max_p_f=float(self.eps.value),
+                    max_p_f_path=float(self.eps_path.value) or None,
                     settings=dict(population=int(self.population.value), waypoints=int(self.n_wp.value),
                                   max_generations=int(self.g_max.value), p_mutation=float(self.p_mut.value),
                                   var_x=float(self.var_xy.value), var_y=float(self.var_xy.value),
@@ -89,5 +94,6 @@ class TaskPanel:
         self.start_in.value = tuple(round(v, 4) for v in task.start)
         self.goal_in.value = tuple(round(v, 4) for v in task.goal)
         self.seed.value, self.check.value, self.eps.value = task.seed, s.check, task.max_p_f
+        self.eps_path.value = task.max_p_f_path or 0.0
         self.population.value, self.n_wp.value, self.g_max.value = s.population, s.waypoints, s.max_generations
         self.p_mut.value, self.var_xy.value, self.stall.value = s.p_mutation, s.var_x, s.stall_fraction
