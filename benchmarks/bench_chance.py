@@ -43,10 +43,40 @@ def path_mc(result, est, fmap, seed: int, n: int = N_CHECK) -> tuple[float, list
     return rep.mc.p_f_path, ci95(rep.mc.p_f_path, n)
 
 
+def figure(out: dict, max_p_f_path: float) -> None:
+    """P_F(path) against the per-point EPS, both tasks and planners (docs/figures/p_f_path_vs_eps.png)."""
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharey=True)
+    for ax, task in zip(axes, TASKS):
+        for planner, mk in (("graph", "o-"), ("ga", "s--")):
+            rows = [r for r in out["sweep"] if r["task"] == task and r["planner"] == planner and r["plan"]]
+            e = np.array([r["eps"] for r in rows])
+            p = np.array([r["p_f_path"] for r in rows])
+            lo = np.array([r["p_f_path_ci95"][0] for r in rows])
+            hi = np.array([r["p_f_path_ci95"][1] for r in rows])
+            shown = np.where(p > 0, p, hi)  # a zero count is drawn at its upper bound, open marker
+            ax.errorbar(e, shown, yerr=[shown - lo, hi - shown], fmt=mk, capsize=3, label=f"{planner}: P_F(path)")
+            ax.plot(e[p == 0], hi[p == 0], "v", mfc="none", color="k")
+        ax.plot(EPS_GRID, EPS_GRID, ":", color="grey", label="P_F(path) = EPS")
+        ax.axhline(max_p_f_path, color="r", lw=0.8, label=f"EPS_PATH {max_p_f_path:g}")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("per-point EPS (--max-p-f)")
+        ax.set_title(f"paper {task}: P_F(path), n_s = 200,000, exact 95 % intervals", fontsize=10)
+        ax.grid(True, which="both", alpha=0.3)
+    axes[0].set_ylabel("P_F(path) (v: zero failures, drawn at the bound)")
+    axes[0].legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(ROOT / "docs" / "figures" / "p_f_path_vs_eps.png", dpi=110)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--max-p-f-path", type=float, default=3e-4, help="EPS_PATH (default 3e-4)")
+    ap.add_argument("--figure-only", action="store_true", help="redraw the figure from docs/chance_constraint.json")
     a = ap.parse_args()
+    if a.figure_only:
+        figure(json.loads((ROOT / "docs" / "chance_constraint.json").read_text()), a.max_p_f_path)
+        return
     fmap = map_for(PAPER_ROBOT)
     est = estimator_for(PAPER_ROBOT, "first-order")
     out = {"n_check": N_CHECK, "sweep_seed": 1, "check_seed": 12345, "sweep": [], "bound": []}
@@ -75,28 +105,7 @@ def main() -> None:
             print(f"{task} {planner} --max-p-f-path {a.max_p_f_path:g}: EPS {b.eps:.3g}, planning {fmt_p(b.p_f_path, b.ci95)}"
                   f" (n_s {b.n_samples}); independent 200,000: {fmt_p(p, iv)}; {elapsed:.1f} s, {len(b.tries)} plans")
     (ROOT / "docs" / "chance_constraint.json").write_text(json.dumps(out, indent=2))
-    fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharey=True)
-    for ax, task in zip(axes, TASKS):
-        for planner, mk in (("graph", "o-"), ("ga", "s--")):
-            rows = [r for r in out["sweep"] if r["task"] == task and r["planner"] == planner and r["plan"]]
-            e = np.array([r["eps"] for r in rows])
-            p = np.array([r["p_f_path"] for r in rows])
-            lo = np.array([r["p_f_path_ci95"][0] for r in rows])
-            hi = np.array([r["p_f_path_ci95"][1] for r in rows])
-            shown = np.where(p > 0, p, hi)  # a zero count is drawn at its upper bound, open marker
-            ax.errorbar(e, shown, yerr=[shown - lo, hi - shown], fmt=mk, capsize=3, label=f"{planner}: P_F(path)")
-            ax.plot(e[p == 0], hi[p == 0], "v", mfc="none", color="k")
-        ax.plot(EPS_GRID, EPS_GRID, ":", color="grey", label="P_F(path) = EPS")
-        ax.axhline(a.max_p_f_path, color="r", lw=0.8, label=f"EPS_PATH {a.max_p_f_path:g}")
-        ax.set_xscale("log")
-        ax.set_yscale("log")
-        ax.set_xlabel("per-point EPS (--max-p-f)")
-        ax.set_title(f"paper {task}: P_F(path), n_s = 200,000, 95 % exact intervals")
-        ax.grid(True, which="both", alpha=0.3)
-    axes[0].set_ylabel("P_F(path) (v: zero failures, drawn at the bound)")
-    axes[0].legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(ROOT / "docs" / "figures" / "p_f_path_vs_eps.png", dpi=110)
+    figure(out, a.max_p_f_path)
     print("wrote docs/chance_constraint.json, docs/figures/p_f_path_vs_eps.png")
 
 

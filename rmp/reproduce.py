@@ -20,6 +20,7 @@ import numpy as np
 
 from rmp.constants import DEFAULT_SAMPLES
 from rmp.errors import InvalidTask
+from rmp.intervals import ci95, clopper_pearson, fmt_p, upper_bound_zero
 from rmp.maps import FailureMap, MapSpec, check_usable, plan_work
 from rmp.planner import GASettings, PlanResult
 from rmp.planner.task import STRATEGIES
@@ -170,10 +171,11 @@ def median_run(runs: list[Run], task: str, strategy: str, check: str = "waypoint
     return group[(len(group) - 1) // 2]
 
 
-def findings(summary: dict) -> list[str]:
-    """Plain-sentence verdicts on the paper's claims and on what the whole-path check changes, from the numbers."""
+def findings(summary: dict, n_mc: int | None = None) -> list[str]:
+    """Plain-sentence verdicts on the paper's claims and on what the whole-path check changes, from the numbers;
+    a Monte Carlo median of zero (n_mc robots) is written as its 95 % bound."""
     lines = []
-    pct = lambda v: f"{100 * v:.3g} %"
+    pct = lambda v: mc_text(v, n_mc) if n_mc else f"{100 * v:.3g} %"  # noqa: E731
     for task in ("task1", "task2"):
         rel, unr = summary.get(f"{task}/reliable/waypoints"), summary.get(f"{task}/unreliable/waypoints")
         if rel is not None and unr is not None:
@@ -181,7 +183,8 @@ def findings(summary: dict) -> list[str]:
             r_med, u_med = rel["mean_p_f_mc"]["median"], unr["mean_p_f_mc"]["median"]
             verdict = "at or below" if r_med <= paper else "above"
             lines.append(f"{task}, paper's method (waypoint check): reliable median Monte Carlo mean waypoint P_F "
-                         f"{pct(r_med)} is {verdict} the paper's {pct(paper)}; unreliable {pct(u_med)}.")
+                         f"{pct(r_med)} is {verdict} the paper's {100 * paper:.3g} % (its ANN's estimate); unreliable "
+                         f"{pct(u_med)}.")
         for strategy in STRATEGIES:
             w, pth = summary.get(f"{task}/{strategy}/waypoints"), summary.get(f"{task}/{strategy}/path")
             if w is None or w["path_min_icn"] is None:
@@ -206,11 +209,30 @@ def sum_feasible(row: dict) -> float:
     return float(row.get("n_feasible", 0))
 
 
-def _cell(s: dict | None, pct: bool, digits: int) -> str:
+def _cell(s: dict | None, pct: bool, digits: int, n_mc: int | None = None) -> str:
+    """median [25 %, 75 %] (min-max); a Monte Carlo cell (n_mc robots) writes a zero as its 95 % bound,
+    "< 0.0092", and gives the median's exact 95 % interval."""
     if s is None:
         return "-"
     f = (lambda v: f"{100 * v:.{digits}f}") if pct else (lambda v: f"{v:.{digits}f}")
-    return f"{f(s['median'])} [{f(s['q25'])}, {f(s['q75'])}] ({f(s['min'])}-{f(s['max'])})"
+    if n_mc is None:
+        return f"{f(s['median'])} [{f(s['q25'])}, {f(s['q75'])}] ({f(s['min'])}-{f(s['max'])})"
+    bound = f"< {100 * upper_bound_zero(n_mc):.2g}"
+    g = lambda v: bound if v == 0 else f(v)  # noqa: E731
+    med = s["median"]
+    return f"{g(med)} [{g(s['q25'])}, {g(s['q75'])}] ({g(s['min'])}-{g(s['max'])}); median: {mc_text(med, n_mc)}"
+
+
+def mc_text(v: float, n: int) -> str:
+    """A Monte Carlo fraction of n robots in %: with at most one failed robot behind it (a median of 0 and 1 is
+    half a robot) its 95 % upper bound ("< 0.014 % (95 %)"), else the value and its exact interval."""
+    k = math.ceil(v * n - 1e-9)
+    if k <= 1:
+        return f"< {100 * float(clopper_pearson(k, n)[1]):.2g} % (95 %)"
+    return fmt_p(v, ci95(v, n), percent=True)
+
+
+MC_KEYS = ("mean_p_f_mc", "max_p_f_mc", "path_p_f_mc")  # Monte Carlo fractions of n_s robots
 
 
 _ROWS = (("mean ICN (waypoints)", "mean_icn", False, 4), ("min ICN (waypoints)", "min_icn", False, 4),
@@ -236,8 +258,11 @@ def markdown(summary: dict, meta: dict) -> str:
              "paper's method (penalties at the 10 points only); **path** scores the whole motion (rmp's default). "
              "Waypoint rows are over the intermediate waypoints X_1..X_8, as the paper's tables; path rows cover "
              "every point of the motion (`rmp check-path`: 0.5 mm, refined). Cells: median [25 %, 75 %] (min-max) "
-             "over seeds; the paper reports one run (its P_F column is its ANN's estimate).", "", "## Findings", ""]
-    lines += [f"- {s}" for s in findings(summary)] + [""]
+             "over seeds; the paper reports one run (its P_F column is its ANN's estimate). Monte Carlo cells: a zero "
+             f"(no failed robot among {meta['mc_samples']:,}) is written as its exact 95 % upper bound "
+             f"(< {100 * upper_bound_zero(meta['mc_samples']):.2g} %), never as 0; the median's exact (Clopper-Pearson) "
+             "interval (or, with at most one failed robot, its upper bound) follows.", "", "## Findings", ""]
+    lines += [f"- {s}" for s in findings(summary, meta.get("mc_samples"))] + [""]
     for key, row in summary.items():
         task, strategy, check = key.split("/")
         paper = row["paper"]
@@ -253,7 +278,7 @@ def markdown(summary: dict, meta: dict) -> str:
                 cell = {q: 1000 * v for q, v in cell.items()}
                 lines.append(f"| {label} | {_cell(cell, False, 1)} | {ps} |")
                 continue
-            lines.append(f"| {label} | {_cell(cell, pct, digits)} | {ps} |")
+            lines.append(f"| {label} | {_cell(cell, pct, digits, meta['mc_samples'] if k in MC_KEYS else None)} | {ps} |")
         lines.append("")
         lines.append(f"![{task} {strategy} {check}]({task}_{strategy}_{check}.png)")
         lines.append("")
@@ -329,7 +354,7 @@ def write_report(runs: list[Run], fmap: FailureMap, out_dir: str | Path, meta: d
         t, s, c = key.split("/")
         written.append(plot_plan(fmap, median_run(runs, t, s, c).result, out_dir / f"{t}_{s}_{c}.png"))
     written.append(plot_summary(runs, out_dir / "summary.png"))
-    doc = {"meta": meta, "summary": summary, "findings": findings(summary),
+    doc = {"meta": meta, "summary": summary, "findings": findings(summary, meta.get("mc_samples")),
            "runs": [{"task": r.task, "strategy": r.strategy, "check": r.check, "seed": r.seed, **r.metrics(),
                      "waypoints": r.result.waypoints.tolist(), "icn": r.result.icn.tolist(),
                      "p_f": r.result.p_f.tolist(), "p_f_mc": r.p_f_mc.tolist(), "stopped_by": r.result.stopped_by,
