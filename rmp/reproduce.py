@@ -286,8 +286,9 @@ def markdown(summary: dict, meta: dict) -> str:
     return "\n".join(lines)
 
 
-def plot_summary(runs: list[Run], path: str | Path) -> Path:
-    """Per-seed P_F at the waypoints and of the whole path, and min ICN along the path, per group."""
+def plot_summary(runs: list[Run], path: str | Path, n_mc: int = DEFAULT_SAMPLES) -> Path:
+    """Per-seed P_F at the waypoints and of the whole path, and min ICN along the path, per group. A Monte Carlo
+    zero (no failed robot among n_mc) is drawn at its exact 95 % upper bound as an open triangle."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -295,16 +296,17 @@ def plot_summary(runs: list[Run], path: str | Path) -> Path:
 
     groups = list(dict.fromkeys(r.group for r in runs))
     fig, axes = plt.subplots(1, 3, figsize=(19, 5.4))
-    floor = 1e-6
+    floor = upper_bound_zero(n_mc)
     for i, key in enumerate(groups):
         ms = [r.metrics() for r in runs if r.group == key]
         jitter = np.random.default_rng(i).uniform(-0.15, 0.15, len(ms))
         color = "C0" if "/reliable/" in key else "C3"
         marker = "o" if key.endswith("/path") else "s"
-        axes[0].scatter(i + jitter, [max(m["mean_p_f_mc"], floor) for m in ms], color=color, marker=marker,
-                        alpha=0.7, s=18)
-        axes[1].scatter(i + jitter, [max(m["path_p_f_mc"] or 0.0, floor) for m in ms], color=color, marker=marker,
-                        alpha=0.7, s=18)
+        for ax, k in ((axes[0], "mean_p_f_mc"), (axes[1], "path_p_f_mc")):
+            v = np.array([m[k] or 0.0 for m in ms])
+            ax.scatter((i + jitter)[v > 0], v[v > 0], color=color, marker=marker, alpha=0.7, s=18)
+            ax.scatter((i + jitter)[v == 0], np.full((v == 0).sum(), floor), facecolors="none", edgecolors=color,
+                       marker="v", alpha=0.9, s=26)
         axes[2].scatter(i + jitter, [m["path_min_icn"] or 0.0 for m in ms], color=color, marker=marker, alpha=0.7,
                         s=18)
         task, strategy, check = key.split("/")
@@ -317,10 +319,10 @@ def plot_summary(runs: list[Run], path: str | Path) -> Path:
         ax.grid(alpha=0.3)
     for ax in axes[:2]:
         ax.set_yscale("log")
-    axes[0].set_ylabel(f"mean waypoint P_F, Monte Carlo (0 drawn at {floor:g})")
+    axes[0].set_ylabel(f"mean waypoint P_F, Monte Carlo\n(▽: no failure, at its 95 % bound {floor:.2g})")
     axes[0].set_title("(a) What the paper scores: P_F at the waypoints")
     axes[0].legend(loc="lower right")
-    axes[1].set_ylabel(f"P_F(path), Monte Carlo (0 drawn at {floor:g})")
+    axes[1].set_ylabel(f"P_F(path), Monte Carlo\n(▽: no failure, at its 95 % bound {floor:.2g})")
     axes[1].set_title("(b) What the robot runs: P_F of the whole motion")
     axes[2].axhline(0.1, color="k", ls=":", label="CICN")
     axes[2].set_ylabel("min nominal ICN along the path")
@@ -353,7 +355,7 @@ def write_report(runs: list[Run], fmap: FailureMap, out_dir: str | Path, meta: d
     for key in summary:
         t, s, c = key.split("/")
         written.append(plot_plan(fmap, median_run(runs, t, s, c).result, out_dir / f"{t}_{s}_{c}.png"))
-    written.append(plot_summary(runs, out_dir / "summary.png"))
+    written.append(plot_summary(runs, out_dir / "summary.png", int(meta.get("mc_samples", DEFAULT_SAMPLES))))
     doc = {"meta": meta, "summary": summary, "findings": findings(summary, meta.get("mc_samples")),
            "runs": [{"task": r.task, "strategy": r.strategy, "check": r.check, "seed": r.seed, **r.metrics(),
                      "waypoints": r.result.waypoints.tolist(), "icn": r.result.icn.tolist(),

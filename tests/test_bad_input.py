@@ -227,6 +227,19 @@ CASES = [
     ("rmp", ["plan", *T, "--json", "dangling.json"], "exists"),
     ("rmp", ["maps", "build", "--out", "m.npz", "--alphas", "0.5", "-0.5", "0.5"], "different"),
     ("rmp", ["maps", "build", "--out", "m.npz", "--alphas", "0", "-0"], "different"),
+    # issue 20: the rare-event estimator and the chance constraint on the whole motion
+    ("rmp", ["evaluate", "--pose", "0.14", "0.18", "0", "--method", "subset", "--target-cov", "0"], "--target-cov must"),
+    ("rmp", ["evaluate", "--pose", "0.14", "0.18", "0", "--method", "subset", "--target-cov", "1"], "--target-cov must"),
+    ("rmp", ["evaluate", "--pose", "0.14", "0.18", "0", "--method", "subset", "--target-cov", "nan"], "not a number"),
+    ("rmp", ["evaluate", "--pose", "0.14", "0.18", "0", "--method", "subset", "--samples", "1000"], "does not apply"),
+    ("rmp", ["evaluate", "--pose", "0.14", "0.18", "0", "--method", "subset", "--backend", "numba"], "does not apply"),
+    ("rmp", ["evaluate", "--pose", "0.14", "0.18", "0", "--target-cov", "0.2"], "does not apply"),
+    ("rmp", ["plan", *T, "--max-p-f-path", "0"], "--max-p-f-path must"),
+    ("rmp", ["plan", *T, "--max-p-f-path", "1"], "--max-p-f-path must"),
+    ("rmp", ["plan", *T, "--max-p-f-path", "-1e-3"], "--max-p-f-path must"),
+    ("rmp", ["plan", *T, "--strategy", "unreliable", "--max-p-f-path", "1e-3"], "does not apply"),
+    ("app", [*HL, "--strategy", "unreliable", "--max-p-f-path", "1e-3", "--screenshot", "s.png"], "does not apply"),
+    ("app", [*HL, "--max-p-f-path", "2", "--screenshot", "s.png"], "--max-p-f-path must"),
 ]
 
 

@@ -87,6 +87,7 @@ def plan_and_write(args: argparse.Namespace, outs: Outputs, temps: dict[str, Pat
         session.update(start=tuple(args.start[:2]), goal=tuple(args.goal[:2]), alpha_start=float(args.start[2]),
                        alpha_goal=float(args.goal[2]),
                        strategy=args.strategy, seed=args.seed, max_p_f=args.max_p_f, planner=args.planner,
+                       max_p_f_path=args.max_p_f_path,
                        graph_settings=dict(spacing=args.spacing, risk_weight=args.risk_weight,
                                            turn_spacing=args.turn_spacing, turn_margin=args.turn_margin),
                        settings=dict(max_generations=args.generations, population=args.population,

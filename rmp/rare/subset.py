@@ -52,6 +52,7 @@ class RunResult:
     p_f: float
     n_calls: int
     levels: list[float]
+    failures: np.ndarray  # (F, d) the last level's states in the failure set (where each region is seen)
 
 
 def subset_run(g: Callable[[np.ndarray], np.ndarray], dim: int, rng: np.random.Generator, *,
@@ -86,7 +87,7 @@ def subset_run(g: Callable[[np.ndarray], np.ndarray], dim: int, rng: np.random.G
             zs.append(x.copy())
             ys.append(gx.copy())
         z, y = np.concatenate(zs), np.concatenate(ys)
-    return RunResult(p_f=float(p * np.mean(y <= 0.0)), n_calls=int(calls), levels=levels)
+    return RunResult(p_f=float(p * np.mean(y <= 0.0)), n_calls=int(calls), levels=levels, failures=z[y <= 0.0])
 
 
 @dataclass(frozen=True)
