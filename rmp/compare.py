@@ -107,7 +107,7 @@ class KeptPlan:
         iv = self.p_f_path_ci95
         if iv is None:
             return None if self.p_f_path is None else f"{100 * self.p_f_path:.3g} %"
-        return fmt_p(self.p_f_path, iv, percent=True)
+        return fmt_p(self.p_f_path, iv, percent=True, digits=3)
 
     def label_point(self) -> np.ndarray:
         """(x, y) [m] where the label sits: along the path at a fraction that differs between plans, so the
@@ -253,8 +253,9 @@ class KeptPlans:
         notes = [f"T{t}: {tasks[t - 1].describe()}" + (" (* the current task)" if tasks[t - 1] == cur else "")
                  for t in used]
         return table + "\n" + note("<br>".join(notes) + "<br>Along the whole path: min ICN and max P̄_F (first-"
-                                    "order estimate, eq. 6); P_F(path): Monte Carlo, n_s = 40,000 (0: no failure among "
-                                    "them, P_F(path) < 0.0075 % at 95 %). Faded rows are hidden in the scene.", html=True)
+                                    "order estimate, eq. 6); P_F(path): Monte Carlo, n_s = 40,000, with its exact 95 % "
+                                    "interval (no failure among them: its bound, < 0.0092 %). Faded rows are hidden in "
+                                    "the scene.", html=True)
 
     def table_csv(self) -> str:
         """The Plans table as CSV (one row per kept plan, its task spelled out)."""

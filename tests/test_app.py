@@ -518,6 +518,19 @@ def test_graph_planner_is_the_default_and_plans_a_reliable_motion(running_app):
     assert "lattice bound" in a.run.status.content and a.run.progress.value == 100.0
 
 
+def test_max_p_f_path_input_holds_the_whole_motion_by_its_bound(running_app):
+    """The task panel's Max P_F(path): the plan's P_F(path) upper 95 % bound is <= it, and the plan JSON says so."""
+    a = running_app
+    assert a.task_tab.eps_path.value == 0.0 and a.session.task.max_p_f_path is None
+    a.task_tab.eps_path.value = 3e-4
+    assert _wait(lambda: a.session.task.max_p_f_path == 3e-4, 5)
+    assert a.plan()
+    assert _wait(lambda: not a.session.running and a.session.result is not None, 60)
+    d = a.session.plan_dict()
+    assert d["max_p_f_path"] == 3e-4 and d["p_f_path_ci95"][1] <= 3e-4 and d["p_f_path_eps"] < 1e-3
+    assert any("P_F(path) <= 0.0003 held" in line for line in a.session.caption())
+
+
 # -- kept plans, downloads, uploads ----------------------------------------------------------------
 def _plan_and_wait(a, timeout=60):
     assert a.plan()
