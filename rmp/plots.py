@@ -12,7 +12,7 @@ import numpy as np  # noqa: E402
 from matplotlib.tri import Triangulation  # noqa: E402
 
 from rmp.maps import FailureMap  # noqa: E402
-from rmp.tolerances import clopper_pearson  # noqa: E402
+from rmp.intervals import clopper_pearson  # noqa: E402
 
 
 def _triangulation(fmap: FailureMap, k: int) -> Triangulation:

@@ -41,19 +41,21 @@ class Task:
     planner: str  # "graph" (shortest reliable motion) or "ga" (the paper's)
     graph_settings: GraphSettings
     obstacles: Obstacles  # the work cell's obstacles (`rmp.obstacles`; none by default)
+    max_p_f_path: float | None  # EPS_PATH: P_F(path) held by its upper 95 % bound (rmp.chance); None: off
 
     def __init__(self, start: tuple[float, float] = (-0.045, 0.215), goal: tuple[float, float] = (0.14, -0.18),
                  alpha_start: float = DEFAULT_ALPHA, alpha_goal: float | None = None, strategy: Strategy = "reliable",
                  seed: int = 0, settings: GASettings | None = None, max_p_f: float = DEFAULT_MAX_P_F,
                  planner: str = "graph", graph_settings: GraphSettings | None = None, obstacles: Obstacles | None = None,
-                 *, alpha: float | None = None) -> None:
+                 max_p_f_path: float | None = None, *, alpha: float | None = None) -> None:
         if alpha is not None:  # one alpha for both endpoints
             alpha_start = alpha_goal = alpha
         values = dict(start=tuple(start), goal=tuple(goal), alpha_start=float(alpha_start),
                       alpha_goal=float(alpha_start if alpha_goal is None else alpha_goal), strategy=strategy,
                       seed=seed, settings=GASettings() if settings is None else settings, max_p_f=max_p_f,
                       planner=planner, graph_settings=GraphSettings() if graph_settings is None else graph_settings,
-                      obstacles=NO_OBSTACLES if obstacles is None else obstacles)
+                      obstacles=NO_OBSTACLES if obstacles is None else obstacles,
+                      max_p_f_path=None if max_p_f_path is None else float(max_p_f_path))
         for name, value in values.items():
             object.__setattr__(self, name, value)
 

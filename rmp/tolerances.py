@@ -38,8 +38,8 @@ from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
-from scipy.stats import beta
 
+from rmp import intervals
 from rmp.arch import arch_of
 from rmp.errors import InvalidParameter, InvalidTask
 from rmp.path import DEFAULT_STEP, PathSamples, sample_path
@@ -58,11 +58,9 @@ METHOD = ("first-order variance shares of the ICN margin over the decisive stret
 
 
 def clopper_pearson(failures: int, n: int, level: float = LEVEL) -> tuple[float, float]:
-    """Exact (Clopper-Pearson) two-sided binomial interval [lo, hi] of a proportion at `level`."""
-    a = 1.0 - level
-    lo = 0.0 if failures == 0 else float(beta.ppf(a / 2, failures, n - failures + 1))
-    hi = 1.0 if failures == n else float(beta.ppf(1 - a / 2, failures + 1, n - failures))
-    return lo, hi
+    """`rmp.intervals.clopper_pearson` of one count, as floats (lo, hi)."""
+    lo, hi = intervals.clopper_pearson(failures, n, level)
+    return float(lo), float(hi)
 
 
 def max_failures(eps: float, n: int, level: float = LEVEL) -> int:
@@ -80,12 +78,8 @@ def max_failures(eps: float, n: int, level: float = LEVEL) -> int:
 
 
 def format_p_f(failures: int, n: int, level: float = LEVEL) -> str:
-    """A Monte Carlo P_F as text: the estimate with its interval, or for zero failures the upper bound."""
-    lo, hi = clopper_pearson(failures, n, level)
-    pct = f"{100 * level:g} %"
-    if failures == 0:
-        return f"< {hi:.2g} ({pct})"
-    return f"{failures / n:.3g} [{lo:.2g}, {hi:.2g}] ({pct})"
+    """A Monte Carlo P_F as text (`rmp.intervals.fmt_p`): the estimate with its interval, zero failures as a bound."""
+    return intervals.fmt_p(failures / n, clopper_pearson(failures, n, level))
 
 
 @dataclass

@@ -45,7 +45,7 @@ def test_clopper_pearson_zero_failures_is_the_exact_bound_and_never_zero_percent
     n = 40_000
     lo, hi = clopper_pearson(0, n)
     assert lo == 0 and hi == pytest.approx(1 - 0.025 ** (1 / n), rel=1e-9)  # 9.22e-5
-    assert format_p_f(0, n) == "< 9.2e-05 (95 %)"
+    assert format_p_f(0, n) == "< 9.2e-5 (95 %)"
     lo, hi = clopper_pearson(27, n)
     assert lo < 27 / n < hi
 
@@ -106,7 +106,7 @@ def test_task1_reports_sigmas_stretch_and_contributions(task1):
     shares = [c["share"] for c in d["contributions"]]
     assert sum(shares) == pytest.approx(1.0) and shares == sorted(shares, reverse=True)
     assert "first-order variance shares" in d["contributions_method"]
-    assert d["p_f_path_text"].endswith("(95 %)") and d["crn_mismatches"] == 0
+    assert d["p_f_path_text"].endswith("]") and d["crn_mismatches"] == 0
     # ~10 bisection steps on a few dozen robots each, plus the bracket's full evaluations
     assert sum(s["robots"] < 1000 for s in d["bisection"]) >= 8
 

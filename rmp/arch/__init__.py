@@ -129,6 +129,9 @@ class Architecture:
         torch_samples(samples, device) -> tuple of tensors, or None where the torch backend cannot take them.
         icn_samples_torch(m, poses, *tensors, device) -> tensor (N, S), or None: the Monte Carlo as torch ops.
         joint_columns: the joint values a trajectory lists (`JointColumns`: names, units, which are actuated).
+        normal_dim(u) -> int: d, the independent standard normals behind one drawn robot.
+        reach_slack(m, poses, samples) -> (N, S) [m]: how far each drawn robot is from leaving its workspace at
+            each pose (< 0: outside); the graded part of the failure margin (`rmp.rare.limit_state`).
     """
 
     name: str
@@ -170,6 +173,8 @@ class Architecture:
     joint_columns: tuple[JointColumns, ...] = ()
     bodies: Callable | None = None
     link_names: tuple = ()
+    normal_dim: Callable | None = None
+    reach_slack: Callable | None = None
 
 
 # name -> module that defines ARCH; imported on first use

@@ -60,4 +60,6 @@ ARCH = Architecture(
                                 False)),
     draw_normals=uncertainty.draw_normals,
     robots_from_normals=uncertainty.robots_from_normals,
+    normal_dim=uncertainty.normal_dim,
+    reach_slack=uncertainty.reach_slack,
 )

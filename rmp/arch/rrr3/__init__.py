@@ -71,4 +71,6 @@ ARCH = Architecture(
     icn_samples_torch=kernels.icn_samples_torch,
     joint_columns=(JointColumns("theta", "theta", "rad", "actuated base-joint angles theta_i", True),
                    JointColumns("beta", "beta", "rad", "distal link angles beta_i (eq. 22)", False)),
+    normal_dim=uncertainty.normal_dim,
+    reach_slack=uncertainty.reach_slack,
 )
