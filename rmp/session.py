@@ -391,8 +391,7 @@ class PlannerSession:
 
         if self.running:
             raise RmpError("a plan is running; press Stop before loading a task")
-        a0 = float(loaded.alpha_start)
-        a1 = a0 if loaded.alpha_goal is None else float(loaded.alpha_goal)
+        a0, a1 = loaded.task.alpha_start, loaded.task.alpha_goal
         for name, a in (("start", a0), ("goal", a1)):
             try:
                 self.fmap.check_alpha_range(a)

@@ -30,10 +30,10 @@ import numpy as np
 
 from rmp.constants import DEFAULT_LINK_RADIUS
 from rmp.errors import InvalidParameter, RmpError
-from rmp.obstacles import Obstacles, obstacles_from_dict
+from rmp.obstacles import obstacles_from_dict
 from rmp.planner.task import STRATEGIES
 from rmp.planning import PLANNERS
-from rmp.poses import turns
+from rmp.task import Task
 from rmp.jsonvalues import is_number, load_json, pose_rows
 from rmp.jsonvalues import number as json_number
 from rmp.numbers import SEED_MAX
@@ -49,58 +49,38 @@ class InvalidTaskFile(RmpError):
 
 @dataclass(frozen=True)
 class LoadedTask:
-    """A task read from a file; `waypoints` (n, 3) and `plan` (the whole object) only for a plan JSON."""
+    """What a task file or a plan JSON gives: its task (the one record, `rmp.task.Task`; a field the file leaves
+    out is at its default), the fields of it that the file sets (`given`; `changes` passes only those on), and
+    for a plan JSON its waypoints (n, 3) and the whole object. Settings the file gives are complete settings: a
+    key it leaves out takes its default, not the session's."""
 
     kind: str  # "task" or "plan"
-    start: tuple[float, float]
-    goal: tuple[float, float]
-    alpha: float
-    strategy: str = "reliable"
-    planner: str = "graph"
-    seed: int = 0
-    max_p_f: float | None = None  # None: keep the session's EPS
-    check: str | None = None
-    ga: dict | None = None  # GASettings fields
-    graph: dict | None = None  # GraphSettings fields
+    task: Task
+    given: frozenset[str]
     waypoints: np.ndarray | None = None
     plan: dict | None = None
-    alpha_goal: float | None = None  # the goal's alpha when it differs from the start's (a turning task)
-    obstacles: Obstacles | None = None  # the task's obstacles (None: the file has none)
-
-    @property
-    def alpha_start(self) -> float:
-        return self.alpha
 
     @property
     def turns(self) -> bool:
-        return self.alpha_goal is not None and turns(self.alpha, self.alpha_goal)
+        return self.task.turns
 
     def changes(self) -> dict:
-        """Keyword arguments for `PlannerSession.update`."""
-        alphas = (dict(alpha_start=self.alpha, alpha_goal=self.alpha_goal) if self.turns else dict(alpha=self.alpha))
-        out: dict = dict(start=self.start, goal=self.goal, **alphas, strategy=self.strategy,
-                         planner=self.planner, seed=self.seed)
-        if self.max_p_f is not None:
-            out["max_p_f"] = self.max_p_f
-        ga = dict(self.ga or {})
-        if self.check is not None:
-            ga["check"] = self.check
-        if ga:
-            out["settings"] = ga
-        if self.graph:
-            out["graph_settings"] = dict(self.graph)
-        if self.obstacles is not None:
-            out["obstacles"] = self.obstacles
+        """Keyword arguments for `PlannerSession.update`: the fields the file sets."""
+        t = self.task
+        alphas = dict(alpha_start=t.alpha_start, alpha_goal=t.alpha_goal) if t.turns else dict(alpha=t.alpha_start)
+        out: dict = dict(start=t.start, goal=t.goal, **alphas)
+        out.update({f: getattr(t, f) for f in sorted(self.given - {"start", "goal", "alpha_start", "alpha_goal"})})
         return out
 
     def describe(self) -> str:
         """One line for the panel: what was loaded."""
-        what = (f"a {self.strategy} {self.planner} plan ({len(self.waypoints)} waypoints)" if self.kind == "plan"
-                else f"a {self.strategy} {self.planner} task")
-        turn = (f"alpha {math.degrees(self.alpha):.1f} -> {math.degrees(self.alpha_goal):.1f} deg" if self.turns
-                else f"alpha {math.degrees(self.alpha):.1f} deg")
-        return (f"{what}: start ({self.start[0]:.4f}, {self.start[1]:.4f}) m, goal ({self.goal[0]:.4f}, "
-                f"{self.goal[1]:.4f}) m, {turn}, seed {self.seed}")
+        t = self.task
+        what = (f"a {t.strategy} {t.planner} plan ({len(self.waypoints)} waypoints)" if self.kind == "plan"
+                else f"a {t.strategy} {t.planner} task")
+        turn = (f"alpha {math.degrees(t.alpha_start):.1f} -> {math.degrees(t.alpha_goal):.1f} deg" if t.turns
+                else f"alpha {math.degrees(t.alpha_start):.1f} deg")
+        return (f"{what}: start ({t.start[0]:.4f}, {t.start[1]:.4f}) m, goal ({t.goal[0]:.4f}, "
+                f"{t.goal[1]:.4f}) m, {turn}, seed {t.seed}")
 
 
 def task_dict(task) -> dict:
@@ -114,6 +94,8 @@ def task_dict(task) -> dict:
     d["graph"] = {k: v for k, v in asdict(task.graph_settings).items() if k != "check"}
     if getattr(task, "obstacles", None):
         d["obstacles"] = task.obstacles.to_dict()
+    if getattr(task, "max_p_f_path", None) is not None:
+        d["max_p_f_path"] = float(task.max_p_f_path)
     return d
 
 
@@ -220,12 +202,26 @@ def _read_task_file(content: bytes | str, name: str) -> LoadedTask:
             obstacles = obstacles_from_dict(obj["obstacles"], f"{name}: \"obstacles\"")
         except InvalidParameter as exc:
             raise InvalidTaskFile(str(exc)) from None
-    return LoadedTask(kind="plan" if is_plan else "task", start=(float(start[0]), float(start[1])),
-                      goal=(float(goal[0]), float(goal[1])), alpha=float(start[2]), strategy=strategy,
-                      planner=planner, seed=int(seed), max_p_f=None if eps is None else float(eps),
-                      check=check if planner == "ga" else None, ga=ga, graph=graph, waypoints=waypoints,
-                      plan=obj if is_plan else None,
-                      alpha_goal=float(goal[2]) if abs(goal[2] - start[2]) > 1e-9 else None, obstacles=obstacles)
+    eps_path = obj.get("max_p_f_path")
+    if eps_path is not None and (not is_number(eps_path) or not (0.0 < eps_path < 1.0)):
+        raise InvalidTaskFile(f"\"max_p_f_path\" must be a number in (0, 1), got {json.dumps(eps_path)[:30]}")
+    fields_ = dict(start=(float(start[0]), float(start[1])), goal=(float(goal[0]), float(goal[1])),
+                   alpha_start=float(start[2]),
+                   alpha_goal=float(goal[2]) if abs(goal[2] - start[2]) > 1e-9 else float(start[2]),
+                   strategy=strategy, planner=planner, seed=int(seed))
+    if eps is not None:
+        fields_["max_p_f"] = float(eps)
+    ga = {**(ga or {}), **({"check": check} if check is not None and planner == "ga" else {})} or None
+    if ga is not None:
+        fields_["settings"] = GASettings(**ga)
+    if graph is not None:
+        fields_["graph_settings"] = GraphSettings(**graph)
+    if obstacles is not None:
+        fields_["obstacles"] = obstacles
+    if eps_path is not None:
+        fields_["max_p_f_path"] = float(eps_path)
+    return LoadedTask(kind="plan" if is_plan else "task", task=Task(**fields_), given=frozenset(fields_),
+                      waypoints=waypoints, plan=obj if is_plan else None)
 
 
 def _waypoints(v, start: np.ndarray, goal: np.ndarray) -> np.ndarray:
@@ -255,36 +251,34 @@ def plan_result(m, estimator, fmap, loaded: LoadedTask, *, reliable_cicn: float 
     from rmp.estimators import p_bar_f
     from rmp.arch import nominal_icn
     from rmp.path import check_path
-    from rmp.planner.ga import GASettings, PlanResult
+    from rmp.planner.ga import PlanResult
     from rmp.planner.task import task_thresholds, threshold_for
-    from rmp.planner.graph import GraphSettings
     from rmp.reliable_cicn import reliable_cicn_at, reliable_curve
     from rmp.thresholds import as_threshold
 
     if loaded.waypoints is None or loaded.plan is None:
         raise InvalidTaskFile("a task file has no path to restore")
-    d, wp = loaded.plan, loaded.waypoints
+    d, wp, t = loaded.plan, loaded.waypoints, loaded.task
     curve = None
     if loaded.turns:  # a turning plan: the Reliable CICN over alpha, lowered for accepted endpoints as planned
         curve = reliable_curve(fmap) if reliable_cicn is None or isinstance(reliable_cicn, (int, float)) \
             else reliable_cicn
-        curve, threshold, label = task_thresholds(m, wp[0], wp[-1], loaded.strategy, fmap.cicn, curve)
-        rc = float(curve.at(loaded.alpha))
+        curve, threshold, label = task_thresholds(m, wp[0], wp[-1], t.strategy, fmap.cicn, curve)
+        rc = float(curve.at(t.alpha_start))
     else:
-        rc = reliable_cicn_at(fmap, loaded.alpha) if reliable_cicn is None else \
-            float(as_threshold(reliable_cicn).at(loaded.alpha))
-        thr_obj, label = threshold_for(loaded.strategy, fmap.cicn, rc)
-        threshold = float(thr_obj.at(loaded.alpha))
+        rc = reliable_cicn_at(fmap, t.alpha_start) if reliable_cicn is None else \
+            float(as_threshold(reliable_cicn).at(t.alpha_start))
+        thr_obj, label = threshold_for(t.strategy, fmap.cicn, rc)
+        threshold = float(thr_obj.at(t.alpha_start))
         thr = d.get("threshold")
         if is_number(thr) and 0 < thr <= threshold:
             threshold = float(thr)  # lowered for an accepted endpoint (an endpoint warning), as planned
-    eps = 1.0 if loaded.strategy == "unreliable" else float(loaded.max_p_f if loaded.max_p_f is not None else 0.001)
-    settings = (GASettings(**{**(loaded.ga or {}), **({"check": loaded.check} if loaded.check else {})})
-                if loaded.planner == "ga" else GraphSettings(**(loaded.graph or {})))
+    eps = 1.0 if t.strategy == "unreliable" else float(t.max_p_f)
+    settings = t.settings if t.planner == "ga" else t.graph_settings
     icn = nominal_icn(m, wp)
     radius = d.get("link_radius_m")
     radius = float(radius) if is_number(radius) and 0 <= radius <= 0.1 else DEFAULT_LINK_RADIUS
-    ob = loaded.obstacles or None
+    ob = t.obstacles or None
     rep = check_path(m, wp, estimator, cicn=fmap.cicn, threshold=threshold, threshold_name=label, max_p_f=eps,
                      n_samples=None, obstacles=ob, link_radius=radius)
 
@@ -305,7 +299,7 @@ def plan_result(m, estimator, fmap, loaded: LoadedTask, *, reliable_cicn: float 
     stopped = d.get("stopped_by") if d.get("stopped_by") in ("max_generations", "stall", "cancelled", "done") \
         else "done"
     bound = d.get("bound_length_m")
-    return PlanResult(strategy=loaded.strategy, seed=loaded.seed, waypoints=wp, icn=icn,
+    return PlanResult(strategy=t.strategy, seed=t.seed, waypoints=wp, icn=icn,
                       p_f=p_bar_f(estimator, wp, icn, fmap.cicn),
                       p_f_reliable=p_bar_f(estimator, wp, icn, rc if curve is None else curve.at(wp[:, 2])),
                       cost=number("cost", math.nan), generations=int(number("generations", 0)), stopped_by=stopped,
@@ -314,6 +308,6 @@ def plan_result(m, estimator, fmap, loaded: LoadedTask, *, reliable_cicn: float 
                       elapsed_s=number("elapsed_s", 0.0), settings=settings,
                       icn_threshold=as_threshold(threshold), max_p_f=eps,
                       path=rep, warnings=[str(w) for w in d.get("warnings", []) if isinstance(w, str)][:20],
-                      planner=loaded.planner,
+                      planner=t.planner,
                       bound_length_m=float(bound) if is_number(bound) and abs(bound) < 1e300 else None,
                       history_generations=hist_gen, obstacles=ob, link_radius=radius if ob else None)

@@ -585,7 +585,7 @@ def test_download_payloads_carry_the_plan_and_the_task(running_app):
     rows = list(csvmod.reader(io.StringIO(content.decode())))
     assert name.endswith("_trajectory.csv") and rows[0][:4] == ["s", "x", "y", "alpha"] and "p_f" in rows[0]
     loaded = read_task_file(a.files.payload("task")[1])
-    assert loaded.start == a.session.task.start and loaded.planner == "graph"
+    assert loaded.task.start == a.session.task.start and loaded.task.planner == "graph"
     assert a.compare.keep()
     assert a.files.payload("plans")[1].decode().splitlines()[1].startswith("1,red,reliable,graph,0,T1")
     assert json.loads(a.files.payload("kept")[1])["plans"][0]["label"] == "#1 reliable · graph · seed 0"

@@ -99,7 +99,7 @@ def test_plans_csv_and_bundle_hold_every_kept_plan(plans):
     bundle = json.loads(json.dumps(book.bundle()))
     assert [p["label"] for p in bundle["plans"]] == ["#1 reliable · graph · seed 0", "#2 unreliable · graph · seed 0"]
     back = read_task_file(json.dumps(bundle["plans"][1]))  # each entry is a plan JSON the app can load
-    assert back.kind == "plan" and back.strategy == "unreliable" and np.allclose(back.waypoints, plans[1].waypoints)
+    assert back.kind == "plan" and back.task.strategy == "unreliable" and np.allclose(back.waypoints, plans[1].waypoints)
     assert book.caption_lines()[0].startswith("red: #1 reliable · graph · seed 0, T1: ")
 
 

@@ -88,8 +88,8 @@ def test_a_task_file_carries_its_obstacles():
     ob = obstacles_from_dict({"circle": [{"center": [-0.095, 0.03], "radius": 0.01}]})
     text = json.dumps({"start": [-0.045, 0.215, 0.5], "goal": [0.14, -0.18, 0.5], "obstacles": ob.to_dict()})
     loaded = read_task_file(text)
-    assert loaded.obstacles == ob and loaded.changes()["obstacles"] == ob
-    assert read_task_file(json.dumps({"start": [0, 0, 0], "goal": [0.01, 0, 0]})).obstacles is None
+    assert loaded.task.obstacles == ob and loaded.changes()["obstacles"] == ob
+    assert "obstacles" not in read_task_file(json.dumps({"start": [0, 0, 0], "goal": [0.01, 0, 0]})).given
     bad = json.dumps({"start": [0, 0, 0], "goal": [0.01, 0, 0], "obstacles": {"circle": [{"center": [0, 0]}]}})
     with pytest.raises(Exception, match="missing key 'radius'"):
         read_task_file(bad, "t.json")

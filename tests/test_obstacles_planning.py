@@ -162,7 +162,7 @@ def test_a_plan_json_restores_its_obstacles(tmp_path, capsys, planned):
                  "--obstacles", str(FIXTURE), "--json", str(out)]) == 0
     capsys.readouterr()
     loaded = read_task_file(out.read_text())
-    assert loaded.obstacles == ob
+    assert loaded.task.obstacles == ob
     r = plan_result(M, estimator_for(PAPER_ROBOT), fmap, loaded)
     assert r.obstacles == ob and r.path.clearance.min == pytest.approx(graph.path.clearance.min, abs=1e-12)
     # the free plan loaded with the fixture's obstacles is judged against them

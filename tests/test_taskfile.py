@@ -33,7 +33,8 @@ def test_a_task_file_round_trips_every_setting(env):
 
 def test_a_minimal_task_file_needs_only_start_and_goal():
     t = read_task_file('{"start": [-0.045, 0.215, 0.5235987755982988], "goal": [0.14, -0.18, 0.5235987755982988]}')
-    assert (t.strategy, t.planner, t.seed, t.max_p_f, t.check) == ("reliable", "graph", 0, None, None)
+    assert (t.task.strategy, t.task.planner, t.task.seed) == ("reliable", "graph", 0)
+    assert t.given == {"start", "goal", "alpha_start", "alpha_goal", "strategy", "planner", "seed"}
     assert t.changes() == dict(start=(-0.045, 0.215), goal=(0.14, -0.18), alpha=math.pi / 6, strategy="reliable",
                                planner="graph", seed=0)
 
@@ -41,10 +42,10 @@ def test_a_minimal_task_file_needs_only_start_and_goal():
 def test_a_plan_json_reads_as_its_task_and_path(graph_plan):
     d = graph_plan.to_dict()
     t = read_task_file(json.dumps(d))
-    assert t.kind == "plan" and t.planner == "graph" and t.max_p_f == pytest.approx(0.001)
-    assert np.array_equal(t.waypoints, graph_plan.waypoints) and t.graph["spacing"] == 0.0025
+    assert t.kind == "plan" and t.task.planner == "graph" and t.task.max_p_f == pytest.approx(0.001)
+    assert np.array_equal(t.waypoints, graph_plan.waypoints) and t.task.graph_settings.spacing == 0.0025
     u = read_task_file(json.dumps({**d, "strategy": "unreliable", "eps": 1.0}))
-    assert u.max_p_f is None and "max_p_f" not in u.changes()  # EPS = 1 of an unreliable plan is not carried over
+    assert "max_p_f" not in u.given and "max_p_f" not in u.changes()  # EPS = 1 of an unreliable plan is not carried over
     assert "a reliable graph plan" in t.describe() and "alpha 30.0 deg" in t.describe()
 
 
@@ -98,3 +99,16 @@ def test_a_bad_file_is_one_line_that_names_the_problem(content, why):
 def test_a_huge_file_is_refused_before_parsing():
     with pytest.raises(InvalidTaskFile, match="at most 5,000,000"):
         read_task_file(b" " * 5_000_001)
+
+
+def test_a_task_file_keeps_the_whole_motion_chance_constraint(env):
+    fmap, est = env
+    task = replace(Task(), max_p_f_path=3e-4)
+    loaded = read_task_file(task_json(task).encode())
+    assert loaded.task.max_p_f_path == 3e-4 and loaded.changes()["max_p_f_path"] == 3e-4
+    s = PlannerSession(PAPER, fmap, est)
+    s.update(**loaded.changes())
+    assert s.task == task
+    for bad in (0, 1, True, "x"):
+        with pytest.raises(InvalidTaskFile, match="max_p_f_path"):
+            read_task_file(json.dumps({**task_dict(task), "max_p_f_path": bad}))

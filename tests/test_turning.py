@@ -216,7 +216,7 @@ def test_turning_plan_file_round_trips_through_the_task_reader(env, tmp_path, cu
     f = tmp_path / "p.json"
     f.write_text(json.dumps(res.to_dict()))
     loaded = read_task_file(f.read_bytes(), f.name)
-    assert loaded.turns and loaded.alpha_start == START[2] and loaded.alpha_goal == GOAL[2]
+    assert loaded.turns and loaded.task.alpha_start == START[2] and loaded.task.alpha_goal == GOAL[2]
     ch = loaded.changes()
     assert ch["alpha_start"] == START[2] and ch["alpha_goal"] == GOAL[2] and "alpha" not in ch
     back = plan_result(PAPER, est, fmap, loaded)
