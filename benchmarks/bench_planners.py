@@ -35,6 +35,7 @@ from pathlib import Path
 
 import numpy as np
 
+from rmp.intervals import upper_bound_zero
 from rmp.assets import load_estimator, load_paper_map
 from rmp.errors import RmpError
 from rmp.estimators import p_bar_f
@@ -217,7 +218,16 @@ def main() -> None:
     ap.add_argument("--obstacles", nargs="+", default=[], metavar="FILE.toml",
                     help="also the paper's tasks with each of these obstacle files (issue 19)")
     ap.add_argument("--obstacles-only", action="store_true", help="only the obstacle cases")
+    ap.add_argument("--replot", metavar="RESULTS.json", help="only redraw --figure from a stored --json")
     args = ap.parse_args()
+    if args.replot:
+        stored = json.loads(Path(args.replot).read_text())
+        if "results" in stored:
+            plot(stored["results"], stored["out"]["summary"], args.figure, args.samples)
+        if "turning" in stored and "summary" in stored["out"].get("turning", {}):
+            plot(stored["turning"], stored["out"]["turning"]["summary"],
+                 str(Path(args.figure).with_name(Path(args.figure).stem + "_turning.png")), args.samples)
+        return
     fmap = load_paper_map()
     est = load_estimator("first-order", PAPER, cicn=fmap.cicn)
     if args.obstacles_only:
@@ -244,12 +254,13 @@ def main() -> None:
         Path(args.json).write_text(json.dumps({"out": out, "results": results,
                                                **({"turning": t_results} if args.turning else {})}, indent=1))
     if args.figure:
-        plot(results, out["summary"], args.figure)
+        plot(results, out["summary"], args.figure, args.samples)
         if args.turning:
-            plot(t_results, t_out["summary"], str(Path(args.figure).with_name(Path(args.figure).stem + "_turning.png")))
+            plot(t_results, t_out["summary"], str(Path(args.figure).with_name(Path(args.figure).stem + "_turning.png")),
+                 args.samples)
 
 
-def plot(results: dict, summary: dict, path: str) -> None:
+def plot(results: dict, summary: dict, path: str, n_samples: int = 40_000) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -264,11 +275,21 @@ def plot(results: dict, summary: dict, path: str) -> None:
     axes[0].axhline(1.0, color="k", lw=0.8)
     axes[0].set_ylabel("path length / graph planner's (successful plans)")
     axes[0].set_title("(a) Length relative to the graph planner")
-    pf = [[max(x["p_f_path"], 1e-6) for x in results[n] if "p_f_path" in x] for n in names]
+    # a count of zero is a bound, not 0: drawn at its 95 % upper end (rmp.intervals), as open triangles
+    bound = upper_bound_zero(n_samples)
+    pf = [[x["p_f_path"] if x["p_f_path"] > 0 else bound for x in results[n] if x.get("p_f_path") is not None]
+          for n in names]
     axes[1].boxplot([p if p else [np.nan] for p in pf], showfliers=True)
+    for i, n in enumerate(names, start=1):
+        zeros = sum(1 for x in results[n] if x.get("p_f_path") == 0)
+        if zeros:
+            axes[1].plot([i], [bound], "v", mfc="none", mec="C1", ms=9)
+            axes[1].annotate(f"{zeros} with 0 failures", (i, bound), textcoords="offset points", xytext=(6, -12),
+                             fontsize=7, color="C1")
     axes[1].set_yscale("log")
     axes[1].axhline(0.01, color="r", ls=":", label="1 %")
-    axes[1].set_ylabel("P_F(path), Monte Carlo (0 drawn at 1e-6)")
+    axes[1].axhline(bound, color="C1", ls="--", lw=0.8, label=f"< {bound:.1e}: 0 of {n_samples:,} (95 % bound)")
+    axes[1].set_ylabel(f"P_F(path), Monte Carlo, n_s = {n_samples:,}")
     axes[1].set_title("(b) Failure probability of the whole motion")
     axes[1].legend()
     ts = [[x["time_s"] for x in results[n] if x["time_s"] is not None] for n in names]
