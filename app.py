@@ -3,7 +3,8 @@
     python app.py [--host 127.0.0.1] [--port 8080] [--estimator first-order|ann] [--robot FILE.toml] [--out out]
     python app.py --headless --start X Y A0 --goal X Y A1 [--strategy reliable|unreliable] [--seed S]
                   [--generations G] [--population P] [--waypoints N] [--verify]
-                  --screenshot OUT.png [--json [OUT.json]] [--export-html OUT.html]
+                  --screenshot OUT.png|OUT.svg [--scale 1|2|3] [--no-mechanism] [--json [OUT.json]]
+                  [--export-html OUT.html]
 
 This file parses the arguments and starts one of the two runs of the `rmp.app` package (its docstring
 gives the layout): `rmp.app.serve` (the interactive app) or `rmp.app.headless`.
@@ -21,7 +22,7 @@ from rmp.errors import InvalidParameter
 from rmp.guard import run_guarded
 
 PORTS = (1, 65535)
-SCREENSHOT_ONLY = ("width", "height", "browser")  # flags that shape the screenshot alone
+SCREENSHOT_ONLY = ("width", "height", "browser", "scale", "no_mechanism")  # flags that shape the screenshot alone
 INTERACTIVE_ONLY = ("host", "port")  # --headless serves on a free local port
 
 
@@ -38,7 +39,13 @@ def build_parser() -> OneLineParser:
     h.add_argument("--verify", action="store_true", help="Monte Carlo P_F at every point (into --json)")
     h.add_argument("--map", choices=("failure", "conditioning"), default="failure",
                    help="map in the screenshot and the HTML scene (default failure)")
-    h.add_argument("--screenshot", metavar="OUT.png", help="PNG of the 3D scene rendered by headless Chromium")
+    h.add_argument("--screenshot", metavar="OUT.png|OUT.svg",
+                   help="picture cropped to the map and path with legend and caption: .png rendered by headless "
+                        "Chromium, .svg drawn as vectors (no browser)")
+    h.add_argument("--scale", type=integer, default=1,
+                   help="PNG screenshot at 1, 2 or 3 times --width x --height (default 1)")
+    h.add_argument("--no-mechanism", action="store_true",
+                   help="leave the mechanism out of the screenshot (default: drawn at the start)")
     h.add_argument("--width", type=integer, default=1200, help="screenshot width [px] (default 1200)")
     h.add_argument("--height", type=integer, default=900, help="screenshot height [px] (default 900)")
     h.add_argument("--json", metavar="OUT.json", nargs="?", const="-",

@@ -8,7 +8,9 @@ from __future__ import annotations
 
 import numpy as np
 
-FIELD_LABELS = {"failure": "P_F (eq. 6)", "conditioning": "ICN"}
+from rmp.mapstyle import CONTOUR_RGB, QUANTITY, cmap_for
+
+FIELD_LABELS = {"failure": "P̄_F (eq. 6)", "conditioning": "ICN (eq. 26)"}
 
 
 def annotate(render: np.ndarray, *, field: str, vmin: float, vmax: float, caption: list[str],
@@ -39,7 +41,7 @@ def annotate(render: np.ndarray, *, field: str, vmin: float, vmax: float, captio
         ax.plot([x0, x0 + px], [y0, y0], color="black", lw=4, solid_capstyle="butt")
         ax.text(x0 + px / 2, y0 - 8, f"{length * 1000:.0f} mm", ha="center", va="bottom", fontsize=9)
     cax = fig.add_axes((0.03, (band - 22) / (h + band), min(0.4, 360 / w), 12 / (h + band)))
-    sm = plt.cm.ScalarMappable(norm=Normalize(vmin, vmax), cmap="viridis")
+    sm = plt.cm.ScalarMappable(norm=Normalize(vmin, vmax), cmap=cmap_for(field))
     cb = fig.colorbar(sm, cax=cax, orientation="horizontal")
     cb.ax.tick_params(labelsize=7)
     fig.text(0.03 + min(0.4, 360 / w) + 0.02, (band - 16) / (h + band), FIELD_LABELS.get(field, field), ha="left",
@@ -59,3 +61,49 @@ def top_view_scale(position, look_at, fov: float, height_px: int) -> float | Non
     if np.linalg.norm(d[:2]) > 1e-3 * abs(d[2]) or d[2] >= 0:
         return None
     return float(2 * abs(p[2]) * np.tan(fov / 2) / height_px)
+
+
+def annotate_figure(render: np.ndarray, *, field: str, vmin: float, vmax: float, source: str, contour: str,
+                    caption: list[str], scale: int = 2, m_per_px: float | None = None) -> np.ndarray:
+    """A cropped render (H, W, 3) uint8 at `scale` (2x, 3x) -> (H + band, W, 3): a scale bar on it, below it the
+    colorbar in the field's colour map (P_bar_F in %), quantity, unit and source, the threshold contour's name and a
+    short caption; every size is `scale` times that of a 1x figure (fonts included)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import Normalize
+
+    import textwrap
+
+    h, w = render.shape[:2]
+    k = float(scale)
+    caption = [p for line in caption for p in textwrap.wrap(line, max(40, int(w / (5.6 * k))), subsequent_indent="  ")]
+    band = int(k * (58 + 13 * len(caption)))
+    dpi = 100 * k
+    fig = plt.figure(figsize=(w / dpi, (h + band) / dpi), dpi=dpi)
+    H = h + band
+    ax = fig.add_axes((0, band / H, 1, h / H))
+    ax.imshow(render, interpolation="nearest")
+    ax.set_axis_off()
+    if m_per_px is not None and m_per_px > 0:
+        length = 0.05 if 0.05 / m_per_px < 0.4 * w else 0.01
+        px = length / m_per_px
+        x0, y0 = 12 * k, h - 14 * k
+        ax.plot([x0, x0 + px], [y0, y0], color="black", lw=3, solid_capstyle="butt")
+        ax.text(x0 + px / 2, y0 - 5 * k, f"{length * 1000:.0f} mm", ha="center", va="bottom", fontsize=8)
+    cw = min(0.42, 260 * k / w)
+    cax = fig.add_axes((0.03, (band - 20 * k) / H, cw, 9 * k / H))
+    s = 100.0 if field == "failure" else 1.0
+    cb = fig.colorbar(plt.cm.ScalarMappable(norm=Normalize(vmin * s, vmax * s), cmap=cmap_for(field)), cax=cax,
+                      orientation="horizontal")
+    cb.ax.tick_params(labelsize=6, pad=1)
+    sym, unit, _ = QUANTITY[field]
+    fig.text(0.03 + cw + 0.02, (band - 12 * k) / H, f"{sym} [{unit}], {source}", ha="left", va="center", fontsize=7)
+    fig.text(0.03 + cw + 0.02, (band - 24 * k) / H, f"— {contour}", ha="left", va="center", fontsize=7,
+             color=np.array(CONTOUR_RGB) / 255)
+    fig.text(0.03, (band - 42 * k) / H, "\n".join(caption), ha="left", va="top", fontsize=7, linespacing=1.3)
+    fig.canvas.draw()
+    out = np.asarray(fig.canvas.buffer_rgba())[..., :3].copy()
+    plt.close(fig)
+    return out

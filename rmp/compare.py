@@ -27,10 +27,11 @@ from rmp.task import Task
 N_SAMPLES = DEFAULT_SAMPLES  # n_s of P_F(path) for a kept plan (about 0.2-1 s each)
 # (strategy, planner) of Compare strategies, in drawing order: the paper's comparison for each planner
 VARIANTS = (("reliable", "graph"), ("unreliable", "graph"), ("reliable", "ga"), ("unreliable", "ga"))
-# colours chosen away from viridis (purple-blue-green-yellow) and from the current plan (white, magenta);
-# every kept path also gets a black underlay, so it reads over any map colour
-PALETTE = (("red", (228, 26, 28)), ("orange", (255, 127, 0)), ("sky blue", (86, 180, 233)),
-           ("pink", (247, 129, 191)), ("brown", (166, 86, 40)), ("light grey", (200, 200, 200)))
+# colours chosen away from viridis (purple-blue-green-yellow), from the current plan (white, magenta) and from the
+# mechanism (dark blue links, grey, orange platform); every kept path also gets a black underlay, so it reads
+# over any map colour
+PALETTE = (("red", (228, 26, 28)), ("sky blue", (86, 180, 233)), ("pink", (247, 129, 191)),
+           ("brown", (166, 86, 40)), ("cyan", (0, 225, 225)), ("light grey", (200, 200, 200)))
 
 
 @dataclass
@@ -52,7 +53,13 @@ class KeptPlan:
     @property
     def label(self) -> str:
         r = self.result
-        return f"#{self.number} {r.strategy} · {r.planner} · seed {r.seed}"
+        return f"#{self.number} {r.strategy} · {r.planner} · seed {r.seed}{self.stopped}"
+
+    @property
+    def stopped(self) -> str:
+        """" · stopped at N gen." for a GA run that Stop ended, else ""."""
+        r = self.result
+        return f" · stopped at {r.generations:,} gen." if r.stopped_by == "cancelled" else ""
 
     @property
     def scene_label(self) -> str:
@@ -203,7 +210,7 @@ class KeptPlans:
                       f"background:rgb{p.colour};border:1px solid #000;vertical-align:-0.1em'></span>&nbsp;{p.number}")
             pf = ("…" if r["p_f_path"] is None and p.measure_error is None else "n/a" if r["p_f_path"] is None
                   else f"{100 * r['p_f_path']:.3g}")
-            body.append([swatch, f"{r['strategy']}<br>{r['planner']} · seed {r['seed']}",
+            body.append([swatch, f"{r['strategy']}<br>{r['planner']} · seed {r['seed']}{p.stopped}",
                          f"T{p.task_no}" + ("*" if cur == p.task_key else ""), f"{r['length_mm']:.1f}",
                          f"{r['min_icn']:.4f}", f"{100 * r['max_p_f']:.3g}", pf, f"{r['time_s']:.2f}"])
         table = html_table(["", "plan", "task", "length<br>[mm]", "min<br>ICN", "max P̄_F<br>[%]",

@@ -28,6 +28,7 @@ from rmp.errors import InvalidParameter
 from rmp.arch import Geometry, arch_of
 from rmp.map_layer import MapLayer, stored_layer
 from rmp.maps import FailureMap
+from rmp.mapstyle import cmap_for
 
 FIELDS = {"failure": "P_bar_F (eq. 6)", "conditioning": "ICN"}
 _TEX = {"failure": r"$\bar{P}_F$ (eq. 6)", "conditioning": "ICN (eq. 26)"}
@@ -81,7 +82,7 @@ def map_mesh(fmap: FailureMap, k: int | MapLayer, field: str, *, height: float =
     used, faces = _mesh_topology(layer)
     z = height * values[used] / max(vmax, 1e-300)
     verts = np.column_stack([fmap.xy[used], z])
-    rgba = np.column_stack([colormap(values[used], vmin, vmax), np.full(len(used), 255, np.uint8)])
+    rgba = np.column_stack([colormap(values[used], vmin, vmax, cmap_for(field)), np.full(len(used), 255, np.uint8)])
     return trimesh.Trimesh(verts, faces, vertex_colors=rgba, process=False)
 
 
@@ -128,7 +129,7 @@ def map_texture(fmap: FailureMap, k: int | MapLayer, field: str, *, pixel: float
     v = np.ma.filled(interp(gx, gy), np.nan)
     rgba = np.zeros((ny, nx, 4), np.uint8)
     inside = np.isfinite(v)
-    rgba[inside, :3] = colormap(v[inside], vmin, vmax)
+    rgba[inside, :3] = colormap(v[inside], vmin, vmax, cmap_for(field))
     rgba[inside, 3] = 255
     return MapImage(rgba, (float(lo[0]), float(lo[0] + nx * pixel), float(lo[1]), float(lo[1] + ny * pixel)), v,
                     vmin, vmax)
@@ -145,7 +146,7 @@ def colorbar_image(field: str, vmin: float, vmax: float, width: int = 300, heigh
 
     fig = plt.figure(figsize=(width / 100, height / 100), dpi=100)
     ax = fig.add_axes((0.04, 0.6, 0.92, 0.32))
-    fig.colorbar(matplotlib.cm.ScalarMappable(Normalize(vmin, vmax), CMAP), cax=ax, orientation="horizontal")
+    fig.colorbar(matplotlib.cm.ScalarMappable(Normalize(vmin, vmax), cmap_for(field)), cax=ax, orientation="horizontal")
     ax.tick_params(labelsize=7)
     ax.set_xlabel(_TEX[field], fontsize=8, labelpad=1)
     fig.canvas.draw()
@@ -313,3 +314,15 @@ def square_outline(side: float) -> np.ndarray:
     h = side / 2
     c = np.array([[-h, -h], [h, -h], [h, h], [-h, h]])
     return np.stack([c, np.roll(c, -1, axis=0)], axis=1)
+
+
+def dashed_segments(xy: np.ndarray, dash: float = 0.004, gap: float = 0.003) -> np.ndarray:
+    """A polyline (n, 2) [m] as dashes: (N, 2, 2) segments `dash` long with `gap` between them (a stale path)."""
+    xy = np.asarray(xy, float)
+    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(xy, axis=0), axis=1))])
+    if s[-1] <= 0.0:
+        return np.zeros((0, 2, 2))
+    starts = np.arange(0.0, s[-1], dash + gap)
+    ends = np.minimum(starts + dash, s[-1])
+    at = lambda t: np.column_stack([np.interp(t, s, xy[:, 0]), np.interp(t, s, xy[:, 1])])  # noqa: E731
+    return np.stack([at(starts), at(ends)], axis=1)

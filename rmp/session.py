@@ -277,7 +277,7 @@ class PlannerSession:
             return []
         out = []
         for k, (w, c, p) in enumerate(zip(r.waypoints, r.icn, r.p_f)):
-            row = {"k": k, "x": float(w[0]), "y": float(w[1]), "icn": float(c), "p_f": float(p)}
+            row = {"k": k, "x": float(w[0]), "y": float(w[1]), "alpha": float(w[2]), "icn": float(c), "p_f": float(p)}
             if self.p_f_mc is not None:
                 row["p_f_mc"] = float(self.p_f_mc[k])
             out.append(row)
@@ -287,7 +287,7 @@ class PlannerSession:
         """The plan as `rmp plan --json` writes it (with p_f_mc once verified)."""
         if self.result is None:
             raise RmpError("no plan to export yet")
-        d = {"robot": self.robot.to_dict(), **self.result.to_dict()}
+        d = {"robot": self.robot.to_dict(), **self.result.to_dict(), "units": {"length": "m", "angle": "rad"}}
         if self.p_f_mc is not None:
             d["p_f_mc"] = self.p_f_mc.tolist()
         if self.path_report is not None:

@@ -8,7 +8,10 @@ padding between columns, so columns stay readable in a 460 px panel. No GUI code
 
 from __future__ import annotations
 
+import math
 from html import escape
+
+from rmp.mapstyle import percent
 
 TABLE_STYLE = "border-collapse:collapse;font-size:0.78em;margin:0.2em 0.5em;font-variant-numeric:tabular-nums"
 NOTE_STYLE = "font-size:0.8em;margin:0.3em 0.6em"
@@ -43,10 +46,11 @@ def result_tables(rows: list[dict], result, path_report=None) -> str:
     if not rows:
         return note("No plan yet.")
     mc = "p_f_mc" in rows[0]
-    head = ["k", "x [m]", "y [m]", "ICN", "P̄_F [%]"] + (["MC P_F [%]"] if mc else [])
-    body = [[str(r["k"]), f"{r['x']:.4f}", f"{r['y']:.4f}", f"{r['icn']:.4f}", f"{100 * r['p_f']:.3f}"]
+    head = ["k", "x [mm]", "y [mm]", "α [°]", "ICN", "P̄_F [%]"] + (["MC P_F [%]"] if mc else [])
+    body = [[str(r["k"]), f"{1000 * r['x']:.1f}", f"{1000 * r['y']:.1f}",
+             f"{math.degrees(r['alpha']):.2f}" if "alpha" in r else "", f"{r['icn']:.4f}", f"{100 * r['p_f']:.3f}"]
             + ([f"{100 * r['p_f_mc']:.3f}"] if mc else []) for r in rows]
-    out = [heading("Waypoints"), html_table(head, body, "rrrrrr"[:len(head)], css_class="rmp-waypoints")]
+    out = [heading("Waypoints"), html_table(head, body, "rrrrrrr"[:len(head)], css_class="rmp-waypoints")]
     if result is not None and result.path is not None:
         seg = [[f"{s['k']}→{s['k'] + 1}", f"{1000 * s['length_m']:.1f}", f"{s['min_icn']:.4f}",
                 f"{100 * s['max_p_f']:.3g}"] for s in result.path.segments]
@@ -57,6 +61,6 @@ def result_tables(rows: list[dict], result, path_report=None) -> str:
                    f"<b>{100 * path_report.mc.p_f_path:.3g} %</b> (SE {100 * path_report.mc.se:.2g} %)"
                    if path_report is not None and path_report.mc is not None else
                    "P_F(path): press <i>Monte Carlo</i> below")
-        out.append(note(f"<b>Path:</b> {p.samples.length:.3f} m, min ICN {p.min_icn:.4f}, max P̄_F "
-                        f"{100 * p.max_p_f:.3g} %, {1000 * p.length_above:.1f} mm above 1 %. {mc_line}", html=True))
+        out.append(note(f"<b>Path:</b> {1000 * p.samples.length:.1f} mm, min ICN {p.min_icn:.4f}, max P̄_F "
+                        f"{percent(p.max_p_f)}, {1000 * p.length_above:.1f} mm above 1 %. {mc_line}", html=True))
     return "\n".join(out)

@@ -95,7 +95,7 @@ def test_plans_csv_and_bundle_hold_every_kept_plan(plans):
     book.keep(plans[1], TASK1)
     lines = book.table_csv().splitlines()
     assert lines[0].startswith("number,colour,strategy,planner,seed,task,start_x") and len(lines) == 3
-    assert lines[2].startswith("2,orange,unreliable,graph,0,T1,-0.045,0.215,0.14,-0.18,30")
+    assert lines[2].startswith("2,sky blue,unreliable,graph,0,T1,-0.045,0.215,0.14,-0.18,30")
     bundle = json.loads(json.dumps(book.bundle()))
     assert [p["label"] for p in bundle["plans"]] == ["#1 reliable · graph · seed 0", "#2 unreliable · graph · seed 0"]
     back = read_task_file(json.dumps(bundle["plans"][1]))  # each entry is a plan JSON the app can load

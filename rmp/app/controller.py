@@ -8,23 +8,26 @@ from __future__ import annotations
 
 import threading
 import time
-from collections import OrderedDict
 
 import numpy as np
 
+from rmp.app.mapview import MapView
 from rmp.app.panels.compare import ComparePanel
 from rmp.app.panels.files import FilesPanel
 from rmp.app.panels.map import MapPanel
 from rmp.app.panels.run import RunPanel
-from rmp.app.panels.task import TaskPanel
+from rmp.app.panels.task import TaskPanel, to_mm
+from rmp.app.riskplot import ANIMATION_S
 from rmp.app.scene_view import GREEN, ORANGE, RED, SceneView
 from rmp.app.upload import read_upload, shown_name, upload_failure
 from rmp.errors import RmpError
+from rmp.mapstyle import percent
+from rmp.risk_profile import point_risk
 from rmp.tables import result_tables
 
 PUSH_PERIOD = 0.1  # seconds between GUI updates while planning (10 Hz)
 PANEL_WIDTH = 460  # [px] the panel, docked right: wide enough for the tables' columns
-TEXTURES_KEPT = 24  # map textures cached (one per alpha and field, ~4 MB each)
+ERROR_MARK = "**"  # a panel line that starts with it is an error; the next successful action clears it
 
 
 class App:
@@ -33,23 +36,23 @@ class App:
     def __init__(self, server, session) -> None:
         self.server, self.session = server, session
         self.fmap = session.fmap
-        self._textures: OrderedDict[tuple[float, str], object] = OrderedDict()
-        self._map_lock = threading.Lock()
-        self._shown_map: tuple = ()  # (alpha key, field, opacity, visible) of the map on screen
         self._syncing = False
         self._scrub_sync = False  # the app moves the scrubber itself
         self._last_push = 0.0
         self._focus = "start"  # the endpoint edited last
         self._scrub_pose: np.ndarray | None = None  # the pose scrubbed along the plan, while the map follows it
         self._animating = threading.Event()
+        self._pause = threading.Event()
         g = server.gui
         g.configure_theme(control_width="large", show_share_button=False)
         g.main_panel.dock_right()  # the canvas is what is left of the window: nothing drawn under the panel
         g.main_panel.set_width(PANEL_WIDTH)
         self.view = SceneView(server, session, self._handle_moved)
         g.add_markdown("**rmp**: reliable motion planning for the 3RRR (Mech. Mach. Theory 2019). Drag the "
-                       "**start** and **goal** squares, set their alphas and a strategy (Task), press **Plan**.")
+                       "**start** and **goal** squares, set their alphas and a strategy (Task), press **Plan**. "
+                       "Lengths in mm, angles in degrees.")
         self.run = RunPanel(g)
+        self.maps = MapView(self, g)  # the legend, always in view above the tabs
         tabs = g.add_tab_group()
         with tabs.add_tab("Plan"):
             self.run.build_tab(g)
@@ -58,7 +61,7 @@ class App:
         with tabs.add_tab("Compare"):
             self.compare = ComparePanel(g, self)
         with tabs.add_tab("Map"):
-            self.map_tab = MapPanel(g)
+            self.map_tab = MapPanel(g, self.maps.legend, self.maps.legend_note)
         with tabs.add_tab("Files"):
             self.files = FilesPanel(g, self)
         self._wire()
@@ -78,7 +81,7 @@ class App:
             w.on_update(lambda _e: self._task_changed())
         tt.start_in.on_update(lambda _e: self._typed("start"))
         tt.goal_in.on_update(lambda _e: self._typed("goal"))
-        tt.load_btn.on_upload(lambda e: self.load_task(e.target.value.name, e.target.value.content))
+        tt.load_btn.on_upload(lambda e: self.load_task(e.target.value.name, e.target.value.content, e.client))
         tt.save_btn.on_click(lambda e: self.files.download(e.client, "task", msg=tt.load_msg))
         for w in (mt.field, mt.map_visible, mt.opacity):
             w.on_update(lambda _e: self.refresh_map())
@@ -86,26 +89,15 @@ class App:
         r.plan_btn.on_click(lambda _e: self.plan())
         r.stop_btn.on_click(lambda _e: self.stop())
         r.verify_btn.on_click(lambda _e: self.verify())
-        r.animate_btn.on_click(lambda _e: threading.Thread(target=self.animate, daemon=True).start())
+        r.animate_btn.on_click(lambda _e: self.play())
+        r.pause_btn.on_click(lambda _e: self._pause.set())
         r.scrub.on_update(lambda _e: self.scrub())
+        r.mechanism.on_update(lambda _e: self.draw_mechanism(self._scrub_pose if self._scrub_pose is not None
+                                                             else self._focus_pose()))
         tt.alpha_start.on_update(lambda _e: self._alpha_moved("start"))
         tt.alpha_goal.on_update(lambda _e: self._alpha_moved("goal"))
 
     # -- map ------------------------------------------------------------------------------------
-    def _texture(self, layer, field: str):
-        """The layer's texture (`rmp.scene.map_texture`), the TEXTURES_KEPT most recent kept."""
-        key = (self.session.layers.key(layer.alpha), field)
-        with self._map_lock:
-            if key in self._textures:
-                self._textures.move_to_end(key)
-                return self._textures[key]
-        img = self.view.sc.map_texture(self.fmap, layer, field)
-        with self._map_lock:
-            self._textures[key] = img
-            while len(self._textures) > TEXTURES_KEPT:
-                self._textures.popitem(last=False)
-        return img
-
     def map_alpha(self) -> tuple[float, str]:
         """The alpha [rad] the map shows and whose it is: the point scrubbed along the plan, else the endpoint
         edited last (handle, typed coordinates or its alpha slider)."""
@@ -114,27 +106,17 @@ class App:
         return self.session.task.endpoint_alpha(self._focus), self._focus
 
     def refresh_map(self) -> None:
-        """Show the selected field at `map_alpha` (exact colours: an unlit texture) and its legend. Callbacks may
-        overlap: a result whose alpha or field is no longer wanted when it is ready is not shown."""
-        mt = self.map_tab
-        alpha, whose = self.map_alpha()
-        field = mt.field.value
-        layer = self.session.map_layer(alpha)
-        img = self._texture(layer, field)
-        _, vmin, vmax = layer.display_field(field)
-        bar = self.view.sc.colorbar_image(field, vmin, round(vmax, 4))
-        with self._map_lock:
-            if self.map_alpha()[0] != alpha or mt.field.value != field:
-                return  # a newer request draws its own
-            shown = (self.session.layers.key(layer.alpha), field, mt.opacity.value, mt.map_visible.value)
-            if shown != self._shown_map:  # the texture is sent only when it changes (~1 MB)
-                self.view.show_map(img, mt.opacity.value, mt.map_visible.value)
-                mt.legend.image = bar
-                self._shown_map = shown
-            source = ("the stored map (Monte Carlo)" if layer.stored else
-                      f"the {layer.estimator} estimator (between the map's orientations)")
-            mt.legend_note.content = (f"*{self.view.sc.FIELDS[field]} at alpha = {np.degrees(alpha):.4g} deg "
-                                      f"({whose}), from {source}; holes and the outside are not drawn.*")
+        """The map at `map_alpha`, its threshold contour and legend (`rmp.app.mapview.MapView.refresh`)."""
+        self.maps.refresh()
+
+    def draw_mechanism(self, pose) -> None:
+        """The mechanism at `pose` as the Mechanism dropdown says, and the readout of that pose."""
+        why = self.view.show_mechanism(pose, self.run.mechanism.value)
+        icn, pf = point_risk(self.session.m, self.session.estimator, pose, self.fmap.cicn)
+        where = "scrubbed point" if self._scrub_pose is not None else self._focus
+        self.run.readout.content = (f"*At the {where}:* x {1000 * pose[0]:.1f} mm, y {1000 * pose[1]:.1f} mm, "
+                                    f"α {np.degrees(pose[2]):.2f}°, ICN {icn:.4f}, P̄_F {percent(pf)}"
+                                    + (f"; {why}" if why else ""))
 
     def _follow(self, name: str) -> None:
         """Endpoint `name` is being edited: the map follows its alpha (no more the scrubbed point's)."""
@@ -147,9 +129,11 @@ class App:
         """The scrubber moved: the mechanism at that point of the plan, the map at its alpha."""
         if self._scrub_sync or self.session.result is None or self.session.running:
             return
-        pose = self.session.pose_along(float(self.run.scrub.value) / 100.0)
+        fraction = float(self.run.scrub.value) / 100.0
+        pose = self.session.pose_along(fraction)
         self._scrub_pose = pose
-        self.view.draw_mechanism(pose)
+        self.run.risk.move(fraction)
+        self.draw_mechanism(pose)
         self.refresh_map()
 
     # -- task editing ---------------------------------------------------------------------------
@@ -168,6 +152,7 @@ class App:
         if not self.session.running:
             self.run.show_plot(self.session.task.planner == "ga")
         self.refresh_task()
+        self.refresh_map()  # the strategy picks the threshold contour
 
     def _alpha_moved(self, name: str) -> None:
         """The start's or the goal's alpha slider: the task, then the map and the mechanism at that endpoint."""
@@ -176,13 +161,13 @@ class App:
         self._focus, self._scrub_pose = name, None
         self._task_changed()
         self.refresh_map()
-        self.view.draw_mechanism(self._focus_pose())
+        self.draw_mechanism(self._focus_pose())
 
     def _set_typed(self, name: str, xy) -> None:
         self._syncing = True
         try:
             widget = self.task_tab.start_in if name == "start" else self.task_tab.goal_in
-            widget.value = tuple(round(v, 4) for v in xy)
+            widget.value = to_mm(xy)
         finally:
             self._syncing = False
 
@@ -190,20 +175,33 @@ class App:
         x, y = (float(v) for v in self.view.handles[name].position[:2])
         self._follow(name)
         self.session.update(**{name: (x, y)})
-        self.view.draw_mechanism((x, y, self.session.task.endpoint_alpha(name)))
+        self.draw_mechanism((x, y, self.session.task.endpoint_alpha(name)))
         self._set_typed(name, (x, y))
         self.refresh_task()
 
     def _typed(self, name: str) -> None:
         if self._syncing:
             return
-        xy = tuple(float(v) for v in (self.task_tab.start_in if name == "start" else self.task_tab.goal_in).value)
+        xy = self.task_tab.typed_m(name)
+        out = self._out_of_range(name, xy)
+        self.task_tab.typed_msg.content = f"**Not applied:** {out}" if out else ""
+        if out:
+            return
         self._follow(name)
         self.session.update(**{name: xy})
         h = self.view.handles[name]
         h.position = (*xy, h.position[2])
-        self.view.draw_mechanism((*xy, self.session.task.endpoint_alpha(name)))
+        self.draw_mechanism((*xy, self.session.task.endpoint_alpha(name)))
         self.refresh_task()
+
+    def _out_of_range(self, name: str, xy) -> str | None:
+        """Why a typed endpoint (x, y) [m] is outside the map's range (one line, in mm), or None."""
+        lo, hi = self.view.grid_bounds
+        for axis, v, a, b in (("x", xy[0], lo[0], hi[0]), ("y", xy[1], lo[1], hi[1])):
+            if not a <= v <= b:
+                return (f"{name} {axis} = {1000 * v:.4g} mm is outside the map's range [{1000 * a:.0f}, "
+                        f"{1000 * b:.0f}] mm; the {name} stays where it was")
+        return None
 
     def _focus_pose(self) -> tuple[float, float, float]:
         """The pose of the endpoint edited last (x, y, alpha)."""
@@ -220,6 +218,7 @@ class App:
         if np.allclose(r.waypoints[0], start) and np.allclose(r.waypoints[-1], goal) and r.strategy == t.strategy:
             return
         self.view.mark_stale()
+        self.view.mark_stale_drawn()
         self.run.table.content = ("<p style='margin:0.3em 0.6em'><i>Stale: the task changed after this plan; press "
                                   "Plan for the current task.</i></p>\n" + self.run.table.content)
 
@@ -247,9 +246,33 @@ class App:
         problem = s.problem()
         self.run.plan_btn.disabled = problem is not None
         self.compare.compare_btn.disabled = problem is not None
-        self.run.status.content = f"**Plan is disabled:** {problem}" if problem else "Ready."
+        warn = [self.endpoint_words(n) for n in ("start", "goal") if not s.endpoint_problem(n)]
+        warn = [w for w in warn if w]
+        self.run.status.content = (f"**Plan is disabled:** {problem}" if problem else
+                                   "Ready; " + "; ".join(warn) + "." if warn else "Ready.")
+        if problem is None:
+            self.clear_errors()
 
-    def load_task(self, name: str, content: bytes) -> bool:
+    def endpoint_words(self, name: str) -> str | None:
+        """An accepted marginal endpoint in words ("goal accepted: P̄_F 3.6 % exceeds EPS 0.1 %; plans will start
+        there at that risk"), or None when its P̄_F is within EPS."""
+        s = self.session
+        pose = s.task.poses()[0 if name == "start" else 1]
+        icn, pf = point_risk(s.m, s.estimator, pose, self.fmap.cicn)
+        eps = s.task.max_p_f
+        if pf <= eps or s.task.strategy != "reliable":
+            return None
+        where = "start" if name == "start" else "end"
+        return (f"{name} accepted: P̄_F {percent(pf, 2)} exceeds EPS {percent(eps, 2)}; plans will {where} there at "
+                "that risk")
+
+    def clear_errors(self) -> None:
+        """A successful action: error lines left in the panel by an earlier one go."""
+        for w in (self.task_tab.load_msg, self.files.download_msg, self.files.export_msg, self.task_tab.typed_msg):
+            if w.content.startswith(ERROR_MARK) and not w.content.startswith("**Exports will fail"):
+                w.content = ""
+
+    def load_task(self, name: str, content: bytes, client=None) -> bool:
         """Load an uploaded task file or plan JSON (`rmp.app.upload`); a bad file says why in one line, the task
         stays as it was."""
         msg = self.task_tab.load_msg
@@ -258,6 +281,9 @@ class App:
             result = self.session.load(loaded)
         except Exception as exc:  # noqa: BLE001 - an upload never raises into the GUI
             msg.content = f"**Not loaded:** {upload_failure(shown_name(name), exc)}"
+            if client is not None:  # viser's own toast says the upload arrived; this one says it was refused
+                client.add_notification("Not loaded", msg.content[len("**Not loaded:** "):], color="red",
+                                        auto_close_seconds=8.0)
             return False
         self._syncing = True
         try:
@@ -269,7 +295,7 @@ class App:
             self._syncing = False
         self._focus, self._scrub_pose = "start", None
         self.refresh_map()
-        self.view.draw_mechanism(self._focus_pose())
+        self.draw_mechanism(self._focus_pose())
         self.refresh_task()  # a task file: the current plan (if any) is now stale
         self.run.show_plot(self.session.task.planner == "ga")
         if result is not None and len(result.history):
@@ -336,13 +362,13 @@ class App:
                 r.progress.value = min(100.0, 25.0 * p.generation)
                 if snap.running:
                     r.status.content = (f"Planning{which} (graph): stage {p.generation} of 4, length so far "
-                                        f"{-p.best_cost:.4f} m")
+                                        f"{-1000 * p.best_cost:.1f} mm")
             else:
                 r.progress.value = 100.0 * p.generation / max(snap.max_generations, 1)
                 if snap.running:
                     r.status.content = (f"Planning{which} (ga): generation {p.generation:,} / "
                                         f"{snap.max_generations:,}, best cost {p.best_cost:.4g}, mean ICN "
-                                        f"{p.mean_icn:.4f}, mean P_F {100 * p.mean_p_f:.3f} %")
+                                        f"{p.mean_icn:.4f}, mean P̄_F {percent(p.mean_p_f)}")
             self.view.draw_plan(p.best_waypoints)
 
     @staticmethod
@@ -350,13 +376,13 @@ class App:
         rep = result.path
         verdict = ("**reliable along the whole path**" if result.feasible else
                    "**not reliable along the path**: " + "; ".join(rep.violations()))
-        how = (f"graph planner, length {result.path_length:.4f} m"
-               + (f" (lattice bound {result.bound_length_m:.4f} m)" if result.bound_length_m else "")
+        how = (f"graph planner, length {1000 * result.path_length:.1f} mm"
+               + (f" (lattice bound {1000 * result.bound_length_m:.1f} mm)" if result.bound_length_m else "")
                if result.planner == "graph" else
                f"{result.generations:,} generations ({result.stopped_by.replace('_', ' ')}), "
-               f"{result.settings.check} check, length {result.path_length:.4f} m")
-        return (f"{how}, {result.elapsed_s:.2f} s. Along the path: min ICN {rep.min_icn:.4f}, max P_F "
-                f"{100 * rep.max_p_f:.3g} % ({result.estimator}); {verdict}.")
+               f"{result.settings.check} check, length {1000 * result.path_length:.1f} mm")
+        return (f"{how}, {result.elapsed_s:.2f} s. Along the path: min ICN {rep.min_icn:.4f}, max P̄_F "
+                f"{percent(rep.max_p_f)} ({result.estimator}); {verdict}.")
 
     def _on_done(self, result, error) -> None:
         self.push()
@@ -366,6 +392,7 @@ class App:
             self.run.status.content = f"**Planning failed:** {error}"
             self.run.set_busy(False)
             self.run.verify_btn.disabled = self.run.animate_btn.disabled = self.run.scrub.disabled = True
+            self.run.pause_btn.disabled = True
             self.refresh_task()
             return
         if result.planner == "ga":
@@ -385,6 +412,8 @@ class App:
         if self._scrub_pose is not None:
             self._follow(self._focus)
         self.show_table()
+        self.run.risk.fraction = 0.0
+        self.run.risk.show(result.path)
         self.run.set_busy(False)
         self.run.plan_btn.disabled = self.compare.compare_btn.disabled = self.session.problem() is not None
         self.compare.keep_btn.disabled = self.book.contains(result)
@@ -407,13 +436,26 @@ class App:
         self.show_table()
         self.compare.refresh()
 
+    def play(self) -> None:
+        """Animate: move the scrubber along the plan (from where it is; from the start at its end)."""
+        self._pause.clear()
+        threading.Thread(target=self.animate, daemon=True).start()
+
     def animate(self, fps: float = 30.0) -> None:
-        if self._animating.is_set():
+        """Move the "Along the plan" scrubber (and with it the mechanism, the map and the risk plot's marker) to the
+        end at the Speed chosen; Pause stops it where it is."""
+        if self._animating.is_set() or self.session.result is None:
             return
         self._animating.set()
         try:
-            for pose in self.session.animation_poses():
-                self.view.draw_mechanism(pose)
+            speed = float(self.run.speed.value.rstrip("x"))
+            start = float(self.run.scrub.value)
+            start = 0.0 if start >= 100.0 else start
+            steps = max(2, int(ANIMATION_S * fps * (100.0 - start) / 100.0 / speed))
+            for v in np.linspace(start, 100.0, steps):
+                if self._pause.is_set() or self.session.result is None:
+                    break
+                self.run.scrub.value = float(round(v, 3))  # fires `scrub`
                 time.sleep(1.0 / fps)
         finally:
             self._animating.clear()

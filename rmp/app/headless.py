@@ -1,5 +1,6 @@
 """`app.py --headless`: plan one task without a GUI, then write the plan JSON (a file, or stdout), a
-screenshot rendered by headless Chromium, and the scene as standalone HTML.
+picture (PNG rendered by headless Chromium at --scale 1, 2 or 3, or SVG drawn without a browser; cropped to the
+map and path, the mechanism unless --no-mechanism, a short caption), and the scene as standalone HTML.
 
 Every output is checked, and its folder created and a temporary file written in it, before any planning:
 an output that cannot be written fails in one line before the work, and a failure later leaves the file
@@ -18,16 +19,18 @@ import numpy as np
 from PIL import Image
 from tqdm import tqdm
 
-from rmp.annotate import top_view_scale
 from rmp.app.controller import App
 from rmp.app.launch import free_port, make_session, start_server
+from rmp.app.pictures import annotated_png, figure_spec, svg_bytes
 from rmp.browser import HeadlessPage, check_browser, find_chromium, wait_connected
 from rmp.cli.task_args import check_task_flags
 from rmp.errors import InvalidParameter, InvalidTask, RmpError
 from rmp.outputs import Outputs
-from rmp.scene import default_view, over_white, scene_extent
+from rmp.figure import crop_box
+from rmp.scene import default_view, over_white
 
 SIZE_PX = (200, 4096)  # [px] the screenshot's allowed width and height
+SCALES = (1, 2, 3)  # --scale of a PNG screenshot
 STDOUT = "-"  # `--json` alone or `--json -`: the plan JSON on stdout
 
 
@@ -56,7 +59,7 @@ def prepare_outputs(args: argparse.Namespace) -> tuple[Outputs, dict[str, Path]]
     (outputs, temporary path per option). One line (InvalidParameter) for any that cannot be written."""
     check_task_flags(args)  # as `rmp plan`: a typed flag that does not apply is refused
     outs = Outputs(force=args.force)
-    outs.add("--screenshot", args.screenshot, (".png",))
+    outs.add("--screenshot", args.screenshot, (".png", ".svg"))
     outs.add("--json", None if args.json == STDOUT else args.json, (".json",))
     outs.add("--export-html", args.export_html, (".html",))
     if not outs.files and args.json != STDOUT:
@@ -65,7 +68,15 @@ def prepare_outputs(args: argparse.Namespace) -> tuple[Outputs, dict[str, Path]]
     for name, v in (("--width", args.width), ("--height", args.height)):
         if not SIZE_PX[0] <= v <= SIZE_PX[1]:
             raise InvalidParameter(f"{name} must be an integer in [{SIZE_PX[0]}, {SIZE_PX[1]}] pixels, got {v}")
-    if args.screenshot:  # fail before planning if there is no browser, or the one named is none
+    if args.scale not in SCALES:
+        raise InvalidParameter(f"--scale must be 1, 2 or 3, got {args.scale}")
+    if max(args.width, args.height) * args.scale > SIZE_PX[1]:
+        raise InvalidParameter(f"--scale {args.scale} makes the screenshot {args.width * args.scale} x "
+                               f"{args.height * args.scale} px, over {SIZE_PX[1]} px; lower --width, --height or --scale")
+    svg = bool(args.screenshot) and str(args.screenshot).lower().endswith(".svg")
+    if svg and args.scale != 1:
+        raise InvalidParameter("--scale applies only to a PNG --screenshot (an SVG is vector)")
+    if args.screenshot and not svg:  # fail before planning if there is no browser, or the one named is none
         if args.browser is not None:
             check_browser(args.browser, "--browser")
         find_chromium(args.browser)
@@ -110,7 +121,7 @@ def plan_and_write(args: argparse.Namespace, outs: Outputs, temps: dict[str, Pat
             bar.close()
             if result is None:
                 raise InvalidTask(session.snapshot().error or "planning failed")
-            app.view.draw_mechanism(result.waypoints[0])
+            app.draw_mechanism(result.waypoints[0])
             if args.verify:
                 session.verify()
                 session.verify_path()
@@ -119,13 +130,19 @@ def plan_and_write(args: argparse.Namespace, outs: Outputs, temps: dict[str, Pat
             plan_json = session.plan_json() if args.json else None
             if "--json" in temps:
                 temps["--json"].write_text(plan_json)
-            if args.screenshot:
-                view = default_view(scene_extent(session.m, session.fmap, session.animation_poses(0.01)),
-                                    args.width / args.height)
+            mech = not args.no_mechanism
+            if args.screenshot and str(args.screenshot).lower().endswith(".svg"):
+                temps["--screenshot"].write_bytes(svg_bytes(app, mechanism=mech))
+            elif args.screenshot:
+                k = args.scale
+                w, h = args.width * k, args.height * k
+                view = default_view(crop_box(figure_spec(app, mechanism=mech)).reshape(-1, 2), w / h, margin=0.0)
+                if not mech:
+                    app.run.mechanism.value = "hidden"
                 url = f"http://127.0.0.1:{server.get_port()}/"
-                with HeadlessPage(url, width=args.width, height=args.height, executable=args.browser) as page:
-                    img = render_view(server, page, view, args.width, args.height)
-                img = app.files.picture(img, top_view_scale(view.position, view.target, view.fov, args.height))
+                with HeadlessPage(url, width=min(w, 2400), height=min(h, 2400), executable=args.browser) as page:
+                    img = render_view(server, page, view, w, h)
+                img = annotated_png(app, img, view, h, k, mechanism=mech)
                 Image.fromarray(img).save(temps["--screenshot"], format="PNG")
             if args.export_html:
                 temps["--export-html"].write_text(server.get_scene_serializer().as_html())

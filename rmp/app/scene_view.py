@@ -6,10 +6,11 @@ from __future__ import annotations
 import numpy as np
 
 from rmp import scene as sc
+from rmp.mapstyle import CONTOUR_RGB, percent
 
 Z_GRID, Z_MAP, Z_KEPT, Z_ROBOT, Z_PATH, Z_HANDLE = -0.002, 0.0, 0.002, 0.003, 0.006, 0.009
 GREEN, RED, ORANGE, BLUE, GREY = (40, 180, 60), (220, 30, 30), (240, 140, 20), (40, 70, 160), (110, 110, 120)
-WHITE, BLACK, MAGENTA, STALE = (255, 255, 255), (0, 0, 0), (230, 20, 140), (170, 170, 170)
+WHITE, BLACK, MAGENTA, STALE = (255, 255, 255), (0, 0, 0), (230, 20, 140), (110, 110, 110)  # stale: < half of white
 HANDLE_SCALE = 0.1  # transform-control scale: its plane square is 22.5 mm, about 25 px in the default view
 
 
@@ -41,6 +42,7 @@ class SceneView:
         for i, (text, xy, anchor) in enumerate(grid.labels):
             s.add_label(f"/grid/label_{i}", text, position=(*xy, Z_GRID), anchor=anchor, font_screen_scale=0.8)
         lo, hi = grid.bounds
+        self.grid_bounds = grid.bounds
         self.view = sc.default_view(np.array([lo - [0.03, 0.025], hi + [0.0, 0.02]]), 1.0)  # grid and its labels
         cam = server.initial_camera
         cam.fov, cam.near, cam.far = self.view.fov, 0.05, 50.0
@@ -62,7 +64,7 @@ class SceneView:
         self.path = s.add_line_segments("/plan/path", empty, WHITE, thickness=0.004, visible=False)
         self.risk = s.add_line_segments("/plan/risk", empty, MAGENTA, thickness=0.008, visible=False)
         self.worst = s.add_icosphere("/plan/worst", radius=0.005, color=MAGENTA, visible=False)
-        self.worst_label = s.add_label("/plan/worst/label", "", position=(0.008, -0.008, 0.0), anchor="top-left")
+        self.worst_label = s.add_label("/plan/worst/label", "", position=(0.004, -0.003, 0.0), anchor="top-left")
         self.waypoints = s.add_point_cloud("/plan/waypoints", np.zeros((1, 3)), GREEN, point_size=0.013,
                                            point_shape="circle", point_shading="flat", visible=False)
         # the platform's outline at every waypoint: a turning plan shows how the platform turns
@@ -82,7 +84,7 @@ class SceneView:
             s.add_line_segments(f"{h.name}/ring_black", ring, BLACK, thickness=0.0035)
             s.add_line_segments(f"{h.name}/ring_white", ring + [0, 0, 0.0003], WHITE, thickness=0.0012)
             self.dots[name] = s.add_icosphere(f"{h.name}/dot", radius=0.006, color=GREEN, position=(*off, 0.002))
-            self.labels[name] = s.add_label(f"{h.name}/label", name, position=(off[0] + 0.016, off[1] + 0.016, 0.0),
+            self.labels[name] = s.add_label(f"{h.name}/label", name, position=(off[0] + 0.012, off[1] + 0.012, 0.0),
                                             anchor="bottom-left")
             h.on_update(lambda _e, n=name: on_handle_moved(n))
             self.handles[name] = h
@@ -119,7 +121,7 @@ class SceneView:
         self.dots[name].color = color
         self.labels[name].text = text
         self.labels[name].anchor = "bottom-right" if right else "bottom-left"
-        self.labels[name].position = (off[0] + (-0.016 if right else 0.016), off[1] + 0.016, 0.0)
+        self.labels[name].position = (off[0] + (-0.012 if right else 0.012), off[1] + 0.012, 0.0)
 
     def draw_plan(self, wp: np.ndarray, report=None, eps: float = 0.001, *, line: bool = True) -> None:
         """The path (n, 3); with a `rmp.path.PathReport`, the stretches with P_bar_F > eps and the worst point.
@@ -128,6 +130,7 @@ class SceneView:
         seg = polyline(pts, Z_PATH)
         with self.server.atomic():
             self.stale = False
+            self.clear_stale_label()
             self.path.color = WHITE
             self.path_under.points = seg - np.array([0, 0, 0.0005])
             self.path.points = seg
@@ -150,9 +153,9 @@ class SceneView:
                 self.worst.position = (*report.samples.poses[i, :2], Z_PATH + 0.002)
                 right = report.samples.poses[i, 0] > 0.0  # grows away from the panel, like the endpoint labels
                 self.worst_label.anchor = "top-right" if right else "top-left"
-                self.worst_label.position = (-0.008 if right else 0.008, -0.008, 0.0)
+                self.worst_label.position = (-0.004 if right else 0.004, -0.003, 0.0)
                 self.worst.color = MAGENTA if report.max_p_f > eps else GREEN
-                self.worst_label.text = f"worst: P_F {100 * report.max_p_f:.3g} %, min ICN {report.min_icn:.3f}"
+                self.worst_label.text = f"worst: P̄_F {percent(report.max_p_f)}, min ICN {report.min_icn:.3f}"
             self.worst.visible = self.worst_label.visible = report is not None and line
 
     def mark_stale(self) -> None:
@@ -165,10 +168,13 @@ class SceneView:
         n, s = plan.number, self.server.scene
         seg = polyline(plan.result.waypoints[:, :2], Z_KEPT)
         x, y = plan.label_point()
+        lx, ly = self.kept_slot(n)
         self.kept[n] = [s.add_line_segments(f"/kept/{n}/under", seg - [0, 0, 0.0005], BLACK, thickness=0.0065),
                         s.add_line_segments(f"/kept/{n}/line", seg, plan.colour, thickness=0.0035),
+                        s.add_line_segments(f"/kept/{n}/leader", np.array([[[lx, ly, Z_KEPT], [x, y, Z_KEPT]]]),
+                                            plan.colour, thickness=1.5, thickness_units="screen"),
                         s.add_label(f"/kept/{n}/label", f"{plan.colour_name}: {plan.scene_label}",
-                                    position=(x + 0.006, y, Z_KEPT), anchor="center-left", font_screen_scale=0.85)]
+                                    position=(lx, ly, Z_KEPT), anchor="center-right", font_screen_scale=0.85)]
 
     def show_kept(self, number: int, visible: bool) -> None:
         with self.server.atomic():
@@ -179,3 +185,68 @@ class SceneView:
         for node in self.kept.pop(number, []):
             node.remove()
 
+
+    # -- added for "the app explains itself": contour, mechanism modes, stale label, kept-plan slots ------------
+    def kept_slot(self, number: int) -> tuple[float, float]:
+        """Where kept plan `number`'s label sits: a column left of the map, one row per plan (leader lines join
+        each label to its path), so labels of plans that run close together never overlap."""
+        lo, hi = self.grid_bounds
+        return float(lo[0] - 0.012), float(hi[1] - 0.03 - 0.014 * ((number - 1) % 12))
+
+    def show_contour(self, segments: np.ndarray, visible: bool) -> None:
+        """The threshold contour (N, 2, 2) [m] over the map (magenta, thin)."""
+        pts = at_z(segments, Z_MAP + 0.0008) if len(segments) else np.zeros((1, 2, 3))
+        if getattr(self, "contour", None) is None:
+            self.contour = self.server.scene.add_line_segments("/map/contour", pts, CONTOUR_RGB, thickness=2.0,
+                                                               thickness_units="screen")
+        self.contour.points = pts
+        self.contour.visible = visible and len(segments) > 0
+
+    def show_mechanism(self, pose, mode: str = "at the scrubbed point") -> str | None:
+        """The mechanism at `pose` drawn as `mode` says ("at the scrubbed point", "ghosted" or "hidden"); never
+        with broken links: at a pose it cannot reach it is hidden and a label says why. Returns that reason."""
+        mech = self.sc.mechanism(self.session.m, pose)
+        reach = getattr(mech, "reachable", None)
+        why = None if mech.ok else ("unreachable pose: chain " + ", ".join(
+            str(i + 1) for i in np.flatnonzero(~np.asarray(reach))) + " cannot close" if reach is not None
+            else "unreachable pose")
+        if getattr(self, "mech_label", None) is None:
+            self.mech_label = self.server.scene.add_label("/robot/why", "", position=(0, 0, Z_ROBOT),
+                                                          anchor="bottom-center", visible=False)
+        self.draw_mechanism(pose)
+        shown = mode != "hidden" and why is None
+        ghost = mode == "ghosted"
+        with self.server.atomic():
+            for node, color in zip(self.links, (BLUE, GREY, ORANGE)):
+                node.visible = shown
+                node.color = tuple(int(c + 0.65 * (255 - c)) for c in color) if ghost else color
+            self.joints.visible = shown and not ghost
+            self.base.visible = mode != "hidden"
+            self.mech_label.visible = why is not None and mode != "hidden"
+            if why is not None:
+                self.mech_label.text = f"mechanism not drawn: {why}"
+                self.mech_label.position = (float(pose[0]), float(pose[1]) + 0.01, Z_ROBOT)
+        return why
+
+    def mark_stale_drawn(self) -> None:
+        """The stale plan dashed and faded, with a "stale" label at its middle."""
+        pts = np.asarray(self.path.points, float)
+        if len(pts) == 0:
+            return
+        xy = np.concatenate([pts[:, 0, :2], pts[-1:, 1, :2]])
+        dashes = self.sc.dashed_segments(xy)
+        if getattr(self, "stale_label", None) is None:
+            self.stale_label = self.server.scene.add_label("/plan/stale", "", position=(0, 0, Z_PATH),
+                                                           anchor="bottom-left", visible=False)
+        with self.server.atomic():
+            if len(dashes):
+                self.path.points = at_z(dashes, Z_PATH)
+                self.path_under.points = at_z(dashes, Z_PATH - 0.0005)
+            mid = xy[len(xy) // 2]
+            self.stale_label.text = "stale plan: the task changed (press Plan)"
+            self.stale_label.position = (float(mid[0]) + 0.004, float(mid[1]) + 0.004, Z_PATH)
+            self.stale_label.visible = bool(self.path.visible)
+
+    def clear_stale_label(self) -> None:
+        if getattr(self, "stale_label", None) is not None:
+            self.stale_label.visible = False

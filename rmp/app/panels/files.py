@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from rmp.annotate import annotate, top_view_scale
+from rmp.app.pictures import CHOICES, parse_choice, png_picture, svg_bytes
 from rmp.errors import InvalidParameter, RmpError
 from rmp.guard import describe_failure
 from rmp.scene import over_white
@@ -24,7 +25,12 @@ class FilesPanel:
         self.app = app
         self.dl_json = gui.add_button("Download plan (JSON)", disabled=True)
         self.dl_csv = gui.add_button("Download trajectory (CSV)", disabled=True)
-        self.dl_png = gui.add_button("Download picture (PNG)", hint="this view, with legend, scale bar and caption")
+        self.pic_format = gui.add_dropdown("Picture", CHOICES, initial_value="SVG",
+                                           hint="PNG at 2x or 3x (the scene as rendered), or SVG (vector, for a "
+                                                "paper); cropped to the map and paths")
+        self.pic_mechanism = gui.add_checkbox("Mechanism in the picture", True,
+                                              hint="draw the mechanism at the scrubbed point (or the endpoint edited last)")
+        self.dl_png = gui.add_button("Download picture", hint="map, contour, plans, legend and a short caption")
         self.dl_plans = gui.add_button("Download Plans table (CSV)", disabled=True)
         self.dl_bundle = gui.add_button("Download kept plans (JSON)", disabled=True)
         self.download_msg = gui.add_markdown("")
@@ -61,7 +67,14 @@ class FilesPanel:
         if kind == "kept":
             return "kept_plans.json", json.dumps(book.bundle(), indent=2).encode()
         if kind == "picture":
-            return f"picture_{time.strftime('%Y%m%d-%H%M%S')}.png", png_bytes(self.render_picture(client))
+            fmt, scale = parse_choice(self.pic_format.value)
+            stamp = time.strftime('%Y%m%d-%H%M%S')
+            if fmt == "svg":
+                return f"picture_{stamp}.svg", svg_bytes(self.app, mechanism=self.pic_mechanism.value)
+            if client is None:
+                raise RmpError("a PNG picture needs a connected browser (it renders the scene); SVG does not")
+            return (f"picture_{stamp}@{scale}x.png",
+                    png_picture(self.app, client, scale, mechanism=self.pic_mechanism.value))
         raise InvalidParameter(f"unknown download {kind!r}")
 
     def download(self, client, kind: str, msg=None) -> bool:
@@ -76,6 +89,7 @@ class FilesPanel:
             msg.content = f"**Download failed:** {describe_failure(exc)[0]}"
             return False
         msg.content = f"Sent `{name}` ({len(content):,} bytes) to this browser's downloads."
+        self.app.clear_errors()
         return True
 
     def export(self, fn) -> Path | None:

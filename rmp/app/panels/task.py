@@ -6,6 +6,19 @@ from __future__ import annotations
 import numpy as np
 
 ALPHA_STEP = 0.5  # [deg] the alpha sliders' step
+MM = 1000.0  # the panel shows lengths in mm; the task keeps metres
+TYPED_DIGITS = 4  # decimals kept of a typed coordinate [mm] (0.1 um): what is typed is what is planned
+
+
+def to_mm(xy) -> tuple[float, ...]:
+    """Metres -> millimetres for display, without float noise (12 significant digits)."""
+    return tuple(float(f"{MM * float(v):.12g}") + 0.0 for v in xy)
+
+
+def kept_or(shown: float, current: float, scale: float) -> float:
+    """A widget's value in the task's unit: `current` itself while the widget shows it (scale * current), else
+    shown / scale. Keeps the task's values bit-identical through a panel in other units."""
+    return float(current) if abs(shown - scale * current) <= 1e-9 * max(1.0, abs(shown)) else float(shown) / scale
 
 
 def alpha_from_slider(deg: float, current: float, alphas) -> float:
@@ -40,13 +53,19 @@ class TaskPanel:
                                          marks=marks, disabled=len(degs) == 1,
                                          hint="platform orientation at the goal: the path turns the platform "
                                               "linearly in between")
-        self.start_in = gui.add_vector2("Start x, y [m]", t.start, step=0.001)
-        self.goal_in = gui.add_vector2("Goal x, y [m]", t.goal, step=0.001)
+        self.start_in = gui.add_vector2("Start x, y [mm]", to_mm(t.start), step=0.1,
+                                        hint="the start's position [mm]; kept as typed (to 0.1 um)")
+        self.goal_in = gui.add_vector2("Goal x, y [mm]", to_mm(t.goal), step=0.1,
+                                       hint="the goal's position [mm]; kept as typed (to 0.1 um)")
+        for w in (self.start_in, self.goal_in):
+            w.precision = TYPED_DIGITS  # the step's own precision (1 decimal) would round what is typed
+        self.typed_msg = gui.add_markdown("")
         self.seed = gui.add_number("Seed", t.seed, min=0, step=1)
         self.check = gui.add_dropdown("Check along", ("path", "waypoints"), initial_value=s.check,
                                       hint="path: the whole motion (default); waypoints: the paper's method (GA)")
-        self.eps = gui.add_number("Max P_F along the path", t.max_p_f, min=1e-9, max=1.0, step=0.0001,
-                                  hint="chance constraint EPS of the reliable strategy")
+        self.eps = gui.add_number("EPS: max P̄_F along the path [%]", 100.0 * t.max_p_f, min=1e-7, max=100.0,
+                                  step=0.01, hint="chance constraint EPS of the reliable strategy [%] (default 0.1)")
+        self.eps.precision = 7
         self.thresholds = gui.add_markdown("")
         self.load_btn = gui.add_upload_button("Load task or plan (JSON)", mime_type="application/json,.json",
                                               hint="a task file, or a plan JSON from the app or `rmp plan --json`")
@@ -57,7 +76,7 @@ class TaskPanel:
             self.n_wp = gui.add_number("Waypoints n_wp", s.waypoints, min=2, step=1)
             self.g_max = gui.add_number("Max generations g_max", s.max_generations, min=1, step=1000)
             self.p_mut = gui.add_number("Mutation probability", s.p_mutation, min=0.0, max=1.0, step=0.01)
-            self.var_xy = gui.add_number("Mutation variance x, y [m^2]", s.var_x, min=1e-6, step=0.01)
+            self.var_xy = gui.add_number("Mutation variance x, y [mm²]", MM * MM * s.var_x, min=1.0, step=100.0)
             self.stall = gui.add_number("Stall fraction of g_max", s.stall_fraction, min=0.01, max=1.0, step=0.05)
 
     @staticmethod
@@ -75,10 +94,11 @@ class TaskPanel:
         return dict(planner=self.planner.value, strategy=self.strategy.value,
                     alpha_start=alpha_from_slider(float(self.alpha_start.value), task.alpha_start, self.fmap_alphas),
                     alpha_goal=alpha_from_slider(float(self.alpha_goal.value), task.alpha_goal, self.fmap_alphas),
-                    seed=int(self.seed.value), max_p_f=float(self.eps.value),
+                    seed=int(self.seed.value), max_p_f=kept_or(float(self.eps.value), task.max_p_f, 100.0),
                     settings=dict(population=int(self.population.value), waypoints=int(self.n_wp.value),
                                   max_generations=int(self.g_max.value), p_mutation=float(self.p_mut.value),
-                                  var_x=float(self.var_xy.value), var_y=float(self.var_xy.value),
+                                  var_x=kept_or(float(self.var_xy.value), task.settings.var_x, MM * MM),
+                                  var_y=kept_or(float(self.var_xy.value), task.settings.var_y, MM * MM),
                                   stall_fraction=float(self.stall.value), check=self.check.value))
 
     def show(self, task) -> None:
@@ -86,8 +106,12 @@ class TaskPanel:
         s = task.settings
         self.planner.value, self.strategy.value = task.planner, task.strategy
         self.alpha_start.value, self.alpha_goal.value = self._deg(task.alpha_start), self._deg(task.alpha_goal)
-        self.start_in.value = tuple(round(v, 4) for v in task.start)
-        self.goal_in.value = tuple(round(v, 4) for v in task.goal)
-        self.seed.value, self.check.value, self.eps.value = task.seed, s.check, task.max_p_f
+        self.start_in.value, self.goal_in.value = to_mm(task.start), to_mm(task.goal)
+        self.seed.value, self.check.value, self.eps.value = task.seed, s.check, 100.0 * task.max_p_f
         self.population.value, self.n_wp.value, self.g_max.value = s.population, s.waypoints, s.max_generations
-        self.p_mut.value, self.var_xy.value, self.stall.value = s.p_mutation, s.var_x, s.stall_fraction
+        self.p_mut.value, self.var_xy.value, self.stall.value = s.p_mutation, MM * MM * s.var_x, s.stall_fraction
+
+    def typed_m(self, name: str) -> tuple[float, float]:
+        """The typed start or goal [m] (the field shows mm)."""
+        w = self.start_in if name == "start" else self.goal_in
+        return tuple(float(v) / MM for v in w.value)

@@ -1,0 +1,108 @@
+"""Pictures for a paper from the app's state: the SVG figure (`rmp.figure`, no browser) and the PNG at 2x or 3x
+(the browser's render of the scene, cropped to the map and paths with a small margin, with the legend and a short
+caption). Both optionally leave the mechanism out. Used by the Files tab and by `app.py --headless --screenshot`."""
+
+from __future__ import annotations
+
+import contextlib
+
+import numpy as np
+
+from rmp.annotate import annotate_figure, top_view_scale
+from rmp.app.mapview import map_source
+from rmp.errors import InvalidParameter
+from rmp.figure import FigureSpec, crop_box, figure_bytes, short_caption
+from rmp.scene import default_view, over_white
+from rmp.session import png_bytes
+
+CHOICES = ("PNG 2x", "PNG 3x", "SVG")
+BASE_PX = 600  # [px] the PNG's height at 1x (the crop's aspect sets its width)
+MAX_PX = 4096
+
+
+def parse_choice(choice: str) -> tuple[str, int]:
+    """"PNG 2x" -> ("png", 2); "SVG" -> ("svg", 1)."""
+    if choice not in CHOICES:
+        raise InvalidParameter(f"picture must be one of {', '.join(CHOICES)}, got {choice!r}")
+    return ("svg", 1) if choice == "SVG" else ("png", int(choice.split()[1].rstrip("x")))
+
+
+def figure_spec(app, *, mechanism: bool = True) -> FigureSpec:
+    """What the app shows now, as a `rmp.figure.FigureSpec`: the map at `App.map_alpha` with its contour, the
+    current plan (dashed if stale), the shown kept plans, the endpoints, the mechanism at the scrubbed point."""
+    s = app.session
+    alpha, _ = app.map_alpha()
+    field = app.map_tab.field.value
+    layer = s.map_layer(alpha)
+    level, name = app.maps.threshold_at(alpha)
+    r = s.result
+    path = risky = None
+    if r is not None:
+        rep = r.path
+        path = rep.samples.poses[:, :2] if rep is not None else r.waypoints[:, :2]
+        if rep is not None:
+            over = rep.p_f > min(r.max_p_f, 1.0)
+            risky = over[:-1] | over[1:]
+    pose = app._scrub_pose if app._scrub_pose is not None else np.array(app._focus_pose())
+    mech = app.view.sc.mechanism(s.m, pose)
+    kept = [(p.result.waypoints[:, :2], p.colour, p.label) for p in app.book.plans if p.visible]
+    label = f"ICN = {name} {level:.4f} at α {np.degrees(alpha):.4g}°"
+    return FigureSpec(image=app.maps.texture(layer, field), field=field, source=map_source(layer),
+                      contour=app.maps.contour(layer, level), contour_label=label, path=path, risky=risky,
+                      stale=app.view.stale, start=s.task.start, goal=s.task.goal, kept=kept,
+                      mechanism=mech.link_segments() if mechanism and mech.ok else None,
+                      base=app.view.sc.base_triangle(s.m) if mechanism else None,
+                      caption=short_caption(s.task, r, s.path_report, alpha, label))
+
+
+def svg_bytes(app, *, mechanism: bool = True) -> bytes:
+    return figure_bytes(figure_spec(app, mechanism=mechanism), "svg")
+
+
+def png_view(app, scale: int, *, mechanism: bool = True):
+    """(view, width, height) of the cropped top view for a PNG at `scale`."""
+    box = crop_box(figure_spec(app, mechanism=mechanism))
+    aspect = float((box[1, 0] - box[0, 0]) / (box[1, 1] - box[0, 1]))
+    h = BASE_PX * int(scale)
+    w = int(round(h * aspect))
+    if max(w, h) > MAX_PX:
+        f = MAX_PX / max(w, h)
+        w, h = int(w * f), int(h * f)
+    return default_view(box.reshape(-1, 2), w / h, margin=0.0), w, h
+
+
+def hidden_mechanism(app, hide: bool):
+    """A context manager: the mechanism's nodes hidden while a render is taken (when `hide`)."""
+    @contextlib.contextmanager
+    def cm():
+        nodes = [*app.view.links, app.view.joints, app.view.base]
+        was = [n.visible for n in nodes]
+        if hide:
+            for n in nodes:
+                n.visible = False
+        try:
+            yield
+        finally:
+            if hide:
+                for n, v in zip(nodes, was):
+                    n.visible = v
+
+    return cm()
+
+
+def annotated_png(app, render: np.ndarray, view, height: int, scale: int, *, mechanism: bool = True) -> np.ndarray:
+    """A render of `png_view` with the legend (and contour) and the short caption below, fonts at `scale`."""
+    spec = figure_spec(app, mechanism=mechanism)
+    img = spec.image
+    return annotate_figure(over_white(render), field=spec.field, vmin=img.vmin, vmax=img.vmax, source=spec.source,
+                           contour=spec.contour_label, caption=list(spec.caption), scale=scale,
+                           m_per_px=top_view_scale(view.position, view.target, view.fov, height))
+
+
+def png_picture(app, client, scale: int, *, mechanism: bool = True) -> bytes:
+    """The PNG at `scale` rendered by `client`'s browser."""
+    view, w, h = png_view(app, scale, mechanism=mechanism)
+    with hidden_mechanism(app, not mechanism):
+        render = client.get_render(height=h, width=w, wxyz=view.wxyz, position=view.position, fov=view.fov,
+                                   transport_format="png", timeout=60)
+    return png_bytes(annotated_png(app, render, view, h, scale, mechanism=mechanism))

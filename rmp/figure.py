@@ -1,0 +1,166 @@
+"""A figure of the map, the plan and (optionally) the mechanism, for a paper: SVG (vector) or PNG (2x, 3x), drawn
+with matplotlib from the same library data as the app's scene (`rmp.scene.map_texture`, `rmp.mapstyle`). No GUI
+code, no browser.
+
+The figure is cropped to the map and the paths with a small margin; lengths are in mm and angles in degrees,
+as the app shows them; the caption is short and uses the app's symbols (P̄_F).
+"""
+
+from __future__ import annotations
+
+import io
+from dataclasses import dataclass, field
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.cm import ScalarMappable
+from matplotlib.colors import Normalize
+from matplotlib.figure import Figure
+
+from rmp.errors import InvalidParameter
+from rmp.mapstyle import CONTOUR_RGB, QUANTITY, cmap_for, percent
+
+FORMATS = ("png", "svg")
+SCALES = (1, 2, 3)
+MARGIN = 0.005  # [m] around the map and the paths
+BASE_WIDTH_IN = 4.0  # [in] the figure's width (a column of a paper); PNG: 100 px per inch times the scale
+
+
+def _rgb(c) -> tuple[float, float, float]:
+    return tuple(float(v) / 255.0 for v in c)
+
+
+@dataclass(frozen=True)
+class FigureSpec:
+    """What a figure shows. Coordinates [m]; `image` a `rmp.scene.MapImage` of `field` ("failure" or
+    "conditioning"); `contour` polylines (n, 2) of the threshold line named `contour_label`; `path` (n, 2) of the
+    current plan, `risky` (n - 1,) bool where it is above EPS; `kept`: (xy (n, 2), rgb, label) per kept plan;
+    `mechanism`: (L, 2, 2) link segments or None; `caption`: short lines."""
+
+    image: object
+    field: str
+    source: str
+    contour: list = field(default_factory=list)
+    contour_label: str = ""
+    path: np.ndarray | None = None
+    risky: np.ndarray | None = None
+    stale: bool = False
+    start: tuple[float, float] | None = None
+    goal: tuple[float, float] | None = None
+    kept: list = field(default_factory=list)
+    mechanism: np.ndarray | None = None
+    base: np.ndarray | None = None
+    caption: tuple[str, ...] = ()
+
+
+def crop_box(spec: FigureSpec, margin: float = MARGIN) -> np.ndarray:
+    """(2, 2) [[xmin, ymin], [xmax, ymax]] [m]: the drawn map, the paths and the mechanism, plus `margin`."""
+    img = spec.image
+    inside = img.rgba[..., 3] > 0
+    rows, cols = np.nonzero(inside)
+    x0, x1, y0, y1 = img.extent
+    h, w = inside.shape
+    px = (x1 - x0) / w
+    pts = [np.array([[x0 + cols.min() * px, y1 - (rows.max() + 1) * px],
+                     [x0 + (cols.max() + 1) * px, y1 - rows.min() * px]])] if len(rows) else []
+    for xy in [spec.path] + [k[0] for k in spec.kept]:
+        if xy is not None and len(xy):
+            pts.append(np.asarray(xy, float)[:, :2])
+    if spec.mechanism is not None:
+        pts.append(np.asarray(spec.mechanism).reshape(-1, 2))
+    allp = np.concatenate(pts)
+    return np.array([allp.min(0) - margin, allp.max(0) + margin])
+
+
+def draw(spec: FigureSpec) -> Figure:
+    """The matplotlib figure of `spec` (axes in mm, map, contour, paths, endpoints, mechanism, colorbar, caption)."""
+    box = crop_box(spec)
+    (bx0, by0), (bx1, by1) = 1000.0 * box
+    aspect = (by1 - by0) / max(bx1 - bx0, 1e-9)
+    w_in = BASE_WIDTH_IN
+    map_h = w_in * 0.86 * aspect
+    cap_h = 0.62 + 0.16 * len(spec.caption)
+    fig = Figure(figsize=(w_in, map_h + cap_h))
+    fig.patch.set_facecolor("white")
+    H = map_h + cap_h
+    ax = fig.add_axes((0.12, cap_h / H, 0.84, map_h / H * 0.97))
+    img = spec.image
+    x0, x1, y0, y1 = (1000.0 * v for v in img.extent)
+    ax.imshow(img.rgba, extent=(x0, x1, y0, y1), interpolation="nearest", zorder=1)
+    for ln in spec.contour:
+        ax.plot(1000 * ln[:, 0], 1000 * ln[:, 1], color=_rgb(CONTOUR_RGB), lw=1.0, zorder=2)
+    if spec.base is not None:
+        for e in 1000 * np.asarray(spec.base):
+            ax.plot(e[:, 0], e[:, 1], color="0.35", lw=1.2, zorder=3)
+    for xy, rgb, label in spec.kept:
+        xy = 1000 * np.asarray(xy)[:, :2]
+        ax.plot(xy[:, 0], xy[:, 1], color="black", lw=2.4, zorder=4, solid_capstyle="round")
+        ax.plot(xy[:, 0], xy[:, 1], color=_rgb(rgb), lw=1.3, zorder=5, label=label)
+    if spec.path is not None and len(spec.path) > 1:
+        xy = 1000 * np.asarray(spec.path)[:, :2]
+        style = dict(ls=(0, (3, 2))) if spec.stale else {}
+        ax.plot(xy[:, 0], xy[:, 1], color="black", lw=2.6, zorder=6, **style)
+        ax.plot(xy[:, 0], xy[:, 1], color="white", lw=1.3, zorder=7, label="plan (stale)" if spec.stale else "plan",
+                **style)
+        if spec.risky is not None and np.any(spec.risky) and not spec.stale:
+            seg = np.stack([xy[:-1], xy[1:]], axis=1)[np.asarray(spec.risky, bool)]
+            for s in seg:
+                ax.plot(s[:, 0], s[:, 1], color=_rgb(CONTOUR_RGB), lw=2.4, zorder=8)
+    if spec.mechanism is not None:
+        for i, e in enumerate(1000 * np.asarray(spec.mechanism)):
+            color = ("#2846a0", "#6e6e78", "#f08c14")[min(i // 3, 2)]
+            ax.plot(e[:, 0], e[:, 1], color=color, lw=1.6, zorder=9, solid_capstyle="round")
+    for name, xy, c in (("start", spec.start, "#28b43c"), ("goal", spec.goal, "#28b43c")):
+        if xy is not None:
+            ax.plot(1000 * xy[0], 1000 * xy[1], "o", ms=5, mfc=c, mec="black", mew=0.8, zorder=10)
+            ax.annotate(name, (1000 * xy[0], 1000 * xy[1]), xytext=(4, 4), textcoords="offset points", fontsize=7,
+                        zorder=11, bbox=dict(boxstyle="round,pad=0.15", fc="white", ec="none", alpha=0.8))
+    ax.set_xlim(bx0, bx1)
+    ax.set_ylim(by0, by1)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [mm]", fontsize=8, labelpad=1)
+    ax.set_ylabel("y [mm]", fontsize=8, labelpad=1)
+    ax.tick_params(labelsize=7)
+    if spec.kept:
+        ax.legend(fontsize=6, loc="upper right", framealpha=0.85)
+    scale = 100.0 if spec.field == "failure" else 1.0
+    cax = fig.add_axes((0.12, (cap_h - 0.3) / H, 0.4, 0.09 / H))
+    cb = fig.colorbar(ScalarMappable(Normalize(img.vmin * scale, img.vmax * scale), cmap_for(spec.field)), cax=cax,
+                      orientation="horizontal")
+    cb.ax.tick_params(labelsize=6, pad=1)
+    sym, unit, _ = QUANTITY[spec.field]
+    fig.text(0.54, (cap_h - 0.26) / H, f"{sym} [{unit}], {spec.source}", fontsize=7, va="center")
+    if spec.contour_label:
+        fig.text(0.54, (cap_h - 0.12) / H, f"— {spec.contour_label}", fontsize=7, va="center",
+                 color=_rgb(CONTOUR_RGB))
+    fig.text(0.03, (cap_h - 0.42) / H, "\n".join(spec.caption), fontsize=7, va="top", linespacing=1.3)
+    return fig
+
+
+def figure_bytes(spec: FigureSpec, fmt: str = "svg", scale: int = 2) -> bytes:
+    """The figure of `spec` as SVG or PNG (`scale` times 100 px per inch); InvalidParameter for another format."""
+    if fmt not in FORMATS:
+        raise InvalidParameter(f"picture format must be one of {', '.join(FORMATS)}, got {fmt!r}")
+    if int(scale) not in SCALES:
+        raise InvalidParameter(f"picture scale must be one of {', '.join(map(str, SCALES))}, got {scale!r}")
+    fig = draw(spec)
+    buf = io.BytesIO()
+    FigureCanvasAgg(fig)  # savefig picks the SVG writer for "svg"
+    fig.savefig(buf, format=fmt, dpi=100 * int(scale), facecolor="white")
+    return buf.getvalue()
+
+
+def short_caption(task, result, report, map_alpha: float, threshold_label: str) -> tuple[str, ...]:
+    """At most three caption lines in mm and degrees with the app's symbols: the task, the plan and its risk."""
+    a0, a1 = np.degrees(task.alpha_start), np.degrees(task.alpha_goal)
+    ang = f"α {a0:.1f}°" if abs(a1 - a0) < 1e-9 else f"α {a0:.1f}° → {a1:.1f}°"
+    lines = [f"{task.strategy} task: start ({1000 * task.start[0]:.1f}, {1000 * task.start[1]:.1f}) mm → goal "
+             f"({1000 * task.goal[0]:.1f}, {1000 * task.goal[1]:.1f}) mm, {ang}; map at α {np.degrees(map_alpha):.1f}°"]
+    if result is not None:
+        rep = report or result.path
+        lines.append(f"{result.planner} plan: {1000 * result.path_length:.1f} mm, min ICN {rep.min_icn:.3f}, "
+                     f"max P̄_F {percent(rep.max_p_f)} (EPS {percent(result.max_p_f)}); "
+                     f"{'reliable' if rep.feasible else 'not reliable'}")
+    if threshold_label:
+        lines.append(f"magenta line: {threshold_label}")
+    return tuple(lines)
