@@ -4,7 +4,9 @@
 
 app_start, app_midplan (a GA run: Plan / Stop, progress and convergence together), app_done (a graph
 plan and its tables), app_conditioning, app_compare (Compare strategies on the paper's task 1, the Plans
-table) and app_compare_picture (what Download picture sends for that view: render, legend, caption).
+table), app_compare_picture (what Download picture sends as PNG 2x for that view: the cropped render, legend,
+contour and caption) and app_figure.svg (Download picture as SVG after the graph plan: the vector figure for a
+paper, drawn by `rmp.figure` without a browser).
 """
 
 from __future__ import annotations
@@ -17,9 +19,9 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 import viser  # noqa: E402
-from PIL import Image  # noqa: E402
 
 from rmp.app import App, free_port, make_session  # noqa: E402
+from rmp.app.pictures import png_picture, svg_bytes  # noqa: E402
 from rmp.browser import HeadlessPage, hide_software_webgl_notice, wait_connected  # noqa: E402
 
 
@@ -67,7 +69,10 @@ def main() -> None:
         a.plan()
         wait(lambda: not session.running and "Done" in a.run.status.content)
         a.verify()
+        a.run.scrub.value = 40.0  # the mechanism, the map and the risk plot's marker at 40 % of the plan
         shot("done")
+        (out / "app_figure.svg").write_bytes(svg_bytes(a))
+        print(f"wrote {out / 'app_figure.svg'}")
         a.map_tab.field.value = "conditioning"
         tab("Map")
         shot("conditioning")
@@ -78,7 +83,7 @@ def main() -> None:
         tab("Compare")
         shot("compare")
         client = next(iter(server.get_clients().values()))
-        Image.fromarray(a.files.render_picture(client)).save(out / "app_compare_picture.png")
+        (out / "app_compare_picture.png").write_bytes(png_picture(a, client, 2))
         print(f"wrote {out / 'app_compare_picture.png'}")
     server.stop()
 

@@ -118,11 +118,11 @@ def test_invalid_handle_disables_plan_and_says_why(running_app):
     a.view.handles["goal"].position = (0.5, 0.5, Z_HANDLE)
     a._handle_moved("goal")
     assert a.session.task.goal == (0.5, 0.5)
-    assert tuple(a.task_tab.goal_in.value) == (0.5, 0.5)
+    assert tuple(a.task_tab.goal_in.value) == (500.0, 500.0)  # the panel shows mm
     assert a.run.plan_btn.disabled and "outside the workspace" in a.run.status.content
     assert a.view.dots["goal"].color == RED and "outside" in a.view.labels["goal"].text
     assert not a.plan()
-    a.task_tab.goal_in.value = (0.14, -0.18)  # typing a valid goal moves the handle back
+    a.task_tab.goal_in.value = (140.0, -180.0)  # typing a valid goal moves the handle back
     assert np.allclose(a.view.handles["goal"].position[:2], (0.14, -0.18))
     assert not a.run.plan_btn.disabled and a.view.dots["goal"].color == GREEN
 
@@ -148,7 +148,7 @@ def test_alpha_sliders_set_each_endpoint_and_the_map_follows_the_one_edited(runn
     np.testing.assert_allclose(platform, want, atol=2e-4)  # viser keeps points as float16
     at30 = a.view.sc.platform_outlines(a.session.m, [[0.14, -0.18, math.pi / 6]])[:, 0]
     assert np.abs(platform - at30).max() > 0.005
-    tt.start_in.value = (-0.04, 0.21)  # editing the start: the map follows the start's alpha again
+    tt.start_in.value = (-40.0, 210.0)  # editing the start: the map follows the start's alpha again
     assert "alpha = 0 deg (start)" in note() and np.array_equal(a.view.map_flat.image, stored)
     tt.alpha_goal.value = 30.0
     assert a.session.task.alpha_goal == math.pi / 6  # the map's alpha exactly
@@ -208,7 +208,7 @@ def test_turning_plan_shows_the_platform_at_each_waypoint_scrubs_and_animates(ru
     alphas = np.array(drawn)[:, 2]
     assert alphas[0] == math.pi / 6 and alphas[-1] == math.radians(20.0) and len(alphas) > 50
     assert np.abs(np.diff(alphas)).max() < math.radians(1.0)  # the platform turns smoothly
-    a.task_tab.goal_in.value = (0.14, -0.17)  # editing an endpoint: the map leaves the scrubbed point
+    a.task_tab.goal_in.value = (140.0, -170.0)  # editing an endpoint: the map leaves the scrubbed point
     assert "alpha = 20 deg (goal)" in a.map_tab.legend_note.content and a.view.stale
     assert tuple(a.view.platforms.color) == STALE
 
@@ -314,11 +314,11 @@ def test_handles_drag_in_the_plane_one_to_one_and_stay_visible_over_every_map_co
     assert h.position[2] == pytest.approx(p0[2])  # in the plane
     platform = a.view.joints.points[6:9, :2].astype(float).mean(0)  # C_1..C_3 surround the platform centre
     assert np.allclose(platform, (x, y), atol=1e-3)
-    assert np.allclose(a.task_tab.start_in.value, (round(x, 4), round(y, 4)))  # the typed fields follow
+    assert np.allclose(a.task_tab.start_in.value, (1000 * x, 1000 * y))  # the typed fields follow
     fmap = a.session.fmap
     high, low = _uniform_cells(fmap, fmap.alpha_index(a.session.task.alpha))
-    a.task_tab.start_in.value = tuple(float(c) for c in fmap.xy[high])  # typed coordinates move the handles
-    a.task_tab.goal_in.value = tuple(float(c) for c in fmap.xy[low])
+    a.task_tab.start_in.value = tuple(1000 * float(c) for c in fmap.xy[high])  # typed coordinates move the handles
+    a.task_tab.goal_in.value = tuple(1000 * float(c) for c in fmap.xy[low])
     page.mouse.move(box["x"] + 5, box["y"] + 5)  # the pointer leaves the square (it is drawn yellow while hovered)
     img = _render(a, page)
     f = 300 / math.tan(TOP_VIEW.fov / 2)  # px per metre at distance 1 (the 600 px render)
@@ -459,11 +459,11 @@ def test_risk_along_the_path_is_drawn_and_a_changed_task_marks_the_plan_stale(ru
     assert _wait(lambda: "not reliable along the path" in a.run.status.content)
     r = a.session.result
     assert a.view.risk.visible and len(a.view.risk.points) > 10  # the stretches above EPS
-    assert a.view.worst.visible and "P_F 100 %" in a.view.worst_label.text
+    assert a.view.worst.visible and "P̄_F 100 %" in a.view.worst_label.text
     assert "Segments (whole motion)" in a.run.table.content and f"{r.path.min_icn:.4f}" in a.run.table.content
     a.verify()
     assert "P_F(path) by Monte Carlo" in a.run.table.content and a.session.path_report.mc.p_f_path > 0.5
-    a.task_tab.start_in.value = (-0.04, 0.21)  # the task changes: the old plan is stale
+    a.task_tab.start_in.value = (-40.0, 210.0)  # the task changes: the old plan is stale
     assert _wait(lambda: a.view.stale)
     assert "Stale" in a.run.table.content and tuple(a.view.path.color) == STALE and not a.view.risk.visible
 
@@ -503,8 +503,8 @@ def test_export_errors_show_in_the_panel(tmp_path):
 
 def test_endpoint_labels_grow_away_from_the_panel(running_app):
     a = running_app
-    a.task_tab.goal_in.value = (0.15, -0.1)
-    a.task_tab.start_in.value = (-0.05, 0.1)
+    a.task_tab.goal_in.value = (150.0, -100.0)
+    a.task_tab.start_in.value = (-50.0, 100.0)
     assert a.view.labels["goal"].anchor == "bottom-right" and a.view.labels["start"].anchor == "bottom-left"
 
 
@@ -544,7 +544,7 @@ def test_compare_strategies_keeps_every_plan_with_its_task_and_measures_p_f_path
     assert rel.p_f_path < 0.01 < 0.1 < unrel.p_f_path and rel.n_samples == 40_000
     assert _wait(lambda: a.compare.table.content.count("<tr") == 5)
     assert f"{100 * unrel.p_f_path:.3g}" in a.compare.table.content
-    a.task_tab.start_in.value = (-0.04, 0.21)  # the task changes: kept plans stay, marked as T1
+    a.task_tab.start_in.value = (-40.0, 210.0)  # the task changes: kept plans stay, marked as T1
     assert len(a.book.plans) == 4 and "T1:" in a.compare.table.content and "current task" not in a.compare.table.content
     r = _plan_and_wait(a)
     assert a.compare.keep() and a.book.plans[-1].result is r and a.book.plans[-1].task_no == 2
@@ -635,15 +635,15 @@ def test_download_arrives_in_the_browser_and_its_upload_restores_the_task_and_pa
     with page.expect_download(timeout=15_000) as info:
         page.get_by_role("button", name="Download trajectory (CSV)").click()
     assert Path(info.value.path()).read_text().startswith("s,x,y,alpha,theta_1")
-    with page.expect_download(timeout=30_000) as info:
-        page.get_by_role("button", name="Download picture (PNG)").click()
+    a.files.pic_format.value = "PNG 2x"
+    with page.expect_download(timeout=60_000) as info:
+        page.get_by_role("button", name="Download picture").click()
     from PIL import Image
 
     pic = np.asarray(Image.open(info.value.path()).convert("RGB"))
-    client = next(iter(a.server.get_clients().values()))
-    assert info.value.suggested_filename.endswith(".png") and pic.shape[1] == client.camera.image_width
-    assert pic.shape[0] > client.camera.image_height + 40 and pic.std() > 20  # the view, then legend and caption
-    a.task_tab.start_in.value = (-0.04, 0.21)  # another task, another strategy
+    assert info.value.suggested_filename.endswith("@2x.png")
+    assert pic.shape[0] > 1200 + 80 and pic.std() > 20  # the 2x render (600 px at 1x), then legend and caption
+    a.task_tab.start_in.value = (-40.0, 210.0)  # another task, another strategy
     a.task_tab.strategy.value = "unreliable"
     assert a.session.task.start == (-0.04, 0.21)
     page.get_by_role("tab", name="Task").click()
@@ -655,7 +655,7 @@ def test_download_arrives_in_the_browser_and_its_upload_restores_the_task_and_pa
     assert _wait(lambda: a.session.task.start == (-0.045, 0.215) and a.session.task.strategy == "reliable", 10)
     page.get_by_text(f"Loaded {saved.name}").wait_for(timeout=10_000)  # the panel says what was loaded
     assert np.allclose(a.session.result.waypoints, r.waypoints) and a.session.result.feasible
-    assert tuple(a.task_tab.start_in.value) == (-0.045, 0.215) and a.task_tab.strategy.value == "reliable"
+    assert tuple(a.task_tab.start_in.value) == (-45.0, 215.0) and a.task_tab.strategy.value == "reliable"
     assert np.allclose(a.view.handles["start"].position[:2], (-0.045, 0.215)) and a.view.path.visible
 
 

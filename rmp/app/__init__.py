@@ -13,6 +13,9 @@ Layout, one concept per module:
                     `*_panel.py` files: they are one family (a panel builds widgets and shows values), as
                     mink's `tasks/` and `limits/`, and the package's top then lists what is not a panel.
     controller.py   App: the scene and the panels wired to one PlannerSession (what a click or drag does)
+    mapview.py      the map on screen: texture cache, threshold contour, the legend above the tabs
+    riskplot.py     the Plan tab's risk plot (ICN, P̄_F against arc length [mm]) and the animation speeds
+    pictures.py     Download picture and --screenshot: the SVG figure and the cropped PNG at 2x or 3x
     upload.py       the upload door: a task or plan file read for this session's robot, failures in one line
     launch.py       what both runs start with: the session for a robot, a viser server quiet about
                     connections that are not browsers
