@@ -27,6 +27,8 @@ from rmp.tables import result_tables
 
 PUSH_PERIOD = 0.1  # seconds between GUI updates while planning (10 Hz)
 PANEL_WIDTH = 460  # [px] the panel, docked right: wide enough for the tables' columns
+MAP_PERIOD = 0.25  # [s] between map refreshes while animating (a new alpha is a new texture)
+MAX_FRAMES = 400  # frames of one animation along the whole plan
 ERROR_MARK = "**"  # a panel line that starts with it is an error; the next successful action clears it
 
 
@@ -43,6 +45,7 @@ class App:
         self._scrub_pose: np.ndarray | None = None  # the pose scrubbed along the plan, while the map follows it
         self._animating = threading.Event()
         self._pause = threading.Event()
+        self._last_map = 0.0
         g = server.gui
         g.configure_theme(control_width="large", show_share_button=False)
         g.main_panel.dock_right()  # the canvas is what is left of the window: nothing drawn under the panel
@@ -134,7 +137,10 @@ class App:
         self._scrub_pose = pose
         self.run.risk.move(fraction)
         self.draw_mechanism(pose)
-        self.refresh_map()
+        now = time.monotonic()
+        if not self._animating.is_set() or now - self._last_map >= MAP_PERIOD:  # animating: the map at 4 Hz
+            self._last_map = now
+            self.refresh_map()
 
     # -- task editing ---------------------------------------------------------------------------
     def _task_changed(self) -> None:
@@ -451,7 +457,8 @@ class App:
             speed = float(self.run.speed.value.rstrip("x"))
             start = float(self.run.scrub.value)
             start = 0.0 if start >= 100.0 else start
-            steps = max(2, int(ANIMATION_S * fps * (100.0 - start) / 100.0 / speed))
+            steps = max(2, min(MAX_FRAMES, int(ANIMATION_S * fps / speed)) * (100.0 - start) / 100.0)
+            steps = int(steps)
             for v in np.linspace(start, 100.0, steps):
                 if self._pause.is_set() or self.session.result is None:
                     break
@@ -459,6 +466,8 @@ class App:
                 time.sleep(1.0 / fps)
         finally:
             self._animating.clear()
+            if self._scrub_pose is not None:
+                self.refresh_map()  # the map at where the animation stopped
 
     def wait_idle(self, timeout: float = 10.0) -> None:
         """Wait for the planner and the kept plans' Monte Carlo (tests, before the server stops)."""
