@@ -83,10 +83,7 @@ def legend_image(field: str, vmin: float, vmax: float, source: str, contour: str
     cb = fig.colorbar(sm, cax=ax, orientation="horizontal")
     cb.ax.tick_params(labelsize=7, pad=1)
     fig.text(0.03, 0.93, legend_title(field, source), fontsize=7.5, va="top")
-    if field == "failure":
-        fig.text(0.97, 0.76, "danger →", fontsize=7, ha="right", va="bottom")
-    else:
-        fig.text(0.03, 0.76, "← danger", fontsize=7, ha="left", va="bottom")
+    fig.text(0.97, 0.1, "danger →" if field == "failure" else "← danger", fontsize=7, ha="right", va="center")
     if contour:
         fig.add_artist(Line2D([0.03, 0.09], [0.1, 0.1], lw=2.2, color=np.array(CONTOUR_RGB) / 255))
         fig.text(0.11, 0.1, contour, fontsize=7.5, va="center")
