@@ -108,6 +108,11 @@ class Obstacles:
         c = _circle({"center": list(center), "radius": radius}, f"circle {len(self.circles) + 1}")
         return Obstacles(self.circles + (c,), self.polygons)
 
+    def with_circle_at(self, k: int, center: tuple[float, float], radius: float) -> Obstacles:
+        """A copy with circle k (0-based) moved to `center` [m] with `radius` [m] (checked as a file's entry)."""
+        c = _circle({"center": [float(center[0]), float(center[1])], "radius": float(radius)}, f"circle {k + 1}")
+        return Obstacles(self.circles[:k] + (c,) + self.circles[k + 1:], self.polygons)
+
     def without(self, k: int) -> Obstacles:
         """A copy without obstacle k (numbered as `name`)."""
         nc = len(self.circles)

@@ -11,6 +11,7 @@ import time
 
 import numpy as np
 
+from rmp.obstacles import NO_OBSTACLES
 from rmp.app.mapview import MapView
 from rmp.app.panels.compare import ComparePanel
 from rmp.app.panels.files import FilesPanel
@@ -18,6 +19,7 @@ from rmp.app.panels.map import MapPanel
 from rmp.app.panels.run import RunPanel
 from rmp.app.panels.task import TaskPanel, to_mm
 from rmp.app.obstacle_view import ObstacleView
+from rmp.app.panels.obstacles import ObstaclesPanel
 from rmp.app.panels.tolerances import TolerancesPanel
 from rmp.app.riskplot import ANIMATION_S
 from rmp.app.scene_view import GREEN, ORANGE, RED, SceneView
@@ -73,6 +75,8 @@ class App:
             self.files = FilesPanel(g, self)
         with tabs.add_tab("Tolerances"):
             self.tolerances = TolerancesPanel(g, self)
+        with tabs.add_tab("Obstacles"):
+            self.obstacles = ObstaclesPanel(g, self)
         self._wire()
         self.run.show_plot(session.task.planner == "ga")
         self.refresh_map()
@@ -232,7 +236,8 @@ class App:
             return
         t = self.session.task
         start, goal = t.poses()
-        if np.allclose(r.waypoints[0], start) and np.allclose(r.waypoints[-1], goal) and r.strategy == t.strategy:
+        if np.allclose(r.waypoints[0], start) and np.allclose(r.waypoints[-1], goal) and r.strategy == t.strategy \
+                and (r.obstacles or NO_OBSTACLES) == t.obstacles:
             return
         self.view.mark_stale()
         self.view.mark_stale_drawn()
@@ -316,6 +321,8 @@ class App:
         finally:
             self._syncing = False
         self._focus, self._scrub_pose = "start", None
+        self.obstacle_view.draw()
+        self.obstacles.sync()
         self.refresh_map()
         self.draw_mechanism(self._focus_pose())
         self.refresh_task()  # a task file: the current plan (if any) is now stale
