@@ -8,7 +8,8 @@ import viser
 from rmp.app import App, free_port, make_session
 from rmp.browser import HeadlessPage, wait_connected
 from rmp.clearance import clearance
-from test_app import _canvas_pixel, _chromium, _wait
+from test_app import _chromium, _wait
+from test_app_browser import _canvas_pixel
 
 FIXTURE = (-0.095, 0.03)  # on the obstacle-free plan of paper task 1 (tests/data/obstacles_task1.toml)
 
