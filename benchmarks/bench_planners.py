@@ -284,11 +284,11 @@ def plot(results: dict, summary: dict, path: str, n_samples: int = 40_000) -> No
         zeros = sum(1 for x in results[n] if x.get("p_f_path") == 0)
         if zeros:
             axes[1].plot([i], [bound], "v", mfc="none", mec="C1", ms=9)
-            axes[1].annotate(f"{zeros} with 0 failures", (i, bound), textcoords="offset points", xytext=(6, -12),
+            axes[1].annotate(f"{zeros}× 0", (i, bound), textcoords="offset points", xytext=(8, -12),
                              fontsize=7, color="C1")
     axes[1].set_yscale("log")
     axes[1].axhline(0.01, color="r", ls=":", label="1 %")
-    axes[1].axhline(bound, color="C1", ls="--", lw=0.8, label=f"< {bound:.1e}: 0 of {n_samples:,} (95 % bound)")
+    axes[1].axhline(bound, color="C1", ls="--", lw=0.8, label=f"< {bound:.1e}: 0 of {n_samples:,} (95 % bound; N× 0: N plans)")
     axes[1].set_ylabel(f"P_F(path), Monte Carlo, n_s = {n_samples:,}")
     axes[1].set_title("(b) Failure probability of the whole motion")
     axes[1].legend()
