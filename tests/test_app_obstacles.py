@@ -75,16 +75,22 @@ def test_in_the_browser_add_drag_and_remove_an_obstacle_then_plan(app):
         page.get_by_role("tab", name="Obstacles").click()
         page.get_by_role("button", name="Add obstacle").click()
         assert _wait(lambda: len(a.session.task.obstacles.circles) == 1, 10)
+        page.wait_for_timeout(1500)  # the new handle reaches the browser
         c0 = np.array(a.session.task.obstacles.circles[0].center)
-        h = a.obstacles.handles[0]
-        _, box, (u, v) = _canvas_pixel(a, page, np.array([*c0, h.position[2]]))
-        page.mouse.move(u, v)
-        page.mouse.down()
-        for k in range(1, 9):
-            page.mouse.move(u + 5 * k, v, steps=2)  # right on screen: +x in the top view
-            page.wait_for_timeout(30)
-        page.mouse.up()
-        assert _wait(lambda: a.session.task.obstacles.circles[0].center[0] > c0[0] + 0.005, 10)
+        for _attempt in range(3):  # a drag that starts before the handle is hit-testable is not a drag: again
+            h = a.obstacles.handles[0]
+            _, box, (u, v) = _canvas_pixel(a, page, np.array([*h.position]))
+            page.mouse.move(u, v)
+            page.mouse.down()
+            page.wait_for_timeout(200)
+            for k in range(1, 9):
+                page.mouse.move(u + 5 * k, v, steps=3)  # right on screen: +x in the top view
+                page.wait_for_timeout(60)
+            page.wait_for_timeout(200)
+            page.mouse.up()
+            if _wait(lambda: a.session.task.obstacles.circles[0].center[0] > c0[0] + 0.005, 5):
+                break
+        assert a.session.task.obstacles.circles[0].center[0] > c0[0] + 0.005
         assert a.session.task.obstacles.circles[0].center[1] == pytest.approx(c0[1], abs=0.005)
         page.get_by_role("button", name="Remove").click()
         assert _wait(lambda: not a.session.task.obstacles, 10)

@@ -7,6 +7,7 @@ import time
 import numpy as np
 import pytest
 
+from rmp.mapstyle import FIELD_CMAP
 from rmp.assets import load_estimator, load_paper_map
 from rmp.arch.rrr3.model import PAPER, icn, in_workspace
 from rmp.planner import path_valid
@@ -48,7 +49,8 @@ def test_map_mesh_covers_only_the_workspace_with_colormap_colors(fmap, field):
     assert in_workspace(PAPER, poses).mean() > 0.995
     values, vmin, vmax = fmap.display_field(k, field)
     node = np.array([np.argmin(np.abs(fmap.xy - v[:2]).sum(1)) for v in mesh.vertices[:50]])
-    np.testing.assert_array_equal(mesh.visual.vertex_colors[:50, :3], colormap(values[node], vmin, vmax))
+    np.testing.assert_array_equal(mesh.visual.vertex_colors[:50, :3],
+                                  colormap(values[node], vmin, vmax, FIELD_CMAP[field]))  # danger yellow on both
     tall = map_mesh(fmap, k, field, height=0.05)
     np.testing.assert_allclose(tall.vertices[:, 2], 0.05 * values[np.unique(fmap.inside_triangles(k))] / vmax, atol=1e-12)
 
