@@ -22,17 +22,6 @@ ROOT = Path(__file__).resolve().parent.parent
 TASK = ["--start", "-0.045", "0.215", "pi/6", "--goal", "0.14", "-0.18", "pi/6"]
 
 
-@pytest.fixture()
-def running_app(tmp_path):
-    server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
-    session = make_session("first-order", str(tmp_path / "out"))
-    a = App(server, session)
-    yield a
-    session.stop()
-    a.wait_idle()
-    server.stop()
-
-
 def _long_run(a):
     a.task_tab.planner.value = "ga"
     a.task_tab.g_max.value = 5_000_000

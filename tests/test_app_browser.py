@@ -15,7 +15,7 @@ from rmp.app import render_view
 from rmp.app.scene_view import Z_HANDLE
 from rmp.browser import HeadlessPage, wait_connected
 from rmp.scene import TOP_VIEW, colormap, project
-from test_app import ROOT, TASK, _chromium, _long_run, _plan_and_wait, _turning_plan, _wait, running_app  # noqa: F401
+from test_app import ROOT, TASK, _chromium, _long_run, _plan_and_wait, _turning_plan, _wait  # noqa: F401
 
 
 @pytest.fixture()

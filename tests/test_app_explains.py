@@ -6,24 +6,11 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 import pytest
-import viser
 
-from rmp.app import App, free_port, make_session
 from rmp.app.scene_view import STALE
 from rmp.browser import HeadlessPage, hide_software_webgl_notice, wait_connected
 from rmp.mapstyle import cmap_for, percent
 from rmp.scene import colormap
-
-
-@pytest.fixture()
-def app(tmp_path):
-    server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
-    session = make_session("first-order", str(tmp_path / "out"))
-    a = App(server, session)
-    yield a
-    session.stop()
-    a.wait_idle()
-    server.stop()
 
 
 def _wait(cond, timeout=30.0):

@@ -3,26 +3,13 @@ keeps the mechanism clear of it (checked by the path's clearance)."""
 
 import numpy as np
 import pytest
-import viser
 
-from rmp.app import App, free_port, make_session
 from rmp.browser import HeadlessPage, wait_connected
 from rmp.clearance import clearance
 from test_app import _chromium, _wait
 from test_app_browser import _canvas_pixel
 
 FIXTURE = (-0.095, 0.03)  # on the obstacle-free plan of paper task 1 (tests/data/obstacles_task1.toml)
-
-
-@pytest.fixture()
-def app(tmp_path):
-    server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
-    session = make_session("first-order", str(tmp_path / "out"))
-    a = App(server, session)
-    yield a
-    session.stop()
-    a.wait_idle()
-    server.stop()
 
 
 def _plan(a):

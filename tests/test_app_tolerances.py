@@ -2,22 +2,8 @@
 
 import time
 
-import pytest
-import viser
 
-from rmp.app import App, free_port, make_session
 from rmp.robot import load_robot
-
-
-@pytest.fixture()
-def running_app(tmp_path):
-    server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
-    session = make_session("first-order", str(tmp_path / "out"))
-    a = App(server, session)
-    yield a
-    session.stop()
-    a.wait_idle()
-    server.stop()
 
 
 def test_tolerances_tab_allocates_off_the_gui_thread_and_writes_the_robot_file(running_app):

@@ -16,11 +16,10 @@ import time
 from pathlib import Path
 
 import pytest
-import viser
 
 import app as app_py
 import rmp.app.headless as headless
-from rmp.app import App, free_port, make_session
+from rmp.app import free_port
 from rmp.app.launch import HANDSHAKE_FAILED, NotABrowser
 from rmp.assets import ASSETS
 from test_bad_input import HL, T, _state, _user_files
@@ -187,17 +186,6 @@ def test_health_checks_leave_stderr_clean_and_the_app_still_serves(tmp_path):
 
 
 # -- uploads into the app ----------------------------------------------------------------------------------
-@pytest.fixture()
-def app(tmp_path):
-    server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
-    session = make_session("first-order", str(tmp_path / "out"))
-    a = App(server, session)
-    yield a
-    session.stop()
-    a.wait_idle()
-    server.stop()
-
-
 def _refused(a, name, content, *why) -> str:
     before = a.session.task
     assert not a.load_task(name, content)

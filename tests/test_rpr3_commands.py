@@ -16,10 +16,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import viser
 
 from rmp import arch
-from rmp.app import App, free_port, make_session
+from conftest import open_app
 from rmp.app.scene_view import BLUE, HOUSING, ORANGE, RED, ROLE_COLOURS, Z_HANDLE
 from rmp.browser import find_chromium
 from rmp.cli import main
@@ -169,13 +168,8 @@ def test_headless_app_plans_and_screenshots_the_3rpr(cache, tmp_path):
 # -- the App object, as tests/test_app.py drives it ---------------------------------------------------------
 @pytest.fixture()
 def app3rpr(cache, tmp_path):
-    server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
-    session = make_session("first-order", str(tmp_path / "out"), ROBOT)
-    a = App(server, session)
-    yield a
-    session.stop()
-    a.wait_idle()
-    server.stop()
+    with open_app(tmp_path, ROBOT) as a:
+        yield a
 
 
 def _wait(cond, timeout=60.0):
