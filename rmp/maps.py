@@ -23,7 +23,7 @@ from rmp.constants import PAPER_CICN, DEFAULT_SAMPLES
 from rmp.errors import AssetError, InvalidParameter, NoUsableWorkspace
 from rmp.symmetry import rotation_order
 from rmp.lattice import hex_lattice, lattice_xy, orbit_representatives, triangles
-from rmp.arch import Geometry, arch_of, icn, reach_radius, uncertainty_of  # noqa: F401  (reach_radius: re-exported)
+from rmp.arch import DEFAULT_NAME, Geometry, arch_of, icn, reach_radius, uncertainty_of  # noqa: F401  (reach_radius: re-exported)
 from rmp.reliability import apply_eq6, check_cicn, check_samples, monte_carlo
 
 PAPER_ALPHAS = (-np.pi / 6, -np.pi / 12, 0.0, np.pi / 12, np.pi / 6)
@@ -106,7 +106,7 @@ class FailureMap:
     def check_matches(self, m: Geometry, u=None) -> None:
         """Raise AssetError if the map was made for another manipulator or uncertainty model (u None: m's default)."""
         want = {"manipulator": m.to_dict(), "uncertainty": uncertainty_of(m, u).to_dict()}
-        if self.meta.get("architecture", "3RRR") != arch_of(m).name:
+        if self.meta.get("architecture", DEFAULT_NAME) != arch_of(m).name:
             raise AssetError(f"map was made for a {self.meta.get('architecture', '3RRR')}, not a {arch_of(m).name}")
         for key, value in want.items():
             have = self.meta.get(key)
@@ -184,7 +184,7 @@ _SYMMETRY_LABEL = {1: "none, every node", 2: "two-fold, orbit representatives", 
 def _meta(m: Geometry, u, spec: MapSpec) -> dict:
     from rmp import __version__
 
-    arch = {} if arch_of(m).name == "3RRR" else {"architecture": arch_of(m).name}  # 3RRR maps: as before
+    arch = {} if arch_of(m).name == DEFAULT_NAME else {"architecture": arch_of(m).name}  # 3RRR maps: as before
     return {**arch, "manipulator": m.to_dict(), "uncertainty": u.to_dict(), "n_samples": spec.n_samples, "seed": spec.seed,
             "cicn": spec.cicn, "resolution": spec.resolution, "alphas": [float(a) for a in spec.alphas],
             "lattice": "hex", "symmetry": _symmetry_label(m, u), "rmp_version": __version__,
@@ -195,7 +195,7 @@ def _symmetry_label(m: Geometry, u) -> str:
     """The meta's symmetry entry. A 3RRR map has always said three-fold (also when it had to estimate every
     node), and keeps saying it so that its meta, and a resumed build's, stay as they were."""
     order = lattice_order(m, u)
-    return _SYMMETRY_LABEL[3] if arch_of(m).name == "3RRR" else _SYMMETRY_LABEL[order]
+    return _SYMMETRY_LABEL[3] if arch_of(m).name == DEFAULT_NAME else _SYMMETRY_LABEL[order]
 
 
 def lattice_order(m: Geometry, u) -> int:

@@ -34,13 +34,13 @@ from pathlib import Path
 import numpy as np
 
 from rmp.errors import InvalidParameter
-from rmp.arch import Geometry, arch_of, architecture, in_workspace, reach_radius, uncertainty_of
+from rmp.arch import DEFAULT_NAME, Geometry, arch_of, architecture, in_workspace, reach_radius, uncertainty_of
 from rmp.tomlvalues import number as _number
 from rmp.reliability import check_cicn
 
 from rmp.constants import DEFAULT_LINK_RADIUS, DEFAULT_SAMPLES, PAPER_CICN  # noqa: E402,F401  (re-exported)
 
-DEFAULT_ARCHITECTURE = "3RRR"
+DEFAULT_ARCHITECTURE = DEFAULT_NAME
 _KEYS = {
     "": {"name", "architecture"},
     "failure": {"cicn"},

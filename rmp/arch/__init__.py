@@ -177,6 +177,9 @@ class Architecture:
     reach_slack: Callable | None = None
 
 
+# The architecture a file without an ``architecture`` key means (robot files, maps and metamodels written before
+# there was a second one): the paper's.
+DEFAULT_NAME = "3RRR"
 # name -> module that defines ARCH; imported on first use
 _REGISTERED = {"3RRR": "rmp.arch.rrr3", "3RPR": "rmp.arch.rpr3"}
 _LOADED: dict[str, Architecture] = {}

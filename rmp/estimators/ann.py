@@ -19,7 +19,7 @@ import torch
 from torch import nn
 
 from rmp.errors import AssetError
-from rmp.arch import Geometry, architecture, nominal_icn
+from rmp.arch import DEFAULT_NAME, Geometry, architecture, nominal_icn
 from rmp.estimators.mlp_kernel import FusedMLP
 from rmp.maps import FailureMap
 from rmp.symmetry import sector_turns, to_fundamental
@@ -56,7 +56,7 @@ class AnnEstimator:
         self._fused: FusedMLP | None = None
         self.cicn = float(meta["cicn"])
         self.alpha_range = (float(min(meta["alphas"])), float(max(meta["alphas"])))
-        self.m = architecture(meta.get("architecture", "3RRR")).geometry_from_dict(meta["manipulator"])
+        self.m = architecture(meta.get("architecture", DEFAULT_NAME)).geometry_from_dict(meta["manipulator"])
 
     def features(self, poses: np.ndarray, icn: np.ndarray | None = None) -> np.ndarray:
         poses = np.asarray(poses, float).reshape(-1, 3)
