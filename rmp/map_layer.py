@@ -139,3 +139,52 @@ class MapLayers:
             while len(self._cache) > self.size:
                 self._cache.popitem(last=False)
         return layer
+
+
+@dataclass(frozen=True)
+class MapReading:
+    """The map's values at one point, as the map is drawn (linear on the layer's triangle holding the point).
+
+    Attributes:
+        x, y: the point [m].
+        alpha: the layer's orientation [rad].
+        icn: nominal ICN (eq. 26), interpolated.
+        p_f: P_bar_F (eq. 6), interpolated.
+        source: the layer's source ("map" or "estimator").
+        n_samples: for a stored layer, the fewest Monte Carlo samples of the triangle's three nodes (what a zero
+            P_bar_F is a bound of); None for an estimator layer.
+    """
+
+    x: float
+    y: float
+    alpha: float
+    icn: float
+    p_f: float
+    source: str
+    n_samples: int | None
+
+
+def read_layer(fmap: FailureMap, layer: MapLayer, x: float, y: float) -> MapReading | None:
+    """The layer's ICN and P_bar_F at (x, y) [m], linear on the lattice triangle holding the point, as the map
+    texture draws them (`rmp.scene.map_texture`); None where the map draws nothing (outside the workspace, a hole).
+    """
+    tri = layer.triangles
+    if not len(tri) or not (math.isfinite(x) and math.isfinite(y)):
+        return None
+    a, b, c = (fmap.xy[tri[:, i]] for i in range(3))  # (T, 2) each
+    v0, v1, p = b - a, c - a, np.array([x, y], float) - a
+    det = v0[:, 0] * v1[:, 1] - v0[:, 1] * v1[:, 0]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        w1 = (p[:, 0] * v1[:, 1] - p[:, 1] * v1[:, 0]) / det
+        w2 = (v0[:, 0] * p[:, 1] - v0[:, 1] * p[:, 0]) / det
+    w0 = 1.0 - w1 - w2
+    tol = 1e-12
+    hit = np.flatnonzero((w0 >= -tol) & (w1 >= -tol) & (w2 >= -tol) & (det != 0))
+    if not len(hit):
+        return None
+    t = int(hit[0])
+    w = np.array([w0[t], w1[t], w2[t]])
+    nodes = tri[t]
+    n = int(fmap.n_samples[layer.k][nodes].min()) if layer.stored else None
+    return MapReading(x=float(x), y=float(y), alpha=layer.alpha, icn=float(w @ layer.icn[nodes]),
+                      p_f=float(np.clip(w @ layer.p_f[nodes], 0.0, 1.0)), source=layer.source, n_samples=n)

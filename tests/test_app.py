@@ -17,6 +17,7 @@ from rmp.app import App, free_port, make_session
 from rmp.app.scene_view import GREEN, RED, STALE, Z_HANDLE
 from rmp.browser import find_chromium
 from rmp.errors import RmpError
+from tests.waiting import wait_until
 
 ROOT = Path(__file__).resolve().parent.parent
 TASK = ["--start", "-0.045", "0.215", "pi/6", "--goal", "0.14", "-0.18", "pi/6"]
@@ -29,12 +30,7 @@ def _long_run(a):
 
 
 def _wait(cond, timeout=20.0):
-    t = time.monotonic()
-    while time.monotonic() - t < timeout:
-        if cond():
-            return True
-        time.sleep(0.02)
-    return False
+    return wait_until(cond, timeout)
 
 
 # -- wiring, no browser ------------------------------------------------------------------------

@@ -1,7 +1,6 @@
 """The app explains itself (issue 23): legend and threshold in view, mm and degrees, a risk plot along the plan,
 a clear scene, and figures for a paper. Through the App object, then in headless Chromium at 1400 x 900."""
 
-import time
 import xml.etree.ElementTree as ET
 
 import numpy as np
@@ -11,15 +10,11 @@ from rmp.app.scene_view import STALE
 from rmp.browser import HeadlessPage, hide_software_webgl_notice, wait_connected
 from rmp.mapstyle import cmap_for, percent
 from rmp.scene import colormap
+from tests.waiting import wait_until
 
 
 def _wait(cond, timeout=30.0):
-    t = time.monotonic()
-    while time.monotonic() - t < timeout:
-        if cond():
-            return True
-        time.sleep(0.02)
-    return False
+    return wait_until(cond, timeout)
 
 
 def _plan(a):

@@ -11,7 +11,6 @@ import math
 import os
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -24,6 +23,7 @@ from rmp.browser import find_chromium
 from rmp.cli import main
 from rmp.errors import RmpError
 from rmp.robot import load_robot
+from tests.waiting import wait_until
 
 ROOT = Path(__file__).resolve().parents[1]
 ROBOT = str(ROOT / "assets" / "robots" / "3rpr.toml")
@@ -173,12 +173,7 @@ def app3rpr(cache, tmp_path):
 
 
 def _wait(cond, timeout=60.0):
-    t = time.monotonic()
-    while time.monotonic() - t < timeout:
-        if cond():
-            return True
-        time.sleep(0.02)
-    return False
+    return wait_until(cond, timeout)
 
 
 def _at_alpha_zero(a):

@@ -19,11 +19,14 @@ from rmp.app.panels.map import MapPanel
 from rmp.app.panels.run import RunPanel
 from rmp.app.panels.task import TaskPanel, to_mm
 from rmp.app.obstacle_view import ObstacleView
+from rmp.app.readout import MapProbe
 from rmp.app.panels.obstacles import ObstaclesPanel
 from rmp.app.panels.tolerances import TolerancesPanel
 from rmp.app.riskplot import ANIMATION_S
 from rmp.app.scene_view import GREEN, ORANGE, RED, SceneView
+from rmp.app.toasts import UploadToasts
 from rmp.app.upload import read_upload, shown_name, upload_failure
+from rmp.app.wording import endpoint_words, verdict
 from rmp.arch import arch_of
 from rmp.errors import RmpError
 from rmp.mapstyle import percent
@@ -62,6 +65,8 @@ class App:
                        "**Plan**. Lengths in mm, angles in degrees.")
         self.run = RunPanel(g)
         self.maps = MapView(self, g)  # the legend, always in view above the tabs
+        self.probe = MapProbe(self, g)  # the readout at a clicked point, under the legend
+        self.toasts = UploadToasts(server)
         tabs = g.add_tab_group()
         with tabs.add_tab("Plan"):
             self.run.build_tab(g)
@@ -121,6 +126,7 @@ class App:
     def refresh_map(self) -> None:
         """The map at `map_alpha`, its threshold contour and legend (`rmp.app.mapview.MapView.refresh`)."""
         self.maps.refresh()
+        self.probe.refresh()
 
     def draw_mechanism(self, pose) -> str | None:
         """The mechanism at `pose` as the Mechanism dropdown says, red where it touches an obstacle, and the readout
@@ -268,7 +274,7 @@ class App:
         problem = s.problem()
         self.run.plan_btn.disabled = problem is not None
         self.compare.compare_btn.disabled = problem is not None
-        warn = [self.endpoint_words(n) for n in ("start", "goal") if not s.endpoint_problem(n)]
+        warn = [endpoint_words(s, n) for n in ("start", "goal") if not s.endpoint_problem(n)]
         warn = [w for w in warn if w]
         self.run.status.content = (f"**Plan is disabled:** {problem}" if problem else
                                    "Ready; " + "; ".join(warn) + "." if warn else "Ready.") + self._mechanism_note()
@@ -279,19 +285,6 @@ class App:
         """Why the mechanism drawn cannot take its pose (then it is not drawn), or ''."""
         why = self.view.mechanism_problem
         return f" The mechanism shown cannot take this pose: {why}." if why else ""
-
-    def endpoint_words(self, name: str) -> str | None:
-        """An accepted marginal endpoint in words ("goal accepted: P̄_F 3.6 % exceeds EPS 0.1 %; plans will start
-        there at that risk"), or None when its P̄_F is within EPS."""
-        s = self.session
-        pose = s.task.poses()[0 if name == "start" else 1]
-        icn, pf = point_risk(s.m, s.estimator, pose, self.fmap.cicn)
-        eps = s.task.max_p_f
-        if pf <= eps or s.task.strategy != "reliable":
-            return None
-        where = "start" if name == "start" else "end"
-        return (f"{name} accepted: P̄_F {percent(pf, 2)} exceeds EPS {percent(eps, 2)}; plans will {where} there at "
-                "that risk")
 
     def clear_errors(self) -> None:
         """A successful action: error lines left in the panel by an earlier one go."""
@@ -308,9 +301,8 @@ class App:
             result = self.session.load(loaded)
         except Exception as exc:  # noqa: BLE001 - an upload never raises into the GUI
             msg.content = f"**Not loaded:** {upload_failure(shown_name(name), exc)}"
-            if client is not None:  # viser's own toast says the upload arrived; this one says it was refused
-                client.add_notification("Not loaded", msg.content[len("**Not loaded:** "):], color="red",
-                                        auto_close_seconds=8.0)
+            self.toasts.refuse(client, self.task_tab.load_btn, f"{shown_name(name)} not loaded",
+                               msg.content[len("**Not loaded:** "):])  # in place of viser's "uploaded" toast
             return False
         self._syncing = True
         try:
@@ -331,7 +323,7 @@ class App:
             self.run.plot.data = (result.history_generations.astype(float), result.history)
         if result is not None:
             self._show_result(result)
-            self.run.status.content = "Loaded plan (metrics recomputed here): " + self._verdict(result)
+            self.run.status.content = "Loaded plan (metrics recomputed here): " + verdict(result)
         msg.content = f"Loaded `{shown_name(name)}`: {loaded.describe()}."
         return True
 
@@ -400,19 +392,6 @@ class App:
                                         f"{p.mean_icn:.4f}, mean P̄_F {percent(p.mean_p_f)}")
             self.view.draw_plan(p.best_waypoints)
 
-    @staticmethod
-    def _verdict(result) -> str:
-        rep = result.path
-        verdict = ("**reliable along the whole path**" if result.feasible else
-                   "**not reliable along the path**: " + "; ".join(rep.violations()))
-        how = (f"graph planner, length {1000 * result.path_length:.1f} mm"
-               + (f" (lattice bound {1000 * result.bound_length_m:.1f} mm)" if result.bound_length_m else "")
-               if result.planner == "graph" else
-               f"{result.generations:,} generations ({result.stopped_by.replace('_', ' ')}), "
-               f"{result.settings.check} check, length {1000 * result.path_length:.1f} mm")
-        return (f"{how}, {result.elapsed_s:.2f} s. Along the path: min ICN {rep.min_icn:.4f}, max P̄_F "
-                f"{percent(rep.max_p_f)} ({result.estimator}); {verdict}.")
-
     def _on_done(self, result, error) -> None:
         self.push()
         compared = self.compare.finished()
@@ -428,7 +407,7 @@ class App:
             self.run.plot.data = (result.history_generations.astype(float), result.history)  # every improvement
         self.run.progress.value = 100.0  # finished (by max_generations, stall or Stop: the status says which)
         self._show_result(result)
-        self.run.status.content = "Done: " + (compared or "") + self._verdict(result)
+        self.run.status.content = "Done: " + (compared or "") + verdict(result)
 
     def _show_result(self, result) -> None:
         """Draw the session's result, fill its tables and enable what needs a plan."""

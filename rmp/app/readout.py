@@ -1,0 +1,94 @@
+"""The map readout: x, y [mm], alpha [deg], ICN and P_bar_F of the shown map at a point the user picks.
+
+viser 1.1 sends the server no pointer-move events (only clicks, rectangle selections and drags), so a true
+hover readout cannot be built from Python. The closest it allows, and what this module does: a **click** on the
+map reads the point clicked, and **Shift + drag** across the map reads the point under the cursor as it moves
+(~20 updates a second). The readout sits under the legend, above the tabs; a small cyan dot marks the point.
+The values are those the map draws there (`rmp.map_layer.read_layer`: linear on the lattice triangle), at the
+alpha the map shows.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from rmp.app.mapview import map_source
+from rmp.app.scene_view import Z_MAP, Z_PATH
+from rmp.intervals import clopper_pearson, fmt_p
+from rmp.map_layer import MapReading, read_layer
+from rmp.mapstyle import percent
+
+PROBE_RGB = (0, 200, 230)  # the dot at the point read: cyan, not a map, path or mechanism colour
+HINT = "*Click the map for its values at a point; hold Shift and drag across it to read as you move.*"
+
+
+def on_plane(origin, direction, z: float = Z_MAP) -> tuple[float, float] | None:
+    """Where the ray origin + t * direction (t >= 0, world coordinates [m]) meets the plane at height z, or None
+    when it runs parallel to it or away from it."""
+    o, d = np.asarray(origin, float), np.asarray(direction, float)
+    if abs(d[2]) < 1e-12:
+        return None
+    t = (z - o[2]) / d[2]
+    if not t >= 0.0:
+        return None
+    p = o + t * d
+    return float(p[0]), float(p[1])
+
+
+def reading_text(r: MapReading | None, x: float, y: float, alpha: float, source: str) -> str:
+    """The readout line: the point [mm], the map's alpha [deg], ICN and P_bar_F, where the values come from.
+    A zero Monte Carlo fraction is shown as its 95 % bound, an estimator's zero as < 1e-9 %."""
+    where = f"x {1000 * x:.1f} mm, y {1000 * y:.1f} mm, α {np.degrees(alpha):.4g}°"
+    if r is None:
+        return f"*Map at {where}:* nothing drawn there (outside the workspace or in a hole at this α)."
+    if r.n_samples is not None and r.p_f == 0.0:
+        pf = fmt_p(0.0, clopper_pearson(0, r.n_samples), percent=True) + f" (0 of {r.n_samples:,} robots)"
+    elif r.p_f == 0.0:
+        pf = "< 1e-9 %"
+    else:
+        pf = percent(r.p_f)
+    return f"*Map at {where}:* ICN {r.icn:.4f}, P̄_F {pf}, from {source}."
+
+
+class MapProbe:
+    """The readout widget under the legend, the dot in the scene, and the map's click and Shift-drag callbacks."""
+
+    def __init__(self, app, gui) -> None:
+        self.app = app
+        self.text = gui.add_markdown(HINT)
+        self.dot = app.server.scene.add_icosphere("/map/probe", radius=0.003, color=PROBE_RGB,
+                                                  position=(0.0, 0.0, Z_PATH + 0.001), visible=False)
+        self.point: tuple[float, float] | None = None
+        image = app.view.map_flat
+        image.on_click(self._clicked)
+        image.on_drag("left", modifier="shift")(self._dragged)
+
+    def _clicked(self, event) -> None:
+        p = on_plane(event.ray_origin, event.ray_direction)
+        if p is not None:
+            self.read(*p)
+
+    def _dragged(self, event) -> None:
+        """end_position is the pointer on a camera-facing plane through the grabbed point; the line from the
+        camera through it meets the map plane under the cursor."""
+        cam = np.asarray(event.client.camera.position, float)
+        p = on_plane(cam, np.asarray(event.end_position, float) - cam)
+        if p is not None:
+            self.read(*p)
+
+    def read(self, x: float, y: float) -> str:
+        """Show the shown map's values at (x, y) [m]; returns the line."""
+        a = self.app
+        alpha, _ = a.map_alpha()
+        layer = a.session.map_layer(alpha)
+        line = reading_text(read_layer(a.fmap, layer, x, y), x, y, alpha, map_source(layer))
+        self.text.content = line
+        self.point = (x, y)
+        self.dot.position = (x, y, Z_PATH + 0.001)
+        self.dot.visible = True
+        return line
+
+    def refresh(self) -> None:
+        """The map changed (alpha, field, a new map): the point read is read again."""
+        if self.point is not None:
+            self.read(*self.point)

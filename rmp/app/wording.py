@@ -1,0 +1,35 @@
+"""What the status line says of a result and of an accepted marginal endpoint, in the GUI's units (mm, P̄_F in %)."""
+
+from __future__ import annotations
+
+from rmp.mapstyle import percent
+from rmp.risk_profile import point_risk
+
+
+def verdict(result) -> str:
+    """A finished plan in one sentence: planner and length [mm], time, min ICN and max P̄_F along the path, and
+    whether it is reliable along the whole path (with the violations where not)."""
+    rep = result.path
+    verdict = ("**reliable along the whole path**" if result.feasible else
+               "**not reliable along the path**: " + "; ".join(rep.violations()))
+    how = (f"graph planner, length {1000 * result.path_length:.1f} mm"
+           + (f" (lattice bound {1000 * result.bound_length_m:.1f} mm)" if result.bound_length_m else "")
+           if result.planner == "graph" else
+           f"{result.generations:,} generations ({result.stopped_by.replace('_', ' ')}), "
+           f"{result.settings.check} check, length {1000 * result.path_length:.1f} mm")
+    return (f"{how}, {result.elapsed_s:.2f} s. Along the path: min ICN {rep.min_icn:.4f}, max P̄_F "
+            f"{percent(rep.max_p_f)} ({result.estimator}); {verdict}.")
+
+
+def endpoint_words(session, name: str) -> str | None:
+    """An accepted marginal endpoint ("start" or "goal") of `session`'s task in words ("goal accepted: P̄_F 3.6 %
+    exceeds EPS 0.1 %; plans will end there at that risk"), or None when its P̄_F is within EPS."""
+    s = session
+    pose = s.task.poses()[0 if name == "start" else 1]
+    _, pf = point_risk(s.m, s.estimator, pose, s.fmap.cicn)
+    eps = s.task.max_p_f
+    if pf <= eps or s.task.strategy != "reliable":
+        return None
+    where = "start" if name == "start" else "end"
+    return (f"{name} accepted: P̄_F {percent(pf, 2)} exceeds EPS {percent(eps, 2)}; plans will {where} there at "
+            "that risk")
