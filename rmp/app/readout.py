@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from rmp.app.hover import HoverBridge
 from rmp.app.mapview import map_source
 from rmp.app.scene_view import Z_MAP, Z_PATH
 from rmp.intervals import clopper_pearson, fmt_p
@@ -62,6 +63,12 @@ class MapProbe:
         image = app.view.map_flat
         image.on_click(self._clicked)
         image.on_drag("left", modifier="shift")(self._dragged)
+        self.hover = HoverBridge(app.server, gui, self._ray)
+
+    def _ray(self, origin, direction) -> None:
+        p = on_plane(origin, direction)
+        if p is not None:
+            self.read(*p)
 
     def _clicked(self, event) -> None:
         p = on_plane(event.ray_origin, event.ray_direction)
