@@ -9,13 +9,13 @@ import math
 
 from rmp.numbers import parse_number
 
-_SUFFIXES = ("deg", "°")
+SUFFIXES = ("deg", "°")  # what marks degrees at the end of an angle
 
 
 def parse_angle(text: str) -> float:
     """An angle [rad] from ``"pi/6"`` (radians) or ``"30deg"`` (degrees); InvalidParameter names bad text."""
     src = str(text).strip()
-    for suffix in _SUFFIXES:
+    for suffix in SUFFIXES:
         if src.lower().endswith(suffix):
             return math.radians(parse_number(src[: -len(suffix)]))
     return parse_number(src)

@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from rmp.columns import column
 from rmp.constants import DEFAULT_SAMPLES
 from rmp.errors import RmpError
 from rmp.task import Task
@@ -241,14 +242,17 @@ class KeptPlans:
                                     "the scene.", html=True)
 
     def table_csv(self) -> str:
-        """The Plans table as CSV (one row per kept plan, its task spelled out)."""
+        """The Plans table as CSV (one row per kept plan, its task spelled out); a column with a unit says it
+        (`rmp.columns`): start and goal in m, alphas in degrees and length in mm as the table shows them."""
         with self._lock:
             plans = list(self.plans)
         buf = io.StringIO()
         w = csv.writer(buf)
-        w.writerow(["number", "colour", "strategy", "planner", "seed", "task", "start_x", "start_y", "goal_x",
-                    "goal_y", "alpha_deg", "goal_alpha_deg", "length_mm", "min_icn", "max_p_bar_f", "p_f_path", "p_f_path_se",
-                    "n_samples", "time_s", "feasible", "p_f_path_ci95_lo", "p_f_path_ci95_hi"])
+        w.writerow(["number", "colour", "strategy", "planner", "seed", "task",
+                    *(column(f"{end}_{c}", "m") for end in ("start", "goal") for c in "xy"),
+                    column("alpha", "deg"), column("goal_alpha", "deg"), column("length", "mm"), "min_icn",
+                    "max_p_bar_f", "p_f_path", "p_f_path_se", "n_samples", column("time", "s"), "feasible",
+                    "p_f_path_ci95_lo", "p_f_path_ci95_hi"])
         for p in plans:
             r, k = p.row(), p.task_key
             w.writerow([p.number, p.colour_name, r["strategy"], r["planner"], r["seed"], r["task"], k.start[0],

@@ -8,7 +8,6 @@ and the latest progress are guarded by a lock and read with `snapshot`.
 
 from __future__ import annotations
 
-import csv
 import json
 import threading
 import time
@@ -34,6 +33,7 @@ from rmp.along import pose_at_fraction, poses_along  # noqa: F401  (re-exported)
 from rmp.exports import png_bytes, unique_path  # noqa: F401  (re-exported)
 from rmp.task import DEFAULT_ALPHA, Task  # noqa: F401  (re-exported)
 from rmp.thresholds import describe_threshold  # noqa: F401  (re-exported)
+from rmp.trajectory import csv_text, joint_trajectory
 
 
 @dataclass
@@ -361,19 +361,10 @@ class PlannerSession:
 
     def trajectory_csv(self, step: float = 0.001) -> str:
         """The joint-space trajectory CSV (as `rmp plan --trajectory` writes it, with icn and p_f) as text."""
-        import io
-
-        from rmp.trajectory import joint_trajectory
-
         if self.result is None:
             raise RmpError("no plan to export yet")
-        cols = joint_trajectory(self.m, self.result.waypoints, step, estimator=self.estimator, cicn=self.fmap.cicn)
-        buf = io.StringIO()
-        w = csv.writer(buf, lineterminator="\r\n")  # what csv.writer writes to a file by default
-        w.writerow(list(cols))
-        for row in zip(*cols.values()):
-            w.writerow([f"{v:.9g}" for v in row])
-        return buf.getvalue()
+        return csv_text(joint_trajectory(self.m, self.result.waypoints, step, estimator=self.estimator,
+                                         cicn=self.fmap.cicn))
 
     def task_json(self) -> str:
         """The task being edited as a task file (`rmp.taskfile`), each endpoint with its own alpha."""

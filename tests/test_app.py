@@ -343,7 +343,7 @@ def test_download_payloads_carry_the_plan_and_the_task(running_app):
     assert name == "plan_reliable_graph_seed0.json" and json.loads(content)["waypoints"] == r.waypoints.tolist()
     name, content = a.files.payload("trajectory")
     rows = list(csvmod.reader(io.StringIO(content.decode())))
-    assert name.endswith("_trajectory.csv") and rows[0][:4] == ["s", "x", "y", "alpha"] and "p_f" in rows[0]
+    assert name.endswith("_trajectory.csv") and rows[0][:4] == ["s_m", "x_m", "y_m", "alpha_rad"] and "p_f" in rows[0]
     loaded = read_task_file(a.files.payload("task")[1])
     assert loaded.task.start == a.session.task.start and loaded.task.planner == "graph"
     assert a.compare.keep()

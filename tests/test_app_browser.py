@@ -287,7 +287,7 @@ def test_download_arrives_in_the_browser_and_its_upload_restores_the_task_and_pa
     assert np.allclose(plan["waypoints"], r.waypoints) and plan["planner"] == "graph"
     with page.expect_download(timeout=15_000) as info:
         page.get_by_role("button", name="Download trajectory (CSV)").click()
-    assert Path(info.value.path()).read_text().startswith("s,x,y,alpha,theta_1")
+    assert Path(info.value.path()).read_text().startswith("s_m,x_m,y_m,alpha_rad,theta_1_rad")
     a.files.pic_format.value = "PNG 2x"
     with page.expect_download(timeout=60_000) as info:
         page.get_by_role("button", name="Download picture").click()

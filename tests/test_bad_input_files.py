@@ -343,3 +343,18 @@ def test_output_folder_probe_leaves_no_trace(tmp_path):
     check_folder(tmp_path / "keep", "--out")
     check_folder(tmp_path / "keep" / "new" / "deeper", "--out")
     assert list((tmp_path / "keep").iterdir()) == [] and (tmp_path / "keep").stat().st_mtime_ns == before
+
+
+@pytest.mark.parametrize("args", [["evaluate", "--poses-file"], ["check-path", "--path"],
+                                  ["tolerances", "--max-p-f-path", "0.01", "--path"]])
+def test_a_pose_csv_without_an_alpha_column_is_one_line_naming_its_header(tmp_path, monkeypatch, capsys, args):
+    """A header with x_m, y_m but no alpha (a trajectory CSV cut short, say): exit 2, one line naming the file, what
+    its header holds and what is accepted, and the folder as it was."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "t.csv").write_text("s_m,x_m,y_m,theta_1_rad\n0,-0.045,0.215,1\n0.001,-0.044,0.215,1\n")
+    before = _state(tmp_path)
+    assert main([*args, "t.csv"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "t.csv: header has no alpha column (it is s_m,x_m,y_m,theta_1_rad)" in err[0], err
+    assert "alpha or alpha_rad or alpha_deg" in err[0]
+    assert _state(tmp_path) == before

@@ -24,13 +24,14 @@ def test_plan_writes_json_figure_and_trajectory(tmp_path, capsys):
     assert obj["check"] == "path" and obj["path"]["n_samples"] == 40_000
     assert obj["path"]["p_f_path"] >= max(obj["p_f_mc"][1:-1]) - 1e-12
     rows = list(csv.DictReader(t.open()))
-    assert list(rows[0])[:5] == ["s", "x", "y", "alpha", "theta_1"] and list(rows[0])[-2:] == ["icn", "p_f"]
+    assert list(rows[0])[:5] == ["s_m", "x_m", "y_m", "alpha_rad", "theta_1_rad"]
+    assert list(rows[0])[-2:] == ["icn", "p_f"]
     assert min(float(r["icn"]) for r in rows) == pytest.approx(obj["path"]["min_icn"], abs=2e-3)
-    pose = np.array([[float(rows[5][k]) for k in ("x", "y", "alpha")]])
+    pose = np.array([[float(rows[5][k]) for k in ("x_m", "y_m", "alpha_rad")]])
     theta = inverse_kinematics(PAPER, pose).theta[0]
-    assert np.allclose(np.angle(np.exp(1j * (theta - [float(rows[5][f"theta_{i}"]) for i in (1, 2, 3)]))), 0,
+    assert np.allclose(np.angle(np.exp(1j * (theta - [float(rows[5][f"theta_{i}_rad"]) for i in (1, 2, 3)]))), 0,
                        atol=1e-7)
-    steps = np.diff([float(r["s"]) for r in rows])
+    steps = np.diff([float(r["s_m"]) for r in rows])
     assert steps.max() <= 0.001 + 1e-9
     # outputs are never overwritten silently
     assert main(["plan", "--start", "-0.045", "0.215", "pi/6", "--goal", "0.14", "-0.18", "pi/6",

@@ -94,7 +94,8 @@ def test_plans_csv_and_bundle_hold_every_kept_plan(plans):
     book.keep(plans[0], TASK1)
     book.keep(plans[1], TASK1)
     lines = book.table_csv().splitlines()
-    assert lines[0].startswith("number,colour,strategy,planner,seed,task,start_x") and len(lines) == 3
+    assert lines[0].startswith("number,colour,strategy,planner,seed,task,start_x_m,start_y_m,goal_x_m,goal_y_m,"
+                               "alpha_deg,goal_alpha_deg,length_mm,min_icn") and len(lines) == 3
     assert lines[2].startswith("2,sky blue,unreliable,graph,0,T1,-0.045,0.215,0.14,-0.18,30")
     bundle = json.loads(json.dumps(book.bundle()))
     assert [p["label"] for p in bundle["plans"]] == ["#1 reliable · graph · seed 0", "#2 unreliable · graph · seed 0"]

@@ -108,12 +108,13 @@ def test_detour_plans_pass_the_whole_path_check(cache, tmp_path, planner):
     assert rep["feasible"] and rep["violations"] == [] and rep["min_icn"] > plan["threshold"]
     assert rep["p_f_path"] < 0.01
     rows = list(csv.DictReader(traj.open()))
-    assert list(rows[0])[:10] == ["s", "x", "y", "alpha", "rho_1", "rho_2", "rho_3", "beta_1", "beta_2", "beta_3"]
-    pose = np.array([[float(rows[7][k]) for k in ("x", "y", "alpha")]])
+    assert list(rows[0])[:10] == ["s_m", "x_m", "y_m", "alpha_rad", "rho_1_m", "rho_2_m", "rho_3_m", "beta_1_rad",
+                                  "beta_2_rad", "beta_3_rad"]
+    pose = np.array([[float(rows[7][k]) for k in ("x_m", "y_m", "alpha_rad")]])
     legs = np.linalg.norm(arch.inverse_kinematics(m, pose).B[0] - m.base, axis=1)
-    np.testing.assert_allclose([float(rows[7][f"rho_{i}"]) for i in (1, 2, 3)], legs, atol=1e-8)
+    np.testing.assert_allclose([float(rows[7][f"rho_{i}_m"]) for i in (1, 2, 3)], legs, atol=1e-8)
     lo, hi = m.stroke
-    assert all(lo <= float(r[f"rho_{i}"]) <= hi for r in rows for i in (1, 2, 3))
+    assert all(lo <= float(r[f"rho_{i}_m"]) <= hi for r in rows for i in (1, 2, 3))
 
 
 @pytest.mark.parametrize("planner", ["graph", "ga"])
@@ -233,7 +234,7 @@ def test_app_plans_compares_keeps_and_exports_the_3rpr(app3rpr):
     name, content = a.files.payload("trajectory")
     assert name.endswith("_trajectory.csv")
     header = content.decode().splitlines()[0].split(",")
-    assert header[4:10] == ["rho_1", "rho_2", "rho_3", "beta_1", "beta_2", "beta_3"]
+    assert header[4:10] == ["rho_1_m", "rho_2_m", "rho_3_m", "beta_1_rad", "beta_2_rad", "beta_3_rad"]
     plan = json.loads(a.files.payload("plan")[1])
     assert plan["waypoints"] == r.waypoints.tolist() and plan["robot"]["name"] == "my 3RPR"
     a.task_tab.g_max.value = 1500  # a short GA run: the wiring, not the GA

@@ -105,7 +105,7 @@ def test_session_plans_in_the_background_once_and_exports(session):
     d = json.loads(a.read_text())
     assert d["waypoints"] == r.waypoints.tolist() and len(d["p_f_mc"]) == 10
     csv = session.export_trajectory()
-    assert csv.read_text().splitlines()[0].startswith("s,x,y,alpha,theta_1")
+    assert csv.read_text().splitlines()[0].startswith("s_m,x_m,y_m,alpha_rad,theta_1_rad")
 
 
 def test_session_stop_is_prompt_and_keeps_the_best(session):

@@ -32,6 +32,10 @@ class OneLineParser(argparse.ArgumentParser):
 PATH_OPTIONS = frozenset({"--path", "--poses-file", "--json", "--robot", "--map", "--out", "--figure", "--trajectory",
                           "--screenshot", "--export-html", "--browser", "--write-robot"})
 
+# the columns a pose or path CSV names (rmp.pathfiles), for help texts
+POSES_CSV = ("CSV whose header names x_m,y_m,alpha_rad [m, m, rad] (or x,y,alpha; alpha_deg for degrees), in any "
+             "order, other columns ignored (a --trajectory CSV reads); an alpha may be written 30deg")
+
 
 def protect_negative(argv: Sequence[str]) -> list[str]:
     """Values that start with "-" would look like options to argparse: a number ("-pi/6") gets a leading space
@@ -177,7 +181,7 @@ def add_pose_args(p) -> None:
     p.add_argument("--pose", action=PoseAction, append=True, metavar=("X", "Y", "A"),
                    help="a pose: x [m], y [m], alpha [rad, or e.g. 30deg]; repeatable (default: none)")
     p.add_argument("--poses-file", metavar="FILE.csv",
-                   help="CSV with header x,y,alpha [m, m, rad; an alpha may be written 30deg] (default: none)")
+                   help=f"{POSES_CSV} (default: none)")
 
 
 def add_estimator_arg(p) -> None:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 
 from rmp.assets import estimator_for
-from rmp.cli.args import (add_estimator_arg, add_force_arg, add_json_arg, add_obstacles_arg, add_robot_arg, integer,
+from rmp.cli.args import (POSES_CSV, add_estimator_arg, add_force_arg, add_json_arg, add_obstacles_arg, add_robot_arg, integer,
                           number, seed_value, threshold_value)
 from rmp.cli.fmt import declare_json, emit_json, fmt_table, json_to_stdout, path_summary
 from rmp.cli.inputs import obstacles_of, read_path_file, robot_map, robot_of
@@ -65,7 +65,7 @@ def cmd_check_path(args: argparse.Namespace) -> int:
 def register(sub: argparse._SubParsersAction) -> None:
     c = sub.add_parser("check-path", help="reliability along a whole path (nominal ICN, P_F, Monte Carlo P_F(path))")
     c.add_argument("--path", required=True, metavar="FILE",
-                   help="CSV with header x,y,alpha [m, m, rad], or a plan JSON (required)")
+                   help=f"{POSES_CSV}; or a plan JSON (required)")
     c.add_argument("--samples", type=integer, default=DEFAULT_SAMPLES,
                    help=f"n_s of the path Monte Carlo (default {DEFAULT_SAMPLES})")
     c.add_argument("--step", type=number, default=DEFAULT_STEP,

@@ -151,9 +151,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_json_arg(p, "the plan")
     p.add_argument("--figure", metavar="PATH.png", help="a figure of the plan on the maps (default: none)")
     p.add_argument("--trajectory", metavar="PATH.csv",
-                   help="joint-space path, densified every --step of M-length: s, x, y, alpha, then the "
-                        "robot's joint values as its architecture names them (actuated first; joint angles in "
-                        "rad, leg lengths in m), icn, p_f (default: none)")
+                   help="joint-space path, densified every --step of M-length; each column's header ends in "
+                        "its unit: s_m, x_m, y_m, alpha_rad, then the robot's joint values as its architecture "
+                        "names them (actuated first; joint angles _rad, leg lengths _m), then icn, p_f "
+                        "(dimensionless) (default: none)")
     tracked(p, "--step", type=number, default=DEFAULT_TRAJECTORY_STEP,
             help=f"with --trajectory: its step [m of M-length] (default {DEFAULT_TRAJECTORY_STEP:g})")
     add_force_arg(p)

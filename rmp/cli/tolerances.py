@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from rmp.cli.args import add_force_arg, add_json_arg, add_robot_arg, integer, number, seed_value
+from rmp.cli.args import POSES_CSV, add_force_arg, add_json_arg, add_robot_arg, integer, number, seed_value
 from rmp.cli.fmt import declare_json, emit_json, fmt_table, json_to_stdout
 from rmp.cli.inputs import read_path_file, robot_of
 from rmp.constants import DEFAULT_SAMPLES
@@ -47,7 +47,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     c = sub.add_parser("tolerances", help="how tight must the robot be for this motion: the largest common factor on "
                                           "every sigma that keeps P_F(path) <= EPS")
     c.add_argument("--path", required=True, metavar="FILE",
-                   help="CSV with header x,y,alpha [m, m, rad], or a plan JSON (required)")
+                   help=f"{POSES_CSV}; or a plan JSON (required)")
     c.add_argument("--max-p-f-path", type=number, required=True, metavar="EPS",
                    help="the target on P_F(path), the fraction of robots that fail somewhere along the path, held by "
                         "the upper end of its 95 %% Clopper-Pearson interval (a probability in (0, 1); required)")
