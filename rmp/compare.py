@@ -243,21 +243,21 @@ class KeptPlans:
 
     def table_csv(self) -> str:
         """The Plans table as CSV (one row per kept plan, its task spelled out); a column with a unit says it
-        (`rmp.columns`): start and goal in m, alphas in degrees and length in mm as the table shows them."""
+        (`rmp.columns`): SI as every file rmp writes (start and goal in m, alphas in rad, length in m, time in s)."""
         with self._lock:
             plans = list(self.plans)
         buf = io.StringIO()
         w = csv.writer(buf)
         w.writerow(["number", "colour", "strategy", "planner", "seed", "task",
                     *(column(f"{end}_{c}", "m") for end in ("start", "goal") for c in "xy"),
-                    column("alpha", "deg"), column("goal_alpha", "deg"), column("length", "mm"), "min_icn",
+                    column("alpha", "rad"), column("goal_alpha", "rad"), column("length", "m"), "min_icn",
                     "max_p_bar_f", "p_f_path", "p_f_path_se", "n_samples", column("time", "s"), "feasible",
                     "p_f_path_ci95_lo", "p_f_path_ci95_hi"])
         for p in plans:
             r, k = p.row(), p.task_key
             w.writerow([p.number, p.colour_name, r["strategy"], r["planner"], r["seed"], r["task"], k.start[0],
-                        k.start[1], k.goal[0], k.goal[1], f"{math.degrees(k.alpha_start):.6g}",
-                        f"{math.degrees(k.alpha_goal):.6g}", f"{r['length_mm']:.4f}",
+                        k.start[1], k.goal[0], k.goal[1], f"{k.alpha_start:.9g}",
+                        f"{k.alpha_goal:.9g}", f"{r['length_mm'] / 1000.0:.7f}",
                         f"{r['min_icn']:.6g}", f"{r['max_p_f']:.6g}",
                         "" if r["p_f_path"] is None else f"{r['p_f_path']:.6g}",
                         "" if r["p_f_path_se"] is None else f"{r['p_f_path_se']:.3g}", p.n_samples or "",

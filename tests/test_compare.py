@@ -95,8 +95,11 @@ def test_plans_csv_and_bundle_hold_every_kept_plan(plans):
     book.keep(plans[1], TASK1)
     lines = book.table_csv().splitlines()
     assert lines[0].startswith("number,colour,strategy,planner,seed,task,start_x_m,start_y_m,goal_x_m,goal_y_m,"
-                               "alpha_deg,goal_alpha_deg,length_mm,min_icn") and len(lines) == 3
-    assert lines[2].startswith("2,sky blue,unreliable,graph,0,T1,-0.045,0.215,0.14,-0.18,30")
+                               "alpha_rad,goal_alpha_rad,length_m,min_icn") and len(lines) == 3
+    row = lines[2].split(",")
+    assert row[:10] == "2,sky blue,unreliable,graph,0,T1,-0.045,0.215,0.14,-0.18".split(",")
+    assert float(row[10]) == pytest.approx(math.pi / 6, abs=1e-6) and float(row[12]) == pytest.approx(
+        plans[1].path.samples.length, abs=1e-6)  # SI: rad and m
     bundle = json.loads(json.dumps(book.bundle()))
     assert [p["label"] for p in bundle["plans"]] == ["#1 reliable · graph · seed 0", "#2 unreliable · graph · seed 0"]
     back = read_task_file(json.dumps(bundle["plans"][1]))  # each entry is a plan JSON the app can load
