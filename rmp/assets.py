@@ -9,8 +9,9 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+from rmp.cache import MAPS, cache_dir  # noqa: F401  (cache_dir: re-exported)
 from rmp.constants import PAPER_CICN
-from rmp.errors import InvalidParameter
+from rmp.errors import AssetError, InvalidParameter
 from rmp.arch import Geometry
 from rmp.robot import PAPER_ROBOT
 
@@ -45,14 +46,6 @@ def load_estimator(name: str = DEFAULT_ESTIMATOR, m: Geometry = PAPER, cicn: flo
     raise InvalidParameter(f"unknown estimator {name!r} (choose from {', '.join(ESTIMATORS)})")
 
 
-def cache_dir() -> Path:
-    """Per-user cache for maps built on first use: $RMP_CACHE, else $XDG_CACHE_HOME/rmp, else ~/.cache/rmp."""
-    base = os.environ.get("RMP_CACHE")
-    if base:
-        return Path(base)
-    return Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "rmp"
-
-
 def check_map_for(fmap, robot, where: str) -> None:
     """AssetError (one line) unless the map was made for this robot (geometry, uncertainty and CICN)."""
     from rmp.errors import AssetError
@@ -81,21 +74,25 @@ def map_for(robot, *, path: Path | None = None, progress=None):
         fmap = load_map(MAP_PATH)
         check_map_for(fmap, robot, f"the shipped map {MAP_PATH}")
         return fmap
-    cached = cache_dir() / "maps" / f"{robot.hash}.npz"
-    if cached.is_file():
-        fmap = load_map(cached)
-        check_map_for(fmap, robot, f"cached map {cached}")
-        return fmap
+    cached = MAPS.file(f"{robot.hash}.npz")
+    if MAPS.hit(cached):
+        try:
+            fmap = load_map(cached)
+        except AssetError:
+            if MAPS.hit(cached):
+                raise
+            fmap = None  # deleted under this reader (another process made room or cleared it): a miss
+        if fmap is not None:
+            MAPS.touch(cached)
+            check_map_for(fmap, robot, f"cached map {cached}")
+            return fmap
     usable = cache_usable(cached.parent)  # before the build: RMP_CACHE naming a file fails now, not after it
     spec = MapSpec(cicn=robot.cicn)
     fmap = build_map(robot.manipulator, spec, uncertainty=robot.uncertainty, progress=progress,
                      partial_path=cached.with_name(cached.name + ".partial.npz") if usable else None)
     fmap.meta["robot"] = robot.to_dict()
-    if usable:
-        try:
-            fmap.save(cached, overwrite=True)
-        except OSError:
-            pass  # an unwritable cache only costs a rebuild next time
+    if usable:  # an unwritable cache only costs a rebuild next time
+        MAPS.store(cached, lambda tmp: fmap.save(tmp, overwrite=True))
     return fmap
 
 

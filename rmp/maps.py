@@ -10,8 +10,10 @@ is exactly symmetric; otherwise every node is estimated. Maps are saved as ``.np
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
+import secrets
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -128,10 +130,16 @@ def _close(a, b) -> bool:
 
 
 def _atomic_savez(path: Path, **arrays) -> None:
+    """Compressed arrays into `path`, through a temporary of this process next to it (two writers never share one)."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp.npz")
-    np.savez_compressed(tmp, **arrays)
-    os.replace(tmp, path)
+    tmp = path.with_name(f"{path.name}.{os.getpid()}-{secrets.token_hex(4)}.tmp.npz")
+    try:
+        np.savez_compressed(tmp, **arrays)
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
 
 
 def load_map(path: str | Path, manipulator: Geometry | None = None,
@@ -308,7 +316,7 @@ def build_map(m: Geometry, spec: MapSpec = MapSpec(), *, uncertainty=None,
         fields[f][work[:, 0], work[:, 1]] = results[:, n]
         fields[f] = fields[f][:, reps]  # copy each orbit's values to its rotated nodes (exact)
     n_cells = np.where(nominal > 0, spec.n_samples, 0)
-    if partial_path and partial_path.is_file():
-        partial_path.unlink()
+    if partial_path:
+        partial_path.unlink(missing_ok=True)  # missing: another process cleared the cache meanwhile
     return FailureMap(ij=ij, xy=xy, alphas=alphas, in_workspace=nominal > 0, icn=nominal, n_samples=n_cells,
                       meta=meta, **fields)

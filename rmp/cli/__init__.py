@@ -1,8 +1,8 @@
 """The ``rmp`` command: the headless scripted mode.
 
 One module per command or family (`evaluate`, `estimates`, `maps`, `assets_cmd`, `plan`, `check_path`,
-`reproduce`, `tolerances`); shared argument types in `args`, the task's arguments in `task_args`, inputs in `inputs`,
-printing in `fmt`. Every failure becomes one line on stderr and exit 2 (`rmp.guard`).
+`reproduce`, `tolerances`, `cache_cmd`); shared argument types in `args`, the task's arguments in `task_args`,
+inputs in `inputs`, printing in `fmt`. Every failure becomes one line on stderr and exit 2 (`rmp.guard`).
 """
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ import sys
 from typing import Sequence
 
 from rmp import __version__
-from rmp.cli import assets_cmd, check_path, estimates, evaluate, maps, plan, reproduce, tolerances
+from rmp.cli import assets_cmd, cache_cmd, check_path, estimates, evaluate, maps, plan, reproduce, tolerances
 from rmp.cli.args import OneLineParser, integer, number, protect_negative, seed_value  # noqa: F401  (app.py)
 from rmp.progress import robot_map  # noqa: F401  (re-exported)
 from rmp.cli.task_args import add_task_args, check_task_flags  # noqa: F401  (app.py)
@@ -33,6 +33,7 @@ def build_parser() -> OneLineParser:
     check_path.register(sub)
     reproduce.register(sub)
     tolerances.register(sub)
+    cache_cmd.register(sub)
     return parser
 
 

@@ -1,4 +1,4 @@
-"""The graph planner's lattice fields, kept in memory and on disk (as the maps are, under `rmp.assets.cache_dir`).
+"""The graph planner's lattice fields, kept in memory and on disk (as the maps are, under `rmp.cache.cache_dir`).
 
 - `field_for`: nominal ICN and P_bar_F (eq. 6) on a square lattice of one alpha, per robot, estimator, alpha
   and spacing. Building one costs ~0.3 s for the paper robot at 2.5 mm; a repeated ``rmp plan`` process reads
@@ -8,7 +8,8 @@
   link radius, obstacle set (its content hash), alpha and spacing.
 
 A cached file holds exactly the arrays that were computed (float64, bool), so a plan from the cache is the same
-bit for bit. An unwritable cache only costs the rebuild.
+bit for bit. An unwritable cache only costs the rebuild. The folder is held under its size cap, least recently used
+out first (`rmp.cache`).
 """
 
 from __future__ import annotations
@@ -16,14 +17,13 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-import os
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from rmp.arch import Geometry, arch_of, nominal_icn, reach_radius
-from rmp.assets import cache_dir
+from rmp.cache import FIELDS
 from rmp.clearance import clearance
 from rmp.estimators import p_bar_f
 from rmp.obstacles import Obstacles
@@ -57,34 +57,33 @@ def _estimator_key(estimator) -> tuple:
 
 
 def _disk_key(kind: str, values: dict) -> Path | None:
-    """The cache file of one field: <cache>/fields/<kind>-<sha256 of the values>.npz, or None without a cache."""
+    """The cache file of one field: <cache>/fields/<kind>-<sha256 of the values>.npz, or None without a cache
+    (InvalidParameter if $RMP_CACHE_MAX_MB is bad)."""
     try:
         blob = json.dumps({"version": FIELD_CACHE_VERSION, **values}, sort_keys=True, default=repr).encode()
-        return cache_dir() / "fields" / f"{kind}-{hashlib.sha256(blob).hexdigest()[:24]}.npz"
+        return FIELDS.file(f"{kind}-{hashlib.sha256(blob).hexdigest()[:24]}.npz")
     except (OSError, RuntimeError):
         return None
 
 
 def _load(path: Path | None, names: tuple[str, ...]) -> dict | None:
-    if path is None or not path.is_file():
+    """The arrays of a cached file (its use recorded for the size cap), or None: no file, a link, or one that is
+    broken, foreign or deleted under this reader (then rebuilt and overwritten)."""
+    if path is None or not FIELDS.hit(path):
         return None
     try:
-        with np.load(path) as z:
-            return {k: z[k] for k in names}
-    except (OSError, ValueError, KeyError):
-        return None  # a broken or foreign file: rebuilt and overwritten
+        with np.load(path, allow_pickle=False) as z:
+            got = {k: z[k] for k in names}
+    except (OSError, ValueError, KeyError, EOFError):
+        return None
+    FIELDS.touch(path)
+    return got
 
 
 def _save(path: Path | None, **arrays) -> None:
-    if path is None:
-        return
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_name(f"{path.stem}.{os.getpid()}.tmp.npz")
-        np.savez(tmp, **arrays)
-        os.replace(tmp, path)
-    except OSError:
-        pass  # an unwritable cache only costs a rebuild next time
+    """Store the arrays (atomically, within the cache's size cap); an unwritable cache only costs a rebuild."""
+    if path is not None:
+        FIELDS.store(path, lambda tmp: np.savez(tmp, **arrays))
 
 
 def _lattice_axis(m: Geometry, spacing: float) -> np.ndarray:

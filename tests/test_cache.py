@@ -1,0 +1,203 @@
+"""The on-disk caches stay under their cap, least recently used out first, touch only their own files, and
+`rmp cache` lists and clears them; a plan rebuilt after a clear is the same bit for bit."""
+
+import json
+import os
+import time
+
+import numpy as np
+import pytest
+
+import rmp.maps
+from rmp import assets, cache
+from rmp.cache import FIELDS, MAPS, max_mb
+from rmp.cli import main
+from rmp.errors import InvalidParameter
+from rmp.maps import MapSpec
+from rmp.planner import field
+from rmp.robot import load_robot
+from tests.golden import strip_times
+
+T = ["--start", "-0.045", "0.215", "pi/6", "--goal", "0.14", "-0.18", "pi/6"]
+KB = 1000
+
+
+@pytest.fixture()
+def tmp_cache(tmp_path, monkeypatch):
+    """An empty cache folder ($RMP_CACHE) and empty in-memory field caches."""
+    monkeypatch.setenv("RMP_CACHE", str(tmp_path / "cache"))
+    monkeypatch.delenv(cache.MAX_MB_ENV, raising=False)
+    monkeypatch.setattr(field, "_FIELDS", {})
+    monkeypatch.setattr(field, "_CLEAR", {})
+    return tmp_path / "cache"
+
+
+def _name(i: int) -> str:
+    return f"icn-{i:024x}.npz"
+
+
+def _put(i: int, kb: int = 100) -> bool:
+    """Store a field file of about `kb` kB (random bytes: incompressible) under name i."""
+    data = np.random.default_rng(i).integers(0, 255, kb * KB, dtype=np.uint8)
+    return FIELDS.store(FIELDS.file(_name(i)), lambda tmp: np.savez(tmp, icn=data))
+
+
+def _age(path, seconds_ago: float) -> None:
+    t = time.time() - seconds_ago
+    os.utime(path, (t, t))
+
+
+def _total(folder) -> int:
+    return sum(p.stat().st_size for p in folder.iterdir() if FIELDS.entry.fullmatch(p.name))
+
+
+def test_the_cap_holds_after_writes_that_exceed_it(tmp_cache, monkeypatch):
+    monkeypatch.setenv(cache.MAX_MB_ENV, "0.35")  # room for three files of 100 kB, not four
+    for i in range(8):
+        assert _put(i)
+        assert _total(tmp_cache / "fields") <= 350 * KB
+    names = sorted(p.name for p in (tmp_cache / "fields").iterdir())
+    assert names == [_name(5), _name(6), _name(7)]  # the last three written
+    assert FIELDS.usage().files == 3 and FIELDS.usage().other_files == 0  # no temporary left behind
+
+
+def test_a_file_read_recently_survives_and_an_older_one_goes(tmp_cache, monkeypatch):
+    monkeypatch.setenv(cache.MAX_MB_ENV, "0.35")
+    for i in range(3):
+        assert _put(i)
+        _age(FIELDS.file(_name(i)), 1000 - 100 * i)  # written long ago, 0 first
+    got = field._load(FIELDS.file(_name(0)), ("icn",))  # a read of the oldest one
+    assert got is not None and got["icn"].size == 100 * KB
+    assert _put(3)
+    left = {p.name for p in (tmp_cache / "fields").iterdir()}
+    assert left == {_name(0), _name(2), _name(3)}  # 1 was used longest ago
+
+
+def test_files_outside_the_pattern_or_the_folder_are_never_touched(tmp_cache, tmp_path, monkeypatch):
+    fields = tmp_cache / "fields"
+    fields.mkdir(parents=True)
+    outside = tmp_path / "outside"
+    outside.mkdir()
+    victim = outside / _name(99)  # a name of the cache's own form, outside it
+    victim.write_bytes(b"x" * 200 * KB)
+    mine = {"notes.txt": b"x" * 200 * KB, "icn-short.npz": b"x" * 200 * KB, _name(1) + ".bak": b"x" * 200 * KB,
+            "clear-" + "z" * 24 + ".npz": b"x" * 200 * KB}
+    for name, data in mine.items():
+        (fields / name).write_bytes(data)
+    os.symlink(victim, fields / _name(98))  # a link with an entry's name: neither followed nor removed
+    sub = fields / "sub"
+    sub.mkdir()
+    (sub / _name(97)).write_bytes(b"x" * 200 * KB)
+    (tmp_cache / _name(96)).write_bytes(b"x" * 200 * KB)  # in the cache's root, not in the folder
+    before = {p: (p.lstat().st_size, p.lstat().st_mtime_ns) for p in tmp_path.rglob("*")
+              if p.is_symlink() or p.is_file()}
+    monkeypatch.setenv(cache.MAX_MB_ENV, "0.15")
+    assert _put(1) and _put(2)  # each write makes room by deleting the other
+    assert main(["cache", "--clear"]) == 0
+    assert not FIELDS.file(_name(1)).exists() and not FIELDS.file(_name(2)).exists()
+    for p, st in before.items():
+        assert (p.lstat().st_size, p.lstat().st_mtime_ns) == st, p
+    assert victim.read_bytes() == b"x" * 200 * KB
+    assert field._load(fields / _name(98), ("icn",)) is None  # a link is not read either
+
+
+@pytest.mark.parametrize("value", ["abc", "-1", "nan", "inf", "1e400", "5 MB", "1\n2"])
+def test_a_bad_cap_is_refused_in_one_line(tmp_cache, monkeypatch, capsys, value):
+    monkeypatch.setenv(cache.MAX_MB_ENV, value)
+    with pytest.raises(InvalidParameter, match=cache.MAX_MB_ENV):
+        max_mb()
+    for argv in (["cache"], ["plan", *T]):
+        assert main(argv) == 2
+        err = [ln for ln in capsys.readouterr().err.splitlines() if ln.strip()]
+        assert len(err) == 1 and cache.MAX_MB_ENV in err[0] and "Traceback" not in err[0], err
+    assert not tmp_cache.exists()  # refused before anything was written
+
+
+@pytest.mark.parametrize("value, mb", [("", 500.0), (" 12.5 ", 12.5), ("0", 0.0), ("2e3", 2000.0)])
+def test_good_caps(monkeypatch, value, mb):
+    monkeypatch.setenv(cache.MAX_MB_ENV, value)
+    assert max_mb() == mb
+
+
+def test_a_cap_of_zero_keeps_nothing_on_disk(tmp_cache, monkeypatch, capsys):
+    monkeypatch.setenv(cache.MAX_MB_ENV, "0")
+    assert main(["plan", *T, "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["feasible"]
+    assert FIELDS.usage().files == 0
+
+
+def test_a_file_deleted_under_a_reader_is_a_miss(tmp_cache, monkeypatch):
+    assert _put(1)
+    path = FIELDS.file(_name(1))
+    real = np.load
+
+    def load_after_a_clear(p, *a, **k):
+        FIELDS.clear()  # another process clears the cache between the check and the read
+        return real(p, *a, **k)
+
+    monkeypatch.setattr(field.np, "load", load_after_a_clear)
+    assert field._load(path, ("icn",)) is None
+
+
+def test_two_writers_of_one_entry_do_not_collide(tmp_cache):
+    """Each write has its own temporary: a write that finds another's temporary leaves it alone."""
+    assert _put(1)
+    FIELDS.path.joinpath(_name(1) + ".4242-deadbeef.tmp.npz").write_bytes(b"in flight")
+    assert _put(1, kb=50)
+    with np.load(FIELDS.file(_name(1))) as z:
+        assert z["icn"].size == 50 * KB
+    assert (FIELDS.path / (_name(1) + ".4242-deadbeef.tmp.npz")).read_bytes() == b"in flight"
+    assert FIELDS.clear().other_files == 0  # a fresh temporary belongs to a write in flight: kept
+    _age(FIELDS.path / (_name(1) + ".4242-deadbeef.tmp.npz"), 2 * cache.STALE_TEMP_S)
+    assert FIELDS.clear().other_files == 1  # a stale one is a leftover: cleared
+
+
+def test_rmp_cache_lists_clears_and_the_next_plan_is_the_same(tmp_cache, tmp_path, capsys):
+    first = tmp_path / "first.json"
+    assert main(["plan", *T, "--json", str(first)]) == 0
+    capsys.readouterr()
+    assert main(["cache", "--json"]) == 0
+    listed = {f["name"]: f for f in json.loads(capsys.readouterr().out)["folders"]}
+    on_disk = list((tmp_cache / "fields").iterdir())
+    assert listed["fields"]["files"] == len(on_disk) >= 1
+    assert listed["fields"]["bytes"] == sum(p.stat().st_size for p in on_disk)
+    assert listed["maps"]["files"] == 0 and listed["fields"]["path"] == str(tmp_cache / "fields")
+    assert main(["cache", "--clear", "--json"]) == 0
+    cleared = {f["name"]: f for f in json.loads(capsys.readouterr().out)["folders"]}
+    assert cleared["fields"]["removed_files"] == len(on_disk) and cleared["fields"]["files"] == 0
+    assert list((tmp_cache / "fields").iterdir()) == []
+    field._FIELDS.clear()
+    field._CLEAR.clear()
+    again = tmp_path / "again.json"
+    assert main(["plan", *T, "--json", str(again)]) == 0  # rebuilt from nothing
+    assert FIELDS.usage().files == len(on_disk)
+    a, b = (strip_times(json.loads(p.read_text())) for p in (first, again))
+    assert a == b and len(a["waypoints"]) >= 3  # every value, bit for bit (times dropped)
+
+
+def test_rmp_cache_prints_a_table_and_says_what_clear_removed(tmp_cache, capsys):
+    assert _put(1)
+    assert main(["cache"]) == 0
+    out = capsys.readouterr().out
+    assert str(tmp_cache) in out and "cap 500 MB" in out and "fields" in out
+    assert main(["cache", "--clear"]) == 0
+    assert "removed 1 cache files" in capsys.readouterr().out
+
+
+def test_a_cached_map_is_touched_when_read_and_refound_after_a_clear(tmp_cache, tmp_path, monkeypatch):
+    """The map of a robot built on first use goes through the same cache (with a tiny map build)."""
+
+    f = tmp_path / "r.toml"
+    f.write_text("[geometry]\nl1 = 0.15\n")
+    robot = load_robot(f)
+    monkeypatch.setattr(rmp.maps, "MapSpec", lambda cicn: MapSpec(cicn=cicn, resolution=0.02, n_samples=200))
+    m1 = assets.map_for(robot)
+    path = MAPS.file(f"{robot.hash}.npz")
+    assert MAPS.hit(path) and MAPS.usage().files == 1 and MAPS.usage().other_files == 0
+    _age(path, 1000)
+    old = path.stat().st_mtime_ns
+    m2 = assets.map_for(robot)
+    assert path.stat().st_mtime_ns > old  # the read counts as a use
+    np.testing.assert_array_equal(m1.p_f_count, m2.p_f_count)
+    assert MAPS.clear().files == 1 and not path.exists()
+    np.testing.assert_array_equal(assets.map_for(robot).p_f_count, m1.p_f_count)
