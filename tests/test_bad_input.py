@@ -193,6 +193,11 @@ CASES = [
     ("rmp", ["reproduce", "--out", "afile.txt"], "not a folder"),
     ("rmp", ["reproduce", "--out", "r3", "--generations", "0"], "max_generations"),
     ("rmp", ["nonsense"], "invalid choice"),
+    # cache: the --json file is checked before anything is listed or cleared
+    ("rmp", ["cache", "--json", "existing.json"], "exists"),
+    ("rmp", ["cache", "--clear", "--json", "afile.txt/o.json"], "afile.txt"),
+    ("rmp", ["cache", "--clear", "--json", "o.txt"], "extension"),
+    ("rmp", ["cache", "--clear", "yes"], "unrecognized"),
     # app.py (headless and the arguments of the interactive app)
     ("app", ["--headless", "--json", "a.json"], "needs --start"),
     ("app", HL, "at least one"),
@@ -349,4 +354,4 @@ def test_bad_input_is_one_line_exit_2_and_changes_nothing(tmp_path, monkeypatch,
 def test_battery_is_large_enough():
     assert len(CASES) + 13 >= 60  # plus the check-path cases of test_cli_plan.py
     assert {c[1][0] for c in CASES if c[0] == "rmp"} >= {"evaluate", "maps", "reliable-cicn", "predict", "train",
-                                                          "build-assets", "plan", "check-path", "reproduce"}
+                                                          "build-assets", "plan", "check-path", "reproduce", "cache"}

@@ -3,7 +3,11 @@
 
 import json
 import os
+import subprocess
+import sys
 import time
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -17,6 +21,8 @@ from rmp.maps import MapSpec
 from rmp.planner import field
 from rmp.robot import load_robot
 from tests.golden import strip_times
+
+ROOT = Path(__file__).resolve().parent.parent
 
 T = ["--start", "-0.045", "0.215", "pi/6", "--goal", "0.14", "-0.18", "pi/6"]
 KB = 1000
@@ -201,3 +207,62 @@ def test_a_cached_map_is_touched_when_read_and_refound_after_a_clear(tmp_cache, 
     np.testing.assert_array_equal(m1.p_f_count, m2.p_f_count)
     assert MAPS.clear().files == 1 and not path.exists()
     np.testing.assert_array_equal(assets.map_for(robot).p_f_count, m1.p_f_count)
+
+
+def test_writers_and_readers_at_once_do_not_fail_and_the_cap_holds_after(tmp_cache, monkeypatch):
+    """Four threads store and read 25 files each under a cap of three: no error, no temporary left, and once they
+    are done the folder is over its cap by at most the three other writes that were in flight with the last one,
+    and the next write brings it back under."""
+    monkeypatch.setenv(cache.MAX_MB_ENV, "0.35")
+
+    def work(t: int) -> int:
+        hits = 0
+        for i in range(25):
+            assert _put(100 * t + i)
+            hits += field._load(FIELDS.file(_name(100 * ((t + 1) % 4) + i)), ("icn",)) is not None
+        return hits
+
+    with ThreadPoolExecutor(4) as pool:
+        list(pool.map(work, range(4)))
+    u = FIELDS.usage()
+    assert u.other_files == 0 and 1 <= u.files <= 3 + 3
+    assert _put(999) and _total(tmp_cache / "fields") <= 350 * KB
+
+
+def test_rmp_cache_naming_a_file_is_one_line(tmp_path, monkeypatch, capsys):
+    (tmp_path / "c").write_text("a file")
+    monkeypatch.setenv("RMP_CACHE", str(tmp_path / "c"))
+    assert main(["cache"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "is a file, not a folder (RMP_CACHE)" in err[0], err
+    assert (tmp_path / "c").read_text() == "a file"
+
+
+_WRITER = """
+import sys
+import numpy as np
+from rmp.cache import FIELDS
+t = int(sys.argv[1])
+for i in range(60):
+    name = f"icn-{i % 20:024x}.npz"  # the same entries in both processes
+    data = np.random.default_rng(i).integers(0, 255, 50_000, dtype=np.uint8)
+    assert FIELDS.store(FIELDS.file(name), lambda tmp: np.savez(tmp, icn=data)), name
+    other = FIELDS.file(f"icn-{(i + 7 * t) % 20:024x}.npz")
+    if FIELDS.hit(other):
+        try:
+            with np.load(other) as z:
+                z["icn"]
+        except OSError:
+            pass  # deleted under this reader: a miss
+        FIELDS.touch(other)
+"""
+
+
+def test_two_processes_writing_at_once_do_not_crash(tmp_cache, monkeypatch):
+    monkeypatch.setenv(cache.MAX_MB_ENV, "0.2")
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    procs = [subprocess.Popen([sys.executable, "-c", _WRITER, str(t)], env=env, cwd=ROOT, stderr=subprocess.PIPE,
+                              text=True) for t in (0, 1)]
+    errs = [p.communicate(timeout=120)[1] for p in procs]
+    assert [p.returncode for p in procs] == [0, 0], errs
+    assert FIELDS.usage().other_files == 0 and _put(999, kb=50) and _total(tmp_cache / "fields") <= 200 * KB

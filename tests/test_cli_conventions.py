@@ -23,7 +23,7 @@ def _subparsers(parser):
 def test_every_command_has_json_with_and_without_a_path():
     commands = dict(_subparsers(build_parser()))
     assert {"evaluate", "predict", "reliable-cicn", "maps build", "maps plot", "train", "build-assets", "plan",
-            "check-path", "reproduce"} <= set(commands)
+            "check-path", "reproduce", "cache"} <= set(commands)
     for name, p in commands.items():
         js = [a for a in p._actions if "--json" in a.option_strings]
         assert js, f"{name} has no --json"
