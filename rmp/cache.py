@@ -25,10 +25,10 @@ import re
 import secrets
 import stat
 import time
+from collections.abc import Callable
 from contextlib import suppress
 from dataclasses import dataclass
 from pathlib import Path
-from collections.abc import Callable
 
 from rmp.errors import InvalidParameter
 from rmp.quoting import quote

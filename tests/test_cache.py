@@ -266,3 +266,13 @@ def test_two_processes_writing_at_once_do_not_crash(tmp_cache, monkeypatch):
     errs = [p.communicate(timeout=120)[1] for p in procs]
     assert [p.returncode for p in procs] == [0, 0], errs
     assert FIELDS.usage().other_files == 0 and _put(999, kb=50) and _total(tmp_cache / "fields") <= 200 * KB
+
+
+@pytest.mark.parametrize("cut", [0, 300, -30])
+def test_a_broken_field_file_is_a_miss_and_is_rebuilt(tmp_cache, cut):
+    assert _put(1, kb=10)
+    path = FIELDS.file(_name(1))
+    data = path.read_bytes()
+    path.write_bytes(data[:cut] if cut else b"")
+    assert field._load(path, ("icn",)) is None
+    assert field._load(FIELDS.file(_name(2)), ("icn",)) is None  # no file at all

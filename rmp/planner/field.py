@@ -17,6 +17,7 @@ from __future__ import annotations
 import hashlib
 import json
 import math
+import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -74,7 +75,7 @@ def _load(path: Path | None, names: tuple[str, ...]) -> dict | None:
     try:
         with np.load(path, allow_pickle=False) as z:
             got = {k: z[k] for k in names}
-    except (OSError, ValueError, KeyError, EOFError):
+    except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile):
         return None
     FIELDS.touch(path)
     return got
