@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from matplotlib.tri import LinearTriInterpolator, Triangulation
 
+from rmp.app.hover import parse_report, pixel_ray, quat_matrix
 from rmp.app.readout import on_plane, reading_text
 from rmp.browser import HeadlessPage, hide_software_webgl_notice, wait_connected
 from rmp.intervals import clopper_pearson
@@ -58,6 +59,30 @@ def test_on_plane_meets_the_map_where_the_ray_points():
     assert on_plane((0.0, 0.0, 2.0), (0.5, 0.25, -1.0)) == pytest.approx((1.0, 0.5))
     assert on_plane((0.0, 0.0, 1.0), (1.0, 0.0, 0.0)) is None  # parallel
     assert on_plane((0.0, 0.0, 1.0), (0.0, 0.0, 1.0)) is None  # away from the map
+
+
+def test_pixel_ray_of_a_camera_looking_down_and_of_a_turned_one():
+    down = (0.0, 1.0, 0.0, 0.0)  # 180 deg about x: camera +z (forward) is world -z, camera +y (down) is world -y
+    assert np.allclose(quat_matrix(down) @ [0, 0, 1], [0, 0, -1]) and np.allclose(quat_matrix(down) @ [0, 1, 0], [0, -1, 0])
+    o, d = pixel_ray((0.1, 0.2, 3.0), down, np.radians(15), 1.5, 0.5, 0.5)
+    assert np.allclose(o, (0.1, 0.2, 3.0)) and np.allclose(d, (0, 0, -1))
+    # the right edge of the image at mid height: tan(fov / 2) * aspect to the right per unit forward
+    _, d = pixel_ray((0, 0, 3.0), down, np.radians(15), 1.5, 1.0, 0.5)
+    assert d[0] / -d[2] == pytest.approx(np.tan(np.radians(7.5)) * 1.5) and d[1] == pytest.approx(0.0)
+    _, d = pixel_ray((0, 0, 3.0), down, np.radians(15), 1.5, 0.5, 0.0)  # top edge: +y in the world
+    assert d[1] / -d[2] == pytest.approx(np.tan(np.radians(7.5))) and d[0] == pytest.approx(0.0)
+    rng = np.random.default_rng(2)
+    q = rng.normal(size=4)
+    R = quat_matrix(q)
+    assert np.allclose(R @ R.T, np.eye(3)) and np.linalg.det(R) == pytest.approx(1.0)
+    _, d = pixel_ray((0, 0, 0), q, 0.5, 1.0, 0.5, 0.5)
+    assert np.allclose(d, R[:, 2])  # the image centre looks along the camera's +z
+
+
+def test_parse_report_takes_only_a_point_of_the_canvas():
+    assert parse_report("0.25000,0.75000") == (0.25, 0.75)
+    for bad in ("out", "", "1.5,0.5", "a,b", "0.1,0.2,0.3", "nan,0.5", "rmp-hover-bridge"):
+        assert parse_report(bad) is None
 
 
 def test_reading_text_states_a_zero_count_as_its_bound():
@@ -117,8 +142,19 @@ def test_click_and_shift_drag_read_the_map_and_a_refused_upload_has_one_toast(ap
         alpha, _ = a.map_alpha()
         r = read_layer(a.fmap, a.session.map_layer(alpha), x1 / 1000, y1 / 1000)
         assert r is not None and f"ICN {r.icn:.4f}" in a.probe.text.content
-        page.screenshot()  # settle
-        page.keyboard.down("Shift")  # Shift + drag: the readout follows the cursor
+        # hover: the readout follows the pointer with no button held, to the point a click there reads
+        mm_px = (x1 - x0) / 60
+        page.mouse.move(cx - 100, cy - 60, steps=4)
+        assert _wait(lambda: abs(1000 * a.probe.point[0] - (x0 - 100 * mm_px)) < 3.0
+                     and abs(1000 * a.probe.point[1] - (y0 + 60 * mm_px)) < 3.0, 10), a.probe.point
+        hovered = a.probe.point
+        assert a.probe.hover.input.value != "rmp-hover-bridge"  # the script reported
+        page.mouse.click(cx - 100, cy - 60)
+        page.wait_for_timeout(500)
+        assert np.allclose(a.probe.point, hovered, atol=2e-4)  # [m]: the click there reads the same point
+        bridge = page.get_by_text("Map pointer")
+        assert bridge.count() == 0 or not bridge.first.is_visible()  # the script's input is hidden
+        page.keyboard.down("Shift")  # Shift + drag: the readout follows the cursor too
         page.mouse.move(cx, cy)
         page.mouse.down()
         seen = set()

@@ -1,11 +1,10 @@
-"""The map readout: x, y [mm], alpha [deg], ICN and P_bar_F of the shown map at a point the user picks.
+"""The map readout: x, y [mm], alpha [deg], ICN and P_bar_F of the shown map at the point under the cursor.
 
-viser 1.1 sends the server no pointer-move events (only clicks, rectangle selections and drags), so a true
-hover readout cannot be built from Python. The closest it allows, and what this module does: a **click** on the
-map reads the point clicked, and **Shift + drag** across the map reads the point under the cursor as it moves
-(~20 updates a second). The readout sits under the legend, above the tabs; a small cyan dot marks the point.
-The values are those the map draws there (`rmp.map_layer.read_layer`: linear on the lattice triangle), at the
-alpha the map shows.
+Three ways to point: **hover** (`rmp.app.hover`: a script in the browser reports the pointer, as viser 1.1
+sends no pointer moves itself), a **click** on the map, and **Shift + drag** across it (viser's own drag events:
+what still works where the hover script cannot run). The readout sits under the legend, above the tabs; a
+small cyan dot marks the point. The values are those the map draws there (`rmp.map_layer.read_layer`: linear on
+the lattice triangle), at the alpha the map shows.
 """
 
 from __future__ import annotations
@@ -20,7 +19,7 @@ from rmp.map_layer import MapReading, read_layer
 from rmp.mapstyle import percent
 
 PROBE_RGB = (0, 200, 230)  # the dot at the point read: cyan, not a map, path or mechanism colour
-HINT = "*Click the map for its values at a point; hold Shift and drag across it to read as you move.*"
+HINT = "*Point at the map (or click it) for its values under the cursor.*"
 
 
 def on_plane(origin, direction, z: float = Z_MAP) -> tuple[float, float] | None:
