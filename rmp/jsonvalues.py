@@ -43,7 +43,7 @@ def load_json(content: bytes | str, name: str, error: type[RmpError] = InvalidPa
         raise error(f"{name} nests arrays or objects too deeply (at most {MAX_DEPTH} levels)") from None
     except json.JSONDecodeError as exc:
         raise error(f"{name} is not a JSON file (JSONDecodeError: {exc.msg} at line {exc.lineno})") from None
-    except ValueError as exc:  # an integer longer than Python's int conversion limit (4300 digits)
+    except ValueError:  # an integer longer than Python's int conversion limit (4300 digits)
         raise error(f"{name} holds an integer of more than 4,300 digits, more than a number can be") from None
     if _depth(obj) > MAX_DEPTH:
         raise error(f"{name} nests arrays or objects too deeply (at most {MAX_DEPTH} levels)")
