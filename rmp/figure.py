@@ -2,7 +2,8 @@
 with matplotlib from the same library data as the app's scene (`rmp.scene.map_texture`, `rmp.mapstyle`). No GUI
 code, no browser.
 
-The figure is cropped to the map and the paths with a small margin; lengths are in mm and angles in degrees,
+The figure is cropped to everything it draws (the map's pixels, the paths, the endpoints, the mechanism and its
+base), each item padded by its drawn size, plus a small margin (`crop_box`); lengths are in mm and angles in degrees,
 as the app shows them; the caption is short and uses the app's symbols (P̄_F).
 """
 
@@ -22,8 +23,9 @@ from rmp.mapstyle import CONTOUR_RGB, QUANTITY, cmap_for, percent
 
 FORMATS = ("png", "svg")
 SCALES = (1, 2, 3)
-MARGIN = 0.005  # [m] around the map and the paths
+MARGIN = 0.005  # [m] beyond the drawn extent of everything in the picture
 BASE_WIDTH_IN = 4.0  # [in] the figure's width (a column of a paper); PNG: 100 px per inch times the scale
+AXES_WIDTH_IN = 0.97 * 0.86 * BASE_WIDTH_IN  # [in] the map's drawn width in `draw` (equal aspect: set by its height)
 
 
 def _rgb(c) -> tuple[float, float, float]:
@@ -35,7 +37,11 @@ class FigureSpec:
     """What a figure shows. Coordinates [m]; `image` a `rmp.scene.MapImage` of `field` ("failure" or
     "conditioning"); `contour` polylines (n, 2) of the threshold line named `contour_label`; `path` (n, 2) of the
     current plan, `risky` (n - 1,) bool where it is above EPS; `kept`: (xy (n, 2), rgb, label) per kept plan;
-    `mechanism`: (L, 2, 2) link segments or None; `caption`: short lines."""
+    `mechanism`: (L, 2, 2) link segments or None, `joints` (K, 2) its joints (drawn as dots by the app) or None;
+    `base` (E, 2, 2) the fixed base's edges or None; `waypoints` (m, 2) the plan's waypoints (dots in the app);
+    `outlines` (N, 2, 2) the platform's edges at each waypoint (drawn along the plan by the app) or None;
+    `obstacles` (K, 2) points of the obstacles' outlines (drawn by the app) or None;
+    `caption`: short lines."""
 
     image: object
     field: str
@@ -51,24 +57,83 @@ class FigureSpec:
     mechanism: np.ndarray | None = None
     base: np.ndarray | None = None
     caption: tuple[str, ...] = ()
+    joints: np.ndarray | None = None
+    waypoints: np.ndarray | None = None
+    outlines: np.ndarray | None = None
+    obstacles: np.ndarray | None = None
 
 
-def crop_box(spec: FigureSpec, margin: float = MARGIN) -> np.ndarray:
-    """(2, 2) [[xmin, ymin], [xmax, ymax]] [m]: the drawn map, the paths and the mechanism, plus `margin`."""
-    img = spec.image
-    inside = img.rgba[..., 3] > 0
+@dataclass(frozen=True)
+class DrawnSizes:
+    """How far each item of a picture reaches beyond its points [m]: a dot's radius, half a line's width (a
+    square's half side); None: the picture does not draw that item, so it is not framed."""
+
+    path: float | None = 0.0  # the current plan (and what is drawn on it: risky stretches, the worst point)
+    kept: float | None = 0.0  # the kept plans
+    endpoints: float | None = 0.0  # the start and goal markers (or handles)
+    links: float | None = 0.0  # the mechanism's links
+    joints: float | None = None  # the mechanism's joints
+    base: float | None = 0.0  # the fixed base's edges
+    waypoints: float | None = None  # the plan's waypoints
+    outlines: float | None = None  # the platform outlines along the plan
+    obstacles: float | None = None  # the obstacles
+
+
+# `draw`'s own sizes [pt] (line widths halved, the endpoints' marker radius with its edge): no joints, waypoints,
+# platform outlines or obstacles in the figure
+FIGURE_SIZES_PT = DrawnSizes(path=1.3, kept=1.2, endpoints=2.9, links=0.8, base=0.6)
+
+
+def figure_sizes(width_m: float) -> DrawnSizes:
+    """`FIGURE_SIZES_PT` in metres for a figure whose map is `width_m` [m] wide (its scale in `draw`), 10 % over
+    (the padded box is a little wider than the one the scale was taken from)."""
+    m_per_pt = 1.1 * width_m / (72.0 * AXES_WIDTH_IN)
+    pt = FIGURE_SIZES_PT
+    return DrawnSizes(**{k: None if getattr(pt, k) is None else getattr(pt, k) * m_per_pt
+                         for k in pt.__dataclass_fields__})
+
+
+def _map_box(image) -> np.ndarray | None:
+    """(2, 2) corners [m] of the map's drawn (non-transparent) pixels, or None if none is drawn."""
+    inside = image.rgba[..., 3] > 0
     rows, cols = np.nonzero(inside)
-    x0, x1, y0, y1 = img.extent
-    h, w = inside.shape
-    px = (x1 - x0) / w
-    pts = [np.array([[x0 + cols.min() * px, y1 - (rows.max() + 1) * px],
-                     [x0 + (cols.max() + 1) * px, y1 - rows.min() * px]])] if len(rows) else []
-    for xy in [spec.path] + [k[0] for k in spec.kept]:
-        if xy is not None and len(xy):
-            pts.append(np.asarray(xy, float)[:, :2])
-    if spec.mechanism is not None:
-        pts.append(np.asarray(spec.mechanism).reshape(-1, 2))
-    allp = np.concatenate(pts)
+    if not len(rows):
+        return None
+    x0, x1, _, y1 = image.extent
+    px = (x1 - x0) / inside.shape[1]
+    return np.array([[x0 + cols.min() * px, y1 - (rows.max() + 1) * px],
+                     [x0 + (cols.max() + 1) * px, y1 - rows.min() * px]])
+
+
+def drawn_items(spec: FigureSpec, sizes: DrawnSizes) -> list[tuple[np.ndarray, float]]:
+    """(points (K, 2) [m], reach [m]) of every item of `spec` that a picture with `sizes` draws."""
+    items = [(spec.path, sizes.path), *((k[0], sizes.kept) for k in spec.kept),
+             (np.array([p for p in (spec.start, spec.goal) if p is not None]), sizes.endpoints),
+             (spec.mechanism, sizes.links), (spec.joints, sizes.joints), (spec.base, sizes.base),
+             (spec.waypoints, sizes.waypoints), (spec.outlines, sizes.outlines), (spec.obstacles, sizes.obstacles)]
+    out = []
+    for pts, reach in items:
+        if pts is None or reach is None:
+            continue
+        pts = np.asarray(pts, float)
+        if pts.size:
+            out.append((pts.reshape(-1, pts.shape[-1])[:, :2], float(reach)))
+    return out
+
+
+def crop_box(spec: FigureSpec, margin: float = MARGIN, sizes: DrawnSizes | None = None) -> np.ndarray:
+    """(2, 2) [[xmin, ymin], [xmax, ymax]] [m]: the map's drawn pixels and every item that is drawn (`drawn_items`),
+    each point padded by its item's drawn size, plus `margin`. `sizes` default: `draw`'s own (`figure_sizes`)."""
+    m = _map_box(spec.image)
+    lo_hi = [] if m is None else [m]
+    if sizes is None:
+        tight = crop_box(spec, margin, DrawnSizes())  # what `draw` draws, unpadded: its scale
+        sizes = figure_sizes(float(tight[1, 0] - tight[0, 0]))
+    for pts, reach in drawn_items(spec, sizes):
+        lo_hi.append(np.array([pts.min(0) - reach, pts.max(0) + reach]))
+    if not lo_hi:
+        raise InvalidParameter("the picture draws nothing: no map pixels, paths or mechanism to frame")
+    allp = np.concatenate(lo_hi)
     return np.array([allp.min(0) - margin, allp.max(0) + margin])
 
 

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from rmp.app import render_view
-from rmp.app.scene_view import Z_HANDLE
+from rmp.app.scene_view import BLUE, GREEN, GREY, ORANGE, Z_HANDLE
 from rmp.browser import HeadlessPage, wait_connected
 from rmp.scene import TOP_VIEW, colormap, project
 from test_app import ROOT, TASK, _chromium, _long_run, _plan_and_wait, _turning_plan, _wait  # noqa: F401
@@ -211,9 +211,15 @@ def test_headless_screenshot_json_and_html(tmp_path):
     assert img.shape[1] == 640 and img.shape[0] > 480  # the render, then legend and caption below it
     assert img.std() > 20 and len(np.unique(img.reshape(-1, 3), axis=0)) > 50  # not blank
     render = img[:480]
-    for edge in (render[:, :3], render[:, -3:]):  # cropped to the map and path with a white margin (the
-        # mechanism's base may leave the frame above or below)
+    for edge in (render[:, :3], render[:, -3:]):  # cropped with a white margin (the aspect is wider than the box)
         assert (edge.min(axis=-1) > 240).mean() > 0.97
+    # nothing drawn is cut: no joint, link, platform outline or handle colour touches the render's border (task 1's
+    # top joint sits 426 mm up, far above the map; its outlines run below the map's bottom right)
+    border = np.concatenate([render[:2].reshape(-1, 3), render[-2:].reshape(-1, 3), render[:, :2].reshape(-1, 3),
+                             render[:, -2:].reshape(-1, 3)]).astype(int)
+    for rgb in (BLUE, ORANGE, GREEN, GREY):
+        assert not (np.abs(border - rgb).sum(-1) < 60).any(), rgb
+    assert (np.abs(render.astype(int) - BLUE).sum(-1) < 60).any()  # the mechanism is in the picture
     plan = json.loads((tmp_path / "plan.json").read_text())
     for key in ("strategy", "seed", "start", "goal", "waypoints", "icn", "p_f", "estimator", "mean_icn", "mean_p_f",
                 "cost", "generations", "stopped_by", "history", "cicn", "reliable_cicn", "elapsed_s"):

@@ -1,6 +1,6 @@
 """`app.py --headless`: plan one task without a GUI, then write the plan JSON (a file, or stdout), a
-picture (PNG rendered by headless Chromium at --scale 1, 2 or 3, or SVG drawn without a browser; cropped to the
-map and path, the mechanism unless --no-mechanism, a short caption), and the scene as standalone HTML.
+picture (PNG rendered by headless Chromium at --scale 1, 2 or 3, or SVG drawn without a browser; cropped to
+everything it draws, the mechanism unless --no-mechanism, a short caption), and the scene as standalone HTML.
 
 Every output is checked, and its folder created and a temporary file written in it, before any planning:
 an output that cannot be written fails in one line before the work, and a failure later leaves the file
@@ -21,12 +21,11 @@ from tqdm import tqdm
 
 from rmp.app.controller import App
 from rmp.app.launch import free_port, make_session, start_server
-from rmp.app.pictures import annotated_png, figure_spec, svg_bytes
+from rmp.app.pictures import annotated_png, picture_box, svg_bytes
 from rmp.browser import HeadlessPage, check_browser, find_chromium, wait_connected
 from rmp.cli.task_args import check_task_flags
 from rmp.errors import InvalidParameter, InvalidTask, RmpError
 from rmp.outputs import Outputs
-from rmp.figure import crop_box
 from rmp.scene import default_view, over_white
 
 SIZE_PX = (200, 4096)  # [px] the screenshot's allowed width and height
@@ -137,7 +136,7 @@ def plan_and_write(args: argparse.Namespace, outs: Outputs, temps: dict[str, Pat
             elif args.screenshot:
                 k = args.scale
                 w, h = args.width * k, args.height * k
-                view = default_view(crop_box(figure_spec(app, mechanism=mech)).reshape(-1, 2), w / h, margin=0.0)
+                view = default_view(picture_box(app, mechanism=mech).reshape(-1, 2), w / h, margin=0.0)
                 if not mech:
                     app.run.mechanism.value = "hidden"
                 url = f"http://127.0.0.1:{server.get_port()}/"

@@ -1,6 +1,6 @@
 """Pictures for a paper from the app's state: the SVG figure (`rmp.figure`, no browser) and the PNG at 2x or 3x
-(the browser's render of the scene, cropped to the map and paths with a small margin, with the legend and a short
-caption). Both optionally leave the mechanism out. Used by the Files tab and by `app.py --headless --screenshot`."""
+(the browser's render of the scene, cropped to everything the render draws with a small margin, with the legend
+and a short caption). Both optionally leave the mechanism out. Used by the Files tab and by `app.py --headless --screenshot`."""
 
 from __future__ import annotations
 
@@ -9,10 +9,12 @@ import contextlib
 import numpy as np
 
 from rmp.annotate import annotate_figure, top_view_scale
+from rmp.app import scene_view as sv
 from rmp.app.mapview import map_source
+from rmp.app.obstacle_view import obstacle_mesh
 from rmp.errors import InvalidParameter
-from rmp.figure import FigureSpec, crop_box, figure_bytes, short_caption
-from rmp.scene import default_view, over_white
+from rmp.figure import DrawnSizes, FigureSpec, crop_box, figure_bytes, short_caption
+from rmp.scene import PLANE_SLIDER_SIDE, default_view, over_white
 from rmp.session import png_bytes
 
 CHOICES = ("PNG 2x", "PNG 3x", "SVG")
@@ -29,7 +31,9 @@ def parse_choice(choice: str) -> tuple[str, int]:
 
 def figure_spec(app, *, mechanism: bool = True) -> FigureSpec:
     """What the app shows now, as a `rmp.figure.FigureSpec`: the map at `App.map_alpha` with its contour, the
-    current plan (dashed if stale), the shown kept plans, the endpoints, the mechanism at the scrubbed point."""
+    current plan (dashed if stale) with its waypoints and the platform outlines along it, the shown kept plans, the
+    endpoints, the mechanism where the scene draws it (its links and joints where it can take that pose, the base
+    always) and the obstacles."""
     s = app.session
     alpha, _ = app.map_alpha()
     field = app.map_tab.field.value
@@ -43,16 +47,39 @@ def figure_spec(app, *, mechanism: bool = True) -> FigureSpec:
         if rep is not None:
             over = rep.p_f > min(r.max_p_f, 1.0)
             risky = over[:-1] | over[1:]
-    pose = app._scrub_pose if app._scrub_pose is not None else np.array(app._focus_pose())
-    mech = app.view.sc.mechanism(s.m, pose)
+    mech = app.view.sc.mechanism(s.m, app.view.mechanism_pose)
+    waypoints = outlines = None
+    if r is not None and app.view.platforms.visible:
+        waypoints = r.waypoints[1:-1, :2] if app.view.waypoints.visible else None
+        outlines = app.view.sc.platform_outlines(s.m, r.waypoints)
     kept = [(p.result.waypoints[:, :2], p.colour, p.label) for p in app.book.plans if p.visible]
     label = f"ICN = {name} {level:.4f} at α {np.degrees(alpha):.4g}°"
     return FigureSpec(image=app.maps.texture(layer, field), field=field, source=map_source(layer),
                       contour=app.maps.contour(layer, level), contour_label=label, path=path, risky=risky,
                       stale=app.view.stale, start=s.task.start, goal=s.task.goal, kept=kept,
                       mechanism=mech.link_segments() if mechanism and mech.ok else None,
+                      joints=mech.joints() if mechanism and mech.ok else None,
                       base=app.view.sc.base_triangle(s.m) if mechanism else None,
+                      waypoints=waypoints, outlines=outlines, obstacles=obstacle_mesh(s.task.obstacles)[0][:, :2],
                       caption=short_caption(s.task, r, s.path_report, alpha, label))
+
+
+def scene_sizes(app) -> DrawnSizes:
+    """How far each item of the scene's render reaches beyond its points [m] (`rmp.app.scene_view`'s sizes): the
+    endpoint handles' squares with their ring, the widest link, the joints' and waypoints' dots."""
+    parts = app.view.sc.mechanism(app.session.m, app.view.mechanism_pose).parts()
+    handle = 0.5 * PLANE_SLIDER_SIDE * sv.HANDLE_SCALE + 0.5 * sv.RING_WIDTH
+    return DrawnSizes(path=max(0.5 * sv.PATH_UNDER_WIDTH, 0.5 * sv.RISK_WIDTH, sv.WORST_RADIUS),
+                      kept=0.5 * sv.KEPT_UNDER_WIDTH, endpoints=max(handle, sv.DOT_RADIUS),
+                      links=0.5 * max((p.width for p in parts), default=0.0), joints=sv.JOINT_SIZE,
+                      base=0.5 * sv.BASE_WIDTH, waypoints=sv.WAYPOINT_SIZE, outlines=0.5 * sv.PLATFORMS_WIDTH,
+                      obstacles=0.0)
+
+
+def picture_box(app, *, mechanism: bool = True) -> np.ndarray:
+    """(2, 2) corners [m] of the PNG's crop: everything the scene's render draws (`figure_spec`, `scene_sizes`)
+    plus `rmp.figure.MARGIN`."""
+    return crop_box(figure_spec(app, mechanism=mechanism), sizes=scene_sizes(app))
 
 
 def svg_bytes(app, *, mechanism: bool = True) -> bytes:
@@ -61,7 +88,7 @@ def svg_bytes(app, *, mechanism: bool = True) -> bytes:
 
 def png_view(app, scale: int, *, mechanism: bool = True):
     """(view, width, height) of the cropped top view for a PNG at `scale`."""
-    box = crop_box(figure_spec(app, mechanism=mechanism))
+    box = picture_box(app, mechanism=mechanism)
     aspect = float((box[1, 0] - box[0, 0]) / (box[1, 1] - box[0, 1]))
     h = BASE_PX * int(scale)
     w = int(round(h * aspect))

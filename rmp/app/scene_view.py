@@ -17,6 +17,13 @@ HOUSING = (70, 74, 84)
 ROLE_COLOURS = {"base": (20, 20, 20), "actuated": BLUE, "passive": GREY, "housing": HOUSING, "platform": ORANGE,
                 "warning": RED}
 HANDLE_SCALE = 0.1  # transform-control scale: its plane square is 22.5 mm, about 25 px in the default view
+# drawn sizes [m]: a point cloud's `point_size` is the radius of its dots on screen (viser's point shader draws
+# 2 * point_size / (2 tan(fov / 2) z) of the image's height), a line's thickness its full width
+JOINT_SIZE, WAYPOINT_SIZE = 0.011, 0.013  # dots of the mechanism's joints and of the plan's waypoints
+BASE_WIDTH, PLATFORMS_WIDTH = 0.002, 0.002  # the base's edges, the platform outlines along the plan
+PATH_UNDER_WIDTH, PATH_WIDTH, RISK_WIDTH, WORST_RADIUS = 0.007, 0.004, 0.008, 0.005  # the current plan
+KEPT_UNDER_WIDTH, KEPT_WIDTH = 0.0065, 0.0035  # a kept plan
+RING_WIDTH, DOT_RADIUS = 0.0035, 0.006  # an endpoint handle's black ring and green dot
 
 
 def at_z(seg_xy: np.ndarray, z: float) -> np.ndarray:
@@ -58,7 +65,7 @@ class SceneView:
         cam.fov, cam.near, cam.far = self.view.fov, 0.05, 50.0
         cam.position, cam.look_at = sc.orbit_position(self.view), self.view.target
         self.base = s.add_line_segments("/robot/base", at_z(sc.base_triangle(m), Z_ROBOT), (90, 90, 90),
-                                        thickness=0.002)
+                                        thickness=BASE_WIDTH)
         mech = sc.mechanism(m, poses[0])
         # one node per part of the architecture's drawing: uniform colours render as given, per-vertex line
         # colours come out lighter
@@ -67,21 +74,24 @@ class SceneView:
         self._roles = [p.role for p in mech.parts()]
         self._joint_roles = list(mech.joint_roles())
         self.joints = s.add_point_cloud("/robot/joints", self._joints(mech), _joint_colours(self._joint_roles),
-                                        point_size=0.011, point_shape="circle", point_shading="flat")
+                                        point_size=JOINT_SIZE, point_shape="circle", point_shading="flat")
         self.mechanism_problem: str | None = mech.problem  # why the drawn pose cannot be taken, or None
+        self.mechanism_pose = np.array(poses[0], float)  # the pose the mechanism is drawn at (x, y, alpha)
         self.map_flat = s.add_image("/map/flat", np.zeros((2, 2, 4), np.uint8), 0.1, 0.1, position=(0, 0, Z_MAP),
                                     cast_shadow=False, receive_shadow=False)
         # the current plan: a white line on a black underlay; stretches with P_bar_F > EPS in magenta on top
         empty = np.zeros((1, 2, 3))
-        self.path_under = s.add_line_segments("/plan/under", empty, BLACK, thickness=0.007, visible=False)
-        self.path = s.add_line_segments("/plan/path", empty, WHITE, thickness=0.004, visible=False)
-        self.risk = s.add_line_segments("/plan/risk", empty, MAGENTA, thickness=0.008, visible=False)
-        self.worst = s.add_icosphere("/plan/worst", radius=0.005, color=MAGENTA, visible=False)
+        self.path_under = s.add_line_segments("/plan/under", empty, BLACK, thickness=PATH_UNDER_WIDTH,
+                                              visible=False)
+        self.path = s.add_line_segments("/plan/path", empty, WHITE, thickness=PATH_WIDTH, visible=False)
+        self.risk = s.add_line_segments("/plan/risk", empty, MAGENTA, thickness=RISK_WIDTH, visible=False)
+        self.worst = s.add_icosphere("/plan/worst", radius=WORST_RADIUS, color=MAGENTA, visible=False)
         self.worst_label = s.add_label("/plan/worst/label", "", position=(0.004, -0.003, 0.0), anchor="top-left")
-        self.waypoints = s.add_point_cloud("/plan/waypoints", np.zeros((1, 3)), GREEN, point_size=0.013,
+        self.waypoints = s.add_point_cloud("/plan/waypoints", np.zeros((1, 3)), GREEN, point_size=WAYPOINT_SIZE,
                                            point_shape="circle", point_shading="flat", visible=False)
         # the platform's outline at every waypoint: a turning plan shows how the platform turns
-        self.platforms = s.add_line_segments("/plan/platforms", empty, ORANGE, thickness=0.002, visible=False)
+        self.platforms = s.add_line_segments("/plan/platforms", empty, ORANGE, thickness=PLATFORMS_WIDTH,
+                                                visible=False)
         self.stale = False
         self.kept: dict[int, list] = {}
         self.handles, self.dots, self.labels = {}, {}, {}
@@ -94,9 +104,9 @@ class SceneView:
                                          disable_axes=True, disable_rotations=True, depth_test=True,
                                          position=(*xy, Z_HANDLE))
             ring = at_z(sc.square_outline(side), 0.0005) + np.array([off[0], off[1], 0.0])
-            s.add_line_segments(f"{h.name}/ring_black", ring, BLACK, thickness=0.0035)
+            s.add_line_segments(f"{h.name}/ring_black", ring, BLACK, thickness=RING_WIDTH)
             s.add_line_segments(f"{h.name}/ring_white", ring + [0, 0, 0.0003], WHITE, thickness=0.0012)
-            self.dots[name] = s.add_icosphere(f"{h.name}/dot", radius=0.006, color=GREEN, position=(*off, 0.002))
+            self.dots[name] = s.add_icosphere(f"{h.name}/dot", radius=DOT_RADIUS, color=GREEN, position=(*off, 0.002))
             self.labels[name] = s.add_label(f"{h.name}/label", name, position=(off[0] + 0.012, off[1] + 0.012, 0.0),
                                             anchor="bottom-left")
             h.on_update(lambda _e, n=name: on_handle_moved(n))
@@ -117,6 +127,7 @@ class SceneView:
         its warning colour, or as it decides); returns why the pose cannot be taken, or None."""
         mech = self.sc.mechanism(self.session.m, pose)
         parts = mech.parts()
+        self.mechanism_pose = np.array(pose, float)
         with self.server.atomic():
             for i, (node, p) in enumerate(zip(self.links, parts)):
                 node.points = at_z(p.segments, Z_ROBOT)
@@ -191,8 +202,9 @@ class SceneView:
         seg = polyline(plan.result.waypoints[:, :2], Z_KEPT)
         x, y = plan.label_point()
         lx, ly = self.kept_slot(n)
-        self.kept[n] = [s.add_line_segments(f"/kept/{n}/under", seg - [0, 0, 0.0005], BLACK, thickness=0.0065),
-                        s.add_line_segments(f"/kept/{n}/line", seg, plan.colour, thickness=0.0035),
+        self.kept[n] = [s.add_line_segments(f"/kept/{n}/under", seg - [0, 0, 0.0005], BLACK,
+                                                   thickness=KEPT_UNDER_WIDTH),
+                        s.add_line_segments(f"/kept/{n}/line", seg, plan.colour, thickness=KEPT_WIDTH),
                         s.add_line_segments(f"/kept/{n}/leader", np.array([[[lx, ly, Z_KEPT], [x, y, Z_KEPT]]]),
                                             plan.colour, thickness=1.5, thickness_units="screen"),
                         s.add_label(f"/kept/{n}/label", f"{plan.colour_name}: {plan.scene_label}",

@@ -26,7 +26,7 @@ class FilesPanel:
         self.dl_csv = gui.add_button("Download trajectory (CSV)", disabled=True)
         self.pic_format = gui.add_dropdown("Picture", CHOICES, initial_value="SVG",
                                            hint="PNG at 2x or 3x (the scene as rendered), or SVG (vector, for a "
-                                                "paper); cropped to the map and paths")
+                                                "paper); cropped to all it draws, 5 mm margin")
         self.pic_mechanism = gui.add_checkbox("Mechanism in the picture", True,
                                               hint="draw the mechanism at the scrubbed point (or the endpoint edited last)")
         self.dl_png = gui.add_button("Download picture", hint="map, contour, plans, legend and a short caption")
