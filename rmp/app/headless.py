@@ -43,14 +43,30 @@ def wait_for_client(server, timeout: float = 30.0):
     raise RmpError(f"no browser connected to the app within {timeout:.0f} s")
 
 
+SETTLE_RENDERS = 5  # at most this many renders more while the scene still changes (a texture still arriving)
+SETTLED = 1e-3  # two renders whose differing pixels are at most this fraction show the same scene
+
+
 def render_view(server, page, view, width: int, height: int) -> np.ndarray:
-    """A PNG render (RGB, over white) of the scene from `view` by the browser behind `page`."""
+    """A PNG render (RGB, over white) of the scene from `view` by the browser behind `page`, once the scene has
+    settled: rendered again (up to SETTLE_RENDERS times, 0.5 s apart) until two renders agree, so that a map
+    texture still on its way (a loaded machine) is not missing from the picture."""
     wait_connected(page)
     client = wait_for_client(server)
     page.wait_for_timeout(1500)  # let textures and meshes arrive and draw
-    img = client.get_render(height=height, width=width, wxyz=view.wxyz, position=view.position, fov=view.fov,
-                            transport_format="png", timeout=60)
-    return over_white(img)
+
+    def render() -> np.ndarray:
+        return over_white(client.get_render(height=height, width=width, wxyz=view.wxyz, position=view.position,
+                                            fov=view.fov, transport_format="png", timeout=60))
+
+    img = render()
+    for _ in range(SETTLE_RENDERS):
+        page.wait_for_timeout(500)
+        again = render()
+        if (again != img).any(axis=-1).mean() <= SETTLED:
+            return again
+        img = again
+    return img
 
 
 def prepare_outputs(args: argparse.Namespace) -> tuple[Outputs, dict[str, Path]]:
