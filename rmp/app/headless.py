@@ -1,6 +1,6 @@
 """`app.py --headless`: plan one task without a GUI, then write the plan JSON (a file, or stdout), a
-picture (PNG rendered by headless Chromium at --scale 1, 2 or 3, or SVG drawn without a browser; cropped to the
-map and path, the mechanism unless --no-mechanism, a short caption), and the scene as standalone HTML.
+picture (PNG rendered by headless Chromium at --scale 1, 2 or 3, or SVG drawn without a browser; cropped to
+everything it draws, the mechanism unless --no-mechanism, a short caption), and the scene as standalone HTML.
 
 Every output is checked, and its folder created and a temporary file written in it, before any planning:
 an output that cannot be written fails in one line before the work, and a failure later leaves the file
@@ -21,12 +21,11 @@ from tqdm import tqdm
 
 from rmp.app.controller import App
 from rmp.app.launch import free_port, make_session, start_server
-from rmp.app.pictures import annotated_png, figure_spec, svg_bytes
+from rmp.app.pictures import annotated_png, picture_box, svg_bytes
 from rmp.browser import HeadlessPage, check_browser, find_chromium, wait_connected
 from rmp.cli.task_args import check_task_flags
 from rmp.errors import InvalidParameter, InvalidTask, RmpError
 from rmp.outputs import Outputs
-from rmp.figure import crop_box
 from rmp.scene import default_view, over_white
 
 SIZE_PX = (200, 4096)  # [px] the screenshot's allowed width and height
@@ -44,14 +43,30 @@ def wait_for_client(server, timeout: float = 30.0):
     raise RmpError(f"no browser connected to the app within {timeout:.0f} s")
 
 
+SETTLE_RENDERS = 5  # at most this many renders more while the scene still changes (a texture still arriving)
+SETTLED = 1e-3  # two renders whose differing pixels are at most this fraction show the same scene
+
+
 def render_view(server, page, view, width: int, height: int) -> np.ndarray:
-    """A PNG render (RGB, over white) of the scene from `view` by the browser behind `page`."""
+    """A PNG render (RGB, over white) of the scene from `view` by the browser behind `page`, once the scene has
+    settled: rendered again (up to SETTLE_RENDERS times, 0.5 s apart) until two renders agree, so that a map
+    texture still on its way (a loaded machine) is not missing from the picture."""
     wait_connected(page)
     client = wait_for_client(server)
     page.wait_for_timeout(1500)  # let textures and meshes arrive and draw
-    img = client.get_render(height=height, width=width, wxyz=view.wxyz, position=view.position, fov=view.fov,
-                            transport_format="png", timeout=60)
-    return over_white(img)
+
+    def render() -> np.ndarray:
+        return over_white(client.get_render(height=height, width=width, wxyz=view.wxyz, position=view.position,
+                                            fov=view.fov, transport_format="png", timeout=60))
+
+    img = render()
+    for _ in range(SETTLE_RENDERS):
+        page.wait_for_timeout(500)
+        again = render()
+        if (again != img).any(axis=-1).mean() <= SETTLED:
+            return again
+        img = again
+    return img
 
 
 def prepare_outputs(args: argparse.Namespace) -> tuple[Outputs, dict[str, Path]]:
@@ -137,7 +152,7 @@ def plan_and_write(args: argparse.Namespace, outs: Outputs, temps: dict[str, Pat
             elif args.screenshot:
                 k = args.scale
                 w, h = args.width * k, args.height * k
-                view = default_view(crop_box(figure_spec(app, mechanism=mech)).reshape(-1, 2), w / h, margin=0.0)
+                view = default_view(picture_box(app, mechanism=mech).reshape(-1, 2), w / h, margin=0.0)
                 if not mech:
                     app.run.mechanism.value = "hidden"
                 url = f"http://127.0.0.1:{server.get_port()}/"
