@@ -10,6 +10,7 @@ as the app shows them; the caption is short and uses the app's symbols (P̄_F).
 from __future__ import annotations
 
 import io
+import textwrap
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -25,7 +26,11 @@ FORMATS = ("png", "svg")
 SCALES = (1, 2, 3)
 MARGIN = 0.005  # [m] beyond the drawn extent of everything in the picture
 BASE_WIDTH_IN = 4.0  # [in] the figure's width (a column of a paper); PNG: 100 px per inch times the scale
-AXES_WIDTH_IN = 0.97 * 0.86 * BASE_WIDTH_IN  # [in] the map's drawn width in `draw` (equal aspect: set by its height)
+LEFT_IN, CAPTION_LEFT_IN = 0.55, 0.12  # [in] the map's left edge (room for the y labels), the caption's
+AXES_WIDTH_IN = BASE_WIDTH_IN - LEFT_IN - 0.12  # [in] the map's drawn width in `draw` (its height: equal aspect)
+TOP_IN, XLABEL_IN, COLORBAR_IN, COLORBAR_TICKS_IN = 0.08, 0.42, 0.09, 0.2  # [in] rows of `draw`, from the top
+LINE_IN, CAPTION_PAD_IN = 0.15, 0.08  # [in] one line of 7 pt text; above the caption
+CAPTION_CHARS = 82  # caption lines are wrapped at this many characters (7 pt on the figure's width)
 
 
 def _rgb(c) -> tuple[float, float, float]:
@@ -143,12 +148,23 @@ def draw(spec: FigureSpec) -> Figure:
     (bx0, by0), (bx1, by1) = 1000.0 * box
     aspect = (by1 - by0) / max(bx1 - bx0, 1e-9)
     w_in = BASE_WIDTH_IN
-    map_h = w_in * 0.86 * aspect
-    cap_h = 0.62 + 0.16 * len(spec.caption)
-    fig = Figure(figsize=(w_in, map_h + cap_h))
+    map_w = AXES_WIDTH_IN
+    map_h = map_w * aspect
+    caption = [w for line in spec.caption for w in textwrap.wrap(line, CAPTION_CHARS)]
+    # rows from the top [in]: margin, map, its tick labels and x label, colorbar and its ticks, two legend lines,
+    # the caption
+    below = [TOP_IN, map_h, XLABEL_IN, COLORBAR_IN, COLORBAR_TICKS_IN, LINE_IN, LINE_IN,
+             CAPTION_PAD_IN + LINE_IN * len(caption)]
+    H = sum(below)
+    fig = Figure(figsize=(w_in, H))
     fig.patch.set_facecolor("white")
-    H = map_h + cap_h
-    ax = fig.add_axes((0.12, cap_h / H, 0.84, map_h / H * 0.97))
+    left = LEFT_IN / w_in
+
+    def y_of(k: int) -> float:
+        """The figure fraction at the bottom of row k."""
+        return 1.0 - sum(below[:k + 1]) / H
+
+    ax = fig.add_axes((left, y_of(1), map_w / w_in, map_h / H))
     img = spec.image
     x0, x1, y0, y1 = (1000.0 * v for v in img.extent)
     ax.imshow(img.rgba, extent=(x0, x1, y0, y1), interpolation="nearest", zorder=1)
@@ -189,16 +205,17 @@ def draw(spec: FigureSpec) -> Figure:
     if spec.kept:
         ax.legend(fontsize=6, loc="upper right", framealpha=0.85)
     scale = 100.0 if spec.field == "failure" else 1.0
-    cax = fig.add_axes((0.12, (cap_h - 0.3) / H, 0.4, 0.09 / H))
+    cax = fig.add_axes((left, y_of(3), 0.5 * map_w / w_in, COLORBAR_IN / H))
     cb = fig.colorbar(ScalarMappable(Normalize(img.vmin * scale, img.vmax * scale), cmap_for(spec.field)), cax=cax,
                       orientation="horizontal")
     cb.ax.tick_params(labelsize=6, pad=1)
     sym, unit, _ = QUANTITY[spec.field]
-    fig.text(0.54, (cap_h - 0.26) / H, f"{sym} [{unit}], {spec.source}", fontsize=7, va="center")
+    fig.text(left, y_of(5) + 0.5 * LINE_IN / H, f"colour: {sym} [{unit}], {spec.source}", fontsize=7, va="center")
     if spec.contour_label:
-        fig.text(0.54, (cap_h - 0.12) / H, f"— {spec.contour_label}", fontsize=7, va="center",
+        fig.text(left, y_of(6) + 0.5 * LINE_IN / H, f"— {spec.contour_label}", fontsize=7, va="center",
                  color=_rgb(CONTOUR_RGB))
-    fig.text(0.03, (cap_h - 0.42) / H, "\n".join(spec.caption), fontsize=7, va="top", linespacing=1.3)
+    fig.text(CAPTION_LEFT_IN / w_in, y_of(6) - CAPTION_PAD_IN / H, "\n".join(caption), fontsize=7, va="top",
+             linespacing=1.3)
     return fig
 
 
@@ -215,17 +232,16 @@ def figure_bytes(spec: FigureSpec, fmt: str = "svg", scale: int = 2) -> bytes:
     return buf.getvalue()
 
 
-def short_caption(task, result, report, map_alpha: float, threshold_label: str) -> tuple[str, ...]:
-    """At most three caption lines in mm and degrees with the app's symbols: the task, the plan and its risk."""
+def short_caption(task, result, report, map_alpha: float, threshold_label: str = "") -> tuple[str, ...]:
+    """At most three caption lines in mm and degrees with the app's symbols: the task, the plan and its risk (the
+    threshold line is named in the legend, not again here; `threshold_label` is kept for callers)."""
     a0, a1 = np.degrees(task.alpha_start), np.degrees(task.alpha_goal)
     ang = f"α {a0:.1f}°" if abs(a1 - a0) < 1e-9 else f"α {a0:.1f}° → {a1:.1f}°"
-    lines = [f"{task.strategy} task: start ({1000 * task.start[0]:.1f}, {1000 * task.start[1]:.1f}) mm → goal "
+    lines = [f"{task.strategy} task ({1000 * task.start[0]:.1f}, {1000 * task.start[1]:.1f}) → "
              f"({1000 * task.goal[0]:.1f}, {1000 * task.goal[1]:.1f}) mm, {ang}; map at α {np.degrees(map_alpha):.1f}°"]
     if result is not None:
         rep = report or result.path
         lines.append(f"{result.planner} plan: {1000 * result.path_length:.1f} mm, min ICN {rep.min_icn:.3f}, "
                      f"max P̄_F {percent(rep.max_p_f)} (EPS {percent(result.max_p_f)}); "
                      f"{'reliable' if rep.feasible else 'not reliable'}")
-    if threshold_label:
-        lines.append(f"magenta line: {threshold_label}")
     return tuple(lines)

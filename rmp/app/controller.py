@@ -419,6 +419,7 @@ class App:
             self._scrub_sync = False
         if self._scrub_pose is not None:
             self._follow(self._focus)
+            self.draw_mechanism(self._focus_pose())  # not left at the old plan's scrubbed pose
         self.show_table()
         self.run.risk.fraction = 0.0
         self.run.risk.show(result.path)

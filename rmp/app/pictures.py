@@ -9,9 +9,10 @@ import contextlib
 import numpy as np
 
 from rmp.annotate import annotate_figure, top_view_scale
-from rmp.app import scene_view as sv
 from rmp.app.mapview import map_source
 from rmp.app.obstacle_view import obstacle_mesh
+from rmp.app.scene_view import (BASE_WIDTH, DOT_RADIUS, HANDLE_SCALE, JOINT_SIZE, KEPT_UNDER_WIDTH, PATH_UNDER_WIDTH,
+                                PLATFORMS_WIDTH, RING_WIDTH, RISK_WIDTH, WAYPOINT_SIZE, WORST_RADIUS)
 from rmp.errors import InvalidParameter
 from rmp.figure import DrawnSizes, FigureSpec, crop_box, figure_bytes, short_caption
 from rmp.scene import PLANE_SLIDER_SIDE, default_view, over_white
@@ -68,11 +69,11 @@ def scene_sizes(app) -> DrawnSizes:
     """How far each item of the scene's render reaches beyond its points [m] (`rmp.app.scene_view`'s sizes): the
     endpoint handles' squares with their ring, the widest link, the joints' and waypoints' dots."""
     parts = app.view.sc.mechanism(app.session.m, app.view.mechanism_pose).parts()
-    handle = 0.5 * PLANE_SLIDER_SIDE * sv.HANDLE_SCALE + 0.5 * sv.RING_WIDTH
-    return DrawnSizes(path=max(0.5 * sv.PATH_UNDER_WIDTH, 0.5 * sv.RISK_WIDTH, sv.WORST_RADIUS),
-                      kept=0.5 * sv.KEPT_UNDER_WIDTH, endpoints=max(handle, sv.DOT_RADIUS),
-                      links=0.5 * max((p.width for p in parts), default=0.0), joints=sv.JOINT_SIZE,
-                      base=0.5 * sv.BASE_WIDTH, waypoints=sv.WAYPOINT_SIZE, outlines=0.5 * sv.PLATFORMS_WIDTH,
+    handle = 0.5 * PLANE_SLIDER_SIDE * HANDLE_SCALE + 0.5 * RING_WIDTH
+    return DrawnSizes(path=max(0.5 * PATH_UNDER_WIDTH, 0.5 * RISK_WIDTH, WORST_RADIUS),
+                      kept=0.5 * KEPT_UNDER_WIDTH, endpoints=max(handle, DOT_RADIUS),
+                      links=0.5 * max((p.width for p in parts), default=0.0), joints=JOINT_SIZE,
+                      base=0.5 * BASE_WIDTH, waypoints=WAYPOINT_SIZE, outlines=0.5 * PLATFORMS_WIDTH,
                       obstacles=0.0)
 
 
@@ -99,20 +100,20 @@ def png_view(app, scale: int, *, mechanism: bool = True):
 
 
 def hidden_mechanism(app, hide: bool):
-    """A context manager: the mechanism's nodes hidden while a render is taken (when `hide`)."""
+    """A context manager: the mechanism's nodes hidden while a render is taken (when `hide`), and the map
+    readout's dot always (it marks the cursor, not the figure)."""
     @contextlib.contextmanager
     def cm():
-        nodes = [*app.view.links, app.view.joints, app.view.base]
+        nodes = [*app.view.links, app.view.joints, app.view.base] if hide else []
+        nodes.append(app.probe.dot)
         was = [n.visible for n in nodes]
-        if hide:
-            for n in nodes:
-                n.visible = False
+        for n in nodes:
+            n.visible = False
         try:
             yield
         finally:
-            if hide:
-                for n, v in zip(nodes, was):
-                    n.visible = v
+            for n, v in zip(nodes, was):
+                n.visible = v
 
     return cm()
 
