@@ -64,22 +64,25 @@ def top_view_scale(position, look_at, fov: float, height_px: int) -> float | Non
 
 
 def annotate_figure(render: np.ndarray, *, field: str, vmin: float, vmax: float, source: str, contour: str,
-                    caption: list[str], scale: int = 2, m_per_px: float | None = None) -> np.ndarray:
+                    caption: list[str], scale: int = 2, m_per_px: float | None = None,
+                    kept: list[tuple[tuple[int, int, int], str]] = ()) -> np.ndarray:
     """A cropped render (H, W, 3) uint8 at `scale` (2x, 3x) -> (H + band, W, 3): a scale bar on it, below it the
-    colorbar in the field's colour map (P_bar_F in %), quantity, unit and source, the threshold contour's name and a
-    short caption; every size is `scale` times that of a 1x figure (fonts included)."""
+    colorbar in the field's colour map (P_bar_F in %), quantity, unit and source, the threshold contour's name, one
+    line per kept plan (a swatch of its colour (RGB 0..255) and its label) and a short caption; every size is
+    `scale` times that of a 1x figure (fonts included)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from matplotlib.colors import Normalize
+    from matplotlib.lines import Line2D
 
     import textwrap
 
     h, w = render.shape[:2]
     k = float(scale)
     caption = [p for line in caption for p in textwrap.wrap(line, max(40, int(w / (5.6 * k))), subsequent_indent="  ")]
-    band = int(k * (58 + 13 * len(caption)))
+    band = int(k * (58 + 13 * len(caption) + 13 * len(kept)))
     dpi = 100 * k
     fig = plt.figure(figsize=(w / dpi, (h + band) / dpi), dpi=dpi)
     H = h + band
@@ -102,7 +105,12 @@ def annotate_figure(render: np.ndarray, *, field: str, vmin: float, vmax: float,
     fig.text(0.03 + cw + 0.02, (band - 12 * k) / H, f"{sym} [{unit}], {source}", ha="left", va="center", fontsize=7)
     fig.text(0.03 + cw + 0.02, (band - 24 * k) / H, f"— {contour}", ha="left", va="center", fontsize=7,
              color=np.array(CONTOUR_RGB) / 255)
-    fig.text(0.03, (band - 42 * k) / H, "\n".join(caption), ha="left", va="top", fontsize=7, linespacing=1.3)
+    for i, (rgb, label) in enumerate(kept):
+        y = (band - (44 + 13 * i) * k) / H
+        fig.add_artist(Line2D([0.03, 0.03 + 18 * k / w], [y, y], color=np.array(rgb) / 255, lw=2.5))
+        fig.text(0.03 + 24 * k / w, y, label, ha="left", va="center", fontsize=7)
+    fig.text(0.03, (band - (42 + 13 * len(kept)) * k) / H, "\n".join(caption), ha="left", va="top", fontsize=7,
+             linespacing=1.3)
     fig.canvas.draw()
     out = np.asarray(fig.canvas.buffer_rgba())[..., :3].copy()
     plt.close(fig)

@@ -119,21 +119,21 @@ def test_alpha_sliders_set_each_endpoint_and_the_map_follows_the_one_edited(runn
     before = a.view.map_flat.image.copy()
     tt.alpha_start.value = 0.0
     assert a.session.task.alpha_start == 0.0 and a.session.task.alpha_goal == math.pi / 6  # one endpoint only
-    assert "0.1742" in tt.thresholds.content and "alpha = 0 deg (start), from the stored map" in note()
+    assert "0.1742" in tt.thresholds.content and "α = 0° (start), from the stored map" in note()
     assert a.view.map_flat.image.shape != before.shape or not np.array_equal(a.view.map_flat.image, before)
     stored = a.view.map_flat.image.copy()
     tt.alpha_goal.value = 12.5  # between the map's alphas: no snapping, the estimator's map
     assert a.session.task.alpha_goal == math.radians(12.5) and a.session.task.turns
-    assert "alpha = 12.5 deg (goal), from the first-order estimator" in note()
+    assert "α = 12.5° (goal), from the first-order estimator" in note()
     assert not np.array_equal(a.view.map_flat.image, stored)
-    assert "at the goal (alpha = 12.5 deg)" in tt.thresholds.content
+    assert "at the goal (α = 12.5°)" in tt.thresholds.content
     platform = a.view.joints.points[6:9, :2].astype(float)  # the mechanism is drawn at the goal, turned to 12.5 deg
     want = a.view.sc.platform_outlines(a.session.m, [[0.14, -0.18, math.radians(12.5)]])[:, 0]  # C_1, C_2, C_3
     np.testing.assert_allclose(platform, want, atol=2e-4)  # viser keeps points as float16
     at30 = a.view.sc.platform_outlines(a.session.m, [[0.14, -0.18, math.pi / 6]])[:, 0]
     assert np.abs(platform - at30).max() > 0.005
     tt.start_in.value = (-40.0, 210.0)  # editing the start: the map follows the start's alpha again
-    assert "alpha = 0 deg (start)" in note() and np.array_equal(a.view.map_flat.image, stored)
+    assert "α = 0° (start)" in note() and np.array_equal(a.view.map_flat.image, stored)
     tt.alpha_goal.value = 30.0
     assert a.session.task.alpha_goal == math.pi / 6  # the map's alpha exactly
     a.map_tab.field.value = "conditioning"
@@ -182,9 +182,9 @@ def test_turning_plan_shows_the_platform_at_each_waypoint_scrubs_and_animates(ru
     np.testing.assert_allclose(a.view.joints.points[6:9, :2].astype(float),
                                a.view.sc.platform_outlines(a.session.m, [pose])[:, 0], atol=2e-4)
     assert a.map_alpha()[0] == pose[2] and "scrubbed along the plan" in a.map_tab.legend_note.content
-    assert f"alpha = {math.degrees(pose[2]):.4g} deg" in a.map_tab.legend_note.content
+    assert f"α = {math.degrees(pose[2]):.4g}°" in a.map_tab.legend_note.content
     a.run.scrub.value = 100.0
-    assert "alpha = 20 deg (the point scrubbed" in a.map_tab.legend_note.content
+    assert "α = 20° (the point scrubbed" in a.map_tab.legend_note.content
     drawn = []
     draw = a.view.draw_mechanism
     a.view.draw_mechanism = lambda p: (drawn.append(np.asarray(p, float)), draw(p))
@@ -193,7 +193,7 @@ def test_turning_plan_shows_the_platform_at_each_waypoint_scrubs_and_animates(ru
     assert alphas[0] == math.pi / 6 and alphas[-1] == math.radians(20.0) and len(alphas) > 50
     assert np.abs(np.diff(alphas)).max() < math.radians(1.0)  # the platform turns smoothly
     a.task_tab.goal_in.value = (140.0, -170.0)  # editing an endpoint: the map leaves the scrubbed point
-    assert "alpha = 20 deg (goal)" in a.map_tab.legend_note.content and a.view.stale
+    assert "α = 20° (goal)" in a.map_tab.legend_note.content and a.view.stale
     assert tuple(a.view.platforms.color) == STALE
 
 

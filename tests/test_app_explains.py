@@ -157,7 +157,7 @@ def test_the_app_explains_itself_at_1400x900(app, tmp_path):
         page.wait_for_timeout(1500)
         hide_software_webgl_notice(page)
         legend = page.get_by_text("Magenta line").first  # the legend's note, above the tabs
-        assert legend.is_visible() and "P_bar_F" in legend.inner_text()
+        assert legend.is_visible() and "P̄_F" in legend.inner_text() and "P_bar_F" not in legend.inner_text()
         img = page.locator("img").first
         assert img.is_visible() and img.bounding_box()["y"] + img.bounding_box()["height"] <= 900
         page.get_by_role("tab", name="Task").click()

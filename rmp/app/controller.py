@@ -256,11 +256,11 @@ class App:
         s, t = self.session, self.session.task
         _, label = s.threshold()
         if t.turns:
-            rc = (f"{s.reliable_cicn(t.alpha_start):.4f} at the start (alpha = {np.degrees(t.alpha_start):.4g} deg) "
-                  f"-> {s.reliable_cicn(t.alpha_goal):.4f} at the goal (alpha = {np.degrees(t.alpha_goal):.4g} deg), "
+            rc = (f"{s.reliable_cicn(t.alpha_start):.4f} at the start (α = {np.degrees(t.alpha_start):.4g}°) "
+                  f"→ {s.reliable_cicn(t.alpha_goal):.4f} at the goal (α = {np.degrees(t.alpha_goal):.4g}°), "
                   "linear in alpha between the map's values")
         else:
-            rc = f"{s.reliable_cicn():.4f} (from the map, alpha = {np.degrees(t.alpha_start):.4g} deg)"
+            rc = f"{s.reliable_cicn():.4f} (from the map, α = {np.degrees(t.alpha_start):.4g}°)"
         self.task_tab.thresholds.content = f"CICN = {s.fmap.cicn:g}; Reliable CICN = {rc}. Threshold in use: {label}."
         for name in ("start", "goal"):
             why = s.endpoint_problem(name)

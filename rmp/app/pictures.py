@@ -99,13 +99,15 @@ def png_view(app, scale: int, *, mechanism: bool = True):
     return default_view(box.reshape(-1, 2), w / h, margin=0.0), w, h
 
 
-def hidden_mechanism(app, hide: bool):
-    """A context manager: the mechanism's nodes hidden while a render is taken (when `hide`), and the map
-    readout's dot always (it marks the cursor, not the figure)."""
+def hidden_for_render(app, hide_mechanism: bool):
+    """A context manager: while a render is taken, the nodes that belong to the live view and not to a figure are
+    hidden (the map readout's dot, the kept plans' labels and leader lines, which point to a column outside the
+    picture: the picture lists the kept plans under it instead), and the mechanism's when `hide_mechanism`."""
     @contextlib.contextmanager
     def cm():
-        nodes = [*app.view.links, app.view.joints, app.view.base] if hide else []
+        nodes = [*app.view.links, app.view.joints, app.view.base] if hide_mechanism else []
         nodes.append(app.probe.dot)
+        nodes += [n for kept in app.view.kept.values() for n in kept[2:]]  # leader line and label of each
         was = [n.visible for n in nodes]
         for n in nodes:
             n.visible = False
@@ -124,13 +126,14 @@ def annotated_png(app, render: np.ndarray, view, height: int, scale: int, *, mec
     img = spec.image
     return annotate_figure(over_white(render), field=spec.field, vmin=img.vmin, vmax=img.vmax, source=spec.source,
                            contour=spec.contour_label, caption=list(spec.caption), scale=scale,
+                           kept=[(rgb, label) for _, rgb, label in spec.kept],
                            m_per_px=top_view_scale(view.position, view.target, view.fov, height))
 
 
 def png_picture(app, client, scale: int, *, mechanism: bool = True) -> bytes:
     """The PNG at `scale` rendered by `client`'s browser."""
     view, w, h = png_view(app, scale, mechanism=mechanism)
-    with hidden_mechanism(app, not mechanism):
+    with hidden_for_render(app, not mechanism):
         render = client.get_render(height=h, width=w, wxyz=view.wxyz, position=view.position, fov=view.fov,
                                    transport_format="png", timeout=60)
     return png_bytes(annotated_png(app, render, view, h, scale, mechanism=mechanism))

@@ -7,6 +7,8 @@ import threading
 import numpy as np
 
 from rmp.constants import DEFAULT_MAX_P_F, DEFAULT_SAMPLES
+from rmp.intervals import clopper_pearson, fmt_p
+from rmp.mapstyle import percent
 from rmp.errors import RmpError
 from rmp.exports import unique_path
 from rmp.guard import describe_failure
@@ -22,7 +24,7 @@ class TolerancesPanel:
         self.app = app
         gui.add_markdown("How tight must this robot be for the current plan? The largest factor k on every sigma "
                          "for which P_F(path) meets EPS (upper end of its 95 % interval, common random numbers).")
-        self.eps = gui.add_number("Max P_F(path) (EPS)", DEFAULT_MAX_P_F, min=1e-6, max=0.5, step=1e-4)
+        self.eps = gui.add_number("Max P_F(path), EPS [%]", 100.0 * DEFAULT_MAX_P_F, min=1e-4, max=50.0, step=0.01)
         self.samples = gui.add_number("Robots n_s", DEFAULT_SAMPLES, min=1000, max=1_000_000, step=1000)
         self.run_btn = gui.add_button("Allocate tolerances", color="green")
         self.progress = gui.add_progress_bar(0.0)
@@ -50,7 +52,7 @@ class TolerancesPanel:
         if s.result is None or s.running:
             self.status.content = "Plan first: the allocation is for the current plan."
             return False
-        args = (s.robot, np.array(s.result.waypoints), float(self.eps.value), int(self.samples.value))
+        args = (s.robot, np.array(s.result.waypoints), float(self.eps.value) / 100.0, int(self.samples.value))
         self.run_btn.disabled = self.write_btn.disabled = True
         self.progress.value = 0.0
         self.status.content = "Allocating..."
@@ -79,10 +81,12 @@ class TolerancesPanel:
         sig = "; ".join(f"{k} = " + (", ".join(f"{1000 * x:.4g}" for x in v) if isinstance(v, list)
                                      else f"{1000 * v:.4g}") + " mm" for k, v in d["sigmas"].items())
         st = d["stretch"]
-        where = (f" Decided on s = {st['s_from_m']:.3f}..{st['s_to_m']:.3f} m (min ICN {st['min_icn']:.4f}), where "
-                 f"{100 * st['share_of_failures']:.0f} % of the failing robots fail." if st else "")
+        where = (f" Decided on s = {1000 * st['s_from_m']:.1f}..{1000 * st['s_to_m']:.1f} mm along the plan (min ICN "
+                 f"{st['min_icn']:.4f}), where {100 * st['share_of_failures']:.0f} % of the failing robots fail."
+                 if st else "")
+        p_f = fmt_p(res.failures / res.n_samples, clopper_pearson(res.failures, res.n_samples), percent=True)
         self.status.content = (f"**k = {'at least ' if d['scale_is_at_least'] else ''}{res.scale:.4g}**: every sigma "
-                               f"x {res.scale:.4g} keeps P_F(path) {d['p_f_path_text']} <= {res.eps:g} "
+                               f"x {res.scale:.4g} keeps P_F(path) {p_f} <= {percent(res.eps)} "
                                f"(n_s = {res.n_samples:,}, {res.elapsed_s:.1f} s). Allowed sigmas: {sig}.{where}")
         self.chart.image = contributions_image(d["contributions"], "contributions (first-order variance shares)")
         self.progress.value = 100.0
