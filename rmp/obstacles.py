@@ -10,7 +10,9 @@ points = [[0.20, 0.05], [0.23, 0.05], [0.23, 0.08], [0.20, 0.08]]
 ```
 
 `Obstacles` is the frozen record every planner, the path check and the app receive; `to_dict` / `obstacles_from_dict`
-carry it in task files and plan JSONs (the same keys as the file), `hash` names it in caches. Entries are named
+carry it in task files and plan JSONs (the same keys as the file), `hash` names it in caches; `with_circle(_at)` and
+`with_polygon(_at)` edit it, checked as a file's entry. `rectangle` / `rectangle_of` turn a box (center, width, height,
+angle) into its corners and back, `centroid` / `translated` place a polygon by its area centroid. Entries are named
 ``circle 1``, ``polygon 2`` (1-based, in file order) in messages and reports.
 """
 
@@ -113,6 +115,17 @@ class Obstacles:
         c = _circle({"center": [float(center[0]), float(center[1])], "radius": float(radius)}, f"circle {k + 1}")
         return Obstacles(self.circles[:k] + (c,) + self.circles[k + 1:], self.polygons)
 
+    def with_polygon(self, points) -> Obstacles:
+        """A copy with one more polygon of `points` ((x, y), ...) [m] (checked as a file's entry)."""
+        q = _polygon({"points": _point_lists(points)}, f"polygon {len(self.polygons) + 1}")
+        return Obstacles(self.circles, self.polygons + (q,))
+
+    def with_polygon_at(self, k: int, points) -> Obstacles:
+        """A copy with polygon k (0-based, among the polygons) replaced by `points` [m] (checked as a file's
+        entry, so it can be written to and read back from a task or obstacle file)."""
+        q = _polygon({"points": _point_lists(points)}, f"polygon {k + 1}")
+        return Obstacles(self.circles, self.polygons[:k] + (q,) + self.polygons[k + 1:])
+
     def without(self, k: int) -> Obstacles:
         """A copy without obstacle k (numbered as `name`)."""
         nc = len(self.circles)
@@ -123,6 +136,66 @@ class Obstacles:
 
 
 NO_OBSTACLES = Obstacles()
+RECTANGLE_TOL = 1e-7  # relative to the longer side: how far 4 points may be off a rectangle and still count as one
+
+
+def rectangle(center: tuple[float, float], width: float, height: float, angle: float) -> tuple[tuple[float, float], ...]:
+    """The 4 corners, counter-clockwise, of a `width` x `height` [m] rectangle centred at `center` [m] whose width
+    side is turned `angle` [rad] from +x (the first corner is the one at (-width/2, -height/2) before turning)."""
+    c, s = np.cos(angle), np.sin(angle)
+    out = []
+    for u, v in ((-width / 2, -height / 2), (width / 2, -height / 2), (width / 2, height / 2), (-width / 2, height / 2)):
+        out.append((float(center[0] + c * u - s * v), float(center[1] + s * u + c * v)))
+    return tuple(out)
+
+
+def rectangle_of(points) -> tuple[tuple[float, float], float, float, float] | None:
+    """(center [m], width [m], height [m], angle [rad] in (-pi/2, pi/2]) of 4 points that make a rectangle (to
+    RECTANGLE_TOL), as `rectangle` takes them (width along the first edge of the counter-clockwise ring); else None."""
+    p = np.asarray(points, float)
+    if p.shape != (4, 2):
+        return None
+    if _area(p) < 0:
+        p = p[::-1]
+    e = np.roll(p, -1, axis=0) - p
+    size = float(np.max(np.hypot(*e.T)))
+    tol = RECTANGLE_TOL * size
+    if size == 0 or np.hypot(*(e[0] + e[2])) > tol or np.hypot(*(e[1] + e[3])) > tol \
+            or abs(float(e[0] @ e[1])) > tol * size:
+        return None
+    angle = float(np.arctan2(e[0, 1], e[0, 0]))
+    if angle > np.pi / 2:
+        angle -= np.pi
+    elif angle <= -np.pi / 2:
+        angle += np.pi
+    center = p.mean(axis=0)
+    return (float(center[0]), float(center[1])), float(np.hypot(*e[0])), float(np.hypot(*e[1])), angle
+
+
+def centroid(points) -> tuple[float, float]:
+    """The area centroid (x, y) [m] of a simple polygon's points (n, 2) [m], either orientation."""
+    o = np.asarray(points, float)
+    p = o - o[0]  # about the first point: no cancellation far from the origin
+    q = np.roll(p, -1, axis=0)
+    w = p[:, 0] * q[:, 1] - q[:, 0] * p[:, 1]
+    a = 3.0 * w.sum()
+    return float(o[0, 0] + ((p[:, 0] + q[:, 0]) * w).sum() / a), float(o[0, 1] + ((p[:, 1] + q[:, 1]) * w).sum() / a)
+
+
+def translated(points, to: tuple[float, float]) -> tuple[tuple[float, float], ...]:
+    """The polygon's points [m] moved so that their `centroid` is at `to` [m] (same shape, same order)."""
+    c = centroid(points)
+    dx, dy = to[0] - c[0], to[1] - c[1]
+    return tuple((float(x + dx), float(y + dy)) for x, y in points)
+
+
+def _area(p: np.ndarray) -> float:
+    """Signed area [m^2] of a ring (n, 2): > 0 counter-clockwise."""
+    return 0.5 * float(np.sum(p[:, 0] * np.roll(p[:, 1], -1) - np.roll(p[:, 0], -1) * p[:, 1]))
+
+
+def _point_lists(points) -> list[list[float]]:
+    return [[float(x), float(y)] for x, y in points]
 
 
 def _pair(where: str, v) -> tuple[float, float]:

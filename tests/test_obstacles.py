@@ -1,7 +1,11 @@
-"""The obstacle file (rmp.obstacles): its keys, its one-line errors, its content hash and its round trips."""
+"""The obstacle file (rmp.obstacles): its keys, its one-line errors, its content hash and its round trips; a box's
+corners and the polygon edits the app makes."""
 
 import json
+import math
+import tomllib
 
+import numpy as np
 import pytest
 
 from rmp.errors import InvalidParameter
@@ -9,8 +13,12 @@ from rmp.obstacles import (
     Circle,
     Obstacles,
     Polygon,
+    centroid,
     load_obstacles,
     obstacles_from_dict,
+    rectangle,
+    rectangle_of,
+    translated,
 )
 from rmp.robot import PAPER_ROBOT, robot_from_dict
 from rmp.taskfile import read_task_file
@@ -93,3 +101,44 @@ def test_a_task_file_carries_its_obstacles():
     bad = json.dumps({"start": [0, 0, 0], "goal": [0.01, 0, 0], "obstacles": {"circle": [{"center": [0, 0]}]}})
     with pytest.raises(Exception, match="missing key 'radius'"):
         read_task_file(bad, "t.json")
+
+
+def test_a_rectangles_corners_are_its_center_plus_the_turned_half_sides():
+    # 40 x 20 mm at (0.1, -0.05) turned 90 deg: the width side runs along +y, so the corners are the center
+    # +-(10 mm, 20 mm) swapped -- worked by hand, counter-clockwise from (-w/2, -h/2) turned
+    got = np.array(rectangle((0.1, -0.05), 0.04, 0.02, math.pi / 2))
+    want = np.array([[0.11, -0.07], [0.11, -0.03], [0.09, -0.03], [0.09, -0.07]])
+    assert np.allclose(got, want, atol=1e-15)
+    a = math.radians(30.0)  # 30 deg: corner 2 is the center + R(a) (w/2, h/2)
+    x, y = 0.02 * math.cos(a) - 0.01 * math.sin(a), 0.02 * math.sin(a) + 0.01 * math.cos(a)
+    assert np.allclose(rectangle((0.0, 0.0), 0.04, 0.02, a)[2], (x, y), atol=1e-15)
+    for angle in (0.0, 0.3, -1.2, math.pi / 2):
+        c, w, h, t = rectangle_of(rectangle((0.1, -0.05), 0.04, 0.02, angle))
+        assert np.allclose(c, (0.1, -0.05)) and w == pytest.approx(0.04) and h == pytest.approx(0.02)
+        assert t == pytest.approx(angle)
+    c, w, h, t = rectangle_of(rectangle((0.0, 0.0), 0.04, 0.02, math.radians(120.0)))  # the same box as -60 deg
+    assert t == pytest.approx(math.radians(-60.0)) and w == pytest.approx(0.04)
+    clockwise = [(0.2, 0.05), (0.2, 0.08), (0.23, 0.08), (0.23, 0.05)]
+    c, w, h, t = rectangle_of(clockwise)  # read counter-clockwise: its first edge runs along +y
+    assert np.allclose(c, (0.215, 0.065)) and (w, h, t) == pytest.approx((0.03, 0.03, math.pi / 2))
+    assert rectangle_of([(0, 0), (0.03, 0), (0.03, 0.011), (0, 0.01)]) is None  # a trapezoid
+    assert rectangle_of([(0, 0), (0.03, 0), (0.03, 0.01)]) is None
+    assert rectangle_of([(0, 0), (0.03, 0), (0.04, 0.01), (0.01, 0.01)]) is None  # a parallelogram
+
+
+def test_polygon_edits_are_checked_as_file_entries_and_round_trip():
+    ell = [(0.0, 0.0), (0.03, 0.0), (0.03, 0.01), (0.01, 0.01), (0.01, 0.03), (0.0, 0.03)]
+    assert centroid(ell) == pytest.approx((0.011, 0.011))  # the 3 x 1 and 1 x 2 cm parts' centroids, area-weighted
+    moved = translated(ell, (0.111, -0.089))
+    assert np.allclose(np.array(moved) - np.array(ell), (0.1, -0.1)) and centroid(moved) == pytest.approx((0.111, -0.089))
+    ob = Obstacles().with_circle((0.0, 0.0), 0.01).with_polygon(ell)
+    assert ob.polygons == (Polygon(tuple(ell)),) and len(ob) == 2
+    box = rectangle((0.1, 0.1), 0.04, 0.02, 0.4)
+    ob2 = ob.with_polygon(box).with_polygon_at(0, moved)
+    assert ob2.polygons == (Polygon(moved), Polygon(box)) and ob2.circles == ob.circles
+    assert obstacles_from_dict(json.loads(json.dumps(ob2.to_dict()))) == ob2
+    assert obstacles_from_dict(tomllib.loads(ob2.to_toml())) == ob2
+    with pytest.raises(InvalidParameter, match="polygon 1: the polygon is self-intersecting"):
+        ob.with_polygon_at(0, [(0, 0), (0.1, 0.1), (0.1, 0), (0, 0.1)])
+    with pytest.raises(InvalidParameter, match="polygon 2: the points enclose no area"):
+        ob.with_polygon([(0, 0), (0.1, 0), (0.2, 0)])
