@@ -1,5 +1,8 @@
-"""The app's Obstacles tab: add, move, resize and remove a fixture; each marks the plan stale and every plan then
-keeps the mechanism clear of it (checked by the path's clearance)."""
+"""The app's Obstacles tab: add, move, resize and remove a fixture (a circle or a box; a file's polygon moves); each
+marks the plan stale and every plan then keeps the mechanism clear of it (checked by the path's clearance)."""
+
+import json
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -48,6 +51,100 @@ def test_the_task_file_restores_the_obstacles_and_their_handles(app):
     assert a.obstacles.remove() and not a.session.task.obstacles
     assert a.load_task(name, content)
     assert a.session.task.obstacles.circles[0].center == FIXTURE and len(a.obstacles.handles) == 1
+
+
+def _drop(handle, xy):
+    """What a drag of `handle` to `xy` [m] does: the browser sets its position, then the drag ends."""
+    handle.position = (*xy, handle.position[2])
+    for cb in list(handle._impl_aux.update_cb):
+        cb(SimpleNamespace(phase="end"))
+
+
+def _corners(center, half_x, half_y):
+    """An axis-aligned box's corners [m] (worked by hand, no rmp code), sorted for comparing as a set."""
+    x, y = center
+    return sorted([(x - half_x, y - half_y), (x + half_x, y - half_y), (x + half_x, y + half_y), (x - half_x, y + half_y)])
+
+
+def test_add_a_box_plan_around_it_resize_rotate_and_drag_it(app):
+    a = app
+    free = _plan(a)
+    assert a.obstacles.add_box(center=FIXTURE)  # the default 40 x 20 mm, axis-aligned
+    ob = a.session.task.obstacles
+    assert len(ob.polygons) == 1 and not ob.circles and a.obstacles.pick.value == "polygon 1 (box)"
+    assert np.allclose(sorted(ob.polygons[0].points), _corners(FIXTURE, 0.02, 0.01), atol=1e-15)
+    assert a.view.stale and a.obstacle_view.mesh is not None and len(a.obstacles.handles) == 1
+    assert np.allclose(a.obstacles.handles[0].position[:2], FIXTURE)  # its square sits at its centroid
+    assert _min_clearance(a, free) < 0  # the old plan drives a link through it
+    detour = _plan(a)
+    assert detour.feasible and detour.obstacles == ob
+    assert detour.path.clearance.min > 0 and _min_clearance(a, detour) > 0
+    assert json.loads(a.session.plan_json())["obstacles"] == ob.to_dict()  # the export carries the box
+
+    a.obstacles.width.value = 30.0  # typed in the panel
+    assert np.allclose(sorted(a.session.task.obstacles.polygons[0].points), _corners(FIXTURE, 0.015, 0.01),
+                       atol=1e-15)
+    assert a.view.stale and "30 x 20 mm" in a.obstacles.msg.content
+    a.obstacles.rotation.value = 90.0  # about its center: the 30 mm side now runs along y
+    assert np.allclose(sorted(a.session.task.obstacles.polygons[0].points), _corners(FIXTURE, 0.01, 0.015),
+                       atol=1e-15)
+    assert a.obstacles.set_box(height_mm=10.0, rotation_deg=30.0)
+    c, s = np.cos(np.radians(30.0)), np.sin(np.radians(30.0))
+    want = [(FIXTURE[0] + c * u - s * v, FIXTURE[1] + s * u + c * v) for u, v in
+            ((-0.015, -0.005), (0.015, -0.005), (0.015, 0.005), (-0.015, 0.005))]
+    assert np.allclose(a.session.task.obstacles.polygons[0].points, want, atol=1e-15)
+    assert (a.obstacles.width.value, a.obstacles.height.value, a.obstacles.rotation.value) == (30.0, 10.0, 30.0)
+
+    before = a.session.task.obstacles
+    for field, bad, why in ((a.obstacles.width, -3.0, "width = -3 mm is outside [0.5, 400] mm"),
+                            (a.obstacles.height, 1000.0, "height = 1000 mm is outside [0.5, 400] mm"),
+                            (a.obstacles.rotation, 270.0, "rotation = 270 deg is outside [-180, 180] deg")):
+        field.value = bad
+        assert a.session.task.obstacles == before and field.value == bad  # refused, never clamped
+        assert a.obstacles.msg.content == f"**Not applied:** {why}; polygon 1 stays as it was"
+
+    a.obstacles.width.value, a.obstacles.height.value, a.obstacles.rotation.value = 30.0, 10.0, 30.0
+    pts = np.array(a.session.task.obstacles.polygons[0].points)
+    _drop(a.obstacles.handles[0], (FIXTURE[0] + 0.05, FIXTURE[1] - 0.02))
+    moved = np.array(a.session.task.obstacles.polygons[0].points)
+    assert np.allclose(moved - pts, (0.05, -0.02), atol=1e-15) and a.view.stale
+    assert np.allclose(a.obstacles.handles[0].position[:2], (FIXTURE[0] + 0.05, FIXTURE[1] - 0.02))
+
+
+def test_a_task_file_restores_an_edited_box_exactly(app):
+    a = app
+    assert a.obstacles.add_box(center=FIXTURE, width_mm=25.0, height_mm=12.5, rotation_deg=-37.0)
+    _drop(a.obstacles.handles[0], (0.01, 0.02))
+    box = a.session.task.obstacles
+    name, content = a.files.payload("task")
+    assert a.obstacles.remove() and not a.session.task.obstacles
+    assert a.load_task(name, content)
+    assert a.session.task.obstacles == box and len(a.obstacles.handles) == 1
+    assert a.obstacles.pick.value == "polygon 1 (box)" and a.obstacles.rotation.value == pytest.approx(-37.0)
+
+
+ELL = [[-0.11, 0.02], [-0.08, 0.02], [-0.08, 0.03], [-0.1, 0.03], [-0.1, 0.05], [-0.11, 0.05]]  # 6 points
+
+
+def test_a_file_polygon_that_is_no_rectangle_translates_and_keeps_its_shape(app):
+    a = app
+    task = json.loads(a.files.payload("task")[1])
+    task["obstacles"] = {"polygon": [{"points": ELL}], "circle": [{"center": [0.2, 0.2], "radius": 0.01}]}
+    assert a.load_task("cell.json", json.dumps(task).encode())
+    a.obstacles.pick.value = "polygon 1 (6 points)"
+    o = a.obstacles
+    assert o.width.disabled and o.height.disabled and o.rotation.disabled
+    assert o.shape_note.content.startswith("Polygon 1 is not a rectangle (6 points): drag its square to move it")
+    assert not o.set_box(width_mm=30.0) and a.session.task.obstacles.polygons[0].points == tuple(map(tuple, ELL))
+    h = o.handles[1]  # circles first
+    c0 = np.array(h.position[:2])
+    # its square at the centroid: 3 parts of 30 x 10 mm at (-95, 25) mm and 2 of 10 x 20 mm at (-105, 40) mm
+    assert np.allclose(c0, ((3 * -0.095 + 2 * -0.105) / 5, (3 * 0.025 + 2 * 0.04) / 5), atol=1e-15)
+    _drop(h, tuple(c0 + (0.04, 0.015)))
+    moved = np.array(a.session.task.obstacles.polygons[0].points)
+    assert np.allclose(moved - np.array(ELL), (0.04, 0.015), atol=1e-15)  # every point by the handle's move
+    assert a.session.task.obstacles.circles[0].center == (0.2, 0.2)  # the others stay
+    assert o.pick.value == "polygon 1 (6 points)" and o.width.disabled
 
 
 @pytest.mark.e2e

@@ -1,38 +1,77 @@
-"""The Obstacles tab: add a circular fixture, drag it with a plane handle, set its radius, remove it. Every edit
+"""The Obstacles tab: add a circular fixture or a rectangular box, drag any obstacle with a plane handle (a polygon by
+its centroid, its shape kept), set a circle's radius or a box's width, height and rotation, remove one. Every edit
 becomes the session's obstacles (`rmp.obstacles.Obstacles`), redraws them and marks the plan stale."""
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
 from rmp.errors import RmpError
 from rmp.guard import describe_failure
+from rmp.obstacles import centroid, rectangle, rectangle_of, translated
 from rmp.scene import plane_slider_offset
 
 DEFAULT_RADIUS_MM = 15.0
+DEFAULT_BOX_MM = (40.0, 20.0)  # width, height of an added box [mm], axis-aligned
+SIZE_RANGE_MM = (0.5, 400.0)  # a box's width and height [mm]
+ROTATION_RANGE_DEG = (-180.0, 180.0)
 HANDLE_SCALE = 0.08  # the plane square of an obstacle's handle (smaller than the endpoints')
 Z_HANDLE = 0.004
 
 
+def box_problem(width_mm, height_mm, rotation_deg) -> str | None:
+    """Why a typed box size (width, height [mm], rotation [deg]) cannot be applied (one line), or None."""
+    for name, v, (lo, hi), unit in (("width", width_mm, SIZE_RANGE_MM, "mm"), ("height", height_mm, SIZE_RANGE_MM, "mm"),
+                                    ("rotation", rotation_deg, ROTATION_RANGE_DEG, "deg")):
+        try:
+            x = float(v)
+        except (TypeError, ValueError):
+            return f"{name} must be a number [{unit}], got {v!r}"
+        if not (math.isfinite(x) and lo <= x <= hi):
+            return f"{name} = {x:.6g} {unit} is outside [{lo:g}, {hi:g}] {unit}"
+    return None
+
+
 class ObstaclesPanel:
-    """Obstacle list (circles editable; polygons from a file are shown and removable), Add, Radius, Remove."""
+    """Obstacle list (circles and rectangles editable; any polygon draggable), Add, Radius, box size, Remove."""
 
     def __init__(self, gui, app) -> None:
         self.app, self.gui = app, gui
         gui.add_markdown("Fixtures of the work cell: every planner keeps the links and the platform clear of them "
-                         "(capsules of the robot's link radius). **Add obstacle** places a circle at the middle of the "
-                         "task; drag its square in the scene.")
+                         "(capsules of the robot's link radius). **Add obstacle** places a circle, **Add box** a "
+                         "rectangle at the middle of the task; drag any obstacle's square in the scene.")
         self.add_btn = gui.add_button("Add obstacle", hint="a circle between the start and the goal")
+        self.add_box_btn = gui.add_button("Add box", hint="a rectangle (width x height below) between the start and "
+                                                          "the goal")
         self.pick = gui.add_dropdown("Obstacle", ("(none)",), initial_value="(none)")
         self.radius = gui.add_number("Radius [mm]", DEFAULT_RADIUS_MM, min=0.5, max=200.0, step=0.5)
+        # no min/max on the box's fields: the browser would clamp a typed value; it is checked here and refused
+        self.width = gui.add_number("Width [mm]", DEFAULT_BOX_MM[0], step=0.5,
+                                    hint=f"the box's side along its rotation [mm], {SIZE_RANGE_MM[0]:g} to "
+                                         f"{SIZE_RANGE_MM[1]:g} (default {DEFAULT_BOX_MM[0]:g})")
+        self.height = gui.add_number("Height [mm]", DEFAULT_BOX_MM[1], step=0.5,
+                                     hint=f"the box's other side [mm], {SIZE_RANGE_MM[0]:g} to {SIZE_RANGE_MM[1]:g} "
+                                          f"(default {DEFAULT_BOX_MM[1]:g})")
+        self.rotation = gui.add_number("Rotation [deg]", 0.0, step=1.0,
+                                       hint="the box's width side from +x, counter-clockwise [deg], "
+                                            f"{ROTATION_RANGE_DEG[0]:g} to {ROTATION_RANGE_DEG[1]:g} (default 0)")
+        for w in (self.width, self.height, self.rotation):
+            w.precision = 4
+        self.shape_note = gui.add_markdown("")
         self.remove_btn = gui.add_button("Remove", disabled=True, color="red")
         self.msg = gui.add_markdown("")
         self.handles: list = []
         self._frames: list = []
         self._syncing = False
         self.add_btn.on_click(lambda _e: self.add())
+        self.add_box_btn.on_click(lambda _e: self.add_box())
         self.remove_btn.on_click(lambda _e: self.remove())
         self.radius.on_update(lambda _e: None if self._syncing else self.set_radius(float(self.radius.value)))
+        self.width.on_update(lambda _e: self._typed_box(width_mm=self.width.value))
+        self.height.on_update(lambda _e: self._typed_box(height_mm=self.height.value))
+        self.rotation.on_update(lambda _e: self._typed_box(rotation_deg=self.rotation.value))
         self.pick.on_update(lambda _e: self._show_pick())
         self.sync()
 
@@ -45,6 +84,14 @@ class ObstaclesPanel:
         if self.pick.value not in names or self.pick.value == "(none)":
             return None
         return names.index(self.pick.value)
+
+    def _selected_box(self) -> tuple[int, tuple] | None:
+        """(polygon index, `rectangle_of` it) of the selected obstacle if it is a rectangle, else None."""
+        k, nc = self._selected(), len(self.obstacles.circles)
+        if k is None or k < nc:
+            return None
+        box = rectangle_of(self.obstacles.polygons[k - nc].points)
+        return None if box is None else (k - nc, box)
 
     def _apply(self, obstacles, text: str) -> bool:
         """Make `obstacles` the task's, redraw, mark the plan stale; False (and the reason) if refused."""
@@ -59,10 +106,13 @@ class ObstaclesPanel:
         self.msg.content = text
         return True
 
+    def _middle(self) -> tuple[float, float]:
+        t = self.app.session.task
+        return tuple(float(v) for v in (np.asarray(t.start) + np.asarray(t.goal)) / 2.0)
+
     def add(self, center: tuple[float, float] | None = None, radius_mm: float | None = None) -> bool:
         """One more circle at `center` [m] (default: halfway between start and goal) with `radius_mm`."""
-        t = self.app.session.task
-        c = center if center is not None else tuple((np.asarray(t.start) + np.asarray(t.goal)) / 2.0)
+        c = center if center is not None else self._middle()
         r = (radius_mm if radius_mm is not None else float(self.radius.value)) / 1000.0
         try:
             ob = self.obstacles.with_circle(c, r)
@@ -75,11 +125,43 @@ class ObstaclesPanel:
             self.pick.value = self.pick.options[len(ob.circles) - 1]
         return ok
 
-    def move(self, k: int, center: tuple[float, float]) -> bool:
-        """Circle k (0-based) to `center` [m] (a drag)."""
-        c = self.obstacles.circles[k]
-        return self._apply(self.obstacles.with_circle_at(k, center, c.radius),
-                           f"Moved circle {k + 1} to ({1000 * center[0]:.1f}, {1000 * center[1]:.1f}) mm.")
+    def add_box(self, center: tuple[float, float] | None = None, width_mm: float | None = None,
+                height_mm: float | None = None, rotation_deg: float | None = None) -> bool:
+        """One more rectangle centred at `center` [m] (default: halfway between start and goal), `width_mm` x
+        `height_mm` turned `rotation_deg` (defaults: the panel's fields)."""
+        c = center if center is not None else self._middle()
+        w, h, a = (v if v is not None else f.value for v, f in ((width_mm, self.width), (height_mm, self.height),
+                                                                 (rotation_deg, self.rotation)))
+        why = box_problem(w, h, a)
+        if why:
+            self.msg.content = f"**Not added:** {why}"
+            return False
+        try:
+            ob = self.obstacles.with_polygon(rectangle(c, float(w) / 1000.0, float(h) / 1000.0, math.radians(float(a))))
+        except RmpError as exc:
+            self.msg.content = f"**Not added:** {describe_failure(exc)[0]}"
+            return False
+        ok = self._apply(ob, f"Added box (polygon {len(ob.polygons)}) at ({1000 * c[0]:.1f}, {1000 * c[1]:.1f}) mm, "
+                             f"{float(w):g} x {float(h):g} mm, rotation {float(a):g} deg.")
+        if ok:
+            self.pick.value = self.pick.options[len(ob) - 1]
+        return ok
+
+    def move(self, k: int, to: tuple[float, float]) -> bool:
+        """Obstacle k (0-based, circles first as `Obstacles.name` numbers them) to `to` [m] (a drag): a circle's
+        center, a polygon's centroid (the whole polygon translates, its shape kept)."""
+        ob, nc = self.obstacles, len(self.obstacles.circles)
+        if k < nc:
+            return self._apply(ob.with_circle_at(k, to, ob.circles[k].radius),
+                               f"Moved circle {k + 1} to ({1000 * to[0]:.1f}, {1000 * to[1]:.1f}) mm.")
+        q = k - nc
+        try:
+            moved = ob.with_polygon_at(q, translated(ob.polygons[q].points, to))
+        except RmpError as exc:  # rounding made it degenerate: it stays, and so does its handle
+            self.msg.content = f"**Not moved:** {describe_failure(exc)[0]}"
+            self.sync()
+            return False
+        return self._apply(moved, f"Moved polygon {q + 1} to centroid ({1000 * to[0]:.1f}, {1000 * to[1]:.1f}) mm.")
 
     def set_radius(self, radius_mm: float) -> bool:
         """The selected circle's radius [mm]."""
@@ -94,6 +176,39 @@ class ObstaclesPanel:
             return False
         return self._apply(ob, f"Circle {k + 1}: radius {radius_mm:g} mm.")
 
+    def set_box(self, width_mm: float | None = None, height_mm: float | None = None,
+                rotation_deg: float | None = None) -> bool:
+        """The selected rectangle's width, height [mm] and rotation [deg] about its center (None: as it is); a value
+        out of range is refused in one line and the box stays as it was."""
+        sel = self._selected_box()
+        if sel is None:
+            return False
+        q, (c, w, h, a) = sel
+        w_mm = 1000.0 * w if width_mm is None else width_mm
+        h_mm = 1000.0 * h if height_mm is None else height_mm
+        a_deg = math.degrees(a) if rotation_deg is None else rotation_deg
+        why = box_problem(w_mm, h_mm, a_deg)
+        if why:
+            self.msg.content = f"**Not applied:** {why}; polygon {q + 1} stays as it was"
+            return False
+        w_mm, h_mm, a_deg = float(w_mm), float(h_mm), float(a_deg)
+        try:
+            ob = self.obstacles.with_polygon_at(q, rectangle(c, w_mm / 1000.0, h_mm / 1000.0, math.radians(a_deg)))
+        except RmpError as exc:
+            self.msg.content = f"**Not applied:** {describe_failure(exc)[0]}"
+            return False
+        return self._apply(ob, f"Polygon {q + 1}: {w_mm:g} x {h_mm:g} mm, rotation {a_deg:g} deg.")
+
+    def _typed_box(self, **value) -> None:
+        """A typed width, height or rotation: the selected box's, else checked as the next Add box's."""
+        if self._syncing:
+            return
+        if self._selected_box() is not None:
+            self.set_box(**value)
+            return
+        why = box_problem(self.width.value, self.height.value, self.rotation.value)
+        self.msg.content = f"**Not applied:** {why}" if why else ""
+
     def remove(self) -> bool:
         """Remove the selected obstacle."""
         k = self._selected()
@@ -102,20 +217,37 @@ class ObstaclesPanel:
         return self._apply(self.obstacles.without(k), f"Removed {self.pick.value}.")
 
     def _show_pick(self) -> None:
-        k = self._selected()
+        k, ob = self._selected(), self.obstacles
         self.remove_btn.disabled = k is None
-        if k is not None and k < len(self.obstacles.circles):
-            self._syncing = True
-            try:
-                self.radius.value = round(1000.0 * self.obstacles.circles[k].radius, 4)
-            finally:
-                self._syncing = False
+        nc = len(ob.circles)
+        sel = self._selected_box()
+        fixed = k is not None and k >= nc and sel is None  # a polygon that is not a rectangle
+        for w in (self.width, self.height, self.rotation):
+            w.disabled = fixed
+        self.shape_note.content = (f"Polygon {k - nc + 1} is not a rectangle ({len(ob.polygons[k - nc].points)} "
+                                   "points): drag its square to move it; its shape stays as it is." if fixed else "")
+        self._syncing = True
+        try:
+            if k is not None and k < nc:
+                self.radius.value = round(1000.0 * ob.circles[k].radius, 4)
+            if sel is not None:
+                _, (_, w, h, a) = sel
+                self.width.value, self.height.value = round(1000.0 * w, 4), round(1000.0 * h, 4)
+                shown, deg = float(self.rotation.value), math.degrees(a)
+                if abs((shown - deg + 90.0) % 180.0 - 90.0) > 1e-6:  # the field's turn is another box (not +-180)
+                    self.rotation.value = round(deg, 4)
+        finally:
+            self._syncing = False
+
+    def _name(self, q: int) -> str:
+        p = self.obstacles.polygons[q].points
+        return f"polygon {q + 1} (box)" if rectangle_of(p) is not None else f"polygon {q + 1} ({len(p)} points)"
 
     def sync(self) -> None:
-        """The dropdown and one plane handle per circle, from the task's obstacles."""
+        """The dropdown and one plane handle per obstacle (a circle's at its center, a polygon's at its centroid),
+        from the task's obstacles."""
         ob = self.obstacles
-        names = [f"circle {i + 1}" for i in range(len(ob.circles))] + \
-                [f"polygon {i + 1} ({len(q.points)} points)" for i, q in enumerate(ob.polygons)]
+        names = [f"circle {i + 1}" for i in range(len(ob.circles))] + [self._name(q) for q in range(len(ob.polygons))]
         keep = self.pick.value if self.pick.value in names else (names[-1] if names else "(none)")
         self.pick.options = tuple(names) or ("(none)",)
         self.pick.value = keep
@@ -124,13 +256,14 @@ class ObstaclesPanel:
             node.remove()
         self.handles, self._frames = [], []
         off = plane_slider_offset(HANDLE_SCALE)
-        for k, c in enumerate(ob.circles):
-            # as the endpoints': the frame shifts the control so that its plane square is centred on the circle
+        at = [c.center for c in ob.circles] + [centroid(q.points) for q in ob.polygons]
+        for k, xy in enumerate(at):
+            # as the endpoints': the frame shifts the control so that its plane square is centred on the obstacle
             self._frames.append(scene.add_frame(f"/obstacle_{k}_frame", show_axes=False,
                                                 position=(-off[0], -off[1], 0.0)))
             h = scene.add_transform_controls(f"/obstacle_{k}_frame/handle", scale=HANDLE_SCALE,
                                              active_axes=(True, True, False), disable_axes=True,
-                                             disable_rotations=True, position=(*c.center, Z_HANDLE))
+                                             disable_rotations=True, position=(*xy, Z_HANDLE))
             h.on_update(self._dragged(k, h))
             self.handles.append(h)
         self._show_pick()
