@@ -147,6 +147,24 @@ def test_a_file_polygon_that_is_no_rectangle_translates_and_keeps_its_shape(app)
     assert o.pick.value == "polygon 1 (6 points)" and o.width.disabled
 
 
+def _drag_right(a, page, k, moved) -> None:
+    """Drag obstacle k's square 40 px right in the browser until `moved()` (a drag that starts before the handle is
+    hit-testable is not a drag: up to 3 tries)."""
+    for _attempt in range(3):
+        h = a.obstacles.handles[k]
+        _, _box, (u, v) = _canvas_pixel(a, page, np.array([*h.position]))
+        page.mouse.move(u, v)
+        page.mouse.down()
+        page.wait_for_timeout(200)
+        for step in range(1, 9):
+            page.mouse.move(u + 5 * step, v, steps=3)  # right on screen: +x in the top view
+            page.wait_for_timeout(60)
+        page.wait_for_timeout(200)
+        page.mouse.up()
+        if _wait(moved, 5):
+            return
+
+
 @pytest.mark.e2e
 def test_in_the_browser_add_drag_and_remove_an_obstacle_then_plan(app):
     _chromium()
@@ -161,19 +179,7 @@ def test_in_the_browser_add_drag_and_remove_an_obstacle_then_plan(app):
         assert _wait(lambda: len(a.session.task.obstacles.circles) == 1, 10)
         page.wait_for_timeout(1500)  # the new handle reaches the browser
         c0 = np.array(a.session.task.obstacles.circles[0].center)
-        for _attempt in range(3):  # a drag that starts before the handle is hit-testable is not a drag: again
-            h = a.obstacles.handles[0]
-            _, box, (u, v) = _canvas_pixel(a, page, np.array([*h.position]))
-            page.mouse.move(u, v)
-            page.mouse.down()
-            page.wait_for_timeout(200)
-            for k in range(1, 9):
-                page.mouse.move(u + 5 * k, v, steps=3)  # right on screen: +x in the top view
-                page.wait_for_timeout(60)
-            page.wait_for_timeout(200)
-            page.mouse.up()
-            if _wait(lambda: a.session.task.obstacles.circles[0].center[0] > c0[0] + 0.005, 5):
-                break
+        _drag_right(a, page, 0, lambda: a.session.task.obstacles.circles[0].center[0] > c0[0] + 0.005)
         assert a.session.task.obstacles.circles[0].center[0] > c0[0] + 0.005
         assert a.session.task.obstacles.circles[0].center[1] == pytest.approx(c0[1], abs=0.005)
         page.get_by_role("button", name="Remove").click()
@@ -182,3 +188,32 @@ def test_in_the_browser_add_drag_and_remove_an_obstacle_then_plan(app):
         page.get_by_role("button", name="Plan", exact=True).click()
         assert _wait(lambda: a.session.result is not None and not a.session.running, 60)
         assert a.session.result.feasible
+
+
+@pytest.mark.e2e
+def test_in_the_browser_add_a_box_type_its_width_and_drag_it(app):
+    _chromium()
+    a = app
+    with HeadlessPage(f"http://127.0.0.1:{a.server.get_port()}/", width=1400, height=900) as page:
+        wait_connected(page)
+        assert _wait(lambda: len(a.server.get_clients()) == 1)
+        page.wait_for_timeout(1000)
+        page.get_by_role("tab", name="Obstacles").click()
+        page.get_by_role("button", name="Add box").click()
+        assert _wait(lambda: len(a.session.task.obstacles.polygons) == 1, 10)
+        width = page.get_by_label("Width [mm]")
+        width.fill("30")
+        width.press("Enter")
+        side = lambda: np.ptp(np.array(a.session.task.obstacles.polygons[0].points)[:, 0])  # noqa: E731
+        assert _wait(lambda: side() == pytest.approx(0.03), 10), a.obstacles.msg.content
+        width.fill("-3")
+        width.press("Enter")
+        assert _wait(lambda: "Not applied" in a.obstacles.msg.content, 10)
+        assert side() == pytest.approx(0.03) and width.input_value() == "-3"  # refused, not clamped
+        page.wait_for_timeout(1500)  # the box's handle reaches the browser
+        p0 = np.array(a.session.task.obstacles.polygons[0].points)
+        moved = lambda: np.array(a.session.task.obstacles.polygons[0].points)[0, 0] > p0[0, 0] + 0.005  # noqa: E731
+        _drag_right(a, page, 0, moved)
+        d = np.array(a.session.task.obstacles.polygons[0].points) - p0
+        assert d[0, 0] > 0.005 and np.allclose(d, d[0], atol=1e-12)  # the whole box, by one move
+        assert abs(d[0, 1]) < 0.005
