@@ -185,3 +185,33 @@ def test_the_app_explains_itself_at_1400x900(app, tmp_path):
         pose = _marginal_point(a)
         a.task_tab.goal_in.value = tuple(1000 * pose[:2])
         page.get_by_text("goal accepted: P̄_F").first.wait_for(timeout=10_000)
+
+
+def test_typed_numbers_outside_their_range_are_refused_in_the_panels_units_never_clamped(app):
+    from rmp.app.panels.typed import Range
+
+    a = app
+    tt, tol, ob = a.task_tab, a.tolerances, a.obstacles
+    numbers = [tt.eps, tt.eps_path, tt.seed, tt.population, tt.n_wp, tt.g_max, tt.p_mut, tt.var_xy, tt.stall,
+               tol.eps, tol.samples, ob.radius, ob.width, ob.height, ob.rotation]
+    assert all(w.min is None and w.max is None for w in numbers)  # the browser clamps to min/max on blur
+    before = a.session.task
+    for w, v, says in [(tt.eps, 200.0, "EPS = 200 % is outside (0, 100] %"), (tt.eps, 0.0, "EPS = 0 %"),
+                       (tt.seed, -3, "seed = -3 is outside"), (tt.population, 3, "population p_ga = 3 is outside [4"),
+                       (tt.var_xy, -5.0, "mutation variance = -5 mm² is outside (0, ∞) mm²"),
+                       (tt.stall, 0.5000001 * 3, "stall fraction = 1.5 is outside (0, 1]")]:
+        old = w.value
+        w.value = v
+        assert says in tt.typed_msg.content and tt.typed_msg.content.startswith("**Not applied:**"), tt.typed_msg
+        assert a.session.task == before  # nothing applied
+        w.value = old
+        assert tt.typed_msg.content == ""
+    tt.eps.value = 0.05  # in range: applied, as typed
+    assert a.session.task.max_p_f == pytest.approx(0.0005, abs=1e-15)
+    tt.eps.value = 0.1
+    ob.add()
+    ob.radius.value = -2.0
+    assert "radius = -2 mm is outside [0.5, 500] mm" in ob.msg.content and ob.obstacles.circles[0].radius == 0.015
+    assert Range("n", 4, 10, integer=True).problem(4.5) == "n must be a whole number, got 4.5"
+    assert Range("x", 0, 1).problem("abc") == "x must be a number, got 'abc'"
+    assert Range("x", 0, 1).problem(float("nan")).startswith("x must be a finite number")

@@ -13,6 +13,9 @@ def test_tolerances_tab_allocates_off_the_gui_thread_and_writes_the_robot_file(r
     a.plan()  # paper task 1 is the app's start task; the graph planner
     a.session.wait(30)
     assert a.session.result is not None
+    tt.eps.value = 80.0  # typed out of range: refused in one line, not clamped
+    assert not tt.start() and "**Not started:** EPS = 80 % is outside (0, 50] %" in tt.status.content
+    tt.eps.value = 0.1
     tt.samples.value = 20_000
     seen = []
     t = time.monotonic()

@@ -165,6 +165,10 @@ class App:
     def _task_changed(self) -> None:
         if self._syncing:
             return
+        why = self.task_tab.number_problem()
+        self.task_tab.typed_msg.content = f"**Not applied:** {why}; the task stays as it was" if why else ""
+        if why:
+            return
         if self.session.running:
             self.run.status.content = "Planning: settings apply to the next plan."
         values = self.task_tab.values(self.session.task)

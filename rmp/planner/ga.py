@@ -56,6 +56,8 @@ GA_CLEARANCE_MARGIN = 0.002  # [m] the GA's penalty counts a sample within this 
 # samples are path_step (5 mm) apart, so a path clear at every sample can still touch between them; the exact final
 # check holds the true clearance > 0
 MAX_GENERATIONS = 20_000_000  # the per-generation history of one run: 160 MB
+POPULATION_RANGE = (4, 5000)  # p_ga
+WAYPOINTS_RANGE = (2, 100)  # n_wp
 
 
 @dataclass(frozen=True)
@@ -82,10 +84,10 @@ class GASettings:
 
     def __post_init__(self) -> None:
         checks = [
-            (4 <= self.population <= 5000 and int(self.population) == self.population,
-             "population must be an integer in [4, 5000]", self.population),
-            (2 <= self.waypoints <= 100 and int(self.waypoints) == self.waypoints,
-             "waypoints must be an integer in [2, 100]", self.waypoints),
+            (POPULATION_RANGE[0] <= self.population <= POPULATION_RANGE[1] and int(self.population) == self.population,
+             "population must be an integer in [{}, {}]".format(*POPULATION_RANGE), self.population),
+            (WAYPOINTS_RANGE[0] <= self.waypoints <= WAYPOINTS_RANGE[1] and int(self.waypoints) == self.waypoints,
+             "waypoints must be an integer in [{}, {}]".format(*WAYPOINTS_RANGE), self.waypoints),
             (0.0 <= self.p_mutation <= 1.0, "p_mutation must lie in [0, 1]", self.p_mutation),
             (1 <= self.max_generations <= MAX_GENERATIONS and int(self.max_generations) == self.max_generations,
              f"max_generations must be an integer in [1, {MAX_GENERATIONS:,}]", self.max_generations),

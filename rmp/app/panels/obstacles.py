@@ -8,12 +8,14 @@ import math
 
 import numpy as np
 
+from rmp.app.panels.typed import Range
 from rmp.errors import RmpError
 from rmp.guard import describe_failure
 from rmp.obstacles import centroid, rectangle, rectangle_of, translated
 from rmp.scene import plane_slider_offset
 
 DEFAULT_RADIUS_MM = 15.0
+RADIUS_RANGE = Range("radius", 0.5, 500.0, "mm")
 DEFAULT_BOX_MM = (40.0, 20.0)  # width, height of an added box [mm], axis-aligned
 SIZE_RANGE_MM = (0.5, 400.0)  # a box's width and height [mm]
 ROTATION_RANGE_DEG = (-180.0, 180.0)
@@ -46,8 +48,10 @@ class ObstaclesPanel:
         self.add_box_btn = gui.add_button("Add box", hint="a rectangle (width x height below) between the start and "
                                                           "the goal")
         self.pick = gui.add_dropdown("Obstacle", ("(none)",), initial_value="(none)")
-        self.radius = gui.add_number("Radius [mm]", DEFAULT_RADIUS_MM, min=0.5, max=200.0, step=0.5)
-        # no min/max on the box's fields: the browser would clamp a typed value; it is checked here and refused
+        # no min/max on the number fields: the browser would clamp a typed value; it is checked here and refused
+        self.radius = gui.add_number("Radius [mm]", DEFAULT_RADIUS_MM, step=0.5,
+                                     hint=f"the circle's radius [mm], {RADIUS_RANGE.text()} (default "
+                                          f"{DEFAULT_RADIUS_MM:g})")
         self.width = gui.add_number("Width [mm]", DEFAULT_BOX_MM[0], step=0.5,
                                     hint=f"the box's side along its rotation [mm], {SIZE_RANGE_MM[0]:g} to "
                                          f"{SIZE_RANGE_MM[1]:g} (default {DEFAULT_BOX_MM[0]:g})")
@@ -169,6 +173,10 @@ class ObstaclesPanel:
         if k is None or k >= len(self.obstacles.circles):
             return False
         c = self.obstacles.circles[k]
+        why = RADIUS_RANGE.problem(radius_mm)
+        if why:
+            self.msg.content = f"**Not changed:** {why}; circle {k + 1} stays as it was"
+            return False
         try:
             ob = self.obstacles.with_circle_at(k, c.center, radius_mm / 1000.0)
         except RmpError as exc:

@@ -3,10 +3,27 @@ download of task files, the GA's settings."""
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
+
+from rmp.app.panels.typed import Range, first_problem
+from rmp.numbers import SEED_MAX
+from rmp.planner.ga import MAX_GENERATIONS, POPULATION_RANGE, WAYPOINTS_RANGE
 
 ALPHA_STEP = 0.5  # [deg] the alpha sliders' step
 MM = 1000.0  # the panel shows lengths in mm; the task keeps metres
+RANGES = {  # the typed numbers of the Task tab, in the panel's units (the library's bounds)
+    "eps": Range("EPS", 0.0, 100.0, "%", lo_open=True),
+    "eps_path": Range("max P_F(path)", 0.0, 100.0, "%", hi_open=True),
+    "seed": Range("seed", 0, SEED_MAX, integer=True),
+    "population": Range("population p_ga", *POPULATION_RANGE, integer=True),
+    "n_wp": Range("waypoints n_wp", *WAYPOINTS_RANGE, integer=True),
+    "g_max": Range("max generations g_max", 1, MAX_GENERATIONS, integer=True),
+    "p_mut": Range("mutation probability", 0.0, 1.0),
+    "var_xy": Range("mutation variance", 0.0, math.inf, "mm²", lo_open=True),
+    "stall": Range("stall fraction", 0.0, 1.0, lo_open=True),
+}
 TYPED_DIGITS = 4  # decimals kept of a typed coordinate [mm] (0.1 um): what is typed is what is planned
 
 
@@ -60,14 +77,13 @@ class TaskPanel:
         for w in (self.start_in, self.goal_in):
             w.precision = TYPED_DIGITS  # the step's own precision (1 decimal) would round what is typed
         self.typed_msg = gui.add_markdown("")
-        self.seed = gui.add_number("Seed", t.seed, min=0, step=1)
+        self.seed = gui.add_number("Seed", t.seed, step=1)
         self.check = gui.add_dropdown("Check along", ("path", "waypoints"), initial_value=s.check,
                                       hint="path: the whole motion (default); waypoints: the paper's method (GA)")
-        self.eps = gui.add_number("EPS: max P̄_F along the path [%]", 100.0 * t.max_p_f, min=1e-7, max=100.0,
-                                  step=0.01, hint="chance constraint EPS of the reliable strategy [%] (default 0.1)")
+        self.eps = gui.add_number("EPS: max P̄_F along the path [%]", 100.0 * t.max_p_f, step=0.01, hint="chance constraint EPS of the reliable strategy [%] (default 0.1)")
         self.eps.precision = 7
         self.eps_path = gui.add_number("Max P_F(path), whole motion [%] (0: off)", 100.0 * (t.max_p_f_path or 0.0),
-                                       min=0.0, max=99.9999, step=0.01,
+                                       step=0.01,
                                        hint="reliable strategy: hold P_F(path), the fraction of robots failing "
                                             "anywhere on the motion, by its upper 95 % bound [%]; tightens the EPS above")
         self.eps_path.precision = 7
@@ -77,12 +93,12 @@ class TaskPanel:
         self.save_btn = gui.add_button("Download task (JSON)")
         self.load_msg = gui.add_markdown("")
         with gui.add_folder("GA settings (paper defaults)", expand_by_default=False):
-            self.population = gui.add_number("Population p_ga", s.population, min=4, step=1)
-            self.n_wp = gui.add_number("Waypoints n_wp", s.waypoints, min=2, step=1)
-            self.g_max = gui.add_number("Max generations g_max", s.max_generations, min=1, step=1000)
-            self.p_mut = gui.add_number("Mutation probability", s.p_mutation, min=0.0, max=1.0, step=0.01)
-            self.var_xy = gui.add_number("Mutation variance x, y [mm²]", MM * MM * s.var_x, min=1.0, step=100.0)
-            self.stall = gui.add_number("Stall fraction of g_max", s.stall_fraction, min=0.01, max=1.0, step=0.05)
+            self.population = gui.add_number("Population p_ga", s.population, step=1)
+            self.n_wp = gui.add_number("Waypoints n_wp", s.waypoints, step=1)
+            self.g_max = gui.add_number("Max generations g_max", s.max_generations, step=1000)
+            self.p_mut = gui.add_number("Mutation probability", s.p_mutation, step=0.01)
+            self.var_xy = gui.add_number("Mutation variance x, y [mm²]", MM * MM * s.var_x, step=100.0)
+            self.stall = gui.add_number("Stall fraction of g_max", s.stall_fraction, step=0.05)
 
     @staticmethod
     def _deg(alpha: float) -> float:
@@ -93,6 +109,11 @@ class TaskPanel:
         """The widgets whose change is a task change (start, goal and their alphas have their own callbacks)."""
         return (self.planner, self.strategy, self.seed, self.check, self.eps, self.eps_path, self.population, self.n_wp,
                 self.g_max, self.p_mut, self.var_xy, self.stall)
+
+    def number_problem(self) -> str | None:
+        """Why a typed number of the panel cannot be applied (`rmp.app.panels.typed`: one line, in the panel's
+        units), or None. The fields have no min or max: the browser would clamp a typed value."""
+        return first_problem([(r, getattr(self, attr).value) for attr, r in RANGES.items()])
 
     def values(self, task) -> dict:
         """The task fields as `PlannerSession.update` takes them (`task`: the current one, for exact alphas)."""

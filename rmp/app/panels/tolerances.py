@@ -6,6 +6,7 @@ import threading
 
 import numpy as np
 
+from rmp.app.panels.typed import Range, first_problem
 from rmp.constants import DEFAULT_MAX_P_F, DEFAULT_SAMPLES
 from rmp.intervals import clopper_pearson, fmt_p
 from rmp.mapstyle import percent
@@ -16,6 +17,9 @@ from rmp.plots import contributions_image
 from rmp.tolerances import allocate_tolerances
 
 
+EPS_RANGE = Range("EPS", 0.0, 50.0, "%", lo_open=True)
+SAMPLES_RANGE = Range("robots n_s", 1000, 1_000_000, integer=True)
+
 class TolerancesPanel:
     """EPS on P_F(path) and n_s, Allocate (a background thread with a progress bar), the factor k and the sigmas it
     allows, the ranked contributions as a bar chart, and a button that writes the robot file into --out."""
@@ -24,8 +28,11 @@ class TolerancesPanel:
         self.app = app
         gui.add_markdown("How tight must this robot be for the current plan? The largest factor k on every sigma "
                          "for which P_F(path) meets EPS (upper end of its 95 % interval, common random numbers).")
-        self.eps = gui.add_number("Max P_F(path), EPS [%]", 100.0 * DEFAULT_MAX_P_F, min=1e-4, max=50.0, step=0.01)
-        self.samples = gui.add_number("Robots n_s", DEFAULT_SAMPLES, min=1000, max=1_000_000, step=1000)
+        # no min/max: the browser would clamp a typed value; `start` checks them (`rmp.app.panels.typed`)
+        self.eps = gui.add_number("Max P_F(path), EPS [%]", 100.0 * DEFAULT_MAX_P_F, step=0.01,
+                                  hint=f"the bound on P_F(path) the allocation holds [%], {EPS_RANGE.text()}")
+        self.samples = gui.add_number("Robots n_s", DEFAULT_SAMPLES, step=1000,
+                                      hint=f"robots of the Monte Carlo, {SAMPLES_RANGE.text()}")
         self.run_btn = gui.add_button("Allocate tolerances", color="green")
         self.progress = gui.add_progress_bar(0.0)
         self.status = gui.add_markdown("")
@@ -51,6 +58,10 @@ class TolerancesPanel:
             return False
         if s.result is None or s.running:
             self.status.content = "Plan first: the allocation is for the current plan."
+            return False
+        why = first_problem([(EPS_RANGE, self.eps.value), (SAMPLES_RANGE, self.samples.value)])
+        if why:
+            self.status.content = f"**Not started:** {why}"
             return False
         args = (s.robot, np.array(s.result.waypoints), float(self.eps.value) / 100.0, int(self.samples.value))
         self.run_btn.disabled = self.write_btn.disabled = True
