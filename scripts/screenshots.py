@@ -6,12 +6,14 @@ app_start, app_midplan (a GA run: Plan / Stop, progress and convergence together
 plan and its tables), app_conditioning, app_compare (Compare strategies on the paper's task 1, the Plans
 table), app_compare_picture (what Download picture sends as PNG 2x for that view: the cropped render, legend,
 contour and caption) and app_figure.svg (Download picture as SVG after the graph plan: the vector figure for a
-paper, drawn by `rmp.figure` without a browser).
+paper, drawn by `rmp.figure` without a browser); then the headless pictures (`app.py --headless --screenshot`):
+app_headless_task1, app_headless_turning and 3rpr_app_headless.
 """
 
 from __future__ import annotations
 
 import argparse
+import subprocess
 import sys
 import time
 from pathlib import Path
@@ -70,6 +72,8 @@ def main() -> None:
         wait(lambda: not session.running and "Done" in a.run.status.content)
         a.verify()
         a.run.scrub.value = 40.0  # the mechanism, the map and the risk plot's marker at 40 % of the plan
+        page.mouse.move(560, 330, steps=4)  # the pointer over the map: the readout under the legend
+        wait(lambda: a.probe.point is not None, 10)
         shot("done")
         (out / "app_figure.svg").write_bytes(svg_bytes(a))
         print(f"wrote {out / 'app_figure.svg'}")
@@ -86,6 +90,24 @@ def main() -> None:
         (out / "app_compare_picture.png").write_bytes(png_picture(a, client, 2))
         print(f"wrote {out / 'app_compare_picture.png'}")
     server.stop()
+    headless(out)
+
+
+HEADLESS = {  # the README's headless pictures: name -> app.py arguments
+    "app_headless_task1.png": ["--start", "-0.045", "0.215", "pi/6", "--goal", "0.14", "-0.18", "pi/6"],
+    "app_headless_turning.png": ["--start", "0.148", "-0.0442", "-0.3119", "--goal", "-0.2465", "-0.0616", "0.4586"],
+    "3rpr_app_headless.png": ["--robot", "assets/robots/3rpr.toml", "--start", "-0.23", "-0.05", "0", "--goal",
+                              "-0.06", "-0.12", "0"],
+}
+
+
+def headless(out: Path) -> None:
+    """`app.py --headless --screenshot` for each of HEADLESS (overwriting: these are the README's figures)."""
+    root = Path(__file__).resolve().parent.parent
+    for name, task in HEADLESS.items():
+        subprocess.run([sys.executable, str(root / "app.py"), "--headless", *task, "--screenshot", str(out / name),
+                        "--force"], check=True, cwd=root)
+        print(f"wrote {out / name}")
 
 
 if __name__ == "__main__":

@@ -1,10 +1,12 @@
 """The app explains itself (issue 23): legend and threshold in view, mm and degrees, a risk plot along the plan,
 a clear scene, and figures for a paper. Through the App object, then in headless Chromium at 1400 x 900."""
 
+import io
 import xml.etree.ElementTree as ET
 
 import numpy as np
 import pytest
+from PIL import Image
 
 from rmp.app.scene_view import STALE
 from rmp.browser import HeadlessPage, hide_software_webgl_notice, wait_connected
@@ -176,6 +178,9 @@ def test_the_app_explains_itself_at_1400x900(app, tmp_path):
         page.wait_for_timeout(800)
         after = np.frombuffer(plot.screenshot(), np.uint8)
         assert before.tobytes() != after.tobytes()  # the marker moved
+        drawn = np.asarray(Image.open(io.BytesIO(after.tobytes())).convert("RGB")).astype(int)
+        for rgb in ((0x28, 0x46, 0xa0), (0xe6, 0x14, 0x8c)):  # the ICN and P̄_F curves are drawn, not just axes
+            assert (np.abs(drawn - rgb).sum(-1) < 60).sum() > 300, rgb
         page.get_by_role("tab", name="Files").click()
         with page.expect_download(timeout=30_000) as info:
             page.get_by_role("button", name="Download picture").click()

@@ -5,6 +5,7 @@ the camera meets the map where the user pointed, and a refused upload's toast sa
 import numpy as np
 import pytest
 from matplotlib.tri import LinearTriInterpolator, Triangulation
+from PIL import Image
 
 from rmp.app.hover import parse_report, pixel_ray, quat_matrix
 from rmp.app.readout import on_plane, reading_text
@@ -121,7 +122,7 @@ def _readout_xy(text: str) -> tuple[float, float]:
 
 
 @pytest.mark.e2e
-def test_click_and_shift_drag_read_the_map_and_a_refused_upload_has_one_toast(app):
+def test_hover_and_click_read_the_map_and_a_refused_upload_has_one_toast(app, tmp_path):
     a = app
     with HeadlessPage(f"http://127.0.0.1:{a.server.get_port()}/", width=1400, height=900) as page:
         wait_connected(page)
@@ -133,15 +134,16 @@ def test_click_and_shift_drag_read_the_map_and_a_refused_upload_has_one_toast(ap
         cx, cy = box["x"] + 0.5 * box["width"], box["y"] + 0.55 * box["height"]
         page.mouse.click(cx, cy)
         assert _wait(lambda: "Map at x" in a.probe.text.content, 10)
+        page.wait_for_timeout(800)
         x0, y0 = _readout_xy(a.probe.text.content)
         page.mouse.click(cx + 60, cy + 40)  # right and down on the screen: +x and -y in the top view
-        assert _wait(lambda: _readout_xy(a.probe.text.content) != (x0, y0), 10)
+        page.wait_for_timeout(800)  # the hover reports on the way there, then the click
         x1, y1 = _readout_xy(a.probe.text.content)
         assert x1 > x0 + 10 and y1 < y0 - 5  # mm
         assert abs((x1 - x0) / 60 - (y0 - y1) / 40) < 0.1 * (x1 - x0) / 60  # one scale both ways (top view)
         alpha, _ = a.map_alpha()
-        r = read_layer(a.fmap, a.session.map_layer(alpha), x1 / 1000, y1 / 1000)
-        assert r is not None and f"ICN {r.icn:.4f}" in a.probe.text.content
+        r = read_layer(a.fmap, a.session.map_layer(alpha), *a.probe.point)
+        assert r is not None and f"ICN {r.icn:.4f}" in a.probe.text.content and np.allclose(a.probe.point, (x1 / 1000, y1 / 1000), atol=6e-5)
         # hover: the readout follows the pointer with no button held, to the point a click there reads
         mm_px = (x1 - x0) / 60
         page.mouse.move(cx - 100, cy - 60, steps=4)
@@ -151,21 +153,13 @@ def test_click_and_shift_drag_read_the_map_and_a_refused_upload_has_one_toast(ap
         assert a.probe.hover.input.value != "rmp-hover-bridge"  # the script reported
         page.mouse.click(cx - 100, cy - 60)
         page.wait_for_timeout(500)
-        assert np.allclose(a.probe.point, hovered, atol=2e-4)  # [m]: the click there reads the same point
+        assert np.allclose(a.probe.point, hovered, atol=1.5e-3)  # [m]: the click there reads the same point (1 px ~ 1 mm)
         bridge = page.get_by_text("Map pointer")
         assert bridge.count() == 0 or not bridge.first.is_visible()  # the script's input is hidden
-        page.keyboard.down("Shift")  # Shift + drag: the readout follows the cursor too
-        page.mouse.move(cx, cy)
-        page.mouse.down()
-        seen = set()
-        for k in range(1, 13):
-            page.mouse.move(cx - 8 * k, cy, steps=2)
-            page.wait_for_timeout(80)
-            seen.add(_readout_xy(a.probe.text.content))
-        page.mouse.up()
-        page.keyboard.up("Shift")
-        xs = sorted(p[0] for p in seen)
-        assert len(seen) >= 4 and xs[0] < x0 - 30  # several points read on the way, the last far left
+        page.screenshot(path=str(tmp_path / "hover.png"))
+        shot = np.asarray(Image.open(tmp_path / "hover.png").convert("RGB")).astype(int)
+        pale_yellow = (shot[..., 0] > 215) & (shot[..., 1] > 215) & (shot[..., 2] > 110) & (shot[..., 2] < 160)
+        assert pale_yellow.sum() < 1000  # no hover highlight (234, 232, 135) drawn across a clickable map node
         # a refused upload: viser's "uploaded successfully" toast becomes ours
         page.get_by_role("tab", name="Task").click()
         page.locator("input[type=file]").set_input_files(

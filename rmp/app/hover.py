@@ -7,7 +7,7 @@ the camera) and writes the pointer's canvas position (u, v in 0..1, OpenCV image
 input of the panel, hidden by the script; viser sends that input's value to the server like any other edit.
 The server turns (u, v) into a ray through the camera of that browser (`pixel_ray`) and calls `on_ray` with
 it (`rmp.app.readout.MapProbe` reads the map where the ray meets it). A browser without the script (another
-viser version) still has the click and Shift + drag readout of `rmp.app.readout`.
+viser version) still has the click readout of `rmp.app.readout`.
 """
 
 from __future__ import annotations

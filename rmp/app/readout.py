@@ -1,8 +1,8 @@
 """The map readout: x, y [mm], alpha [deg], ICN and P_bar_F of the shown map at the point under the cursor.
 
-Three ways to point: **hover** (`rmp.app.hover`: a script in the browser reports the pointer, as viser 1.1
-sends no pointer moves itself), a **click** on the map, and **Shift + drag** across it (viser's own drag events:
-what still works where the hover script cannot run). The readout sits under the legend, above the tabs; a
+Two ways to point: **hover** (`rmp.app.hover`: a script in the browser reports the pointer, as viser 1.1
+sends no pointer moves itself) and a **click** on the map (viser's own scene click: what still works where the
+hover script cannot run). The readout sits under the legend, above the tabs; a
 small cyan dot marks the point. The values are those the map draws there (`rmp.map_layer.read_layer`: linear on
 the lattice triangle), at the alpha the map shows.
 """
@@ -51,17 +51,17 @@ def reading_text(r: MapReading | None, x: float, y: float, alpha: float, source:
 
 
 class MapProbe:
-    """The readout widget under the legend, the dot in the scene, and the map's click and Shift-drag callbacks."""
+    """The readout widget under the legend, the dot in the scene, and the scene's click callback and the hover bridge."""
 
     def __init__(self, app, gui) -> None:
         self.app = app
         self.text = gui.add_markdown(HINT)
-        self.dot = app.server.scene.add_icosphere("/map/probe", radius=0.003, color=PROBE_RGB,
+        self.dot = app.server.scene.add_icosphere("/map/probe", radius=0.004, color=PROBE_RGB,
                                                   position=(0.0, 0.0, Z_PATH + 0.001), visible=False)
         self.point: tuple[float, float] | None = None
-        image = app.view.map_flat
-        image.on_click(self._clicked)
-        image.on_drag("left", modifier="shift")(self._dragged)
+        # a scene-wide click, not the map node's: a clickable node gets viser's hover highlight, which draws a
+        # yellow bar across the map
+        app.server.scene.on_click()(self._clicked)
         self.hover = HoverBridge(app.server, gui, self._ray)
 
     def _ray(self, origin, direction) -> None:
@@ -71,14 +71,6 @@ class MapProbe:
 
     def _clicked(self, event) -> None:
         p = on_plane(event.ray_origin, event.ray_direction)
-        if p is not None:
-            self.read(*p)
-
-    def _dragged(self, event) -> None:
-        """end_position is the pointer on a camera-facing plane through the grabbed point; the line from the
-        camera through it meets the map plane under the cursor."""
-        cam = np.asarray(event.client.camera.position, float)
-        p = on_plane(cam, np.asarray(event.end_position, float) - cam)
         if p is not None:
             self.read(*p)
 

@@ -19,10 +19,16 @@ def _series() -> tuple:
             uplot.Series(label="threshold", stroke="#2846a0", width=1, dash=(6, 4), scale="icn"),
             uplot.Series(label="P̄_F [%]", stroke="#e6148c", width=2, scale="pf"),
             uplot.Series(label="EPS [%]", stroke="#e6148c", width=1, dash=(6, 4), scale="pf"),
-            uplot.Series(label="here: ICN", stroke="#000000", width=0, scale="icn",
+            uplot.Series(label="here: ICN", stroke="#000000", width=0, scale="icn_here",
                          points=uplot.Series_Points(show=True, size=11, fill="#ffd000", stroke="#000000", width=2)),
-            uplot.Series(label="here: P̄_F", stroke="#000000", width=0, scale="pf",
+            uplot.Series(label="here: P̄_F", stroke="#000000", width=0, scale="pf_here",
                          points=uplot.Series_Points(show=True, size=11, fill="#ffffff", stroke="#e6148c", width=2)))
+
+
+# the markers are NaN but at one point; uPlot's range scan takes a NaN for a value and leaves a scale (and every
+# curve on it) undrawn, so they sit on scales derived from the curves' ("from"), which are not scanned
+SCALES = {"x": uplot.Scale(time=False, auto=True), "icn": uplot.Scale(auto=True), "pf": uplot.Scale(auto=True),
+          "icn_here": uplot.Scale(**{"from": "icn"}), "pf_here": uplot.Scale(**{"from": "pf"})}
 
 
 class RiskPlot:
@@ -32,8 +38,7 @@ class RiskPlot:
         self.heading = gui.add_markdown("**Risk along the plan** (ICN left axis, P̄_F [%] right axis; dashed: "
                                         "threshold and EPS; the marker follows *Along the plan*)", visible=False)
         self.plot = gui.add_uplot(data=tuple(np.zeros(1) for _ in range(7)), series=_series(),
-                                  scales={"x": uplot.Scale(time=False, auto=True), "icn": uplot.Scale(auto=True),
-                                          "pf": uplot.Scale(auto=True)},
+                                  scales=SCALES,
                                   axes=(uplot.Axis(label="arc length [mm]"),
                                         uplot.Axis(scale="icn", label="ICN", side=3),
                                         uplot.Axis(scale="pf", label="P̄_F [%]", side=1, grid={"show": False})),
