@@ -169,3 +169,12 @@ def test_hover_and_click_read_the_map_and_a_refused_upload_has_one_toast(app, tm
         assert page.get_by_text("bad.json not loaded").count() == 1
         assert page.get_by_text("File uploaded successfully").count() == 0
         assert a.task_tab.load_msg.content.startswith("**Not loaded:**")
+        # a tab opened later finds the script's input by its label (its value is a report by then) and hovers too
+        other = page.context.new_page()
+        other.goto(page.url)
+        wait_connected(other)
+        other.wait_for_timeout(1500)
+        before = a.probe.point
+        other.mouse.move(cx + 120, cy - 150, steps=3)
+        assert _wait(lambda: a.probe.point != before and a.probe.point[1] > before[1] + 0.05, 10), a.probe.point
+        assert all(not e.is_visible() for e in other.get_by_text("Map pointer").all())

@@ -17,7 +17,8 @@ import threading
 import numpy as np
 from viser import _messages  # viser's message classes: RunJavascriptMessage is not public API
 
-SENTINEL = "rmp-hover-bridge"  # the input's first value: how the script finds it
+SENTINEL = "rmp-hover-bridge"  # the input's first value: how the script finds it in the first tab
+LABEL = "Map pointer"  # the input's label: how it finds it in a tab opened later (the value is a report by then)
 REPORT_MS = 60  # [ms] between two reports of the pointer (about 16 a second)
 OUT = "out"  # what the script reports when the pointer leaves the canvas
 
@@ -29,7 +30,10 @@ SCRIPT = """
   let input = null, last = 0, timer = null, queued = null;
   const find = () => {
     if (input && document.contains(input)) return input;
-    input = [...document.querySelectorAll("input")].find(i => i.value === "%(sentinel)s" || i.dataset.rmpHover);
+    input = [...document.querySelectorAll("input")].find(i => {
+      const row = i.closest(".mantine-Flex-root");  // the label and the input, side by side
+      return i.value === "%(sentinel)s" || (row && row.textContent.trim() === "%(label)s");
+    });
     if (input) {
       input.dataset.rmpHover = "1";
       const row = input.closest(".mantine-Flex-root") || input.parentElement;
@@ -64,7 +68,7 @@ SCRIPT = """
   };
   attach();
 })();
-""" % {"sentinel": SENTINEL, "ms": REPORT_MS, "out": OUT}
+""" % {"sentinel": SENTINEL, "label": LABEL, "ms": REPORT_MS, "out": OUT}
 
 
 def quat_matrix(wxyz) -> np.ndarray:
@@ -105,7 +109,7 @@ class HoverBridge:
     def __init__(self, server, gui, on_ray) -> None:
         self.on_ray = on_ray
         self._lock = threading.Lock()
-        self.input = gui.add_text("Map pointer", initial_value=SENTINEL)
+        self.input = gui.add_text(LABEL, initial_value=SENTINEL)
         self.input.on_update(self._moved)
         server.on_client_connect(self._send_script)
         for client in server.get_clients().values():
