@@ -11,6 +11,10 @@ specialisation is cached on disk like any other numba function.
 - ``first_order_p_f(fo, t)``: the first-order raw P_F of that pose (fo from ``Architecture.first_order``).
 - ``segment_inside(kin, a, b)``: hit-or-miss: True if the straight segment a -> b ((3,) poses, linear in
   (x, y, alpha)) lies inside the workspace; exact or conservative (never True for a segment that leaves it).
+- ``n_samples(sc)``: the number of drawn robots in a sample set sc (the architecture's NamedTuple of kernel
+  constants for the robots of `Architecture.sample_robots`, or the delta method's step sets).
+- ``sample_icn(sc, t, j)``: the ICN of the pose whose scratch is t for drawn robot j of sc (0 when a chain of that
+  robot cannot close). The shared Monte Carlo loops (`rmp.arch.loops`) call only these two.
 - ``new_bodies(kin)``: empty (segments (L, 2, 2), platform (k, 2)) arrays for ``bodies``.
 - ``bodies(kin, x, y, alpha, segs, plat)``: fill the link segments [m] (each the axis of a capsule) and the
   platform's joint polygon at the pose, nominal geometry (`Architecture.bodies` is the numpy reference).
@@ -41,6 +45,8 @@ pose_terms = _python_call("pose_terms")
 nominal_icn = _python_call("nominal_icn")
 first_order_p_f = _python_call("first_order_p_f")
 segment_inside = _python_call("segment_inside")
+n_samples = _python_call("n_samples")
+sample_icn = _python_call("sample_icn")
 new_bodies = _python_call("new_bodies")
 bodies = _python_call("bodies")
 

@@ -1,4 +1,5 @@
-"""The 3RPR's overloads of `rmp.arch.compiled` (dispatch on `Kin` and `FirstOrderConstants`)."""
+"""The 3RPR's overloads of `rmp.arch.compiled` (dispatch on `Kin`, `FirstOrderConstants` and the sample set
+`JointSamples`)."""
 
 from __future__ import annotations
 
@@ -8,10 +9,11 @@ import numpy as np
 from numba.extending import overload
 
 from rmp.arch import compiled
+from rmp.arch.hit_or_miss import segment_ok
 from rmp.arch.rpr3.collision import N_LINKS, bodies_one
 from rmp.arch.rpr3.first_order import FirstOrderConstants, p_f_one
-from rmp.arch.rpr3.hit_or_miss import polar_platform, segment_ok
-from rmp.arch.rpr3.kernels import icn_one, limits, terms_one
+from rmp.arch.rpr3.hit_or_miss import reach
+from rmp.arch.rpr3.kernels import JointSamples, icn_one, limits, terms_one
 from rmp.arch.rpr3.model import Planar3RPR
 
 
@@ -20,14 +22,17 @@ class Kin(NamedTuple):
 
     base: np.ndarray  # (3, 2) A_i [m]
     plat: np.ndarray  # (3, 2) c_i [m], platform frame
-    plat_r: np.ndarray  # (3,) |c_i| [m]
-    plat_g: np.ndarray  # (3,) polar angle of c_i [rad]
-    lo: float  # stroke [m]
-    hi: float
-    lo2: float
+    lo2: float  # stroke^2 [m^2]
     hi2: float
     inv_lc: float
     zero: np.ndarray  # (3, 2, 1) no joint error: the nominal "sample"
+    # the legs' strokes for hit-or-miss (`rmp.arch.hit_or_miss.Reach`'s fields, each (3,))
+    r_h: np.ndarray  # |c_i| [m]
+    r_g: np.ndarray  # polar angle of c_i [rad]
+    r_lo: np.ndarray  # stroke_min [m]
+    r_hi: np.ndarray  # stroke_max [m]
+    r_lo2: np.ndarray
+    r_hi2: np.ndarray
 
 
 _KIN: dict[Planar3RPR, Kin] = {}
@@ -37,10 +42,9 @@ def kernel_constants(m: Planar3RPR) -> Kin:
     """The `Kin` of a geometry (cached per geometry)."""
     c = _KIN.get(m)
     if c is None:
-        r, g = polar_platform(m)
         lo2, hi2, inv_lc = limits(m)
-        c = _KIN[m] = Kin(np.ascontiguousarray(m.base, float), np.ascontiguousarray(m.platform, float), r, g,
-                          m.stroke[0], m.stroke[1], lo2, hi2, inv_lc, np.zeros((3, 2, 1)))
+        c = _KIN[m] = Kin(np.ascontiguousarray(m.base, float), np.ascontiguousarray(m.platform, float), lo2, hi2,
+                          inv_lc, np.zeros((3, 2, 1)), *reach(m)[1:])
     return c
 
 
@@ -75,8 +79,20 @@ def _first_order_p_f(fo, t):
 @overload(compiled.segment_inside)  # not inlined (numba IR-assumption warnings)
 def _segment_inside(kin, a, b):
     if _is(kin, Kin):
-        return lambda kin, a, b: segment_ok(a[0], a[1], a[2], b[0], b[1], b[2], kin.base, kin.plat_r, kin.plat_g,
-                                            kin.lo, kin.hi)
+        return lambda kin, a, b: segment_ok(a[0], a[1], a[2], b[0], b[1], b[2], kin.base, kin.r_h, kin.r_g, kin.r_lo,
+                                            kin.r_hi, kin.r_lo2, kin.r_hi2)
+
+
+@overload(compiled.n_samples, inline="always")
+def _n_samples(sc):
+    if _is(sc, JointSamples):
+        return lambda sc: sc.da.shape[2]
+
+
+@overload(compiled.sample_icn, inline="always")
+def _sample_icn(sc, t, j):
+    if _is(sc, JointSamples):
+        return lambda sc, t, j: icn_one(t, sc.da, sc.dc, j, sc.lo2, sc.hi2, sc.inv_lc)
 
 
 @overload(compiled.new_bodies, inline="always")

@@ -12,14 +12,14 @@ The 3RPR's derivatives:
 
 from __future__ import annotations
 
-import math
 from typing import NamedTuple
 
 import numba as nb
 import numpy as np
 
+from rmp.arch import loops
 from rmp.arch.linalg3 import FM
-from rmp.arch.rpr3.kernels import icn_one, limits, p_ws_one, pose_terms
+from rmp.arch.rpr3.kernels import JointSamples, limits, p_ws_one, pose_terms
 from rmp.arch.rpr3.model import Planar3RPR
 from rmp.arch.rpr3.uncertainty import JointUncertainty, sample_robots
 
@@ -42,55 +42,12 @@ class FirstOrderConstants(NamedTuple):
     cicn: float
 
 
-@nb.njit(cache=True, inline="always", fastmath=FM)
-def delta_one(t, fo, second):  # pragma: no cover - compiled
-    """Delta-method (ICN, mean, std) of one pose; a step that leaves the workspace gives no slope (the other side
-    is used)."""
-    f0 = icn_one(t, fo.dda, fo.ddc, 0, fo.lo2, fo.hi2, fo.inv_lc)
-    var = 0.0
-    shift = 0.0
-    nq = (fo.dda.shape[2] - 1) // 2
-    for q in range(nq):
-        fp = icn_one(t, fo.dda, fo.ddc, 1 + 2 * q, fo.lo2, fo.hi2, fo.inv_lc)
-        fm = icn_one(t, fo.dda, fo.ddc, 2 + 2 * q, fo.lo2, fo.hi2, fo.inv_lc)
-        if fp > 0.0 and fm > 0.0:
-            g = 0.5 * (fp - fm)
-            shift += 0.5 * (fp - 2.0 * f0 + fm)
-        elif fp > 0.0:
-            g = fp - f0
-        elif fm > 0.0:
-            g = f0 - fm
-        else:
-            g = 0.0
-        var += g * g
-    return f0, f0 + (shift if second else 0.0), math.sqrt(var)
-
-
 @nb.njit(cache=True, fastmath=FM)
 def p_f_one(t, fo):  # pragma: no cover - compiled
     """Raw first-order P_F of one pose (t: (3, 6) pose terms; fo: FirstOrderConstants)."""
-    p_ws = p_ws_one(t, fo.lo, fo.hi, fo.s_leg)
-    f0, mean, std = delta_one(t, fo, fo.second)
-    if f0 <= 0.0:
-        return 1.0
-    if fo.n_edge > 0 and p_ws > 1e-3 and p_ws < 0.999:
-        s1 = 0.0
-        s2 = 0.0
-        cnt = 0
-        for j in range(fo.n_edge):
-            v = icn_one(t, fo.eda, fo.edc, j, fo.lo2, fo.hi2, fo.inv_lc)
-            if v > 0.0:
-                dv = v - f0
-                s1 += dv
-                s2 += dv * dv
-                cnt += 1
-        if cnt >= 8:
-            mean = f0 + s1 / cnt
-            std = math.sqrt(max(s2 - s1 * s1 / cnt, 0.0) / (cnt - 1))
-    sd = max(std, 1e-300)
-    r2 = 1.0 / math.sqrt(2.0)
-    p_icn = 0.5 * math.erfc(-(fo.cicn - mean) / sd * r2) - 0.5 * math.erfc(mean / sd * r2)
-    return p_ws + (1.0 - p_ws) * p_icn
+    return loops.first_order_p_f(t, p_ws_one(t, fo.lo, fo.hi, fo.s_leg),
+                                 JointSamples(fo.dda, fo.ddc, fo.lo2, fo.hi2, fo.inv_lc),
+                                 JointSamples(fo.eda, fo.edc, fo.lo2, fo.hi2, fo.inv_lc), fo.n_edge, fo.second, fo.cicn)
 
 
 def constants(m: Planar3RPR, u: JointUncertainty, cicn: float, second_order_mean: bool, edge_samples: int,
@@ -108,14 +65,8 @@ def constants(m: Planar3RPR, u: JointUncertainty, cicn: float, second_order_mean
                                edge.da, edge.dc, int(edge_samples), bool(second_order_mean), float(cicn))
 
 
-@nb.njit(parallel=True, cache=True)
-def _spread(terms, fo, out):  # pragma: no cover - compiled
-    for p in nb.prange(terms.shape[0]):
-        out[p] = delta_one(terms[p], fo, False)[2]
-
-
 def icn_spread(m: Planar3RPR, fo: FirstOrderConstants, poses: np.ndarray) -> np.ndarray:
     """(K,) delta-method standard deviation of ICN_e at the poses (K, 3)."""
     out = np.empty(len(poses))
-    _spread(pose_terms(m, poses), fo, out)
+    loops.spread(pose_terms(m, poses), JointSamples(fo.dda, fo.ddc, fo.lo2, fo.hi2, fo.inv_lc), out)
     return out

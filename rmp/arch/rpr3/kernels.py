@@ -14,11 +14,13 @@ the nominal constants is all zeros.
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numba as nb
 import numpy as np
 
-from rmp.arch.linalg3 import FM, fixed_order_sums, icn_of_rows
+from rmp.arch import loops
+from rmp.arch.linalg3 import FM, icn_of_rows
 from rmp.arch.rpr3.model import Planar3RPR
 
 SERIAL_BELOW = 20_000  # work items under which a kernel runs on one thread
@@ -80,74 +82,51 @@ def icn_one(t, da, dc, j, lo2, hi2, inv_lc):  # pragma: no cover - compiled
     return v if (ok0 & ok1 & ok2) else 0.0
 
 
-@nb.njit(parallel=True, cache=True, fastmath=FM)
-def _icn_matrix(terms, da, dc, lo2, hi2, inv_lc, out):  # pragma: no cover - compiled
-    n, s = out.shape
-    for i in nb.prange(n):
-        t = terms[i]
-        for j in range(s):
-            out[i, j] = icn_one(t, da, dc, j, lo2, hi2, inv_lc)
-
-
-@nb.njit(cache=True, fastmath=FM)
-def _icn_matrix_serial(terms, da, dc, lo2, hi2, inv_lc, out):  # pragma: no cover - compiled
-    n, s = out.shape
-    for i in range(n):
-        t = terms[i]
-        for j in range(s):
-            out[i, j] = icn_one(t, da, dc, j, lo2, hi2, inv_lc)
-
-
-@nb.njit(parallel=True, cache=True, fastmath=FM)
-def _icn_stats(terms, da, dc, lo2, hi2, inv_lc, cicn, shift, out):  # pragma: no cover - compiled
-    """out[i] = (n_zero, n_low, n_nonzero, sum(icn - shift), sum((icn - shift)^2)), summed in a fixed order."""
-    n = terms.shape[0]
-    s = da.shape[2]
-    for i in nb.prange(n):
-        t = terms[i]
-        buf = np.empty(4096)
-        acc = np.zeros(5)
-        for a in range(0, s, 4096):
-            m = min(4096, s - a)
-            for j in range(m):
-                buf[j] = icn_one(t, da, dc, a + j, lo2, hi2, inv_lc)
-            fixed_order_sums(buf, m, shift[i], cicn, acc)
-        out[i, 0] = acc[0]
-        out[i, 1] = acc[1]
-        out[i, 2] = s - acc[0]
-        out[i, 3] = acc[3]
-        out[i, 4] = acc[4]
-
-
 def limits(m: Planar3RPR) -> tuple[float, float, float]:
     """(stroke_min^2, stroke_max^2, 1 / L_c) for the kernels."""
     return m.stroke[0] ** 2, m.stroke[1] ** 2, 1.0 / m.lc
 
 
+class JointSamples(NamedTuple):
+    """Drawn robots (or the delta method's step sets) for `rmp.arch.loops`: joint errors (3, 2, S) and the limits."""
+
+    da: np.ndarray  # world x, y of A_i's error [m]
+    dc: np.ndarray  # platform-frame x, y of c_i's error [m]
+    lo2: float  # stroke_min^2 [m^2]
+    hi2: float  # stroke_max^2 [m^2]
+    inv_lc: float  # 1 / L_c [1/m]
+
+
+def joint_samples(m: Planar3RPR, da: np.ndarray, dc: np.ndarray) -> JointSamples:
+    """The `JointSamples` of joint errors da, dc (3, 2, S) [m] on the geometry m."""
+    return JointSamples(da, dc, *limits(m))
+
+
 _NOMINAL = (np.zeros((3, 2, 1)), np.zeros((3, 2, 1)))
+
+
+def _icn_matrix(m: Planar3RPR, poses: np.ndarray, sc: JointSamples) -> np.ndarray:
+    out = np.empty((len(poses), sc.da.shape[2]))
+    fn = loops.icn_matrix_serial if out.size < SERIAL_BELOW else loops.icn_matrix
+    fn(pose_terms(m, poses), sc, out)
+    return out
 
 
 def icn_samples(m: Planar3RPR, poses: np.ndarray, samples) -> np.ndarray:
     """ICN for every pose (N, 3) and robot sample (`rmp.arch.rpr3.uncertainty.Samples`): (N, S)."""
-    out = np.empty((len(poses), samples.da.shape[2]))
-    fn = _icn_matrix_serial if out.size < SERIAL_BELOW else _icn_matrix
-    fn(pose_terms(m, poses), samples.da, samples.dc, *limits(m), out)
-    return out
+    return _icn_matrix(m, poses, joint_samples(m, samples.da, samples.dc))
 
 
 def nominal_icn(m: Planar3RPR, poses: np.ndarray) -> np.ndarray:
     """ICN at the nominal geometry, (N,): the fast equivalent of `rmp.arch.rpr3.model.icn`."""
-    out = np.empty((len(poses), 1))
-    fn = _icn_matrix_serial if len(poses) < SERIAL_BELOW else _icn_matrix
-    fn(pose_terms(m, poses), *_NOMINAL, *limits(m), out)
-    return out[:, 0]
+    return _icn_matrix(m, poses, joint_samples(m, *_NOMINAL))[:, 0]
 
 
 def icn_stats(m: Planar3RPR, poses: np.ndarray, samples, cicn: float, shift: np.ndarray) -> np.ndarray:
-    """Counts and shifted moments per pose, (N, 5); see `_icn_stats`."""
+    """Counts and shifted moments per pose, (N, 5); see `rmp.arch.loops.icn_stats`."""
     out = np.empty((len(poses), 5))
-    _icn_stats(pose_terms(m, poses), samples.da, samples.dc, *limits(m), float(cicn),
-               np.ascontiguousarray(shift, float), out)
+    loops.icn_stats(pose_terms(m, poses), joint_samples(m, samples.da, samples.dc), float(cicn),
+                    np.ascontiguousarray(shift, float), out)
     return out
 
 

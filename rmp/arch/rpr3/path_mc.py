@@ -8,39 +8,13 @@ plus 0.005 (as the 3RRR's, see `rmp.path`).
 
 from __future__ import annotations
 
-import numba as nb
 import numpy as np
 
-from rmp.arch.linalg3 import FM
+from rmp.arch import loops
 from rmp.arch.rpr3.first_order import constants as first_order_constants
 from rmp.arch.rpr3.first_order import icn_spread
-from rmp.arch.rpr3.kernels import icn_one, limits, pose_terms
+from rmp.arch.rpr3.kernels import joint_samples, pose_terms
 from rmp.arch.rpr3.model import Planar3RPR, inverse_kinematics
-
-_BLOCK = 1024
-
-
-@nb.njit(parallel=True, cache=True, fastmath=FM)
-def _path_fail(terms, da, dc, lo2, hi2, inv_lc, cicn, fail, counts):  # pragma: no cover - compiled
-    """fail[j]: sample j fails (ICN_e <= CICN, 0 included) at some point; counts[b, p]: failures of point p among
-    the samples of block b."""
-    s = da.shape[2]
-    n_blocks = (s + _BLOCK - 1) // _BLOCK
-    for b in nb.prange(n_blocks):
-        j0 = b * _BLOCK
-        n = min(_BLOCK, s - j0)
-        hit = np.zeros(_BLOCK, np.bool_)
-        for p in range(terms.shape[0]):
-            t = terms[p]
-            c = 0
-            for jj in range(n):
-                if icn_one(t, da, dc, j0 + jj, lo2, hi2, inv_lc) <= cicn:
-                    c += 1
-                    hit[jj] = True
-            counts[b, p] = c
-        for jj in range(n):
-            fail[j0 + jj] = hit[jj]
-
 
 def screen_points(m: Planar3RPR, poses: np.ndarray, icn: np.ndarray, smp, u, cicn: float) -> np.ndarray:
     """(K,) bool: points at which some drawn robot might fail (module docstring)."""
@@ -65,7 +39,7 @@ def path_failures(m: Planar3RPR, poses: np.ndarray, icn: np.ndarray, smp, u, cic
     fail = np.zeros(n_samples, np.bool_)
     per_point = np.zeros(len(poses))
     if len(idx):
-        counts = np.zeros(((n_samples + _BLOCK - 1) // _BLOCK, len(idx)), np.int64)
-        _path_fail(pose_terms(m, poses[idx]), smp.da, smp.dc, *limits(m), float(cicn), fail, counts)
-        per_point[idx] = counts.sum(axis=0) / n_samples
+        fail, counts = loops.path_failures(pose_terms(m, poses[idx]), joint_samples(m, smp.da, smp.dc), cicn,
+                                           n_samples)
+        per_point[idx] = counts / n_samples
     return fail, per_point, len(idx)

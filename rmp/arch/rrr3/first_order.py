@@ -27,20 +27,22 @@ The 3RRR's derivatives (the method: `rmp.estimators.first_order`):
 
 from __future__ import annotations
 
-import math
 from typing import NamedTuple
 
 import numba as nb
 import numpy as np
 
-from rmp.arch.rrr3.kernels import (_FM, delta_one, delta_one_joints, icn_one, icn_one_joints, joint_terms, p_ws_one,
-                                   pose_terms, sample_terms)
+from rmp.arch import loops
+from rmp.arch.rrr3.kernels import _FM, JointSamples, LinkSamples, joint_terms, p_ws_one, pose_terms, sample_terms
 from rmp.arch.rrr3.model import Manipulator
 from rmp.arch.rrr3.uncertainty import sample_robots
 
 
 class FirstOrderConstants(NamedTuple):
-    """What `p_f_one` reads. Link sets as kernel constants (3, S): k = L1^2 - L2^2, inv = 1 / (2 L1), L1."""
+    """What `p_f_one` reads. Link sets as kernel constants (3, S): k = L1^2 - L2^2, inv = 1 / (2 L1), L1.
+
+    Flat (no nested NamedTuple: numba's parallel loops cannot take one); `p_f_one` makes the sample sets of
+    `rmp.arch.loops` from it."""
 
     mu_s: np.ndarray  # (3,) nominal l1 + l2 [m]
     mu_d: np.ndarray  # (3,) nominal l2 - l1 [m]
@@ -66,36 +68,15 @@ class FirstOrderConstants(NamedTuple):
 
 
 @nb.njit(cache=True, fastmath=_FM)
-def p_f_one(t, args):  # pragma: no cover - compiled
-    """Raw first-order P_F of one pose (t: (3, 6) pose terms; args: FirstOrderConstants)."""
-    (mu_s, mu_d, s, dk, dinv, dl1, ek, einv, el1, n_edge, modes, h_lc, second, cicn,
-     joints, dda, ddc, eda, edc, h, inv_lc) = args
-    p_ws = p_ws_one(t, mu_s, mu_d, s)
-    if joints:
-        f0, mean, std = delta_one_joints(t, dk, dinv, dl1, dda, ddc, modes, h, inv_lc, second)
-    else:
-        f0, mean, std = delta_one(t, dk, dinv, dl1, modes, h_lc, second)
-    if f0 <= 0.0:
-        return 1.0
-    if n_edge > 0 and p_ws > 1e-3 and p_ws < 0.999:
-        s1 = 0.0  # one pass over the samples: sums of (ICN - f0) and its square over closed samples
-        s2 = 0.0
-        cnt = 0
-        for j in range(n_edge):
-            v = icn_one_joints(t, ek, einv, el1, eda, edc, j, modes, h, inv_lc) if joints else \
-                icn_one(t, ek, einv, el1, j, modes, h_lc)
-            if v > 0.0:
-                dv = v - f0
-                s1 += dv
-                s2 += dv * dv
-                cnt += 1
-        if cnt >= 8:
-            mean = f0 + s1 / cnt
-            std = math.sqrt(max(s2 - s1 * s1 / cnt, 0.0) / (cnt - 1))
-    sd = max(std, 1e-300)
-    r2 = 1.0 / math.sqrt(2.0)
-    p_icn = 0.5 * math.erfc(-(cicn - mean) / sd * r2) - 0.5 * math.erfc(mean / sd * r2)
-    return p_ws + (1.0 - p_ws) * p_icn
+def p_f_one(t, fo):  # pragma: no cover - compiled
+    """Raw first-order P_F of one pose (t: (3, 6) pose terms; fo: FirstOrderConstants)."""
+    p_ws = p_ws_one(t, fo.mu_s, fo.mu_d, fo.s)
+    if fo.joints:
+        return loops.first_order_p_f(t, p_ws, JointSamples(fo.dk, fo.dinv, fo.dl1, fo.dda, fo.ddc, fo.modes, fo.h, fo.inv_lc),
+                                     JointSamples(fo.ek, fo.einv, fo.el1, fo.eda, fo.edc, fo.modes, fo.h, fo.inv_lc),
+                                     fo.n_edge, fo.second, fo.cicn)
+    return loops.first_order_p_f(t, p_ws, LinkSamples(fo.dk, fo.dinv, fo.dl1, fo.modes, fo.h_lc),
+                                 LinkSamples(fo.ek, fo.einv, fo.el1, fo.modes, fo.h_lc), fo.n_edge, fo.second, fo.cicn)
 
 
 def constants(m: Manipulator, u, cicn: float, second_order_mean: bool, edge_samples: int,
@@ -128,19 +109,10 @@ def constants(m: Manipulator, u, cicn: float, second_order_mean: bool, edge_samp
                                m.h / m.lc, bool(second_order_mean), float(cicn), *jt)
 
 
-@nb.njit(parallel=True, cache=True)
-def _spread(terms, fo, out):  # pragma: no cover - compiled
-    """out[p] = sqrt(sum_q g_q^2), the delta-method ICN standard deviation at point p."""
-    for p in nb.prange(terms.shape[0]):
-        if fo.joints:
-            out[p] = delta_one_joints(terms[p], fo.dk, fo.dinv, fo.dl1, fo.dda, fo.ddc, fo.modes, fo.h, fo.inv_lc,
-                                      False)[2]
-        else:
-            out[p] = delta_one(terms[p], fo.dk, fo.dinv, fo.dl1, fo.modes, fo.h_lc, False)[2]
-
-
 def icn_spread(m: Manipulator, fo: FirstOrderConstants, poses: np.ndarray) -> np.ndarray:
     """(K,) delta-method standard deviation of ICN_e at the poses (K, 3) (sigma-scaled |grad ICN|)."""
     out = np.empty(len(poses))
-    _spread(pose_terms(m, poses), fo, out)
+    steps = (JointSamples(fo.dk, fo.dinv, fo.dl1, fo.dda, fo.ddc, fo.modes, fo.h, fo.inv_lc) if fo.joints else
+             LinkSamples(fo.dk, fo.dinv, fo.dl1, fo.modes, fo.h_lc))
+    loops.spread(pose_terms(m, poses), steps, out)
     return out

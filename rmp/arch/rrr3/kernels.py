@@ -6,20 +6,22 @@ direction follows from the angle-sum formulas, and the row of A (eq. 23) is
 ``l2 (cos beta, sin beta) = C_i - B_i``. The ICN (eq. 26) of the rows is `rmp.arch.linalg3.icn_of_rows`.
 
 Two carriers of the same formulas:
-- ``numba`` (CPU): one fused, multithreaded loop; nothing (N, S)-sized is stored when
-  only statistics are wanted.
+- ``numba`` (CPU): the kernel `icn_one` (`icn_one_joints` with joint errors) of one pose and drawn robot, fused
+  into the shared loops of `rmp.arch.loops` (through `rmp.arch.rrr3.compiled`'s overloads for `LinkSamples` and
+  `JointSamples`); nothing (N, S)-sized is stored when only statistics are wanted.
 - ``torch`` (CPU or CUDA): the same formulas as tensor ops over (N, S) chunks.
 """
 
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numba as nb
 import numpy as np
 
+from rmp.arch import loops
 from rmp.arch.linalg3 import FM as _FM
-from rmp.arch.linalg3 import fixed_order_sums as _fixed_order_sums
 from rmp.arch.linalg3 import icn_of_rows as _icn_of_rows
 from rmp.arch.rrr3.model import Manipulator
 
@@ -118,40 +120,6 @@ def icn_one(t, k, inv2l1, l1, j, modes, h_lc):  # pragma: no cover - compiled
     return v if (ok0 & ok1 & ok2) else 0.0
 
 
-@nb.njit(parallel=True, cache=True, fastmath=_FM)
-def _icn_matrix(terms, k, inv2l1, l1, modes, h_lc, out):  # pragma: no cover - compiled
-    n, s = out.shape
-    for i in nb.prange(n):
-        t = terms[i]
-        for j in range(s):
-            out[i, j] = icn_one(t, k, inv2l1, l1, j, modes, h_lc)
-
-
-@nb.njit(parallel=True, cache=True, fastmath=_FM)
-def _icn_stats(terms, k, inv2l1, l1, modes, h_lc, cicn, shift, out):  # pragma: no cover - compiled
-    """out[i] = (n_zero, n_low, n_nonzero, sum(icn - shift), sum((icn - shift)^2)) over nonzero samples.
-
-    ICN values are computed in vectorized chunks, then summed in a fixed order, so results are
-    bit-identical across processes (Dask workers) whatever the arrays' alignment.
-    """
-    n = terms.shape[0]
-    s = l1.shape[1]
-    for i in nb.prange(n):
-        t = terms[i]
-        buf = np.empty(4096)
-        acc = np.zeros(5)
-        for a in range(0, s, 4096):
-            m = min(4096, s - a)
-            for j in range(m):
-                buf[j] = icn_one(t, k, inv2l1, l1, a + j, modes, h_lc)
-            _fixed_order_sums(buf, m, shift[i], cicn, acc)
-        out[i, 0] = acc[0]
-        out[i, 1] = acc[1]
-        out[i, 2] = s - acc[0]
-        out[i, 3] = acc[3]
-        out[i, 4] = acc[4]
-
-
 def sample_terms(l1: np.ndarray, l2: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Per-sample constants, each (3, S): L1^2 - L2^2, 1 / (2 L1), L1."""
     l1 = np.asarray(l1, float).T
@@ -159,20 +127,26 @@ def sample_terms(l1: np.ndarray, l2: np.ndarray) -> tuple[np.ndarray, np.ndarray
     return (np.ascontiguousarray(l1 * l1 - l2 * l2), np.ascontiguousarray(0.5 / l1), np.ascontiguousarray(l1))
 
 
-@nb.njit(cache=True, fastmath=_FM)
-def _icn_matrix_serial(terms, k, inv2l1, l1, modes, h_lc, out):  # pragma: no cover - compiled
-    n, s = out.shape
-    for i in range(n):
-        t = terms[i]
-        for j in range(s):
-            out[i, j] = icn_one(t, k, inv2l1, l1, j, modes, h_lc)
+class LinkSamples(NamedTuple):
+    """Drawn robots with link errors only, for `rmp.arch.loops` (each (3, S) but the last two)."""
+
+    k: np.ndarray  # L1^2 - L2^2 [m^2]
+    inv2l1: np.ndarray  # 1 / (2 L1) [1/m]
+    l1: np.ndarray  # L1 [m]
+    modes: np.ndarray  # (3,) working modes as floats
+    h_lc: float  # h / L_c
+
+
+def link_samples(m: Manipulator, l1: np.ndarray, l2: np.ndarray) -> LinkSamples:
+    """The `LinkSamples` of link lengths l1, l2 (S, 3) [m] on the geometry m."""
+    return LinkSamples(*sample_terms(l1, l2), np.asarray(m.modes, float), m.h / m.lc)
 
 
 def icn_samples_numba(m: Manipulator, poses: np.ndarray, l1: np.ndarray, l2: np.ndarray) -> np.ndarray:
     """ICN for every pose and link-length sample: poses (N, 3), l1, l2 (S, 3) [m] -> (N, S)."""
     out = np.empty((poses.shape[0], np.shape(l1)[0]))
-    fn = _icn_matrix_serial if out.size < SERIAL_BELOW else _icn_matrix
-    fn(pose_terms(m, poses), *sample_terms(l1, l2), np.asarray(m.modes, float), m.h / m.lc, out)
+    fn = loops.icn_matrix_serial if out.size < SERIAL_BELOW else loops.icn_matrix
+    fn(pose_terms(m, poses), link_samples(m, l1, l2), out)
     return out
 
 
@@ -183,10 +157,10 @@ def nominal_icn(m: Manipulator, poses: np.ndarray) -> np.ndarray:
 
 def icn_stats_numba(m: Manipulator, poses: np.ndarray, l1: np.ndarray, l2: np.ndarray,
                     cicn: float, shift: np.ndarray) -> np.ndarray:
-    """Counts and shifted moments per pose, (N, 5); see `_icn_stats`."""
+    """Counts and shifted moments per pose, (N, 5); see `rmp.arch.loops.icn_stats`."""
     out = np.empty((poses.shape[0], 5))
-    _icn_stats(pose_terms(m, poses), *sample_terms(l1, l2), np.asarray(m.modes, float), m.h / m.lc,
-               float(cicn), np.ascontiguousarray(shift, float), out)
+    loops.icn_stats(pose_terms(m, poses), link_samples(m, l1, l2), float(cicn), np.ascontiguousarray(shift, float),
+                    out)
     return out
 
 
@@ -230,40 +204,37 @@ def icn_one_joints(t, k, inv2l1, l1, da, dc, j, modes, h, inv_lc):  # pragma: no
     return v if (ok0 & ok1 & ok2) else 0.0
 
 
-@nb.njit(parallel=True, cache=True, fastmath=_FM)
-def _icn_matrix_joints(terms, k, inv2l1, l1, da, dc, modes, h, inv_lc, out):  # pragma: no cover - compiled
-    n, s = out.shape
-    for i in nb.prange(n):
-        t = terms[i]
-        for j in range(s):
-            out[i, j] = icn_one_joints(t, k, inv2l1, l1, da, dc, j, modes, h, inv_lc)
-
-
-@nb.njit(parallel=True, cache=True, fastmath=_FM)
-def _icn_stats_joints(terms, k, inv2l1, l1, da, dc, modes, h, inv_lc, cicn, shift, out):  # pragma: no cover
-    """`_icn_stats` with joint errors."""
-    n = terms.shape[0]
-    s = l1.shape[1]
-    for i in nb.prange(n):
-        t = terms[i]
-        buf = np.empty(4096)
-        acc = np.zeros(5)
-        for a in range(0, s, 4096):
-            m = min(4096, s - a)
-            for j in range(m):
-                buf[j] = icn_one_joints(t, k, inv2l1, l1, da, dc, a + j, modes, h, inv_lc)
-            _fixed_order_sums(buf, m, shift[i], cicn, acc)
-        out[i, 0] = acc[0]
-        out[i, 1] = acc[1]
-        out[i, 2] = s - acc[0]
-        out[i, 3] = acc[3]
-        out[i, 4] = acc[4]
-
-
 def joint_terms(d_a: np.ndarray, d_c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Joint errors (S, 3, 2) -> the kernels' contiguous (3, 2, S) layout."""
     return (np.ascontiguousarray(np.transpose(d_a, (1, 2, 0)), float),
             np.ascontiguousarray(np.transpose(d_c, (1, 2, 0)), float))
+
+
+class JointSamples(NamedTuple):
+    """Drawn robots with link and joint errors, for `rmp.arch.loops` (links as `LinkSamples`, joints (3, 2, S))."""
+
+    k: np.ndarray
+    inv2l1: np.ndarray
+    l1: np.ndarray
+    da: np.ndarray  # world x, y of A_i's error [m]
+    dc: np.ndarray  # radial, tangential error of C_i [m]
+    modes: np.ndarray
+    h: float  # [m]
+    inv_lc: float  # 1 / L_c [1/m]
+
+
+def joint_samples(m: Manipulator, samples) -> JointSamples:
+    """The `JointSamples` of robot samples (`rmp.arch.rrr3.uncertainty.Samples` with joint errors) on m."""
+    return JointSamples(*sample_terms(samples.l1, samples.l2), *joint_terms(samples.d_a, samples.d_c),
+                        np.asarray(m.modes, float), float(m.h), 1.0 / m.lc)
+
+
+def kernel_samples(m: Manipulator, samples) -> LinkSamples | JointSamples:
+    """The sample set of `rmp.arch.loops` for robot samples: `JointSamples` with joint errors, else `LinkSamples`
+    (whose kernel keeps its speed and its bits)."""
+    if samples.d_a is None:
+        return link_samples(m, samples.l1, samples.l2)
+    return joint_samples(m, samples)
 
 
 def icn_samples_robots(m: Manipulator, poses: np.ndarray, samples) -> np.ndarray:
@@ -271,20 +242,15 @@ def icn_samples_robots(m: Manipulator, poses: np.ndarray, samples) -> np.ndarray
     if samples.d_a is None:
         return icn_samples_numba(m, poses, samples.l1, samples.l2)
     out = np.empty((poses.shape[0], samples.l1.shape[0]))
-    _icn_matrix_joints(pose_terms(m, poses), *sample_terms(samples.l1, samples.l2),
-                       *joint_terms(samples.d_a, samples.d_c), np.asarray(m.modes, float), float(m.h),
-                       1.0 / m.lc, out)
+    loops.icn_matrix(pose_terms(m, poses), joint_samples(m, samples), out)
     return out
 
 
 def icn_stats_robots(m: Manipulator, poses: np.ndarray, samples, cicn: float, shift: np.ndarray) -> np.ndarray:
     """`icn_stats_numba` for robot samples (joint errors included when present), (N, 5)."""
-    if samples.d_a is None:
-        return icn_stats_numba(m, poses, samples.l1, samples.l2, cicn, shift)
     out = np.empty((poses.shape[0], 5))
-    _icn_stats_joints(pose_terms(m, poses), *sample_terms(samples.l1, samples.l2),
-                      *joint_terms(samples.d_a, samples.d_c), np.asarray(m.modes, float), float(m.h), 1.0 / m.lc,
-                      float(cicn), np.ascontiguousarray(shift, float), out)
+    loops.icn_stats(pose_terms(m, poses), kernel_samples(m, samples), float(cicn), np.ascontiguousarray(shift, float),
+                    out)
     return out
 
 
@@ -325,51 +291,3 @@ def icn_samples_torch(m: Manipulator, poses: np.ndarray, l1, l2, *, device: str 
     out = torch.sqrt(lmin.clamp(min=0.0) / lmax)
     out = torch.where(p > 1e-300, out, torch.ones_like(out))
     return torch.where(ok, out, torch.zeros_like(out))
-
-
-@nb.njit(cache=True, inline="always", fastmath=_FM)
-def delta_one(t, k, inv2l1, l1, modes, h_lc, second):  # pragma: no cover - compiled
-    """Delta-method (ICN, mean, std) of one pose from 13 link sets (nominal, then +/- sigma_q, q = 0..5).
-
-    A step that leaves the workspace gives no slope: the other side is used.
-    """
-    f0 = icn_one(t, k, inv2l1, l1, 0, modes, h_lc)
-    var = 0.0
-    shift = 0.0
-    for q in range(6):
-        fp = icn_one(t, k, inv2l1, l1, 1 + 2 * q, modes, h_lc)
-        fm = icn_one(t, k, inv2l1, l1, 2 + 2 * q, modes, h_lc)
-        if fp > 0.0 and fm > 0.0:
-            g = 0.5 * (fp - fm)  # slope times sigma_q
-            shift += 0.5 * (fp - 2.0 * f0 + fm)  # 1/2 H_qq sigma_q^2
-        elif fp > 0.0:
-            g = fp - f0
-        elif fm > 0.0:
-            g = f0 - fm
-        else:
-            g = 0.0
-        var += g * g
-    return f0, f0 + (shift if second else 0.0), math.sqrt(var)
-
-
-@nb.njit(cache=True, inline="always", fastmath=_FM)
-def delta_one_joints(t, k, inv2l1, l1, da, dc, modes, h, inv_lc, second):  # pragma: no cover - compiled
-    """`delta_one` over 18 parameters (6 links, 12 joint coordinates): 37 sample sets (nominal, then +/- sigma_q)."""
-    f0 = icn_one_joints(t, k, inv2l1, l1, da, dc, 0, modes, h, inv_lc)
-    var = 0.0
-    shift = 0.0
-    nq = (l1.shape[1] - 1) // 2
-    for q in range(nq):
-        fp = icn_one_joints(t, k, inv2l1, l1, da, dc, 1 + 2 * q, modes, h, inv_lc)
-        fm = icn_one_joints(t, k, inv2l1, l1, da, dc, 2 + 2 * q, modes, h, inv_lc)
-        if fp > 0.0 and fm > 0.0:
-            g = 0.5 * (fp - fm)
-            shift += 0.5 * (fp - 2.0 * f0 + fm)
-        elif fp > 0.0:
-            g = fp - f0
-        elif fm > 0.0:
-            g = f0 - fm
-        else:
-            g = 0.0
-        var += g * g
-    return f0, f0 + (shift if second else 0.0), math.sqrt(var)

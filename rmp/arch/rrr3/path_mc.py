@@ -8,62 +8,13 @@ chain closes for every sample (reach bounds with the joint slack) and the nomina
 
 from __future__ import annotations
 
-import numba as nb
 import numpy as np
 
+from rmp.arch import loops
 from rmp.arch.rrr3.first_order import constants as first_order_constants
 from rmp.arch.rrr3.first_order import icn_spread
-from rmp.arch.rrr3.kernels import _FM, icn_one, icn_one_joints, joint_terms, pose_terms, sample_terms
+from rmp.arch.rrr3.kernels import kernel_samples, pose_terms
 from rmp.arch.rrr3.model import Manipulator, chain_vectors
-
-_BLOCK = 1024
-
-
-@nb.njit(parallel=True, cache=True, fastmath=_FM)
-def _path_fail(terms, k, inv2l1, l1, modes, h_lc, cicn, fail, counts):  # pragma: no cover - compiled
-    """fail[j]: sample j fails (ICN_e <= CICN, 0 included) at some point; counts[b, p]: failures of
-    point p among the samples of block b (blocks of _BLOCK samples, one thread each)."""
-    s = l1.shape[1]
-    n_blocks = (s + _BLOCK - 1) // _BLOCK
-    for b in nb.prange(n_blocks):
-        j0 = b * _BLOCK
-        n = min(_BLOCK, s - j0)
-        buf = np.empty(_BLOCK)
-        hit = np.zeros(_BLOCK, np.bool_)
-        for p in range(terms.shape[0]):
-            t = terms[p]
-            for jj in range(n):
-                buf[jj] = icn_one(t, k, inv2l1, l1, j0 + jj, modes, h_lc)
-            c = 0
-            for jj in range(n):
-                if buf[jj] <= cicn:
-                    c += 1
-                    hit[jj] = True
-            counts[b, p] = c
-        for jj in range(n):
-            fail[j0 + jj] = hit[jj]
-
-
-@nb.njit(parallel=True, cache=True)
-def _path_fail_joints(terms, k, inv2l1, l1, da, dc, modes, h, inv_lc, cicn, fail, counts):  # pragma: no cover
-    """`_path_fail` with joint-position errors."""
-    s = l1.shape[1]
-    n_blocks = (s + _BLOCK - 1) // _BLOCK
-    for b in nb.prange(n_blocks):
-        j0 = b * _BLOCK
-        n = min(_BLOCK, s - j0)
-        hit = np.zeros(_BLOCK, np.bool_)
-        for p in range(terms.shape[0]):
-            t = terms[p]
-            c = 0
-            for jj in range(n):
-                if icn_one_joints(t, k, inv2l1, l1, da, dc, j0 + jj, modes, h, inv_lc) <= cicn:
-                    c += 1
-                    hit[jj] = True
-            counts[b, p] = c
-        for jj in range(n):
-            fail[j0 + jj] = hit[jj]
-
 
 def screen_points(m: Manipulator, poses: np.ndarray, icn: np.ndarray, smp, uncertainty,
                   cicn: float) -> np.ndarray:
@@ -98,13 +49,6 @@ def path_failures(m: Manipulator, poses: np.ndarray, icn: np.ndarray, smp, uncer
     fail = np.zeros(n_samples, np.bool_)
     per_point = np.zeros(len(poses))
     if len(idx):
-        counts = np.zeros(((n_samples + _BLOCK - 1) // _BLOCK, len(idx)), np.int64)
-        if smp.d_a is None:
-            _path_fail(pose_terms(m, poses[idx]), *sample_terms(smp.l1, smp.l2), np.asarray(m.modes, float),
-                       m.h / m.lc, float(cicn), fail, counts)
-        else:
-            _path_fail_joints(pose_terms(m, poses[idx]), *sample_terms(smp.l1, smp.l2),
-                              *joint_terms(smp.d_a, smp.d_c), np.asarray(m.modes, float), float(m.h), 1.0 / m.lc,
-                              float(cicn), fail, counts)
-        per_point[idx] = counts.sum(axis=0) / n_samples
+        fail, counts = loops.path_failures(pose_terms(m, poses[idx]), kernel_samples(m, smp), cicn, n_samples)
+        per_point[idx] = counts / n_samples
     return fail, per_point, len(idx)
