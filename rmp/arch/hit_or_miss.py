@@ -1,6 +1,7 @@
 """Hit-or-miss (Alg. 1) for a planar 3-chain robot whose chain i closes iff the distance from its base joint A_i
-to a platform point P_i lies in [lo_i, hi_i]: the 3RRR's annulus |l_i1 - l_i2| <= |C_i - A_i| <= l_i1 + l_i2,
-the 3RPR's stroke. P_i sits at radius h_i and polar angle alpha + g_i about the platform centre.
+to a platform point P_i lies in [lo_i, hi_i] (the annulus of a two-link chain, the range of a prismatic leg).
+P_i sits at radius h_i and polar angle alpha + g_i about the platform centre; each architecture gives its
+`Reach` (``rmp/arch/<name>/hit_or_miss.py``).
 
 At constant alpha, P_i moves on a straight line: q_i(t) = d_i(X0) + t (X1 - X0)_xy, t in [0, 1], and |q_i(t)|^2 is a
 convex quadratic in t: its maximum is at an end and its minimum at the clamped vertex, so the test is exact, with

@@ -49,7 +49,7 @@ from rmp.maps import reach_radius
 from rmp.thresholds import as_threshold
 from rmp.planner.ga import GASettings, PlanResult, Strategy, validate_task
 from rmp.planner.segment_check import SegmentChecker
-from rmp.planner.task import task_thresholds, turning
+from rmp.planner.task import check_max_p_f, task_thresholds, turning
 
 Algorithm = Literal["rrtstar", "bitstar"]
 ALGORITHMS = ("rrtstar", "bitstar")
@@ -159,8 +159,7 @@ def plan_ompl(m: Geometry, estimator, start, goal, *, strategy: Strategy = "reli
         raise RmpError(OMPL_MISSING_REASON)
     if algorithm not in ALGORITHMS:
         raise InvalidParameter(f"algorithm must be rrtstar or bitstar, got {algorithm!r}")
-    if not (math.isfinite(max_p_f) and 0.0 < max_p_f <= 1.0):
-        raise InvalidParameter(f"max P_F (EPS) must lie in (0, 1], got {max_p_f}")
+    check_max_p_f(max_p_f)
     if not (math.isfinite(time_limit) and 0.0 < time_limit <= 86_400):
         raise InvalidParameter(f"time_limit must lie in (0, 86400] s, got {time_limit}")
     if isinstance(seed, bool) or int(seed) != seed or not 0 <= seed < 2**32 - 1:

@@ -47,8 +47,8 @@ from rmp.obstacles import Obstacles
 from rmp.poses import M_DIAG
 from rmp.planner.result import PlanResult, Progress, compact_history  # noqa: F401  (re-exported)
 from rmp.planner.ga_kernel import BEST, EST_CALLBACK, EST_INLINE, G, NEED_P_F, NEED_SEG_P_F, STALLED, costs, evolve
-from rmp.planner.task import (Strategy, endpoint_problem, endpoint_warning, task_threshold, threshold_for,  # noqa: F401
-                              task_thresholds, turning, validate_task)
+from rmp.planner.task import (Strategy, check_max_p_f, endpoint_problem, endpoint_warning,  # noqa: F401
+                              task_threshold, threshold_for, task_thresholds, turning, validate_task)
 from rmp.thresholds import Threshold
 
 
@@ -245,8 +245,7 @@ def plan(m: Geometry, estimator, start, goal, *, strategy: Strategy = "reliable"
 
     t0 = time.perf_counter()
     s = settings
-    if not (math.isfinite(max_p_f) and 0.0 < max_p_f <= 1.0):
-        raise InvalidParameter(f"max P_F (EPS) must lie in (0, 1], got {max_p_f}")
+    check_max_p_f(max_p_f)
     start, goal, warnings = validate_task(m, estimator, start, goal, strategy, cicn, reliable_cicn)
     refuse_colliding_endpoints(m, start, goal, obstacles, link_radius)
     obstacles = obstacles or None

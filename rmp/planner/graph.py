@@ -65,7 +65,7 @@ from rmp.poses import M_DIAG
 from rmp.planner.field import Field, clear_field, field_for
 from rmp.planner.refine import distance_m as _dist, risk_cost as _risk_cost, shortcut, smooth
 from rmp.planner.segment_check import SegmentChecker
-from rmp.planner.task import task_thresholds, turning
+from rmp.planner.task import check_max_p_f, task_thresholds, turning
 from rmp.thresholds import Threshold
 
 _OFFSETS = [(1, 0), (0, 1), (1, 1), (1, -1), (2, 1), (1, 2), (2, -1), (1, -2)]  # undirected 16-neighbourhood
@@ -401,8 +401,7 @@ def plan_graph(m: Geometry, estimator, start, goal, *, strategy: Strategy = "rel
     """
     t0 = time.perf_counter()
     s = settings
-    if not (math.isfinite(max_p_f) and 0.0 < max_p_f <= 1.0):
-        raise InvalidParameter(f"max P_F (EPS) must lie in (0, 1], got {max_p_f}")
+    check_max_p_f(max_p_f)
     start, goal, warnings = validate_task(m, estimator, start, goal, strategy, cicn, reliable_cicn)
     refuse_colliding_endpoints(m, start, goal, obstacles, link_radius)
     obstacles = obstacles or None

@@ -12,6 +12,7 @@ every point is held to the threshold at its own alpha. A number is a constant th
 
 from __future__ import annotations
 
+import math
 from typing import Literal
 
 import numpy as np
@@ -87,6 +88,12 @@ def task_thresholds(m: Geometry, start: np.ndarray, goal: np.ndarray, strategy: 
     rc = task_reliable_cicn(reliable_cicn, start, goal)
     thr, label = threshold_for(strategy, cicn, rc)
     return rc, (task_threshold(m, start, goal, cicn, thr) if lower else thr), label
+
+
+def check_max_p_f(max_p_f: float) -> None:
+    """Every planner's EPS of the chance constraint P_bar_F <= EPS: InvalidParameter unless it lies in (0, 1]."""
+    if not (math.isfinite(max_p_f) and 0.0 < max_p_f <= 1.0):
+        raise InvalidParameter(f"max P_F (EPS) must lie in (0, 1], got {max_p_f}")
 
 
 def validate_task(m: Geometry, estimator, start, goal, strategy: Strategy, cicn: float,

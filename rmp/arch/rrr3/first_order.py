@@ -72,7 +72,8 @@ def p_f_one(t, fo):  # pragma: no cover - compiled
     """Raw first-order P_F of one pose (t: (3, 6) pose terms; fo: FirstOrderConstants)."""
     p_ws = p_ws_one(t, fo.mu_s, fo.mu_d, fo.s)
     if fo.joints:
-        return loops.first_order_p_f(t, p_ws, JointSamples(fo.dk, fo.dinv, fo.dl1, fo.dda, fo.ddc, fo.modes, fo.h, fo.inv_lc),
+        return loops.first_order_p_f(t, p_ws,
+                                     JointSamples(fo.dk, fo.dinv, fo.dl1, fo.dda, fo.ddc, fo.modes, fo.h, fo.inv_lc),
                                      JointSamples(fo.ek, fo.einv, fo.el1, fo.eda, fo.edc, fo.modes, fo.h, fo.inv_lc),
                                      fo.n_edge, fo.second, fo.cicn)
     return loops.first_order_p_f(t, p_ws, LinkSamples(fo.dk, fo.dinv, fo.dl1, fo.modes, fo.h_lc),
