@@ -200,6 +200,7 @@ def test_typed_numbers_outside_their_range_are_refused_in_the_panels_units_never
     numbers = [tt.eps, tt.eps_path, tt.seed, tt.population, tt.n_wp, tt.g_max, tt.p_mut, tt.var_xy, tt.stall,
                tol.eps, tol.samples, ob.radius, ob.width, ob.height, ob.rotation]
     assert all(w.min is None and w.max is None for w in numbers)  # the browser clamps to min/max on blur
+    assert all(w.precision is not None for w in numbers[:9])  # else the browser rounds to the step's decimals
     before = a.session.task
     for w, v, says in [(tt.eps, 200.0, "EPS = 200 % is outside (0, 100] %"), (tt.eps, 0.0, "EPS = 0 %"),
                        (tt.seed, -3, "seed = -3 is outside"), (tt.population, 3, "population p_ga = 3 is outside [4"),
@@ -207,10 +208,17 @@ def test_typed_numbers_outside_their_range_are_refused_in_the_panels_units_never
                        (tt.stall, 0.5000001 * 3, "stall fraction = 1.5 is outside (0, 1]")]:
         old = w.value
         w.value = v
-        assert says in tt.typed_msg.content and tt.typed_msg.content.startswith("**Not applied:**"), tt.typed_msg
+        assert says in tt.number_msg.content and tt.number_msg.content.startswith("**Not applied:**"), tt.number_msg
         assert a.session.task == before  # nothing applied
+        assert a.run.plan_btn.disabled and says in a.run.status.content  # Plan waits for a valid value
         w.value = old
-        assert tt.typed_msg.content == ""
+        assert tt.number_msg.content == "" and not a.run.plan_btn.disabled
+    tt.eps.value = 200.0  # a refused field does not hold back the others: the goal's alpha still applies
+    tt.alpha_goal.value = 15.0
+    assert a.session.task.alpha_goal == pytest.approx(np.radians(15.0)) and a.session.task.max_p_f == 0.001
+    tt.goal_in.value = (150.0, -170.0)  # a valid typed coordinate does not hide the refused number
+    assert "EPS = 200 %" in tt.number_msg.content and a.run.plan_btn.disabled
+    tt.alpha_goal.value = 30.0
     tt.eps.value = 0.05  # in range: applied, as typed
     assert a.session.task.max_p_f == pytest.approx(0.0005, abs=1e-15)
     tt.eps.value = 0.1

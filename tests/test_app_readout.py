@@ -1,6 +1,7 @@
 """The map readout (issue 23, point 3): the values at a clicked point are those the map draws there, the ray from
 the camera meets the map where the user pointed, and a refused upload's toast says so (one message)."""
 
+import time
 
 import numpy as np
 import pytest
@@ -82,7 +83,7 @@ def test_pixel_ray_of_a_camera_looking_down_and_of_a_turned_one():
 
 def test_parse_report_takes_only_a_point_of_the_canvas():
     assert parse_report("0.25000,0.75000") == (0.25, 0.75)
-    for bad in ("out", "", "1.5,0.5", "a,b", "0.1,0.2,0.3", "nan,0.5", "rmp-hover-bridge"):
+    for bad in ("out", "", "1.5,0.5", "a,b", "0.1,0.2,0.3", "nan,0.5", "rmp"):
         assert parse_report(bad) is None
 
 
@@ -114,6 +115,19 @@ def test_the_probe_reads_the_shown_map_and_follows_its_alpha(app):
     assert r0.icn != pytest.approx(r.icn, abs=1e-4)
 
 
+def _settled(read, timeout: float = 10.0):
+    """The value of read() once it has stayed the same for 0.5 s (polled every 0.1 s)."""
+    t, last, since = time.monotonic(), read(), time.monotonic()
+    while time.monotonic() - t < timeout:
+        time.sleep(0.1)
+        now = read()
+        if now != last:
+            last, since = now, time.monotonic()
+        elif time.monotonic() - since >= 0.5:
+            return now
+    raise AssertionError(f"{read} did not settle in {timeout} s")
+
+
 def _readout_xy(text: str) -> tuple[float, float]:
     part = text.split("Map at x ")[1]
     x = float(part.split(" mm")[0])
@@ -134,10 +148,10 @@ def test_hover_and_click_read_the_map_and_a_refused_upload_has_one_toast(app, tm
         cx, cy = box["x"] + 0.5 * box["width"], box["y"] + 0.55 * box["height"]
         page.mouse.click(cx, cy)
         assert _wait(lambda: "Map at x" in a.probe.text.content, 10)
-        page.wait_for_timeout(800)
+        _settled(lambda: a.probe.point)  # the hover reports on the way there, then the click
         x0, y0 = _readout_xy(a.probe.text.content)
         page.mouse.click(cx + 60, cy + 40)  # right and down on the screen: +x and -y in the top view
-        page.wait_for_timeout(800)  # the hover reports on the way there, then the click
+        _settled(lambda: a.probe.point)  # the hover reports on the way there, then the click
         x1, y1 = _readout_xy(a.probe.text.content)
         assert x1 > x0 + 10 and y1 < y0 - 5  # mm
         assert abs((x1 - x0) / 60 - (y0 - y1) / 40) < 0.1 * (x1 - x0) / 60  # one scale both ways (top view)
@@ -150,9 +164,9 @@ def test_hover_and_click_read_the_map_and_a_refused_upload_has_one_toast(app, tm
         assert _wait(lambda: abs(1000 * a.probe.point[0] - (x0 - 100 * mm_px)) < 3.0
                      and abs(1000 * a.probe.point[1] - (y0 + 60 * mm_px)) < 3.0, 10), a.probe.point
         hovered = a.probe.point
-        assert a.probe.hover.input.value != "rmp-hover-bridge"  # the script reported
+        assert a.probe.hover.input.value != ""  # the script reported
         page.mouse.click(cx - 100, cy - 60)
-        page.wait_for_timeout(500)
+        _settled(lambda: a.probe.point)  # the hover reports on the way there, then the click
         assert np.allclose(a.probe.point, hovered, atol=1.5e-3)  # [m]: the click there reads the same point (1 px ~ 1 mm)
         bridge = page.get_by_text("Map pointer")
         assert bridge.count() == 0 or not bridge.first.is_visible()  # the script's input is hidden

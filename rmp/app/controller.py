@@ -166,9 +166,8 @@ class App:
         if self._syncing:
             return
         why = self.task_tab.number_problem()
-        self.task_tab.typed_msg.content = f"**Not applied:** {why}; the task stays as it was" if why else ""
-        if why:
-            return
+        self.task_tab.number_msg.content = (f"**Not applied:** {why}; that field keeps its last valid value, and "
+                                            "Plan waits until it is fixed" if why else "")
         if self.session.running:
             self.run.status.content = "Planning: settings apply to the next plan."
         values = self.task_tab.values(self.session.task)
@@ -275,7 +274,7 @@ class App:
             self.compare.refresh()  # the current task's mark
         if s.running:
             return
-        problem = s.problem()
+        problem = self.task_tab.number_problem() or s.problem()
         self.run.plan_btn.disabled = problem is not None
         self.compare.compare_btn.disabled = problem is not None
         warn = [endpoint_words(s, n) for n in ("start", "goal") if not s.endpoint_problem(n)]

@@ -6,7 +6,9 @@ pointer moves over the 3D canvas (at most one report every `REPORT_MS`, none whi
 the camera) and writes the pointer's canvas position (u, v in 0..1, OpenCV image coordinates) into a text
 input of the panel, hidden by the script; viser sends that input's value to the server like any other edit.
 The server turns (u, v) into a ray through the camera of that browser (`pixel_ray`) and calls `on_ray` with
-it (`rmp.app.readout.MapProbe` reads the map where the ray meets it). A browser without the script (another
+it (`rmp.app.readout.MapProbe` reads the map where the ray meets it). The input is shared by every tab, as all
+the app's state is: when two tabs hover at the same moment, one report can be cast through the other tab's
+camera (one wrong reading, replaced by the next report). A browser without the script (another
 viser version) still has the click readout of `rmp.app.readout`.
 """
 
@@ -17,12 +19,11 @@ import threading
 import numpy as np
 from viser import _messages  # viser's message classes: RunJavascriptMessage is not public API
 
-SENTINEL = "rmp-hover-bridge"  # the input's first value: how the script finds it in the first tab
-LABEL = "Map pointer"  # the input's label: how it finds it in a tab opened later (the value is a report by then)
+LABEL = "Map pointer"  # the hidden input's label
 REPORT_MS = 60  # [ms] between two reports of the pointer (about 16 a second)
 OUT = "out"  # what the script reports when the pointer leaves the canvas
 
-SCRIPT = """
+SCRIPT_TEMPLATE = """
 (() => {
   if (window.__rmpHover) return;
   window.__rmpHover = true;
@@ -30,15 +31,10 @@ SCRIPT = """
   let input = null, last = 0, timer = null, queued = null;
   const find = () => {
     if (input && document.contains(input)) return input;
-    input = [...document.querySelectorAll("input")].find(i => {
-      const row = i.closest(".mantine-Flex-root");  // the label and the input, side by side
-      return i.value === "%(sentinel)s" || (row && row.textContent.trim() === "%(label)s");
-    });
-    if (input) {
-      input.dataset.rmpHover = "1";
-      const row = input.closest(".mantine-Flex-root") || input.parentElement;
-      (row.parentElement || row).style.display = "none";
-    }
+    const label = document.querySelector('label[for="%(uuid)s"]');  // viser labels an input by its uuid
+    const row = label && label.closest(".mantine-Flex-root");
+    input = row ? row.querySelector("input") : null;
+    if (input) (row.parentElement || row).style.display = "none";
     return input;
   };
   const send = (text) => {
@@ -55,6 +51,7 @@ SCRIPT = """
   };
   const attach = () => {
     if (!find()) { setTimeout(attach, 300); return; }
+    setInterval(find, 1000);  // the panel can be drawn anew (a narrow window): hide the input again
     let over = false;
     window.addEventListener("pointermove", (e) => {
       const c = e.target;
@@ -68,7 +65,7 @@ SCRIPT = """
   };
   attach();
 })();
-""" % {"sentinel": SENTINEL, "label": LABEL, "ms": REPORT_MS, "out": OUT}
+"""
 
 
 def quat_matrix(wxyz) -> np.ndarray:
@@ -109,15 +106,18 @@ class HoverBridge:
     def __init__(self, server, gui, on_ray) -> None:
         self.on_ray = on_ray
         self._lock = threading.Lock()
-        self.input = gui.add_text(LABEL, initial_value=SENTINEL)
+        self.input = gui.add_text(LABEL, initial_value="")
+        self.script = SCRIPT_TEMPLATE % {"uuid": self.input._impl.uuid, "ms": REPORT_MS, "out": OUT}
         self.input.on_update(self._moved)
-        server.on_client_connect(self._send_script)
-        for client in server.get_clients().values():
-            self._send_script(client)
+        server.on_client_connect(self._send_script)  # also runs for the tabs already connected
 
-    @staticmethod
-    def _send_script(client) -> None:
-        client._websock_connection.queue_message(_messages.RunJavascriptMessage(source=SCRIPT))
+    def _send_script(self, client) -> None:
+        """The script to one browser; where viser's internals are not as expected (another version), the input
+        is hidden and the click readout is what remains."""
+        try:
+            client._websock_connection.queue_message(_messages.RunJavascriptMessage(source=self.script))
+        except (AttributeError, TypeError):
+            self.input.visible = False
 
     def _moved(self, event) -> None:
         """One report: viser runs these callbacks on a thread pool, in any order, so each reads the newest value
@@ -128,4 +128,8 @@ class HoverBridge:
             if uv is None or client is None:
                 return
             cam = client.camera
-            self.on_ray(*pixel_ray(cam.position, cam.wxyz, cam.fov, cam.aspect, *uv))
+            try:
+                pose = (cam.position, cam.wxyz, cam.fov, cam.aspect)
+            except AssertionError:  # viser has no camera state from that browser yet
+                return
+            self.on_ray(*pixel_ray(*pose, *uv))

@@ -109,11 +109,13 @@ def hidden_for_render(app, hide_mechanism: bool):
         nodes.append(app.probe.dot)
         nodes += [n for kept in app.view.kept.values() for n in kept[2:]]  # leader line and label of each
         was = [n.visible for n in nodes]
+        app.probe.suppressed = True  # a hover during the render leaves the dot hidden
         for n in nodes:
             n.visible = False
         try:
             yield
         finally:
+            app.probe.suppressed = False
             for n, v in zip(nodes, was):
                 n.visible = v
 

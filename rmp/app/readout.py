@@ -9,6 +9,8 @@ the lattice triangle), at the alpha the map shows.
 
 from __future__ import annotations
 
+import threading
+
 import numpy as np
 
 from rmp.app.hover import HoverBridge
@@ -59,6 +61,8 @@ class MapProbe:
         self.dot = app.server.scene.add_icosphere("/map/probe", radius=0.004, color=PROBE_RGB,
                                                   position=(0.0, 0.0, Z_PATH + 0.001), visible=False)
         self.point: tuple[float, float] | None = None
+        self.suppressed = False  # a picture is being rendered: the dot stays hidden
+        self._lock = threading.Lock()
         # a scene-wide click, not the map node's: a clickable node gets viser's hover highlight, which draws a
         # yellow bar across the map
         app.server.scene.on_click()(self._clicked)
@@ -77,13 +81,14 @@ class MapProbe:
     def read(self, x: float, y: float) -> str:
         """Show the shown map's values at (x, y) [m]; returns the line."""
         a = self.app
-        alpha, _ = a.map_alpha()
-        layer = a.session.map_layer(alpha)
-        line = reading_text(read_layer(a.fmap, layer, x, y), x, y, alpha, map_source(layer))
-        self.text.content = line
-        self.point = (x, y)
-        self.dot.position = (x, y, Z_PATH + 0.001)
-        self.dot.visible = True
+        with self._lock:  # hover (thread pool), click and map refreshes: the last one written is the newest
+            alpha, _ = a.map_alpha()
+            layer = a.session.map_layer(alpha)
+            line = reading_text(read_layer(a.fmap, layer, x, y), x, y, alpha, map_source(layer))
+            self.text.content = line
+            self.point = (x, y)
+            self.dot.position = (x, y, Z_PATH + 0.001)
+            self.dot.visible = not self.suppressed
         return line
 
     def refresh(self) -> None:

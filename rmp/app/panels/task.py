@@ -7,16 +7,16 @@ import math
 
 import numpy as np
 
-from rmp.app.panels.typed import Range, first_problem
-from rmp.numbers import SEED_MAX
+from rmp.app.panels.typed import Range
 from rmp.planner.ga import MAX_GENERATIONS, POPULATION_RANGE, WAYPOINTS_RANGE
 
 ALPHA_STEP = 0.5  # [deg] the alpha sliders' step
 MM = 1000.0  # the panel shows lengths in mm; the task keeps metres
+BROWSER_INT_MAX = 2**53 - 1  # the largest integer a browser's number field holds exactly (a double)
 RANGES = {  # the typed numbers of the Task tab, in the panel's units (the library's bounds)
     "eps": Range("EPS", 0.0, 100.0, "%", lo_open=True),
     "eps_path": Range("max P_F(path)", 0.0, 100.0, "%", hi_open=True),
-    "seed": Range("seed", 0, SEED_MAX, integer=True),
+    "seed": Range("seed", 0, BROWSER_INT_MAX, integer=True),
     "population": Range("population p_ga", *POPULATION_RANGE, integer=True),
     "n_wp": Range("waypoints n_wp", *WAYPOINTS_RANGE, integer=True),
     "g_max": Range("max generations g_max", 1, MAX_GENERATIONS, integer=True),
@@ -87,6 +87,7 @@ class TaskPanel:
                                        hint="reliable strategy: hold P_F(path), the fraction of robots failing "
                                             "anywhere on the motion, by its upper 95 % bound [%]; tightens the EPS above")
         self.eps_path.precision = 7
+        self.number_msg = gui.add_markdown("")  # a refused typed number (`number_problems`), until it is fixed
         self.thresholds = gui.add_markdown("")
         self.load_btn = gui.add_upload_button("Load task or plan (JSON)", mime_type="application/json,.json",
                                               hint="a task file, or a plan JSON from the app or `rmp plan --json`")
@@ -99,6 +100,10 @@ class TaskPanel:
             self.p_mut = gui.add_number("Mutation probability", s.p_mutation, step=0.01)
             self.var_xy = gui.add_number("Mutation variance x, y [mm²]", MM * MM * s.var_x, step=100.0)
             self.stall = gui.add_number("Stall fraction of g_max", s.stall_fraction, step=0.05)
+        for w in (self.seed, self.population, self.n_wp, self.g_max):
+            w.precision = 0
+        for w in (self.p_mut, self.var_xy, self.stall):
+            w.precision = 6  # the step's own precision would round what is typed
 
     @staticmethod
     def _deg(alpha: float) -> float:
@@ -110,23 +115,42 @@ class TaskPanel:
         return (self.planner, self.strategy, self.seed, self.check, self.eps, self.eps_path, self.population, self.n_wp,
                 self.g_max, self.p_mut, self.var_xy, self.stall)
 
+    def number_problems(self) -> dict[str, str]:
+        """Why typed numbers of the panel cannot be applied, per field (`rmp.app.panels.typed`: one line each, in
+        the panel's units). The fields have no min or max: the browser would clamp a typed value."""
+        out = {}
+        for attr, r in RANGES.items():
+            why = r.problem(getattr(self, attr).value)
+            if why:
+                out[attr] = why
+        return out
+
     def number_problem(self) -> str | None:
-        """Why a typed number of the panel cannot be applied (`rmp.app.panels.typed`: one line, in the panel's
-        units), or None. The fields have no min or max: the browser would clamp a typed value."""
-        return first_problem([(r, getattr(self, attr).value) for attr, r in RANGES.items()])
+        """The first of `number_problems`, or None."""
+        return next(iter(self.number_problems().values()), None)
 
     def values(self, task) -> dict:
-        """The task fields as `PlannerSession.update` takes them (`task`: the current one, for exact alphas)."""
+        """The task fields as `PlannerSession.update` takes them (`task`: the current one, for exact alphas); a
+        field whose typed number is refused (`number_problems`) keeps the task's value."""
+        bad, st = self.number_problems(), task.settings
+
+        def typed(attr: str, now, read):
+            return now if attr in bad else read(getattr(self, attr).value)
+
         return dict(planner=self.planner.value, strategy=self.strategy.value,
                     alpha_start=alpha_from_slider(float(self.alpha_start.value), task.alpha_start, self.fmap_alphas),
                     alpha_goal=alpha_from_slider(float(self.alpha_goal.value), task.alpha_goal, self.fmap_alphas),
-                    seed=int(self.seed.value), max_p_f=kept_or(float(self.eps.value), task.max_p_f, 100.0),
-                    max_p_f_path=(kept_or(float(self.eps_path.value), task.max_p_f_path or 0.0, 100.0) or None),
-                    settings=dict(population=int(self.population.value), waypoints=int(self.n_wp.value),
-                                  max_generations=int(self.g_max.value), p_mutation=float(self.p_mut.value),
-                                  var_x=kept_or(float(self.var_xy.value), task.settings.var_x, MM * MM),
-                                  var_y=kept_or(float(self.var_xy.value), task.settings.var_y, MM * MM),
-                                  stall_fraction=float(self.stall.value), check=self.check.value))
+                    seed=typed("seed", task.seed, int),
+                    max_p_f=typed("eps", task.max_p_f, lambda v: kept_or(float(v), task.max_p_f, 100.0)),
+                    max_p_f_path=typed("eps_path", task.max_p_f_path,
+                                       lambda v: kept_or(float(v), task.max_p_f_path or 0.0, 100.0) or None),
+                    settings=dict(population=typed("population", st.population, int),
+                                  waypoints=typed("n_wp", st.waypoints, int),
+                                  max_generations=typed("g_max", st.max_generations, int),
+                                  p_mutation=typed("p_mut", st.p_mutation, float),
+                                  var_x=typed("var_xy", st.var_x, lambda v: kept_or(float(v), st.var_x, MM * MM)),
+                                  var_y=typed("var_xy", st.var_y, lambda v: kept_or(float(v), st.var_y, MM * MM)),
+                                  stall_fraction=typed("stall", st.stall_fraction, float), check=self.check.value))
 
     def show(self, task) -> None:
         """Set every widget from `task` (the caller suppresses the change callbacks meanwhile)."""
