@@ -18,9 +18,12 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.cm import ScalarMappable
 from matplotlib.colors import Normalize
 from matplotlib.figure import Figure
+from matplotlib.patches import Circle as CirclePatch
+from matplotlib.patches import Polygon as PolygonPatch
 
 from rmp.errors import InvalidParameter
 from rmp.mapstyle import CONTOUR_RGB, QUANTITY, cmap_for, percent
+from rmp.obstacles import Obstacles
 
 FORMATS = ("png", "svg")
 SCALES = (1, 2, 3)
@@ -30,6 +33,7 @@ LEFT_IN, CAPTION_LEFT_IN = 0.55, 0.12  # [in] the map's left edge (room for the 
 AXES_WIDTH_IN = BASE_WIDTH_IN - LEFT_IN - 0.12  # [in] the map's drawn width in `draw` (its height: equal aspect)
 TOP_IN, XLABEL_IN, COLORBAR_IN, COLORBAR_TICKS_IN = 0.08, 0.42, 0.09, 0.2  # [in] rows of `draw`, from the top
 LINE_IN, CAPTION_PAD_IN = 0.15, 0.08  # [in] one line of 7 pt text; above the caption
+OBSTACLE_FILL, OBSTACLE_EDGE, OBSTACLE_EDGE_PT = "0.85", "0.25", 0.8  # light grey, dark edge [pt]
 CAPTION_CHARS = 82  # caption lines are wrapped at this many characters (7 pt on the figure's width)
 
 
@@ -45,8 +49,9 @@ class FigureSpec:
     `mechanism`: (L, 2, 2) link segments or None, `joints` (K, 2) its joints (drawn as dots by the app) or None;
     `base` (E, 2, 2) the fixed base's edges or None; `waypoints` (m, 2) the plan's waypoints (dots in the app);
     `outlines` (N, 2, 2) the platform's edges at each waypoint (drawn along the plan by the app) or None;
-    `obstacles` (K, 2) points of the obstacles' outlines (drawn by the app) or None;
-    `caption`: short lines."""
+    `obstacles` (K, 2) points of the obstacles' outlines (framed by the crop) or None; `obstacle_shapes` the
+    obstacles themselves (`rmp.obstacles.Obstacles`, drawn by `draw`; framed by their points where `obstacles` is
+    None) or None; `caption`: short lines."""
 
     image: object
     field: str
@@ -66,6 +71,7 @@ class FigureSpec:
     waypoints: np.ndarray | None = None
     outlines: np.ndarray | None = None
     obstacles: np.ndarray | None = None
+    obstacle_shapes: Obstacles | None = None
 
 
 @dataclass(frozen=True)
@@ -84,9 +90,9 @@ class DrawnSizes:
     obstacles: float | None = None  # the obstacles
 
 
-# `draw`'s own sizes [pt] (line widths halved, the endpoints' marker radius with its edge): no joints, waypoints,
-# platform outlines or obstacles in the figure
-FIGURE_SIZES_PT = DrawnSizes(path=1.3, kept=1.2, endpoints=2.9, links=0.8, base=0.6)
+# `draw`'s own sizes [pt] (line widths halved, the endpoints' marker radius with its edge): no joints, waypoints or
+# platform outlines in the figure
+FIGURE_SIZES_PT = DrawnSizes(path=1.3, kept=1.2, endpoints=2.9, links=0.8, base=0.6, obstacles=0.5 * OBSTACLE_EDGE_PT)
 
 
 def figure_sizes(width_m: float) -> DrawnSizes:
@@ -110,12 +116,22 @@ def _map_box(image) -> np.ndarray | None:
                      [x0 + (cols.max() + 1) * px, y1 - rows.min() * px]])
 
 
+def _shape_points(obstacles: Obstacles | None) -> np.ndarray | None:
+    """(K, 2) [m] points whose bounding box is the obstacles': polygon corners, each circle's four extremes."""
+    if not obstacles:
+        return None
+    pts = [np.array(q.points, float) for q in obstacles.polygons]
+    pts += [np.array(c.center) + c.radius * np.array([[1, 0], [-1, 0], [0, 1], [0, -1]]) for c in obstacles.circles]
+    return np.concatenate(pts)
+
+
 def drawn_items(spec: FigureSpec, sizes: DrawnSizes) -> list[tuple[np.ndarray, float]]:
     """(points (K, 2) [m], reach [m]) of every item of `spec` that a picture with `sizes` draws."""
+    obstacles = spec.obstacles if spec.obstacles is not None else _shape_points(spec.obstacle_shapes)
     items = [(spec.path, sizes.path), *((k[0], sizes.kept) for k in spec.kept),
              (np.array([p for p in (spec.start, spec.goal) if p is not None]), sizes.endpoints),
              (spec.mechanism, sizes.links), (spec.joints, sizes.joints), (spec.base, sizes.base),
-             (spec.waypoints, sizes.waypoints), (spec.outlines, sizes.outlines), (spec.obstacles, sizes.obstacles)]
+             (spec.waypoints, sizes.waypoints), (spec.outlines, sizes.outlines), (obstacles, sizes.obstacles)]
     out = []
     for pts, reach in items:
         if pts is None or reach is None:
@@ -132,7 +148,7 @@ def crop_box(spec: FigureSpec, margin: float = MARGIN, sizes: DrawnSizes | None 
     m = _map_box(spec.image)
     lo_hi = [] if m is None else [m]
     if sizes is None:
-        tight = crop_box(spec, margin, DrawnSizes())  # what `draw` draws, unpadded: its scale
+        tight = crop_box(spec, margin, DrawnSizes(obstacles=0.0))  # what `draw` draws, unpadded: its scale
         sizes = figure_sizes(float(tight[1, 0] - tight[0, 0]))
     for pts, reach in drawn_items(spec, sizes):
         lo_hi.append(np.array([pts.min(0) - reach, pts.max(0) + reach]))
@@ -143,7 +159,8 @@ def crop_box(spec: FigureSpec, margin: float = MARGIN, sizes: DrawnSizes | None 
 
 
 def draw(spec: FigureSpec) -> Figure:
-    """The matplotlib figure of `spec` (axes in mm, map, contour, paths, endpoints, mechanism, colorbar, caption)."""
+    """The matplotlib figure of `spec` (axes in mm, map, contour, obstacles, paths, endpoints, mechanism, colorbar,
+    caption). Start and goal labels sit up right of their dot, up left in the right half of the box (as the app's)."""
     box = crop_box(spec)
     (bx0, by0), (bx1, by1) = 1000.0 * box
     aspect = (by1 - by0) / max(bx1 - bx0, 1e-9)
@@ -170,6 +187,7 @@ def draw(spec: FigureSpec) -> Figure:
     ax.imshow(img.rgba, extent=(x0, x1, y0, y1), interpolation="nearest", zorder=1)
     for ln in spec.contour:
         ax.plot(1000 * ln[:, 0], 1000 * ln[:, 1], color=_rgb(CONTOUR_RGB), lw=1.0, zorder=2)
+    _draw_obstacles(ax, spec.obstacle_shapes)
     if spec.base is not None:
         for e in 1000 * np.asarray(spec.base):
             ax.plot(e[:, 0], e[:, 1], color="0.35", lw=1.2, zorder=3)
@@ -194,8 +212,10 @@ def draw(spec: FigureSpec) -> Figure:
     for name, xy, c in (("start", spec.start, "#28b43c"), ("goal", spec.goal, "#28b43c")):
         if xy is not None:
             ax.plot(1000 * xy[0], 1000 * xy[1], "o", ms=5, mfc=c, mec="black", mew=0.8, zorder=10)
-            ax.annotate(name, (1000 * xy[0], 1000 * xy[1]), xytext=(4, 4), textcoords="offset points", fontsize=7,
-                        zorder=11, bbox=dict(boxstyle="round,pad=0.15", fc="white", ec="none", alpha=0.8))
+            right = 1000 * xy[0] > 0.5 * (bx0 + bx1)
+            ax.annotate(name, (1000 * xy[0], 1000 * xy[1]), xytext=(-4 if right else 4, 4), textcoords="offset points",
+                        ha="right" if right else "left", fontsize=7, zorder=11,
+                        bbox=dict(boxstyle="round,pad=0.15", fc="white", ec="none", alpha=0.8))
     ax.set_xlim(bx0, bx1)
     ax.set_ylim(by0, by1)
     ax.set_aspect("equal")
@@ -217,6 +237,15 @@ def draw(spec: FigureSpec) -> Figure:
     fig.text(CAPTION_LEFT_IN / w_in, y_of(6) - CAPTION_PAD_IN / H, "\n".join(caption), fontsize=7, va="top",
              linespacing=1.3)
     return fig
+
+
+def _draw_obstacles(ax, obstacles: Obstacles | None) -> None:
+    """The obstacles in mm: filled light grey with a dark edge, under the base and the paths (zorder 2.5)."""
+    style = dict(fc=OBSTACLE_FILL, ec=OBSTACLE_EDGE, lw=OBSTACLE_EDGE_PT, zorder=2.5)
+    for c in (obstacles.circles if obstacles else ()):
+        ax.add_patch(CirclePatch((1000 * c.center[0], 1000 * c.center[1]), 1000 * c.radius, **style))
+    for q in (obstacles.polygons if obstacles else ()):
+        ax.add_patch(PolygonPatch(1000 * np.array(q.points, float), closed=True, **style))
 
 
 def figure_bytes(spec: FigureSpec, fmt: str = "svg", scale: int = 2) -> bytes:

@@ -62,6 +62,7 @@ def figure_spec(app, *, mechanism: bool = True) -> FigureSpec:
                       joints=mech.joints() if mechanism and mech.ok else None,
                       base=app.view.sc.base_triangle(s.m) if mechanism else None,
                       waypoints=waypoints, outlines=outlines, obstacles=obstacle_mesh(s.task.obstacles)[0][:, :2],
+                      obstacle_shapes=s.task.obstacles,
                       caption=short_caption(s.task, r, s.path_report, alpha, label))
 
 
