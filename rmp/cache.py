@@ -4,7 +4,9 @@
 - Two folders there, each naming its own files: `MAPS` (``maps/<robot hash>.npz``, the maps of robots built on
   first use) and `FIELDS` (``fields/icn-<key>.npz``, ``fields/clear-<key>.npz``, the graph planner's lattice fields).
   Only regular files in the folder itself whose names match its patterns are counted, deleted or cleared; symbolic
-  links are never followed, read or removed, and nothing outside the folder is looked at.
+  links are never followed, read or removed, and nothing outside the folder is looked at. A folder that is itself a
+  symbolic link (`CacheFolder.linked`) is not used: reads miss, writes store nothing, it counts and clears nothing
+  (and ``rmp cache`` refuses it in one line), so that nothing in the link's target is ever deleted.
 - The cap: `DEFAULT_MAX_MB` per folder (1 MB = 10^6 bytes), or ``$RMP_CACHE_MAX_MB`` (a number >= 0; 0 keeps
   nothing on disk). Anything else there is refused in one line (`InvalidParameter`) by whatever uses the cache.
   The cap counts the finished files; a map build's ``.partial.npz`` and the temporaries of writes in flight come
@@ -111,25 +113,32 @@ class CacheFolder:
             raise ValueError(f"{name!r} is not a name of the {self.name} cache")
         return self.path / name
 
+    @property
+    def linked(self) -> bool:
+        """Whether the folder is a symbolic link (then it is not used: see the module's docstring)."""
+        return self.path.is_symlink()
+
     def hit(self, path: Path) -> bool:
-        """Whether `path` is a finished file of this cache that can be read: a regular file, not a link."""
+        """Whether `path` is a finished file of this cache that can be read: a regular file, not a link, in a folder
+        that is not a link."""
         try:
-            return stat.S_ISREG(os.lstat(path).st_mode) and self._ours(path)
+            return stat.S_ISREG(os.lstat(path).st_mode) and self._ours(path) and not self.linked
         except OSError:
             return False
 
     def touch(self, path: Path) -> None:
         """Mark `path` as used now (what the least-recently-used order reads); a missing file is let be."""
-        if self._ours(path):
+        if self._ours(path) and not self.linked:
             with suppress(OSError, NotImplementedError):
                 os.utime(path, follow_symlinks=False)
 
     def store(self, path: Path, write: Callable[[Path], None]) -> bool:
         """Write a finished file through `write(temporary path)` and rename it onto `path`, first deleting the
         least recently used files as far as the cap needs. False (nothing stored, nothing raised) when the cap is
-        0, the file alone is larger than the cap, or the folder cannot be written."""
+        0, the file alone is larger than the cap, or the folder cannot be written or is a link. The temporary is
+        removed whatever happens (an exception from `write` is raised on)."""
         cap = max_bytes()
-        if not self._ours(path) or cap == 0:
+        if not self._ours(path) or cap == 0 or self.linked:
             return False
         tmp = path.with_name(f"{path.name}.{os.getpid()}-{secrets.token_hex(4)}.tmp.npz")
         try:
@@ -142,8 +151,9 @@ class CacheFolder:
                 return True
         except OSError:
             pass  # an unwritable cache only costs a rebuild next time
-        with suppress(OSError):
-            os.unlink(tmp)
+        finally:
+            with suppress(OSError):  # after the rename: gone already
+                os.unlink(tmp)
         return False
 
     def usage(self) -> Usage:
@@ -164,8 +174,11 @@ class CacheFolder:
         return Path(path).parent == self.path and bool(self.entry.fullmatch(Path(path).name))
 
     def _entries(self, pattern: re.Pattern) -> list[_Entry]:
-        """Regular files (not links) in the folder itself whose names match `pattern`, oldest use first."""
+        """Regular files (not links) in the folder itself whose names match `pattern`, oldest use first; none in a
+        folder that is a link."""
         out = []
+        if self.linked:
+            return []
         try:
             with os.scandir(self.path) as it:
                 for d in it:

@@ -276,3 +276,35 @@ def test_a_broken_field_file_is_a_miss_and_is_rebuilt(tmp_cache, cut):
     path.write_bytes(data[:cut] if cut else b"")
     assert field._load(path, ("icn",)) is None
     assert field._load(FIELDS.file(_name(2)), ("icn",)) is None  # no file at all
+
+
+def test_a_cache_folder_that_is_a_link_is_not_used_and_its_target_is_never_touched(tmp_cache, tmp_path, capsys,
+                                                                                   monkeypatch):
+    target = tmp_path / "elsewhere"
+    target.mkdir()
+    theirs = {target / _name(1): b"x" * 200 * KB, target / f"clear-{0:024x}.npz": b"y" * 200 * KB}
+    for p, data in theirs.items():
+        p.write_bytes(data)
+    tmp_cache.mkdir()
+    os.symlink(target, tmp_cache / "fields")
+    for argv in (["cache", "--clear"], ["cache"]):
+        code = main(argv)
+        err = [ln for ln in capsys.readouterr().err.splitlines() if ln.strip()]
+        assert all(p.exists() for p in theirs)
+        assert code == 2 and len(err) == 1 and "is a symbolic link" in err[0] and "fields" in err[0], err
+    monkeypatch.setenv(cache.MAX_MB_ENV, "0.15")  # a write would first delete both files to make room
+    assert not _put(2) and not FIELDS.hit(FIELDS.file(_name(1)))
+    assert FIELDS.usage().files == 0 and FIELDS.clear().files == 0
+    assert sorted(target.iterdir()) == sorted(theirs) and all(p.read_bytes() == d for p, d in theirs.items())
+    assert FIELDS.linked and not MAPS.linked
+
+
+def test_a_write_that_raises_leaves_no_temporary(tmp_cache):
+    def write(tmp):
+        np.savez(tmp, icn=np.zeros(10))
+        raise ValueError("a bug in the writer")
+
+    with pytest.raises(ValueError, match="a bug"):
+        FIELDS.store(FIELDS.file(_name(1)), write)
+    assert (tmp_cache / "fields").is_dir() and not list((tmp_cache / "fields").iterdir())
+    assert _put(2) and [p.name for p in (tmp_cache / "fields").iterdir()] == [_name(2)]  # a good write: no temporary

@@ -24,6 +24,10 @@ def cmd_cache(args: argparse.Namespace) -> int:
     if root.exists() and not root.is_dir():
         raise InvalidParameter(f"the cache {root} is a file, not a folder"
                                + (" (RMP_CACHE)" if os.environ.get("RMP_CACHE") else ""))
+    for f in FOLDERS:
+        if f.linked:
+            raise InvalidParameter(f"the cache folder {f.path} is a symbolic link; rmp neither uses nor clears it "
+                                   "(nothing in its target is touched): remove the link")
     removed = {f.name: f.clear() for f in FOLDERS} if args.clear else {}
     folders = []
     for f in FOLDERS:
