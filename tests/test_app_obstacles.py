@@ -7,6 +7,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
+from rmp.app.panels.obstacles import box_problem
 from rmp.browser import HeadlessPage, wait_connected
 from rmp.clearance import clearance
 from test_app import _chromium, _wait
@@ -42,6 +43,34 @@ def test_add_resize_move_remove_and_plan_around(app):
     assert not a.obstacles.set_radius(-3.0) and "radius" in a.obstacles.msg.content  # refused in one line
     assert a.obstacles.remove() and not a.session.task.obstacles and a.obstacle_view.mesh is None
     assert a.obstacles.handles == [] and a.obstacles.remove_btn.disabled
+
+
+def test_a_radius_out_of_range_is_refused_with_no_circle_selected(app):
+    a = app
+    assert a.obstacles.pick.value == "(none)"
+    for bad in (0.1, 900.0):
+        a.obstacles.radius.value = bad  # typed for the next Add obstacle
+        why = f"radius = {bad:g} mm is outside [0.5, 500] mm"
+        assert a.obstacles.msg.content == f"**Not applied:** {why}" and a.obstacles.radius.value == bad
+        assert not a.obstacles.add(center=FIXTURE) and not a.session.task.obstacles  # nothing added
+        assert a.obstacles.msg.content == f"**Not added:** {why}"
+        assert not a.obstacles.add(center=FIXTURE, radius_mm=bad) and not a.session.task.obstacles
+    a.obstacles.radius.value = 12.25
+    assert a.obstacles.msg.content == ""
+    assert a.obstacles.add(center=FIXTURE) and a.session.task.obstacles.circles[0].radius == pytest.approx(0.01225)
+
+
+def test_the_browser_takes_four_decimals_in_every_size_field(app):
+    """viser takes an input's decimals from its initial value and step (0.5: one) unless `precision` is set."""
+    ob = app.obstacles
+    assert [w.precision for w in (ob.radius, ob.width, ob.height, ob.rotation)] == [4, 4, 4, 4]
+
+
+def test_box_sizes_are_checked_as_every_typed_number_is():
+    assert box_problem(40.0, 20.0, 0.0) is None
+    assert box_problem("abc", 20.0, 0.0) == "width must be a number, got 'abc'"  # as `Range` words it
+    assert box_problem(40.0, 0.2, 0.0) == "height = 0.2 mm is outside [0.5, 400] mm"
+    assert box_problem(40.0, 20.0, 180.5) == "rotation = 180.5 deg is outside [-180, 180] deg"
 
 
 def test_the_task_file_restores_the_obstacles_and_their_handles(app):

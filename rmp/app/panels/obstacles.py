@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 
-from rmp.app.panels.typed import Range
+from rmp.app.panels.typed import Range, first_problem
 from rmp.errors import RmpError
 from rmp.guard import describe_failure
 from rmp.obstacles import centroid, rectangle, rectangle_of, translated
@@ -17,23 +17,16 @@ from rmp.scene import plane_slider_offset
 DEFAULT_RADIUS_MM = 15.0
 RADIUS_RANGE = Range("radius", 0.5, 500.0, "mm")
 DEFAULT_BOX_MM = (40.0, 20.0)  # width, height of an added box [mm], axis-aligned
-SIZE_RANGE_MM = (0.5, 400.0)  # a box's width and height [mm]
-ROTATION_RANGE_DEG = (-180.0, 180.0)
+WIDTH_RANGE, HEIGHT_RANGE = Range("width", 0.5, 400.0, "mm"), Range("height", 0.5, 400.0, "mm")
+ROTATION_RANGE = Range("rotation", -180.0, 180.0, "deg")
+PRECISION = 4  # decimals the browser lets one type in the radius, width, height and rotation
 HANDLE_SCALE = 0.08  # the plane square of an obstacle's handle (smaller than the endpoints')
 Z_HANDLE = 0.004
 
 
 def box_problem(width_mm, height_mm, rotation_deg) -> str | None:
     """Why a typed box size (width, height [mm], rotation [deg]) cannot be applied (one line), or None."""
-    for name, v, (lo, hi), unit in (("width", width_mm, SIZE_RANGE_MM, "mm"), ("height", height_mm, SIZE_RANGE_MM, "mm"),
-                                    ("rotation", rotation_deg, ROTATION_RANGE_DEG, "deg")):
-        try:
-            x = float(v)
-        except (TypeError, ValueError):
-            return f"{name} must be a number [{unit}], got {v!r}"
-        if not (math.isfinite(x) and lo <= x <= hi):
-            return f"{name} = {x:.6g} {unit} is outside [{lo:g}, {hi:g}] {unit}"
-    return None
+    return first_problem(((WIDTH_RANGE, width_mm), (HEIGHT_RANGE, height_mm), (ROTATION_RANGE, rotation_deg)))
 
 
 class ObstaclesPanel:
@@ -53,16 +46,16 @@ class ObstaclesPanel:
                                      hint=f"the circle's radius [mm], {RADIUS_RANGE.text()} (default "
                                           f"{DEFAULT_RADIUS_MM:g})")
         self.width = gui.add_number("Width [mm]", DEFAULT_BOX_MM[0], step=0.5,
-                                    hint=f"the box's side along its rotation [mm], {SIZE_RANGE_MM[0]:g} to "
-                                         f"{SIZE_RANGE_MM[1]:g} (default {DEFAULT_BOX_MM[0]:g})")
+                                    hint=f"the box's side along its rotation [mm], {WIDTH_RANGE.text()} (default "
+                                         f"{DEFAULT_BOX_MM[0]:g})")
         self.height = gui.add_number("Height [mm]", DEFAULT_BOX_MM[1], step=0.5,
-                                     hint=f"the box's other side [mm], {SIZE_RANGE_MM[0]:g} to {SIZE_RANGE_MM[1]:g} "
-                                          f"(default {DEFAULT_BOX_MM[1]:g})")
+                                     hint=f"the box's other side [mm], {HEIGHT_RANGE.text()} (default "
+                                          f"{DEFAULT_BOX_MM[1]:g})")
         self.rotation = gui.add_number("Rotation [deg]", 0.0, step=1.0,
                                        hint="the box's width side from +x, counter-clockwise [deg], "
-                                            f"{ROTATION_RANGE_DEG[0]:g} to {ROTATION_RANGE_DEG[1]:g} (default 0)")
-        for w in (self.width, self.height, self.rotation):
-            w.precision = 4
+                                            f"{ROTATION_RANGE.text()} (default 0)")
+        for w in (self.radius, self.width, self.height, self.rotation):
+            w.precision = PRECISION  # else viser takes it from the value and step, and the browser cuts decimals
         self.shape_note = gui.add_markdown("")
         self.remove_btn = gui.add_button("Remove", disabled=True, color="red")
         self.msg = gui.add_markdown("")
@@ -72,7 +65,7 @@ class ObstaclesPanel:
         self.add_btn.on_click(lambda _e: self.add())
         self.add_box_btn.on_click(lambda _e: self.add_box())
         self.remove_btn.on_click(lambda _e: self.remove())
-        self.radius.on_update(lambda _e: None if self._syncing else self.set_radius(float(self.radius.value)))
+        self.radius.on_update(lambda _e: self._typed_radius())
         self.width.on_update(lambda _e: self._typed_box(width_mm=self.width.value))
         self.height.on_update(lambda _e: self._typed_box(height_mm=self.height.value))
         self.rotation.on_update(lambda _e: self._typed_box(rotation_deg=self.rotation.value))
@@ -115,9 +108,15 @@ class ObstaclesPanel:
         return tuple(float(v) for v in (np.asarray(t.start) + np.asarray(t.goal)) / 2.0)
 
     def add(self, center: tuple[float, float] | None = None, radius_mm: float | None = None) -> bool:
-        """One more circle at `center` [m] (default: halfway between start and goal) with `radius_mm`."""
+        """One more circle at `center` [m] (default: halfway between start and goal) with `radius_mm` (default: the
+        Radius field), refused in one line outside `RADIUS_RANGE`."""
         c = center if center is not None else self._middle()
-        r = (radius_mm if radius_mm is not None else float(self.radius.value)) / 1000.0
+        r_mm = radius_mm if radius_mm is not None else self.radius.value
+        why = RADIUS_RANGE.problem(r_mm)
+        if why:
+            self.msg.content = f"**Not added:** {why}"
+            return False
+        r = float(r_mm) / 1000.0
         try:
             ob = self.obstacles.with_circle(c, r)
         except RmpError as exc:
@@ -177,6 +176,7 @@ class ObstaclesPanel:
         if why:
             self.msg.content = f"**Not changed:** {why}; circle {k + 1} stays as it was"
             return False
+        radius_mm = float(radius_mm)
         try:
             ob = self.obstacles.with_circle_at(k, c.center, radius_mm / 1000.0)
         except RmpError as exc:
@@ -206,6 +206,17 @@ class ObstaclesPanel:
             self.msg.content = f"**Not applied:** {describe_failure(exc)[0]}"
             return False
         return self._apply(ob, f"Polygon {q + 1}: {w_mm:g} x {h_mm:g} mm, rotation {a_deg:g} deg.")
+
+    def _typed_radius(self) -> None:
+        """A typed radius: the selected circle's, else checked as the next Add obstacle's."""
+        if self._syncing:
+            return
+        k = self._selected()
+        if k is not None and k < len(self.obstacles.circles):
+            self.set_radius(self.radius.value)
+            return
+        why = RADIUS_RANGE.problem(self.radius.value)
+        self.msg.content = f"**Not applied:** {why}" if why else ""
 
     def _typed_box(self, **value) -> None:
         """A typed width, height or rotation: the selected box's, else checked as the next Add box's."""
