@@ -6,6 +6,13 @@ import time
 from rmp.robot import load_robot
 
 
+def test_eps_takes_seven_decimals_and_n_s_none(running_app):
+    """viser takes an input's decimals from its initial value and step unless `precision` is set: EPS 0.1 % with
+    step 0.01 would take two, and 0.0000125 % could not be typed."""
+    tt = running_app.tolerances
+    assert (tt.eps.precision, tt.samples.precision) == (7, 0)
+
+
 def test_tolerances_tab_allocates_off_the_gui_thread_and_writes_the_robot_file(running_app):
     a = running_app
     tt = a.tolerances

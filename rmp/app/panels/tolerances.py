@@ -33,6 +33,7 @@ class TolerancesPanel:
                                   hint=f"the bound on P_F(path) the allocation holds [%], {EPS_RANGE.text()}")
         self.samples = gui.add_number("Robots n_s", DEFAULT_SAMPLES, step=1000,
                                       hint=f"robots of the Monte Carlo, {SAMPLES_RANGE.text()}")
+        self.eps.precision, self.samples.precision = 7, 0  # else viser takes them from the value and step
         self.run_btn = gui.add_button("Allocate tolerances", color="green")
         self.progress = gui.add_progress_bar(0.0)
         self.status = gui.add_markdown("")
