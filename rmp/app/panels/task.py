@@ -13,7 +13,7 @@ from rmp.planner.ga import MAX_GENERATIONS, POPULATION_RANGE, WAYPOINTS_RANGE
 ALPHA_STEP = 0.5  # [deg] the alpha sliders' step
 MM = 1000.0  # the panel shows lengths in mm; the task keeps metres
 BROWSER_INT_MAX = 2**53 - 1  # the largest integer a browser's number field holds exactly (a double)
-RANGES = {  # the typed numbers of the Task tab, in the panel's units (the library's bounds)
+RANGES = {  # the Task tab's typed numbers in the panel's units: the library's bounds (the seed: what a browser holds)
     "eps": Range("EPS", 0.0, 100.0, "%", lo_open=True),
     "eps_path": Range("max P_F(path)", 0.0, 100.0, "%", hi_open=True),
     "seed": Range("seed", 0, BROWSER_INT_MAX, integer=True),
