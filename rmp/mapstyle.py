@@ -25,6 +25,7 @@ QUANTITY = {"failure": ("P̄_F", "%", "probability of failure, eq. 6"),
             "conditioning": ("ICN", "dimensionless", "inverse condition number, eq. 26")}
 CONTOUR_RGB = (230, 20, 140)  # magenta: the colour the app gives risk (P_bar_F > EPS) on the plan
 TINY = 1e-9  # [%] below this a probability prints as "< 1e-9 %"
+TINY_TEXT = "< 1e-9 %"
 
 
 def cmap_for(field: str) -> str:
@@ -38,7 +39,7 @@ def percent(p: float, digits: int = 3) -> str:
     if v == 0.0:
         return "0 %"
     if v < TINY:
-        return f"< {TINY:g} %"
+        return TINY_TEXT
     return f"{v:.{digits}g} %"
 
 
@@ -64,10 +65,16 @@ def contour_segments(lines: list[np.ndarray]) -> np.ndarray:
     return np.concatenate(segs) if segs else np.zeros((0, 2, 2))
 
 
+TITLE_CHARS = 78  # the legend image's title fits this many characters; a longer one leaves out the description
+
+
 def legend_title(field: str, source: str) -> str:
-    """"P̄_F [%] (probability of failure, eq. 6), from the stored map (Monte Carlo)"."""
+    """"P̄_F [%] (probability of failure, eq. 6), from the stored map (Monte Carlo)"; without the description in
+    parentheses when that would not fit the legend (TITLE_CHARS)."""
     sym, unit, what = QUANTITY[field]
-    return f"{sym} [{unit}] ({what}), from {source}"
+    unit = "–" if unit == "dimensionless" else unit
+    full = f"{sym} [{unit}] ({what}), from {source}"
+    return full if len(full) <= TITLE_CHARS else f"{sym} [{unit}], from {source}"
 
 
 @lru_cache(maxsize=16)

@@ -14,7 +14,7 @@ import pytest
 import viser
 
 from rmp.app import App, free_port, make_session
-from rmp.app.scene_view import GREEN, RED, STALE, Z_HANDLE
+from rmp.app.scene_view import colour_of, GREEN, RED, STALE, Z_HANDLE
 from rmp.browser import find_chromium
 from rmp.errors import RmpError
 from tests.waiting import wait_until
@@ -194,7 +194,7 @@ def test_turning_plan_shows_the_platform_at_each_waypoint_scrubs_and_animates(ru
     assert np.abs(np.diff(alphas)).max() < math.radians(1.0)  # the platform turns smoothly
     a.task_tab.goal_in.value = (140.0, -170.0)  # editing an endpoint: the map leaves the scrubbed point
     assert "α = 20° (goal)" in a.map_tab.legend_note.content and a.view.stale
-    assert tuple(a.view.platforms.color) == STALE
+    assert colour_of(a.view.platforms) == STALE
 
 
 def test_headless_plans_a_turning_task(tmp_path):
@@ -243,7 +243,7 @@ def test_risk_along_the_path_is_drawn_and_a_changed_task_marks_the_plan_stale(ru
     assert "P_F(path) by Monte Carlo" in a.run.table.content and a.session.path_report.mc.p_f_path > 0.5
     a.task_tab.start_in.value = (-40.0, 210.0)  # the task changes: the old plan is stale
     assert _wait(lambda: a.view.stale)
-    assert "Stale" in a.run.table.content and tuple(a.view.path.color) == STALE and not a.view.risk.visible
+    assert "Stale" in a.run.table.content and colour_of(a.view.path) == STALE and not a.view.risk.visible
 
 
 def test_export_errors_show_in_the_panel(tmp_path):

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from rmp.app.scene_view import STALE
+from rmp.app.scene_view import colour_of, STALE
 from rmp.browser import HeadlessPage, hide_software_webgl_notice, wait_connected
 from rmp.mapstyle import cmap_for, percent
 from rmp.scene import colormap
@@ -96,7 +96,7 @@ def test_stale_plan_is_dashed_faded_and_labelled(app):
     _plan(a)
     n_solid = len(a.view.path.points)
     a.task_tab.start_in.value = (-40.0, 210.0)
-    assert a.view.stale and tuple(a.view.path.color) == STALE and max(STALE) < 128
+    assert a.view.stale and colour_of(a.view.path) == STALE and max(STALE) < 128
     assert len(a.view.path.points) != n_solid and a.view.stale_label.visible and "stale" in a.view.stale_label.text
 
 
@@ -119,7 +119,9 @@ def test_compare_labels_are_unique_and_colours_avoid_the_mechanism(app):
     assert plan.label == f"#1 reliable · ga · seed 0 · stopped at {r.generations:,} gen."
     assert "stopped at" in a.compare.table.content
     x, y = a.view.kept_slot(1)
-    assert x < a.view.grid_bounds[0][0] and a.view.kept_slot(2)[1] < y  # a column left of the map, one row each
+    (x0, _), (x1, y1) = a.view.grid_bounds
+    assert x0 < x < x0 + 0.02 and y < y1 and a.view.kept_slot(2)[1] < y  # a column in the grid's top left, one row
+    assert a.view.kept[1][3].anchor == "center-left"  # each: labels grow into the grid, not off the canvas
 
 
 def test_mechanism_toggle_and_no_broken_links(app):
@@ -134,7 +136,7 @@ def test_mechanism_toggle_and_no_broken_links(app):
 
 
 def test_tiny_probabilities_and_the_svg_picture(app, tmp_path):
-    assert percent(1.63e-145) == "< 1e-09 %" or percent(1.63e-145) == "< 1e-9 %"
+    assert percent(1.63e-145) == "< 1e-9 %"
     assert percent(0.0357, 2) == "3.6 %"
     a = app
     _plan(a)

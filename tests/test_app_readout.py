@@ -175,7 +175,8 @@ def test_hover_and_click_read_the_map_and_a_refused_upload_has_one_toast(app, tm
         pale_yellow = (shot[..., 0] > 215) & (shot[..., 1] > 215) & (shot[..., 2] > 110) & (shot[..., 2] < 160)
         assert pale_yellow.sum() < 1000  # no hover highlight (234, 232, 135) drawn across a clickable map node
         # a refused upload: viser's "uploaded successfully" toast becomes ours
-        page.get_by_role("tab", name="Task").click()
+        page.get_by_role("tab", name="Task").click()  # the pointer leaves the 3D view for the panel
+        assert _wait(lambda: not a.probe.dot.visible and "the last reading" in a.probe.text.content, 10)
         page.locator("input[type=file]").set_input_files(
             files=[{"name": "bad.json", "mimeType": "application/json", "buffer": b"{oops"}])
         page.get_by_text("bad.json not loaded").wait_for(timeout=10_000)

@@ -131,7 +131,7 @@ def test_session_explains_invalid_tasks(session):
     x, y, _ = p[np.argmax((v > 0.1) & (v < session.reliable_cicn()))]
     session.update(start=(x, y))
     assert session.endpoint_problem("start") is None and session.problem() is None
-    assert "Reliable CICN" in session.endpoint_warning("start") and "P_F" in session.endpoint_warning("start")
+    assert "Reliable CICN" in session.endpoint_warning("start") and "P̄_F" in session.endpoint_warning("start")
     session.update(strategy="unreliable")
     assert session.endpoint_warning("start") is None and session.problem() is None
     x, y, _ = p[np.argmax((v > 0.0) & (v < 0.1))]  # at or below CICN: refused for both strategies

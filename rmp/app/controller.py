@@ -23,13 +23,14 @@ from rmp.app.readout import MapProbe
 from rmp.app.panels.obstacles import ObstaclesPanel
 from rmp.app.panels.tolerances import TolerancesPanel
 from rmp.app.riskplot import ANIMATION_S
+from rmp.app.settle import Settle
 from rmp.app.scene_view import GREEN, ORANGE, RED, SceneView
 from rmp.app.toasts import UploadToasts
 from rmp.app.upload import read_upload, shown_name, upload_failure
 from rmp.app.wording import endpoint_words, verdict
 from rmp.arch import arch_of
 from rmp.errors import RmpError
-from rmp.mapstyle import percent
+from rmp.mapstyle import TINY_TEXT, percent
 from rmp.risk_profile import point_risk
 from rmp.tables import result_tables
 
@@ -54,6 +55,7 @@ class App:
         self._animating = threading.Event()
         self._pause = threading.Event()
         self._last_map = 0.0
+        self.settle = Settle()
         g = server.gui
         g.configure_theme(control_width="large", show_share_button=False)
         g.main_panel.dock_right()  # the canvas is what is left of the window: nothing drawn under the panel
@@ -95,10 +97,11 @@ class App:
 
     def _wire(self) -> None:
         tt, r, mt = self.task_tab, self.run, self.map_tab
-        for w in tt.inputs:
-            w.on_update(lambda _e: self._task_changed())
-        tt.start_in.on_update(lambda _e: self._typed("start"))
-        tt.goal_in.on_update(lambda _e: self._typed("goal"))
+        for w in tt.inputs:  # typed numbers settle first (`rmp.app.settle`); a dropdown applies at once
+            w.on_update(lambda e, key=w.label: self.settle(key, self._task_changed, e)
+                        if e.target in tt.typed_numbers else self._task_changed())
+        tt.start_in.on_update(lambda e: self.settle("start", lambda: self._typed("start"), e))
+        tt.goal_in.on_update(lambda e: self.settle("goal", lambda: self._typed("goal"), e))
         tt.load_btn.on_upload(lambda e: self.load_task(e.target.value.name, e.target.value.content, e.client))
         tt.save_btn.on_click(lambda e: self.files.download(e.client, "task", msg=tt.load_msg))
         for w in (mt.field, mt.map_visible, mt.opacity):
@@ -136,7 +139,8 @@ class App:
         icn, pf = point_risk(self.session.m, self.session.estimator, pose, self.fmap.cicn)
         where = "scrubbed point" if self._scrub_pose is not None else self._focus
         self.run.readout.content = (f"*At the {where}:* x {1000 * pose[0]:.1f} mm, y {1000 * pose[1]:.1f} mm, "
-                                    f"α {np.degrees(pose[2]):.2f}°, ICN {icn:.4f}, P̄_F {percent(pf)}"
+                                    f"α {np.degrees(pose[2]):.2f}°, ICN {icn:.4f}, P̄_F "
+                                    f"{percent(pf) if pf > 0 else TINY_TEXT}"
                                     + (f"; {why}" if why else ""))
         return why
 
@@ -279,7 +283,7 @@ class App:
         self.compare.compare_btn.disabled = problem is not None
         warn = [endpoint_words(s, n) for n in ("start", "goal") if not s.endpoint_problem(n)]
         warn = [w for w in warn if w]
-        self.run.status.content = (f"**Plan is disabled:** {problem}" if problem else
+        self.run.status.content = (f"**Plan is disabled:** {problem.rstrip('.')}." if problem else
                                    "Ready; " + "; ".join(warn) + "." if warn else "Ready.") + self._mechanism_note()
         if problem is None:
             self.clear_errors()
@@ -287,7 +291,7 @@ class App:
     def _mechanism_note(self) -> str:
         """Why the mechanism drawn cannot take its pose (then it is not drawn), or ''."""
         why = self.view.mechanism_problem
-        return f" The mechanism shown cannot take this pose: {why}." if why else ""
+        return f" The mechanism shown cannot take this pose: {why}." if why else ""  # after a full stop
 
     def clear_errors(self) -> None:
         """A successful action: error lines left in the panel by an earlier one go."""
@@ -332,11 +336,13 @@ class App:
 
     # -- planning -------------------------------------------------------------------------------
     def plan(self) -> bool:
-        """Start a plan in the background (no second one while one runs)."""
+        """Start a plan in the background (no second one while one runs), with what was just typed."""
         return self.start_planning([self.session.task])
 
     def start_planning(self, tasks: list, *, on_result=None, text: str = "Planning...") -> bool:
-        """Plan `tasks` one after another on the session's worker thread (one task: Plan; several: Compare)."""
+        """Plan `tasks` one after another on the session's worker thread (one task: Plan; several: Compare); what was
+        just typed is applied first."""
+        self.settle.flush()
         if self.session.running:
             self.run.status.content = "A plan is already running; press Stop first."
             return False

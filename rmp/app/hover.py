@@ -101,10 +101,10 @@ def parse_report(text: str) -> tuple[float, float] | None:
 
 class HoverBridge:
     """The hidden input and the script; `on_ray(origin, direction)` (world coordinates [m]) is called with the
-    ray under the pointer."""
+    ray under the pointer, `on_leave()` when the pointer leaves the 3D view."""
 
-    def __init__(self, server, gui, on_ray) -> None:
-        self.on_ray = on_ray
+    def __init__(self, server, gui, on_ray, on_leave=None) -> None:
+        self.on_ray, self.on_leave = on_ray, on_leave
         self._lock = threading.Lock()
         self.input = gui.add_text(LABEL, initial_value="")
         self.script = SCRIPT_TEMPLATE % {"uuid": self.input._impl.uuid, "ms": REPORT_MS, "out": OUT}
@@ -123,6 +123,9 @@ class HoverBridge:
         """One report: viser runs these callbacks on a thread pool, in any order, so each reads the newest value
         under the lock and the last one shown is the newest."""
         with self._lock:
+            if self.input.value == OUT and self.on_leave is not None:
+                self.on_leave()
+                return
             uv = parse_report(self.input.value)
             client = event.client
             if uv is None or client is None:

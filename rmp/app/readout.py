@@ -18,9 +18,10 @@ from rmp.app.mapview import map_source
 from rmp.app.scene_view import Z_MAP, Z_PATH
 from rmp.intervals import clopper_pearson, fmt_p
 from rmp.map_layer import MapReading, read_layer
-from rmp.mapstyle import percent
+from rmp.mapstyle import TINY_TEXT, percent
 
 PROBE_RGB = (0, 200, 230)  # the dot at the point read: cyan, not a map, path or mechanism colour
+LEFT = " *(the last reading: the pointer has left the map)*"
 HINT = "*Point at the map (or click it) for its values under the cursor.*"
 
 
@@ -46,7 +47,7 @@ def reading_text(r: MapReading | None, x: float, y: float, alpha: float, source:
     if r.n_samples is not None and r.p_f == 0.0:
         pf = fmt_p(0.0, clopper_pearson(0, r.n_samples), percent=True) + f" (0 of {r.n_samples:,} robots)"
     elif r.p_f == 0.0:
-        pf = "< 1e-9 %"
+        pf = TINY_TEXT
     else:
         pf = percent(r.p_f)
     return f"*Map at {where}:* ICN {r.icn:.4f}, P̄_F {pf}, from {source}."
@@ -66,7 +67,7 @@ class MapProbe:
         # a scene-wide click, not the map node's: a clickable node gets viser's hover highlight, which draws a
         # yellow bar across the map
         app.server.scene.on_click()(self._clicked)
-        self.hover = HoverBridge(app.server, gui, self._ray)
+        self.hover = HoverBridge(app.server, gui, self._ray, self.leave)
 
     def _ray(self, origin, direction) -> None:
         p = on_plane(origin, direction)
@@ -91,7 +92,18 @@ class MapProbe:
             self.dot.visible = not self.suppressed
         return line
 
+    def leave(self) -> None:
+        """The pointer left the 3D view: the dot goes, the line says it is the last reading."""
+        with self._lock:
+            self.dot.visible = False
+            if self.point is not None and LEFT not in self.text.content:
+                self.text.content += LEFT
+
     def refresh(self) -> None:
-        """The map changed (alpha, field, a new map): the point read is read again."""
+        """The map changed (alpha, field, a new map): the point read is read again (the dot stays as it was)."""
         if self.point is not None:
+            shown, left = self.dot.visible, LEFT in self.text.content
             self.read(*self.point)
+            if left:
+                self.leave()
+            self.dot.visible = shown and not self.suppressed

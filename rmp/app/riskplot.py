@@ -41,7 +41,7 @@ class RiskPlot:
                                   scales=SCALES,
                                   axes=(uplot.Axis(label="arc length [mm]"),
                                         uplot.Axis(scale="icn", label="ICN", side=3),
-                                        uplot.Axis(scale="pf", label="P̄_F [%]", side=1, grid={"show": False})),
+                                        uplot.Axis(scale="pf", label="P̄_F [%]", side=1, grid={"show": False}, size=66)),
                                   legend=uplot.Legend(show=False), aspect=1.9, padding=(14, 8, 0, 0), visible=False)
         self.profile: RiskProfile | None = None
         self.fraction = 0.0

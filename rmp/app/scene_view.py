@@ -36,6 +36,17 @@ def polyline(xy: np.ndarray, z: float) -> np.ndarray:
     return at_z(np.stack([xy[:-1], xy[1:]], axis=1), z)
 
 
+def paint(segments, rgb) -> None:
+    """One colour for a whole line-segments node: its `colors` as one RGB (3,), which viser draws as given (a
+    per-segment (N, 2, 3) array comes out lighter)."""
+    segments.colors = np.asarray(rgb, np.uint8)
+
+
+def colour_of(segments) -> tuple[int, int, int]:
+    """The colour of a line-segments node painted by `paint` (its first segment's)."""
+    return tuple(int(v) for v in np.asarray(segments.colors).reshape(-1, 3)[0])
+
+
 def _joint_colours(roles) -> np.ndarray:
     """(K, 3) uint8 colours of joints with these roles."""
     return np.array([ROLE_COLOURS[r] for r in roles], np.uint8)
@@ -164,15 +175,15 @@ class SceneView:
         with self.server.atomic():
             self.stale = False
             self.clear_stale_label()
-            self.path.color = WHITE
             self.path_under.points = seg - np.array([0, 0, 0.0005])
             self.path.points = seg
+            paint(self.path, WHITE)
             self.path_under.visible = self.path.visible = line
             self.waypoints.points = at_z(wp[1:-1, :2], Z_PATH + 0.001)
             self.waypoints.colors = np.broadcast_to(np.array(GREEN, np.uint8), (len(wp) - 2, 3)).copy()
             self.waypoints.visible = line
             self.platforms.points = at_z(self.sc.platform_outlines(self.session.m, wp), Z_PATH - 0.001)
-            self.platforms.color = ORANGE
+            paint(self.platforms, ORANGE)
             self.platforms.visible = True
             over = None
             if report is not None:
@@ -194,7 +205,10 @@ class SceneView:
     def mark_stale(self) -> None:
         with self.server.atomic():
             self.stale = True
-            self.path.color = self.platforms.color = STALE
+            paint(self.path, STALE)
+            paint(self.platforms, STALE)
+            n = len(np.asarray(self.waypoints.points))
+            self.waypoints.colors = np.broadcast_to(np.array(STALE, np.uint8), (n, 3)).copy()
             self.risk.visible = self.worst.visible = self.worst_label.visible = False
 
     def draw_kept(self, plan) -> None:
@@ -208,7 +222,7 @@ class SceneView:
                         s.add_line_segments(f"/kept/{n}/leader", np.array([[[lx, ly, Z_KEPT], [x, y, Z_KEPT]]]),
                                             plan.colour, thickness=1.5, thickness_units="screen"),
                         s.add_label(f"/kept/{n}/label", f"{plan.colour_name}: {plan.scene_label}",
-                                    position=(lx, ly, Z_KEPT), anchor="center-right", font_screen_scale=0.85)]
+                                    position=(lx, ly, Z_KEPT), anchor="center-left", font_screen_scale=0.85)]
 
     def show_kept(self, number: int, visible: bool) -> None:
         with self.server.atomic():
@@ -222,10 +236,11 @@ class SceneView:
 
     # -- added for "the app explains itself": contour, mechanism modes, stale label, kept-plan slots ------------
     def kept_slot(self, number: int) -> tuple[float, float]:
-        """Where kept plan `number`'s label sits: a column left of the map, one row per plan (leader lines join
-        each label to its path), so labels of plans that run close together never overlap."""
+        """Where kept plan `number`'s label sits: a column in the grid's top left corner, inside the canvas, one row
+        per plan (leader lines join each label to its path), so labels of plans that run close together never
+        overlap; the labels grow to the right from there."""
         lo, hi = self.grid_bounds
-        return float(lo[0] - 0.012), float(hi[1] - 0.03 - 0.014 * ((number - 1) % 12))
+        return float(lo[0] + 0.008), float(hi[1] - 0.012 - 0.014 * ((number - 1) % 12))
 
     def show_contour(self, segments: np.ndarray, visible: bool) -> None:
         """The threshold contour (N, 2, 2) [m] over the map (magenta, thin)."""
@@ -274,6 +289,7 @@ class SceneView:
             if len(dashes):
                 self.path.points = at_z(dashes, Z_PATH)
                 self.path_under.points = at_z(dashes, Z_PATH - 0.0005)
+                paint(self.path, STALE)
             mid = xy[len(xy) // 2]
             self.stale_label.text = "stale plan: the task changed (press Plan)"
             self.stale_label.position = (float(mid[0]) + 0.004, float(mid[1]) + 0.004, Z_PATH)

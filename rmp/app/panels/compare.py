@@ -36,6 +36,7 @@ class ComparePanel:
     def compare_strategies(self) -> bool:
         """Plan the current task with each strategy and planner (rmp.compare.VARIANTS); keep every result."""
         a = self.app
+        a.settle.flush()  # what was just typed belongs to the task compared
         tasks = compare_tasks(a.session.task)
         self.comparing = True
         if not a.start_planning(tasks, on_result=self._on_result, text="Comparing strategies..."):

@@ -24,7 +24,7 @@ RANGES = {  # the Task tab's typed numbers in the panel's units: the library's b
     "var_xy": Range("mutation variance", 0.0, math.inf, "mm²", lo_open=True),
     "stall": Range("stall fraction", 0.0, 1.0, lo_open=True),
 }
-TYPED_DIGITS = 4  # decimals kept of a typed coordinate [mm] (0.1 um): what is typed is what is planned
+TYPED_DIGITS = 6  # decimals kept of a typed coordinate [mm] (1 nm): what is typed is what is planned
 
 
 def to_mm(xy) -> tuple[float, ...]:
@@ -114,6 +114,11 @@ class TaskPanel:
         """The widgets whose change is a task change (start, goal and their alphas have their own callbacks)."""
         return (self.planner, self.strategy, self.seed, self.check, self.eps, self.eps_path, self.population, self.n_wp,
                 self.g_max, self.p_mut, self.var_xy, self.stall)
+
+    @property
+    def typed_numbers(self) -> tuple:
+        """The number fields (typed key by key in a browser)."""
+        return tuple(getattr(self, attr) for attr in RANGES)
 
     def number_problems(self) -> dict[str, str]:
         """Why typed numbers of the panel cannot be applied, per field (`rmp.app.panels.typed`: one line each, in
