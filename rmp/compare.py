@@ -225,7 +225,7 @@ class KeptPlans:
             swatch = (f"<span title='{p.colour_name}' style='display:inline-block;width:0.9em;height:0.9em;"
                       f"background:rgb{p.colour};border:1px solid #000;vertical-align:-0.1em'></span>&nbsp;{p.number}")
             pf = ("…" if r["p_f_path"] is None and p.measure_error is None else "n/a" if r["p_f_path"] is None
-                  else p.p_f_path_text.replace(" %", ""))
+                  else p.p_f_path_text.replace(" %", "").replace(" [", "<br>["))  # the interval under it: narrower
             body.append([swatch, f"{r['strategy']}<br>{r['planner']} · seed {r['seed']}{p.stopped}",
                          f"T{p.task_no}" + ("*" if cur == p.task_key else ""), f"{r['length_mm']:.1f}",
                          f"{r['min_icn']:.4f}", f"{100 * r['max_p_f']:.3g}", pf, f"{r['time_s']:.2f}"])

@@ -18,6 +18,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.cm import ScalarMappable
 from matplotlib.colors import Normalize
 from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
 from matplotlib.patches import Circle as CirclePatch
 from matplotlib.patches import Polygon as PolygonPatch
 
@@ -168,9 +169,12 @@ def draw(spec: FigureSpec) -> Figure:
     map_w = AXES_WIDTH_IN
     map_h = map_w * aspect
     caption = [w for line in spec.caption for w in textwrap.wrap(line, CAPTION_CHARS)]
+    # the paths named under the map (a legend on the map would cover it): the plan, then each kept plan
+    named = ([("plan (stale)" if spec.stale else "plan", (255, 255, 255))] if spec.path is not None and spec.kept
+             else []) + [(label, rgb) for _, rgb, label in spec.kept]
     # rows from the top [in]: margin, map, its tick labels and x label, colorbar and its ticks, two legend lines,
-    # the caption
-    below = [TOP_IN, map_h, XLABEL_IN, COLORBAR_IN, COLORBAR_TICKS_IN, LINE_IN, LINE_IN,
+    # the named paths, the caption
+    below = [TOP_IN, map_h, XLABEL_IN, COLORBAR_IN, COLORBAR_TICKS_IN, LINE_IN, LINE_IN, LINE_IN * len(named),
              CAPTION_PAD_IN + LINE_IN * len(caption)]
     H = sum(below)
     fig = Figure(figsize=(w_in, H))
@@ -222,8 +226,6 @@ def draw(spec: FigureSpec) -> Figure:
     ax.set_xlabel("x [mm]", fontsize=8, labelpad=1)
     ax.set_ylabel("y [mm]", fontsize=8, labelpad=1)
     ax.tick_params(labelsize=7)
-    if spec.kept:
-        ax.legend(fontsize=6, loc="upper right", framealpha=0.85)
     scale = 100.0 if spec.field == "failure" else 1.0
     cax = fig.add_axes((left, y_of(3), 0.5 * map_w / w_in, COLORBAR_IN / H))
     cb = fig.colorbar(ScalarMappable(Normalize(img.vmin * scale, img.vmax * scale), cmap_for(spec.field)), cax=cax,
@@ -234,7 +236,13 @@ def draw(spec: FigureSpec) -> Figure:
     if spec.contour_label:
         fig.text(left, y_of(6) + 0.5 * LINE_IN / H, f"— {spec.contour_label}", fontsize=7, va="center",
                  color=_rgb(CONTOUR_RGB))
-    fig.text(CAPTION_LEFT_IN / w_in, y_of(6) - CAPTION_PAD_IN / H, "\n".join(caption), fontsize=7, va="top",
+    for i, (label, rgb) in enumerate(named):  # a swatch with the paths' black rim, then the name
+        y = y_of(6) - (i + 0.5) * LINE_IN / H
+        x = [left, left + 0.22 / w_in]
+        fig.add_artist(Line2D(x, [y, y], color="black", lw=2.6, solid_capstyle="butt"))
+        fig.add_artist(Line2D(x, [y, y], color=_rgb(rgb), lw=1.3, solid_capstyle="butt"))
+        fig.text(left + 0.28 / w_in, y, label, fontsize=7, va="center")
+    fig.text(CAPTION_LEFT_IN / w_in, y_of(7) - CAPTION_PAD_IN / H, "\n".join(caption), fontsize=7, va="top",
              linespacing=1.3)
     return fig
 

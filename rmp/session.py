@@ -17,6 +17,7 @@ from typing import Callable
 
 import numpy as np
 
+from rmp.clearance import refuse_colliding_endpoints
 from rmp.constants import DEFAULT_SAMPLES
 from rmp.errors import RmpError
 from rmp.guard import describe_failure
@@ -130,7 +131,8 @@ class PlannerSession:
 
     def validate(self, task: Task | None = None) -> list[str]:
         """Check the current task (or `task`) as the planner will: both alphas in the map's range, then
-        `rmp.planner.validate_task`; returns its warnings. Raises RmpError (one line)."""
+        `rmp.planner.validate_task`, then that neither endpoint touches an obstacle; returns the warnings. Raises
+        RmpError (one line)."""
         t = self.task if task is None else task
         for name in ("start", "goal"):
             try:
@@ -138,8 +140,10 @@ class PlannerSession:
             except RmpError as exc:
                 raise type(exc)(f"{name} {exc}") from None
         start, goal = t.poses()
-        return validate_task(self.m, self.estimator, start, goal, t.strategy, self.fmap.cicn,
-                             self.reliable_threshold() if t.turns else self.reliable_cicn(t.alpha_start))[2]
+        warnings = validate_task(self.m, self.estimator, start, goal, t.strategy, self.fmap.cicn,
+                                 self.reliable_threshold() if t.turns else self.reliable_cicn(t.alpha_start))[2]
+        refuse_colliding_endpoints(self.m, start, goal, t.obstacles, self.robot.link_radius)  # as every planner
+        return warnings
 
     def problem(self, task: Task | None = None) -> str | None:
         """Why the current task (or `task`) cannot be planned (one line), or None."""

@@ -86,8 +86,9 @@ class Task:
                     obstacles=self.obstacles)
 
     def describe(self) -> str:
-        """The endpoints in words: "start (x, y) m -> goal (x, y) m, alpha A deg" (or the turn A0 -> A1 deg)."""
-        turn = (f"alpha {math.degrees(self.alpha_start):.1f} -> {math.degrees(self.alpha_goal):.1f} deg"
-                if self.turns else f"alpha {math.degrees(self.alpha_start):.0f} deg")
-        return (f"start ({self.start[0]:.4f}, {self.start[1]:.4f}) m -> goal ({self.goal[0]:.4f}, "
-                f"{self.goal[1]:.4f}) m, {turn}")
+        """The endpoints in words, in the app's units (the task tables and captions show it): "start (x, y) mm →
+        goal (x, y) mm, α A°" (or the turn A0 → A1°)."""
+        turn = (f"α {math.degrees(self.alpha_start):.1f}° → {math.degrees(self.alpha_goal):.1f}°"
+                if self.turns else f"α {math.degrees(self.alpha_start):.0f}°")
+        return (f"start ({1000 * self.start[0]:.1f}, {1000 * self.start[1]:.1f}) mm → goal "
+                f"({1000 * self.goal[0]:.1f}, {1000 * self.goal[1]:.1f}) mm, {turn}")

@@ -77,10 +77,10 @@ class LoadedTask:
         t = self.task
         what = (f"a {t.strategy} {t.planner} plan ({len(self.waypoints)} waypoints)" if self.kind == "plan"
                 else f"a {t.strategy} {t.planner} task")
-        turn = (f"alpha {math.degrees(t.alpha_start):.1f} -> {math.degrees(t.alpha_goal):.1f} deg" if t.turns
-                else f"alpha {math.degrees(t.alpha_start):.1f} deg")
-        return (f"{what}: start ({t.start[0]:.4f}, {t.start[1]:.4f}) m, goal ({t.goal[0]:.4f}, "
-                f"{t.goal[1]:.4f}) m, {turn}, seed {t.seed}")
+        turn = (f"α {math.degrees(t.alpha_start):.1f}° → {math.degrees(t.alpha_goal):.1f}°" if t.turns
+                else f"α {math.degrees(t.alpha_start):.1f}°")
+        return (f"{what}: start ({1000 * t.start[0]:.1f}, {1000 * t.start[1]:.1f}) mm, goal ({1000 * t.goal[0]:.1f}, "
+                f"{1000 * t.goal[1]:.1f}) mm, {turn}, seed {t.seed}")
 
 
 def task_dict(task) -> dict:

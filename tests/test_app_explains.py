@@ -230,3 +230,12 @@ def test_typed_numbers_outside_their_range_are_refused_in_the_panels_units_never
     assert Range("n", 4, 10, integer=True).problem(4.5) == "n must be a whole number, got 4.5"
     assert Range("x", 0, 1).problem("abc") == "x must be a number, got 'abc'"
     assert Range("x", 0, 1).problem(float("nan")).startswith("x must be a finite number")
+
+
+def test_library_messages_are_shown_in_mm_and_degrees():
+    from rmp.app.wording import on_screen
+    from rmp.poses import fmt_pose
+
+    msg = f"start {fmt_pose((-0.0442, 0.1235, np.radians(30)))} has ICN 0.0895 <= CICN 0.1000 (s = 0.4123 m)"
+    assert on_screen(msg) == "start (-44.2, 123.5) mm, α 30.00° has ICN 0.0895 ≤ CICN 0.1000 (s = 412.3 mm)"
+    assert on_screen("clearance -4.05 mm; 0.5 m of path") == "clearance -4.05 mm; 0.5 m of path"  # only its forms

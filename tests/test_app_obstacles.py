@@ -246,3 +246,16 @@ def test_in_the_browser_add_a_box_type_its_width_and_drag_it(app):
         d = np.array(a.session.task.obstacles.polygons[0].points) - p0
         assert d[0, 0] > 0.005 and np.allclose(d, d[0], atol=1e-12)  # the whole box, by one move
         assert abs(d[0, 1]) < 0.005
+
+
+def test_an_obstacle_on_an_endpoint_disables_plan_with_the_reason_and_added_ones_do_not_pile_up(running_app):
+    a = running_app
+    ob = a.obstacles
+    assert ob.add() and ob.add() and ob.add_box()
+    centers = [c.center for c in ob.obstacles.circles] + [tuple(np.mean(ob.obstacles.polygons[0].points, axis=0))]
+    gaps = [np.hypot(*np.subtract(p, q)) for i, p in enumerate(centers) for q in centers[i + 1:]]
+    assert min(gaps) > 0.03  # [m] side by side, not on top of each other
+    goal = a.session.task.goal
+    assert ob.add(center=goal, radius_mm=10.0)  # on the goal's platform
+    assert a.run.plan_btn.disabled and "goal is in collision" in a.run.status.content
+    assert " m, alpha" not in a.run.status.content and "mm" in a.run.status.content  # the GUI's units

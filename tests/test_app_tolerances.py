@@ -35,7 +35,7 @@ def test_tolerances_tab_allocates_off_the_gui_thread_and_writes_the_robot_file(r
     r = tt.result
     assert r is not None and 0.8 < r.scale < 1.1 and r.failures <= r.c_max
     assert f"k = {r.scale:.4g}" in tt.status.content and "mm" in tt.status.content
-    assert tt.eps.value == 0.1 and r.eps == 0.001 and "<= 0.1 %" in tt.status.content  # EPS in % on screen
+    assert tt.eps.value == 0.1 and r.eps == 0.001 and "≤ 0.1 %" in tt.status.content  # EPS in % on screen
     assert " m " not in tt.status.content and "m (min ICN" not in tt.status.content
     assert tt.progress.value == 100.0 and any(0 < v < 100 for v in seen)
     assert tt.chart.image.shape[0] > 100 and not tt.write_btn.disabled

@@ -55,7 +55,7 @@ def test_task_key_rounds_to_what_the_panel_shows():
     assert replace(TASK1, start=(-0.0451, 0.215)).endpoints() != TASK1.endpoints()
     assert replace(TASK1, strategy="unreliable", planner="ga", seed=4).endpoints() == TASK1.endpoints()
     assert hash(replace(TASK1, seed=4).endpoints()) == hash(TASK1.endpoints())
-    assert TASK1.endpoints().describe() == "start (-0.0450, 0.2150) m -> goal (0.1400, -0.1800) m, alpha 30 deg"
+    assert TASK1.endpoints().describe() == "start (-45.0, 215.0) mm → goal (140.0, -180.0) mm, α 30°"
 
 
 def test_reliable_and_unreliable_plans_look_alike_but_p_f_path_differs_by_orders_of_magnitude(plans, env):
@@ -84,7 +84,7 @@ def test_plans_table_has_one_row_per_plan_marks_the_current_task_and_fades_hidde
     assert html.count("<tr") == 3 and html.count("opacity:0.45") == 1 and "T1*" in html
     assert f"{plans[1].path.samples.length * 1000:.1f}" in html and "…" in html  # P_F(path) not measured yet
     other = book.table_html(replace(TASK1, goal=(0.1, -0.1)))
-    assert "T1*" not in other and "T1: start (-0.0450, 0.2150) m" in other
+    assert "T1*" not in other and "T1: start (-45.0, 215.0) mm" in other
 
 
 def test_plans_csv_and_bundle_hold_every_kept_plan(plans):

@@ -56,3 +56,19 @@ def test_a_label_near_the_right_edge_stays_inside_the_figure():
     for t in texts.values():
         box = t.get_window_extent(renderer)
         assert 0 <= box.x0 and box.x1 <= width
+
+
+def test_kept_plans_are_named_under_the_map_not_over_it():
+    kept = [(np.array([[-0.02, 0.0], [0.02, 0.01]]), (220, 40, 40), "#1 reliable · graph · seed 0"),
+            (np.array([[-0.02, 0.01], [0.02, 0.02]]), (80, 180, 230), "#2 unreliable · ga · seed 3")]
+    fig = draw(_spec(kept=kept, caption=("a caption",)))
+    ax = fig.axes[0]
+    assert ax.get_legend() is None  # nothing drawn over the map
+    texts = {t.get_text(): t for t in fig.texts}
+    assert {"plan", "#1 reliable · graph · seed 0", "#2 unreliable · ga · seed 3"} <= set(texts)
+    swatches = [ln for ln in fig.artists if tuple(ln.get_color()) in ((220 / 255, 40 / 255, 40 / 255),
+                                                                     (80 / 255, 180 / 255, 230 / 255))]
+    assert len(swatches) == 2
+    bottom = ax.get_position().y0
+    assert all(t.get_position()[1] < bottom for k, t in texts.items() if k.startswith("#"))  # below the map
+    assert texts["a caption"].get_position()[1] < texts["#2 unreliable · ga · seed 3"].get_position()[1]

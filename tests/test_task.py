@@ -34,4 +34,4 @@ def test_endpoints_are_the_same_task_whatever_the_strategy():
 
 def test_described_with_its_turn():
     t = Task(start=(0.0, 0.1), goal=(0.1, 0.0), alpha_start=0.0, alpha_goal=math.radians(20))
-    assert t.describe() == "start (0.0000, 0.1000) m -> goal (0.1000, 0.0000) m, alpha 0.0 -> 20.0 deg"
+    assert t.describe() == "start (0.0, 100.0) mm → goal (100.0, 0.0) mm, α 0.0° → 20.0°"

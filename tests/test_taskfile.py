@@ -46,7 +46,7 @@ def test_a_plan_json_reads_as_its_task_and_path(graph_plan):
     assert np.array_equal(t.waypoints, graph_plan.waypoints) and t.task.graph_settings.spacing == 0.0025
     u = read_task_file(json.dumps({**d, "strategy": "unreliable", "eps": 1.0}))
     assert "max_p_f" not in u.given and "max_p_f" not in u.changes()  # EPS = 1 of an unreliable plan is not carried over
-    assert "a reliable graph plan" in t.describe() and "alpha 30.0 deg" in t.describe()
+    assert "a reliable graph plan" in t.describe() and "α 30.0°" in t.describe()
 
 
 def test_a_loaded_plan_has_its_metrics_recomputed_here(graph_plan, env):

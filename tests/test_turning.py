@@ -223,7 +223,7 @@ def test_turning_plan_file_round_trips_through_the_task_reader(env, tmp_path, cu
     np.testing.assert_array_equal(back.waypoints, res.waypoints)
     assert back.threshold_curve is not None and back.feasible
     np.testing.assert_array_equal(back.path.thresholds(), res.path.thresholds())
-    assert "->" in loaded.describe()
+    assert "→" in loaded.describe()
 
 
 def test_long_turn_with_an_estimator_called_from_python(env):

@@ -27,7 +27,7 @@ from rmp.app.settle import Settle
 from rmp.app.scene_view import GREEN, ORANGE, RED, SceneView
 from rmp.app.toasts import UploadToasts
 from rmp.app.upload import read_upload, shown_name, upload_failure
-from rmp.app.wording import endpoint_words, verdict
+from rmp.app.wording import endpoint_words, on_screen, verdict
 from rmp.arch import arch_of
 from rmp.errors import RmpError
 from rmp.mapstyle import TINY_TEXT, percent
@@ -179,7 +179,7 @@ class App:
             self.session.update(**values)
         except RmpError as exc:
             self.run.plan_btn.disabled = True
-            self.run.status.content = f"**Plan is disabled:** {exc}"
+            self.run.status.content = f"**Plan is disabled:** {on_screen(exc)}"
             return
         if not self.session.running:
             self.run.show_plot(self.session.task.planner == "ga")
@@ -272,8 +272,8 @@ class App:
         for name in ("start", "goal"):
             why = s.endpoint_problem(name)
             warn = None if why else s.endpoint_warning(name)
-            self.view.set_endpoint(name, RED if why else ORANGE if warn else GREEN,
-                                   f"{name}: {why}" if why else f"{name} (accepted): {warn}" if warn else name)
+            self.view.set_endpoint(name, RED if why else ORANGE if warn else GREEN, on_screen(
+                                   f"{name}: {why}" if why else f"{name} (accepted): {warn}" if warn else name))
         if self.book.plans:
             self.compare.refresh()  # the current task's mark
         if s.running:
@@ -283,7 +283,7 @@ class App:
         self.compare.compare_btn.disabled = problem is not None
         warn = [endpoint_words(s, n) for n in ("start", "goal") if not s.endpoint_problem(n)]
         warn = [w for w in warn if w]
-        self.run.status.content = (f"**Plan is disabled:** {problem.rstrip('.')}." if problem else
+        self.run.status.content = (f"**Plan is disabled:** {on_screen(problem).rstrip('.')}." if problem else
                                    "Ready; " + "; ".join(warn) + "." if warn else "Ready.") + self._mechanism_note()
         if problem is None:
             self.clear_errors()
@@ -348,7 +348,7 @@ class App:
             return False
         problem = self.session.problem(tasks[0])
         if problem is not None:
-            self.run.status.content = f"**Plan is disabled:** {problem}"
+            self.run.status.content = f"**Plan is disabled:** {on_screen(problem)}"
             return False
         self._last_push = 0.0
         # the panel says "busy" before the worker starts: a 20 ms graph plan may finish before this returns
@@ -406,7 +406,7 @@ class App:
         compared = self.compare.finished()
         self.run.stop_btn.disabled = True
         if error or result is None:
-            self.run.status.content = f"**Planning failed:** {error}"
+            self.run.status.content = f"**Planning failed:** {on_screen(error)}"
             self.run.set_busy(False)
             self.run.verify_btn.disabled = self.run.animate_btn.disabled = self.run.scrub.disabled = True
             self.run.pause_btn.disabled = True

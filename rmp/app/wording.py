@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 from rmp.mapstyle import percent
 from rmp.risk_profile import point_risk
 
@@ -33,3 +35,15 @@ def endpoint_words(session, name: str) -> str | None:
     where = "start" if name == "start" else "end"
     return (f"{name} accepted: P̄_F {percent(pf, 2)} exceeds EPS {percent(eps, 2)}; plans will {where} there at "
             "that risk")
+
+
+_POSE = re.compile(r"\((-?\d+(?:\.\d+)?), (-?\d+(?:\.\d+)?)\) m, alpha (-?\d+(?:\.\d+)?) deg")
+_ARC = re.compile(r"\bs = (-?\d+(?:\.\d+)?) m\b")
+
+
+def on_screen(text: str) -> str:
+    """A library message in the GUI's units: its poses ("(x, y) m, alpha A deg", `rmp.poses.fmt_pose`) in mm and
+    degrees, arc lengths ("s = 0.1234 m") in mm, "<=" as "≤". The library and the CLI keep SI."""
+    text = _POSE.sub(lambda m: f"({1000 * float(m[1]):.1f}, {1000 * float(m[2]):.1f}) mm, α {float(m[3]):.2f}°", str(text))
+    text = _ARC.sub(lambda m: f"s = {1000 * float(m[1]):.1f} mm", text)
+    return text.replace("<=", "≤")

@@ -15,6 +15,7 @@ from rmp.obstacles import centroid, rectangle, rectangle_of, translated
 from rmp.scene import plane_slider_offset
 
 DEFAULT_RADIUS_MM = 15.0
+ADD_STEP_MM = 35.0  # [mm] added obstacles step away from the start-goal line's middle by this, side by side
 RADIUS_RANGE = Range("radius", 0.5, 500.0, "mm")
 DEFAULT_BOX_MM = (40.0, 20.0)  # width, height of an added box [mm], axis-aligned
 WIDTH_RANGE, HEIGHT_RANGE = Range("width", 0.5, 400.0, "mm"), Range("height", 0.5, 400.0, "mm")
@@ -104,8 +105,15 @@ class ObstaclesPanel:
         return True
 
     def _middle(self) -> tuple[float, float]:
+        """Where the next added obstacle goes: halfway between start and goal, the k-th one after the first
+        ADD_STEP_MM * ceil(k / 2) to alternate sides of the start-goal line, so that added obstacles do not pile up."""
         t = self.app.session.task
-        return tuple(float(v) for v in (np.asarray(t.start) + np.asarray(t.goal)) / 2.0)
+        a, b = np.asarray(t.start, float), np.asarray(t.goal, float)
+        d = b - a
+        perp = np.array([-d[1], d[0]]) / max(float(np.linalg.norm(d)), 1e-12)
+        k = len(self.obstacles)
+        side = (k + 1) // 2 * (1.0 if k % 2 else -1.0)
+        return tuple(float(v) for v in (a + b) / 2.0 + ADD_STEP_MM / 1000.0 * side * perp)
 
     def add(self, center: tuple[float, float] | None = None, radius_mm: float | None = None) -> bool:
         """One more circle at `center` [m] (default: halfway between start and goal) with `radius_mm` (default: the

@@ -97,8 +97,8 @@ class TolerancesPanel:
                  f"{st['min_icn']:.4f}), where {100 * st['share_of_failures']:.0f} % of the failing robots fail."
                  if st else "")
         p_f = fmt_p(res.failures / res.n_samples, clopper_pearson(res.failures, res.n_samples), percent=True)
-        self.status.content = (f"**k = {'at least ' if d['scale_is_at_least'] else ''}{res.scale:.4g}**: every sigma "
-                               f"x {res.scale:.4g} keeps P_F(path) {p_f} <= {percent(res.eps)} "
+        self.status.content = (f"**k = {'at least ' if d['scale_is_at_least'] else ''}{res.scale:.4g}**: every σ "
+                               f"× {res.scale:.4g} keeps P_F(path) {p_f} ≤ {percent(res.eps)} "
                                f"(n_s = {res.n_samples:,}, {res.elapsed_s:.1f} s). Allowed sigmas: {sig}.{where}")
         self.chart.image = contributions_image(d["contributions"], "contributions (first-order variance shares)")
         self.progress.value = 100.0
