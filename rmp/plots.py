@@ -212,7 +212,7 @@ def draw_contributions(ax, contributions: list[dict]) -> None:
     names = [f"{c['parameter']} ({1000 * c['sigma']:.3g} mm)" for c in rows]
     ax.barh(np.arange(len(rows))[::-1], [100 * c["share"] for c in rows], color="C1")
     ax.set_yticks(np.arange(len(rows))[::-1], names, fontsize=8)
-    ax.set_xlabel("share of the ICN margin's variance on the decisive stretch [%]")
+    ax.set_xlabel("share of the ICN margin's variance\non the decisive stretch [%]")  # two lines: fits the app
     ax.set_xlim(0, 100)
     ax.grid(alpha=0.3, axis="x")
 

@@ -84,7 +84,7 @@ def test_both_maps_put_danger_at_the_yellow_end_with_the_threshold_contour(app):
     assert tuple(hi) == tuple(lo) and hi[0] > 200 and hi[1] > 200  # yellow: high P_bar_F, low ICN
     assert a.view.contour.visible and len(a.view.contour.points) > 20
     failure_pts = np.array(a.view.contour.points)
-    assert "Reliable CICN" in a.maps.contour_label and "Magenta line" in a.maps.legend_note.content
+    assert "Reliable CICN" in a.maps.contour_label and "danger at the yellow end" in a.maps.legend_note.content
     a.map_tab.field.value = "conditioning"
     assert np.allclose(np.array(a.view.contour.points), failure_pts)  # the same line on both maps
     a.task_tab.strategy.value = "unreliable"
@@ -160,7 +160,7 @@ def test_the_app_explains_itself_at_1400x900(app, tmp_path):
         assert _wait(lambda: len(a.server.get_clients()) == 1)
         page.wait_for_timeout(1500)
         hide_software_webgl_notice(page)
-        legend = page.get_by_text("Magenta line").first  # the legend's note, above the tabs
+        legend = page.get_by_text("danger at the yellow end").first  # the legend's note, above the tabs
         assert legend.is_visible() and "P̄_F" in legend.inner_text() and "P_bar_F" not in legend.inner_text()
         img = page.locator("img").first
         assert img.is_visible() and img.bounding_box()["y"] + img.bounding_box()["height"] <= 900

@@ -11,7 +11,7 @@ import numpy as np
 from rmp.mapstyle import contour_segments, legend_image, threshold_contour
 from rmp.planner.ga import threshold_for
 
-SHOWN = {"failure": "P̄_F (eq. 6)", "conditioning": "ICN (eq. 26)"}  # the map's quantity, in the app's symbols
+SHOWN = {"failure": "P̄_F", "conditioning": "ICN"}  # the map's quantity, in the app's symbols
 TEXTURES_KEPT = 24  # map textures cached (one per alpha and field, ~4 MB each)
 
 
@@ -92,6 +92,6 @@ class MapView:
                 a.view.show_contour(contour_segments(lines), mt.map_visible.value)
                 self.legend.image = bar
                 self._shown = shown
-            self.legend_note.content = (f"*{SHOWN[field]} at α = {deg:.4g}° ({whose}), from "
-                                        f"{source}; danger at the yellow end; holes and the outside are not drawn. "
-                                        f"Magenta line: {self.contour_label}.*")
+            # what the legend image does not say (its title names the quantity and source, its swatch the line)
+            self.legend_note.content = (f"*{SHOWN[field]} at α = {deg:.4g}° ({whose}), from {source}; danger at the "
+                                        "yellow end; holes and the outside are not drawn.*")

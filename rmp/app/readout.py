@@ -22,7 +22,8 @@ from rmp.mapstyle import TINY_TEXT, percent
 
 PROBE_RGB = (0, 200, 230)  # the dot at the point read: cyan, not a map, path or mechanism colour
 LEFT = " *(the last reading: the pointer has left the map)*"
-HINT = "*Point at the map (or click it) for its values under the cursor.*"
+HINT = ("*Map readout: point at the map (or click it) for x, y [mm], α [°], ICN and P̄_F under the cursor, "
+        "read from the map shown.*")
 
 
 def on_plane(origin, direction, z: float = Z_MAP) -> tuple[float, float] | None:
