@@ -197,7 +197,7 @@ def test_endpoint_below_the_reliable_cicn_is_accepted_with_a_warning(est):
 
     start, goal = (-0.091, 0.204, 0.0), (0.167, 0.127, 0.0)
     _, _, warnings = validate_task(PAPER, est, start, goal, "reliable", 0.1, 0.1742)
-    assert len(warnings) == 1 and warnings[0].startswith("goal") and "P_F" in warnings[0]
+    assert len(warnings) == 1 and warnings[0].startswith("goal") and "(P̄_F < 1e-9 %)" in warnings[0]
     r = plan(PAPER, est, start, goal, reliable_cicn=0.1742, settings=GASettings(max_generations=1500), seed=0)
     assert r.warnings == warnings and r.feasible
     assert 0.1 < r.threshold < 0.1635  # lowered to just below the goal's ICN

@@ -52,7 +52,8 @@ def endpoint_warning(m: Geometry, estimator, pose: np.ndarray, cicn: float, thre
     if not (cicn < v <= threshold):
         return None
     p = float(p_bar_f(estimator, np.asarray(pose, float)[None], np.array([v]), cicn)[0])
-    return f"ICN {v:.4f} <= {label} {threshold:.4f} (P̄_F {100 * p:.3g} %)"
+    pf = f"{100 * p:.3g} %" if 100 * p >= 1e-9 else "< 1e-9 %"  # as the app prints a tiny probability
+    return f"ICN {v:.4f} <= {label} {threshold:.4f} (P̄_F {pf})"
 
 
 def task_threshold(m: Geometry, start: np.ndarray, goal: np.ndarray, cicn: float,
