@@ -9,10 +9,9 @@ import pytest
 from PIL import Image
 
 from rmp.app.scene_view import colour_of, STALE
-from rmp.browser import HeadlessPage, hide_software_webgl_notice, wait_connected
 from rmp.mapstyle import cmap_for, percent
 from rmp.scene import colormap
-from tests.waiting import wait_until
+from tests.waiting import app_page, wait_until
 
 
 def _wait(cond, timeout=30.0):
@@ -155,11 +154,7 @@ def test_tiny_probabilities_and_the_svg_picture(app, tmp_path):
 @pytest.mark.e2e
 def test_the_app_explains_itself_at_1400x900(app, tmp_path):
     a = app
-    with HeadlessPage(f"http://127.0.0.1:{a.server.get_port()}/", width=1400, height=900) as page:
-        wait_connected(page)
-        assert _wait(lambda: len(a.server.get_clients()) == 1)
-        page.wait_for_timeout(1500)
-        hide_software_webgl_notice(page)
+    with app_page(a) as page:
         legend = page.get_by_text("danger at the yellow end").first  # the legend's note, above the tabs
         assert legend.is_visible() and "P̄_F" in legend.inner_text() and "P_bar_F" not in legend.inner_text()
         img = page.locator("img").first

@@ -10,10 +10,10 @@ from PIL import Image
 
 from rmp.app.hover import parse_report, pixel_ray, quat_matrix
 from rmp.app.readout import on_plane, reading_text
-from rmp.browser import HeadlessPage, hide_software_webgl_notice, wait_connected
+from rmp.browser import wait_connected
 from rmp.intervals import clopper_pearson
 from rmp.map_layer import MapReading, read_layer, stored_layer
-from tests.waiting import wait_until
+from tests.waiting import app_page, wait_until
 
 
 def _wait(cond, timeout=30.0):
@@ -138,11 +138,7 @@ def _readout_xy(text: str) -> tuple[float, float]:
 @pytest.mark.e2e
 def test_hover_and_click_read_the_map_and_a_refused_upload_has_one_toast(app, tmp_path):
     a = app
-    with HeadlessPage(f"http://127.0.0.1:{a.server.get_port()}/", width=1400, height=900) as page:
-        wait_connected(page)
-        assert _wait(lambda: len(a.server.get_clients()) == 1)
-        page.wait_for_timeout(1500)
-        hide_software_webgl_notice(page)
+    with app_page(a) as page:
         canvas = page.locator("canvas").first
         box = canvas.bounding_box()
         cx, cy = box["x"] + 0.5 * box["width"], box["y"] + 0.55 * box["height"]

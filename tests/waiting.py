@@ -1,6 +1,9 @@
-"""Polling for the app's background work in tests."""
+"""Polling for the app's background work in tests, and a browser page on the app."""
 
+import contextlib
 import time
+
+from rmp.browser import HeadlessPage, hide_software_webgl_notice, wait_connected
 
 
 def wait_until(cond, timeout: float = 30.0) -> bool:
@@ -11,3 +14,15 @@ def wait_until(cond, timeout: float = 30.0) -> bool:
             return True
         time.sleep(0.02)
     return False
+
+
+@contextlib.contextmanager
+def app_page(app, width: int = 1400, height: int = 900):
+    """Headless Chromium on `app` (a `rmp.app.App`): connected, its one client known to the server, the scene given
+    1.5 s to arrive, the software-WebGL notice hidden; yields the page."""
+    with HeadlessPage(f"http://127.0.0.1:{app.server.get_port()}/", width=width, height=height) as page:
+        wait_connected(page)
+        assert wait_until(lambda: len(app.server.get_clients()) == 1)
+        page.wait_for_timeout(1500)
+        hide_software_webgl_notice(page)
+        yield page
