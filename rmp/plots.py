@@ -15,6 +15,16 @@ from rmp.maps import FailureMap  # noqa: E402
 from rmp.intervals import clopper_pearson  # noqa: E402
 
 
+def _save(fig, path: str | Path, dpi: int = 90) -> Path:
+    """Lay out `fig`, write it to `path` (its folder made) and close it; returns the path."""
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+    return path
+
+
 def _triangulation(fmap: FailureMap, k: int) -> Triangulation:
     """Triangles inside the workspace only: holes and the outside stay white."""
     return Triangulation(fmap.xy[:, 0], fmap.xy[:, 1], fmap.inside_triangles(k))
@@ -197,12 +207,7 @@ def plot_plan(fmap: FailureMap, result, path: str | Path, *, m=None) -> Path:
     alpha_text = f"alpha {a0:.1f} -> {a1:.1f} deg" if turn else f"alpha = {a0:.0f} deg"
     fig.suptitle(f"{result.strategy} plan ({check} check), {alpha_text}, "
                  f"length {result.path_length:.3f} m{extra} ({result.estimator})")
-    fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
-    return path
+    return _save(fig, path)
 
 
 # -- tolerance allocation (rmp.tolerances) ------------------------------------------------------------
@@ -270,9 +275,4 @@ def plot_tolerances(result, path: str | Path) -> Path:
     axes[2].set_title("(c) contributions at sigma * k (first-order variance shares)", fontsize=10)
     fig.suptitle(f"How tight must {result.robot.name} be for this motion ({sm.length:.3f} m)? Every sigma x "
                  f"{result.scale:.4g}: P_F(path) {d['p_f_path_text']} <= {result.eps:g}")
-    fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
-    return path
+    return _save(fig, path)
