@@ -18,9 +18,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 import viser  # noqa: E402
 
-from rmp.app import App, free_port, make_session  # noqa: E402
+from rmp.app.controller import App  # noqa: E402
+from rmp.app.launch import free_port, make_session
 from rmp.app.scene_view import BLUE, GREY, ORANGE, Z_HANDLE, Z_ROBOT, at_z  # noqa: E402
-from rmp.scene import mechanism  # noqa: E402
+from rmp.report.scene import mechanism  # noqa: E402
 
 
 def main() -> None:
@@ -41,16 +42,20 @@ def main() -> None:
     for xy in path:  # naive: new nodes every update
         mech = mechanism(a.session.m, (*xy, a.session.task.alpha))
         seg = at_z(mech.link_segments(), Z_ROBOT)
-        for i, (name, color) in enumerate((("proximal", BLUE), ("distal", GREY),
-                                           ("platform", ORANGE))):
-            server.scene.add_line_segments(f"/naive/{name}", seg[3 * i:3 * i + 3], color, thickness=0.005)
+        for i, (name, color) in enumerate((("proximal", BLUE), ("distal", GREY), ("platform", ORANGE))):
+            server.scene.add_line_segments(f"/naive/{name}", seg[3 * i : 3 * i + 3], color, thickness=0.005)
         server.scene.add_point_cloud("/naive/joints", a.view._joints(mech), colors, point_size=0.011)
         a.session.update(start=tuple(xy))
         a.refresh_task()
     naive = (time.perf_counter() - t0) / len(path)
     server.stop()
-    out = {"updates": len(path), "drag_update_ms": round(1e3 * fast, 3), "max_rate_hz": round(1 / fast),
-           "naive_recreate_ms": round(1e3 * naive, 3), "speedup_vs_naive": round(naive / fast, 2)}
+    out = {
+        "updates": len(path),
+        "drag_update_ms": round(1e3 * fast, 3),
+        "max_rate_hz": round(1 / fast),
+        "naive_recreate_ms": round(1e3 * naive, 3),
+        "speedup_vs_naive": round(naive / fast, 2),
+    }
     print(json.dumps(out, indent=2))
 
 

@@ -1,9 +1,9 @@
 """The chance constraint on the whole motion: P_F(path) against the per-point EPS, and `--max-p-f-path` verified.
 
-For the paper's two tasks (rmp.reproduce.TASKS), reliable strategy:
+For the paper's two tasks (rmp.report.reproduce.TASKS), reliable strategy:
 1. P_F(path) of the graph planner's and the GA's plan at per-point EPS 1e-5 .. 1e-2 (path Monte Carlo,
    n_s = 200,000, seed 1), with exact 95 % intervals: docs/figures/p_f_path_vs_eps.png.
-2. Each task planned by both planners with max_p_f_path = 3e-4 (`rmp.chance`, seed 0), then P_F(path) of the
+2. Each task planned by both planners with max_p_f_path = 3e-4 (`rmp.planning.chance`, seed 0), then P_F(path) of the
    returned plan by an independent path Monte Carlo of 200,000 robots (seed 12345).
 Results in docs/chance_constraint.json.
 
@@ -23,14 +23,14 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from rmp.assets import estimator_for, map_for  # noqa: E402
-from rmp.chance import plan_with_path_bound  # noqa: E402
 from rmp.errors import InvalidTask  # noqa: E402
-from rmp.intervals import ci95, fmt_p  # noqa: E402
-from rmp.path import check_path  # noqa: E402
-from rmp.planning import run_plan  # noqa: E402
-from rmp.reproduce import TASKS  # noqa: E402
-from rmp.robot import PAPER_ROBOT  # noqa: E402
+from rmp.io.assets import estimator_for, map_for  # noqa: E402
+from rmp.io.robot import PAPER_ROBOT  # noqa: E402
+from rmp.paths.check import check_path  # noqa: E402
+from rmp.planning.chance import plan_with_path_bound  # noqa: E402
+from rmp.planning.run import run_plan  # noqa: E402
+from rmp.reliability.intervals import ci95, fmt_p  # noqa: E402
+from rmp.report.reproduce import TASKS  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 N_CHECK = 200_000
@@ -38,8 +38,15 @@ EPS_GRID = [1e-5, 3e-5, 1e-4, 3e-4, 1e-3, 3e-3, 1e-2]
 
 
 def path_mc(result, est, fmap, seed: int, n: int = N_CHECK) -> tuple[float, list[float]]:
-    rep = check_path(PAPER_ROBOT.manipulator, result.waypoints, est, uncertainty=PAPER_ROBOT.uncertainty,
-                     cicn=fmap.cicn, threshold=result.icn_threshold, n_samples=n, seed=seed)
+    rep = check_path(
+        PAPER_ROBOT,
+        result.waypoints,
+        estimator=est,
+        cicn=fmap.cicn,
+        threshold=result.icn_threshold,
+        samples=n,
+        seed=seed,
+    )
     return rep.mc.p_f_path, ci95(rep.mc.p_f_path, n)
 
 
@@ -82,8 +89,10 @@ def main() -> None:
     out = {"n_check": N_CHECK, "sweep_seed": 1, "check_seed": 12345, "sweep": [], "bound": []}
     for task, (start, goal) in TASKS.items():
         for planner in ("graph", "ga"):
+
             def plan_at(eps):
                 return run_plan(start, goal, planner=planner, max_p_f=eps, fmap=fmap)[1]
+
             for eps in EPS_GRID:
                 try:
                     res = plan_at(eps)
@@ -91,19 +100,48 @@ def main() -> None:
                     out["sweep"].append({"task": task, "planner": planner, "eps": eps, "plan": False, "why": str(exc)})
                     continue
                 p, iv = path_mc(res, est, fmap, seed=1)
-                out["sweep"].append({"task": task, "planner": planner, "eps": eps, "plan": True, "feasible": res.feasible,
-                                     "length_m": res.path_length, "max_p_bar_f": res.path.max_p_f,
-                                     "p_f_path": p, "p_f_path_ci95": iv})
+                out["sweep"].append(
+                    {
+                        "task": task,
+                        "planner": planner,
+                        "eps": eps,
+                        "plan": True,
+                        "feasible": res.feasible,
+                        "length_m": res.path_length,
+                        "max_p_bar_f": res.path.max_p_f,
+                        "p_f_path": p,
+                        "p_f_path_ci95": iv,
+                    }
+                )
                 print(f"{task} {planner} EPS {eps:g}: P_F(path) {fmt_p(p, iv)}, length {res.path_length:.4f} m")
             t0 = time.perf_counter()
-            b = plan_with_path_bound(plan_at, PAPER_ROBOT.manipulator, est, uncertainty=PAPER_ROBOT.uncertainty,
-                                     cicn=fmap.cicn, max_p_f_path=a.max_p_f_path, eps0=1e-3, seed=0)
+            b = plan_with_path_bound(
+                plan_at,
+                PAPER_ROBOT.manipulator,
+                est,
+                uncertainty=PAPER_ROBOT.uncertainty,
+                cicn=fmap.cicn,
+                max_p_f_path=a.max_p_f_path,
+                eps0=1e-3,
+                seed=0,
+            )
             elapsed = time.perf_counter() - t0
             p, iv = path_mc(b.result, est, fmap, seed=12345)
-            out["bound"].append({"task": task, "planner": planner, **b.to_dict(), "length_m": b.result.path_length,
-                                 "elapsed_s": elapsed, "independent_p_f_path": p, "independent_ci95": iv})
-            print(f"{task} {planner} --max-p-f-path {a.max_p_f_path:g}: EPS {b.eps:.3g}, planning {fmt_p(b.p_f_path, b.ci95)}"
-                  f" (n_s {b.n_samples}); independent 200,000: {fmt_p(p, iv)}; {elapsed:.1f} s, {len(b.tries)} plans")
+            out["bound"].append(
+                {
+                    "task": task,
+                    "planner": planner,
+                    **b.to_dict(),
+                    "length_m": b.result.path_length,
+                    "elapsed_s": elapsed,
+                    "independent_p_f_path": p,
+                    "independent_ci95": iv,
+                }
+            )
+            print(
+                f"{task} {planner} --max-p-f-path {a.max_p_f_path:g}: EPS {b.eps:.3g}, planning {fmt_p(b.p_f_path, b.ci95)}"
+                f" (n_s {b.n_samples}); independent 200,000: {fmt_p(p, iv)}; {elapsed:.1f} s, {len(b.tries)} plans"
+            )
     (ROOT / "docs" / "chance_constraint.json").write_text(json.dumps(out, indent=2))
     figure(out, a.max_p_f_path)
     print("wrote docs/chance_constraint.json, docs/figures/p_f_path_vs_eps.png")

@@ -10,9 +10,9 @@ import argparse
 import json
 from pathlib import Path
 
-from rmp.estimators.evaluation import compare, stratified_poses
-from rmp.estimators.first_order import FirstOrderEstimator
-from rmp.robot import load_robot
+from rmp.io.robot import load_robot
+from rmp.reliability.evaluation import compare, stratified_poses
+from rmp.reliability.first_order import FirstOrderEstimator
 
 
 def main() -> None:
@@ -23,8 +23,15 @@ def main() -> None:
     r = load_robot(Path(__file__).resolve().parents[1] / "assets" / "robots" / "3rpr.toml", on_warning=None)
     m, u = r.manipulator, r.uncertainty
     poses, strata = stratified_poses(m, cicn=r.cicn, counts=tuple(args.counts), seed=1, uncertainty=u)
-    table = compare({"first-order": FirstOrderEstimator(m, u, cicn=r.cicn)}, m, poses, strata,
-                    n_samples=args.samples, cicn=r.cicn, uncertainty=u)
+    table = compare(
+        {"first-order": FirstOrderEstimator(m, u, cicn=r.cicn)},
+        m,
+        poses,
+        strata,
+        n_samples=args.samples,
+        cicn=r.cicn,
+        uncertainty=u,
+    )
     print(json.dumps({"counts": args.counts, "n_samples": args.samples, **table}, indent=2))
 
 

@@ -13,11 +13,11 @@ import json
 import time
 
 import numpy as np
-
 from bench_monte_carlo import naive_icn
+
 from rmp.arch.rrr3.model import PAPER
-from rmp.maps import MapSpec, build_map, plan_work
 from rmp.arch.rrr3.uncertainty import PAPER_UNCERTAINTY, sample_links
+from rmp.maps.failure_map import MapSpec, build_map, plan_work
 
 
 def main() -> None:
@@ -32,17 +32,30 @@ def main() -> None:
     cells = int(fmap.in_workspace.sum())
     _, _, _, work, _ = plan_work(PAPER, spec)
     l1, l2 = sample_links(PAPER, PAPER_UNCERTAINTY, spec.n_samples, 0)
-    poses = np.column_stack([fmap.xy[fmap.in_workspace[4]][: args.baseline_poses],
-                             np.full(args.baseline_poses, fmap.alphas[4])])
+    poses = np.column_stack(
+        [fmap.xy[fmap.in_workspace[4]][: args.baseline_poses], np.full(args.baseline_poses, fmap.alphas[4])]
+    )
     t = time.perf_counter()
     for p in poses:
         naive_icn(p, l1, l2)
     naive_per_pose = (time.perf_counter() - t) / len(poses)
     naive_total = naive_per_pose * cells
-    print(json.dumps({"alphas": len(fmap.alphas), "resolution_m": spec.resolution, "n_samples": spec.n_samples,
-                      "cells_in_workspace": cells, "monte_carlo_runs": int(len(work)),
-                      "build_s": round(built, 2), "naive_estimated_s": round(naive_total, 1),
-                      "speedup": round(naive_total / built, 1), "paper_estimated_s": round(8.7 * cells)}, indent=2))
+    print(
+        json.dumps(
+            {
+                "alphas": len(fmap.alphas),
+                "resolution_m": spec.resolution,
+                "n_samples": spec.n_samples,
+                "cells_in_workspace": cells,
+                "monte_carlo_runs": int(len(work)),
+                "build_s": round(built, 2),
+                "naive_estimated_s": round(naive_total, 1),
+                "speedup": round(naive_total / built, 1),
+                "paper_estimated_s": round(8.7 * cells),
+            },
+            indent=2,
+        )
+    )
 
 
 if __name__ == "__main__":

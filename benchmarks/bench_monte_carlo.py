@@ -16,13 +16,13 @@ import json
 from pathlib import Path
 
 import numpy as np
-
 from _common import timer, workspace_poses
+
+from rmp import arch
 from rmp.arch.rrr3.model import PAPER
 from rmp.arch.rrr3.uncertainty import PAPER_UNCERTAINTY, sample_links
-from rmp import arch
-from rmp.reliability import monte_carlo, resolve_backend
-from rmp.robot import load_robot
+from rmp.io.robot import PAPER_ROBOT, Robot, load_robot
+from rmp.reliability.monte_carlo import monte_carlo, resolve_backend
 
 
 def naive_icn(pose: np.ndarray, l1: np.ndarray, l2: np.ndarray, m=PAPER) -> np.ndarray:
@@ -49,7 +49,7 @@ def naive_p_f(poses: np.ndarray, n_samples: int, seed: int, cicn: float = 0.1) -
     out = []
     for p in poses:
         v = naive_icn(p, l1, l2)
-        out.append(((v <= cicn)).mean())
+        out.append((v <= cicn).mean())
     return np.asarray(out)
 
 
@@ -62,9 +62,9 @@ def main() -> None:
     args = ap.parse_args()
     poses = workspace_poses(args.poses)
     t: dict[str, float] = {}
-    monte_carlo(PAPER, poses[:2], n_samples=1000, backend=args.backend)  # JIT warm-up (cached after first run)
+    monte_carlo(PAPER_ROBOT, poses[:2], samples=1000, backend=args.backend)  # JIT warm-up (cached after first run)
     with timer(t, "engine"):
-        est = monte_carlo(PAPER, poses, n_samples=args.samples, backend=args.backend)
+        est = monte_carlo(PAPER_ROBOT, poses, samples=args.samples, backend=args.backend)
     with timer(t, "naive"):
         ref = naive_p_f(poses[: args.baseline_poses], args.samples, 0)
     # same samples, same answer (the engine counts ICN_e <= CICN incl. zeros, as P_WS + P_ICN)
@@ -72,26 +72,40 @@ def main() -> None:
     from rmp.arch.rrr3.uncertainty import Uncertainty
 
     joints = Uncertainty(sigma_base_joint=0.0003, sigma_platform_joint=0.0003)
-    monte_carlo(PAPER, poses[:2], n_samples=1000, uncertainty=joints)  # JIT warm-up of the joint-error kernel
+    monte_carlo(Robot(uncertainty=joints), poses[:2], samples=1000)  # JIT warm-up of the joint-error kernel
     with timer(t, "joints"):
-        monte_carlo(PAPER, poses, n_samples=args.samples, uncertainty=joints, backend="numba")
+        monte_carlo(Robot(uncertainty=joints), poses, samples=args.samples, backend="numba")
     rpr = load_robot(Path(__file__).resolve().parents[1] / "assets" / "robots" / "3rpr.toml", on_warning=None)
     rng = np.random.default_rng(0)
-    cand = np.column_stack([rng.uniform(-0.3, 0.3, 40 * len(poses)), rng.uniform(-0.3, 0.3, 40 * len(poses)),
-                            rng.uniform(-np.pi / 6, np.pi / 6, 40 * len(poses))])
+    cand = np.column_stack(
+        [
+            rng.uniform(-0.3, 0.3, 40 * len(poses)),
+            rng.uniform(-0.3, 0.3, 40 * len(poses)),
+            rng.uniform(-np.pi / 6, np.pi / 6, 40 * len(poses)),
+        ]
+    )
     rpr_poses = cand[arch.in_workspace(rpr.manipulator, cand)][: len(poses)]
-    monte_carlo(rpr.manipulator, rpr_poses[:2], n_samples=1000, uncertainty=rpr.uncertainty)  # warm-up
+    monte_carlo(rpr, rpr_poses[:2], samples=1000)  # warm-up
     with timer(t, "rpr3"):
-        monte_carlo(rpr.manipulator, rpr_poses, n_samples=args.samples, uncertainty=rpr.uncertainty, backend="numba")
+        monte_carlo(rpr, rpr_poses, samples=args.samples, backend="numba")
     engine_ms = 1e3 * t["engine"] / len(poses)
     naive_ms = 1e3 * t["naive"] / args.baseline_poses
-    result = {"backend": resolve_backend(args.backend), "n_samples": args.samples, "poses": len(poses),
-              "engine_ms_per_pose": round(engine_ms, 3), "naive_ms_per_pose": round(naive_ms, 2),
-              "speedup": round(naive_ms / engine_ms, 1), "paper_s_per_pose": 8.7, "same_counts": bool(agree),
-              "with_joint_errors_ms_per_pose": round(1e3 * t["joints"] / len(poses), 3),
-              "us_per_pose": {"3RRR": round(1e6 * t["engine"] / len(poses), 1),
-                              "3RRR with joint errors": round(1e6 * t["joints"] / len(poses), 1),
-                              "3RPR (joint errors)": round(1e6 * t["rpr3"] / len(rpr_poses), 1)}}
+    result = {
+        "backend": resolve_backend(args.backend),
+        "n_samples": args.samples,
+        "poses": len(poses),
+        "engine_ms_per_pose": round(engine_ms, 3),
+        "naive_ms_per_pose": round(naive_ms, 2),
+        "speedup": round(naive_ms / engine_ms, 1),
+        "paper_s_per_pose": 8.7,
+        "same_counts": bool(agree),
+        "with_joint_errors_ms_per_pose": round(1e3 * t["joints"] / len(poses), 3),
+        "us_per_pose": {
+            "3RRR": round(1e6 * t["engine"] / len(poses), 1),
+            "3RRR with joint errors": round(1e6 * t["joints"] / len(poses), 1),
+            "3RPR (joint errors)": round(1e6 * t["rpr3"] / len(rpr_poses), 1),
+        },
+    }
     print(json.dumps(result, indent=2))
 
 

@@ -18,13 +18,13 @@ import time
 
 import numpy as np
 
-from rmp.assets import load_estimator, load_paper_map
-from rmp.estimators import p_bar_f
+from rmp.arch import segments_valid
 from rmp.arch.rrr3.model import PAPER
-from rmp.planner import GASettings, plan, segments_valid
-from rmp.planner.ga import initial_population
-from rmp.planner.costs import cost_reliable
-from rmp.reliable_cicn import reliable_cicn_at
+from rmp.io.assets import load_estimator, load_paper_map
+from rmp.maps.reliable_cicn import reliable_cicn_at
+from rmp.planning.costs import cost_reliable
+from rmp.planning.ga import GASettings, initial_population, plan
+from rmp.reliability.estimator import p_bar_f
 
 TASK1 = ((-0.045, 0.215, math.pi / 6), (0.14, -0.18, math.pi / 6))
 
@@ -52,7 +52,7 @@ def naive_generations(est, wp, rcicn, generations: int, seed: int = 0) -> float:
         k = int(rng.integers(1, n))
         if segments_valid(PAPER, np.array([wp[r1, k], wp[r2, k]]), np.array([wp[r2, k + 1], wp[r1, k + 1]])).all():
             for arr in (cw, ci, cp):
-                arr[[0, 1], k + 1:] = arr[[1, 0], k + 1:]
+                arr[[0, 1], k + 1 :] = arr[[1, 0], k + 1 :]
         for w, j in zip(*np.nonzero(rng.random((2, n)) < s.p_mutation)):
             j = int(j) + 1
             for _ in range(10_000):
@@ -82,10 +82,19 @@ def main() -> None:
         for name in ("first-order", "ann"):
             est = load_estimator(name, PAPER, cicn=fmap.cicn)
             for strategy in ("reliable", "unreliable"):
-                plan(PAPER, est, *TASK1, strategy=strategy, reliable_cicn=rc,
-                     settings=GASettings(max_generations=50, check=check), seed=0)  # compile / warm up
-                best = min(plan(PAPER, est, *TASK1, strategy=strategy, reliable_cicn=rc, settings=s,
-                                seed=k).elapsed_s for k in range(3 if name == "first-order" else 1))
+                plan(
+                    PAPER,
+                    est,
+                    *TASK1,
+                    strategy=strategy,
+                    reliable_cicn=rc,
+                    settings=GASettings(max_generations=50, check=check),
+                    seed=0,
+                )  # compile / warm up
+                best = min(
+                    plan(PAPER, est, *TASK1, strategy=strategy, reliable_cicn=rc, settings=s, seed=k).elapsed_s
+                    for k in range(3 if name == "first-order" else 1)
+                )
                 key = f"{strategy}_{name}_s" if check == "waypoints" else f"{strategy}_{name}_path_check_s"
                 out[key] = round(best, 3)
     est = load_estimator("first-order", PAPER, cicn=fmap.cicn)

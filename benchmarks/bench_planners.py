@@ -35,18 +35,18 @@ from pathlib import Path
 
 import numpy as np
 
-from rmp.intervals import upper_bound_zero
-from rmp.assets import load_estimator, load_paper_map
-from rmp.errors import RmpError
-from rmp.estimators import p_bar_f
 from rmp.arch import nominal_icn, reach_radius
-from rmp.obstacles import load_obstacles
-from rmp.robot import PAPER_ROBOT
-from rmp.path import check_path
-from rmp.planner import GASettings
-from rmp.planning import plan_task
-from rmp.reliable_cicn import reliable_cicn_at
-from rmp.reproduce import TASKS
+from rmp.collision.obstacles import load_obstacles
+from rmp.errors import RmpError
+from rmp.io.assets import load_estimator, load_paper_map
+from rmp.io.robot import PAPER_ROBOT
+from rmp.maps.reliable_cicn import reliable_cicn_at
+from rmp.paths.check import check_path
+from rmp.planning.ga import GASettings
+from rmp.planning.run import plan_task
+from rmp.reliability.estimator import p_bar_f
+from rmp.reliability.intervals import upper_bound_zero
+from rmp.report.reproduce import TASKS
 
 PAPER = PAPER_ROBOT.manipulator
 
@@ -75,8 +75,8 @@ def random_tasks(fmap, est, per_alpha: int, seed: int = 2026) -> list[tuple[str,
 def turning_tasks(fmap, est, n: int, seed: int = 2027) -> list[tuple[str, np.ndarray, np.ndarray]]:
     """n seeded turning tasks: alphas uniform in the map's range, |alpha1 - alpha0| >= 5 deg, ends valid, the
     straight segment not."""
-    from rmp.planner.segment_check import SegmentChecker
-    from rmp.reliable_cicn import reliable_curve
+    from rmp.maps.reliable_cicn import reliable_curve
+    from rmp.planning.segment_check import SegmentChecker
 
     rng = np.random.default_rng(seed)
     r = reach_radius(PAPER)
@@ -104,7 +104,7 @@ def planners(ompl_time: float):
         "GA, paper (waypoints)": dict(planner="ga", ga_settings=GASettings(check="waypoints")),
     }
     try:
-        from rmp.baselines.ompl_planner import OMPL_AVAILABLE, OMPL_MISSING_REASON, plan_ompl
+        from rmp.planning.ompl import OMPL_AVAILABLE, OMPL_MISSING_REASON, plan_ompl
     except ImportError as exc:  # pragma: no cover - the module itself is part of rmp
         OMPL_AVAILABLE, OMPL_MISSING_REASON = False, str(exc)
     skipped = None
@@ -120,8 +120,19 @@ def run_one(spec: dict, est, fmap, start, goal, seed: int = 0, obstacles=None):
     t = time.perf_counter()
     if "ompl" in spec:
         rc = reliable_cicn_at(fmap, float(start[2]))
-        r = spec["fn"](PAPER, est, start, goal, cicn=fmap.cicn, reliable_cicn=rc, max_p_f=EPS, algorithm=spec["ompl"],
-                       time_limit=spec["time_limit"], seed=seed, obstacles=obstacles)
+        r = spec["fn"](
+            PAPER,
+            est,
+            start,
+            goal,
+            cicn=fmap.cicn,
+            reliable_cicn=rc,
+            max_p_f=EPS,
+            algorithm=spec["ompl"],
+            time_limit=spec["time_limit"],
+            seed=seed,
+            obstacles=obstacles,
+        )
     else:
         kw = {k: v for k, v in spec.items() if k in ("planner", "ga_settings")}
         if "ga_settings" in kw:
@@ -146,11 +157,24 @@ def obstacle_cases(files: list[str], rows: dict, est, fmap, samples: int) -> lis
                 except RmpError as exc:
                     out.append({**row, "ok": False, "error": str(exc)})
                     continue
-                rep = check_path(PAPER, r.waypoints, est, cicn=fmap.cicn, threshold=r.icn_threshold, max_p_f=EPS,
-                                 n_samples=samples, obstacles=ob, link_radius=PAPER_ROBOT.link_radius)
-                row.update(ok=bool(rep.feasible), length_m=round(r.path_length, 4),
-                           min_clearance_mm=round(1000 * rep.clearance.min, 2), p_f_path=rep.mc.p_f_path,
-                           time_s=round(el, 4), violations=rep.violations())
+                rep = check_path(
+                    PAPER_ROBOT,
+                    r.waypoints,
+                    estimator=est,
+                    cicn=fmap.cicn,
+                    threshold=r.icn_threshold,
+                    max_p_f=EPS,
+                    samples=samples,
+                    obstacles=ob,
+                )
+                row.update(
+                    ok=bool(rep.feasible),
+                    length_m=round(r.path_length, 4),
+                    min_clearance_mm=round(1000 * rep.clearance.min, 2),
+                    p_f_path=rep.mc.p_f_path,
+                    time_s=round(el, 4),
+                    violations=rep.violations(),
+                )
                 if name == "graph":  # once its fields are cached (memory here; disk for a new process)
                     times = [run_one(spec, est, fmap, s, g, obstacles=ob)[0].elapsed_s for _ in range(5)]
                     row["cached_elapsed_s_median"] = round(float(np.median(times)), 4)
@@ -171,12 +195,22 @@ def run_tasks(tasks: list, rows: dict, est, fmap, samples: int) -> tuple[dict, d
                 results[name].append({"task": tname, "ok": False, "error": str(exc), "time_s": None})
                 continue
             thr = r.icn_threshold
-            rep = check_path(PAPER, r.waypoints, est, cicn=fmap.cicn, threshold=thr, max_p_f=EPS,
-                             n_samples=samples)
-            results[name].append({"task": tname, "ok": bool(rep.feasible), "length_m": r.path_length,
-                                  "min_icn": rep.min_icn, "max_p_f": rep.max_p_f, "p_f_path": rep.mc.p_f_path,
-                                  "time_s": el, "bound_length_m": r.bound_length_m,
-                                  "n_waypoints": len(r.waypoints)})
+            rep = check_path(
+                PAPER_ROBOT, r.waypoints, estimator=est, cicn=fmap.cicn, threshold=thr, max_p_f=EPS, samples=samples
+            )
+            results[name].append(
+                {
+                    "task": tname,
+                    "ok": bool(rep.feasible),
+                    "length_m": r.path_length,
+                    "min_icn": rep.min_icn,
+                    "max_p_f": rep.max_p_f,
+                    "p_f_path": rep.mc.p_f_path,
+                    "time_s": el,
+                    "bound_length_m": r.bound_length_m,
+                    "n_waypoints": len(r.waypoints),
+                }
+            )
     summary = {}
     graph_ok = {x["task"] for x in results["graph"] if x["ok"]}
     any_ok = {x["task"] for rs in results.values() for x in rs if x["ok"]}
@@ -187,23 +221,33 @@ def run_tasks(tasks: list, rows: dict, est, fmap, samples: int) -> tuple[dict, d
         ratio = np.array([x["length_m"] / graph_len[x["task"]] for x in ok if x["task"] in graph_len])
         pq = lambda v: [round(float(q), 4) for q in np.percentile(v, [25, 50, 75])] if len(v) else None
         summary[name] = {
-            "tasks": len(rs), "success": len(ok), "success_rate": round(len(ok) / len(rs), 3),
+            "tasks": len(rs),
+            "success": len(ok),
+            "success_rate": round(len(ok) / len(rs), 3),
             "straight_segment_plans": sum(1 for x in ok if x.get("n_waypoints") == 2),
-            "length_m_q25_median_q75": pq(lengths), "length_vs_graph_q25_median_q75 (successes)": pq(ratio),
+            "length_m_q25_median_q75": pq(lengths),
+            "length_vs_graph_q25_median_q75 (successes)": pq(ratio),
             "min_icn_median": round(float(np.median([x["min_icn"] for x in rs if "min_icn" in x])), 4)
-            if lengths.size else None,
+            if lengths.size
+            else None,
             "max_p_f_median": float(np.median([x["max_p_f"] for x in rs if "max_p_f" in x])) if lengths.size else None,
-            "p_f_path_median": float(np.median([x["p_f_path"] for x in rs if "p_f_path" in x])) if lengths.size else None,
+            "p_f_path_median": float(np.median([x["p_f_path"] for x in rs if "p_f_path" in x]))
+            if lengths.size
+            else None,
             "p_f_path_max": float(np.max([x["p_f_path"] for x in rs if "p_f_path" in x])) if lengths.size else None,
             "time_s_median": round(float(np.median([x["time_s"] for x in rs if x["time_s"] is not None])), 4)
-            if any(x["time_s"] is not None for x in rs) else None,
+            if any(x["time_s"] is not None for x in rs)
+            else None,
         }
     g = [x for x in results["graph"] if x["ok"]]
-    out = {"tasks": len(tasks), "eps": EPS,
-           "graph_succeeds_wherever_any_succeeds": any_ok <= graph_ok,
-           "graph_max_p_f_path": max(x["p_f_path"] for x in g) if g else None,
-           "graph_min_icn_over_tasks": min(x["min_icn"] for x in g) if g else None,
-           "summary": summary}
+    out = {
+        "tasks": len(tasks),
+        "eps": EPS,
+        "graph_succeeds_wherever_any_succeeds": any_ok <= graph_ok,
+        "graph_max_p_f_path": max(x["p_f_path"] for x in g) if g else None,
+        "graph_min_icn_over_tasks": min(x["min_icn"] for x in g) if g else None,
+        "summary": summary,
+    }
     return results, out
 
 
@@ -215,8 +259,13 @@ def main() -> None:
     ap.add_argument("--samples", type=int, default=40_000)
     ap.add_argument("--figure", default=None, help="write a PNG summary here")
     ap.add_argument("--json", default=None, help="write all per-task results here")
-    ap.add_argument("--obstacles", nargs="+", default=[], metavar="FILE.toml",
-                    help="also the paper's tasks with each of these obstacle files (issue 19)")
+    ap.add_argument(
+        "--obstacles",
+        nargs="+",
+        default=[],
+        metavar="FILE.toml",
+        help="also the paper's tasks with each of these obstacle files (issue 19)",
+    )
     ap.add_argument("--obstacles-only", action="store_true", help="only the obstacle cases")
     ap.add_argument("--replot", metavar="RESULTS.json", help="only redraw --figure from a stored --json")
     args = ap.parse_args()
@@ -225,16 +274,28 @@ def main() -> None:
         if "results" in stored:
             plot(stored["results"], stored["out"]["summary"], args.figure, args.samples)
         if "turning" in stored and "summary" in stored["out"].get("turning", {}):
-            plot(stored["turning"], stored["out"]["turning"]["summary"],
-                 str(Path(args.figure).with_name(Path(args.figure).stem + "_turning.png")), args.samples)
+            plot(
+                stored["turning"],
+                stored["out"]["turning"]["summary"],
+                str(Path(args.figure).with_name(Path(args.figure).stem + "_turning.png")),
+                args.samples,
+            )
         return
     fmap = load_paper_map()
     est = load_estimator("first-order", PAPER, cicn=fmap.cicn)
     if args.obstacles_only:
         rows, skipped = planners(args.ompl_time)
         plan_task(PAPER, est, fmap, *[np.array(p) for p in next(iter(TASKS.values()))], planner="graph")  # warm-up
-        print(json.dumps({"obstacle_cases": obstacle_cases(args.obstacles, rows, est, fmap, args.samples),
-                          "ompl_time_limit_s": args.ompl_time, "ompl_skipped": skipped}, indent=2))
+        print(
+            json.dumps(
+                {
+                    "obstacle_cases": obstacle_cases(args.obstacles, rows, est, fmap, args.samples),
+                    "ompl_time_limit_s": args.ompl_time,
+                    "ompl_skipped": skipped,
+                },
+                indent=2,
+            )
+        )
         return
     tasks = [(name, np.array(s), np.array(g)) for name, (s, g) in TASKS.items()]
     tasks += random_tasks(fmap, est, args.tasks_per_alpha)
@@ -251,13 +312,18 @@ def main() -> None:
         out["turning"] = t_out
     print(json.dumps(out, indent=2))
     if args.json:
-        Path(args.json).write_text(json.dumps({"out": out, "results": results,
-                                               **({"turning": t_results} if args.turning else {})}, indent=1))
+        Path(args.json).write_text(
+            json.dumps({"out": out, "results": results, **({"turning": t_results} if args.turning else {})}, indent=1)
+        )
     if args.figure:
         plot(results, out["summary"], args.figure, args.samples)
         if args.turning:
-            plot(t_results, t_out["summary"], str(Path(args.figure).with_name(Path(args.figure).stem + "_turning.png")),
-                 args.samples)
+            plot(
+                t_results,
+                t_out["summary"],
+                str(Path(args.figure).with_name(Path(args.figure).stem + "_turning.png")),
+                args.samples,
+            )
 
 
 def plot(results: dict, summary: dict, path: str, n_samples: int = 40_000) -> None:
@@ -269,26 +335,32 @@ def plot(results: dict, summary: dict, path: str, n_samples: int = 40_000) -> No
     names = list(results)
     graph_len = {x["task"]: x["length_m"] for x in results["graph"] if x["ok"]}
     fig, axes = plt.subplots(1, 3, figsize=(17, 4.8))
-    ratios = [[x["length_m"] / graph_len[x["task"]] for x in results[n] if x["ok"] and x["task"] in graph_len]
-              for n in names]
+    ratios = [
+        [x["length_m"] / graph_len[x["task"]] for x in results[n] if x["ok"] and x["task"] in graph_len] for n in names
+    ]
     axes[0].boxplot([r if r else [np.nan] for r in ratios], showfliers=True)
     axes[0].axhline(1.0, color="k", lw=0.8)
     axes[0].set_ylabel("path length / graph planner's (successful plans)")
     axes[0].set_title("(a) Length relative to the graph planner")
-    # a count of zero is a bound, not 0: drawn at its 95 % upper end (rmp.intervals), as open triangles
+    # a count of zero is a bound, not 0: drawn at its 95 % upper end (rmp.reliability.intervals), as open triangles
     bound = upper_bound_zero(n_samples)
-    pf = [[x["p_f_path"] if x["p_f_path"] > 0 else bound for x in results[n] if x.get("p_f_path") is not None]
-          for n in names]
+    pf = [
+        [x["p_f_path"] if x["p_f_path"] > 0 else bound for x in results[n] if x.get("p_f_path") is not None]
+        for n in names
+    ]
     axes[1].boxplot([p if p else [np.nan] for p in pf], showfliers=True)
     for i, n in enumerate(names, start=1):
         zeros = sum(1 for x in results[n] if x.get("p_f_path") == 0)
         if zeros:
             axes[1].plot([i], [bound], "v", mfc="none", mec="C1", ms=9)
-            axes[1].annotate(f"{zeros}× 0", (i, bound), textcoords="offset points", xytext=(8, -12),
-                             fontsize=7, color="C1")
+            axes[1].annotate(
+                f"{zeros}× 0", (i, bound), textcoords="offset points", xytext=(8, -12), fontsize=7, color="C1"
+            )
     axes[1].set_yscale("log")
     axes[1].axhline(0.01, color="r", ls=":", label="1 %")
-    axes[1].axhline(bound, color="C1", ls="--", lw=0.8, label=f"< {bound:.1e}: 0 of {n_samples:,} (95 % bound; N× 0: N plans)")
+    axes[1].axhline(
+        bound, color="C1", ls="--", lw=0.8, label=f"< {bound:.1e}: 0 of {n_samples:,} (95 % bound; N× 0: N plans)"
+    )
     axes[1].set_ylabel(f"P_F(path), Monte Carlo, n_s = {n_samples:,}")
     axes[1].set_title("(b) Failure probability of the whole motion")
     axes[1].legend()

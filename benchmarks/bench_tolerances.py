@@ -1,7 +1,7 @@
 """Tolerance allocation (`rmp tolerances`): time for a 0.5 m path at n_s = 40,000 against a naive baseline, same run.
 
 Path: the graph planner's plan of paper task 1 (0.48 m; `rmp plan --start -0.045 0.215 pi/6 --goal 0.14 -0.18
-pi/6`), EPS = 1e-3 on P_F(path). `rmp.tolerances.allocate_tolerances` samples the path once, brackets the factor
+pi/6`), EPS = 1e-3 on P_F(path). `rmp.reliability.tolerances.allocate_tolerances` samples the path once, brackets the factor
 with full evaluations (the path Monte Carlo's screening), bisects on only the robots between the bracket's ends
 (common random numbers), then evaluates both final ends with every robot again.
 The naive baseline runs the same bracket and bisection (same seed, so the same robots and the same answer) with
@@ -19,10 +19,11 @@ import time
 
 import numpy as np
 
-from rmp.path import path_monte_carlo, sample_path
-from rmp.planning import run_plan
-from rmp.robot import PAPER_ROBOT
-from rmp.tolerances import RTOL, allocate_tolerances, max_failures
+from rmp.io.robot import PAPER_ROBOT
+from rmp.paths.check import path_monte_carlo
+from rmp.paths.sample import sample_path
+from rmp.planning.run import run_plan
+from rmp.reliability.tolerances import RTOL, allocate_tolerances, max_failures
 
 TASK1 = ((-0.045, 0.215, math.pi / 6), (0.14, -0.18, math.pi / 6))
 
@@ -39,8 +40,16 @@ def naive_scale(wp: np.ndarray, eps: float, n_samples: int, seed: int = 0) -> tu
         nonlocal steps
         steps += 1
         sm = sample_path(m, wp)  # no reuse: the path too is sampled again
-        r = path_monte_carlo(m, sm.poses, sm.icn, uncertainty=u.scaled(k), cicn=robot.cicn, n_samples=n_samples,
-                             seed=seed, exhaustive=True)
+        r = path_monte_carlo(
+            m,
+            sm.poses,
+            sm.icn,
+            uncertainty=u.scaled(k),
+            cicn=robot.cicn,
+            n_samples=n_samples,
+            seed=seed,
+            exhaustive=True,
+        )
         return round(r.p_f_path * n_samples) <= c_max
 
     lo = hi = 1.0
@@ -75,14 +84,26 @@ def main() -> None:
     k_naive, naive_steps = naive_scale(wp, args.eps, args.samples)
     slow.append(time.perf_counter() - t)
     d = res.to_dict()
-    print(json.dumps({
-        "n_samples": args.samples, "eps": args.eps, "length_m": round(res.samples.length, 4),
-        "path_points": len(res.samples.s), "scale": res.scale, "scale_naive": k_naive,
-        "bisection_steps": sum(s["points"] is None for s in d["bisection"]),
-        "full_evaluations": sum(s["points"] is not None for s in d["bisection"]),
-        "allocate_s_min": round(min(fast), 3), "allocate_s_median": round(float(np.median(fast)), 3),
-        "naive_s": round(slow[0], 3), "naive_evaluations": naive_steps,
-        "speedup": round(slow[0] / float(np.median(fast)), 1)}, indent=2))
+    print(
+        json.dumps(
+            {
+                "n_samples": args.samples,
+                "eps": args.eps,
+                "length_m": round(res.samples.length, 4),
+                "path_points": len(res.samples.s),
+                "scale": res.scale,
+                "scale_naive": k_naive,
+                "bisection_steps": sum(s["points"] is None for s in d["bisection"]),
+                "full_evaluations": sum(s["points"] is not None for s in d["bisection"]),
+                "allocate_s_min": round(min(fast), 3),
+                "allocate_s_median": round(float(np.median(fast)), 3),
+                "naive_s": round(slow[0], 3),
+                "naive_evaluations": naive_steps,
+                "speedup": round(slow[0] / float(np.median(fast)), 1),
+            },
+            indent=2,
+        )
+    )
 
 
 if __name__ == "__main__":

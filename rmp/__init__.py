@@ -1,14 +1,17 @@
-"""rmp: reliable motion planning for parallel manipulators (the paper's 3RRR, and the planar 3RPR).
+"""rmp: reliable motion planning for parallel manipulators (the paper's 3RRR, the planar 3RPR).
 
-What a user calls (the library knows nothing of the GUI: `app.py` wires widgets to these functions):
+Every call takes the robot first; the robot carries its geometry, uncertainty model, CICN and collision
+radius, so no call answers for another robot:
 
-    robot = load_robot("assets/robots/3rpr.toml")       # or None: the paper's 3RRR
-    fmap, est = map_for(robot), estimator_for(robot)     # the failure map (built once, cached) and P_F estimator
-    result = plan_task(robot.manipulator, est, fmap, start, goal)            # `rmp plan`
-    report = check_path(robot.manipulator, result.waypoints, est, uncertainty=robot.uncertainty, cicn=robot.cicn)
-    estimate = monte_carlo(robot.manipulator, poses, uncertainty=robot.uncertainty)  # `rmp evaluate`
+    import rmp
 
-Architectures (their geometry and uncertainty classes) live behind `rmp.arch`; robots come from files.
+    robot = rmp.load_robot()                       # the paper's 3RRR; or rmp.load_robot("my_robot.toml")
+    est = rmp.monte_carlo(robot, [[0.0, 0.0, 0.0]], samples=10_000)       # `rmp evaluate`
+    result = rmp.plan(robot, (-0.045, 0.215, 0.5236), (0.14, -0.18, 0.5236))   # `rmp plan`
+    report = rmp.check_path(robot, result.waypoints, threshold="reliable")     # `rmp check-path`
+
+`import rmp` stays light: the names below are imported on first use (the planners compile kernels).
+The library knows nothing of the GUI: `rmp.app` wires widgets to these functions.
 """
 
 import os as _os
@@ -78,26 +81,101 @@ def _matplotlib_config_fallback() -> None:
 _numba_cache_fallback()
 _matplotlib_config_fallback()
 
+from typing import TYPE_CHECKING  # noqa: E402
+
 from rmp.errors import AssetError, InvalidParameter, InvalidPose, InvalidTask, RmpError  # noqa: E402
-from rmp.arch import icn, in_workspace, inverse_kinematics  # noqa: E402
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"
 
-# name -> module; imported on first use, so that `import rmp` stays light (the planners compile kernels)
-_LAZY = {"load_robot": "rmp.robot", "Robot": "rmp.robot", "plan_task": "rmp.planning", "run_plan": "rmp.planning",
-         "check_path": "rmp.path", "monte_carlo": "rmp.reliability", "FailureEstimate": "rmp.reliability",
-         "map_for": "rmp.assets", "estimator_for": "rmp.assets", "build_map": "rmp.maps", "load_map": "rmp.maps"}
+if TYPE_CHECKING:  # what IDEs and mypy see; at run time the same names come from `__getattr__`
+    from rmp.arch import icn as icn
+    from rmp.arch import in_workspace as in_workspace
+    from rmp.arch import inverse_kinematics as inverse_kinematics
+    from rmp.collision.obstacles import Obstacles as Obstacles
+    from rmp.collision.obstacles import load_obstacles as load_obstacles
+    from rmp.io.assets import estimator as estimator
+    from rmp.io.assets import failure_map as failure_map
+    from rmp.io.robot import Robot as Robot
+    from rmp.io.robot import load_robot as load_robot
+    from rmp.maps.failure_map import FailureMap as FailureMap
+    from rmp.maps.failure_map import load_map as load_map
+    from rmp.maps.reliable_cicn import reliable_cicn as reliable_cicn
+    from rmp.paths.check import PathReport as PathReport
+    from rmp.paths.check import check_path as check_path
+    from rmp.planning.ga import GASettings as GASettings
+    from rmp.planning.ga import PlanResult as PlanResult
+    from rmp.planning.ga import Progress as Progress
+    from rmp.planning.graph import GraphSettings as GraphSettings
+    from rmp.planning.run import plan as plan
+    from rmp.reliability.monte_carlo import FailureEstimate as FailureEstimate
+    from rmp.reliability.monte_carlo import monte_carlo as monte_carlo
+    from rmp.reliability.subset import SubsetResult as SubsetResult
+    from rmp.reliability.subset import subset_simulation as subset_simulation
+    from rmp.reliability.tolerances import ToleranceAllocation as ToleranceAllocation
+    from rmp.reliability.tolerances import tolerances as tolerances
+    from rmp.report.plots import plot_maps as plot_maps
+    from rmp.report.plots import plot_plan as plot_plan
+
+# name -> module that owns it; imported on first use, so that `import rmp` stays light
+_LAZY = {
+    "icn": "rmp.arch",
+    "in_workspace": "rmp.arch",
+    "inverse_kinematics": "rmp.arch",
+    "Obstacles": "rmp.collision.obstacles",
+    "load_obstacles": "rmp.collision.obstacles",
+    "estimator": "rmp.io.assets",
+    "failure_map": "rmp.io.assets",
+    "Robot": "rmp.io.robot",
+    "load_robot": "rmp.io.robot",
+    "FailureMap": "rmp.maps.failure_map",
+    "load_map": "rmp.maps.failure_map",
+    "reliable_cicn": "rmp.maps.reliable_cicn",
+    "PathReport": "rmp.paths.check",
+    "check_path": "rmp.paths.check",
+    "GASettings": "rmp.planning.ga",
+    "PlanResult": "rmp.planning.ga",
+    "Progress": "rmp.planning.ga",
+    "GraphSettings": "rmp.planning.graph",
+    "plan": "rmp.planning.run",
+    "FailureEstimate": "rmp.reliability.monte_carlo",
+    "monte_carlo": "rmp.reliability.monte_carlo",
+    "SubsetResult": "rmp.reliability.subset",
+    "subset_simulation": "rmp.reliability.subset",
+    "ToleranceAllocation": "rmp.reliability.tolerances",
+    "tolerances": "rmp.reliability.tolerances",
+    "plot_maps": "rmp.report.plots",
+    "plot_plan": "rmp.report.plots",
+}
+# the old top-level names: they still work for one release, with a DeprecationWarning naming the new call
+_DEPRECATED = {
+    "plan_task": ("rmp.planning.run", "rmp.plan(robot, start, goal, ...)"),
+    "run_plan": ("rmp.planning.run", "rmp.plan(robot, start, goal, ...)"),
+    "map_for": ("rmp.io.assets", "rmp.failure_map(robot)"),
+    "estimator_for": ("rmp.io.assets", "rmp.estimator(robot, kind)"),
+    "build_map": ("rmp.maps.failure_map", "rmp.failure_map(robot)"),
+}
 
 
-def __getattr__(name: str):
+def __getattr__(name: str) -> object:
+    import importlib
+
     if name in _LAZY:
-        import importlib
+        value = getattr(importlib.import_module(_LAZY[name]), name)
+        globals()[name] = value  # once: later lookups do not come here
+        return value
+    if name in _DEPRECATED:
+        import warnings
 
-        return getattr(importlib.import_module(_LAZY[name]), name)
+        module, new = _DEPRECATED[name]
+        warnings.warn(
+            f"rmp.{name} is deprecated and goes in the next release; use {new}", DeprecationWarning, stacklevel=2
+        )
+        return getattr(importlib.import_module(module), name)
     raise AttributeError(f"module 'rmp' has no attribute {name!r}")
 
 
-__all__ = [
-    "AssetError", "InvalidParameter", "InvalidPose", "InvalidTask", "RmpError", "icn", "in_workspace",
-    "inverse_kinematics", "__version__", *_LAZY,
-]
+def __dir__() -> list[str]:
+    return sorted(__all__)
+
+
+__all__ = ["AssetError", "InvalidParameter", "InvalidPose", "InvalidTask", "RmpError", "__version__", *_LAZY]

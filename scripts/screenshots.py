@@ -6,7 +6,7 @@ app_start, app_midplan (a GA run: Plan / Stop, progress and convergence together
 plan and its tables), app_conditioning, app_compare (Compare strategies on the paper's task 1, the Plans
 table), app_compare_picture (what Download picture sends as PNG 2x for that view: the cropped render, legend,
 contour and caption) and app_figure.svg (Download picture as SVG after the graph plan: the vector figure for a
-paper, drawn by `rmp.figure` without a browser); then the headless pictures (`app.py --headless --screenshot`):
+paper, drawn by `rmp.report.figure` without a browser); then the headless pictures (`app.py --headless --screenshot`):
 app_headless_task1, app_headless_turning and 3rpr_app_headless.
 """
 
@@ -22,9 +22,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 import viser  # noqa: E402
 
-from rmp.app import App, free_port, make_session  # noqa: E402
+from rmp.app.controller import App  # noqa: E402
+from rmp.app.launch import free_port, make_session
 from rmp.app.pictures import png_picture, svg_bytes  # noqa: E402
-from rmp.browser import HeadlessPage, hide_software_webgl_notice, wait_connected  # noqa: E402
+from rmp.report.browser import HeadlessPage, hide_software_webgl_notice, wait_connected  # noqa: E402
 
 
 def wait(cond, timeout: float = 120.0) -> None:
@@ -96,8 +97,18 @@ def main() -> None:
 HEADLESS = {  # the README's headless pictures: name -> app.py arguments
     "app_headless_task1.png": ["--start", "-0.045", "0.215", "pi/6", "--goal", "0.14", "-0.18", "pi/6"],
     "app_headless_turning.png": ["--start", "0.148", "-0.0442", "-0.3119", "--goal", "-0.2465", "-0.0616", "0.4586"],
-    "3rpr_app_headless.png": ["--robot", "assets/robots/3rpr.toml", "--start", "-0.23", "-0.05", "0", "--goal",
-                              "-0.06", "-0.12", "0"],
+    "3rpr_app_headless.png": [
+        "--robot",
+        "assets/robots/3rpr.toml",
+        "--start",
+        "-0.23",
+        "-0.05",
+        "0",
+        "--goal",
+        "-0.06",
+        "-0.12",
+        "0",
+    ],
 }
 
 
@@ -105,8 +116,11 @@ def headless(out: Path) -> None:
     """`app.py --headless --screenshot` for each of HEADLESS (overwriting: these are the README's figures)."""
     root = Path(__file__).resolve().parent.parent
     for name, task in HEADLESS.items():
-        subprocess.run([sys.executable, str(root / "app.py"), "--headless", *task, "--screenshot", str(out / name),
-                        "--force"], check=True, cwd=root)
+        subprocess.run(
+            [sys.executable, str(root / "app.py"), "--headless", *task, "--screenshot", str(out / name), "--force"],
+            check=True,
+            cwd=root,
+        )
         print(f"wrote {out / name}")
 
 

@@ -29,5 +29,5 @@ else
   "${PIP[@]}" -e .
 fi
 step "compiling the numba kernels once (cached for later runs; about 40 s the first time)"
-.venv/bin/python -m rmp.warmup
+.venv/bin/python -m rmp.cli.warmup
 step "ready (.venv)"

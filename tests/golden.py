@@ -2,13 +2,13 @@
 
 ``python -m tests.golden`` (from the repository root) writes the files; `tests/test_golden.py` reruns the
 same commands and checks that every stored key has the same value (new keys may be added; times are
-dropped). The runs are small so that the check takes seconds.
+dropped): integers, booleans, strings and list lengths exactly, floats to a relative 1e-12 (another CPU's
+libm and SIMD width round the last bits differently). The runs are small so that the check takes seconds.
 """
 
 from __future__ import annotations
 
 import contextlib
-import hashlib
 import io
 import json
 import sys
@@ -23,8 +23,25 @@ DROPPED = ("elapsed", "seconds", "time_s")
 
 # name -> (argv, where the JSON goes: "stdout" or the --json file)
 RUNS: dict[str, tuple[list[str], str]] = {
-    "evaluate": (["evaluate", "--pose", "-0.045", "0.215", "pi/6", "--pose", "0.1", "0", "0", "--samples", "3000",
-                  "--seed", "4", "--json"], "stdout"),
+    "evaluate": (
+        [
+            "evaluate",
+            "--pose",
+            "-0.045",
+            "0.215",
+            "pi/6",
+            "--pose",
+            "0.1",
+            "0",
+            "0",
+            "--samples",
+            "3000",
+            "--seed",
+            "4",
+            "--json",
+        ],
+        "stdout",
+    ),
     "predict": (["predict", "--pose", "0.14", "-0.18", "pi/6", "--pose", "0", "0.1", "-pi/12", "--json"], "stdout"),
     "reliable_cicn": (["reliable-cicn", "--json"], "stdout"),
     "reliable_cicn_alpha": (["reliable-cicn", "--alpha", "pi/6", "--json"], "stdout"),
@@ -36,13 +53,10 @@ RUNS: dict[str, tuple[list[str], str]] = {
 
 
 def strip_times(obj):
-    """The object without keys that hold wall-clock times; a list of over 40 items becomes its digest."""
+    """The object without keys that hold wall-clock times."""
     if isinstance(obj, dict):
         return {k: strip_times(v) for k, v in obj.items() if not any(d in k for d in DROPPED)}
     if isinstance(obj, list):
-        if len(obj) > 40:
-            text = json.dumps(obj, sort_keys=True)
-            return {"list_of": len(obj), "sha256": hashlib.sha256(text.encode()).hexdigest()}
         return [strip_times(v) for v in obj]
     return obj
 

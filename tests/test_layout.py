@@ -58,7 +58,7 @@ def _cycle(g: dict[str, set[str]]) -> list[str] | None:
         stack.append(n)
         for t in sorted(g.get(n, ())):
             if state.get(t) == 1:
-                return stack[stack.index(t):] + [t]
+                return stack[stack.index(t) :] + [t]
             if t not in state and (found := visit(t)):
                 return found
         stack.pop()
@@ -89,9 +89,19 @@ def test_library_stands_below_the_front_doors():
         assert not doors, f"{name} imports the front door {sorted(doors)}"
 
 
-@pytest.mark.parametrize("path", sorted([*(ROOT / "rmp").rglob("*.py"), ROOT / "app.py", *(ROOT / "tests").glob("*.py"),
-                                         *(ROOT / "benchmarks").glob("*.py"), *(ROOT / "scripts").glob("*.py")]),
-                         ids=lambda p: str(p.relative_to(ROOT)))
+@pytest.mark.parametrize(
+    "path",
+    sorted(
+        [
+            *(ROOT / "rmp").rglob("*.py"),
+            ROOT / "app.py",
+            *(ROOT / "tests").rglob("*.py"),
+            *(ROOT / "benchmarks").glob("*.py"),
+            *(ROOT / "scripts").glob("*.py"),
+        ]
+    ),
+    ids=lambda p: str(p.relative_to(ROOT)),
+)
 def test_no_module_over_500_lines(path):
     n = len(path.read_text().splitlines())
     assert n <= MAX_LINES, f"{path.relative_to(ROOT)} has {n} lines"

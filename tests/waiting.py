@@ -3,7 +3,7 @@
 import contextlib
 import time
 
-from rmp.browser import HeadlessPage, hide_software_webgl_notice, wait_connected
+from rmp.report.browser import HeadlessPage, hide_software_webgl_notice, wait_connected
 
 
 def wait_until(cond, timeout: float = 30.0) -> bool:

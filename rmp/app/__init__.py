@@ -1,9 +1,9 @@
 """The rmp app: plan reliable paths for a parallel manipulator in the browser (viser), or headless.
 
 `app.py` at the repository's top parses the arguments and starts one of the two runs below. The session
-(task, planner thread, exports) is `rmp.session.PlannerSession`, kept plans `rmp.compare`, task files
-`rmp.taskfile`, the tables `rmp.tables`, the drawable geometry `rmp.scene`, the browser driver
-`rmp.browser`: the library knows nothing of this package.
+(task, planner thread, exports) is `rmp.session.planner_session.PlannerSession`, kept plans `rmp.session.compare`, task files
+`rmp.io.taskfile`, the tables `rmp.report.tables`, the drawable geometry `rmp.report.scene`, the browser driver
+`rmp.report.browser`: the library knows nothing of this package.
 
 Layout, one concept per module:
 
@@ -29,12 +29,5 @@ Each endpoint has its own platform orientation (Task: start alpha, goal alpha; a
 the path turns the platform linearly in (x, y, alpha) between waypoints, and shows the platform's outline at
 every waypoint. The map shown is the one at the alpha of the endpoint edited last, or of the point scrubbed
 along the plan (Plan tab): the stored map at one of its alphas, the estimator's values in between
-(`rmp.map_layer`).
+(`rmp.maps.layer`).
 """
-
-from rmp.app.controller import App as App
-from rmp.app.headless import render_view as render_view
-from rmp.app.headless import run_headless as run_headless
-from rmp.app.launch import free_port as free_port
-from rmp.app.launch import make_session as make_session
-from rmp.app.serve import serve as serve

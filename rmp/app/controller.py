@@ -1,4 +1,4 @@
-"""The App: the scene view and the five panels wired to one `rmp.session.PlannerSession`.
+"""The App: the scene view and the five panels wired to one `rmp.session.planner_session.PlannerSession`.
 
 Every browser tab sees the same state. The panels only build widgets and show values; what a click or a
 drag does (update the task, plan, keep, load, refresh the map) is decided here.
@@ -11,28 +11,28 @@ import time
 
 import numpy as np
 
-from rmp.obstacles import NO_OBSTACLES
 from rmp.app.mapview import MapView
+from rmp.app.obstacle_view import ObstacleView
 from rmp.app.panels.compare import ComparePanel
 from rmp.app.panels.files import FilesPanel
 from rmp.app.panels.map import MapPanel
+from rmp.app.panels.obstacles import ObstaclesPanel
 from rmp.app.panels.run import RunPanel
 from rmp.app.panels.task import TaskPanel, to_mm
-from rmp.app.obstacle_view import ObstacleView
-from rmp.app.readout import MapProbe
-from rmp.app.panels.obstacles import ObstaclesPanel
 from rmp.app.panels.tolerances import TolerancesPanel
+from rmp.app.readout import MapProbe
 from rmp.app.riskplot import ANIMATION_S
-from rmp.app.settle import Settle
 from rmp.app.scene_view import GREEN, ORANGE, RED, SceneView
+from rmp.app.settle import Settle
 from rmp.app.toasts import UploadToasts
 from rmp.app.upload import read_upload, shown_name, upload_failure
 from rmp.app.wording import endpoint_words, on_screen, verdict
 from rmp.arch import arch_of
+from rmp.collision.obstacles import NO_OBSTACLES
 from rmp.errors import RmpError
-from rmp.mapstyle import TINY_TEXT, percent
-from rmp.risk_profile import point_risk
-from rmp.tables import result_tables
+from rmp.paths.risk_profile import point_risk
+from rmp.report.mapstyle import TINY_TEXT, percent
+from rmp.report.tables import result_tables
 
 PUSH_PERIOD = 0.1  # seconds between GUI updates while planning (10 Hz)
 PANEL_WIDTH = 460  # [px] the panel, docked right: wide enough for the tables' columns
@@ -62,9 +62,11 @@ class App:
         g.main_panel.set_width(PANEL_WIDTH)
         self.view = SceneView(server, session, self._handle_moved)
         self.obstacle_view = ObstacleView(server, session)
-        g.add_markdown(f"**rmp**: reliable motion planning for the {arch_of(session.m).name} (Mech. Mach. Theory "
-                       "2019). Drag the **start** and **goal** squares, set their alphas and a strategy (Task), press "
-                       "**Plan**. Lengths in mm, angles in degrees.")
+        g.add_markdown(
+            f"**rmp**: reliable motion planning for the {arch_of(session.m).name} (Mech. Mach. Theory "
+            "2019). Drag the **start** and **goal** squares, set their alphas and a strategy (Task), press "
+            "**Plan**. Lengths in mm, angles in degrees."
+        )
         self.run = RunPanel(g)
         self.maps = MapView(self, g)  # the legend, always in view above the tabs
         self.probe = MapProbe(self, g)  # the readout at a clicked point, under the legend
@@ -92,14 +94,17 @@ class App:
 
     @property
     def book(self):
-        """The kept plans (`rmp.compare.KeptPlans`)."""
+        """The kept plans (`rmp.session.compare.KeptPlans`)."""
         return self.compare.book
 
     def _wire(self) -> None:
         tt, r, mt = self.task_tab, self.run, self.map_tab
         for w in tt.inputs:  # typed numbers settle first (`rmp.app.settle`); a dropdown applies at once
-            w.on_update(lambda e, key=w.label: self.settle(key, self._task_changed, e)
-                        if e.target in tt.typed_numbers else self._task_changed())
+            w.on_update(
+                lambda e, key=w.label: (
+                    self.settle(key, self._task_changed, e) if e.target in tt.typed_numbers else self._task_changed()
+                )
+            )
         tt.start_in.on_update(lambda e: self.settle("start", lambda: self._typed("start"), e))
         tt.goal_in.on_update(lambda e: self.settle("goal", lambda: self._typed("goal"), e))
         tt.load_btn.on_upload(lambda e: self.load_task(e.target.value.name, e.target.value.content, e.client))
@@ -113,8 +118,9 @@ class App:
         r.animate_btn.on_click(lambda _e: self.play())
         r.pause_btn.on_click(lambda _e: self._pause.set())
         r.scrub.on_update(lambda _e: self.scrub())
-        r.mechanism.on_update(lambda _e: self.draw_mechanism(self._scrub_pose if self._scrub_pose is not None
-                                                             else self._focus_pose()))
+        r.mechanism.on_update(
+            lambda _e: self.draw_mechanism(self._scrub_pose if self._scrub_pose is not None else self._focus_pose())
+        )
         tt.alpha_start.on_update(lambda _e: self._alpha_moved("start"))
         tt.alpha_goal.on_update(lambda _e: self._alpha_moved("goal"))
 
@@ -138,10 +144,11 @@ class App:
         self.obstacle_view.show_contact(pose)
         icn, pf = point_risk(self.session.m, self.session.estimator, pose, self.fmap.cicn)
         where = "scrubbed point" if self._scrub_pose is not None else self._focus
-        self.run.readout.content = (f"*At the {where}:* x {1000 * pose[0]:.1f} mm, y {1000 * pose[1]:.1f} mm, "
-                                    f"α {np.degrees(pose[2]):.2f}°, ICN {icn:.4f}, P̄_F "
-                                    f"{percent(pf) if pf > 0 else TINY_TEXT}"
-                                    + (f"; {why}" if why else ""))
+        self.run.readout.content = (
+            f"*At the {where}:* x {1000 * pose[0]:.1f} mm, y {1000 * pose[1]:.1f} mm, "
+            f"α {np.degrees(pose[2]):.2f}°, ICN {icn:.4f}, P̄_F "
+            f"{percent(pf) if pf > 0 else TINY_TEXT}" + (f"; {why}" if why else "")
+        )
         return why
 
     def _follow(self, name: str) -> None:
@@ -170,8 +177,11 @@ class App:
         if self._syncing:
             return
         why = self.task_tab.number_problem()
-        self.task_tab.number_msg.content = (f"**Not applied:** {why}; that field keeps its last valid value, and "
-                                            "Plan waits until it is fixed" if why else "")
+        self.task_tab.number_msg.content = (
+            f"**Not applied:** {why}; that field keeps its last valid value, and Plan waits until it is fixed"
+            if why
+            else ""
+        )
         if self.session.running:
             self.run.status.content = "Planning: settings apply to the next plan."
         values = self.task_tab.values(self.session.task)
@@ -233,8 +243,10 @@ class App:
         lo, hi = self.view.grid_bounds
         for axis, v, a, b in (("x", xy[0], lo[0], hi[0]), ("y", xy[1], lo[1], hi[1])):
             if not a <= v <= b:
-                return (f"{name} {axis} = {1000 * v:.4g} mm is outside the map's range [{1000 * a:.0f}, "
-                        f"{1000 * b:.0f}] mm; the {name} stays where it was")
+                return (
+                    f"{name} {axis} = {1000 * v:.4g} mm is outside the map's range [{1000 * a:.0f}, "
+                    f"{1000 * b:.0f}] mm; the {name} stays where it was"
+                )
         return None
 
     def _focus_pose(self) -> tuple[float, float, float]:
@@ -249,13 +261,19 @@ class App:
             return
         t = self.session.task
         start, goal = t.poses()
-        if np.allclose(r.waypoints[0], start) and np.allclose(r.waypoints[-1], goal) and r.strategy == t.strategy \
-                and (r.obstacles or NO_OBSTACLES) == t.obstacles:
+        if (
+            np.allclose(r.waypoints[0], start)
+            and np.allclose(r.waypoints[-1], goal)
+            and r.strategy == t.strategy
+            and (r.obstacles or NO_OBSTACLES) == t.obstacles
+        ):
             return
         self.view.mark_stale()
         self.view.mark_stale_drawn()
-        self.run.table.content = ("<p style='margin:0.3em 0.6em'><i>Stale: the task changed after this plan; press "
-                                  "Plan for the current task.</i></p>\n" + self.run.table.content)
+        self.run.table.content = (
+            "<p style='margin:0.3em 0.6em'><i>Stale: the task changed after this plan; press "
+            "Plan for the current task.</i></p>\n" + self.run.table.content
+        )
 
     def refresh_task(self) -> None:
         """Endpoint colours, thresholds text, and whether Plan is enabled (and why not)."""
@@ -263,17 +281,22 @@ class App:
         s, t = self.session, self.session.task
         _, label = s.threshold()
         if t.turns:
-            rc = (f"{s.reliable_cicn(t.alpha_start):.4f} at the start (α = {np.degrees(t.alpha_start):.4g}°) "
-                  f"→ {s.reliable_cicn(t.alpha_goal):.4f} at the goal (α = {np.degrees(t.alpha_goal):.4g}°), "
-                  "linear in alpha between the map's values")
+            rc = (
+                f"{s.reliable_cicn(t.alpha_start):.4f} at the start (α = {np.degrees(t.alpha_start):.4g}°) "
+                f"→ {s.reliable_cicn(t.alpha_goal):.4f} at the goal (α = {np.degrees(t.alpha_goal):.4g}°), "
+                "linear in alpha between the map's values"
+            )
         else:
             rc = f"{s.reliable_cicn():.4f} (from the map, α = {np.degrees(t.alpha_start):.4g}°)"
         self.task_tab.thresholds.content = f"CICN = {s.fmap.cicn:g}; Reliable CICN = {rc}. Threshold in use: {label}."
         for name in ("start", "goal"):
             why = s.endpoint_problem(name)
             warn = None if why else s.endpoint_warning(name)
-            self.view.set_endpoint(name, RED if why else ORANGE if warn else GREEN, on_screen(
-                                   f"{name}: {why}" if why else f"{name} (accepted): {warn}" if warn else name))
+            self.view.set_endpoint(
+                name,
+                RED if why else ORANGE if warn else GREEN,
+                on_screen(f"{name}: {why}" if why else f"{name} (accepted): {warn}" if warn else name),
+            )
         if self.book.plans:
             self.compare.refresh()  # the current task's mark
         if s.running:
@@ -283,8 +306,13 @@ class App:
         self.compare.compare_btn.disabled = problem is not None
         warn = [endpoint_words(s, n) for n in ("start", "goal") if not s.endpoint_problem(n)]
         warn = [w for w in warn if w]
-        self.run.status.content = (f"**Plan is disabled:** {on_screen(problem).rstrip('.')}." if problem else
-                                   "Ready; " + "; ".join(warn) + "." if warn else "Ready.") + self._mechanism_note()
+        self.run.status.content = (
+            f"**Plan is disabled:** {on_screen(problem).rstrip('.')}."
+            if problem
+            else "Ready; " + "; ".join(warn) + "."
+            if warn
+            else "Ready."
+        ) + self._mechanism_note()
         if problem is None:
             self.clear_errors()
 
@@ -308,8 +336,9 @@ class App:
             result = self.session.load(loaded)
         except Exception as exc:  # noqa: BLE001 - an upload never raises into the GUI
             msg.content = f"**Not loaded:** {upload_failure(shown_name(name), exc)}"
-            self.toasts.refuse(client, self.task_tab.load_btn, f"{shown_name(name)} not loaded",
-                               msg.content[len("**Not loaded:** "):])  # in place of viser's "uploaded" toast
+            self.toasts.refuse(
+                client, self.task_tab.load_btn, f"{shown_name(name)} not loaded", msg.content[len("**Not loaded:** ") :]
+            )  # in place of viser's "uploaded" toast
             return False
         self._syncing = True
         try:
@@ -359,8 +388,9 @@ class App:
         self.files.enable_plan(False)
         self.run.table.content = f"<p style='margin:0.3em 0.6em'>{text}</p>"
         self.run.status.content = text
-        if not self.session.start_batch(tasks, on_progress=self._on_progress, on_result=on_result,
-                                        on_done=self._on_done):  # a race with another tab: back as it was
+        if not self.session.start_batch(
+            tasks, on_progress=self._on_progress, on_result=on_result, on_done=self._on_done
+        ):  # a race with another tab: back as it was
             self.run.set_busy(False)
             self.refresh_task()
             if self.session.result is not None:
@@ -391,14 +421,18 @@ class App:
             if snap.planner == "graph":
                 r.progress.value = min(100.0, 25.0 * p.generation)
                 if snap.running:
-                    r.status.content = (f"Planning{which} (graph): stage {p.generation} of 4, length so far "
-                                        f"{-1000 * p.best_cost:.1f} mm")
+                    r.status.content = (
+                        f"Planning{which} (graph): stage {p.generation} of 4, length so far "
+                        f"{-1000 * p.best_cost:.1f} mm"
+                    )
             else:
                 r.progress.value = 100.0 * p.generation / max(snap.max_generations, 1)
                 if snap.running:
-                    r.status.content = (f"Planning{which} (ga): generation {p.generation:,} / "
-                                        f"{snap.max_generations:,}, best cost {p.best_cost:.4g}, mean ICN "
-                                        f"{p.mean_icn:.4f}, mean P̄_F {percent(p.mean_p_f)}")
+                    r.status.content = (
+                        f"Planning{which} (ga): generation {p.generation:,} / "
+                        f"{snap.max_generations:,}, best cost {p.best_cost:.4g}, mean ICN "
+                        f"{p.mean_icn:.4f}, mean P̄_F {percent(p.mean_p_f)}"
+                    )
             self.view.draw_plan(p.best_waypoints)
 
     def _on_done(self, result, error) -> None:
@@ -443,8 +477,10 @@ class App:
 
     def verify(self) -> None:
         self.run.verify_btn.disabled = True
-        self.run.table.content += ("<p style='margin:0.3em 0.6em'><i>Monte Carlo running (n_s = 40,000 per waypoint "
-                                   "and for the whole path)...</i></p>")
+        self.run.table.content += (
+            "<p style='margin:0.3em 0.6em'><i>Monte Carlo running (n_s = 40,000 per waypoint "
+            "and for the whole path)...</i></p>"
+        )
         try:
             self.session.verify()
             self.session.verify_path()

@@ -4,7 +4,7 @@ everything it draws, the mechanism unless --no-mechanism, a short caption), and 
 
 Every output is checked, and its folder created and a temporary file written in it, before any planning:
 an output that cannot be written fails in one line before the work, and a failure later leaves the file
-system as it was (`rmp.outputs.Outputs`).
+system as it was (`rmp.io.outputs.Outputs`).
 """
 
 from __future__ import annotations
@@ -22,11 +22,11 @@ from tqdm import tqdm
 from rmp.app.controller import App
 from rmp.app.launch import free_port, make_session, start_server
 from rmp.app.pictures import annotated_png, picture_box, svg_bytes
-from rmp.browser import HeadlessPage, check_browser, find_chromium, wait_connected
 from rmp.cli.task_args import check_task_flags
 from rmp.errors import InvalidParameter, InvalidTask, RmpError
-from rmp.outputs import Outputs
-from rmp.scene import default_view, over_white
+from rmp.io.outputs import Outputs
+from rmp.report.browser import HeadlessPage, check_browser, find_chromium, wait_connected
+from rmp.report.scene import default_view, over_white
 
 SIZE_PX = (200, 4096)  # [px] the screenshot's allowed width and height
 SCALES = (1, 2, 3)  # --scale of a PNG screenshot
@@ -56,8 +56,17 @@ def render_view(server, page, view, width: int, height: int) -> np.ndarray:
     page.wait_for_timeout(1500)  # let textures and meshes arrive and draw
 
     def render() -> np.ndarray:
-        return over_white(client.get_render(height=height, width=width, wxyz=view.wxyz, position=view.position,
-                                            fov=view.fov, transport_format="png", timeout=60))
+        return over_white(
+            client.get_render(
+                height=height,
+                width=width,
+                wxyz=view.wxyz,
+                position=view.position,
+                fov=view.fov,
+                transport_format="png",
+                timeout=60,
+            )
+        )
 
     img = render()
     for _ in range(SETTLE_RENDERS):
@@ -86,8 +95,10 @@ def prepare_outputs(args: argparse.Namespace) -> tuple[Outputs, dict[str, Path]]
     if args.scale not in SCALES:
         raise InvalidParameter(f"--scale must be 1, 2 or 3, got {args.scale}")
     if max(args.width, args.height) * args.scale > SIZE_PX[1]:
-        raise InvalidParameter(f"--scale {args.scale} makes the screenshot {args.width * args.scale} x "
-                               f"{args.height * args.scale} px, over {SIZE_PX[1]} px; lower --width, --height or --scale")
+        raise InvalidParameter(
+            f"--scale {args.scale} makes the screenshot {args.width * args.scale} x "
+            f"{args.height * args.scale} px, over {SIZE_PX[1]} px; lower --width, --height or --scale"
+        )
     svg = bool(args.screenshot) and str(args.screenshot).lower().endswith(".svg")
     if svg and args.scale != 1:
         raise InvalidParameter("--scale applies only to a PNG --screenshot (an SVG is vector)")
@@ -101,8 +112,10 @@ def prepare_outputs(args: argparse.Namespace) -> tuple[Outputs, dict[str, Path]]
             temps[option] = outs.temp(option)
         except OSError as exc:
             outs.discard()
-            raise InvalidParameter(f"{option} {path}: the folder {path.parent} cannot be created or written into "
-                                   f"({exc.strerror or type(exc).__name__})") from None
+            raise InvalidParameter(
+                f"{option} {path}: the folder {path.parent} cannot be created or written into "
+                f"({exc.strerror or type(exc).__name__})"
+            ) from None
     return outs, temps
 
 
@@ -110,22 +123,42 @@ def plan_and_write(args: argparse.Namespace, outs: Outputs, temps: dict[str, Pat
     """Plan the task of `args` in an App without a browser, write the outputs; (PlanResult, plan JSON or None)."""
     with outs:  # on any failure below: the temporaries and the folders made for them are removed
         session = make_session(args.estimator, args.out, args.robot, getattr(args, "obstacles", None))
-        session.update(start=tuple(args.start[:2]), goal=tuple(args.goal[:2]), alpha_start=float(args.start[2]),
-                       alpha_goal=float(args.goal[2]),
-                       strategy=args.strategy, seed=args.seed, max_p_f=args.max_p_f, planner=args.planner,
-                       max_p_f_path=args.max_p_f_path,
-                       graph_settings=dict(spacing=args.spacing, risk_weight=args.risk_weight,
-                                           turn_spacing=args.turn_spacing, turn_margin=args.turn_margin),
-                       settings=dict(max_generations=args.generations, population=args.population,
-                                     waypoints=args.waypoints, check=args.check or "path"))
+        session.update(
+            start=tuple(args.start[:2]),
+            goal=tuple(args.goal[:2]),
+            alpha_start=float(args.start[2]),
+            alpha_goal=float(args.goal[2]),
+            strategy=args.strategy,
+            seed=args.seed,
+            max_p_f=args.max_p_f,
+            planner=args.planner,
+            max_p_f_path=args.max_p_f_path,
+            graph_settings=dict(
+                spacing=args.spacing,
+                risk_weight=args.risk_weight,
+                turn_spacing=args.turn_spacing,
+                turn_margin=args.turn_margin,
+            ),
+            settings=dict(
+                max_generations=args.generations,
+                population=args.population,
+                waypoints=args.waypoints,
+                check=args.check or "path",
+            ),
+        )
         session.validate()  # both alphas in the map's range (the map is shown at any of them), then the planner's
         server = start_server("127.0.0.1", free_port())
         try:
             app = App(server, session)
             app.map_tab.field.value = args.map
             ga = args.planner == "ga"
-            bar = tqdm(total=args.generations if ga else 4, desc=f"{args.strategy} {args.planner}",
-                       unit="gen" if ga else "stage", file=sys.stderr, mininterval=0.3)
+            bar = tqdm(
+                total=args.generations if ga else 4,
+                desc=f"{args.strategy} {args.planner}",
+                unit="gen" if ga else "stage",
+                file=sys.stderr,
+                mininterval=0.3,
+            )
 
             def progress(p):
                 bar.n = min(p.generation, bar.total)
@@ -178,10 +211,12 @@ def run_headless(args: argparse.Namespace) -> int:
     if to_stdout:
         print(plan_json, flush=True)
     rep = result.path
-    print(f"{result.strategy} plan by the {result.planner} planner ({result.settings.check} check), "
-          f"{result.elapsed_s:.2f} s, length {result.path_length:.4f} m; along the path: min ICN {rep.min_icn:.4f}, "
-          f"max P_F {100 * rep.max_p_f:.3g} % ({result.estimator}), reliable: {'yes' if result.feasible else 'no'}",
-          file=report)
+    print(
+        f"{result.strategy} plan by the {result.planner} planner ({result.settings.check} check), "
+        f"{result.elapsed_s:.2f} s, length {result.path_length:.4f} m; along the path: min ICN {rep.min_icn:.4f}, "
+        f"max P_F {100 * rep.max_p_f:.3g} % ({result.estimator}), reliable: {'yes' if result.feasible else 'no'}",
+        file=report,
+    )
     for p in (None if to_stdout else args.json, args.screenshot, args.export_html):
         if p:
             print(f"wrote {p}", file=report)

@@ -71,9 +71,13 @@ SCRIPT_TEMPLATE = """
 def quat_matrix(wxyz) -> np.ndarray:
     """The rotation matrix (3, 3) of a unit quaternion (w, x, y, z)."""
     w, x, y, z = np.asarray(wxyz, float) / np.linalg.norm(wxyz)
-    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-                     [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-                     [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+        ]
+    )
 
 
 def pixel_ray(position, wxyz, fov: float, aspect: float, u: float, v: float) -> tuple[np.ndarray, np.ndarray]:

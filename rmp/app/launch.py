@@ -7,11 +7,12 @@ import logging
 import socket
 
 import viser
-from rmp.assets import estimator_for
-from rmp.progress import robot_map
-from rmp.robot import load_robot
-from rmp.obstacles import load_obstacles
-from rmp.session import PlannerSession
+
+from rmp.collision.obstacles import load_obstacles
+from rmp.io.assets import estimator_for
+from rmp.io.progress import robot_map
+from rmp.io.robot import load_robot
+from rmp.session.planner_session import PlannerSession
 
 HANDSHAKE_FAILED = "opening handshake failed"  # websockets' record for a connection that never sent a request
 
@@ -41,8 +42,9 @@ def start_server(host: str, port: int) -> viser.ViserServer:
     return viser.ViserServer(host=host, port=port, verbose=False)
 
 
-def make_session(estimator: str, out_dir: str, robot_file: str | None = None,
-                 obstacles_file: str | None = None) -> PlannerSession:
+def make_session(
+    estimator: str, out_dir: str, robot_file: str | None = None, obstacles_file: str | None = None
+) -> PlannerSession:
     """A session for the robot of `robot_file` (default: the paper's), with the obstacles of `obstacles_file`
     (default: none); a new robot's map is built on first use."""
     robot = load_robot(robot_file)

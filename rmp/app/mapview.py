@@ -8,8 +8,8 @@ from collections import OrderedDict
 
 import numpy as np
 
-from rmp.mapstyle import contour_segments, legend_image, threshold_contour
-from rmp.planner.ga import threshold_for
+from rmp.planning.task import threshold_for
+from rmp.report.mapstyle import contour_segments, legend_image, threshold_contour
 
 SHOWN = {"failure": "P̄_F", "conditioning": "ICN"}  # the map's quantity, in the app's symbols
 TEXTURES_KEPT = 24  # map textures cached (one per alpha and field, ~4 MB each)
@@ -17,8 +17,11 @@ TEXTURES_KEPT = 24  # map textures cached (one per alpha and field, ~4 MB each)
 
 def map_source(layer) -> str:
     """Where a layer's values come from, in words."""
-    return ("the stored map (Monte Carlo)" if layer.stored else
-            f"the {layer.estimator} estimator (between the map's orientations)")
+    return (
+        "the stored map (Monte Carlo)"
+        if layer.stored
+        else f"the {layer.estimator} estimator (between the map's orientations)"
+    )
 
 
 class MapView:
@@ -35,7 +38,7 @@ class MapView:
         self.contour_label = ""
 
     def texture(self, layer, field: str):
-        """The layer's texture (`rmp.scene.map_texture`), the TEXTURES_KEPT most recent kept."""
+        """The layer's texture (`rmp.report.scene.map_texture`), the TEXTURES_KEPT most recent kept."""
         s = self.app.session
         key = (s.layers.key(layer.alpha), field)
         with self._lock:
@@ -93,5 +96,7 @@ class MapView:
                 self.legend.image = bar
                 self._shown = shown
             # what the legend image does not say (its title names the quantity and source, its swatch the line)
-            self.legend_note.content = (f"*{SHOWN[field]} at α = {deg:.4g}° ({whose}), from {source}; danger at the "
-                                        "yellow end; holes and the outside are not drawn.*")
+            self.legend_note.content = (
+                f"*{SHOWN[field]} at α = {deg:.4g}° ({whose}), from {source}; danger at the "
+                "yellow end; holes and the outside are not drawn.*"
+            )

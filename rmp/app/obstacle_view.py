@@ -7,8 +7,8 @@ import numpy as np
 
 from rmp.app.scene_view import RED, Z_ROBOT, at_z
 from rmp.arch import arch_of
-from rmp.clearance import clearance
-from rmp.obstacles import Obstacles
+from rmp.collision.clearance import clearance
+from rmp.collision.obstacles import Obstacles
 
 OBSTACLE_GREY = (128, 128, 128)
 Z_OBSTACLE = Z_ROBOT - 0.0005  # just under the mechanism
@@ -40,8 +40,10 @@ def _triangles(ring: np.ndarray) -> np.ndarray:
 
 
 def _inside(p: np.ndarray, tri: np.ndarray) -> bool:
-    s = [(tri[(i + 1) % 3, 0] - tri[i, 0]) * (p[1] - tri[i, 1]) - (tri[(i + 1) % 3, 1] - tri[i, 1]) * (p[0] - tri[i, 0])
-         for i in range(3)]
+    s = [
+        (tri[(i + 1) % 3, 0] - tri[i, 0]) * (p[1] - tri[i, 1]) - (tri[(i + 1) % 3, 1] - tri[i, 1]) * (p[0] - tri[i, 0])
+        for i in range(3)
+    ]
     return all(v >= 0 for v in s)
 
 
@@ -53,8 +55,12 @@ def obstacle_mesh(obstacles: Obstacles, segments: int = 48) -> tuple[np.ndarray,
         t = np.linspace(0, 2 * np.pi, segments, endpoint=False)
         ring = np.column_stack([c.center[0] + c.radius * np.cos(t), c.center[1] + c.radius * np.sin(t)])
         verts += [np.array([[*c.center, Z_OBSTACLE]]), at_z(ring, Z_OBSTACLE)]
-        faces.append(np.column_stack([np.zeros(segments, int), 1 + np.arange(segments),
-                                      1 + (np.arange(segments) + 1) % segments]) + at)
+        faces.append(
+            np.column_stack(
+                [np.zeros(segments, int), 1 + np.arange(segments), 1 + (np.arange(segments) + 1) % segments]
+            )
+            + at
+        )
         at += segments + 1
     for q in obstacles.polygons:
         ring = np.array(q.points, float)
@@ -72,8 +78,9 @@ class ObstacleView:
     def __init__(self, server, session) -> None:
         self.server, self.session = server, session
         self.mesh = None
-        self.contact = server.scene.add_line_segments("/robot/contact", np.zeros((1, 2, 3)), RED, thickness=0.007,
-                                                      visible=False)
+        self.contact = server.scene.add_line_segments(
+            "/robot/contact", np.zeros((1, 2, 3)), RED, thickness=0.007, visible=False
+        )
         self.draw()
 
     def draw(self) -> None:

@@ -3,7 +3,7 @@
 Two ways to point: **hover** (`rmp.app.hover`: a script in the browser reports the pointer, as viser 1.1
 sends no pointer moves itself) and a **click** on the map (viser's own scene click: what still works where the
 hover script cannot run). The readout sits under the legend, above the tabs; a
-small cyan dot marks the point. The values are those the map draws there (`rmp.map_layer.read_layer`: linear on
+small cyan dot marks the point. The values are those the map draws there (`rmp.maps.layer.read_layer`: linear on
 the lattice triangle), at the alpha the map shows.
 """
 
@@ -16,14 +16,16 @@ import numpy as np
 from rmp.app.hover import HoverBridge
 from rmp.app.mapview import map_source
 from rmp.app.scene_view import Z_MAP, Z_PATH
-from rmp.intervals import clopper_pearson, fmt_p
-from rmp.map_layer import MapReading, read_layer
-from rmp.mapstyle import TINY_TEXT, percent
+from rmp.maps.layer import MapReading, read_layer
+from rmp.reliability.intervals import clopper_pearson, fmt_p
+from rmp.report.mapstyle import TINY_TEXT, percent
 
 PROBE_RGB = (0, 200, 230)  # the dot at the point read: cyan, not a map, path or mechanism colour
 LEFT = " *(the last reading: the pointer has left the map)*"
-HINT = ("*Map readout: point at the map (or click it) for x, y [mm], α [°], ICN and P̄_F under the cursor, "
-        "read from the map shown.*")
+HINT = (
+    "*Map readout: point at the map (or click it) for x, y [mm], α [°], ICN and P̄_F under the cursor, "
+    "read from the map shown.*"
+)
 
 
 def on_plane(origin, direction, z: float = Z_MAP) -> tuple[float, float] | None:
@@ -60,8 +62,9 @@ class MapProbe:
     def __init__(self, app, gui) -> None:
         self.app = app
         self.text = gui.add_markdown(HINT)
-        self.dot = app.server.scene.add_icosphere("/map/probe", radius=0.004, color=PROBE_RGB,
-                                                  position=(0.0, 0.0, Z_PATH + 0.001), visible=False)
+        self.dot = app.server.scene.add_icosphere(
+            "/map/probe", radius=0.004, color=PROBE_RGB, position=(0.0, 0.0, Z_PATH + 0.001), visible=False
+        )
         self.point: tuple[float, float] | None = None
         self.suppressed = False  # a picture is being rendered: the dot stays hidden
         self._lock = threading.Lock()

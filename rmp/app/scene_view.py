@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from rmp import scene as sc
-from rmp.mapstyle import CONTOUR_RGB, percent
+from rmp.report import scene as sc
+from rmp.report.mapstyle import CONTOUR_RGB, percent
 
 Z_GRID, Z_MAP, Z_KEPT, Z_ROBOT, Z_PATH, Z_HANDLE = -0.002, 0.0, 0.002, 0.003, 0.006, 0.009
 GREEN, RED, ORANGE, BLUE, GREY = (40, 180, 60), (220, 30, 30), (240, 140, 20), (40, 70, 160), (110, 110, 120)
@@ -14,8 +14,14 @@ WHITE, BLACK, MAGENTA, STALE = (255, 255, 255), (0, 0, 0), (230, 20, 140), (110,
 HOUSING = (70, 74, 84)
 # colours of the drawing roles (`rmp.arch.drawing.ROLES`): base joints, actuated links or rods, passive links,
 # actuator cylinders, the platform, a pose the mechanism cannot take
-ROLE_COLOURS = {"base": (20, 20, 20), "actuated": BLUE, "passive": GREY, "housing": HOUSING, "platform": ORANGE,
-                "warning": RED}
+ROLE_COLOURS = {
+    "base": (20, 20, 20),
+    "actuated": BLUE,
+    "passive": GREY,
+    "housing": HOUSING,
+    "platform": ORANGE,
+    "warning": RED,
+}
 HANDLE_SCALE = 0.1  # transform-control scale: its plane square is 22.5 mm, about 25 px in the default view
 # drawn sizes [m]: a point cloud's `point_size` is the radius of its dots on screen (viser's point shader draws
 # 2 * point_size / (2 tan(fov / 2) z) of the image's height), a line's thickness its full width
@@ -63,10 +69,16 @@ class SceneView:
         poses = np.array(t.poses())
         extent = sc.scene_extent(m, session.fmap, poses)
         grid = sc.metric_grid(extent)
-        s.add_line_segments("/grid/cells", at_z(grid.lines(grid.cell), Z_GRID), (222, 222, 222), thickness=1.0,
-                            thickness_units="screen")
-        s.add_line_segments("/grid/sections", at_z(grid.lines(grid.section), Z_GRID + 0.0002), (165, 165, 165),
-                            thickness=1.2, thickness_units="screen")
+        s.add_line_segments(
+            "/grid/cells", at_z(grid.lines(grid.cell), Z_GRID), (222, 222, 222), thickness=1.0, thickness_units="screen"
+        )
+        s.add_line_segments(
+            "/grid/sections",
+            at_z(grid.lines(grid.section), Z_GRID + 0.0002),
+            (165, 165, 165),
+            thickness=1.2,
+            thickness_units="screen",
+        )
         for i, (text, xy, anchor) in enumerate(grid.labels):
             s.add_label(f"/grid/label_{i}", text, position=(*xy, Z_GRID), anchor=anchor, font_screen_scale=0.8)
         lo, hi = grid.bounds
@@ -75,34 +87,55 @@ class SceneView:
         cam = server.initial_camera
         cam.fov, cam.near, cam.far = self.view.fov, 0.05, 50.0
         cam.position, cam.look_at = sc.orbit_position(self.view), self.view.target
-        self.base = s.add_line_segments("/robot/base", at_z(sc.base_triangle(m), Z_ROBOT), (90, 90, 90),
-                                        thickness=BASE_WIDTH)
+        self.base = s.add_line_segments(
+            "/robot/base", at_z(sc.base_triangle(m), Z_ROBOT), (90, 90, 90), thickness=BASE_WIDTH
+        )
         mech = sc.mechanism(m, poses[0])
         # one node per part of the architecture's drawing: uniform colours render as given, per-vertex line
         # colours come out lighter
-        self.links = [s.add_line_segments(f"/robot/{p.name}", at_z(p.segments, Z_ROBOT), ROLE_COLOURS[p.role],
-                                          thickness=p.width) for p in mech.parts()]
+        self.links = [
+            s.add_line_segments(f"/robot/{p.name}", at_z(p.segments, Z_ROBOT), ROLE_COLOURS[p.role], thickness=p.width)
+            for p in mech.parts()
+        ]
         self._roles = [p.role for p in mech.parts()]
         self._joint_roles = list(mech.joint_roles())
-        self.joints = s.add_point_cloud("/robot/joints", self._joints(mech), _joint_colours(self._joint_roles),
-                                        point_size=JOINT_SIZE, point_shape="circle", point_shading="flat")
+        self.joints = s.add_point_cloud(
+            "/robot/joints",
+            self._joints(mech),
+            _joint_colours(self._joint_roles),
+            point_size=JOINT_SIZE,
+            point_shape="circle",
+            point_shading="flat",
+        )
         self.mechanism_problem: str | None = mech.problem  # why the drawn pose cannot be taken, or None
         self.mechanism_pose = np.array(poses[0], float)  # the pose the mechanism is drawn at (x, y, alpha)
-        self.map_flat = s.add_image("/map/flat", np.zeros((2, 2, 4), np.uint8), 0.1, 0.1, position=(0, 0, Z_MAP),
-                                    cast_shadow=False, receive_shadow=False)
+        self.map_flat = s.add_image(
+            "/map/flat",
+            np.zeros((2, 2, 4), np.uint8),
+            0.1,
+            0.1,
+            position=(0, 0, Z_MAP),
+            cast_shadow=False,
+            receive_shadow=False,
+        )
         # the current plan: a white line on a black underlay; stretches with P_bar_F > EPS in magenta on top
         empty = np.zeros((1, 2, 3))
-        self.path_under = s.add_line_segments("/plan/under", empty, BLACK, thickness=PATH_UNDER_WIDTH,
-                                              visible=False)
+        self.path_under = s.add_line_segments("/plan/under", empty, BLACK, thickness=PATH_UNDER_WIDTH, visible=False)
         self.path = s.add_line_segments("/plan/path", empty, WHITE, thickness=PATH_WIDTH, visible=False)
         self.risk = s.add_line_segments("/plan/risk", empty, MAGENTA, thickness=RISK_WIDTH, visible=False)
         self.worst = s.add_icosphere("/plan/worst", radius=WORST_RADIUS, color=MAGENTA, visible=False)
         self.worst_label = s.add_label("/plan/worst/label", "", position=(0.004, -0.003, 0.0), anchor="top-left")
-        self.waypoints = s.add_point_cloud("/plan/waypoints", np.zeros((1, 3)), GREEN, point_size=WAYPOINT_SIZE,
-                                           point_shape="circle", point_shading="flat", visible=False)
+        self.waypoints = s.add_point_cloud(
+            "/plan/waypoints",
+            np.zeros((1, 3)),
+            GREEN,
+            point_size=WAYPOINT_SIZE,
+            point_shape="circle",
+            point_shading="flat",
+            visible=False,
+        )
         # the platform's outline at every waypoint: a turning plan shows how the platform turns
-        self.platforms = s.add_line_segments("/plan/platforms", empty, ORANGE, thickness=PLATFORMS_WIDTH,
-                                                visible=False)
+        self.platforms = s.add_line_segments("/plan/platforms", empty, ORANGE, thickness=PLATFORMS_WIDTH, visible=False)
         self.stale = False
         self.kept: dict[int, list] = {}
         self.handles, self.dots, self.labels = {}, {}, {}
@@ -111,15 +144,22 @@ class SceneView:
         for name, xy in (("start", t.start), ("goal", t.goal)):
             # the frame shifts the control so that its plane square is centred on the endpoint
             s.add_frame(f"/{name}_frame", show_axes=False, position=(-off[0], -off[1], 0.0))
-            h = s.add_transform_controls(f"/{name}_frame/{name}", scale=HANDLE_SCALE, active_axes=(True, True, False),
-                                         disable_axes=True, disable_rotations=True, depth_test=True,
-                                         position=(*xy, Z_HANDLE))
+            h = s.add_transform_controls(
+                f"/{name}_frame/{name}",
+                scale=HANDLE_SCALE,
+                active_axes=(True, True, False),
+                disable_axes=True,
+                disable_rotations=True,
+                depth_test=True,
+                position=(*xy, Z_HANDLE),
+            )
             ring = at_z(sc.square_outline(side), 0.0005) + np.array([off[0], off[1], 0.0])
             s.add_line_segments(f"{h.name}/ring_black", ring, BLACK, thickness=RING_WIDTH)
             s.add_line_segments(f"{h.name}/ring_white", ring + [0, 0, 0.0003], WHITE, thickness=0.0012)
             self.dots[name] = s.add_icosphere(f"{h.name}/dot", radius=DOT_RADIUS, color=GREEN, position=(*off, 0.002))
-            self.labels[name] = s.add_label(f"{h.name}/label", name, position=(off[0] + 0.012, off[1] + 0.012, 0.0),
-                                            anchor="bottom-left")
+            self.labels[name] = s.add_label(
+                f"{h.name}/label", name, position=(off[0] + 0.012, off[1] + 0.012, 0.0), anchor="bottom-left"
+            )
             h.on_update(lambda _e, n=name: on_handle_moved(n))
             self.handles[name] = h
 
@@ -152,7 +192,7 @@ class SceneView:
         return mech.problem
 
     def show_map(self, img, opacity: float, visible: bool) -> None:
-        """`img` (a `rmp.scene.MapImage`) as an unlit texture: the colours on screen are the colormap's."""
+        """`img` (a `rmp.report.scene.MapImage`) as an unlit texture: the colours on screen are the colormap's."""
         with self.server.atomic():
             self.map_flat.image = img.with_opacity(opacity)[::-1]  # viser: row 0 at -y
             self.map_flat.render_width, self.map_flat.render_height = img.size_m
@@ -168,7 +208,7 @@ class SceneView:
         self.labels[name].position = (off[0] + (-0.012 if right else 0.012), off[1] + 0.012, 0.0)
 
     def draw_plan(self, wp: np.ndarray, report=None, eps: float = 0.001, *, line: bool = True) -> None:
-        """The path (n, 3); with a `rmp.path.PathReport`, the stretches with P_bar_F > eps and the worst point.
+        """The path (n, 3); with a `rmp.paths.check.PathReport`, the stretches with P_bar_F > eps and the worst point.
         `line=False` leaves out the white line (a kept plan draws it in its own colour)."""
         pts = wp[:, :2] if report is None else report.samples.poses[:, :2]
         seg = polyline(pts, Z_PATH)
@@ -216,13 +256,24 @@ class SceneView:
         seg = polyline(plan.result.waypoints[:, :2], Z_KEPT)
         x, y = plan.label_point()
         lx, ly = self.kept_slot(n)
-        self.kept[n] = [s.add_line_segments(f"/kept/{n}/under", seg - [0, 0, 0.0005], BLACK,
-                                                   thickness=KEPT_UNDER_WIDTH),
-                        s.add_line_segments(f"/kept/{n}/line", seg, plan.colour, thickness=KEPT_WIDTH),
-                        s.add_line_segments(f"/kept/{n}/leader", np.array([[[lx, ly, Z_KEPT], [x, y, Z_KEPT]]]),
-                                            plan.colour, thickness=1.5, thickness_units="screen"),
-                        s.add_label(f"/kept/{n}/label", f"{plan.colour_name}: {plan.scene_label}",
-                                    position=(lx, ly, Z_KEPT), anchor="center-left", font_screen_scale=0.85)]
+        self.kept[n] = [
+            s.add_line_segments(f"/kept/{n}/under", seg - [0, 0, 0.0005], BLACK, thickness=KEPT_UNDER_WIDTH),
+            s.add_line_segments(f"/kept/{n}/line", seg, plan.colour, thickness=KEPT_WIDTH),
+            s.add_line_segments(
+                f"/kept/{n}/leader",
+                np.array([[[lx, ly, Z_KEPT], [x, y, Z_KEPT]]]),
+                plan.colour,
+                thickness=1.5,
+                thickness_units="screen",
+            ),
+            s.add_label(
+                f"/kept/{n}/label",
+                f"{plan.colour_name}: {plan.scene_label}",
+                position=(lx, ly, Z_KEPT),
+                anchor="center-left",
+                font_screen_scale=0.85,
+            ),
+        ]
 
     def show_kept(self, number: int, visible: bool) -> None:
         with self.server.atomic():
@@ -232,7 +283,6 @@ class SceneView:
     def remove_kept(self, number: int) -> None:
         for node in self.kept.pop(number, []):
             node.remove()
-
 
     # -- added for "the app explains itself": contour, mechanism modes, stale label, kept-plan slots ------------
     def kept_slot(self, number: int) -> tuple[float, float]:
@@ -246,8 +296,9 @@ class SceneView:
         """The threshold contour (N, 2, 2) [m] over the map (magenta, thin)."""
         pts = at_z(segments, Z_MAP + 0.0008) if len(segments) else np.zeros((1, 2, 3))
         if getattr(self, "contour", None) is None:
-            self.contour = self.server.scene.add_line_segments("/map/contour", pts, CONTOUR_RGB, thickness=2.0,
-                                                               thickness_units="screen")
+            self.contour = self.server.scene.add_line_segments(
+                "/map/contour", pts, CONTOUR_RGB, thickness=2.0, thickness_units="screen"
+            )
         self.contour.points = pts
         self.contour.visible = visible and len(segments) > 0
 
@@ -255,8 +306,9 @@ class SceneView:
         """The mechanism at `pose` drawn as `mode` says ("at the scrubbed point", "ghosted" or "hidden"); never
         with broken links: at a pose it cannot take it is hidden and a label says why. Returns that reason."""
         if getattr(self, "mech_label", None) is None:
-            self.mech_label = self.server.scene.add_label("/robot/why", "", position=(0, 0, Z_ROBOT),
-                                                          anchor="bottom-center", visible=False)
+            self.mech_label = self.server.scene.add_label(
+                "/robot/why", "", position=(0, 0, Z_ROBOT), anchor="bottom-center", visible=False
+            )
         why = self.draw_mechanism(pose)
         shown = mode != "hidden" and why is None
         ghost = mode == "ghosted"
@@ -283,8 +335,9 @@ class SceneView:
         xy = np.concatenate([pts[:, 0, :2], pts[-1:, 1, :2]])
         dashes = self.sc.dashed_segments(xy)
         if getattr(self, "stale_label", None) is None:
-            self.stale_label = self.server.scene.add_label("/plan/stale", "", position=(0, 0, Z_PATH),
-                                                           anchor="bottom-left", visible=False)
+            self.stale_label = self.server.scene.add_label(
+                "/plan/stale", "", position=(0, 0, Z_PATH), anchor="bottom-left", visible=False
+            )
         with self.server.atomic():
             if len(dashes):
                 self.path.points = at_z(dashes, Z_PATH)

@@ -13,7 +13,7 @@ from pathlib import Path
 from rmp.app.controller import App
 from rmp.app.launch import make_session, start_server
 from rmp.errors import InvalidParameter, RmpError
-from rmp.outputs import check_folder
+from rmp.io.outputs import check_folder
 
 
 def check_host(host: str, timeout: float = 3.0) -> bool:
@@ -41,8 +41,9 @@ def check_host(host: str, timeout: float = 3.0) -> bool:
         with socket.socket(family, socket.SOCK_STREAM) as sock:
             sock.bind((addr[0], 0))
     except OSError as exc:
-        raise InvalidParameter(f"--host {host!r} ({addr[0]}) cannot be bound on this machine: "
-                               f"{exc.strerror or exc}") from None
+        raise InvalidParameter(
+            f"--host {host!r} ({addr[0]}) cannot be bound on this machine: {exc.strerror or exc}"
+        ) from None
     return ipaddress.ip_address(addr[0].split("%")[0]).is_loopback
 
 
@@ -57,9 +58,12 @@ def serve(args: argparse.Namespace) -> int:
     session = make_session(args.estimator, args.out, args.robot, getattr(args, "obstacles", None))
     server = start_server(args.host, args.port)
     if not loopback:
-        print(f"app.py: warning: --host {args.host} is not a loopback address: anyone who can reach port "
-              f"{server.get_port()} can drive this app and write files into {Path(args.out).resolve()}",
-              file=sys.stderr, flush=True)
+        print(
+            f"app.py: warning: --host {args.host} is not a loopback address: anyone who can reach port "
+            f"{server.get_port()} can drive this app and write files into {Path(args.out).resolve()}",
+            file=sys.stderr,
+            flush=True,
+        )
     try:  # Ctrl+C at any point from here on quits cleanly
         app = App(server, session)
         if out_problem:

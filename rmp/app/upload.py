@@ -1,6 +1,6 @@
 """The app's upload door: a task file or plan JSON from the browser, read for this session's robot.
 
-Every failure becomes one line that names the file: what `rmp.taskfile.read_task_file` refuses, a plan made
+Every failure becomes one line that names the file: what `rmp.io.taskfile.read_task_file` refuses, a plan made
 for another robot, and input beyond what Python's JSON reader and numbers take (nesting deeper than the
 recursion limit, integers of thousands of digits, numbers too large for a float), which would otherwise
 reach the panel as "internal error (a bug)".
@@ -12,9 +12,9 @@ import re
 import sys
 
 from rmp.errors import RmpError
-from rmp.guard import describe_failure
-from rmp.robot import Robot
-from rmp.taskfile import InvalidTaskFile, LoadedTask, read_task_file
+from rmp.io.guard import describe_failure
+from rmp.io.robot import Robot
+from rmp.io.taskfile import InvalidTaskFile, LoadedTask, read_task_file
 
 _CONTROL = re.compile(r"[\x00-\x1f\x7f]")
 NAME_SHOWN = 80  # characters of an uploaded file's name quoted in a message
@@ -24,7 +24,7 @@ def shown_name(name: str) -> str:
     """An uploaded file's name as a message quotes it: control characters escaped (one line), at most
     NAME_SHOWN characters."""
     text = _CONTROL.sub(lambda m: m.group().encode("unicode_escape").decode(), name or "the file")
-    return text if len(text) <= NAME_SHOWN else text[:NAME_SHOWN - 3] + "..."
+    return text if len(text) <= NAME_SHOWN else text[: NAME_SHOWN - 3] + "..."
 
 
 def check_plan_robot(loaded: LoadedTask, robot: Robot, name: str) -> None:
@@ -34,13 +34,14 @@ def check_plan_robot(loaded: LoadedTask, robot: Robot, name: str) -> None:
         return
     have = loaded.plan["robot"]
     if not isinstance(have, dict) or not isinstance(have.get("hash"), str):
-        raise InvalidTaskFile(f"{name}: \"robot\" must be {{\"name\": ..., \"hash\": ...}} as a plan JSON "
-                              "carries it")
+        raise InvalidTaskFile(f'{name}: "robot" must be {{"name": ..., "hash": ...}} as a plan JSON carries it')
     if have["hash"] != robot.hash:
         other = shown_name(str(have.get("name", "another robot")))
-        raise InvalidTaskFile(f"{name} is a plan for the robot {other} ({shown_name(have['hash'])[:20]}), not "
-                              f"for this app's robot {shown_name(robot.name)} ({robot.hash}); start the app "
-                              "with --robot for that robot to load it")
+        raise InvalidTaskFile(
+            f"{name} is a plan for the robot {other} ({shown_name(have['hash'])[:20]}), not "
+            f"for this app's robot {shown_name(robot.name)} ({robot.hash}); start the app "
+            "with --robot for that robot to load it"
+        )
 
 
 def read_upload(name: str, content: bytes, robot: Robot) -> LoadedTask:
@@ -58,7 +59,7 @@ def read_upload(name: str, content: bytes, robot: Robot) -> LoadedTask:
 
 def upload_failure(name: str, exc: BaseException) -> str:
     """One line for a failed upload of the file `name`: input too deep or too large named as such, any other
-    failure as the guard words it (`rmp.guard.describe_failure`)."""
+    failure as the guard words it (`rmp.io.guard.describe_failure`)."""
     if isinstance(exc, RmpError):
         return describe_failure(exc)[0]
     if isinstance(exc, RecursionError):

@@ -21,8 +21,9 @@ one line in `_REGISTERED` below. No module outside ``rmp/arch/<name>/`` names th
 from __future__ import annotations
 
 import importlib
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Callable
+from typing import Any
 
 from rmp.errors import InvalidParameter
 
@@ -105,7 +106,7 @@ class Architecture:
         mechanism(m, pose) -> drawing of one pose: ``joints()`` (K, 2), ``link_segments()`` (L, 2, 2) [m], ``ok``.
         base_edges(m) -> (E, 2, 2): the fixed base's outline [m].
         platform_outline(m, poses) -> (N, k, 2): the platform polygon at each pose [m].
-        bodies(m, poses) -> (links (N, L, 2, 2), platform (N, k, 2)) [m]: the collision model's bodies (`rmp.clearance`):
+        bodies(m, poses) -> (links (N, L, 2, 2), platform (N, k, 2)) [m]: the collision model's bodies (`rmp.collision.clearance`):
             each link the axis of a capsule, the platform its joint polygon (both inflated by the robot's link
             radius), nominal geometry; the reference of the compiled `compiled.bodies`.
         link_names: the L links' names, in the order of `bodies` (for messages).
@@ -131,7 +132,7 @@ class Architecture:
         joint_columns: the joint values a trajectory lists (`JointColumns`: names, units, which are actuated).
         normal_dim(u) -> int: d, the independent standard normals behind one drawn robot.
         reach_slack(m, poses, samples) -> (N, S) [m]: how far each drawn robot is from leaving its workspace at
-            each pose (< 0: outside); the graded part of the failure margin (`rmp.rare.limit_state`).
+            each pose (< 0: outside); the graded part of the failure margin (`rmp.reliability.limit_state`).
     """
 
     name: str
@@ -244,8 +245,9 @@ def uncertainty_of(m: Geometry, u: Any = None) -> Any:
     if u is None:
         return a.default_uncertainty
     if type(u) is not type(a.default_uncertainty):
-        raise InvalidParameter(f"the {a.name} takes a {type(a.default_uncertainty).__name__} uncertainty model, "
-                               f"not a {type(u).__name__}")
+        raise InvalidParameter(
+            f"the {a.name} takes a {type(a.default_uncertainty).__name__} uncertainty model, not a {type(u).__name__}"
+        )
     return u
 
 

@@ -36,6 +36,7 @@ warnings.filterwarnings("ignore", category=NumbaIRAssumptionWarning)
 def _python_call(name: str):
     def stub(*args):
         raise TypeError(f"rmp.arch.compiled.{name} runs only inside numba-compiled code")
+
     stub.__name__ = name
     return stub
 

@@ -40,8 +40,10 @@ class Reach(NamedTuple):
 
 def reach(base, h, g, lo, hi, lo2, hi2) -> Reach:
     """A `Reach` of contiguous float arrays (scalars broadcast to the three chains)."""
+
     def c(v):
         return np.ascontiguousarray(np.broadcast_to(np.asarray(v, float), (3,)))
+
     return Reach(np.ascontiguousarray(base, float), c(h), c(g), c(lo), c(hi), c(lo2), c(hi2))
 
 
@@ -98,8 +100,9 @@ def segment_ok(x0, y0, a0, x1, y1, a1, base, hs, g, lo, hi, lo2, hi2):  # pragma
 @nb.njit(cache=True)
 def _segments_valid(p0, p1, r, out):  # pragma: no cover - compiled
     for k in range(p0.shape[0]):
-        out[k] = segment_ok(p0[k, 0], p0[k, 1], p0[k, 2], p1[k, 0], p1[k, 1], p1[k, 2], r.base, r.h, r.g, r.lo, r.hi,
-                            r.lo2, r.hi2)
+        out[k] = segment_ok(
+            p0[k, 0], p0[k, 1], p0[k, 2], p1[k, 0], p1[k, 1], p1[k, 2], r.base, r.h, r.g, r.lo, r.hi, r.lo2, r.hi2
+        )
 
 
 def segments_valid(r: Reach, p0: np.ndarray, p1: np.ndarray) -> np.ndarray:

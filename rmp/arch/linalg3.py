@@ -19,8 +19,17 @@ FM = {"nnan", "ninf", "nsz"}
 
 # cos(acos(r) / 3) = 1/2 + e(u), u = sqrt(1 + r): a degree-8 fit in u (error < 5e-8) refined by one
 # Newton step on e sqrt(6 + 4e) = u (error < 1e-14). Vectorizes, unlike libm's acos and cos.
-_C = (5.00000040e-01 - 0.5, 4.08246816e-01, -5.55379339e-02, 1.87987024e-02, -7.89607377e-03,
-      3.35636788e-03, -1.20053416e-03, 2.92201504e-04, -3.41823654e-05)
+_C = (
+    5.00000040e-01 - 0.5,
+    4.08246816e-01,
+    -5.55379339e-02,
+    1.87987024e-02,
+    -7.89607377e-03,
+    3.35636788e-03,
+    -1.20053416e-03,
+    2.92201504e-04,
+    -3.41823654e-05,
+)
 
 
 @nb.njit(cache=True, inline="always", fastmath=FM)

@@ -127,7 +127,7 @@ def delta(t, sc, second):  # pragma: no cover - compiled
 
 @nb.njit(cache=True, inline="always", fastmath=FM)
 def first_order_p_f(t, p_ws, steps, edge, n_edge, second, cicn):  # pragma: no cover - compiled
-    """Raw first-order P_F of one pose (`rmp.estimators.first_order`): P_WS + (1 - P_WS) P(0 < ICN_e <= CICN)
+    """Raw first-order P_F of one pose (`rmp.reliability.first_order`): P_WS + (1 - P_WS) P(0 < ICN_e <= CICN)
     (eq. 5) with ICN_e ~ N(mean, std) from the delta method over the step sets `steps`, or, near the workspace
     edge (P_WS in (1e-3, 0.999)), from the ICN moments of the first n_edge robots of `edge` that close."""
     f0, mean, std = delta(t, steps, second)

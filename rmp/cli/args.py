@@ -11,11 +11,11 @@ from __future__ import annotations
 
 import argparse
 import re
-from typing import Callable, Sequence
+from collections.abc import Callable, Sequence
 
-from rmp.angles import parse_angle
 from rmp.errors import InvalidParameter
-from rmp.numbers import parse_integer, parse_number, parse_seed
+from rmp.io.angles import parse_angle
+from rmp.io.numbers import parse_integer, parse_number, parse_seed
 
 _NEG = re.compile(r"^-[-+]*(\d|\.|\(|pi|e\b|tau)")
 GIVEN = "_given"  # namespace attribute: the dests the user typed (see `given`)
@@ -29,12 +29,28 @@ class OneLineParser(argparse.ArgumentParser):
 
 
 # options whose one value is a file name: "--path -1.csv" is passed on as "--path=-1.csv"
-PATH_OPTIONS = frozenset({"--path", "--poses-file", "--json", "--robot", "--map", "--out", "--figure", "--trajectory",
-                          "--screenshot", "--export-html", "--browser", "--write-robot"})
+PATH_OPTIONS = frozenset(
+    {
+        "--path",
+        "--poses-file",
+        "--json",
+        "--robot",
+        "--map",
+        "--out",
+        "--figure",
+        "--trajectory",
+        "--screenshot",
+        "--export-html",
+        "--browser",
+        "--write-robot",
+    }
+)
 
-# the columns a pose or path CSV names (rmp.pathfiles), for help texts
-POSES_CSV = ("CSV whose header names x_m,y_m,alpha_rad [m, m, rad] (or x,y,alpha; alpha_deg for degrees), in any "
-             "order, other columns ignored (a --trajectory CSV reads); an alpha may be written 30deg")
+# the columns a pose or path CSV names (rmp.io.pathfiles), for help texts
+POSES_CSV = (
+    "CSV whose header names x_m,y_m,alpha_rad [m, m, rad] (or x,y,alpha; alpha_deg for degrees), in any "
+    "order, other columns ignored (a --trajectory CSV reads); an alpha may be written 30deg"
+)
 
 
 def protect_negative(argv: Sequence[str]) -> list[str]:
@@ -84,7 +100,7 @@ def threshold_value(text: str):
 @_typed
 def integer(text: str) -> int:
     """An integer, read exactly (``18446744073709551615``) or from an expression of integral value (``1e4``)."""
-    return parse_integer(text, -2**63, 2**63, "an integer")
+    return parse_integer(text, -(2**63), 2**63, "an integer")
 
 
 @_typed
@@ -155,9 +171,15 @@ def refuse_unless(args: argparse.Namespace, flags: dict[str, str], ok: bool, why
 
 def add_json_arg(p, what: str = "the result") -> None:
     """``--json [PATH]``: stdout without PATH (or with ``-``), else that file."""
-    p.add_argument("--json", nargs="?", const="-", default=None, metavar="PATH",
-                   help=f"{what} as one JSON object: on stdout, or with PATH written into that file (checked before "
-                        "any work, written atomically; an existing file is replaced only with --force)")
+    p.add_argument(
+        "--json",
+        nargs="?",
+        const="-",
+        default=None,
+        metavar="PATH",
+        help=f"{what} as one JSON object: on stdout, or with PATH written into that file (checked before "
+        "any work, written atomically; an existing file is replaced only with --force)",
+    )
 
 
 def add_force_arg(p, what: str = "existing output files") -> None:
@@ -165,25 +187,39 @@ def add_force_arg(p, what: str = "existing output files") -> None:
 
 
 def add_robot_arg(p) -> None:
-    p.add_argument("--robot", metavar="FILE.toml",
-                   help="the robot: geometry, tolerances and CICN (default: the paper's, assets/robots/paper.toml)")
+    p.add_argument(
+        "--robot",
+        metavar="FILE.toml",
+        help="the robot: geometry, tolerances and CICN (default: the paper's, assets/robots/paper.toml)",
+    )
 
 
 def add_obstacles_arg(p) -> None:
-    p.add_argument("--obstacles", metavar="FILE.toml",
-                   help="obstacles to keep the links and platform clear of: [[circle]] center, radius and [[polygon]] "
-                        "points [m], base frame; capsule radius from the robot's [collision] link_radius "
-                        "(default 0.005 m) (default: no obstacles)")
+    p.add_argument(
+        "--obstacles",
+        metavar="FILE.toml",
+        help="obstacles to keep the links and platform clear of: [[circle]] center, radius and [[polygon]] "
+        "points [m], base frame; capsule radius from the robot's [collision] link_radius "
+        "(default 0.005 m) (default: no obstacles)",
+    )
 
 
 def add_pose_args(p) -> None:
     """--pose X Y A (repeatable) and --poses-file."""
-    p.add_argument("--pose", action=PoseAction, append=True, metavar=("X", "Y", "A"),
-                   help="a pose: x [m], y [m], alpha [rad, or e.g. 30deg]; repeatable (default: none)")
-    p.add_argument("--poses-file", metavar="FILE.csv",
-                   help=f"{POSES_CSV} (default: none)")
+    p.add_argument(
+        "--pose",
+        action=PoseAction,
+        append=True,
+        metavar=("X", "Y", "A"),
+        help="a pose: x [m], y [m], alpha [rad, or e.g. 30deg]; repeatable (default: none)",
+    )
+    p.add_argument("--poses-file", metavar="FILE.csv", help=f"{POSES_CSV} (default: none)")
 
 
 def add_estimator_arg(p) -> None:
-    p.add_argument("--estimator", default="first-order", metavar="first-order|ann",
-                   help="P_bar_F estimator: first-order (default) or ann (the paper's metamodel)")
+    p.add_argument(
+        "--estimator",
+        default="first-order",
+        metavar="first-order|ann",
+        help="P_bar_F estimator: first-order (default) or ann (the paper's metamodel)",
+    )

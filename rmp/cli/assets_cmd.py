@@ -5,24 +5,25 @@ from __future__ import annotations
 import argparse
 import contextlib
 import sys
-from typing import Callable
+from collections.abc import Callable
 
 from tqdm import tqdm
 
-from rmp.assets import ANN_PATH, MAP_PATH
 from rmp.cli.args import add_force_arg, add_json_arg, add_robot_arg, integer, seed_value
+from rmp.cli.commands import help_of
 from rmp.cli.fmt import declare_json, emit_json, json_to_stdout
 from rmp.cli.inputs import robot_map, robot_of
 from rmp.errors import InvalidParameter
-from rmp.outputs import Outputs
+from rmp.io.assets import ANN_PATH, MAP_PATH
+from rmp.io.outputs import Outputs
 
 DEFAULT_EPOCHS = 6000
 
 
 def cmd_train(args: argparse.Namespace) -> int:
-    from rmp.estimators.ann import train_ann  # torch: only for this command
-    from rmp.estimators.evaluation import compare, stratified_poses
-    from rmp.estimators.first_order import FirstOrderEstimator
+    from rmp.reliability.ann import train_ann  # torch: only for this command
+    from rmp.reliability.evaluation import compare, stratified_poses
+    from rmp.reliability.first_order import FirstOrderEstimator
 
     if not 1 <= args.max_epochs <= 1_000_000:
         raise InvalidParameter(f"--max-epochs must be an integer in [1, 1000000], got {args.max_epochs}")
@@ -46,10 +47,21 @@ def cmd_train(args: argparse.Namespace) -> int:
     if not robot.is_paper:
         est.meta["robot"] = robot.to_dict()
     poses, strata = stratified_poses(m, cicn=fmap.cicn, seed=args.seed + 1, uncertainty=u)
-    table = compare({"ann": est, "first-order": FirstOrderEstimator(m, u, cicn=fmap.cicn)}, m, poses, strata,
-                    cicn=fmap.cicn, uncertainty=u)
-    metrics = {"test_set": rep.test, "epochs": rep.epochs, "best_epoch": rep.best_epoch,
-               "train_seconds": round(rep.train_seconds, 1), "stratified_vs_monte_carlo": table}
+    table = compare(
+        {"ann": est, "first-order": FirstOrderEstimator(m, u, cicn=fmap.cicn)},
+        m,
+        poses,
+        strata,
+        cicn=fmap.cicn,
+        uncertainty=u,
+    )
+    metrics = {
+        "test_set": rep.test,
+        "epochs": rep.epochs,
+        "best_epoch": rep.best_epoch,
+        "train_seconds": round(rep.train_seconds, 1),
+        "stratified_vs_monte_carlo": table,
+    }
     with outs:
         est.save(outs.temp("--out"), metrics, overwrite=True, metrics_path=outs.temp("--out (metrics)"))
         emit_json(outs, args, {"out": str(out), "metrics": str(out.with_suffix(".json")), **metrics})
@@ -57,14 +69,20 @@ def cmd_train(args: argparse.Namespace) -> int:
         return 0
     print(f"wrote {out} and {out.with_suffix('.json')}")
     t = rep.test
-    print(f"test set ({t['n']} cells): MSE {t['mse']:.3g}, MAE {t['mae']:.4f}, R2 {t['r2']:.3f}, "
-          f"max |err| {t['max_abs']:.3f}")
-    print(f"stratified poses vs Monte Carlo (n_s = 40000): {table['_setup']['per_stratum']} "
-          f"in {table['_setup']['strata']}")
+    print(
+        f"test set ({t['n']} cells): MSE {t['mse']:.3g}, MAE {t['mae']:.4f}, R2 {t['r2']:.3f}, "
+        f"max |err| {t['max_abs']:.3f}"
+    )
+    print(
+        f"stratified poses vs Monte Carlo (n_s = 40000): {table['_setup']['per_stratum']} "
+        f"in {table['_setup']['strata']}"
+    )
     for name in ("ann", "first-order"):
         r = table[name]
-        print(f"  {name:12s} MAE {r['mae']:.4f}  max {r['max_abs']:.3f}  (band MAE {r['mae_cicn_band']:.4f}, "
-              f"edge MAE {r['mae_workspace_edge']:.4f}, usable MAE {r['mae_usable']:.4f})")
+        print(
+            f"  {name:12s} MAE {r['mae']:.4f}  max {r['max_abs']:.3f}  (band MAE {r['mae_cicn_band']:.4f}, "
+            f"edge MAE {r['mae_workspace_edge']:.4f}, usable MAE {r['mae_usable']:.4f})"
+        )
     return 0
 
 
@@ -86,19 +104,26 @@ def cmd_build_assets(args: argparse.Namespace, main: Callable[[list[str]], int])
 
 
 def register(sub: argparse._SubParsersAction, main: Callable[[list[str]], int]) -> None:
-    t = sub.add_parser("train", help="train the paper's ANN metamodel and compare estimators")
+    t = sub.add_parser("train", help=help_of("train"))
     t.add_argument("--map", help="map .npz (default: the robot's, shipped or built on first use)")
-    t.add_argument("--out", default="ann_metamodel.pt", help="output .pt, with its metrics .json beside it "
-                                                             "(default ann_metamodel.pt)")
+    t.add_argument(
+        "--out",
+        default="ann_metamodel.pt",
+        help="output .pt, with its metrics .json beside it (default ann_metamodel.pt)",
+    )
     t.add_argument("--seed", type=seed_value, default=0, help="random seed (default 0)")
-    t.add_argument("--max-epochs", type=integer, default=DEFAULT_EPOCHS,
-                   help=f"training epochs at most, early stopping (default {DEFAULT_EPOCHS})")
+    t.add_argument(
+        "--max-epochs",
+        type=integer,
+        default=DEFAULT_EPOCHS,
+        help=f"training epochs at most, early stopping (default {DEFAULT_EPOCHS})",
+    )
     add_robot_arg(t)
     add_json_arg(t, "the training metrics")
     add_force_arg(t)
     t.set_defaults(func=cmd_train)
 
-    ba = sub.add_parser("build-assets", help="rebuild assets/ (map, ANN, metrics) from their seeds")
+    ba = sub.add_parser("build-assets", help=help_of("build-assets"))
     add_json_arg(ba, "the list of assets written")
     add_force_arg(ba, "the shipped assets (required: they exist)")
     ba.set_defaults(func=lambda args: cmd_build_assets(args, main))

@@ -4,19 +4,30 @@ from __future__ import annotations
 
 import argparse
 
-from rmp.assets import estimator_for
-from rmp.cli.args import (POSES_CSV, add_estimator_arg, add_force_arg, add_json_arg, add_obstacles_arg, add_robot_arg, integer,
-                          number, seed_value, threshold_value)
+from rmp.cli.args import (
+    POSES_CSV,
+    add_estimator_arg,
+    add_force_arg,
+    add_json_arg,
+    add_obstacles_arg,
+    add_robot_arg,
+    integer,
+    number,
+    seed_value,
+    threshold_value,
+)
+from rmp.cli.commands import help_of
 from rmp.cli.fmt import declare_json, emit_json, fmt_table, json_to_stdout, path_summary
 from rmp.cli.inputs import obstacles_of, read_path_file, robot_map, robot_of
-from rmp.constants import DEFAULT_MAX_P_F, DEFAULT_SAMPLES
 from rmp.errors import InvalidParameter
-from rmp.estimators.first_order import FirstOrderEstimator
-from rmp.outputs import Outputs
-from rmp.path import DEFAULT_STEP, check_path, check_step
-from rmp.planner.task import task_threshold
-from rmp.reliability import check_cicn, check_samples
-from rmp.reliable_cicn import reliable_curve
+from rmp.io.assets import estimator_for
+from rmp.io.outputs import Outputs
+from rmp.maps.reliable_cicn import reliable_curve
+from rmp.paths.check import check_path_of
+from rmp.paths.sample import DEFAULT_STEP, check_step
+from rmp.planning.task import task_threshold
+from rmp.reliability.constants import DEFAULT_MAX_P_F, DEFAULT_SAMPLES, check_cicn, check_samples
+from rmp.reliability.first_order import FirstOrderEstimator
 
 
 def _threshold(args, robot, wp, cicn: float):
@@ -50,9 +61,21 @@ def cmd_check_path(args: argparse.Namespace) -> int:
     else:
         est = estimator_for(robot, args.estimator)
     threshold, name = _threshold(args, robot, wp, cicn)
-    rep = check_path(robot.manipulator, wp, est, uncertainty=robot.uncertainty, cicn=cicn, threshold=threshold,
-                     threshold_name=name, max_p_f=args.max_p_f, n_samples=args.samples, seed=args.seed,
-                     step=args.step, obstacles=obstacles, link_radius=robot.link_radius)
+    rep = check_path_of(
+        robot.manipulator,
+        wp,
+        est,
+        uncertainty=robot.uncertainty,
+        cicn=cicn,
+        threshold=threshold,
+        threshold_name=name,
+        max_p_f=args.max_p_f,
+        n_samples=args.samples,
+        seed=args.seed,
+        step=args.step,
+        obstacles=obstacles,
+        link_radius=robot.link_radius,
+    )
     with outs:
         emit_json(outs, args, {"robot": robot.to_dict(), **rep.to_dict()})
     if not json_to_stdout(args):
@@ -63,21 +86,37 @@ def cmd_check_path(args: argparse.Namespace) -> int:
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    c = sub.add_parser("check-path", help="reliability along a whole path (nominal ICN, P_F, Monte Carlo P_F(path))")
-    c.add_argument("--path", required=True, metavar="FILE",
-                   help=f"{POSES_CSV}; or a plan JSON (required)")
-    c.add_argument("--samples", type=integer, default=DEFAULT_SAMPLES,
-                   help=f"n_s of the path Monte Carlo (default {DEFAULT_SAMPLES})")
-    c.add_argument("--step", type=number, default=DEFAULT_STEP,
-                   help=f"sample step along the path [m of M-length] (default {DEFAULT_STEP:g}), refined at dips")
+    c = sub.add_parser("check-path", help=help_of("check-path"))
+    c.add_argument("--path", required=True, metavar="FILE", help=f"{POSES_CSV}; or a plan JSON (required)")
+    c.add_argument(
+        "--samples",
+        type=integer,
+        default=DEFAULT_SAMPLES,
+        help=f"n_s of the path Monte Carlo (default {DEFAULT_SAMPLES})",
+    )
+    c.add_argument(
+        "--step",
+        type=number,
+        default=DEFAULT_STEP,
+        help=f"sample step along the path [m of M-length] (default {DEFAULT_STEP:g}), refined at dips",
+    )
     c.add_argument("--cicn", type=number, default=None, help="critical ICN (default: the robot's)")
     add_robot_arg(c)
     add_obstacles_arg(c)
-    c.add_argument("--threshold", type=threshold_value, metavar="ICN|reliable",
-                   help="ICN no point between the endpoints may reach (default CICN); 'reliable': the Reliable CICN "
-                        "over alpha from the robot's map, each point held to the value at its alpha (as the planners)")
-    c.add_argument("--max-p-f", type=number, default=DEFAULT_MAX_P_F, metavar="EPS",
-                   help=f"allowed P_bar_F per point (default {DEFAULT_MAX_P_F:g})")
+    c.add_argument(
+        "--threshold",
+        type=threshold_value,
+        metavar="ICN|reliable",
+        help="ICN no point between the endpoints may reach (default CICN); 'reliable': the Reliable CICN "
+        "over alpha from the robot's map, each point held to the value at its alpha (as the planners)",
+    )
+    c.add_argument(
+        "--max-p-f",
+        type=number,
+        default=DEFAULT_MAX_P_F,
+        metavar="EPS",
+        help=f"allowed P_bar_F per point (default {DEFAULT_MAX_P_F:g})",
+    )
     add_estimator_arg(c)
     c.add_argument("--seed", type=seed_value, default=0, help="random seed of the Monte Carlo (default 0)")
     add_json_arg(c, "the path report")

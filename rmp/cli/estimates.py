@@ -8,13 +8,14 @@ import math
 import numpy as np
 
 from rmp.arch import icn
-from rmp.assets import estimator_for
 from rmp.cli.args import add_estimator_arg, add_force_arg, add_json_arg, add_pose_args, add_robot_arg, angle
+from rmp.cli.commands import help_of
 from rmp.cli.fmt import declare_json, emit_json, fmt_table, json_to_stdout
 from rmp.cli.inputs import collect_poses, robot_map, robot_of
-from rmp.estimators import check_alpha, p_bar_f
-from rmp.outputs import Outputs
-from rmp.reliable_cicn import CRITERION, reliable_cicn, reliable_cicn_at, reliable_curve
+from rmp.io.assets import estimator_for
+from rmp.io.outputs import Outputs
+from rmp.maps.reliable_cicn import CRITERION, reliable_cicn_at, reliable_curve, trade_off_of
+from rmp.reliability.estimator import check_alpha, p_bar_f
 
 
 def cmd_predict(args: argparse.Namespace) -> int:
@@ -34,12 +35,30 @@ def cmd_predict(args: argparse.Namespace) -> int:
     for a, r_cicn in per_alpha.items():  # one batched call per Reliable CICN
         sel = poses[:, 2] == a
         p7[sel] = p_bar_f(est, poses[sel], v[sel], r_cicn)
-    rows = [{"x": float(p[0]), "y": float(p[1]), "alpha": float(p[2]), "icn": float(c), "p_f": float(a),
-             "p_f_reliable": float(b)} for p, c, a, b in zip(poses, v, p6, p7)]
+    rows = [
+        {
+            "x": float(p[0]),
+            "y": float(p[1]),
+            "alpha": float(p[2]),
+            "icn": float(c),
+            "p_f": float(a),
+            "p_f_reliable": float(b),
+        }
+        for p, c, a, b in zip(poses, v, p6, p7)
+    ]
     reliable = rel[0] if len(set(rel)) == 1 else rel
     with outs:
-        emit_json(outs, args, {"robot": robot.to_dict(), "cicn": fmap.cicn, "reliable_cicn": reliable,
-                               "estimator": est.name, "poses": rows})
+        emit_json(
+            outs,
+            args,
+            {
+                "robot": robot.to_dict(),
+                "cicn": fmap.cicn,
+                "reliable_cicn": reliable,
+                "estimator": est.name,
+                "poses": rows,
+            },
+        )
     if not json_to_stdout(args):
         print(f"estimator: {est.name}, CICN = {fmap.cicn}, Reliable CICN = {reliable}")
         print(fmt_table(rows, ["x", "y", "alpha", "icn", "p_f", "p_f_reliable"]))
@@ -49,10 +68,13 @@ def cmd_predict(args: argparse.Namespace) -> int:
 def _curve_json(fmap) -> dict:
     """The Reliable CICN over alpha: its knots, the model, and the curve sampled every degree."""
     curve = reliable_curve(fmap)
-    deg = np.arange(math.ceil(math.degrees(min(curve.alphas)) - 1e-9),
-                    math.floor(math.degrees(max(curve.alphas)) + 1e-9) + 1)
-    return {**curve.to_dict(),
-            "sampled": {"alpha_deg": deg.tolist(), "reliable_cicn": curve.at(np.radians(deg)).tolist()}}
+    deg = np.arange(
+        math.ceil(math.degrees(min(curve.alphas)) - 1e-9), math.floor(math.degrees(max(curve.alphas)) + 1e-9) + 1
+    )
+    return {
+        **curve.to_dict(),
+        "sampled": {"alpha_deg": deg.tolist(), "reliable_cicn": curve.at(np.radians(deg)).tolist()},
+    }
 
 
 def cmd_reliable_cicn(args: argparse.Namespace) -> int:
@@ -62,14 +84,17 @@ def cmd_reliable_cicn(args: argparse.Namespace) -> int:
     robot = robot_of(args)
     fmap = robot_map(robot, args.map)
     alphas = [args.alpha] if args.alpha is not None else list(fmap.alphas)
-    per = {float(a): reliable_cicn(fmap, a) for a in alphas}
-    pooled = reliable_cicn(fmap)
+    per = {float(a): trade_off_of(fmap, a) for a in alphas}
+    pooled = trade_off_of(fmap)
     if args.alpha is not None:
         obj = {"alpha": float(args.alpha), **per[float(args.alpha)].to_dict()}
     else:
-        obj = {**pooled.to_dict(), "alpha": None,
-               "per_alpha": [{"alpha": a, "reliable_cicn": t.reliable_cicn} for a, t in per.items()],
-               "curve": _curve_json(fmap)}
+        obj = {
+            **pooled.to_dict(),
+            "alpha": None,
+            "per_alpha": [{"alpha": a, "reliable_cicn": t.reliable_cicn} for a, t in per.items()],
+            "curve": _curve_json(fmap),
+        }
     obj["cicn"] = fmap.cicn
     obj["robot"] = robot.to_dict()
     with outs:
@@ -79,26 +104,30 @@ def cmd_reliable_cicn(args: argparse.Namespace) -> int:
     print(f"Reliable CICN (CICN = {fmap.cicn}); criterion: {CRITERION}")
     for a, t in per.items():
         i = int(np.argmin(t.objective))
-        print(f"  alpha = {a:+.4f} rad ({math.degrees(a):+.2f} deg): {t.reliable_cicn:.4f}  (usable workspace "
-              f"{t.usable_fraction[i]:.3f}, mean P_F {t.mean_p_f[i]:.5f} vs {t.mean_p_f[0]:.5f} at CICN)")
+        print(
+            f"  alpha = {a:+.4f} rad ({math.degrees(a):+.2f} deg): {t.reliable_cicn:.4f}  (usable workspace "
+            f"{t.usable_fraction[i]:.3f}, mean P_F {t.mean_p_f[i]:.5f} vs {t.mean_p_f[0]:.5f} at CICN)"
+        )
     if args.alpha is None:
         print(f"  all alphas pooled: {pooled.reliable_cicn:.4f}")
-        print("  between map alphas (turning motions): linear in alpha through the values above "
-              "(--json: \"curve\")")
+        print('  between map alphas (turning motions): linear in alpha through the values above (--json: "curve")')
     return 0
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    r = sub.add_parser("reliable-cicn", help="the Reliable CICN computed from the map (eq. 7)")
-    r.add_argument("--alpha", type=angle, help="one orientation [rad, or e.g. 30deg] (default: every map alpha, "
-                                                "pooled, and the curve over alpha)")
+    r = sub.add_parser("reliable-cicn", help=help_of("reliable-cicn"))
+    r.add_argument(
+        "--alpha",
+        type=angle,
+        help="one orientation [rad, or e.g. 30deg] (default: every map alpha, pooled, and the curve over alpha)",
+    )
     r.add_argument("--map", help="map .npz (default: the robot's, shipped or built on first use)")
     add_robot_arg(r)
     add_json_arg(r, "the Reliable CICN")
     add_force_arg(r)
     r.set_defaults(func=cmd_reliable_cicn)
 
-    pr = sub.add_parser("predict", help="P_bar_F by eq. 6 and eq. 7 from an estimator")
+    pr = sub.add_parser("predict", help=help_of("predict"))
     add_pose_args(pr)
     add_estimator_arg(pr)
     add_robot_arg(pr)

@@ -10,16 +10,26 @@ import numpy as np
 from tqdm import tqdm
 
 from rmp.arch import nominal_icn
-from rmp.cli.args import (add_force_arg, add_json_arg, add_pose_args, add_robot_arg, integer, number, refuse_unless,
-                          seed_value, tracked)
+from rmp.cli.args import (
+    add_force_arg,
+    add_json_arg,
+    add_pose_args,
+    add_robot_arg,
+    integer,
+    number,
+    refuse_unless,
+    seed_value,
+    tracked,
+)
+from rmp.cli.commands import help_of
 from rmp.cli.fmt import declare_json, emit_json, fmt_table, json_to_stdout
 from rmp.cli.inputs import collect_poses, robot_of
-from rmp.constants import DEFAULT_SAMPLES
-from rmp.intervals import ci95_or_one, fmt_p
-from rmp.outputs import Outputs
-from rmp.rare import limit_state, subset_p_f
-from rmp.rare.subset import check_target_cov
-from rmp.reliability import check_cicn, check_samples, check_workload, monte_carlo
+from rmp.io.outputs import Outputs
+from rmp.reliability.constants import DEFAULT_SAMPLES, check_cicn, check_samples
+from rmp.reliability.intervals import fmt_p
+from rmp.reliability.limit_state import limit_state
+from rmp.reliability.monte_carlo import check_workload, monte_carlo
+from rmp.reliability.subset import check_target_cov, subset_p_f
 
 DEFAULT_TARGET_COV = 0.1
 
@@ -39,8 +49,19 @@ def _subset(args, robot, poses, outs: Outputs) -> int:
             row["n_calls"] = g.n_calls
         rows.append(row)
     with outs:
-        emit_json(outs, args, {"robot": robot.to_dict(), "cicn": args.cicn, "method": "subset",
-                               "target_cov": args.target_cov, "seed": args.seed, "poses": rows}, indent=2)
+        emit_json(
+            outs,
+            args,
+            {
+                "robot": robot.to_dict(),
+                "cicn": args.cicn,
+                "method": "subset",
+                "target_cov": args.target_cov,
+                "seed": args.seed,
+                "poses": rows,
+            },
+            indent=2,
+        )
     if not json_to_stdout(args):
         print(f"subset simulation: target CoV {args.target_cov:g}, p0 0.1, seed {args.seed}, CICN {args.cicn}")
         for r in rows:
@@ -57,12 +78,15 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     declare_json(outs, args)
     outs.check()
     robot = robot_of(args)
-    m, u = robot.manipulator, robot.uncertainty
     args.cicn = robot.cicn if args.cicn is None else args.cicn
     poses = collect_poses(args)
     subset = args.method == "subset"
-    refuse_unless(args, {"samples": "--samples", "backend": "--backend"}, not subset,
-                  "to --method subset (it draws its own robots, on the CPU)")
+    refuse_unless(
+        args,
+        {"samples": "--samples", "backend": "--backend"},
+        not subset,
+        "to --method subset (it draws its own robots, on the CPU)",
+    )
     refuse_unless(args, {"target_cov": "--target-cov"}, subset, "without --method subset")
     check_cicn(args.cicn)
     if subset:
@@ -72,53 +96,103 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     check_workload(len(poses), args.samples)
     chunk = max(1, int(2e8 // args.samples))  # about 4 s of work per progress step
     if len(poses) <= chunk:
-        est = monte_carlo(m, poses, uncertainty=u, n_samples=args.samples, cicn=args.cicn, seed=args.seed,
-                          method=args.method, backend=args.backend)
+        est = monte_carlo(
+            robot, poses, samples=args.samples, cicn=args.cicn, seed=args.seed, method=args.method, backend=args.backend
+        )
     else:  # common random numbers: a pose's result does not depend on its chunk
-        parts = [monte_carlo(m, poses[a:a + chunk], uncertainty=u, n_samples=args.samples, cicn=args.cicn,
-                             seed=args.seed, method=args.method, backend=args.backend)
-                 for a in tqdm(range(0, len(poses), chunk), desc="Monte Carlo", unit="chunk", file=sys.stderr)]
-        arrays = {f.name: np.concatenate([getattr(p, f.name) for p in parts]) for f in fields(parts[0])
-                  if isinstance(getattr(parts[0], f.name), np.ndarray)}
+        parts = [
+            monte_carlo(
+                robot,
+                poses[a : a + chunk],
+                samples=args.samples,
+                cicn=args.cicn,
+                seed=args.seed,
+                method=args.method,
+                backend=args.backend,
+            )
+            for a in tqdm(range(0, len(poses), chunk), desc="Monte Carlo", unit="chunk", file=sys.stderr)
+        ]
+        arrays = {
+            f.name: np.concatenate([getattr(p, f.name) for p in parts])
+            for f in fields(parts[0])
+            if isinstance(getattr(parts[0], f.name), np.ndarray)
+        }
         est = replace(parts[0], **arrays)
-    rows = est.rows()
-    count_iv = ci95_or_one(est.p_f_count, est.n_samples, ~(est.icn > est.cicn))
-    for r, iv in zip(rows, count_iv):  # the exact binomial interval of the count (eq. 6: [1, 1] where it set 1)
-        r["p_f_count_ci95"] = iv
-        r["p_f_ci95"] = iv if est.method == "count" else None
+    doc = est.to_dict()  # with the exact binomial interval of the count (eq. 6: [1, 1] where it set 1)
+    rows = doc["poses"]
     with outs:
-        emit_json(outs, args, {"robot": robot.to_dict(), "cicn": est.cicn, "n_samples": est.n_samples,
-                               "seed": est.seed, "method": est.method, "poses": rows}, indent=2)
+        emit_json(outs, args, doc, indent=2)
     if not json_to_stdout(args):
         for r, se in zip(rows, est.se_count):
             r["se_count"] = float(se)
             r["p_f_count (95 %)"] = fmt_p(r["p_f_count"], r["p_f_count_ci95"])
-        print(f"Monte Carlo: n_s = {est.n_samples}, seed = {est.seed}, CICN = {est.cicn}, p_f by {est.method} "
-              f"(eq. 6 applied); intervals: exact binomial (Clopper-Pearson), 95 %")
-        print(fmt_table(rows, ["x", "y", "alpha", "in_workspace", "icn", "p_ws", "p_icn", "p_f", "p_f_count",
-                               "se_count", "p_f_count (95 %)", "p_f_gaussian", "icn_mean", "icn_std"]))
+        print(
+            f"Monte Carlo: n_s = {est.n_samples}, seed = {est.seed}, CICN = {est.cicn}, p_f by {est.method} "
+            f"(eq. 6 applied); intervals: exact binomial (Clopper-Pearson), 95 %"
+        )
+        print(
+            fmt_table(
+                rows,
+                [
+                    "x",
+                    "y",
+                    "alpha",
+                    "in_workspace",
+                    "icn",
+                    "p_ws",
+                    "p_icn",
+                    "p_f",
+                    "p_f_count",
+                    "se_count",
+                    "p_f_count (95 %)",
+                    "p_f_gaussian",
+                    "icn_mean",
+                    "icn_std",
+                ],
+            )
+        )
         if args.json:
             print(f"wrote {args.json}")
     return 0
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("evaluate", help="Monte Carlo failure probabilities of given poses")
+    p = sub.add_parser("evaluate", help=help_of("evaluate"))
     add_pose_args(p)
-    tracked(p, "--samples", type=integer, default=DEFAULT_SAMPLES,
-                   help=f"n_s, manufactured robots drawn per pose (default {DEFAULT_SAMPLES})")
+    tracked(
+        p,
+        "--samples",
+        type=integer,
+        default=DEFAULT_SAMPLES,
+        help=f"n_s, manufactured robots drawn per pose (default {DEFAULT_SAMPLES})",
+    )
     p.add_argument("--cicn", type=number, default=None, help="critical ICN (default: the robot's, 0.1 for the paper's)")
     p.add_argument("--seed", type=seed_value, default=0, help="random seed (default 0)")
     add_robot_arg(p)
-    p.add_argument("--method", choices=("count", "gaussian", "subset"), default="count",
-                   help="estimate reported as p_f: count (default; with its exact 95 %% interval, p_f_ci95), "
-                        "gaussian (eq. 4), or subset: subset simulation, a rare-event estimator for P_F down to 1e-6 "
-                        "(p_f, cov, n_calls, p_f_ci95)")
-    tracked(p, "--target-cov", type=number, default=DEFAULT_TARGET_COV, metavar="C",
-            help=f"--method subset only: its coefficient of variation to reach, in (0, 1) (dimensionless; default "
-                 f"{DEFAULT_TARGET_COV:g})")
-    tracked(p, "--backend", choices=("auto", "numba", "torch"), default="auto",
-                   help="Monte Carlo carrier: numba (CPU), torch (CUDA when present); auto (default) picks")
+    p.add_argument(
+        "--method",
+        choices=("count", "gaussian", "subset"),
+        default="count",
+        help="estimate reported as p_f: count (default; with its exact 95 %% interval, p_f_ci95), "
+        "gaussian (eq. 4), or subset: subset simulation, a rare-event estimator for P_F down to 1e-6 "
+        "(p_f, cov, n_calls, p_f_ci95)",
+    )
+    tracked(
+        p,
+        "--target-cov",
+        type=number,
+        default=DEFAULT_TARGET_COV,
+        metavar="C",
+        help=f"--method subset only: its coefficient of variation to reach, in (0, 1) (dimensionless; default "
+        f"{DEFAULT_TARGET_COV:g})",
+    )
+    tracked(
+        p,
+        "--backend",
+        choices=("auto", "numba", "torch"),
+        default="auto",
+        help="Monte Carlo carrier: numba (CPU), torch (CUDA when present); auto (default) picks",
+    )
     add_json_arg(p, "the poses' results")
     add_force_arg(p)
     p.set_defaults(func=cmd_evaluate)

@@ -1,5 +1,5 @@
 """What the commands read: the robot, its map (built on first use with a progress bar), poses and paths
-(`rmp.pathfiles` reads the files)."""
+(`rmp.io.pathfiles` reads the files)."""
 
 from __future__ import annotations
 
@@ -7,12 +7,12 @@ import argparse
 
 import numpy as np
 
+from rmp.arch.poses import as_poses
+from rmp.collision.obstacles import load_obstacles
 from rmp.errors import InvalidParameter
-from rmp.obstacles import load_obstacles
-from rmp.pathfiles import read_path_file, read_poses_csv  # noqa: F401  (re-exported)
-from rmp.poses import as_poses
-from rmp.progress import progress_bar, robot_map  # noqa: F401  (re-exported)
-from rmp.robot import load_robot
+from rmp.io.pathfiles import read_path_file, read_poses_csv  # noqa: F401  (re-exported)
+from rmp.io.progress import progress_bar, robot_map  # noqa: F401  (re-exported)
+from rmp.io.robot import load_robot
 
 
 def robot_of(args: argparse.Namespace):

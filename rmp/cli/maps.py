@@ -8,16 +8,16 @@ from pathlib import Path
 
 import numpy as np
 
-from rmp.cli.args import (OneLineParser, add_force_arg, add_json_arg, add_robot_arg, angle, integer, number,
-                          seed_value)
+from rmp.cli.args import OneLineParser, add_force_arg, add_json_arg, add_robot_arg, angle, integer, number, seed_value
+from rmp.cli.commands import help_of
 from rmp.cli.fmt import declare_json, emit_json, json_to_stdout
 from rmp.cli.inputs import progress_bar, robot_map, robot_of
-from rmp.constants import DEFAULT_SAMPLES
 from rmp.errors import InvalidParameter
-from rmp.maps import PAPER_ALPHAS, MapSpec, build_map, lattice_order, reach_radius
-from rmp.outputs import Outputs
-from rmp.plots import map_figure_names, plot_maps
-from rmp.reliability import MAX_EVALUATIONS
+from rmp.io.outputs import Outputs
+from rmp.maps.failure_map import PAPER_ALPHAS, MapSpec, build_map, lattice_order, reach_radius
+from rmp.reliability.constants import DEFAULT_SAMPLES
+from rmp.reliability.monte_carlo import MAX_EVALUATIONS
+from rmp.report.plots import map_figure_names, plot_maps
 
 DEFAULT_RESOLUTION = 0.005  # [m] r_s, the paper's lattice spacing
 
@@ -37,8 +37,9 @@ def _dask_client(args):
     print("rmp: starting Dask workers...", file=sys.stderr)
     if args.scheduler:
         return Client(args.scheduler, timeout=10), None
-    cluster = LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-                           dashboard_address=None)
+    cluster = LocalCluster(
+        n_workers=args.workers, threads_per_worker=1, processes=True, host="127.0.0.1", dashboard_address=None
+    )
     return Client(cluster), cluster
 
 
@@ -53,13 +54,16 @@ def cmd_maps_build(args: argparse.Namespace) -> int:
         raise InvalidParameter(f"--resolution must lie in [0.0005, 0.05] m, got {args.resolution}")
     if args.workers is not None and not 1 <= args.workers <= 64:
         raise InvalidParameter(f"--workers must be an integer in [1, 64], got {args.workers}")
-    spec = MapSpec(alphas=tuple(args.alphas), resolution=args.resolution, n_samples=args.samples, seed=args.seed,
-                   cicn=args.cicn)
+    spec = MapSpec(
+        alphas=tuple(args.alphas), resolution=args.resolution, n_samples=args.samples, seed=args.seed, cicn=args.cicn
+    )
     work = map_workload(spec, reach_radius(robot.manipulator), lattice_order(robot.manipulator, robot.uncertainty))
     if work > MAX_EVALUATIONS:
-        raise InvalidParameter(f"this map needs about {work:.2g} ICN evaluations (resolution {spec.resolution:g} m, "
-                               f"{len(spec.alphas)} alphas, n_s {spec.n_samples}), more than {MAX_EVALUATIONS:.0e}; "
-                               "use a coarser --resolution or fewer --samples")
+        raise InvalidParameter(
+            f"this map needs about {work:.2g} ICN evaluations (resolution {spec.resolution:g} m, "
+            f"{len(spec.alphas)} alphas, n_s {spec.n_samples}), more than {MAX_EVALUATIONS:.0e}; "
+            "use a coarser --resolution or fewer --samples"
+        )
     partial = out.with_name(out.name + ".partial.npz")
     had_partial = partial.exists()
     client = cluster = None
@@ -75,18 +79,34 @@ def cmd_maps_build(args: argparse.Namespace) -> int:
     try:
         client, cluster = _dask_client(args)
         with outs:
-            fmap = build_map(robot.manipulator, spec, uncertainty=robot.uncertainty, partial_path=partial,
-                             client=client, progress=progress)
+            fmap = build_map(
+                robot.manipulator,
+                spec,
+                uncertainty=robot.uncertainty,
+                partial_path=partial,
+                client=client,
+                progress=progress,
+            )
             if not robot.is_paper:  # the paper's map stays as it always was (bit for bit)
                 fmap.meta["robot"] = robot.to_dict()
             fmap.save(outs.temp("--out"), overwrite=True)
-            emit_json(outs, args, {"out": str(out), "alphas": [float(a) for a in fmap.alphas],
-                                   "nodes": int(len(fmap.xy)), "in_workspace": int(fmap.in_workspace.sum()),
-                                   "robot": robot.to_dict()})
+            emit_json(
+                outs,
+                args,
+                {
+                    "out": str(out),
+                    "alphas": [float(a) for a in fmap.alphas],
+                    "nodes": int(len(fmap.xy)),
+                    "in_workspace": int(fmap.in_workspace.sum()),
+                    "robot": robot.to_dict(),
+                },
+            )
     except KeyboardInterrupt:
         if partial.exists():
-            print(f"rmp: interrupted; the finished chunks are in {partial}: run the same command again to resume",
-                  file=sys.stderr)
+            print(
+                f"rmp: interrupted; the finished chunks are in {partial}: run the same command again to resume",
+                file=sys.stderr,
+            )
         raise
     except BaseException:
         if partial.exists() and not had_partial:
@@ -102,8 +122,10 @@ def cmd_maps_build(args: argparse.Namespace) -> int:
     if partial.exists():
         partial.unlink()
     if not json_to_stdout(args):
-        print(f"wrote {out}: {len(fmap.alphas)} alphas x {len(fmap.xy)} nodes, "
-              f"{int(fmap.in_workspace.sum())} in the workspace")
+        print(
+            f"wrote {out}: {len(fmap.alphas)} alphas x {len(fmap.xy)} nodes, "
+            f"{int(fmap.in_workspace.sum())} in the workspace"
+        )
     return 0
 
 
@@ -125,15 +147,29 @@ def cmd_maps_plot(args: argparse.Namespace) -> int:
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    maps = sub.add_parser("maps", help="failure and conditioning maps")
+    maps = sub.add_parser("maps", help=help_of("maps"))
     msub = maps.add_subparsers(dest="maps_command", required=True, parser_class=OneLineParser)
     b = msub.add_parser("build", help="build maps by Monte Carlo (resumable)")
-    b.add_argument("--alphas", nargs="+", type=angle, default=list(PAPER_ALPHAS), metavar="A",
-                   help="orientations [rad, or e.g. 30deg] (default: the paper's five, -30 to 30 deg every 15 deg)")
-    b.add_argument("--resolution", type=number, default=DEFAULT_RESOLUTION,
-                   help=f"lattice spacing r_s [m] (default {DEFAULT_RESOLUTION:g})")
-    b.add_argument("--samples", type=integer, default=DEFAULT_SAMPLES,
-                   help=f"n_s, manufactured robots per cell (default {DEFAULT_SAMPLES})")
+    b.add_argument(
+        "--alphas",
+        nargs="+",
+        type=angle,
+        default=list(PAPER_ALPHAS),
+        metavar="A",
+        help="orientations [rad, or e.g. 30deg] (default: the paper's five, -30 to 30 deg every 15 deg)",
+    )
+    b.add_argument(
+        "--resolution",
+        type=number,
+        default=DEFAULT_RESOLUTION,
+        help=f"lattice spacing r_s [m] (default {DEFAULT_RESOLUTION:g})",
+    )
+    b.add_argument(
+        "--samples",
+        type=integer,
+        default=DEFAULT_SAMPLES,
+        help=f"n_s, manufactured robots per cell (default {DEFAULT_SAMPLES})",
+    )
     b.add_argument("--seed", type=seed_value, default=0, help="random seed (default 0)")
     b.add_argument("--cicn", type=number, default=None, help="critical ICN (default: the robot's)")
     add_robot_arg(b)
@@ -141,8 +177,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_json_arg(b, "a summary of the map")
     add_force_arg(b, "an existing output file")
     g = b.add_mutually_exclusive_group()
-    g.add_argument("--workers", type=integer, help="run chunks on a local Dask cluster of N worker processes "
-                                                   "(default: in this process)")
+    g.add_argument(
+        "--workers",
+        type=integer,
+        help="run chunks on a local Dask cluster of N worker processes (default: in this process)",
+    )
     g.add_argument("--scheduler", help="run chunks on the Dask scheduler at ADDRESS (default: in this process)")
     b.set_defaults(func=cmd_maps_build)
     pl = msub.add_parser("plot", help="PNG failure and conditioning maps per alpha")

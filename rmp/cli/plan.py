@@ -9,23 +9,32 @@ import sys
 import numpy as np
 from tqdm import tqdm
 
-from rmp.assets import estimator_for
-from rmp.chance import plan_with_path_bound
-from rmp.cli.args import (add_estimator_arg, add_force_arg, add_json_arg, add_obstacles_arg, add_robot_arg, number,
-                          refuse_unless, tracked)
+from rmp.cli.args import (
+    add_estimator_arg,
+    add_force_arg,
+    add_json_arg,
+    add_obstacles_arg,
+    add_robot_arg,
+    number,
+    refuse_unless,
+    tracked,
+)
+from rmp.cli.commands import help_of
 from rmp.cli.fmt import declare_json, emit_json, fmt_table, json_to_stdout, path_summary
 from rmp.cli.inputs import obstacles_of, robot_map, robot_of
 from rmp.cli.task_args import add_task_args, check_task_flags, ga_settings, graph_settings
-from rmp.constants import DEFAULT_SAMPLES
-from rmp.outputs import Outputs
-from rmp.intervals import ci95_or_one, fmt_p
-from rmp.path import check_path, check_step
-from rmp.planning import run_plan
-from rmp.plots import plot_plan
-from rmp.quoting import escape
-from rmp.reliability import monte_carlo
-from rmp.trajectory import joint_trajectory, write_csv
-from rmp.warmup import load_kernels
+from rmp.cli.warmup import load_kernels
+from rmp.io.assets import estimator_for
+from rmp.io.outputs import Outputs
+from rmp.io.quoting import escape
+from rmp.paths.check import check_path_of
+from rmp.paths.sample import check_step
+from rmp.paths.trajectory import joint_trajectory, write_csv
+from rmp.planning.chance import plan_with_path_bound
+from rmp.planning.run import run_plan
+from rmp.reliability.constants import DEFAULT_SAMPLES
+from rmp.reliability.intervals import ci95_or_one, fmt_p
+from rmp.reliability.monte_carlo import monte_carlo_of
 
 DEFAULT_TRAJECTORY_STEP = 0.001  # [m] of M-length between trajectory rows
 
@@ -34,37 +43,60 @@ def _verify(robot, fmap, result, estimator: str, obj: dict):
     """Monte Carlo at every waypoint and the whole-path check (--verify); the path report."""
     m, u = robot.manipulator, robot.uncertainty
     est = estimator_for(robot, estimator)
-    mc = monte_carlo(m, result.waypoints, uncertainty=u, n_samples=DEFAULT_SAMPLES, cicn=fmap.cicn)
+    mc = monte_carlo_of(m, result.waypoints, uncertainty=u, n_samples=DEFAULT_SAMPLES, cicn=fmap.cicn)
     obj["p_f_mc"] = mc.p_f.tolist()
     obj["p_f_mc_ci95"] = ci95_or_one(mc.p_f_count, mc.n_samples, ~(mc.icn > mc.cicn))
     thr = result.icn_threshold
-    report = check_path(m, result.waypoints, est, uncertainty=u, cicn=fmap.cicn, threshold=thr,
-                        threshold_name=result.path.threshold_name, max_p_f=result.max_p_f, n_samples=DEFAULT_SAMPLES,
-                        obstacles=result.obstacles, link_radius=robot.link_radius)
+    report = check_path_of(
+        m,
+        result.waypoints,
+        est,
+        uncertainty=u,
+        cicn=fmap.cicn,
+        threshold=thr,
+        threshold_name=result.path.threshold_name,
+        max_p_f=result.max_p_f,
+        n_samples=DEFAULT_SAMPLES,
+        obstacles=result.obstacles,
+        link_radius=robot.link_radius,
+    )
     obj["path"] = report.to_dict()
     return report
 
 
 def _print_plan(result, report, obj: dict, verify: bool) -> None:
     turns = result.threshold_curve is not None or np.ptp(result.waypoints[:, 2]) > 0
-    rows = [{"k": k, "x": float(w[0]), "y": float(w[1]), **({"alpha_deg": math.degrees(w[2])} if turns else {}),
-             "icn": float(c), "p_f": float(p)} for k, (w, c, p) in enumerate(zip(result.waypoints, result.icn,
-                                                                                  result.p_f))]
+    rows = [
+        {
+            "k": k,
+            "x": float(w[0]),
+            "y": float(w[1]),
+            **({"alpha_deg": math.degrees(w[2])} if turns else {}),
+            "icn": float(c),
+            "p_f": float(p),
+        }
+        for k, (w, c, p) in enumerate(zip(result.waypoints, result.icn, result.p_f))
+    ]
     if verify:
         for r, v, iv in zip(rows, obj["p_f_mc"], obj["p_f_mc_ci95"]):
             r["p_f_mc"] = v
             r["p_f_mc (95 %)"] = fmt_p(v, iv)
-    lattice = result.settings.turn_spacing if result.planner == "graph" and turns else getattr(result.settings,
-                                                                                                   "spacing", 0)
-    how = (f"lattice {1000 * lattice:g} mm, bound {result.bound_length_m:.4f} m"
-           if result.planner == "graph" else
-           f"{result.settings.check} check, {result.generations} generations ({result.stopped_by})")
+    lattice = (
+        result.settings.turn_spacing if result.planner == "graph" and turns else getattr(result.settings, "spacing", 0)
+    )
+    how = (
+        f"lattice {1000 * lattice:g} mm, bound {result.bound_length_m:.4f} m"
+        if result.planner == "graph"
+        else f"{result.settings.check} check, {result.generations} generations ({result.stopped_by})"
+    )
     rc_text = f"{result.reliable_cicn:.4f}"
     if result.reliable_cicn_curve is not None:
         lo, hi = result.reliable_cicn_curve.span(float(result.waypoints[0, 2]), float(result.waypoints[-1, 2]))
         rc_text = f"{lo:.4f}..{hi:.4f} over the turn"
-    print(f"{result.strategy} plan by the {result.planner} planner ({how}), {result.elapsed_s:.3f} s, length "
-          f"{result.path_length:.4f} m; CICN {result.cicn}, Reliable CICN {rc_text}")
+    print(
+        f"{result.strategy} plan by the {result.planner} planner ({how}), {result.elapsed_s:.3f} s, length "
+        f"{result.path_length:.4f} m; CICN {result.cicn}, Reliable CICN {rc_text}"
+    )
     for line in path_summary(report):
         print(line)
     print("waypoints:")
@@ -89,8 +121,9 @@ def cmd_plan(args: argparse.Namespace) -> int:
         if args.planner != "ga":
             return
         if bar is None:  # created on the first report, so a bad task prints only its error line
-            bar = tqdm(total=settings.max_generations, desc=f"{args.strategy} GA", unit="gen", file=sys.stderr,
-                       mininterval=0.3)
+            bar = tqdm(
+                total=settings.max_generations, desc=f"{args.strategy} GA", unit="gen", file=sys.stderr, mininterval=0.3
+            )
         bar.n = p.generation
         bar.set_postfix(cost=f"{p.best_cost:.4g}", icn=f"{p.mean_icn:.4f}", p_f=f"{p.mean_p_f:.2e}", refresh=False)
         bar.refresh()
@@ -101,17 +134,36 @@ def cmd_plan(args: argparse.Namespace) -> int:
     load_kernels(robot.manipulator, estimator_for(robot, args.estimator), obstacles)  # numba's start-up, off the clock
 
     def plan_at(eps: float):
-        return run_plan(args.start, args.goal, planner=args.planner, strategy=args.strategy, seed=args.seed,
-                        estimator=args.estimator, settings=settings, graph_settings=gsettings,
-                        max_p_f=eps, on_progress=progress, robot=robot, fmap=fmap, obstacles=obstacles)[1]
+        return run_plan(
+            args.start,
+            args.goal,
+            planner=args.planner,
+            strategy=args.strategy,
+            seed=args.seed,
+            estimator=args.estimator,
+            settings=settings,
+            graph_settings=gsettings,
+            max_p_f=eps,
+            on_progress=progress,
+            robot=robot,
+            fmap=fmap,
+            obstacles=obstacles,
+        )[1]
 
     bound = None
     if args.max_p_f_path is None:
         result = plan_at(args.max_p_f)
-    else:  # the chance constraint on the whole motion (rmp.chance)
-        bound = plan_with_path_bound(plan_at, robot.manipulator, estimator_for(robot, args.estimator),
-                                     uncertainty=robot.uncertainty, cicn=fmap.cicn, max_p_f_path=args.max_p_f_path,
-                                     eps0=args.max_p_f, seed=args.seed)
+    else:  # the chance constraint on the whole motion (rmp.planning.chance)
+        bound = plan_with_path_bound(
+            plan_at,
+            robot.manipulator,
+            estimator_for(robot, args.estimator),
+            uncertainty=robot.uncertainty,
+            cicn=fmap.cicn,
+            max_p_f_path=args.max_p_f_path,
+            eps0=args.max_p_f,
+            seed=args.seed,
+        )
         result = bound.result
     if bar is not None:
         bar.close()
@@ -122,17 +174,23 @@ def cmd_plan(args: argparse.Namespace) -> int:
     with outs:
         emit_json(outs, args, obj, indent=2)
         if args.figure:
+            from rmp.report.plots import plot_plan  # matplotlib (0.4 s to import) only when a figure is asked for
+
             plot_plan(fmap, result, outs.temp("--figure"), m=robot.manipulator)
         if args.trajectory:
             est = estimator_for(robot, args.estimator)
-            write_csv(outs.temp("--trajectory"),
-                      joint_trajectory(robot.manipulator, result.waypoints, args.step, estimator=est))
+            write_csv(
+                outs.temp("--trajectory"),
+                joint_trajectory(robot.manipulator, result.waypoints, args.step, estimator=est),
+            )
     if not json_to_stdout(args):
         _print_plan(result, report, obj, args.verify)
         if bound is not None:
-            print(f"P_F(path) <= {bound.max_p_f_path:g} held: {fmt_p(bound.p_f_path, bound.ci95)} "
-                  f"(path Monte Carlo, n_s = {bound.n_samples:,}, seed {bound.seed}) at per-point EPS {bound.eps:.3g}, "
-                  f"after {len(bound.tries)} plan(s)")
+            print(
+                f"P_F(path) <= {bound.max_p_f_path:g} held: {fmt_p(bound.p_f_path, bound.ci95)} "
+                f"(path Monte Carlo, n_s = {bound.n_samples:,}, seed {bound.seed}) at per-point EPS {bound.eps:.3g}, "
+                f"after {len(bound.tries)} plan(s)"
+            )
     written = [p for p in (args.json, args.figure, args.trajectory) if p and p != "-"]
     for p in written:
         print(f"wrote {p}", file=sys.stderr if json_to_stdout(args) else sys.stdout)
@@ -140,22 +198,33 @@ def cmd_plan(args: argparse.Namespace) -> int:
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("plan", help="plan a reliable or unreliable motion (headless)")
+    p = sub.add_parser("plan", help=help_of("plan"))
     add_task_args(p)
     add_estimator_arg(p)
     add_robot_arg(p)
     add_obstacles_arg(p)
-    p.add_argument("--verify", action="store_true",
-                   help=f"Monte Carlo P_F (n_s = {DEFAULT_SAMPLES}) at every waypoint and of the whole path "
-                        "(JSON key 'path') (default: off)")
+    p.add_argument(
+        "--verify",
+        action="store_true",
+        help=f"Monte Carlo P_F (n_s = {DEFAULT_SAMPLES}) at every waypoint and of the whole path "
+        "(JSON key 'path') (default: off)",
+    )
     add_json_arg(p, "the plan")
     p.add_argument("--figure", metavar="PATH.png", help="a figure of the plan on the maps (default: none)")
-    p.add_argument("--trajectory", metavar="PATH.csv",
-                   help="joint-space path, densified every --step of M-length; each column's header ends in "
-                        "its unit: s_m, x_m, y_m, alpha_rad, then the robot's joint values as its architecture "
-                        "names them (actuated first; joint angles _rad, leg lengths _m), then icn, p_f "
-                        "(dimensionless) (default: none)")
-    tracked(p, "--step", type=number, default=DEFAULT_TRAJECTORY_STEP,
-            help=f"with --trajectory: its step [m of M-length] (default {DEFAULT_TRAJECTORY_STEP:g})")
+    p.add_argument(
+        "--trajectory",
+        metavar="PATH.csv",
+        help="joint-space path, densified every --step of M-length; each column's header ends in "
+        "its unit: s_m, x_m, y_m, alpha_rad, then the robot's joint values as its architecture "
+        "names them (actuated first; joint angles _rad, leg lengths _m), then icn, p_f "
+        "(dimensionless) (default: none)",
+    )
+    tracked(
+        p,
+        "--step",
+        type=number,
+        default=DEFAULT_TRAJECTORY_STEP,
+        help=f"with --trajectory: its step [m of M-length] (default {DEFAULT_TRAJECTORY_STEP:g})",
+    )
     add_force_arg(p)
     p.set_defaults(func=cmd_plan)

@@ -1,16 +1,16 @@
-"""``rmp tolerances``: how tight must the robot be built for this motion? (`rmp.tolerances`)."""
+"""``rmp tolerances``: how tight must the robot be built for this motion? (`rmp.reliability.tolerances`)."""
 
 from __future__ import annotations
 
 import argparse
 
 from rmp.cli.args import POSES_CSV, add_force_arg, add_json_arg, add_robot_arg, integer, number, seed_value
+from rmp.cli.commands import help_of
 from rmp.cli.fmt import declare_json, emit_json, fmt_table, json_to_stdout
 from rmp.cli.inputs import read_path_file, robot_of
-from rmp.constants import DEFAULT_SAMPLES
-from rmp.outputs import Outputs
-from rmp.reliability import check_samples
-from rmp.tolerances import allocate_tolerances
+from rmp.io.outputs import Outputs
+from rmp.reliability.constants import DEFAULT_SAMPLES, check_samples
+from rmp.reliability.tolerances import allocate_tolerances
 
 
 def cmd_tolerances(args: argparse.Namespace) -> int:
@@ -22,8 +22,9 @@ def cmd_tolerances(args: argparse.Namespace) -> int:
     robot = robot_of(args)
     check_samples(args.samples)
     wp = read_path_file(args.path)
-    res = allocate_tolerances(robot, wp, args.max_p_f_path, n_samples=args.samples, seed=args.seed,
-                              per_parameter=args.per_parameter)
+    res = allocate_tolerances(
+        robot, wp, args.max_p_f_path, n_samples=args.samples, seed=args.seed, per_parameter=args.per_parameter
+    )
     obj = res.to_dict()
     written = None
     with outs:
@@ -44,23 +45,39 @@ def cmd_tolerances(args: argparse.Namespace) -> int:
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    c = sub.add_parser("tolerances", help="how tight must the robot be for this motion: the largest common factor on "
-                                          "every sigma that keeps P_F(path) <= EPS")
-    c.add_argument("--path", required=True, metavar="FILE",
-                   help=f"{POSES_CSV}; or a plan JSON (required)")
-    c.add_argument("--max-p-f-path", type=number, required=True, metavar="EPS",
-                   help="the target on P_F(path), the fraction of robots that fail somewhere along the path, held by "
-                        "the upper end of its 95 %% Clopper-Pearson interval (a probability in (0, 1); required)")
+    c = sub.add_parser(
+        "tolerances",
+        help=help_of("tolerances"),
+    )
+    c.add_argument("--path", required=True, metavar="FILE", help=f"{POSES_CSV}; or a plan JSON (required)")
+    c.add_argument(
+        "--max-p-f-path",
+        type=number,
+        required=True,
+        metavar="EPS",
+        help="the target on P_F(path), the fraction of robots that fail somewhere along the path, held by "
+        "the upper end of its 95 %% Clopper-Pearson interval (a probability in (0, 1); required)",
+    )
     add_robot_arg(c)
-    c.add_argument("--samples", type=integer, default=DEFAULT_SAMPLES,
-                   help=f"n_s: robots drawn once and scaled at every factor (default {DEFAULT_SAMPLES})")
+    c.add_argument(
+        "--samples",
+        type=integer,
+        default=DEFAULT_SAMPLES,
+        help=f"n_s: robots drawn once and scaled at every factor (default {DEFAULT_SAMPLES})",
+    )
     c.add_argument("--seed", type=seed_value, default=0, help="random seed of the drawn robots (default 0)")
-    c.add_argument("--per-parameter", action="store_true",
-                   help="also allocate one factor per tolerance parameter under the cost model cost ~ sum 1/sigma "
-                        "and report the saving against the common factor (default: off)")
-    c.add_argument("--write-robot", metavar="OUT.toml",
-                   help="write the robot file with the allocated sigmas (the per-parameter ones with "
-                        "--per-parameter); never replaced without --force (default: none)")
+    c.add_argument(
+        "--per-parameter",
+        action="store_true",
+        help="also allocate one factor per tolerance parameter under the cost model cost ~ sum 1/sigma "
+        "and report the saving against the common factor (default: off)",
+    )
+    c.add_argument(
+        "--write-robot",
+        metavar="OUT.toml",
+        help="write the robot file with the allocated sigmas (the per-parameter ones with "
+        "--per-parameter); never replaced without --force (default: none)",
+    )
     add_json_arg(c, "the allocation")
     add_force_arg(c)
     c.set_defaults(func=cmd_tolerances)

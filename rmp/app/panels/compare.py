@@ -5,20 +5,23 @@ from __future__ import annotations
 
 import threading
 
-from rmp.compare import KeptPlans, compare_tasks
 from rmp.errors import RmpError
+from rmp.session.compare import KeptPlans, compare_tasks
 
 
 class ComparePanel:
-    """The Compare tab: Keep plan, Compare strategies, the Plans table (`rmp.compare.KeptPlans`), and per
+    """The Compare tab: Keep plan, Compare strategies, the Plans table (`rmp.session.compare.KeptPlans`), and per
     kept plan a Hide/Show and a Remove button. P_F(path) of each kept plan is measured on one background thread."""
 
     def __init__(self, gui, app) -> None:
         self.gui, self.app, self.book = gui, app, KeptPlans()
         self.keep_btn = gui.add_button("Keep plan", disabled=True, hint="keep the current plan in the scene and table")
-        self.compare_btn = gui.add_button("Compare strategies", color="violet",
-                                          hint="plan this task with the reliable and the unreliable strategy, with "
-                                               "each planner (graph, ga), and keep every result")
+        self.compare_btn = gui.add_button(
+            "Compare strategies",
+            color="violet",
+            hint="plan this task with the reliable and the unreliable strategy, with "
+            "each planner (graph, ga), and keep every result",
+        )
         self.msg = gui.add_markdown("")
         self.table = gui.add_html("")
         self.rows = gui.add_folder("Show, hide, remove", expand_by_default=True)
@@ -34,7 +37,7 @@ class ComparePanel:
         self.comparing = False
 
     def compare_strategies(self) -> bool:
-        """Plan the current task with each strategy and planner (rmp.compare.VARIANTS); keep every result."""
+        """Plan the current task with each strategy and planner (rmp.session.compare.VARIANTS); keep every result."""
         a = self.app
         a.settle.flush()  # what was just typed belongs to the task compared
         tasks = compare_tasks(a.session.task)
@@ -82,8 +85,9 @@ class ComparePanel:
         if new:
             self.app.view.draw_kept(plan)
             with self.rows:
-                group = self.gui.add_button_group(f"#{plan.number} {plan.colour_name}", ("Hide", "Remove"),
-                                                  hint=plan.label)
+                group = self.gui.add_button_group(
+                    f"#{plan.number} {plan.colour_name}", ("Hide", "Remove"), hint=plan.label
+                )
             group.on_click(lambda e, n=plan.number: self.action(n, e.target.value))
             self.controls[plan.number] = group
             self.msg.content = f"Kept {plan.colour_name}: {plan.label} (T{plan.task_no})."
@@ -129,8 +133,9 @@ class ComparePanel:
 
         def work() -> None:
             while True:
-                self.book.measure_pending(s.m, s.estimator, s.fmap.cicn, on_each=lambda _p: self.refresh(),
-                                          uncertainty=s.robot.uncertainty)
+                self.book.measure_pending(
+                    s.m, s.estimator, s.fmap.cicn, on_each=lambda _p: self.refresh(), uncertainty=s.robot.uncertainty
+                )
                 with self._mc_lock:
                     if not self.book.pending():
                         self._mc_running = False

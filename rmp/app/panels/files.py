@@ -9,11 +9,11 @@ from pathlib import Path
 
 import numpy as np
 
-from rmp.annotate import annotate, top_view_scale
 from rmp.app.pictures import CHOICES, parse_choice, png_picture, svg_bytes
 from rmp.errors import InvalidParameter, RmpError
-from rmp.guard import describe_failure
-from rmp.scene import over_white
+from rmp.io.guard import describe_failure
+from rmp.report.annotate import annotate, top_view_scale
+from rmp.report.scene import over_white
 
 
 class FilesPanel:
@@ -24,11 +24,18 @@ class FilesPanel:
         self.app = app
         self.dl_json = gui.add_button("Download plan (JSON)", disabled=True)
         self.dl_csv = gui.add_button("Download trajectory (CSV)", disabled=True)
-        self.pic_format = gui.add_dropdown("Picture", CHOICES, initial_value="SVG",
-                                           hint="PNG at 2x or 3x (the scene as rendered), or SVG (vector, for a "
-                                                "paper); cropped to all it draws, 5 mm margin")
-        self.pic_mechanism = gui.add_checkbox("Mechanism in the picture", True,
-                                              hint="draw the mechanism at the scrubbed point (or the endpoint edited last)")
+        self.pic_format = gui.add_dropdown(
+            "Picture",
+            CHOICES,
+            initial_value="SVG",
+            hint="PNG at 2x or 3x (the scene as rendered), or SVG (vector, for a "
+            "paper); cropped to all it draws, 5 mm margin",
+        )
+        self.pic_mechanism = gui.add_checkbox(
+            "Mechanism in the picture",
+            True,
+            hint="draw the mechanism at the scrubbed point (or the endpoint edited last)",
+        )
         self.dl_png = gui.add_button("Download picture", hint="map, contour, plans, legend and a short caption")
         self.dl_plans = gui.add_button("Download Plans table (CSV)", disabled=True)
         self.dl_bundle = gui.add_button("Download kept plans (JSON)", disabled=True)
@@ -39,8 +46,13 @@ class FilesPanel:
             self.json_btn = gui.add_button("Plan JSON", disabled=True)
             self.csv_btn = gui.add_button("Trajectory CSV", disabled=True)
             self.export_msg = gui.add_markdown("")
-        for btn, kind in ((self.dl_json, "plan"), (self.dl_csv, "trajectory"), (self.dl_png, "picture"),
-                          (self.dl_plans, "plans"), (self.dl_bundle, "kept")):
+        for btn, kind in (
+            (self.dl_json, "plan"),
+            (self.dl_csv, "trajectory"),
+            (self.dl_png, "picture"),
+            (self.dl_plans, "plans"),
+            (self.dl_bundle, "kept"),
+        ):
             btn.on_click(lambda e, k=kind: self.download(e.client, k))
         self.shot_btn.on_click(lambda e: self.screenshot(e.client))
         self.json_btn.on_click(lambda _e: self.export(app.session.export_json))
@@ -67,13 +79,15 @@ class FilesPanel:
             return "kept_plans.json", json.dumps(book.bundle(), indent=2).encode()
         if kind == "picture":
             fmt, scale = parse_choice(self.pic_format.value)
-            stamp = time.strftime('%Y%m%d-%H%M%S')
+            stamp = time.strftime("%Y%m%d-%H%M%S")
             if fmt == "svg":
                 return f"picture_{stamp}.svg", svg_bytes(self.app, mechanism=self.pic_mechanism.value)
             if client is None:
                 raise RmpError("a PNG picture needs a connected browser (it renders the scene); SVG does not")
-            return (f"picture_{stamp}@{scale}x.png",
-                    png_picture(self.app, client, scale, mechanism=self.pic_mechanism.value))
+            return (
+                f"picture_{stamp}@{scale}x.png",
+                png_picture(self.app, client, scale, mechanism=self.pic_mechanism.value),
+            )
         raise InvalidParameter(f"unknown download {kind!r}")
 
     def download(self, client, kind: str, msg=None) -> bool:
@@ -107,8 +121,9 @@ class FilesPanel:
         """The render with the legend, a scale bar (top-down views) and the caption (with the kept plans)."""
         field = self.app.map_tab.field.value
         _, vmin, vmax = self.app.session.map_layer(self.app.map_alpha()[0]).display_field(field)
-        return annotate(over_white(render), field=field, vmin=vmin, vmax=vmax, caption=self.caption(),
-                        m_per_px=m_per_px)
+        return annotate(
+            over_white(render), field=field, vmin=vmin, vmax=vmax, caption=self.caption(), m_per_px=m_per_px
+        )
 
     def render_picture(self, client, width: int | None = None, height: int | None = None) -> np.ndarray:
         """What `client` shows (its camera; its canvas size unless given), annotated."""

@@ -13,5 +13,7 @@ class MapPanel:
         self.map_visible = gui.add_checkbox("Visible", True)
         self.opacity = gui.add_slider("Opacity", 0.1, 1.0, 0.05, 1.0)
         self.top_view_btn = gui.add_button("Top view", hint="back to the default top-down view (all tabs)")
-        gui.add_markdown("*Grid: 10 mm cells, 50 mm sections, labels in mm. The camera is near-orthographic "
-                         "(15° field of view from about 3,000 mm).*")
+        gui.add_markdown(
+            "*Grid: 10 mm cells, 50 mm sections, labels in mm. The camera is near-orthographic "
+            "(15° field of view from about 3,000 mm).*"
+        )

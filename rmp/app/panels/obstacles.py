@@ -1,6 +1,6 @@
 """The Obstacles tab: add a circular fixture or a rectangular box, drag any obstacle with a plane handle (a polygon by
 its centroid, its shape kept), set a circle's radius or a box's width, height and rotation, remove one. Every edit
-becomes the session's obstacles (`rmp.obstacles.Obstacles`), redraws them and marks the plan stale."""
+becomes the session's obstacles (`rmp.collision.obstacles.Obstacles`), redraws them and marks the plan stale."""
 
 from __future__ import annotations
 
@@ -9,10 +9,10 @@ import math
 import numpy as np
 
 from rmp.app.panels.typed import Range, first_problem
+from rmp.collision.obstacles import centroid, rectangle, rectangle_of, translated
 from rmp.errors import RmpError
-from rmp.guard import describe_failure
-from rmp.obstacles import centroid, rectangle, rectangle_of, translated
-from rmp.scene import plane_slider_offset
+from rmp.io.guard import describe_failure
+from rmp.report.scene import plane_slider_offset
 
 DEFAULT_RADIUS_MM = 15.0
 ADD_STEP_MM = 35.0  # [mm] added obstacles step away from the start-goal line's middle by this, side by side
@@ -35,26 +35,41 @@ class ObstaclesPanel:
 
     def __init__(self, gui, app) -> None:
         self.app, self.gui = app, gui
-        gui.add_markdown("Fixtures of the work cell: every planner keeps the links and the platform clear of them "
-                         "(capsules of the robot's link radius). **Add obstacle** places a circle, **Add box** a "
-                         "rectangle at the middle of the task; drag any obstacle's square in the scene.")
+        gui.add_markdown(
+            "Fixtures of the work cell: every planner keeps the links and the platform clear of them "
+            "(capsules of the robot's link radius). **Add obstacle** places a circle, **Add box** a "
+            "rectangle at the middle of the task; drag any obstacle's square in the scene."
+        )
         self.add_btn = gui.add_button("Add obstacle", hint="a circle between the start and the goal")
-        self.add_box_btn = gui.add_button("Add box", hint="a rectangle (width x height below) between the start and "
-                                                          "the goal")
+        self.add_box_btn = gui.add_button(
+            "Add box", hint="a rectangle (width x height below) between the start and the goal"
+        )
         self.pick = gui.add_dropdown("Obstacle", ("(none)",), initial_value="(none)")
         # no min/max on the number fields: the browser would clamp a typed value; it is checked here and refused
-        self.radius = gui.add_number("Radius [mm]", DEFAULT_RADIUS_MM, step=0.5,
-                                     hint=f"the circle's radius [mm], {RADIUS_RANGE.text()} (default "
-                                          f"{DEFAULT_RADIUS_MM:g})")
-        self.width = gui.add_number("Width [mm]", DEFAULT_BOX_MM[0], step=0.5,
-                                    hint=f"the box's side along its rotation [mm], {WIDTH_RANGE.text()} (default "
-                                         f"{DEFAULT_BOX_MM[0]:g})")
-        self.height = gui.add_number("Height [mm]", DEFAULT_BOX_MM[1], step=0.5,
-                                     hint=f"the box's other side [mm], {HEIGHT_RANGE.text()} (default "
-                                          f"{DEFAULT_BOX_MM[1]:g})")
-        self.rotation = gui.add_number("Rotation [deg]", 0.0, step=1.0,
-                                       hint="the box's width side from +x, counter-clockwise [deg], "
-                                            f"{ROTATION_RANGE.text()} (default 0)")
+        self.radius = gui.add_number(
+            "Radius [mm]",
+            DEFAULT_RADIUS_MM,
+            step=0.5,
+            hint=f"the circle's radius [mm], {RADIUS_RANGE.text()} (default {DEFAULT_RADIUS_MM:g})",
+        )
+        self.width = gui.add_number(
+            "Width [mm]",
+            DEFAULT_BOX_MM[0],
+            step=0.5,
+            hint=f"the box's side along its rotation [mm], {WIDTH_RANGE.text()} (default {DEFAULT_BOX_MM[0]:g})",
+        )
+        self.height = gui.add_number(
+            "Height [mm]",
+            DEFAULT_BOX_MM[1],
+            step=0.5,
+            hint=f"the box's other side [mm], {HEIGHT_RANGE.text()} (default {DEFAULT_BOX_MM[1]:g})",
+        )
+        self.rotation = gui.add_number(
+            "Rotation [deg]",
+            0.0,
+            step=1.0,
+            hint=f"the box's width side from +x, counter-clockwise [deg], {ROTATION_RANGE.text()} (default 0)",
+        )
         for w in (self.radius, self.width, self.height, self.rotation):
             w.precision = PRECISION  # else viser takes it from the value and step, and the browser cuts decimals
         self.shape_note = gui.add_markdown("")
@@ -130,19 +145,28 @@ class ObstaclesPanel:
         except RmpError as exc:
             self.msg.content = f"**Not added:** {describe_failure(exc)[0]}"
             return False
-        ok = self._apply(ob, f"Added circle {len(ob.circles)} at ({1000 * c[0]:.1f}, {1000 * c[1]:.1f}) mm, "
-                             f"radius {1000 * r:.1f} mm.")
+        ok = self._apply(
+            ob,
+            f"Added circle {len(ob.circles)} at ({1000 * c[0]:.1f}, {1000 * c[1]:.1f}) mm, radius {1000 * r:.1f} mm.",
+        )
         if ok:
             self.pick.value = self.pick.options[len(ob.circles) - 1]
         return ok
 
-    def add_box(self, center: tuple[float, float] | None = None, width_mm: float | None = None,
-                height_mm: float | None = None, rotation_deg: float | None = None) -> bool:
+    def add_box(
+        self,
+        center: tuple[float, float] | None = None,
+        width_mm: float | None = None,
+        height_mm: float | None = None,
+        rotation_deg: float | None = None,
+    ) -> bool:
         """One more rectangle centred at `center` [m] (default: halfway between start and goal), `width_mm` x
         `height_mm` turned `rotation_deg` (defaults: the panel's fields)."""
         c = center if center is not None else self._middle()
-        w, h, a = (v if v is not None else f.value for v, f in ((width_mm, self.width), (height_mm, self.height),
-                                                                 (rotation_deg, self.rotation)))
+        w, h, a = (
+            v if v is not None else f.value
+            for v, f in ((width_mm, self.width), (height_mm, self.height), (rotation_deg, self.rotation))
+        )
         why = box_problem(w, h, a)
         if why:
             self.msg.content = f"**Not added:** {why}"
@@ -152,8 +176,11 @@ class ObstaclesPanel:
         except RmpError as exc:
             self.msg.content = f"**Not added:** {describe_failure(exc)[0]}"
             return False
-        ok = self._apply(ob, f"Added box (polygon {len(ob.polygons)}) at ({1000 * c[0]:.1f}, {1000 * c[1]:.1f}) mm, "
-                             f"{float(w):g} x {float(h):g} mm, rotation {float(a):g} deg.")
+        ok = self._apply(
+            ob,
+            f"Added box (polygon {len(ob.polygons)}) at ({1000 * c[0]:.1f}, {1000 * c[1]:.1f}) mm, "
+            f"{float(w):g} x {float(h):g} mm, rotation {float(a):g} deg.",
+        )
         if ok:
             self.pick.value = self.pick.options[len(ob) - 1]
         return ok
@@ -163,8 +190,10 @@ class ObstaclesPanel:
         center, a polygon's centroid (the whole polygon translates, its shape kept)."""
         ob, nc = self.obstacles, len(self.obstacles.circles)
         if k < nc:
-            return self._apply(ob.with_circle_at(k, to, ob.circles[k].radius),
-                               f"Moved circle {k + 1} to ({1000 * to[0]:.1f}, {1000 * to[1]:.1f}) mm.")
+            return self._apply(
+                ob.with_circle_at(k, to, ob.circles[k].radius),
+                f"Moved circle {k + 1} to ({1000 * to[0]:.1f}, {1000 * to[1]:.1f}) mm.",
+            )
         q = k - nc
         try:
             moved = ob.with_polygon_at(q, translated(ob.polygons[q].points, to))
@@ -192,8 +221,9 @@ class ObstaclesPanel:
             return False
         return self._apply(ob, f"Circle {k + 1}: radius {radius_mm:g} mm.")
 
-    def set_box(self, width_mm: float | None = None, height_mm: float | None = None,
-                rotation_deg: float | None = None) -> bool:
+    def set_box(
+        self, width_mm: float | None = None, height_mm: float | None = None, rotation_deg: float | None = None
+    ) -> bool:
         """The selected rectangle's width, height [mm] and rotation [deg] about its center (None: as it is); a value
         out of range is refused in one line and the box stays as it was."""
         sel = self._selected_box()
@@ -251,8 +281,12 @@ class ObstaclesPanel:
         fixed = k is not None and k >= nc and sel is None  # a polygon that is not a rectangle
         for w in (self.width, self.height, self.rotation):
             w.disabled = fixed
-        self.shape_note.content = (f"Polygon {k - nc + 1} is not a rectangle ({len(ob.polygons[k - nc].points)} "
-                                   "points): drag its square to move it; its shape stays as it is." if fixed else "")
+        self.shape_note.content = (
+            f"Polygon {k - nc + 1} is not a rectangle ({len(ob.polygons[k - nc].points)} "
+            "points): drag its square to move it; its shape stays as it is."
+            if fixed
+            else ""
+        )
         self._syncing = True
         try:
             if k is not None and k < nc:
@@ -286,11 +320,17 @@ class ObstaclesPanel:
         at = [c.center for c in ob.circles] + [centroid(q.points) for q in ob.polygons]
         for k, xy in enumerate(at):
             # as the endpoints': the frame shifts the control so that its plane square is centred on the obstacle
-            self._frames.append(scene.add_frame(f"/obstacle_{k}_frame", show_axes=False,
-                                                position=(-off[0], -off[1], 0.0)))
-            h = scene.add_transform_controls(f"/obstacle_{k}_frame/handle", scale=HANDLE_SCALE,
-                                             active_axes=(True, True, False), disable_axes=True,
-                                             disable_rotations=True, position=(*xy, Z_HANDLE))
+            self._frames.append(
+                scene.add_frame(f"/obstacle_{k}_frame", show_axes=False, position=(-off[0], -off[1], 0.0))
+            )
+            h = scene.add_transform_controls(
+                f"/obstacle_{k}_frame/handle",
+                scale=HANDLE_SCALE,
+                active_axes=(True, True, False),
+                disable_axes=True,
+                disable_rotations=True,
+                position=(*xy, Z_HANDLE),
+            )
             h.on_update(self._dragged(k, h))
             self.handles.append(h)
         self._show_pick()

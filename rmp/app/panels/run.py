@@ -23,24 +23,38 @@ class RunPanel:
 
     def build_tab(self, gui) -> None:
         self.plot_title = gui.add_markdown("**GA convergence** (best cost per generation)")
-        self.plot = gui.add_uplot(data=(np.zeros(1), np.zeros(1)),
-                                  series=(uplot.Series(label="generation"),
-                                          uplot.Series(label="best cost", stroke="red", width=2)),
-                                  scales={"x": uplot.Scale(time=False, auto=True), "y": uplot.Scale(auto=True)},
-                                  axes=(uplot.Axis(label="generation"), uplot.Axis(label="best cost")),
-                                  legend=uplot.Legend(show=False), padding=(14, 8, 0, 0), aspect=1.9)
-        self.plot_note = gui.add_markdown("*The graph planner has stages, not generations: the status line above "
-                                          "follows them. The convergence plot shows for the GA (Task, Planner).*")
+        self.plot = gui.add_uplot(
+            data=(np.zeros(1), np.zeros(1)),
+            series=(uplot.Series(label="generation"), uplot.Series(label="best cost", stroke="red", width=2)),
+            scales={"x": uplot.Scale(time=False, auto=True), "y": uplot.Scale(auto=True)},
+            axes=(uplot.Axis(label="generation"), uplot.Axis(label="best cost")),
+            legend=uplot.Legend(show=False),
+            padding=(14, 8, 0, 0),
+            aspect=1.9,
+        )
+        self.plot_note = gui.add_markdown(
+            "*The graph planner has stages, not generations: the status line above "
+            "follows them. The convergence plot shows for the GA (Task, Planner).*"
+        )
         self.risk = RiskPlot(gui)
-        self.scrub = gui.add_slider("Along the plan [%]", 0.0, 100.0, 0.5, 0.0, disabled=True,
-                                    hint="the mechanism at this point of the plan, the marker on the risk plot; the "
-                                         "map follows its alpha")
+        self.scrub = gui.add_slider(
+            "Along the plan [%]",
+            0.0,
+            100.0,
+            0.5,
+            0.0,
+            disabled=True,
+            hint="the mechanism at this point of the plan, the marker on the risk plot; the map follows its alpha",
+        )
         self.animate_btn = gui.add_button("Animate", disabled=True, hint="moves the scrubber along the plan")
         self.pause_btn = gui.add_button("Pause", disabled=True, hint="stops the animation where it is")
         self.speed = gui.add_dropdown("Speed", SPEEDS, initial_value="1x", hint="1x: the whole plan in 6 s")
-        self.mechanism = gui.add_dropdown("Mechanism", MECHANISM, initial_value=MECHANISM[0],
-                                          hint="the mechanism at the scrubbed point (or the endpoint edited last), "
-                                               "ghosted, or hidden")
+        self.mechanism = gui.add_dropdown(
+            "Mechanism",
+            MECHANISM,
+            initial_value=MECHANISM[0],
+            hint="the mechanism at the scrubbed point (or the endpoint edited last), ghosted, or hidden",
+        )
         self.readout = gui.add_markdown("")
         self.table = gui.add_html("")
         self.verify_btn = gui.add_button("Monte Carlo: waypoints and whole path", disabled=True)

@@ -8,7 +8,7 @@ import math
 import numpy as np
 
 from rmp.app.panels.typed import Range
-from rmp.planner.ga import MAX_GENERATIONS, POPULATION_RANGE, WAYPOINTS_RANGE
+from rmp.planning.ga import MAX_GENERATIONS, POPULATION_RANGE, WAYPOINTS_RANGE
 
 ALPHA_STEP = 0.5  # [deg] the alpha sliders' step
 MM = 1000.0  # the panel shows lengths in mm; the task keeps metres
@@ -55,42 +55,76 @@ class TaskPanel:
 
     def __init__(self, gui, session) -> None:
         t, s, fmap = session.task, session.task.settings, session.fmap
-        self.planner = gui.add_dropdown("Planner", ("graph", "ga"), initial_value=t.planner,
-                                        hint="graph: the shortest reliable motion (optimal up to a 2.5 mm lattice); "
-                                             "ga: the paper's genetic planner")
+        self.planner = gui.add_dropdown(
+            "Planner",
+            ("graph", "ga"),
+            initial_value=t.planner,
+            hint="graph: the shortest reliable motion (optimal up to a 2.5 mm lattice); "
+            "ga: the paper's genetic planner",
+        )
         self.strategy = gui.add_dropdown("Strategy", ("reliable", "unreliable"), initial_value=t.strategy)
         self.fmap_alphas = tuple(float(a) for a in fmap.alphas)
         degs = sorted({round(float(np.degrees(a)), 6) for a in fmap.alphas})
         lo, hi = degs[0], max(degs[-1], degs[0] + ALPHA_STEP)  # a one-alpha map: a slider that cannot move off it
         marks = tuple((d, f"{d:g}") for d in degs)
-        self.alpha_start = gui.add_slider("Start alpha [deg]", lo, hi, ALPHA_STEP, self._deg(t.alpha_start),
-                                          marks=marks, disabled=len(degs) == 1,
-                                          hint="platform orientation at the start: any value in the map's range")
-        self.alpha_goal = gui.add_slider("Goal alpha [deg]", lo, hi, ALPHA_STEP, self._deg(t.alpha_goal),
-                                         marks=marks, disabled=len(degs) == 1,
-                                         hint="platform orientation at the goal: the path turns the platform "
-                                              "linearly in between")
-        self.start_in = gui.add_vector2("Start x, y [mm]", to_mm(t.start), step=0.1,
-                                        hint="the start's position [mm]; kept as typed (to 0.1 um)")
-        self.goal_in = gui.add_vector2("Goal x, y [mm]", to_mm(t.goal), step=0.1,
-                                       hint="the goal's position [mm]; kept as typed (to 0.1 um)")
+        self.alpha_start = gui.add_slider(
+            "Start alpha [deg]",
+            lo,
+            hi,
+            ALPHA_STEP,
+            self._deg(t.alpha_start),
+            marks=marks,
+            disabled=len(degs) == 1,
+            hint="platform orientation at the start: any value in the map's range",
+        )
+        self.alpha_goal = gui.add_slider(
+            "Goal alpha [deg]",
+            lo,
+            hi,
+            ALPHA_STEP,
+            self._deg(t.alpha_goal),
+            marks=marks,
+            disabled=len(degs) == 1,
+            hint="platform orientation at the goal: the path turns the platform linearly in between",
+        )
+        self.start_in = gui.add_vector2(
+            "Start x, y [mm]", to_mm(t.start), step=0.1, hint="the start's position [mm]; kept as typed (to 0.1 um)"
+        )
+        self.goal_in = gui.add_vector2(
+            "Goal x, y [mm]", to_mm(t.goal), step=0.1, hint="the goal's position [mm]; kept as typed (to 0.1 um)"
+        )
         for w in (self.start_in, self.goal_in):
             w.precision = TYPED_DIGITS  # the step's own precision (1 decimal) would round what is typed
         self.typed_msg = gui.add_markdown("")
         self.seed = gui.add_number("Seed", t.seed, step=1)
-        self.check = gui.add_dropdown("Check along", ("path", "waypoints"), initial_value=s.check,
-                                      hint="path: the whole motion (default); waypoints: the paper's method (GA)")
-        self.eps = gui.add_number("EPS: max P̄_F along the path [%]", 100.0 * t.max_p_f, step=0.01, hint="chance constraint EPS of the reliable strategy [%] (default 0.1)")
+        self.check = gui.add_dropdown(
+            "Check along",
+            ("path", "waypoints"),
+            initial_value=s.check,
+            hint="path: the whole motion (default); waypoints: the paper's method (GA)",
+        )
+        self.eps = gui.add_number(
+            "EPS: max P̄_F along the path [%]",
+            100.0 * t.max_p_f,
+            step=0.01,
+            hint="chance constraint EPS of the reliable strategy [%] (default 0.1)",
+        )
         self.eps.precision = 7
-        self.eps_path = gui.add_number("Max P_F(path), whole motion [%] (0: off)", 100.0 * (t.max_p_f_path or 0.0),
-                                       step=0.01,
-                                       hint="reliable strategy: hold P_F(path), the fraction of robots failing "
-                                            "anywhere on the motion, by its upper 95 % bound [%]; tightens the EPS above")
+        self.eps_path = gui.add_number(
+            "Max P_F(path), whole motion [%] (0: off)",
+            100.0 * (t.max_p_f_path or 0.0),
+            step=0.01,
+            hint="reliable strategy: hold P_F(path), the fraction of robots failing "
+            "anywhere on the motion, by its upper 95 % bound [%]; tightens the EPS above",
+        )
         self.eps_path.precision = 7
         self.number_msg = gui.add_markdown("")  # a refused typed number (`number_problems`), until it is fixed
         self.thresholds = gui.add_markdown("")
-        self.load_btn = gui.add_upload_button("Load task or plan (JSON)", mime_type="application/json,.json",
-                                              hint="a task file, or a plan JSON from the app or `rmp plan --json`")
+        self.load_btn = gui.add_upload_button(
+            "Load task or plan (JSON)",
+            mime_type="application/json,.json",
+            hint="a task file, or a plan JSON from the app or `rmp plan --json`",
+        )
         self.save_btn = gui.add_button("Download task (JSON)")
         self.load_msg = gui.add_markdown("")
         with gui.add_folder("GA settings (paper defaults)", expand_by_default=False):
@@ -112,8 +146,20 @@ class TaskPanel:
     @property
     def inputs(self) -> tuple:
         """The widgets whose change is a task change (start, goal and their alphas have their own callbacks)."""
-        return (self.planner, self.strategy, self.seed, self.check, self.eps, self.eps_path, self.population, self.n_wp,
-                self.g_max, self.p_mut, self.var_xy, self.stall)
+        return (
+            self.planner,
+            self.strategy,
+            self.seed,
+            self.check,
+            self.eps,
+            self.eps_path,
+            self.population,
+            self.n_wp,
+            self.g_max,
+            self.p_mut,
+            self.var_xy,
+            self.stall,
+        )
 
     @property
     def typed_numbers(self) -> tuple:
@@ -142,20 +188,27 @@ class TaskPanel:
         def typed(attr: str, now, read):
             return now if attr in bad else read(getattr(self, attr).value)
 
-        return dict(planner=self.planner.value, strategy=self.strategy.value,
-                    alpha_start=alpha_from_slider(float(self.alpha_start.value), task.alpha_start, self.fmap_alphas),
-                    alpha_goal=alpha_from_slider(float(self.alpha_goal.value), task.alpha_goal, self.fmap_alphas),
-                    seed=typed("seed", task.seed, int),
-                    max_p_f=typed("eps", task.max_p_f, lambda v: kept_or(float(v), task.max_p_f, 100.0)),
-                    max_p_f_path=typed("eps_path", task.max_p_f_path,
-                                       lambda v: kept_or(float(v), task.max_p_f_path or 0.0, 100.0) or None),
-                    settings=dict(population=typed("population", st.population, int),
-                                  waypoints=typed("n_wp", st.waypoints, int),
-                                  max_generations=typed("g_max", st.max_generations, int),
-                                  p_mutation=typed("p_mut", st.p_mutation, float),
-                                  var_x=typed("var_xy", st.var_x, lambda v: kept_or(float(v), st.var_x, MM * MM)),
-                                  var_y=typed("var_xy", st.var_y, lambda v: kept_or(float(v), st.var_y, MM * MM)),
-                                  stall_fraction=typed("stall", st.stall_fraction, float), check=self.check.value))
+        return dict(
+            planner=self.planner.value,
+            strategy=self.strategy.value,
+            alpha_start=alpha_from_slider(float(self.alpha_start.value), task.alpha_start, self.fmap_alphas),
+            alpha_goal=alpha_from_slider(float(self.alpha_goal.value), task.alpha_goal, self.fmap_alphas),
+            seed=typed("seed", task.seed, int),
+            max_p_f=typed("eps", task.max_p_f, lambda v: kept_or(float(v), task.max_p_f, 100.0)),
+            max_p_f_path=typed(
+                "eps_path", task.max_p_f_path, lambda v: kept_or(float(v), task.max_p_f_path or 0.0, 100.0) or None
+            ),
+            settings=dict(
+                population=typed("population", st.population, int),
+                waypoints=typed("n_wp", st.waypoints, int),
+                max_generations=typed("g_max", st.max_generations, int),
+                p_mutation=typed("p_mut", st.p_mutation, float),
+                var_x=typed("var_xy", st.var_x, lambda v: kept_or(float(v), st.var_x, MM * MM)),
+                var_y=typed("var_xy", st.var_y, lambda v: kept_or(float(v), st.var_y, MM * MM)),
+                stall_fraction=typed("stall", st.stall_fraction, float),
+                check=self.check.value,
+            ),
+        )
 
     def show(self, task) -> None:
         """Set every widget from `task` (the caller suppresses the change callbacks meanwhile)."""

@@ -3,7 +3,7 @@
 viser's number inputs clamp a typed value to their min and max when the field loses focus (Mantine's
 behaviour), so a typed 200 % would silently become 100 %. The panel's number fields therefore have no min or max;
 each is checked against a `Range` here, the panel's bounds (within the library's: the Tolerances tab takes EPS in
-(0, 50] % and n_s in [1000, 10^6], inside what `rmp.tolerances` takes), and a value outside it is refused with one
+(0, 50] % and n_s in [1000, 10^6], inside what `rmp.reliability.tolerances` takes), and a value outside it is refused with one
 line naming it, the task or obstacle staying as it was.
 """
 
@@ -29,7 +29,9 @@ class Range:
         """The range as a message writes it: "(0, 100] %", "[4, 5,000]"."""
         fmt = (lambda v: f"{int(v):,}") if self.integer else (lambda v: f"{v:g}")
         hi = "∞" if math.isinf(self.hi) else fmt(self.hi)
-        body = f"{'(' if self.lo_open else '['}{fmt(self.lo)}, {hi}{')' if self.hi_open or math.isinf(self.hi) else ']'}"
+        body = (
+            f"{'(' if self.lo_open else '['}{fmt(self.lo)}, {hi}{')' if self.hi_open or math.isinf(self.hi) else ']'}"
+        )
         return body + (f" {self.unit}" if self.unit else "")
 
     def problem(self, value) -> str | None:

@@ -10,8 +10,8 @@ samples, the [uncertainty] table).
 from __future__ import annotations
 
 from rmp.arch import Architecture, JointColumns
-from rmp.arch.rpr3 import compiled as _compiled  # registers the overloads
 from rmp.arch.rpr3 import collision, drawing, first_order, hit_or_miss, kernels, model, path_mc, robot_file, uncertainty
+from rmp.arch.rpr3 import compiled as _compiled  # registers the overloads
 
 
 def _symmetry(m: model.Planar3RPR, u: uncertainty.JointUncertainty) -> int:
@@ -55,9 +55,10 @@ ARCH = Architecture(
     pose_terms=kernels.pose_terms,
     kernel_constants=_compiled.kernel_constants,
     p_ws=kernels.p_ws,
-    joint_columns=(JointColumns("rho", "theta", "m", "actuated leg lengths rho_i = |B_i - A_i|", True),
-                   JointColumns("beta", "beta", "rad", "leg directions beta_i (the passive base-joint angles)",
-                                False)),
+    joint_columns=(
+        JointColumns("rho", "theta", "m", "actuated leg lengths rho_i = |B_i - A_i|", True),
+        JointColumns("beta", "beta", "rad", "leg directions beta_i (the passive base-joint angles)", False),
+    ),
     draw_normals=uncertainty.draw_normals,
     robots_from_normals=uncertainty.robots_from_normals,
     normal_dim=uncertainty.normal_dim,

@@ -11,8 +11,8 @@ import math
 import numba as nb
 import numpy as np
 
+from rmp.arch.poses import as_poses
 from rmp.arch.rpr3.model import Planar3RPR, platform_joints
-from rmp.poses import as_poses
 
 N_LINKS = 3
 LINK_NAMES = ("leg 1", "leg 2", "leg 3")

@@ -43,8 +43,15 @@ def kernel_constants(m: Planar3RPR) -> Kin:
     c = _KIN.get(m)
     if c is None:
         lo2, hi2, inv_lc = limits(m)
-        c = _KIN[m] = Kin(np.ascontiguousarray(m.base, float), np.ascontiguousarray(m.platform, float), lo2, hi2,
-                          inv_lc, np.zeros((3, 2, 1)), *reach(m)[1:])
+        c = _KIN[m] = Kin(
+            np.ascontiguousarray(m.base, float),
+            np.ascontiguousarray(m.platform, float),
+            lo2,
+            hi2,
+            inv_lc,
+            np.zeros((3, 2, 1)),
+            *reach(m)[1:],
+        )
     return c
 
 
@@ -79,8 +86,9 @@ def _first_order_p_f(fo, t):
 @overload(compiled.segment_inside)  # not inlined (numba IR-assumption warnings)
 def _segment_inside(kin, a, b):
     if _is(kin, Kin):
-        return lambda kin, a, b: segment_ok(a[0], a[1], a[2], b[0], b[1], b[2], kin.base, kin.r_h, kin.r_g, kin.r_lo,
-                                            kin.r_hi, kin.r_lo2, kin.r_hi2)
+        return lambda kin, a, b: segment_ok(
+            a[0], a[1], a[2], b[0], b[1], b[2], kin.base, kin.r_h, kin.r_g, kin.r_lo, kin.r_hi, kin.r_lo2, kin.r_hi2
+        )
 
 
 @overload(compiled.n_samples, inline="always")

@@ -16,8 +16,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from rmp.arch.drawing import Part
+from rmp.arch.poses import as_poses
 from rmp.arch.rpr3.model import Planar3RPR, inverse_kinematics, platform_joints
-from rmp.poses import as_poses
 
 CYLINDER_WIDTH, ROD_WIDTH, PLATFORM_WIDTH = 0.012, 0.005, 0.005  # [m] as drawn
 
@@ -71,12 +71,16 @@ class Mechanism:
         A_i -> B_i, the cylinders collapsed onto A_i, everything in the warning role."""
         plat = np.stack([self.B, np.roll(self.B, -1, axis=0)], axis=1)
         if self.ok:
-            return [Part("cylinder", self.fixed_parts(), CYLINDER_WIDTH, "housing"),
-                    Part("rod", self.sliding_parts(), ROD_WIDTH, "actuated"),
-                    Part("platform", plat, PLATFORM_WIDTH, "platform")]
-        return [Part("cylinder", np.stack([self.A, self.A], axis=1), CYLINDER_WIDTH, "warning"),
-                Part("rod", np.stack([self.A, self.B], axis=1), ROD_WIDTH, "warning"),
-                Part("platform", plat, PLATFORM_WIDTH, "warning")]
+            return [
+                Part("cylinder", self.fixed_parts(), CYLINDER_WIDTH, "housing"),
+                Part("rod", self.sliding_parts(), ROD_WIDTH, "actuated"),
+                Part("platform", plat, PLATFORM_WIDTH, "platform"),
+            ]
+        return [
+            Part("cylinder", np.stack([self.A, self.A], axis=1), CYLINDER_WIDTH, "warning"),
+            Part("rod", np.stack([self.A, self.B], axis=1), ROD_WIDTH, "warning"),
+            Part("platform", plat, PLATFORM_WIDTH, "warning"),
+        ]
 
     def joint_roles(self) -> list[str]:
         """The colour role of each of `joints()`: base joints, platform joints (warning outside the stroke)."""
@@ -86,8 +90,11 @@ class Mechanism:
     def problem(self) -> str | None:
         """Which legs are outside the stroke and by how much, or None."""
         lo, hi = self.stroke
-        bad = [f"leg {i + 1} is {r:.4f} m long, {'below' if r < lo else 'above'} its stroke [{lo:g}, {hi:g}] m"
-               for i, r in enumerate(self.rho) if not self.reachable[i]]
+        bad = [
+            f"leg {i + 1} is {r:.4f} m long, {'below' if r < lo else 'above'} its stroke [{lo:g}, {hi:g}] m"
+            for i, r in enumerate(self.rho)
+            if not self.reachable[i]
+        ]
         return "; ".join(bad) or None
 
 

@@ -1,4 +1,4 @@
-"""The 3RPR's first-order P_F kernel and its constants (the method: `rmp.estimators.first_order`).
+"""The 3RPR's first-order P_F kernel and its constants (the method: `rmp.reliability.first_order`).
 
 The 3RPR's derivatives:
 - Workspace failure: to first order a leg length moves by the projection of its two joint errors on u_i,
@@ -45,13 +45,20 @@ class FirstOrderConstants(NamedTuple):
 @nb.njit(cache=True, fastmath=FM)
 def p_f_one(t, fo):  # pragma: no cover - compiled
     """Raw first-order P_F of one pose (t: (3, 6) pose terms; fo: FirstOrderConstants)."""
-    return loops.first_order_p_f(t, p_ws_one(t, fo.lo, fo.hi, fo.s_leg),
-                                 JointSamples(fo.dda, fo.ddc, fo.lo2, fo.hi2, fo.inv_lc),
-                                 JointSamples(fo.eda, fo.edc, fo.lo2, fo.hi2, fo.inv_lc), fo.n_edge, fo.second, fo.cicn)
+    return loops.first_order_p_f(
+        t,
+        p_ws_one(t, fo.lo, fo.hi, fo.s_leg),
+        JointSamples(fo.dda, fo.ddc, fo.lo2, fo.hi2, fo.inv_lc),
+        JointSamples(fo.eda, fo.edc, fo.lo2, fo.hi2, fo.inv_lc),
+        fo.n_edge,
+        fo.second,
+        fo.cicn,
+    )
 
 
-def constants(m: Planar3RPR, u: JointUncertainty, cicn: float, second_order_mean: bool, edge_samples: int,
-              seed: int) -> FirstOrderConstants:
+def constants(
+    m: Planar3RPR, u: JointUncertainty, cicn: float, second_order_mean: bool, edge_samples: int, seed: int
+) -> FirstOrderConstants:
     """The first-order constants for geometry m and uncertainty u."""
     dda, ddc = np.zeros((3, 2, 25)), np.zeros((3, 2, 25))
     for q in range(12):  # base joints x, y (legs 1..3), then platform joints x, y
@@ -61,8 +68,21 @@ def constants(m: Planar3RPR, u: JointUncertainty, cicn: float, second_order_mean
         arr[i, c, 2 + 2 * q] = -sd
     edge = sample_robots(m, u, max(int(edge_samples), 2), seed)
     lo2, hi2, inv_lc = limits(m)
-    return FirstOrderConstants(m.stroke[0], m.stroke[1], max(u.leg_sigma, 1e-300), lo2, hi2, inv_lc, dda, ddc,
-                               edge.da, edge.dc, int(edge_samples), bool(second_order_mean), float(cicn))
+    return FirstOrderConstants(
+        m.stroke[0],
+        m.stroke[1],
+        max(u.leg_sigma, 1e-300),
+        lo2,
+        hi2,
+        inv_lc,
+        dda,
+        ddc,
+        edge.da,
+        edge.dc,
+        int(edge_samples),
+        bool(second_order_mean),
+        float(cicn),
+    )
 
 
 def icn_spread(m: Planar3RPR, fo: FirstOrderConstants, poses: np.ndarray) -> np.ndarray:

@@ -125,8 +125,13 @@ def nominal_icn(m: Planar3RPR, poses: np.ndarray) -> np.ndarray:
 def icn_stats(m: Planar3RPR, poses: np.ndarray, samples, cicn: float, shift: np.ndarray) -> np.ndarray:
     """Counts and shifted moments per pose, (N, 5); see `rmp.arch.loops.icn_stats`."""
     out = np.empty((len(poses), 5))
-    loops.icn_stats(pose_terms(m, poses), joint_samples(m, samples.da, samples.dc), float(cicn),
-                    np.ascontiguousarray(shift, float), out)
+    loops.icn_stats(
+        pose_terms(m, poses),
+        joint_samples(m, samples.da, samples.dc),
+        float(cicn),
+        np.ascontiguousarray(shift, float),
+        out,
+    )
     return out
 
 

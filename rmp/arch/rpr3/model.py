@@ -18,8 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from rmp.arch.poses import as_poses
 from rmp.errors import InvalidParameter
-from rmp.poses import as_poses
 
 Pair = tuple[float, float]
 
@@ -82,9 +82,12 @@ class Planar3RPR:
         return self._plat  # type: ignore[attr-defined]
 
     def to_dict(self) -> dict:
-        return {"base_joints": [list(p) for p in self.base_joints],
-                "platform_joints": [list(p) for p in self.platform_joints], "stroke": list(self.stroke),
-                "characteristic_length": self.lc}
+        return {
+            "base_joints": [list(p) for p in self.base_joints],
+            "platform_joints": [list(p) for p in self.platform_joints],
+            "stroke": list(self.stroke),
+            "characteristic_length": self.lc,
+        }
 
 
 DEFAULT = Planar3RPR()
@@ -92,9 +95,12 @@ DEFAULT = Planar3RPR()
 
 def from_dict(d: dict) -> Planar3RPR:
     """The inverse of `Planar3RPR.to_dict`."""
-    return Planar3RPR(base_joints=tuple(tuple(p) for p in d["base_joints"]),
-                      platform_joints=tuple(tuple(p) for p in d["platform_joints"]), stroke=tuple(d["stroke"]),
-                      characteristic_length=d["characteristic_length"])
+    return Planar3RPR(
+        base_joints=tuple(tuple(p) for p in d["base_joints"]),
+        platform_joints=tuple(tuple(p) for p in d["platform_joints"]),
+        stroke=tuple(d["stroke"]),
+        characteristic_length=d["characteristic_length"],
+    )
 
 
 def rotated_platform(m: Planar3RPR, poses: np.ndarray) -> np.ndarray:
@@ -140,8 +146,9 @@ def inverse_kinematics(m: Planar3RPR, poses: np.ndarray) -> InverseKinematics:
     d = B - A
     rho = np.hypot(d[..., 0], d[..., 1])
     lo, hi = m.stroke
-    return InverseKinematics(theta=rho, beta=np.arctan2(d[..., 1], d[..., 0]), reachable=(rho >= lo) & (rho <= hi),
-                             A=np.array(A), B=B)
+    return InverseKinematics(
+        theta=rho, beta=np.arctan2(d[..., 1], d[..., 0]), reachable=(rho >= lo) & (rho <= hi), A=np.array(A), B=B
+    )
 
 
 def in_workspace(m: Planar3RPR, poses: np.ndarray) -> np.ndarray:
@@ -198,8 +205,9 @@ def is_three_fold(m: Planar3RPR, tol: float = 1e-12) -> bool:
     rot = np.array([[c, -s], [s, c]])
     ra, rc = m.base @ rot.T, m.platform @ rot.T
     for perm in ((1, 2, 0), (2, 0, 1)):
-        if np.allclose(ra, m.base[list(perm)], rtol=0, atol=tol) and np.allclose(rc, m.platform[list(perm)], rtol=0,
-                                                                                  atol=tol):
+        if np.allclose(ra, m.base[list(perm)], rtol=0, atol=tol) and np.allclose(
+            rc, m.platform[list(perm)], rtol=0, atol=tol
+        ):
             return True
     return False
 

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 from rmp.arch.rpr3.model import DEFAULT, Planar3RPR, similar_triangles
 from rmp.errors import InvalidParameter
-from rmp.tomlvalues import fmt, number
+from rmp.io.tomlvalues import fmt, number
 
 KEYS = frozenset({"base_joints", "platform_joints", "stroke", "characteristic_length"})
 
@@ -59,13 +59,20 @@ def geometry_from_table(g: dict, where) -> Planar3RPR:
 def geometry_toml(m: Planar3RPR) -> list[str]:
     """The [geometry] lines of a robot file for m (round-trips through `geometry_from_table`)."""
     pts = lambda ps: "[" + ", ".join(f"[{fmt(x)}, {fmt(y)}]" for x, y in ps) + "]"  # noqa: E731
-    return ["[geometry]", f"base_joints = {pts(m.base_joints)}", f"platform_joints = {pts(m.platform_joints)}",
-            f"stroke = [{fmt(m.stroke[0])}, {fmt(m.stroke[1])}]", f"characteristic_length = {fmt(m.lc)}"]
+    return [
+        "[geometry]",
+        f"base_joints = {pts(m.base_joints)}",
+        f"platform_joints = {pts(m.platform_joints)}",
+        f"stroke = [{fmt(m.stroke[0])}, {fmt(m.stroke[1])}]",
+        f"characteristic_length = {fmt(m.lc)}",
+    ]
 
 
 def design_warnings(m: Planar3RPR) -> list[str]:
     """Legal but doubtful designs, one line each."""
     if similar_triangles(m):
-        return ["[geometry] the platform triangle is similar to the base triangle: at the orientation that aligns "
-                "them every position is singular; change platform_joints or base_joints"]
+        return [
+            "[geometry] the platform triangle is similar to the base triangle: at the orientation that aligns "
+            "them every position is singular; change platform_joints or base_joints"
+        ]
     return []

@@ -15,9 +15,9 @@ import numpy as np
 
 from rmp.arch import Tolerance
 from rmp.arch.rpr3.kernels import pose_terms
-from rmp.constants import check_samples
 from rmp.errors import InvalidParameter
-from rmp.tomlvalues import fmt, number
+from rmp.io.tomlvalues import fmt, number
+from rmp.reliability.constants import check_samples
 
 KEYS = frozenset({"sigma_base_joint", "sigma_platform_joint"})
 
@@ -52,11 +52,12 @@ class JointUncertainty:
 
     def tolerances(self) -> tuple[Tolerance, ...]:
         """The two tolerance parameters: the base joints (columns 0-5 of `draw_normals`), the platform joints (6-11)."""
-        return (Tolerance("sigma_base_joint", "sigma_base_joint", self.sigma_base_joint, tuple(range(6))),
-                Tolerance("sigma_platform_joint", "sigma_platform_joint", self.sigma_platform_joint,
-                          tuple(range(6, 12))))
+        return (
+            Tolerance("sigma_base_joint", "sigma_base_joint", self.sigma_base_joint, tuple(range(6))),
+            Tolerance("sigma_platform_joint", "sigma_platform_joint", self.sigma_platform_joint, tuple(range(6, 12))),
+        )
 
-    def scaled(self, factors) -> "JointUncertainty":
+    def scaled(self, factors) -> JointUncertainty:
         """Both sigmas times `factors` (a number), or parameter j's times factors[j] (`tolerances()` order)."""
         f = np.broadcast_to(np.asarray(factors, float), (2,))
         return JointUncertainty(float(f[0] * self.sigma_base_joint), float(f[1] * self.sigma_platform_joint))
@@ -106,8 +107,11 @@ def uncertainty_from_table(t: dict, where) -> JointUncertainty:
 
 
 def uncertainty_toml(u: JointUncertainty) -> list[str]:
-    return ["[uncertainty]", f"sigma_base_joint = {fmt(u.sigma_base_joint)}",
-            f"sigma_platform_joint = {fmt(u.sigma_platform_joint)}"]
+    return [
+        "[uncertainty]",
+        f"sigma_base_joint = {fmt(u.sigma_base_joint)}",
+        f"sigma_platform_joint = {fmt(u.sigma_platform_joint)}",
+    ]
 
 
 # -- standard-normal space (what the rare-event estimators move in) -----------------------------------

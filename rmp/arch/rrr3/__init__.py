@@ -10,8 +10,8 @@ joint errors, robot samples, the [uncertainty] table).
 from __future__ import annotations
 
 from rmp.arch import Architecture, JointColumns
-from rmp.arch.rrr3 import compiled as _compiled  # registers the overloads
 from rmp.arch.rrr3 import collision, drawing, first_order, hit_or_miss, kernels, model, path_mc, robot_file, uncertainty
+from rmp.arch.rrr3 import compiled as _compiled  # registers the overloads
 
 
 def _symmetry(m: model.Manipulator, u: uncertainty.Uncertainty) -> int:
@@ -26,8 +26,10 @@ def _torch_samples(smp: uncertainty.Samples, device: str):
         return None
     import torch
 
-    return (torch.as_tensor(smp.l1, dtype=torch.float64, device=device),
-            torch.as_tensor(smp.l2, dtype=torch.float64, device=device))
+    return (
+        torch.as_tensor(smp.l1, dtype=torch.float64, device=device),
+        torch.as_tensor(smp.l2, dtype=torch.float64, device=device),
+    )
 
 
 ARCH = Architecture(
@@ -69,8 +71,10 @@ ARCH = Architecture(
     robots_from_normals=uncertainty.robots_from_normals,
     torch_samples=_torch_samples,
     icn_samples_torch=kernels.icn_samples_torch,
-    joint_columns=(JointColumns("theta", "theta", "rad", "actuated base-joint angles theta_i", True),
-                   JointColumns("beta", "beta", "rad", "distal link angles beta_i (eq. 22)", False)),
+    joint_columns=(
+        JointColumns("theta", "theta", "rad", "actuated base-joint angles theta_i", True),
+        JointColumns("beta", "beta", "rad", "distal link angles beta_i (eq. 22)", False),
+    ),
     normal_dim=uncertainty.normal_dim,
     reach_slack=uncertainty.reach_slack,
 )

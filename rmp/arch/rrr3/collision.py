@@ -16,8 +16,14 @@ import numpy as np
 from rmp.arch.rrr3.model import Manipulator, inverse_kinematics
 
 N_LINKS = 6
-LINK_NAMES = ("proximal link 1", "proximal link 2", "proximal link 3", "distal link 1", "distal link 2",
-              "distal link 3")
+LINK_NAMES = (
+    "proximal link 1",
+    "proximal link 2",
+    "proximal link 3",
+    "distal link 1",
+    "distal link 2",
+    "distal link 3",
+)
 
 
 def bodies(m: Manipulator, poses: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -45,9 +45,19 @@ def kernel_constants(m: Manipulator) -> Kin:
     c = _KIN.get(m)
     if c is None:
         r = reach(m)
-        c = _KIN[m] = Kin(r.base, np.asarray(m.gamma, float), float(m.h),
-                          *sample_terms(np.asarray(m.l1)[None], np.asarray(m.l2)[None]),
-                          np.asarray(m.modes, float), m.h / m.lc, r.h, r.lo, r.hi, r.lo2, r.hi2)
+        c = _KIN[m] = Kin(
+            r.base,
+            np.asarray(m.gamma, float),
+            float(m.h),
+            *sample_terms(np.asarray(m.l1)[None], np.asarray(m.l2)[None]),
+            np.asarray(m.modes, float),
+            m.h / m.lc,
+            r.h,
+            r.lo,
+            r.hi,
+            r.lo2,
+            r.hi2,
+        )
     return c
 
 
@@ -82,8 +92,9 @@ def _first_order_p_f(fo, t):
 @overload(compiled.segment_inside)  # not inlined: inlining its body set off numba's IR-assumption warnings
 def _segment_inside(kin, a, b):
     if _is(kin, Kin):
-        return lambda kin, a, b: segment_ok(a[0], a[1], a[2], b[0], b[1], b[2], kin.base, kin.r_h, kin.gamma, kin.r_lo,
-                                            kin.r_hi, kin.r_lo2, kin.r_hi2)
+        return lambda kin, a, b: segment_ok(
+            a[0], a[1], a[2], b[0], b[1], b[2], kin.base, kin.r_h, kin.gamma, kin.r_lo, kin.r_hi, kin.r_lo2, kin.r_hi2
+        )
 
 
 @overload(compiled.n_samples, inline="always")
@@ -109,4 +120,6 @@ def _new_bodies(kin):
 @overload(compiled.bodies, inline="always")
 def _bodies(kin, x, y, al, segs, plat):
     if _is(kin, Kin):
-        return lambda kin, x, y, al, segs, plat: bodies_one(x, y, al, kin.base, kin.gamma, kin.h, kin.k, kin.inv2l1, kin.l1, kin.modes, segs, plat)
+        return lambda kin, x, y, al, segs, plat: bodies_one(
+            x, y, al, kin.base, kin.gamma, kin.h, kin.k, kin.inv2l1, kin.l1, kin.modes, segs, plat
+        )

@@ -8,8 +8,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from rmp.arch.drawing import Part
+from rmp.arch.poses import as_poses
 from rmp.arch.rrr3.model import Manipulator, inverse_kinematics, platform_joints
-from rmp.poses import as_poses
 
 LINK_WIDTH = 0.005  # [m] the drawn links
 
@@ -49,8 +49,11 @@ class Mechanism:
         """Proximal links (actuated), distal links (passive), platform edges; 5 mm lines. A chain that cannot
         close is collapsed onto its base joint (`link_segments`)."""
         seg = self.link_segments()
-        return [Part("proximal", seg[0:3], LINK_WIDTH, "actuated"), Part("distal", seg[3:6], LINK_WIDTH, "passive"),
-                Part("platform", seg[6:9], LINK_WIDTH, "platform")]
+        return [
+            Part("proximal", seg[0:3], LINK_WIDTH, "actuated"),
+            Part("distal", seg[3:6], LINK_WIDTH, "passive"),
+            Part("platform", seg[6:9], LINK_WIDTH, "platform"),
+        ]
 
     def joint_roles(self) -> list[str]:
         """The colour role of each of `joints()`: base joints, the actuated links' ends, the platform joints."""

@@ -1,10 +1,10 @@
-"""The 3RRR's first-order P_F kernel and its constants (the method: `rmp.estimators.first_order`).
+"""The 3RRR's first-order P_F kernel and its constants (the method: `rmp.reliability.first_order`).
 
 `constants` builds the delta method's parameter sets (nominal, then +/- sigma_q for the six links and,
 with joint errors, the twelve joint coordinates), the edge samples and the closed-form reach terms;
 `p_f_one` is the compiled P_F of one pose from its pose terms.
 
-The 3RRR's derivatives (the method: `rmp.estimators.first_order`):
+The 3RRR's derivatives (the method: `rmp.reliability.first_order`):
 
 - Workspace failure, closed form: chain i closes iff |l_i1 - l_i2| <= |d_i| <= l_i1 + l_i2, and
   |d_i| = |C_i - A_i| does not depend on the link lengths. With independent Gaussian links,
@@ -72,16 +72,29 @@ def p_f_one(t, fo):  # pragma: no cover - compiled
     """Raw first-order P_F of one pose (t: (3, 6) pose terms; fo: FirstOrderConstants)."""
     p_ws = p_ws_one(t, fo.mu_s, fo.mu_d, fo.s)
     if fo.joints:
-        return loops.first_order_p_f(t, p_ws,
-                                     JointSamples(fo.dk, fo.dinv, fo.dl1, fo.dda, fo.ddc, fo.modes, fo.h, fo.inv_lc),
-                                     JointSamples(fo.ek, fo.einv, fo.el1, fo.eda, fo.edc, fo.modes, fo.h, fo.inv_lc),
-                                     fo.n_edge, fo.second, fo.cicn)
-    return loops.first_order_p_f(t, p_ws, LinkSamples(fo.dk, fo.dinv, fo.dl1, fo.modes, fo.h_lc),
-                                 LinkSamples(fo.ek, fo.einv, fo.el1, fo.modes, fo.h_lc), fo.n_edge, fo.second, fo.cicn)
+        return loops.first_order_p_f(
+            t,
+            p_ws,
+            JointSamples(fo.dk, fo.dinv, fo.dl1, fo.dda, fo.ddc, fo.modes, fo.h, fo.inv_lc),
+            JointSamples(fo.ek, fo.einv, fo.el1, fo.eda, fo.edc, fo.modes, fo.h, fo.inv_lc),
+            fo.n_edge,
+            fo.second,
+            fo.cicn,
+        )
+    return loops.first_order_p_f(
+        t,
+        p_ws,
+        LinkSamples(fo.dk, fo.dinv, fo.dl1, fo.modes, fo.h_lc),
+        LinkSamples(fo.ek, fo.einv, fo.el1, fo.modes, fo.h_lc),
+        fo.n_edge,
+        fo.second,
+        fo.cicn,
+    )
 
 
-def constants(m: Manipulator, u, cicn: float, second_order_mean: bool, edge_samples: int,
-              seed: int) -> FirstOrderConstants:
+def constants(
+    m: Manipulator, u, cicn: float, second_order_mean: bool, edge_samples: int, seed: int
+) -> FirstOrderConstants:
     """The first-order constants for geometry m and uncertainty u (`rmp.arch.rrr3.uncertainty.Uncertainty`)."""
     sig = np.concatenate([u.sigma_l1, u.sigma_l2])
     l1, l2 = np.asarray(m.l1), np.asarray(m.l2)
@@ -105,15 +118,28 @@ def constants(m: Manipulator, u, cicn: float, second_order_mean: bool, edge_samp
         z = np.zeros((3, 2, 1))
         jt = (False, z, z, z, z, float(m.h), 1.0 / m.lc)
     s_reach = np.maximum(s_reach, 1e-300)  # all link sigmas 0 and exact joints: deterministic reach
-    return FirstOrderConstants(l1 + l2, l2 - l1, s_reach, *sample_terms(l1 + steps[:, :3], l2 + steps[:, 3:]),
-                               *sample_terms(edge.l1, edge.l2), int(edge_samples), np.asarray(m.modes, float),
-                               m.h / m.lc, bool(second_order_mean), float(cicn), *jt)
+    return FirstOrderConstants(
+        l1 + l2,
+        l2 - l1,
+        s_reach,
+        *sample_terms(l1 + steps[:, :3], l2 + steps[:, 3:]),
+        *sample_terms(edge.l1, edge.l2),
+        int(edge_samples),
+        np.asarray(m.modes, float),
+        m.h / m.lc,
+        bool(second_order_mean),
+        float(cicn),
+        *jt,
+    )
 
 
 def icn_spread(m: Manipulator, fo: FirstOrderConstants, poses: np.ndarray) -> np.ndarray:
     """(K,) delta-method standard deviation of ICN_e at the poses (K, 3) (sigma-scaled |grad ICN|)."""
     out = np.empty(len(poses))
-    steps = (JointSamples(fo.dk, fo.dinv, fo.dl1, fo.dda, fo.ddc, fo.modes, fo.h, fo.inv_lc) if fo.joints else
-             LinkSamples(fo.dk, fo.dinv, fo.dl1, fo.modes, fo.h_lc))
+    steps = (
+        JointSamples(fo.dk, fo.dinv, fo.dl1, fo.dda, fo.ddc, fo.modes, fo.h, fo.inv_lc)
+        if fo.joints
+        else LinkSamples(fo.dk, fo.dinv, fo.dl1, fo.modes, fo.h_lc)
+    )
     loops.spread(pose_terms(m, poses), steps, out)
     return out

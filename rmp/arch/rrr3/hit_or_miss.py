@@ -28,8 +28,12 @@ def constants(m: Manipulator) -> tuple:
     c = _CACHE.get(m)
     if c is None:
         l1, l2 = np.asarray(m.l1), np.asarray(m.l2)
-        c = _CACHE[m] = (np.ascontiguousarray(m.base, float), np.asarray(m.gamma, float), (l1 - l2) ** 2,
-                         (l1 + l2) ** 2)
+        c = _CACHE[m] = (
+            np.ascontiguousarray(m.base, float),
+            np.asarray(m.gamma, float),
+            (l1 - l2) ** 2,
+            (l1 + l2) ** 2,
+        )
     return c
 
 

@@ -88,11 +88,16 @@ def _p_ws(terms, mu_s, mu_d, s, out):  # pragma: no cover - compiled
 
 
 def p_ws_closed_form(m: Manipulator, sigma_l1, sigma_l2, poses: np.ndarray, terms: np.ndarray | None = None):
-    """Closed-form workspace-failure probability (N,); see `rmp.estimators.first_order`."""
+    """Closed-form workspace-failure probability (N,); see `rmp.reliability.first_order`."""
     terms = pose_terms(m, poses) if terms is None else terms
     out = np.empty(terms.shape[0])
-    _p_ws(terms, np.asarray(m.l1) + np.asarray(m.l2), np.asarray(m.l2) - np.asarray(m.l1),
-          np.hypot(sigma_l1, sigma_l2), out)
+    _p_ws(
+        terms,
+        np.asarray(m.l1) + np.asarray(m.l2),
+        np.asarray(m.l2) - np.asarray(m.l1),
+        np.hypot(sigma_l1, sigma_l2),
+        out,
+    )
     return out
 
 
@@ -155,12 +160,12 @@ def nominal_icn(m: Manipulator, poses: np.ndarray) -> np.ndarray:
     return icn_samples_numba(m, poses, np.asarray(m.l1)[None], np.asarray(m.l2)[None])[:, 0]
 
 
-def icn_stats_numba(m: Manipulator, poses: np.ndarray, l1: np.ndarray, l2: np.ndarray,
-                    cicn: float, shift: np.ndarray) -> np.ndarray:
+def icn_stats_numba(
+    m: Manipulator, poses: np.ndarray, l1: np.ndarray, l2: np.ndarray, cicn: float, shift: np.ndarray
+) -> np.ndarray:
     """Counts and shifted moments per pose, (N, 5); see `rmp.arch.loops.icn_stats`."""
     out = np.empty((poses.shape[0], 5))
-    loops.icn_stats(pose_terms(m, poses), link_samples(m, l1, l2), float(cicn), np.ascontiguousarray(shift, float),
-                    out)
+    loops.icn_stats(pose_terms(m, poses), link_samples(m, l1, l2), float(cicn), np.ascontiguousarray(shift, float), out)
     return out
 
 
@@ -194,20 +199,25 @@ def _row_joints(t, i, k, inv2l1, L1, mode, dax, day, dcr, dct, h, inv_lc):  # pr
 def icn_one_joints(t, k, inv2l1, l1, da, dc, j, modes, h, inv_lc):  # pragma: no cover - compiled
     """ICN of one pose with sample j of links (k, inv2l1, l1: (3, S)) and joint errors da, dc: (3, 2, S)
     (da: world x, y of A_i; dc: radial, tangential of C_i)."""
-    ok0, x0, y0, z0 = _row_joints(t, 0, k[0, j], inv2l1[0, j], l1[0, j], modes[0], da[0, 0, j], da[0, 1, j],
-                                  dc[0, 0, j], dc[0, 1, j], h, inv_lc)
-    ok1, x1, y1, z1 = _row_joints(t, 1, k[1, j], inv2l1[1, j], l1[1, j], modes[1], da[1, 0, j], da[1, 1, j],
-                                  dc[1, 0, j], dc[1, 1, j], h, inv_lc)
-    ok2, x2, y2, z2 = _row_joints(t, 2, k[2, j], inv2l1[2, j], l1[2, j], modes[2], da[2, 0, j], da[2, 1, j],
-                                  dc[2, 0, j], dc[2, 1, j], h, inv_lc)
+    ok0, x0, y0, z0 = _row_joints(
+        t, 0, k[0, j], inv2l1[0, j], l1[0, j], modes[0], da[0, 0, j], da[0, 1, j], dc[0, 0, j], dc[0, 1, j], h, inv_lc
+    )
+    ok1, x1, y1, z1 = _row_joints(
+        t, 1, k[1, j], inv2l1[1, j], l1[1, j], modes[1], da[1, 0, j], da[1, 1, j], dc[1, 0, j], dc[1, 1, j], h, inv_lc
+    )
+    ok2, x2, y2, z2 = _row_joints(
+        t, 2, k[2, j], inv2l1[2, j], l1[2, j], modes[2], da[2, 0, j], da[2, 1, j], dc[2, 0, j], dc[2, 1, j], h, inv_lc
+    )
     v = _icn_of_rows(x0, y0, z0, x1, y1, z1, x2, y2, z2)
     return v if (ok0 & ok1 & ok2) else 0.0
 
 
 def joint_terms(d_a: np.ndarray, d_c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Joint errors (S, 3, 2) -> the kernels' contiguous (3, 2, S) layout."""
-    return (np.ascontiguousarray(np.transpose(d_a, (1, 2, 0)), float),
-            np.ascontiguousarray(np.transpose(d_c, (1, 2, 0)), float))
+    return (
+        np.ascontiguousarray(np.transpose(d_a, (1, 2, 0)), float),
+        np.ascontiguousarray(np.transpose(d_c, (1, 2, 0)), float),
+    )
 
 
 class JointSamples(NamedTuple):
@@ -225,8 +235,13 @@ class JointSamples(NamedTuple):
 
 def joint_samples(m: Manipulator, samples) -> JointSamples:
     """The `JointSamples` of robot samples (`rmp.arch.rrr3.uncertainty.Samples` with joint errors) on m."""
-    return JointSamples(*sample_terms(samples.l1, samples.l2), *joint_terms(samples.d_a, samples.d_c),
-                        np.asarray(m.modes, float), float(m.h), 1.0 / m.lc)
+    return JointSamples(
+        *sample_terms(samples.l1, samples.l2),
+        *joint_terms(samples.d_a, samples.d_c),
+        np.asarray(m.modes, float),
+        float(m.h),
+        1.0 / m.lc,
+    )
 
 
 def kernel_samples(m: Manipulator, samples) -> LinkSamples | JointSamples:
@@ -249,8 +264,9 @@ def icn_samples_robots(m: Manipulator, poses: np.ndarray, samples) -> np.ndarray
 def icn_stats_robots(m: Manipulator, poses: np.ndarray, samples, cicn: float, shift: np.ndarray) -> np.ndarray:
     """`icn_stats_numba` for robot samples (joint errors included when present), (N, 5)."""
     out = np.empty((poses.shape[0], 5))
-    loops.icn_stats(pose_terms(m, poses), kernel_samples(m, samples), float(cicn), np.ascontiguousarray(shift, float),
-                    out)
+    loops.icn_stats(
+        pose_terms(m, poses), kernel_samples(m, samples), float(cicn), np.ascontiguousarray(shift, float), out
+    )
     return out
 
 

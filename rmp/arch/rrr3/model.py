@@ -18,8 +18,8 @@ from typing import Literal
 
 import numpy as np
 
+from rmp.arch.poses import as_poses, fmt_pose  # noqa: F401  (re-exported)
 from rmp.errors import InvalidParameter
-from rmp.poses import as_poses, fmt_pose  # noqa: F401  (re-exported)
 
 WorkingMode = Literal[-1, 1]
 
@@ -64,8 +64,9 @@ class Manipulator:
         object.__setattr__(self, "modes", modes)
         values = (self.a, self.h, *self.l1, *self.l2)
         if not all(math.isfinite(v) and v > 0 for v in values):
-            raise InvalidParameter(f"lengths must be finite and > 0, got a={self.a}, h={self.h}, "
-                                   f"l1={self.l1}, l2={self.l2}")
+            raise InvalidParameter(
+                f"lengths must be finite and > 0, got a={self.a}, h={self.h}, l1={self.l1}, l2={self.l2}"
+            )
         self._derive()
 
     @property
@@ -95,13 +96,19 @@ class Manipulator:
         object.__setattr__(self, "_base", base)
         object.__setattr__(self, "_symmetric", bool(spaced and same))
 
-    def with_links(self, l1: tuple[float, ...] | float, l2: tuple[float, ...] | float) -> "Manipulator":
+    def with_links(self, l1: tuple[float, ...] | float, l2: tuple[float, ...] | float) -> Manipulator:
         """Copy with other link lengths."""
         return replace(self, l1=_triple(l1, "l1"), l2=_triple(l2, "l2"))
 
     def to_dict(self) -> dict:
-        return {"a": self.a, "h": self.h, "l1": list(self.l1), "l2": list(self.l2),
-                "gamma": list(self.gamma), "modes": list(self.modes)}
+        return {
+            "a": self.a,
+            "h": self.h,
+            "l1": list(self.l1),
+            "l2": list(self.l2),
+            "gamma": list(self.gamma),
+            "modes": list(self.modes),
+        }
 
 
 PAPER = Manipulator()

@@ -1,4 +1,4 @@
-"""The [geometry] table of a 3RRR robot file (keys and defaults: `rmp.robot`)."""
+"""The [geometry] table of a 3RRR robot file (keys and defaults: `rmp.io.robot`)."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ from fractions import Fraction
 
 from rmp.arch.rrr3.model import PAPER, Manipulator
 from rmp.errors import InvalidParameter
-from rmp.tomlvalues import fmt, number, one_or_three, triple
+from rmp.io.tomlvalues import fmt, number, one_or_three, triple
 
 KEYS = frozenset({"base_radius", "platform_radius", "l1", "l2", "gamma_deg", "modes"})
 
@@ -41,7 +41,12 @@ def geometry_from_table(g: dict, where) -> Manipulator:
 
 def geometry_toml(m: Manipulator) -> list[str]:
     """The [geometry] lines of a robot file for m (round-trips through `geometry_from_table`)."""
-    return ["[geometry]", f"base_radius = {fmt(m.a)}", f"platform_radius = {fmt(m.h)}", f"l1 = {triple(m.l1)}",
-            f"l2 = {triple(m.l2)}",
-            "gamma_deg = [" + ", ".join(fmt(round(math.degrees(g), 12)) for g in m.gamma) + "]",
-            "modes = [" + ", ".join(str(x) for x in m.modes) + "]"]
+    return [
+        "[geometry]",
+        f"base_radius = {fmt(m.a)}",
+        f"platform_radius = {fmt(m.h)}",
+        f"l1 = {triple(m.l1)}",
+        f"l2 = {triple(m.l2)}",
+        "gamma_deg = [" + ", ".join(fmt(round(math.degrees(g), 12)) for g in m.gamma) + "]",
+        "modes = [" + ", ".join(str(x) for x in m.modes) + "]",
+    ]

@@ -15,8 +15,8 @@ import numpy as np
 from rmp.arch import Tolerance
 from rmp.arch.rrr3.kernels import pose_terms
 from rmp.errors import InvalidParameter
-from rmp.constants import check_samples
-from rmp.tomlvalues import number, one_or_three, triple
+from rmp.io.tomlvalues import number, one_or_three, triple
+from rmp.reliability.constants import check_samples
 
 
 @dataclass(frozen=True)
@@ -70,23 +70,35 @@ class Uncertainty:
 
     def values(self) -> dict:
         """Every value, as the robot's content hash covers them."""
-        return {"sigma_l1": list(self.sigma_l1), "sigma_l2": list(self.sigma_l2),
-                "sigma_base_joint": self.sigma_base_joint, "sigma_platform_joint": self.sigma_platform_joint}
+        return {
+            "sigma_l1": list(self.sigma_l1),
+            "sigma_l2": list(self.sigma_l2),
+            "sigma_base_joint": self.sigma_base_joint,
+            "sigma_platform_joint": self.sigma_platform_joint,
+        }
 
     def tolerances(self) -> tuple[Tolerance, ...]:
         """The eight tolerance parameters: each link of each chain (columns 0-5 of `draw_normals`), then the base
         and the platform joints (columns 6-11 and 12-17, present when the joints are uncertain)."""
-        links = tuple(Tolerance(f"{key}[{i + 1}]", key, s, (3 * c + i,))
-                      for c, key in enumerate(("sigma_l1", "sigma_l2")) for i, s in enumerate(getattr(self, key)))
-        return links + (Tolerance("sigma_base_joint", "sigma_base_joint", self.sigma_base_joint, tuple(range(6, 12))),
-                        Tolerance("sigma_platform_joint", "sigma_platform_joint", self.sigma_platform_joint,
-                                  tuple(range(12, 18))))
+        links = tuple(
+            Tolerance(f"{key}[{i + 1}]", key, s, (3 * c + i,))
+            for c, key in enumerate(("sigma_l1", "sigma_l2"))
+            for i, s in enumerate(getattr(self, key))
+        )
+        return links + (
+            Tolerance("sigma_base_joint", "sigma_base_joint", self.sigma_base_joint, tuple(range(6, 12))),
+            Tolerance("sigma_platform_joint", "sigma_platform_joint", self.sigma_platform_joint, tuple(range(12, 18))),
+        )
 
-    def scaled(self, factors) -> "Uncertainty":
+    def scaled(self, factors) -> Uncertainty:
         """Every sigma times `factors` (a number), or parameter j's times factors[j] (`tolerances()` order)."""
         f = np.broadcast_to(np.asarray(factors, float), (8,))
-        return Uncertainty(tuple(f[:3] * self.sigma_l1), tuple(f[3:6] * self.sigma_l2),
-                           float(f[6] * self.sigma_base_joint), float(f[7] * self.sigma_platform_joint))
+        return Uncertainty(
+            tuple(f[:3] * self.sigma_l1),
+            tuple(f[3:6] * self.sigma_l2),
+            float(f[6] * self.sigma_base_joint),
+            float(f[7] * self.sigma_platform_joint),
+        )
 
 
 LinkUncertainty = Uncertainty  # the name before joint errors existed
@@ -96,8 +108,7 @@ PAPER_UNCERTAINTY = Uncertainty()
 def sample_links(m, u: Uncertainty, n_samples: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
     """Seeded link-length samples l1, l2, each (S, 3) [m]."""
     z = np.random.default_rng(seed).standard_normal((check_samples(n_samples), 6))
-    return (np.asarray(m.l1) + np.asarray(u.sigma_l1) * z[:, :3],
-            np.asarray(m.l2) + np.asarray(u.sigma_l2) * z[:, 3:])
+    return (np.asarray(m.l1) + np.asarray(u.sigma_l1) * z[:, :3], np.asarray(m.l2) + np.asarray(u.sigma_l2) * z[:, 3:])
 
 
 @dataclass(frozen=True)
@@ -134,8 +145,12 @@ def robots_from_normals(m, u: Uncertainty, z: np.ndarray) -> Samples:
         return Samples(l1, l2)
     if z.shape[1] < 18:
         raise InvalidParameter("these normals were drawn without joint errors; draw them with a model that has them")
-    return Samples(l1, l2, u.sigma_base_joint * z[:, 6:12].reshape(-1, 3, 2),
-                   u.sigma_platform_joint * z[:, 12:18].reshape(-1, 3, 2))
+    return Samples(
+        l1,
+        l2,
+        u.sigma_base_joint * z[:, 6:12].reshape(-1, 3, 2),
+        u.sigma_platform_joint * z[:, 12:18].reshape(-1, 3, 2),
+    )
 
 
 def sample_robots(m, u: Uncertainty, n_samples: int, seed: int) -> Samples:
@@ -162,8 +177,13 @@ def uncertainty_from_table(t: dict, where) -> Uncertainty:
 def uncertainty_toml(u: Uncertainty) -> list[str]:
     """The [uncertainty] lines of a robot file (round-trip through `uncertainty_from_table`)."""
     fmt = lambda v: repr(float(v))  # noqa: E731
-    return ["[uncertainty]", f"sigma_l1 = {triple(u.sigma_l1)}", f"sigma_l2 = {triple(u.sigma_l2)}",
-            f"sigma_base_joint = {fmt(u.sigma_base_joint)}", f"sigma_platform_joint = {fmt(u.sigma_platform_joint)}"]
+    return [
+        "[uncertainty]",
+        f"sigma_l1 = {triple(u.sigma_l1)}",
+        f"sigma_l2 = {triple(u.sigma_l2)}",
+        f"sigma_base_joint = {fmt(u.sigma_base_joint)}",
+        f"sigma_platform_joint = {fmt(u.sigma_platform_joint)}",
+    ]
 
 
 # -- standard-normal space (what the rare-event estimators move in) -----------------------------------

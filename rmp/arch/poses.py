@@ -1,0 +1,49 @@
+"""Poses (x, y, alpha) [m, m, rad]: validation and formatting shared by every architecture."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from rmp.errors import InvalidPose
+
+# The pose metric M of eq. (11): lengths in (x, y, alpha) weigh a turn of 1 rad as 1.8/pi m
+M_DIAG = (1.0, 1.0, 1.8 / math.pi)
+
+
+TURN_TOLERANCE = 1e-12  # [rad] alphas closer than this are one orientation
+
+
+def turns(alpha_start: float, alpha_goal: float) -> bool:
+    """Whether a motion from alpha_start to alpha_goal [rad] turns the platform (beyond 1e-12 rad)."""
+    return abs(float(alpha_goal) - float(alpha_start)) > TURN_TOLERANCE
+
+
+MAX_COORDINATE = 1e3  # |x|, |y| [m] and |alpha| [rad]: far beyond any manipulator, and far below float overflow
+
+
+def as_poses(poses: np.ndarray | list, *, name: str = "pose") -> np.ndarray:
+    """Validate and return poses as a float64 array of shape (N, 3).
+
+    Raises:
+        InvalidPose: wrong shape, NaN or infinite values, or a value beyond `MAX_COORDINATE`.
+    """
+    arr = np.asarray(poses, dtype=float)
+    if arr.ndim == 1:
+        arr = arr[None, :]
+    if arr.ndim != 2 or arr.shape[1] != 3:
+        raise InvalidPose(f"{name} must have 3 values (x, y, alpha), got shape {np.shape(poses)}")
+    bad = ~np.isfinite(arr).all(axis=1)
+    if bad.any():
+        raise InvalidPose(f"{name} {arr[bad][0].tolist()} has a NaN or infinite value")
+    far = (np.abs(arr) > MAX_COORDINATE).any(axis=1)
+    if far.any():  # squares of 1e300 overflow inside the kinematics
+        raise InvalidPose(f"{name} {arr[far][0].tolist()} is beyond {MAX_COORDINATE:g} (m for x and y, rad for alpha)")
+    return arr
+
+
+def fmt_pose(pose) -> str:
+    """A pose for messages: "(x, y) m, alpha A deg" (angles shown to users are in degrees)."""
+    x, y, a = (float(v) for v in np.asarray(pose, float).reshape(3))
+    return f"({x:.4f}, {y:.4f}) m, alpha {math.degrees(a):.2f} deg"

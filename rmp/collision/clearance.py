@@ -1,0 +1,418 @@
+"""Clearance between the mechanism and the obstacles: the collision model of every planner and of the path check.
+
+Bodies (`Architecture.bodies`, compiled as `rmp.arch.compiled.bodies`): every link is a capsule, its axis segment
+inflated by the robot's link radius r ([collision] link_radius); the platform is its joint polygon inflated by r.
+Obstacles (`rmp.collision.obstacles`): discs and simple polygons. The clearance of a pose is the smallest signed distance
+between any body and any obstacle [m]:
+- separated: the exact Euclidean distance (axis segment or platform polygon to disc or polygon) minus r;
+- overlapping: negative. Against a disc it is exact (distance of the disc's center to the body's core, minus
+  R + r). Against a polygon whose core crosses the body's core it is -r minus the depth of the deepest corner
+  (of either) inside the other (0 when only edges cross): negative exactly when they overlap, a lower bound of
+  the depth.
+Nominal geometry; no self-collision between links.
+
+Along a segment or a path (`segment_collision`, `path_clearance`) the clearance is sampled every `step` of
+M-length and every local minimum below `REFINE_BELOW` is refined by golden-section search, as the ICN dips are
+in `rmp.paths.check`, so a contact between two samples is found.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numba as nb
+import numpy as np
+from numba.core import types
+from numba.extending import overload
+
+from rmp.arch import Geometry, arch_of, compiled, kernel_constants
+from rmp.arch.poses import M_DIAG, fmt_pose
+from rmp.collision.obstacles import Obstacles
+from rmp.errors import InvalidTask
+from rmp.reliability.constants import DEFAULT_LINK_RADIUS
+
+compiled.loaded()
+
+REFINE_BELOW = 0.01  # [m] local minima of the sampled clearance below this are refined
+_GOLD = 0.6180339887498949
+
+
+@nb.njit(cache=True, inline="always")
+def _pt_seg(px, py, ax, ay, bx, by):  # pragma: no cover - compiled
+    """Distance of the point p to the segment ab [m]."""
+    dx, dy = bx - ax, by - ay
+    q = dx * dx + dy * dy
+    t = 0.0 if q <= 0.0 else ((px - ax) * dx + (py - ay) * dy) / q
+    t = min(1.0, max(0.0, t))
+    ex, ey = ax + t * dx - px, ay + t * dy - py
+    return math.sqrt(ex * ex + ey * ey)
+
+
+@nb.njit(cache=True, inline="always")
+def _orient(ax, ay, bx, by, cx, cy):  # pragma: no cover - compiled
+    return (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
+
+
+@nb.njit(cache=True)
+def _cross(ax, ay, bx, by, cx, cy, dx, dy):  # pragma: no cover - compiled
+    """True if the closed segments ab and cd share a point."""
+    d1 = _orient(cx, cy, dx, dy, ax, ay)
+    d2 = _orient(cx, cy, dx, dy, bx, by)
+    d3 = _orient(ax, ay, bx, by, cx, cy)
+    d4 = _orient(ax, ay, bx, by, dx, dy)
+    if ((d1 > 0.0 and d2 < 0.0) or (d1 < 0.0 and d2 > 0.0)) and ((d3 > 0.0 and d4 < 0.0) or (d3 < 0.0 and d4 > 0.0)):
+        return True
+    return (
+        (d1 == 0.0 and _pt_seg(ax, ay, cx, cy, dx, dy) == 0.0)
+        or (d2 == 0.0 and _pt_seg(bx, by, cx, cy, dx, dy) == 0.0)
+        or (d3 == 0.0 and _pt_seg(cx, cy, ax, ay, bx, by) == 0.0)
+        or (d4 == 0.0 and _pt_seg(dx, dy, ax, ay, bx, by) == 0.0)
+    )
+
+
+@nb.njit(cache=True)
+def _seg_seg(ax, ay, bx, by, cx, cy, dx, dy):  # pragma: no cover - compiled
+    """Distance between the segments ab and cd [m] (0 when they meet)."""
+    if _cross(ax, ay, bx, by, cx, cy, dx, dy):
+        return 0.0
+    return min(
+        min(_pt_seg(ax, ay, cx, cy, dx, dy), _pt_seg(bx, by, cx, cy, dx, dy)),
+        min(_pt_seg(cx, cy, ax, ay, bx, by), _pt_seg(dx, dy, ax, ay, bx, by)),
+    )
+
+
+@nb.njit(cache=True)
+def _inside(px, py, pts, i0, i1):  # pragma: no cover - compiled
+    """True if p lies inside the polygon pts[i0:i1] (even-odd rule)."""
+    inside = False
+    j = i1 - 1
+    for i in range(i0, i1):
+        xi, yi, xj, yj = pts[i, 0], pts[i, 1], pts[j, 0], pts[j, 1]
+        if (yi > py) != (yj > py) and px < (xj - xi) * (py - yi) / (yj - yi) + xi:
+            inside = not inside
+        j = i
+    return inside
+
+
+@nb.njit(cache=True)
+def _to_boundary(px, py, pts, i0, i1):  # pragma: no cover - compiled
+    """Distance of p to the boundary of the polygon pts[i0:i1] [m]."""
+    d = np.inf
+    j = i1 - 1
+    for i in range(i0, i1):
+        d = min(d, _pt_seg(px, py, pts[j, 0], pts[j, 1], pts[i, 0], pts[i, 1]))
+        j = i
+    return d
+
+
+@nb.njit(cache=True)
+def _chain_vs_polygon(cp, c0, c1, closed, pts, i0, i1):  # pragma: no cover - compiled
+    """Signed core distance of a chain of points cp[c0:c1] (a closed polygon if `closed`, else one segment) to
+    the polygon pts[i0:i1]: the distance when apart, else minus the depth of the deepest corner inside the other."""
+    nc = c1 - c0
+    ne = nc if closed else nc - 1
+    d = np.inf
+    for e in range(ne):
+        a = c0 + e
+        b = c0 + (e + 1) % nc
+        j = i1 - 1
+        for i in range(i0, i1):
+            d = min(d, _seg_seg(cp[a, 0], cp[a, 1], cp[b, 0], cp[b, 1], pts[j, 0], pts[j, 1], pts[i, 0], pts[i, 1]))
+            j = i
+    depth = -1.0
+    for a in range(c0, c1):
+        if _inside(cp[a, 0], cp[a, 1], pts, i0, i1):
+            depth = max(depth, _to_boundary(cp[a, 0], cp[a, 1], pts, i0, i1))
+    if closed:
+        for i in range(i0, i1):
+            if _inside(pts[i, 0], pts[i, 1], cp, c0, c1):
+                depth = max(depth, _to_boundary(pts[i, 0], pts[i, 1], cp, c0, c1))
+    if depth >= 0.0:
+        return -depth
+    return 0.0 if d == 0.0 else d
+
+
+@nb.njit(cache=True)
+def bodies_clearance(segs, plat, r, circles, pts, off):  # pragma: no cover - compiled
+    """(clearance [m], obstacle index (circles first), body index (links, then L for the platform)) of the
+    bodies segs (L, 2, 2) and plat (k, 2) inflated by r against the obstacles (`Obstacles.packed`)."""
+    best, ob, body = np.inf, -1, -1
+    L, k = segs.shape[0], plat.shape[0]
+    nc = circles.shape[0]
+    for c in range(nc):
+        ox, oy, R = circles[c, 0], circles[c, 1], circles[c, 2]
+        for s in range(L):
+            v = _pt_seg(ox, oy, segs[s, 0, 0], segs[s, 0, 1], segs[s, 1, 0], segs[s, 1, 1]) - R - r
+            if v < best:
+                best, ob, body = v, c, s
+        d = _to_boundary(ox, oy, plat, 0, k)
+        v = (-d if _inside(ox, oy, plat, 0, k) else d) - R - r
+        if v < best:
+            best, ob, body = v, c, L
+    for q in range(off.shape[0] - 1):
+        i0, i1 = off[q], off[q + 1]
+        for s in range(L):
+            v = _chain_vs_polygon(segs[s], 0, 2, False, pts, i0, i1) - r
+            if v < best:
+                best, ob, body = v, nc + q, s
+        v = _chain_vs_polygon(plat, 0, k, True, pts, i0, i1) - r
+        if v < best:
+            best, ob, body = v, nc + q, L
+    return best, ob, body
+
+
+@nb.njit(cache=True)
+def pose_clearance(kin, x, y, al, ob, segs, plat):  # pragma: no cover - compiled
+    """`bodies_clearance` of the pose (x, y, al); ob = (circles, pts, off, r); segs, plat: scratch."""
+    compiled.bodies(kin, x, y, al, segs, plat)
+    return bodies_clearance(segs, plat, ob[3], ob[0], ob[1], ob[2])
+
+
+@nb.njit(cache=True)
+def _batch(kin, poses, ob, out, which, body):  # pragma: no cover - compiled
+    segs, plat = compiled.new_bodies(kin)
+    for n in range(poses.shape[0]):
+        out[n], which[n], body[n] = pose_clearance(kin, poses[n, 0], poses[n, 1], poses[n, 2], ob, segs, plat)
+
+
+@nb.njit(cache=True)
+def _clear_t(a, b, t, kin, ob, segs, plat):  # pragma: no cover - compiled
+    return pose_clearance(
+        kin, a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]), a[2] + t * (b[2] - a[2]), ob, segs, plat
+    )[0]
+
+
+@nb.njit(cache=True)
+def golden_min_clearance(a, b, lo, hi, kin, ob, segs, plat):  # pragma: no cover - compiled
+    """(t, clearance) of the smallest clearance on t in [lo, hi] of a -> b by golden-section search (1e-8)."""
+    c = hi - _GOLD * (hi - lo)
+    d = lo + _GOLD * (hi - lo)
+    fc = _clear_t(a, b, c, kin, ob, segs, plat)
+    fd = _clear_t(a, b, d, kin, ob, segs, plat)
+    for _ in range(40):
+        if fc <= fd:
+            hi, d, fd = d, c, fc
+            c = hi - _GOLD * (hi - lo)
+            fc = _clear_t(a, b, c, kin, ob, segs, plat)
+        else:
+            lo, c, fc = c, d, fd
+            d = lo + _GOLD * (hi - lo)
+            fd = _clear_t(a, b, d, kin, ob, segs, plat)
+    return (c, fc) if fc <= fd else (d, fd)
+
+
+@nb.njit(cache=True)
+def segment_collision(a, b, step, m_diag, kin, ob):  # pragma: no cover - compiled
+    """t in (0, 1] of the first point of a -> b (a not included) whose clearance is <= 0, or -1.0 if none: samples
+    every `step` of M-length, local minima below REFINE_BELOW refined by golden-section search."""
+    if ob[0].shape[0] == 0 and ob[2].shape[0] <= 1:
+        return -1.0
+    q = 0.0
+    for c in range(3):
+        d = (b[c] - a[c]) * m_diag[c]
+        q += d * d
+    n = max(1, int(math.ceil(math.sqrt(q) / step)))
+    segs, plat = compiled.new_bodies(kin)
+    prev2 = np.inf
+    prev = _clear_t(a, b, 0.0, kin, ob, segs, plat)
+    for j in range(1, n + 1):
+        t = j / n
+        v = _clear_t(a, b, t, kin, ob, segs, plat)
+        if v <= 0.0:
+            return t
+        if prev <= prev2 and prev <= v and prev < REFINE_BELOW:  # a local minimum at sample j - 1 (a: j = 1)
+            tm, vm = golden_min_clearance(a, b, max(j - 2, 0) / n, t, kin, ob, segs, plat)
+            if vm <= 0.0:
+                return tm
+        if j == n and v <= prev and v < REFINE_BELOW:  # at the end b
+            tm, vm = golden_min_clearance(a, b, (j - 1) / n, 1.0, kin, ob, segs, plat)
+            if vm <= 0.0:
+                return tm
+        prev2 = prev
+        prev = v
+    return -1.0
+
+
+def collides(kin, ob, x, y, al):  # pragma: no cover - replaced by its overload inside compiled code
+    """Inside compiled code: True if the pose (x, y, al) touches an obstacle (clearance <= 0); ob None: False, and
+    the architecture's bodies are never compiled (an architecture without them still plans without obstacles)."""
+    raise TypeError("rmp.collision.clearance.collides runs only inside numba-compiled code")
+
+
+@overload(collides)
+def _collides(kin, ob, x, y, al):
+    if isinstance(ob, types.NoneType):
+        return lambda kin, ob, x, y, al: False
+
+    def impl(kin, ob, x, y, al):  # pragma: no cover - compiled
+        segs, plat = compiled.new_bodies(kin)
+        return pose_clearance(kin, x, y, al, ob, segs, plat)[0] <= 0.0
+
+    return impl
+
+
+def packed(obstacles: Obstacles, link_radius: float) -> tuple:
+    """The `ob` tuple the compiled functions read: (circles (C, 3), points (P, 2), offsets (Q + 1,), r)."""
+    circles, pts, off = obstacles.packed()
+    return (np.ascontiguousarray(circles), np.ascontiguousarray(pts), off, float(link_radius))
+
+
+@dataclass(frozen=True)
+class PoseClearance:
+    """Clearance [m] (N,), and for each pose the nearest obstacle (index as `Obstacles.name`) and body (index into
+    `Architecture.link_names`, or L for the platform)."""
+
+    value: np.ndarray
+    obstacle: np.ndarray
+    body: np.ndarray
+
+
+def clearance(m: Geometry, poses, obstacles: Obstacles, link_radius: float = DEFAULT_LINK_RADIUS) -> PoseClearance:
+    """The clearance of each pose (N, 3) [m, m, rad] (module docstring); +inf without obstacles."""
+    poses = np.ascontiguousarray(np.asarray(poses, float).reshape(-1, 3))
+    n = len(poses)
+    out, which, body = np.full(n, np.inf), np.full(n, -1, np.int64), np.full(n, -1, np.int64)
+    if obstacles:
+        _batch(kernel_constants(m), poses, packed(obstacles, link_radius), out, which, body)
+    return PoseClearance(out, which, body)
+
+
+def body_name(m: Geometry, k: int) -> str:
+    """The name of body k of `clearance` (a link, or the platform)."""
+    names = arch_of(m).link_names
+    return names[k] if 0 <= k < len(names) else "platform"
+
+
+def collision_text(m: Geometry, pose, obstacles: Obstacles, c: PoseClearance, i: int = 0) -> str:
+    """One line: which body touches which obstacle at the pose, by how much."""
+    return (
+        f"{body_name(m, int(c.body[i]))} touches {obstacles.name(int(c.obstacle[i]))} at {fmt_pose(pose)} "
+        f"(clearance {1000 * float(c.value[i]):.2f} mm)"
+    )
+
+
+@dataclass(frozen=True)
+class PathClearance:
+    """The clearance along a path: at the given samples plus the refined minima, sorted by arc length.
+
+    Attributes: s (K,) [m]; poses (K, 3); value (K,) [m]; obstacle, body (K,) as `PoseClearance`; names of the
+    obstacles (`Obstacles.name`) and bodies at the minimum."""
+
+    s: np.ndarray
+    poses: np.ndarray
+    value: np.ndarray
+    obstacle: np.ndarray
+    body: np.ndarray
+    obstacle_name: str
+    body_name: str
+    link_radius: float
+
+    @property
+    def index(self) -> int:
+        return int(np.argmin(self.value))
+
+    @property
+    def min(self) -> float:
+        return float(self.value[self.index])
+
+    def violation(self) -> str | None:
+        """One line when the path touches an obstacle somewhere (clearance <= 0), else None."""
+        if self.min > 0:
+            return None
+        i = self.index
+        return (
+            f"clearance {1000 * self.min:.2f} mm <= 0: {self.body_name} touches {self.obstacle_name} at "
+            f"{fmt_pose(self.poses[i])} (s = {self.s[i]:.4f} m)"
+        )
+
+    def to_dict(self) -> dict:
+        i = self.index
+        return {
+            "min_clearance_m": self.min,
+            "min_clearance_at": [float(v) for v in self.poses[i]],
+            "min_clearance_s_m": float(self.s[i]),
+            "min_clearance_obstacle": self.obstacle_name,
+            "min_clearance_body": self.body_name,
+            "link_radius_m": self.link_radius,
+        }
+
+
+def path_clearance(
+    m: Geometry,
+    waypoints: np.ndarray,
+    seg: np.ndarray,
+    t: np.ndarray,
+    s: np.ndarray,
+    obstacles: Obstacles,
+    link_radius: float = DEFAULT_LINK_RADIUS,
+) -> PathClearance:
+    """Clearance at the samples (seg, t, s: segment index, position on it, arc length [m], as `rmp.paths.check.PathSamples`)
+    of the path `waypoints` (n, 3), with each local minimum below REFINE_BELOW refined by golden-section search on
+    its two neighbouring intervals."""
+    wp = np.asarray(waypoints, float)
+    poses = wp[seg] + t[:, None] * (wp[seg + 1] - wp[seg])
+    c = clearance(m, poses, obstacles, link_radius)
+    v = c.value
+    is_min = np.zeros(len(v), bool)
+    if len(v) > 1:
+        is_min[1:-1] = (v[1:-1] <= v[:-2]) & (v[1:-1] <= v[2:])
+        is_min[0], is_min[-1] = v[0] <= v[1], v[-1] <= v[-2]
+    is_min &= v < REFINE_BELOW
+    seg_len = np.linalg.norm(np.diff(wp, axis=0) * np.asarray(M_DIAG), axis=1)
+    cum = np.concatenate([[0.0], np.cumsum(seg_len)])
+    kin, ob = kernel_constants(m), packed(obstacles, link_radius)
+    extra = []
+    if obstacles:
+        segs, plat = arch_of(m).bodies(m, poses[:1])
+        segs, plat = np.ascontiguousarray(segs[0]), np.ascontiguousarray(plat[0])
+        for i in np.flatnonzero(is_min):
+            for j in (i - 1, i + 1):  # the intervals on both sides, within one segment
+                if not 0 <= j < len(v):
+                    continue
+                lo, hi = sorted((i, j))
+                k = int(seg[hi])
+                t_lo = float(t[lo]) if seg[lo] == k else 0.0
+                if float(t[hi]) <= t_lo:
+                    continue
+                tm, _ = golden_min_clearance(wp[k], wp[k + 1], t_lo, float(t[hi]), kin, ob, segs, plat)
+                extra.append((k, tm))
+    if extra:
+        k = np.array([e[0] for e in extra], np.int64)
+        tt = np.array([e[1] for e in extra])
+        p2 = wp[k] + tt[:, None] * (wp[k + 1] - wp[k])
+        c2 = clearance(m, p2, obstacles, link_radius)
+        s2 = cum[k] + tt * seg_len[k]
+        order = np.argsort(np.concatenate([s, s2]), kind="stable")
+        poses = np.concatenate([poses, p2])[order]
+        s = np.concatenate([s, s2])[order]
+        c = PoseClearance(
+            *(
+                np.concatenate([a, b])[order]
+                for a, b in ((c.value, c2.value), (c.obstacle, c2.obstacle), (c.body, c2.body))
+            )
+        )
+    i = int(np.argmin(c.value))
+    return PathClearance(
+        s=s,
+        poses=poses,
+        value=c.value,
+        obstacle=c.obstacle,
+        body=c.body,
+        obstacle_name=obstacles.name(int(c.obstacle[i])) if obstacles else "none",
+        body_name=body_name(m, int(c.body[i])),
+        link_radius=float(link_radius),
+    )
+
+
+def refuse_colliding_endpoints(
+    m: Geometry, start, goal, obstacles: Obstacles | None, link_radius: float = DEFAULT_LINK_RADIUS
+) -> None:
+    """InvalidTask (one line naming the obstacle) if the start or the goal touches an obstacle."""
+    if not obstacles:
+        return
+    ends = np.array([start, goal], float)
+    c = clearance(m, ends, obstacles, link_radius)
+    for i, name in enumerate(("start", "goal")):
+        if c.value[i] <= 0:
+            raise InvalidTask(f"the {name} is in collision: {collision_text(m, ends[i], obstacles, c, i)}")

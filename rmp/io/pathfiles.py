@@ -1,0 +1,122 @@
+"""Pose and path files: a CSV with x, y and alpha columns, or a plan JSON (its ``"waypoints"``).
+
+A CSV's header names its columns, found by name anywhere in it (other columns are ignored, so a trajectory
+CSV that rmp wrote, ``s_m,x_m,y_m,alpha_rad,...``, is a path file): ``x`` or ``x_m`` [m], ``y`` or ``y_m`` [m],
+and ``alpha`` or ``alpha_rad`` (a bare number is radians) or ``alpha_deg`` (a bare number is degrees). An alpha
+value may carry its own ``deg`` suffix (``30deg``) under any of them. Each quantity is named once.
+
+Both are read as spreadsheet programs save them (a UTF-8 byte-order mark is accepted) and every value is
+checked: a CSV cell through `rmp.io.numbers.parse_number` (an alpha through `rmp.io.angles.parse_angle`: ``30deg``; so ``pi/6`` works and 120,000 characters do not),
+a JSON value as a JSON number (``true`` is not 1). Every problem is one line that names the file.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+from rmp.errors import InvalidParameter, InvalidPose, RmpError
+from rmp.io.angles import SUFFIXES, parse_angle
+from rmp.io.columns import POSE_UNITS, column
+from rmp.io.jsonvalues import load_json, pose_rows
+from rmp.io.numbers import parse_number
+from rmp.paths.sample import as_path
+
+MAX_BYTES = 200_000_000  # a CSV of a few million poses; anything larger is not a pose file
+
+
+def _degrees(text: str) -> float:
+    """An alpha [rad] from a cell of an ``alpha_deg`` column: a bare number is degrees (``30deg`` too)."""
+    src = str(text).strip()
+    return parse_angle(src) if src.lower().endswith(SUFFIXES) else math.radians(parse_number(src))
+
+
+# a pose's columns: the spellings a header may use for each and how its cells read (to SI: m, rad)
+_READ = {"m": parse_number, "rad": parse_angle}
+SPELLINGS: dict[str, dict[str, Callable[[str], float]]] = {
+    name: {name: _READ[unit], column(name, unit): _READ[unit]} for name, unit in POSE_UNITS
+}
+SPELLINGS["alpha"][column("alpha", "deg")] = _degrees
+ACCEPTED = "; ".join(" or ".join(s) for s in SPELLINGS.values())  # for the message of a wrong header
+
+
+def _checked_file(path: str | Path, what: str) -> Path:
+    p = Path(path)
+    if not p.is_file():
+        raise InvalidParameter(f"{what} not found: {p}")
+    if p.stat().st_size > MAX_BYTES:
+        raise InvalidParameter(f"{p}: {p.stat().st_size:,} bytes; a {what} is at most {MAX_BYTES:,}")
+    return p
+
+
+def read_poses_csv(path: str | Path, what: str = "poses file") -> np.ndarray:
+    """Poses (N, 3) [m, m, rad] from a CSV whose header names x, y and alpha columns (see the module docstring:
+    ``x,y,alpha``, ``x_m,y_m,alpha_rad``, ``x_m,y_m,alpha_deg``, anywhere in the header; others are ignored)."""
+    p = _checked_file(path, what)
+    try:
+        with p.open(newline="", encoding="utf-8-sig") as f:
+            return _read_rows(p, csv.reader(f))
+    except UnicodeDecodeError:
+        raise InvalidParameter(f"{p}: not a text CSV file (header x_m,y_m,alpha_rad)") from None
+    except csv.Error as exc:
+        raise InvalidParameter(f"{p}: not a readable CSV file ({exc})") from None
+
+
+def _pose_columns(header: list[str], where: str) -> list[tuple[int, Callable[[str], float]]]:
+    """For x, y and alpha: (the index of its column in `header`, how its cells read); InvalidParameter in one
+    line naming what `header` holds and what is accepted when a quantity is missing or named twice."""
+    cols = [c.strip() for c in header]
+    found = []
+    for name, spellings in SPELLINGS.items():
+        hits = [i for i, c in enumerate(cols) if c in spellings]
+        if len(hits) != 1:
+            got = ",".join(cols) or "empty"
+            why = (
+                f"no {name} column (it is {got if len(got) <= 200 else got[:200] + '...'})"
+                if not hits
+                else f"{len(hits)} {name} columns ({', '.join(cols[i] for i in hits)})"
+            )
+            raise InvalidParameter(f"{where}: header has {why}; accepted, each once: {ACCEPTED}")
+        found.append((hits[0], spellings[cols[hits[0]]]))
+    return found
+
+
+def _read_rows(p: Path, reader) -> np.ndarray:
+    cols = _pose_columns(next(reader, []), str(p))
+    need = max(i for i, _ in cols) + 1
+    rows = []
+    for n, row in enumerate(reader, start=2):
+        if not row:
+            continue
+        try:
+            if len(row) < need:
+                raise InvalidPose("short row")
+            rows.append([read(row[i]) for i, read in cols])
+        except RmpError as exc:
+            raise InvalidPose(f"{p}:{n}: bad pose row {[v[:20] for v in row[:6]]} ({exc})") from None
+    if not rows:
+        raise InvalidParameter(f"{p}: no poses")
+    return np.asarray(rows)
+
+
+def read_path_file(path: str | Path) -> np.ndarray:
+    """Waypoints (n, 3) [m, m, rad] from a CSV with x, y and alpha columns (`read_poses_csv`) or a plan JSON
+    (its "waypoints"), validated as a path."""
+    p = _checked_file(path, "path file")
+    if p.suffix.lower() == ".json":
+        try:
+            content = p.read_bytes()
+        except OSError as exc:
+            raise InvalidParameter(f"{p}: not a readable JSON file ({exc.strerror})") from None
+        obj = load_json(content, str(p))
+        wp = obj.get("waypoints") if isinstance(obj, dict) else None
+        if wp is None:
+            raise InvalidParameter(f'{p}: no "waypoints" list (write one with rmp plan --json)')
+        arr = pose_rows(wp, f'{p}: "waypoints"')
+    else:
+        arr = read_poses_csv(p, "path file")
+    return as_path(arr, name=f"path in {p}")
