@@ -81,4 +81,10 @@ plugins:
             members_order: source
             heading_level: 2
             merge_init_into_class: true
-            show_if_no_docstring: false
+            show_if_no_docstring: true
+
+validation:
+  omitted_files: warn
+  absolute_links: warn
+  unrecognized_links: warn
+  anchors: warn

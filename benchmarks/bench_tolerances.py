@@ -1,8 +1,8 @@
 """Tolerance allocation (`rmp tolerances`): time for a 0.5 m path at n_s = 40,000 against a naive baseline, same run.
 
 Path: the graph planner's plan of paper task 1 (0.48 m; `rmp plan --start -0.045 0.215 pi/6 --goal 0.14 -0.18
-pi/6`), EPS = 1e-3 on P_F(path). `rmp.reliability.tolerances.allocate_tolerances` samples the path once, brackets the factor
-with full evaluations (the path Monte Carlo's screening), bisects on only the robots between the bracket's ends
+pi/6`), EPS = 1e-3 on P_F(path). `rmp.reliability.tolerances.allocate_tolerances` samples the path once, brackets the
+factor with full evaluations (the path Monte Carlo's screening), bisects on only the robots between the bracket's ends
 (common random numbers), then evaluates both final ends with every robot again.
 The naive baseline runs the same bracket and bisection (same seed, so the same robots and the same answer) with
 every robot at every path sample at every step (``exhaustive=True``: no screening, no reuse across steps).
@@ -23,7 +23,8 @@ from rmp.io.robot import PAPER_ROBOT
 from rmp.paths.check import path_monte_carlo
 from rmp.paths.sample import sample_path
 from rmp.planning.run import run_plan
-from rmp.reliability.tolerances import RTOL, allocate_tolerances, max_failures
+from rmp.reliability.tolerance_search import RTOL, max_failures
+from rmp.reliability.tolerances import allocate_tolerances
 
 TASK1 = ((-0.045, 0.215, math.pi / 6), (0.14, -0.18, math.pi / 6))
 

@@ -107,6 +107,8 @@ if TYPE_CHECKING:  # what IDEs and mypy see; at run time the same names come fro
     from rmp.planning.ga import Progress as Progress
     from rmp.planning.graph import GraphSettings as GraphSettings
     from rmp.planning.run import plan as plan
+    from rmp.reliability.intervals import ci95 as ci95
+    from rmp.reliability.intervals import fmt_p as fmt_p
     from rmp.reliability.monte_carlo import FailureEstimate as FailureEstimate
     from rmp.reliability.monte_carlo import monte_carlo as monte_carlo
     from rmp.reliability.subset import SubsetResult as SubsetResult
@@ -137,6 +139,8 @@ _LAZY = {
     "Progress": "rmp.planning.ga",
     "GraphSettings": "rmp.planning.graph",
     "plan": "rmp.planning.run",
+    "ci95": "rmp.reliability.intervals",
+    "fmt_p": "rmp.reliability.intervals",
     "FailureEstimate": "rmp.reliability.monte_carlo",
     "monte_carlo": "rmp.reliability.monte_carlo",
     "SubsetResult": "rmp.reliability.subset",

@@ -80,6 +80,7 @@ def test_cycle_finder_finds_a_planted_cycle():
     assert _cycle({"a": {"b"}, "b": set()}) is None
 
 
+@pytest.mark.slow
 def test_library_stands_below_the_front_doors():
     g = _graph()
     for name, targets in g.items():

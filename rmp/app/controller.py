@@ -6,11 +6,11 @@ drag does (update the task, plan, keep, load, refresh the map) is decided here.
 
 from __future__ import annotations
 
-import threading
 import time
 
 import numpy as np
 
+from rmp.app.animation import Animation
 from rmp.app.mapview import MapView
 from rmp.app.obstacle_view import ObstacleView
 from rmp.app.panels.compare import ComparePanel
@@ -21,7 +21,6 @@ from rmp.app.panels.run import RunPanel
 from rmp.app.panels.task import TaskPanel, to_mm
 from rmp.app.panels.tolerances import TolerancesPanel
 from rmp.app.readout import MapProbe
-from rmp.app.riskplot import ANIMATION_S
 from rmp.app.scene_view import GREEN, ORANGE, RED, SceneView
 from rmp.app.settle import Settle
 from rmp.app.toasts import UploadToasts
@@ -36,8 +35,6 @@ from rmp.report.tables import result_tables
 
 PUSH_PERIOD = 0.1  # seconds between GUI updates while planning (10 Hz)
 PANEL_WIDTH = 460  # [px] the panel, docked right: wide enough for the tables' columns
-MAP_PERIOD = 0.25  # [s] between map refreshes while animating (a new alpha is a new texture)
-MAX_FRAMES = 400  # frames of one animation along the whole plan
 ERROR_MARK = "**"  # a panel line that starts with it is an error; the next successful action clears it
 
 
@@ -52,9 +49,7 @@ class App:
         self._last_push = 0.0
         self._focus = "start"  # the endpoint edited last
         self._scrub_pose: np.ndarray | None = None  # the pose scrubbed along the plan, while the map follows it
-        self._animating = threading.Event()
-        self._pause = threading.Event()
-        self._last_map = 0.0
+        self.animation = Animation(self)  # Play and Pause
         self.settle = Settle()
         g = server.gui
         g.configure_theme(control_width="large", show_share_button=False)
@@ -115,8 +110,8 @@ class App:
         r.plan_btn.on_click(lambda _e: self.plan())
         r.stop_btn.on_click(lambda _e: self.stop())
         r.verify_btn.on_click(lambda _e: self.verify())
-        r.animate_btn.on_click(lambda _e: self.play())
-        r.pause_btn.on_click(lambda _e: self._pause.set())
+        r.animate_btn.on_click(lambda _e: self.animation.play())
+        r.pause_btn.on_click(lambda _e: self.animation.paused.set())
         r.scrub.on_update(lambda _e: self.scrub())
         r.mechanism.on_update(
             lambda _e: self.draw_mechanism(self._scrub_pose if self._scrub_pose is not None else self._focus_pose())
@@ -131,6 +126,11 @@ class App:
         if self._scrub_pose is not None:
             return float(self._scrub_pose[2]), "the point scrubbed along the plan"
         return self.session.task.endpoint_alpha(self._focus), self._focus
+
+    @property
+    def scrubbing(self) -> bool:
+        """Whether the map follows a point scrubbed along the plan (not an endpoint)."""
+        return self._scrub_pose is not None
 
     def refresh_map(self) -> None:
         """The map at `map_alpha`, its threshold contour and legend (`rmp.app.mapview.MapView.refresh`)."""
@@ -167,9 +167,7 @@ class App:
         self._scrub_pose = pose
         self.run.risk.move(fraction)
         self.draw_mechanism(pose)
-        now = time.monotonic()
-        if not self._animating.is_set() or now - self._last_map >= MAP_PERIOD:  # animating: the map at 4 Hz
-            self._last_map = now
+        if self.animation.map_due():  # animating: the map at 4 Hz
             self.refresh_map()
 
     # -- task editing ---------------------------------------------------------------------------
@@ -489,33 +487,6 @@ class App:
         self.book.adopt_measurement(self.session.result, self.session.path_report)
         self.show_table()
         self.compare.refresh()
-
-    def play(self) -> None:
-        """Animate: move the scrubber along the plan (from where it is; from the start at its end)."""
-        self._pause.clear()
-        threading.Thread(target=self.animate, daemon=True).start()
-
-    def animate(self, fps: float = 30.0) -> None:
-        """Move the "Along the plan" scrubber (and with it the mechanism, the map and the risk plot's marker) to the
-        end at the Speed chosen; Pause stops it where it is."""
-        if self._animating.is_set() or self.session.result is None:
-            return
-        self._animating.set()
-        try:
-            speed = float(self.run.speed.value.rstrip("x"))
-            start = float(self.run.scrub.value)
-            start = 0.0 if start >= 100.0 else start
-            steps = max(2, min(MAX_FRAMES, int(ANIMATION_S * fps / speed)) * (100.0 - start) / 100.0)
-            steps = int(steps)
-            for v in np.linspace(start, 100.0, steps):
-                if self._pause.is_set() or self.session.result is None:
-                    break
-                self.run.scrub.value = float(round(v, 3))  # fires `scrub`
-                time.sleep(1.0 / fps)
-        finally:
-            self._animating.clear()
-            if self._scrub_pose is not None:
-                self.refresh_map()  # the map at where the animation stopped
 
     def wait_idle(self, timeout: float = 10.0) -> None:
         """Wait for the planner and the kept plans' Monte Carlo (tests, before the server stops)."""

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from rmp.app.scene_view import RED, Z_ROBOT, at_z
-from rmp.arch import arch_of
+from rmp.arch import bodies
 from rmp.collision.clearance import clearance
 from rmp.collision.obstacles import Obstacles
 
@@ -102,7 +102,7 @@ class ObstacleView:
         if clearance(m, p, ob, self.session.robot.link_radius).value[0] > 0:
             self.contact.visible = False
             return
-        links, plat = arch_of(m).bodies(m, p)
+        links, plat = bodies(m, p)
         ring = np.stack([plat[0], np.roll(plat[0], -1, axis=0)], axis=1)
         self.contact.points = at_z(np.concatenate([links[0], ring]), Z_ROBOT + 0.0005)
         self.contact.visible = True

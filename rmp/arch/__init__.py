@@ -21,11 +21,44 @@ one line in `_REGISTERED` below. No module outside ``rmp/arch/<name>/`` names th
 from __future__ import annotations
 
 import importlib
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any, Protocol, Self
+
+import numpy as np
 
 from rmp.errors import InvalidParameter
+
+if TYPE_CHECKING:
+    import torch
+
+    from rmp.arch.drawing import Mechanism
+
+Geometry = Any  # an architecture's geometry (its `Architecture.model` instance)
+Uncertainty = Any  # an architecture's uncertainty model (of `Architecture.default_uncertainty`'s type)
+Samples = Any  # an architecture's drawn robots (opaque to generic code; ``len()`` gives their number)
+KernelConstants = tuple[Any, ...]  # an architecture's NamedTuple of constants that numba's overloads dispatch on
+Where = Callable[[str], str]  # a robot-file key -> the prefix of a message about it ("robot.toml: [geometry] l1")
+
+
+class InverseKinematics(Protocol):
+    """What `Architecture.inverse_kinematics` returns (and the attributes `JointColumns.source` names)."""
+
+    @property
+    def theta(self) -> np.ndarray: ...
+    @property
+    def reachable(self) -> np.ndarray: ...
+    @property
+    def in_workspace(self) -> np.ndarray: ...
+
+
+class UncertaintyModel(Protocol):
+    """The generic face of an architecture's uncertainty model (`Architecture.default_uncertainty`)."""
+
+    def to_dict(self) -> dict[str, Any]: ...
+    def values(self) -> dict[str, Any]: ...
+    def tolerances(self) -> tuple[Tolerance, ...]: ...
+    def scaled(self, factors: float | Sequence[float] | np.ndarray) -> Self: ...
 
 
 @dataclass(frozen=True)
@@ -106,16 +139,17 @@ class Architecture:
         mechanism(m, pose) -> drawing of one pose: ``joints()`` (K, 2), ``link_segments()`` (L, 2, 2) [m], ``ok``.
         base_edges(m) -> (E, 2, 2): the fixed base's outline [m].
         platform_outline(m, poses) -> (N, k, 2): the platform polygon at each pose [m].
-        bodies(m, poses) -> (links (N, L, 2, 2), platform (N, k, 2)) [m]: the collision model's bodies (`rmp.collision.clearance`):
-            each link the axis of a capsule, the platform its joint polygon (both inflated by the robot's link
+        bodies(m, poses) -> (links (N, L, 2, 2), platform (N, k, 2)) [m]: the collision model's bodies
+            (`rmp.collision.clearance`): each link the axis of a capsule, the platform its joint polygon (both inflated by the robot's link
             radius), nominal geometry; the reference of the compiled `compiled.bodies`.
         link_names: the L links' names, in the order of `bodies` (for messages).
         sample_robots(m, u, n, seed) -> samples: seeded manufactured robots (opaque to generic code; ``len()``
             gives their number).
         icn_samples(m, poses, samples) -> (N, S): ICN of every pose for every drawn robot.
         icn_stats(m, poses, samples, cicn, shift) -> (N, 5): the Monte Carlo statistics of `monte_carlo`.
-        path_failures(m, poses, icn, samples, u, cicn, exhaustive) -> (fail (S,) bool, per_point (K,)):
-            which drawn robots fail somewhere on the points, and each point's failure fraction.
+        path_failures(m, poses, icn, samples, u, cicn, exhaustive) -> (fail (S,) bool, per_point (K,), n_evaluated):
+            which drawn robots fail somewhere on the points, each point's failure fraction, and the number of
+            points evaluated (the others screened out as safe unless `exhaustive`).
         first_order(m, u, cicn, second_order_mean, edge_samples, seed) -> constants for
             `rmp.arch.compiled.first_order_p_f`.
         pose_terms(m, poses) -> (N, ...) per-pose scratch that the compiled functions read.
@@ -137,45 +171,48 @@ class Architecture:
 
     name: str
     model: type
-    default: Any
-    default_uncertainty: Any
-    symmetry: Callable
-    geometry_from_table: Callable
-    geometry_keys: frozenset
-    geometry_toml: Callable
-    uncertainty_from_table: Callable
-    uncertainty_keys: frozenset
-    uncertainty_toml: Callable
+    default: Geometry
+    default_uncertainty: Uncertainty
+    symmetry: Callable[[Geometry, Uncertainty], int]
+    geometry_from_table: Callable[[dict[str, Any], Where], Geometry]
+    geometry_keys: frozenset[str]
+    geometry_toml: Callable[[Geometry], list[str]]
+    uncertainty_from_table: Callable[[dict[str, Any], Where], Uncertainty]
+    uncertainty_keys: frozenset[str]
+    uncertainty_toml: Callable[[Uncertainty], list[str]]
     workspace_hint: str
-    design_warnings: Callable
-    geometry_from_dict: Callable
-    inverse_kinematics: Callable
-    icn: Callable
-    nominal_icn: Callable
-    jacobians: Callable
-    in_workspace: Callable
-    reach_radius: Callable
-    segments_valid: Callable
-    mechanism: Callable
-    base_edges: Callable
-    platform_outline: Callable
-    sample_robots: Callable
-    icn_samples: Callable
-    icn_stats: Callable
-    path_failures: Callable
-    first_order: Callable
-    pose_terms: Callable
-    kernel_constants: Callable
-    p_ws: Callable
-    draw_normals: Callable
-    robots_from_normals: Callable
-    torch_samples: Callable | None = None
-    icn_samples_torch: Callable | None = None
+    design_warnings: Callable[[Geometry], list[str]]
+    geometry_from_dict: Callable[[dict[str, Any]], Geometry]
+    inverse_kinematics: Callable[[Geometry, np.ndarray], InverseKinematics]
+    icn: Callable[[Geometry, np.ndarray], np.ndarray]
+    nominal_icn: Callable[[Geometry, np.ndarray], np.ndarray]
+    jacobians: Callable[[Geometry, np.ndarray], tuple[np.ndarray, np.ndarray]]
+    in_workspace: Callable[[Geometry, np.ndarray], np.ndarray]
+    reach_radius: Callable[[Geometry], float]
+    segments_valid: Callable[[Geometry, np.ndarray, np.ndarray], np.ndarray]
+    mechanism: Callable[[Geometry, np.ndarray | Sequence[float]], Mechanism]
+    base_edges: Callable[[Geometry], np.ndarray]
+    platform_outline: Callable[[Geometry, np.ndarray], np.ndarray]
+    sample_robots: Callable[[Geometry, Uncertainty, int, int], Samples]
+    icn_samples: Callable[[Geometry, np.ndarray, Samples], np.ndarray]
+    icn_stats: Callable[[Geometry, np.ndarray, Samples, float, np.ndarray], np.ndarray]
+    path_failures: Callable[
+        [Geometry, np.ndarray, np.ndarray, Samples, Uncertainty, float, bool], tuple[np.ndarray, np.ndarray, int]
+    ]
+    first_order: Callable[[Geometry, Uncertainty, float, bool, int, int], KernelConstants]
+    pose_terms: Callable[[Geometry, np.ndarray], np.ndarray]
+    kernel_constants: Callable[[Geometry], KernelConstants]
+    p_ws: Callable[[Geometry, Uncertainty, np.ndarray], np.ndarray]
+    draw_normals: Callable[[Uncertainty, int, int], np.ndarray]
+    robots_from_normals: Callable[[Geometry, Uncertainty, np.ndarray], Samples]
+    torch_samples: Callable[[Samples, str], tuple[torch.Tensor, ...] | None] | None = None
+    # (m, poses, *the tensors of torch_samples, device=...): their number is the architecture's
+    icn_samples_torch: Callable[..., torch.Tensor] | None = None
     joint_columns: tuple[JointColumns, ...] = ()
-    bodies: Callable | None = None
-    link_names: tuple = ()
-    normal_dim: Callable | None = None
-    reach_slack: Callable | None = None
+    bodies: Callable[[Geometry, np.ndarray], tuple[np.ndarray, np.ndarray]] | None = None
+    link_names: tuple[str, ...] = ()
+    normal_dim: Callable[[Uncertainty], int] | None = None
+    reach_slack: Callable[[Geometry, np.ndarray, Samples], np.ndarray] | None = None
 
 
 # The architecture a file without an ``architecture`` key means (robot files, maps and metamodels written before
@@ -215,31 +252,28 @@ def arch_of(m: Any) -> Architecture:
     raise InvalidParameter(f"no registered architecture has geometry type {type(m).__name__}")
 
 
-Geometry = Any  # an architecture's geometry (its `Architecture.model` instance)
-
-
 # -- the record's functions, dispatched on the geometry (what generic modules import) ----------------
-def inverse_kinematics(m: Geometry, poses):
+def inverse_kinematics(m: Geometry, poses: np.ndarray) -> InverseKinematics:
     """`Architecture.inverse_kinematics` of m's architecture."""
     return arch_of(m).inverse_kinematics(m, poses)
 
 
-def icn(m: Geometry, poses):
+def icn(m: Geometry, poses: np.ndarray) -> np.ndarray:
     """Reference ICN (N,) of poses (N, 3); 0 outside the workspace."""
     return arch_of(m).icn(m, poses)
 
 
-def nominal_icn(m: Geometry, poses):
+def nominal_icn(m: Geometry, poses: np.ndarray) -> np.ndarray:
     """Compiled nominal ICN (N,) of poses (N, 3); equal to `icn` to rounding."""
     return arch_of(m).nominal_icn(m, poses)
 
 
-def in_workspace(m: Geometry, poses):
+def in_workspace(m: Geometry, poses: np.ndarray) -> np.ndarray:
     """(N,) bool: every chain closes at the nominal geometry."""
     return arch_of(m).in_workspace(m, poses)
 
 
-def uncertainty_of(m: Geometry, u: Any = None) -> Any:
+def uncertainty_of(m: Geometry, u: Uncertainty | None = None) -> Uncertainty:
     """u, or m's architecture's default uncertainty when None; InvalidParameter if u is another architecture's."""
     a = arch_of(m)
     if u is None:
@@ -251,7 +285,7 @@ def uncertainty_of(m: Geometry, u: Any = None) -> Any:
     return u
 
 
-def symmetry(m: Geometry, u: Any = None) -> int:
+def symmetry(m: Geometry, u: Uncertainty | None = None) -> int:
     """Rotation order of the robot m with errors u (None: the default ones); 1 when there is no symmetry."""
     return int(arch_of(m).symmetry(m, uncertainty_of(m, u)))
 
@@ -261,16 +295,25 @@ def reach_radius(m: Geometry) -> float:
     return arch_of(m).reach_radius(m)
 
 
-def kernel_constants(m: Geometry):
+def kernel_constants(m: Geometry) -> KernelConstants:
     """The constants the compiled interface (`rmp.arch.compiled`) dispatches on."""
     return arch_of(m).kernel_constants(m)
 
 
-def segments_valid(m: Geometry, p0, p1):
+def segments_valid(m: Geometry, p0: np.ndarray, p1: np.ndarray) -> np.ndarray:
     """(K,) bool: hit-or-miss (Alg. 1) of the segments p0[k] -> p1[k], (K, 3) each (broadcast)."""
     return arch_of(m).segments_valid(m, p0, p1)
 
 
-def path_valid(m: Geometry, waypoints) -> bool:
+def bodies(m: Geometry, poses: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """`Architecture.bodies` of m's architecture (links (N, L, 2, 2), platform (N, k, 2)) [m]; InvalidParameter
+    where it has no collision model."""
+    a = arch_of(m)
+    if a.bodies is None:
+        raise InvalidParameter(f"the {a.name} has no collision model (obstacles need Architecture.bodies)")
+    return a.bodies(m, poses)
+
+
+def path_valid(m: Geometry, waypoints: np.ndarray) -> bool:
     """True if every segment of a path (n, 3) passes hit-or-miss."""
     return bool(segments_valid(m, waypoints[:-1], waypoints[1:]).all())

@@ -15,6 +15,7 @@ mechanism in the ``warning`` role).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 
@@ -37,3 +38,16 @@ class Part:
     def __post_init__(self) -> None:
         if self.role not in ROLES:
             raise ValueError(f"unknown colour role {self.role!r} (known: {', '.join(ROLES)})")
+
+
+class Mechanism(Protocol):
+    """An architecture's drawing of one pose (what its `mechanism(m, pose)` returns; see the module's text)."""
+
+    @property
+    def ok(self) -> bool: ...
+    @property
+    def problem(self) -> str | None: ...
+    def parts(self) -> list[Part]: ...
+    def joints(self) -> np.ndarray: ...
+    def joint_roles(self) -> list[str]: ...
+    def link_segments(self) -> np.ndarray: ...

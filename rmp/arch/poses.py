@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from rmp.errors import InvalidPose
 
@@ -23,7 +24,7 @@ def turns(alpha_start: float, alpha_goal: float) -> bool:
 MAX_COORDINATE = 1e3  # |x|, |y| [m] and |alpha| [rad]: far beyond any manipulator, and far below float overflow
 
 
-def as_poses(poses: np.ndarray | list, *, name: str = "pose") -> np.ndarray:
+def as_poses(poses: ArrayLike, *, name: str = "pose") -> np.ndarray:
     """Validate and return poses as a float64 array of shape (N, 3).
 
     Raises:

@@ -32,7 +32,11 @@ def _dask_client(args):
     """(client, cluster) for --scheduler or --workers, else (None, None)."""
     if not (args.scheduler or args.workers):
         return None, None
-    from dask.distributed import Client, LocalCluster  # heavy: only when asked for
+    try:
+        from dask.distributed import Client, LocalCluster  # heavy: only when asked for
+    except ImportError:
+        flag = "--scheduler" if args.scheduler else "--workers"
+        raise InvalidParameter(f"{flag} needs Dask: pip install 'rmp[cluster]'") from None
 
     print("rmp: starting Dask workers...", file=sys.stderr)
     if args.scheduler:

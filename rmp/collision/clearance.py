@@ -26,7 +26,7 @@ import numpy as np
 from numba.core import types
 from numba.extending import overload
 
-from rmp.arch import Geometry, arch_of, compiled, kernel_constants
+from rmp.arch import Geometry, arch_of, bodies, compiled, kernel_constants
 from rmp.arch.poses import M_DIAG, fmt_pose
 from rmp.collision.obstacles import Obstacles
 from rmp.errors import InvalidTask
@@ -364,7 +364,7 @@ def path_clearance(
     kin, ob = kernel_constants(m), packed(obstacles, link_radius)
     extra = []
     if obstacles:
-        segs, plat = arch_of(m).bodies(m, poses[:1])
+        segs, plat = bodies(m, poses[:1])
         segs, plat = np.ascontiguousarray(segs[0]), np.ascontiguousarray(plat[0])
         for i in np.flatnonzero(is_min):
             for j in (i - 1, i + 1):  # the intervals on both sides, within one segment

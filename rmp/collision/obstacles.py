@@ -21,8 +21,10 @@ from __future__ import annotations
 import hashlib
 import json
 import tomllib
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -31,6 +33,7 @@ from rmp.io.tomlvalues import number
 
 MAX_OBSTACLES = 1000  # entries in one file
 MAX_POINTS = 10_000  # polygon points in one file
+Points = Sequence[Sequence[float]] | np.ndarray  # a polygon's points (n, 2) [m]
 
 
 @dataclass(frozen=True)
@@ -115,12 +118,12 @@ class Obstacles:
         c = _circle({"center": [float(center[0]), float(center[1])], "radius": float(radius)}, f"circle {k + 1}")
         return Obstacles(self.circles[:k] + (c,) + self.circles[k + 1 :], self.polygons)
 
-    def with_polygon(self, points) -> Obstacles:
+    def with_polygon(self, points: Points) -> Obstacles:
         """A copy with one more polygon of `points` ((x, y), ...) [m] (checked as a file's entry)."""
         q = _polygon({"points": _point_lists(points)}, f"polygon {len(self.polygons) + 1}")
         return Obstacles(self.circles, self.polygons + (q,))
 
-    def with_polygon_at(self, k: int, points) -> Obstacles:
+    def with_polygon_at(self, k: int, points: Points) -> Obstacles:
         """A copy with polygon k (0-based, among the polygons) replaced by `points` [m] (checked as a file's
         entry, so it can be written to and read back from a task or obstacle file)."""
         q = _polygon({"points": _point_lists(points)}, f"polygon {k + 1}")
@@ -156,7 +159,7 @@ def rectangle(
     return tuple(out)
 
 
-def rectangle_of(points) -> tuple[tuple[float, float], float, float, float] | None:
+def rectangle_of(points: Points) -> tuple[tuple[float, float], float, float, float] | None:
     """(center [m], width [m], height [m], angle [rad] in (-pi/2, pi/2]) of 4 points that make a rectangle (to
     RECTANGLE_TOL), as `rectangle` takes them (width along the first edge of the counter-clockwise ring); else None."""
     p = np.asarray(points, float)
@@ -183,7 +186,7 @@ def rectangle_of(points) -> tuple[tuple[float, float], float, float, float] | No
     return (float(center[0]), float(center[1])), float(np.hypot(*e[0])), float(np.hypot(*e[1])), angle
 
 
-def centroid(points) -> tuple[float, float]:
+def centroid(points: Points) -> tuple[float, float]:
     """The area centroid (x, y) [m] of a simple polygon's points (n, 2) [m], either orientation."""
     o = np.asarray(points, float)
     p = o - o[0]  # about the first point: no cancellation far from the origin
@@ -193,7 +196,7 @@ def centroid(points) -> tuple[float, float]:
     return float(o[0, 0] + ((p[:, 0] + q[:, 0]) * w).sum() / a), float(o[0, 1] + ((p[:, 1] + q[:, 1]) * w).sum() / a)
 
 
-def translated(points, to: tuple[float, float]) -> tuple[tuple[float, float], ...]:
+def translated(points: Points, to: tuple[float, float]) -> tuple[tuple[float, float], ...]:
     """The polygon's points [m] moved so that their `centroid` is at `to` [m] (same shape, same order)."""
     c = centroid(points)
     dx, dy = to[0] - c[0], to[1] - c[1]
@@ -205,17 +208,17 @@ def _area(p: np.ndarray) -> float:
     return 0.5 * float(np.sum(p[:, 0] * np.roll(p[:, 1], -1) - np.roll(p[:, 0], -1) * p[:, 1]))
 
 
-def _point_lists(points) -> list[list[float]]:
+def _point_lists(points: Points) -> list[list[float]]:
     return [[float(x), float(y)] for x, y in points]
 
 
-def _pair(where: str, v) -> tuple[float, float]:
+def _pair(where: str, v: object) -> tuple[float, float]:
     if not isinstance(v, list) or len(v) != 2:
         raise InvalidParameter(f"{where} must be two numbers [x, y] in metres, got {v!r}")
     return number(where, v[0]), number(where, v[1])
 
 
-def _check_keys(entry, known: set[str], where: str) -> dict:
+def _check_keys(entry: object, known: set[str], where: str) -> dict[str, Any]:
     if not isinstance(entry, dict):
         raise InvalidParameter(f"{where} must be a table, got {entry!r}")
     for k in entry:
@@ -227,7 +230,7 @@ def _check_keys(entry, known: set[str], where: str) -> dict:
     return entry
 
 
-def _circle(entry, where: str) -> Circle:
+def _circle(entry: object, where: str) -> Circle:
     e = _check_keys(entry, {"center", "radius"}, where)
     center = _pair(f"{where}: center", e["center"])
     r = number(f"{where}: radius", e["radius"])
@@ -236,23 +239,23 @@ def _circle(entry, where: str) -> Circle:
     return Circle(center=center, radius=r)
 
 
-def _cross(o, a, b) -> float:
+def _cross(o: Sequence[float], a: Sequence[float], b: Sequence[float]) -> float:
     return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
 
 
-def _segments_meet(p, q, r, s) -> bool:
+def _segments_meet(p: Sequence[float], q: Sequence[float], r: Sequence[float], s: Sequence[float]) -> bool:
     """Closed segments pq and rs share a point."""
     d1, d2, d3, d4 = _cross(r, s, p), _cross(r, s, q), _cross(p, q, r), _cross(p, q, s)
     if ((d1 > 0) != (d2 > 0)) and ((d3 > 0) != (d4 > 0)) and 0 not in (d1, d2, d3, d4):
         return True
 
-    def on(a, b, c, d) -> bool:
+    def on(a: Sequence[float], b: Sequence[float], c: Sequence[float], d: float) -> bool:
         return d == 0 and min(a[0], b[0]) <= c[0] <= max(a[0], b[0]) and min(a[1], b[1]) <= c[1] <= max(a[1], b[1])
 
     return on(r, s, p, d1) or on(r, s, q, d2) or on(p, q, r, d3) or on(p, q, s, d4)
 
 
-def _polygon(entry, where: str) -> Polygon:
+def _polygon(entry: object, where: str) -> Polygon:
     e = _check_keys(entry, {"points"}, where)
     pts = e["points"]
     if not isinstance(pts, list):
@@ -279,14 +282,14 @@ def _polygon(entry, where: str) -> Polygon:
     return Polygon(points=tuple(pts))
 
 
-def obstacles_from_dict(doc, source: str = "obstacle file") -> Obstacles:
+def obstacles_from_dict(doc: object, source: str = "obstacle file") -> Obstacles:
     """Obstacles from parsed TOML (or `Obstacles.to_dict`); InvalidParameter names the bad entry."""
     if not isinstance(doc, dict):
         raise InvalidParameter(f"{source}: obstacles must be a table with [[circle]] and [[polygon]] entries")
     for k in doc:
         if k not in ("circle", "polygon"):
             raise InvalidParameter(f"{source}: unknown key {k!r} (known: [[circle]], [[polygon]])")
-    out = {}
+    out: dict[str, tuple[Any, ...]] = {}  # kind -> its Circles or Polygons
     for kind, read in (("circle", _circle), ("polygon", _polygon)):
         entries = doc.get(kind, [])
         if not isinstance(entries, list):

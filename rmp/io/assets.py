@@ -31,7 +31,7 @@ EstimatorName = Literal["first-order", "ann"]
 DEFAULT_ESTIMATOR = "first-order"
 
 
-def load_paper_map(m: Geometry = PAPER, path: Path | None = None):
+def load_paper_map(m: Geometry = PAPER, path: Path | None = None) -> FailureMap:
     from rmp.maps.failure_map import load_map
 
     return load_map(path or MAP_PATH, m)
@@ -39,7 +39,7 @@ def load_paper_map(m: Geometry = PAPER, path: Path | None = None):
 
 def load_estimator(
     name: str = DEFAULT_ESTIMATOR, m: Geometry = PAPER, cicn: float = PAPER_CICN, ann_path: Path | None = None
-):
+) -> Estimator:
     """An estimator by name: "first-order" (default, no file) or "ann" (the shipped network)."""
     if name == "first-order":
         from rmp.reliability.first_order import FirstOrderEstimator
@@ -55,7 +55,7 @@ def load_estimator(
     raise InvalidParameter(f"unknown estimator {name!r} (choose from {', '.join(ESTIMATORS)})")
 
 
-def check_map_for(fmap, robot, where: str) -> None:
+def check_map_for(fmap: FailureMap, robot: Robot, where: str) -> None:
     """AssetError (one line) unless the map was made for this robot (geometry, uncertainty and CICN)."""
     from rmp.errors import AssetError
 
@@ -73,7 +73,9 @@ def check_map_for(fmap, robot, where: str) -> None:
         raise AssetError(f"{where} was made for CICN {fmap.cicn}, not the robot's {robot.cicn}")
 
 
-def map_for(robot, *, path: Path | None = None, progress=None):
+def map_for(
+    robot: Robot, *, path: Path | None = None, progress: Callable[[int, int], Any] | None = None
+) -> FailureMap:
     """The failure map of a robot: `path` if given (checked), the shipped map for the paper robot, else a
     map built on first use (the paper's settings, with a progress callback) and cached by the robot's hash."""
     from rmp.maps.failure_map import MapSpec, build_map, load_map
@@ -88,16 +90,17 @@ def map_for(robot, *, path: Path | None = None, progress=None):
         return fmap
     cached = MAPS.file(f"{robot.hash}.npz")
     if MAPS.hit(cached):
+        hit: FailureMap | None
         try:
-            fmap = load_map(cached)
+            hit = load_map(cached)
         except AssetError:
             if MAPS.hit(cached):
                 raise
-            fmap = None  # deleted under this reader (another process made room or cleared it): a miss
-        if fmap is not None:
+            hit = None  # deleted under this reader (another process made room or cleared it): a miss
+        if hit is not None:
             MAPS.touch(cached)
-            check_map_for(fmap, robot, f"cached map {cached}")
-            return fmap
+            check_map_for(hit, robot, f"cached map {cached}")
+            return hit
     usable = cache_usable(cached.parent)  # before the build: RMP_CACHE naming a file fails now, not after it
     spec = MapSpec(cicn=robot.cicn)
     fmap = build_map(
@@ -127,7 +130,7 @@ def cache_usable(folder: Path) -> bool:
     return True
 
 
-def estimator_for(robot, name: str = DEFAULT_ESTIMATOR, ann_path: Path | None = None):
+def estimator_for(robot: Robot, name: str = DEFAULT_ESTIMATOR, ann_path: Path | None = None) -> Estimator:
     """An estimator for a robot: first-order (any robot), or the ANN, which must have been trained for it."""
     from rmp.errors import AssetError
 

@@ -134,7 +134,7 @@ class CacheFolder:
             with suppress(OSError, NotImplementedError):
                 os.utime(path, follow_symlinks=False)
 
-    def store(self, path: Path, write: Callable[[Path], None]) -> bool:
+    def store(self, path: Path, write: Callable[[Path], object]) -> bool:
         """Write a finished file through `write(temporary path)` and rename it onto `path`, first deleting the
         least recently used files as far as the cap needs. False (nothing stored, nothing raised) when the cap is
         0, the file alone is larger than the cap, or the folder cannot be written or is a link. The temporary is

@@ -31,10 +31,21 @@ import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-from rmp.arch import DEFAULT_NAME, Geometry, arch_of, architecture, in_workspace, reach_radius, uncertainty_of
+from rmp.arch import (
+    DEFAULT_NAME,
+    Architecture,
+    Geometry,
+    UncertaintyModel,
+    arch_of,
+    architecture,
+    in_workspace,
+    reach_radius,
+    uncertainty_of,
+)
 from rmp.errors import InvalidParameter
 from rmp.io.tomlvalues import number as _number
 from rmp.reliability.constants import DEFAULT_LINK_RADIUS, DEFAULT_SAMPLES, PAPER_CICN, check_cicn  # noqa: E402,F401  (re-exported)
@@ -54,7 +65,7 @@ class Robot:
 
     name: str = "paper 3RRR"
     manipulator: Geometry = architecture(DEFAULT_ARCHITECTURE).default
-    uncertainty: object = architecture(DEFAULT_ARCHITECTURE).default_uncertainty
+    uncertainty: UncertaintyModel = architecture(DEFAULT_ARCHITECTURE).default_uncertainty
     cicn: float = PAPER_CICN
     source: str | None = field(default=None, compare=False)  # the file it came from
     link_radius: float = DEFAULT_LINK_RADIUS  # [m] the collision model's capsule radius ([collision] link_radius)
@@ -66,7 +77,7 @@ class Robot:
         uncertainty_of(self.manipulator, self.uncertainty)  # the geometry's own kind of uncertainty model
 
     @property
-    def arch(self):
+    def arch(self) -> Architecture:
         """The `rmp.arch.Architecture` of the geometry."""
         return arch_of(self.manipulator)
 
@@ -120,7 +131,7 @@ class Robot:
         )
 
 
-def _no_negative_zero(v):
+def _no_negative_zero(v: Any) -> Any:
     """The values with -0.0 written as 0.0 (the same value; JSON would spell it differently)."""
     if isinstance(v, dict):
         return {k: _no_negative_zero(x) for k, x in v.items()}
@@ -216,8 +227,9 @@ def load_robot(path: str | Path | None = None, *, on_warning: Callable[[str], No
     except tomllib.TOMLDecodeError as exc:
         raise InvalidParameter(f"{p}: not valid TOML ({exc})") from None
     robot = robot_from_dict(doc, str(p))
-    for line in robot.design_warnings if on_warning is not None else ():
-        on_warning(f"{p}: {line}")
+    if on_warning is not None:
+        for line in robot.design_warnings:
+            on_warning(f"{p}: {line}")
     return robot
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from typing import cast
 
 from rmp.errors import InvalidParameter
 
@@ -25,7 +26,7 @@ def one_or_three(where: str, v) -> tuple[float, float, float]:
     if isinstance(v, list):
         if len(v) != 3:
             raise InvalidParameter(f"{where} must be a number or three numbers (chains 1..3), got {len(v)}")
-        return tuple(number(where, x) for x in v)  # type: ignore[return-value]
+        return cast(tuple[float, float, float], tuple(number(where, x) for x in v))  # three: checked above
     x = number(where, v)
     return (x, x, x)
 

@@ -56,6 +56,11 @@ class PathMonteCarlo:
     seed: int
     n_evaluated: int  # points not screened out
 
+    @property
+    def p_f_path_ci95(self) -> list[float]:
+        """The exact binomial (Clopper-Pearson) 95 % interval of `p_f_path`: [lo, hi]."""
+        return ci95(self.p_f_path, self.n_samples)
+
 
 def path_monte_carlo(
     m: Geometry,
@@ -125,6 +130,7 @@ class PathReport:
     threshold_curve: Threshold | None = None  # a threshold that changes with alpha (then `threshold` is its value
     # at the first waypoint); every sample is held to the value at its own alpha
     clearance: PathClearance | None = None  # with obstacles: the clearance along the path (`rmp.collision.clearance`)
+    robot: dict | None = None  # the robot's {"name", "hash"}, when made by `check_path` (first in `to_dict`)
 
     def thresholds(self) -> np.ndarray:
         """(K,) the threshold at each sample."""
@@ -183,8 +189,10 @@ class PathReport:
         return not self.violations()
 
     def to_dict(self) -> dict:
+        """What `rmp check-path --json` writes (the robot first, when known)."""
         sm = self.samples
         d = {
+            **({"robot": self.robot} if self.robot is not None else {}),
             "cicn": self.cicn,
             "threshold": self.threshold,
             "threshold_name": self.threshold_name,
@@ -297,6 +305,8 @@ def check_path(
     """
     if legacy_args:
         legacy["estimator"] = legacy_args[0]
+    if not isinstance(robot, Robot):  # the old split call: its cicn= is part of the robot it stands for
+        legacy["cicn"], cicn = cicn, None
     robot = robot_of_call(robot, "check_path", "check_path(robot, waypoints, estimator=..., samples=...)", legacy)
     if "estimator" in legacy:
         estimator = legacy.pop("estimator")
@@ -311,7 +321,7 @@ def check_path(
     if isinstance(estimator, FirstOrderEstimator) and abs(estimator.cicn - c) > 1e-12:
         estimator = FirstOrderEstimator(robot.manipulator, robot.uncertainty, cicn=c)
     thr, label = path_threshold(robot, wp, threshold, c)
-    return check_path_of(
+    report = check_path_of(
         robot.manipulator,
         wp,
         estimator,
@@ -327,6 +337,8 @@ def check_path(
         obstacles=obstacles,
         link_radius=radius,
     )
+    report.robot = robot.to_dict()
+    return report
 
 
 def path_threshold(

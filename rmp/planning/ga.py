@@ -38,7 +38,7 @@ from typing import Literal
 
 import numpy as np
 
-from rmp.arch import Geometry, kernel_constants, nominal_icn, reach_radius, segments_valid
+from rmp.arch import Geometry, KernelConstants, kernel_constants, nominal_icn, reach_radius, segments_valid
 from rmp.arch.poses import M_DIAG
 from rmp.collision.clearance import packed, refuse_colliding_endpoints
 from rmp.collision.obstacles import Obstacles
@@ -55,7 +55,7 @@ from rmp.planning.task import (
     validate_task,
 )
 from rmp.reliability.constants import DEFAULT_LINK_RADIUS, PAPER_CICN
-from rmp.reliability.estimator import p_bar_f
+from rmp.reliability.estimator import Estimator, inlines_for, p_bar_f
 from rmp.reliability.first_order import FirstOrderEstimator
 
 GA_CLEARANCE_MARGIN = 0.002  # [m] the GA's penalty counts a sample within this of an obstacle as a collision: its
@@ -160,14 +160,14 @@ VAR_ALPHA_TURNING = 0.01
 
 
 @lru_cache(maxsize=8)
-def _placeholder_args(m: Geometry) -> tuple:
+def _placeholder_args(m: Geometry) -> KernelConstants:
     """First-order kernel args of the right types, for runs that call their estimator from Python."""
     return FirstOrderEstimator(m).kernel_args()
 
 
-def _inline_args(m: Geometry, estimator) -> tuple[int, tuple]:
+def _inline_args(m: Geometry, estimator: Estimator) -> tuple[int, KernelConstants]:
     """(estimator mode, first-order kernel args): inline when the estimator has a compiled kernel for m."""
-    if getattr(estimator, "kernel_args", None) is not None and getattr(estimator, "m", None) == m:
+    if inlines_for(estimator, m):
         return EST_INLINE, estimator.kernel_args()
     return EST_CALLBACK, _placeholder_args(m)
 

@@ -70,6 +70,7 @@ class PlanResult:
     history_generations: np.ndarray = field(default_factory=lambda: np.zeros(0))
     obstacles: object | None = None  # rmp.collision.obstacles.Obstacles the plan avoids (None: none)
     link_radius: float | None = None  # [m] the collision model's capsule radius, with obstacles
+    robot: dict | None = None  # the robot's {"name", "hash"}, when made by `rmp.plan` (first in `to_dict`)
 
     @property
     def feasible(self) -> bool:
@@ -118,7 +119,9 @@ class PlanResult:
         return float(np.linalg.norm(d, axis=1).sum())
 
     def to_dict(self) -> dict:
+        """What `rmp plan --json` writes (the robot first, when known; without the chance bound's keys)."""
         return {
+            **({"robot": self.robot} if self.robot is not None else {}),
             "strategy": self.strategy,
             "seed": self.seed,
             "start": self.waypoints[0].tolist(),

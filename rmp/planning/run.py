@@ -167,7 +167,9 @@ def plan(
 
     Args:
         robot: the robot (`rmp.load_robot`): its map, estimator, CICN and collision radius are its own.
-        start, goal: (3,) poses [m, m, rad]; their alphas may differ (a turning motion).
+        start: (3,) pose [m, m, rad] where the motion starts; its alpha may differ from the goal's (a turning
+            motion).
+        goal: (3,) pose [m, m, rad] where the motion ends.
         planner: "graph" (the shortest motion meeting the constraint along the whole path, optimal up to its
             lattice) or "ga" (the paper's genetic planner).
         strategy: "reliable" (ICN above the Reliable CICN and P_bar_F <= max_p_f everywhere) or "unreliable"
@@ -177,9 +179,10 @@ def plan(
         estimator: "first-order", "ann" or an estimator object made for this robot.
         obstacles: `rmp.load_obstacles`; the mechanism keeps clear of them.
         fmap: the robot's failure map, if already at hand (default `rmp.failure_map(robot)`).
-        ga_settings, graph_settings: the planners' own settings (the paper's waypoint check:
-            ``GASettings(check="waypoints")``).
-        on_progress: called with a `Progress` as the planner goes; cancel: set to stop it.
+        ga_settings: the GA's own settings (the paper's waypoint check: ``GASettings(check="waypoints")``).
+        graph_settings: the graph planner's own settings.
+        on_progress: called with a `Progress` as the planner goes.
+        cancel: set it to stop the planner (the GA keeps its best path so far).
 
     Returns:
         `PlanResult`: `waypoints` (n, 3), `feasible`, `path_length`, `path` (its whole-path report), `to_dict()`.
@@ -187,7 +190,7 @@ def plan(
     fmap = map_for(robot) if fmap is None else fmap
     check_map_for(fmap, robot, "the map given")
     est = estimator_for(robot, estimator) if isinstance(estimator, str) else estimator
-    return plan_task(
+    result = plan_task(
         robot.manipulator,
         est,
         fmap,
@@ -204,3 +207,5 @@ def plan(
         obstacles=obstacles,
         link_radius=robot.link_radius,
     )
+    result.robot = robot.to_dict()
+    return result

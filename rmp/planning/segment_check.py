@@ -26,6 +26,7 @@ from rmp.arch.poses import M_DIAG
 from rmp.collision.clearance import packed, segment_collision
 from rmp.maps.thresholds import Threshold, as_threshold, threshold_at
 from rmp.reliability.constants import DEFAULT_LINK_RADIUS
+from rmp.reliability.estimator import inlines_for
 
 compiled.loaded()
 
@@ -113,7 +114,7 @@ class SegmentChecker:
         self._thr = self.threshold.table()
         self._kin = kernel_constants(m)
         self._m_diag = np.asarray(M_DIAG, float)
-        inline = getattr(estimator, "kernel_args", None) is not None and getattr(estimator, "m", None) == m
+        inline = inlines_for(estimator, m)
         self._fo = estimator.kernel_args() if inline else None
         self.compiled = inline
         self.calls = 0

@@ -6,10 +6,11 @@ the raw P_F (N,) for poses (N, 3); `p_bar_f` applies eq. (6) or, with the Reliab
 
 from __future__ import annotations
 
-from typing import Protocol
+from typing import Protocol, TypeGuard
 
 import numpy as np
 
+from rmp.arch import Geometry, KernelConstants
 from rmp.arch.poses import as_poses
 from rmp.errors import InvalidParameter
 from rmp.reliability.monte_carlo import apply_eq6
@@ -21,6 +22,20 @@ class Estimator(Protocol):
     cicn: float
 
     def p_f(self, poses: np.ndarray, icn: np.ndarray | None = None) -> np.ndarray: ...
+
+
+class InlineEstimator(Estimator, Protocol):
+    """An estimator the compiled planners call inside their loops (the first-order one): the constants of
+    `rmp.arch.compiled.first_order_p_f` for its geometry `m`."""
+
+    m: Geometry
+
+    def kernel_args(self) -> KernelConstants: ...
+
+
+def inlines_for(est: object, m: Geometry) -> TypeGuard[InlineEstimator]:
+    """Whether the compiled planners can inline `est` for the geometry m: it has `kernel_args`, made for m."""
+    return bool(getattr(est, "kernel_args", None) is not None and getattr(est, "m", None) == m)
 
 
 def check_alpha(est: Estimator, poses: np.ndarray) -> None:

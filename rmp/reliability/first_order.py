@@ -20,7 +20,7 @@ import math
 import numba as nb
 import numpy as np
 
-from rmp.arch import arch_of, compiled, uncertainty_of
+from rmp.arch import KernelConstants, arch_of, compiled, uncertainty_of
 from rmp.reliability.constants import PAPER_CICN, check_cicn
 
 compiled.loaded()
@@ -62,7 +62,7 @@ class FirstOrderEstimator:
             m, self.u, float(self.cicn), bool(second_order_mean), self.edge_samples, seed
         )
 
-    def kernel_args(self) -> tuple:
+    def kernel_args(self) -> KernelConstants:
         """The constants `rmp.arch.compiled.first_order_p_f` reads (the architecture's NamedTuple)."""
         return self._args
 

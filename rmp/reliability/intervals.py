@@ -9,8 +9,10 @@ is shown as a bound, "< 9.2e-5 (95 %)", never as "0 %".
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.special import betaincinv  # the beta quantile; scipy.stats (0.7 s to import) is not needed
 
 from rmp.errors import InvalidParameter
@@ -18,7 +20,7 @@ from rmp.errors import InvalidParameter
 LEVEL = 0.95
 
 
-def clopper_pearson(k, n, level: float = LEVEL) -> np.ndarray:
+def clopper_pearson(k: ArrayLike, n: ArrayLike, level: float = LEVEL) -> np.ndarray:
     """Exact two-sided interval of a binomial proportion: k failures (any shape) of n trials -> (..., 2) [lo, hi]."""
     k = np.asarray(k, float)
     n = np.broadcast_to(np.asarray(n, float), k.shape)
@@ -31,17 +33,17 @@ def clopper_pearson(k, n, level: float = LEVEL) -> np.ndarray:
     return np.stack([lo, hi], axis=-1)
 
 
-def count_of(p, n) -> np.ndarray:
+def count_of(p: ArrayLike, n: ArrayLike) -> np.ndarray:
     """The failure count k behind a Monte Carlo fraction p = k / n (rounded: p was computed as k / n)."""
     return np.rint(np.asarray(p, float) * np.asarray(n, float))
 
 
-def ci95(p, n) -> list:
+def ci95(p: ArrayLike, n: ArrayLike) -> list:
     """`clopper_pearson` of the fraction p of n (a float or an array) as plain lists, what ``p_f_ci95`` holds."""
     return clopper_pearson(count_of(p, n), n).tolist()
 
 
-def ci95_or_one(p, n, forced) -> list:
+def ci95_or_one(p: ArrayLike, n: ArrayLike, forced: ArrayLike) -> list:
     """Per point: the interval of p of n, or [1, 1] where `forced` (eq. 6 set P_F = 1: no estimate)."""
     iv = clopper_pearson(count_of(p, n), n)
     iv[np.asarray(forced, bool)] = 1.0
@@ -56,7 +58,7 @@ def _g(v: float, digits: int, sci: bool) -> str:
     return np.format_float_positional(v, precision=digits, unique=False, fractional=False, trim="-")
 
 
-def fmt_p(p: float, interval, *, percent: bool = False, digits: int = 2) -> str:
+def fmt_p(p: float, interval: Iterable[float], *, percent: bool = False, digits: int = 2) -> str:
     """A P_F with its interval: "1.3e-4 [4.1e-5, 3.1e-4]"; a zero count as its bound, "< 9.2e-5 (95 %)".
 
     percent: write values in % ("0.013 % [0.0041, 0.031]", "< 0.0092 % (95 %)").

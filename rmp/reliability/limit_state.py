@@ -40,6 +40,7 @@ class LimitState:
 
     def __call__(self, z: np.ndarray) -> np.ndarray:
         a = arch_of(self.m)
+        assert a.reach_slack is not None  # limit_state() refuses an architecture without it
         z = np.atleast_2d(np.asarray(z, float))
         smp = a.robots_from_normals(self.m, self.u, z)
         icn_e = a.icn_samples(self.m, self.pose, smp)[0]

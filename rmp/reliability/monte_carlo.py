@@ -13,7 +13,7 @@ maps come out smooth.
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -25,6 +25,9 @@ from rmp.errors import InvalidParameter
 from rmp.io.robot import Robot, refuse_unknown, robot_of_call
 from rmp.reliability.constants import DEFAULT_SAMPLES, check_cicn
 from rmp.reliability.intervals import ci95_or_one
+
+if TYPE_CHECKING:
+    import torch
 
 Method = Literal["count", "gaussian"]
 Backend = Literal["auto", "numba", "torch"]
@@ -115,12 +118,19 @@ def apply_eq6(p_f: np.ndarray, nominal_icn: np.ndarray, threshold: float | np.nd
 
 
 def _stats_torch(
-    m: Geometry, poses: np.ndarray, prepared: tuple, cicn: float, shift: np.ndarray, device: str, chunk: int = 2_000_000
+    m: Geometry,
+    poses: np.ndarray,
+    prepared: tuple[torch.Tensor, ...],
+    cicn: float,
+    shift: np.ndarray,
+    device: str,
+    chunk: int = 2_000_000,
 ) -> np.ndarray:
     """`Architecture.icn_stats` as torch ops; prepared: the samples as the architecture's tensors."""
     import torch
 
     icn_samples_torch = arch_of(m).icn_samples_torch
+    assert icn_samples_torch is not None  # monte_carlo_of chose torch only where there is one
     per = max(1, chunk // prepared[0].shape[0])
     out = np.empty((poses.shape[0], 5))
     for a in range(0, poses.shape[0], per):
@@ -190,6 +200,8 @@ def monte_carlo(
         `FailureEstimate`: (N,) arrays; `p_f_ci95` the exact 95 % intervals of the count, `to_dict()` the JSON
         of `rmp evaluate --json`.
     """
+    if not isinstance(robot, Robot):  # the old split call: its cicn= is part of the robot it stands for
+        legacy["cicn"], cicn = cicn, None
     robot = robot_of_call(robot, "monte_carlo", "monte_carlo(robot, poses, samples=...)", legacy)
     n = legacy.pop("n_samples", None)
     refuse_unknown("monte_carlo", legacy)
@@ -232,7 +244,7 @@ def monte_carlo_of(
     which, device = resolve_backend(backend)
     prepared = None
     if which == "torch":
-        if a.icn_samples_torch is None:
+        if a.icn_samples_torch is None or a.torch_samples is None:
             if backend == "torch":
                 raise InvalidParameter(f"the {a.name} has no torch backend; use --backend numba")
             which = "numba"
@@ -245,6 +257,7 @@ def monte_carlo_of(
     if which == "numba":
         st = a.icn_stats(m, poses, smp, cicn, nominal)
     else:
+        assert prepared is not None  # set above wherever torch stayed the backend
         st = _stats_torch(m, poses, prepared, cicn, nominal, device)
     n = float(n_samples)
     n_zero, n_low, n_nz, s1, s2 = st.T

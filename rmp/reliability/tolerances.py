@@ -5,8 +5,9 @@ robots that fail somewhere along the whole motion, `rmp.paths.check`), find the 
 standard deviation of the robot file such that P_F(path) at sigma * k still meets EPS:
 
 - *Held by a bound.* k is accepted when the upper end of the two-sided 95 % Clopper-Pearson interval of the
-  Monte Carlo count is <= EPS (`clopper_pearson`), so "meets EPS" is a statement at 95 %, not a point estimate.
-  Zero failures in n robots are reported as that bound ("< 9.2e-05 (95 %)"), never as 0.
+  Monte Carlo count is <= EPS (`rmp.reliability.tolerance_search.clopper_pearson`), so "meets EPS" is a statement
+  at 95 %, not a point estimate. Zero failures in n robots are reported as that bound ("< 9.2e-05 (95 %)"), never
+  as 0.
 - *Common random numbers.* The standard-normal errors of the n robots are drawn once
   (`Architecture.draw_normals`) and multiplied by k * sigma at every k (`robots_from_normals` at
   ``u.scaled(k)``), so the count is a step function of k on one fixed sample and the bisection is on that sample.
@@ -35,24 +36,30 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from rmp.arch import arch_of
+from rmp.arch import UncertaintyModel
 from rmp.arch.poses import fmt_pose
 from rmp.errors import InvalidParameter, InvalidTask
 from rmp.io.robot import Robot
 from rmp.paths.sample import DEFAULT_STEP, PathSamples, sample_path
-from rmp.reliability import intervals
 from rmp.reliability.constants import check_samples
+from rmp.reliability.tolerance_search import (
+    RTOL,
+    Bisection,
+    PathFailures,
+    _Eval,
+    bisect,
+    clopper_pearson,
+    format_p_f,
+    max_failures,
+)
 
-LEVEL = 0.95  # two-sided confidence of the interval whose upper end must meet EPS
-RTOL = 1e-3  # the bisection stops when the bracket's ends differ by this relative amount
 STRETCH_LEVEL = 0.1  # the decisive stretch: per-point P_F >= this fraction of its maximum
-K_MAX = 1024.0  # the largest factor tried
-K_MIN = 2.0**-20  # the smallest factor tried
 METHOD = (
     "first-order variance shares of the ICN margin over the decisive stretch: per point, the squared ICN "
     "change for +/- one allocated sigma of each error coordinate (central differences), summed per "
@@ -60,162 +67,7 @@ METHOD = (
 )
 
 
-def clopper_pearson(failures: int, n: int, level: float = LEVEL) -> tuple[float, float]:
-    """`rmp.reliability.intervals.clopper_pearson` of one count, as floats (lo, hi)."""
-    lo, hi = intervals.clopper_pearson(failures, n, level)
-    return float(lo), float(hi)
-
-
-def max_failures(eps: float, n: int, level: float = LEVEL) -> int:
-    """The largest failure count c in n whose upper bound is <= eps; -1 when even 0 failures is above it."""
-    if clopper_pearson(0, n, level)[1] > eps:
-        return -1
-    lo, hi = 0, n  # upper(lo) <= eps; find the last such c
-    while hi - lo > 1:
-        mid = (lo + hi) // 2
-        if clopper_pearson(mid, n, level)[1] <= eps:
-            lo = mid
-        else:
-            hi = mid
-    return lo if clopper_pearson(hi, n, level)[1] > eps else hi
-
-
-def format_p_f(failures: int, n: int, level: float = LEVEL) -> str:
-    """A Monte Carlo P_F as text (`rmp.reliability.intervals.fmt_p`): the estimate with its interval, zero failures as a bound."""
-    return intervals.fmt_p(failures / n, clopper_pearson(failures, n, level))
-
-
-@dataclass
-class _Eval:
-    """One Monte Carlo evaluation at factor t: which robots fail (S,), per-point P_F (K,) when every robot was
-    evaluated (else None), and how many robots and points were evaluated."""
-
-    t: float
-    fail: np.ndarray
-    per_point: np.ndarray | None
-    robots: int
-    points: int
-
-    @property
-    def failures(self) -> int:
-        return int(self.fail.sum())
-
-
-class PathFailures:
-    """P_F(path) of one path for a family of uncertainty models, on one fixed draw of standard normals."""
-
-    def __init__(self, robot: Robot, samples: PathSamples, n_samples: int, seed: int) -> None:
-        self.robot, self.samples, self.arch = robot, samples, arch_of(robot.manipulator)
-        self.z = self.arch.draw_normals(robot.uncertainty, check_samples(n_samples), seed)
-        self.evaluations = 0
-
-    def at(self, u, t: float, rows: np.ndarray | None = None, poses: slice | None = None) -> _Eval:
-        """Which robots (all, or `rows`) fail at any point (all, or the slice `poses`) at uncertainty u."""
-        z = self.z if rows is None else self.z[rows]
-        sm, m = self.samples, self.robot.manipulator
-        sl = slice(None) if poses is None else poses
-        smp = self.arch.robots_from_normals(m, u, z)
-        fail, per_point, n_eval = self.arch.path_failures(
-            m, sm.poses[sl], sm.icn[sl], smp, u, float(self.robot.cicn), False
-        )
-        self.evaluations += 1
-        if rows is not None:
-            return _Eval(t, fail, None, len(rows), n_eval)
-        return _Eval(t, fail, per_point, len(z), n_eval)
-
-
-@dataclass
-class Bisection:
-    """The bracket [lo, hi] of factors (lo meets the bound, hi does not), both evaluated with every robot."""
-
-    lo: _Eval
-    hi: _Eval | None  # None: the bound holds up to K_MAX
-    steps: list[dict] = field(default_factory=list)
-    crn_mismatches: int = 0
-
-
-def bisect(
-    pf: PathFailures,
-    u_of: Callable[[float], object],
-    c_max: int,
-    t0: float = 1.0,
-    rtol: float = RTOL,
-    on_step: Callable[[int, float, int], None] | None = None,
-) -> Bisection:
-    """Largest t with at most c_max failures on the drawn robots at u_of(t) (see the module docstring)."""
-    steps: list[dict] = []
-
-    def full(t: float) -> _Eval:
-        e = pf.at(u_of(t), t)
-        steps.append({"k": t, "failures": e.failures, "robots": e.robots, "points": e.points})
-        if on_step:
-            on_step(len(steps), t, e.failures)
-        return e
-
-    e = full(t0)
-    lo = hi = None
-    if e.failures <= c_max:
-        lo = e
-        while lo.t < K_MAX:
-            e = full(min(2 * lo.t, K_MAX))
-            if e.failures > c_max:
-                hi = e
-                break
-            lo = e
-        if hi is None:
-            return Bisection(lo, None, steps)
-    else:
-        hi = e
-        while hi.t > K_MIN:
-            e = full(hi.t / 2)
-            if e.failures <= c_max:
-                lo = e
-                break
-            hi = e
-        if lo is None:
-            raise InvalidTask(
-                f"P_F(path) stays above the bound even at every sigma x {K_MIN:.3g}: the path's nominal "
-                "margin above CICN is too small to allocate"
-            )
-    mismatches = 0
-    while True:
-        f_lo, f_hi, t_lo, t_hi = lo.fail, hi.fail, lo.t, hi.t
-        while t_hi / t_lo > 1 + rtol:
-            t = math.sqrt(t_lo * t_hi)
-            rows = np.nonzero(f_hi & ~f_lo)[0]
-            f = f_lo.copy()
-            if len(rows):
-                f[rows] = pf.at(u_of(t), t, rows).fail
-            c = int(f.sum())
-            steps.append({"k": t, "failures": c, "robots": len(rows), "points": None})
-            if on_step:
-                on_step(len(steps), t, c)
-            if c <= c_max:
-                f_lo, t_lo = f, t
-            else:
-                f_hi, t_hi = f, t
-        if t_lo == lo.t and t_hi == hi.t:
-            break
-        # both ends again, with every robot: the counts reported are full evaluations
-        if t_lo != lo.t:
-            e = full(t_lo)
-            mismatches += int((e.fail != f_lo).sum())
-            if e.failures > c_max:
-                hi = e
-                continue
-            lo = e
-        if t_hi != hi.t:
-            e = full(t_hi)
-            mismatches += int((e.fail != f_hi).sum())
-            if e.failures <= c_max:
-                lo = e
-                continue
-            hi = e
-        break
-    return Bisection(lo, hi, steps, mismatches)
-
-
-def decisive_stretch(pf: PathFailures, ev: _Eval, u) -> dict | None:
+def decisive_stretch(pf: PathFailures, ev: _Eval, u: UncertaintyModel) -> dict[str, Any] | None:
     """The run of samples around the largest per-point P_F of a full evaluation (>= STRETCH_LEVEL of it), with
     where it is, its minimum nominal ICN and the share of the failing robots that fail on it; None without
     failures. u: the uncertainty model `ev` was evaluated at."""
@@ -247,7 +99,9 @@ def decisive_stretch(pf: PathFailures, ev: _Eval, u) -> dict | None:
     }
 
 
-def margin_sensitivities(pf: PathFailures, u, poses: np.ndarray, weights: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def margin_sensitivities(
+    pf: PathFailures, u: UncertaintyModel, poses: np.ndarray, weights: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """(shares (T,), G (T,)) over the tolerance parameters of u (``u.tolerances()`` order): the first-order
     variance shares of ICN at the poses (P, 3), averaged with `weights` (P,), and G_j, the weighted squared ICN
     change per metre of sigma_j [1/m^2] (0 for a parameter with sigma 0)."""
@@ -272,10 +126,11 @@ def margin_sensitivities(pf: PathFailures, u, poses: np.ndarray, weights: np.nda
     return shares, G
 
 
-def _weights_on(ev: _Eval, stretch: dict, most: int = 200) -> tuple[np.ndarray, np.ndarray]:
+def _weights_on(ev: _Eval, stretch: dict[str, Any], most: int = 200) -> tuple[np.ndarray, np.ndarray]:
     """(indices, weights) of the stretch's points (at most `most`, the highest P_F first)."""
     a, b = stretch["_slice"]
     idx = np.arange(a, b)
+    assert ev.per_point is not None  # a full evaluation: `decisive_stretch` found the stretch on it
     p = ev.per_point[a:b]
     if len(idx) > most:
         keep = np.sort(np.argsort(p)[-most:])
@@ -294,8 +149,8 @@ class ToleranceAllocation:
     c_max: int
     samples: PathSamples
     common: Bisection
-    uncertainty: object  # the model at sigma * k
-    stretch: dict | None
+    uncertainty: UncertaintyModel  # the model at sigma * k
+    stretch: dict[str, Any] | None
     contributions: list[dict]
     per_parameter: dict | None
     elapsed_s: float
@@ -399,12 +254,12 @@ class ToleranceAllocation:
         return lines
 
 
-def _fmt_sigma(v) -> str:
+def _fmt_sigma(v: float | list[float]) -> str:
     return "[" + ", ".join(f"{x:.4g}" for x in v) + "]" if isinstance(v, list) else f"{v:.4g}"
 
 
-def _contributions(u, shares: np.ndarray) -> list[dict]:
-    rows = [
+def _contributions(u: UncertaintyModel, shares: np.ndarray) -> list[dict[str, Any]]:
+    rows: list[dict[str, Any]] = [
         {"parameter": t.name, "key": t.key, "sigma": t.sigma, "share": float(s)} for t, s in zip(u.tolerances(), shares)
     ]
     rows.sort(key=lambda r: -r["share"])
@@ -415,7 +270,7 @@ def _contributions(u, shares: np.ndarray) -> list[dict]:
 
 def allocate_tolerances(
     robot: Robot,
-    waypoints,
+    waypoints: ArrayLike,
     max_p_f_path: float,
     *,
     n_samples: int = 40_000,
@@ -492,7 +347,15 @@ def allocate_tolerances(
     )
 
 
-def _per_parameter(pf: PathFailures, u0, common: Bisection, G: np.ndarray, c_max: int, rtol: float, on_step) -> dict:
+def _per_parameter(
+    pf: PathFailures,
+    u0: UncertaintyModel,
+    common: Bisection,
+    G: np.ndarray,
+    c_max: int,
+    rtol: float,
+    on_step: Callable[[int, float, int], None],
+) -> dict[str, Any]:
     """sigma_j ~ G_j^(-1/3) (least sum 1/sigma_j for a given first-order margin variance), its factor bisected."""
     sig0 = np.array([t.sigma for t in u0.tolerances()])
     active = (sig0 > 0) & (G > 0)

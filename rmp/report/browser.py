@@ -72,8 +72,14 @@ class HeadlessPage:
         self.executable = find_chromium(executable)
 
     def __enter__(self):
-        from playwright.sync_api import Error as PlaywrightError
-        from playwright.sync_api import sync_playwright
+        try:
+            from playwright.sync_api import Error as PlaywrightError
+            from playwright.sync_api import sync_playwright
+        except ImportError:
+            raise RmpError(
+                "PNG screenshots need Playwright's Python package: pip install 'rmp[browser]' "
+                "(and Debian's chromium); SVG pictures need nothing more"
+            ) from None
 
         self._pw = sync_playwright().start()
         try:

@@ -81,9 +81,9 @@ def draw_obstacles(ax, obstacles, m=None, pose=None, link_radius: float = 0.0) -
     for q in obstacles.polygons:
         ax.add_patch(PolygonPatch(np.array(q.points), closed=True, fc="0.55", ec="0.2", lw=0.8, zorder=5))
     if m is not None and pose is not None:
-        from rmp.arch import arch_of
+        from rmp.arch import bodies
 
-        links, plat = arch_of(m).bodies(m, np.asarray(pose, float)[None])
+        links, plat = bodies(m, np.asarray(pose, float)[None])
         for a, b in links[0]:
             ax.plot([a[0], b[0]], [a[1], b[1]], "-", color="orange", lw=1.5, zorder=6, solid_capstyle="round")
         ring = np.vstack([plat[0], plat[0][:1]])

@@ -182,7 +182,7 @@ class KeptPlans:
             return [p for p in self.plans if p.p_f_path is None and p.measure_error is None]
 
     @staticmethod
-    def measure(plan: KeptPlan, m, estimator, cicn: float, n_samples: int = N_SAMPLES, uncertainty=None) -> KeptPlan:
+    def measure(plan: KeptPlan, m, estimator, cicn: float, n_samples: int = N_SAMPLES, *, uncertainty) -> KeptPlan:
         """Monte Carlo P_F(path) of one kept plan (n_s = n_samples, the robot's `uncertainty`), written into it."""
         from rmp.paths.check import check_path_of
 
@@ -206,7 +206,7 @@ class KeptPlans:
         return plan
 
     def measure_pending(
-        self, m, estimator, cicn: float, n_samples: int = N_SAMPLES, on_each=None, uncertainty=None
+        self, m, estimator, cicn: float, n_samples: int = N_SAMPLES, on_each=None, *, uncertainty
     ) -> int:
         """Measure every kept plan without P_F(path) yet, one at a time; `on_each(plan)` after each."""
         done = 0
@@ -214,7 +214,7 @@ class KeptPlans:
             todo = self.pending()
             if not todo:
                 return done
-            self.measure(todo[0], m, estimator, cicn, n_samples, uncertainty)
+            self.measure(todo[0], m, estimator, cicn, n_samples, uncertainty=uncertainty)
             done += 1
             if on_each is not None:
                 on_each(todo[0])

@@ -25,7 +25,6 @@ from rmp.io.guard import describe_failure
 from rmp.maps.failure_map import FailureMap
 from rmp.maps.layer import MapLayers
 from rmp.maps.reliable_cicn import reliable_cicn_at, reliable_curve
-from rmp.maps.thresholds import describe_threshold  # noqa: F401  (re-exported)
 from rmp.paths.along import pose_at_fraction, poses_along  # noqa: F401  (re-exported)
 from rmp.paths.trajectory import csv_text, joint_trajectory
 from rmp.planning.chance import plan_with_path_bound
@@ -33,7 +32,8 @@ from rmp.planning.ga import PlanResult, Progress, endpoint_warning, validate_tas
 from rmp.planning.run import plan_task
 from rmp.planning.task import endpoint_problem, threshold_for
 from rmp.reliability.constants import DEFAULT_SAMPLES
-from rmp.reliability.intervals import ci95, ci95_or_one, fmt_p
+from rmp.reliability.intervals import ci95_or_one
+from rmp.session.caption import caption_lines
 from rmp.session.task import DEFAULT_ALPHA, Task  # noqa: F401  (re-exported)
 
 
@@ -72,9 +72,7 @@ class PlannerSession:
         self.result_task: Task | None = None  # the task `result` was planned for (or loaded with)
         self.p_f_mc: np.ndarray | None = None
         self.p_f_mc_ci95: list | None = None  # exact 95 % intervals of p_f_mc ([1, 1] where eq. 6 set 1)
-        self._path_bounds: dict[
-            int, tuple
-        ] = {}  # id(result) -> (result, rmp.planning.chance keys) of --max-p-f-path plans
+        self._path_bounds: dict[int, tuple] = {}  # id(result) -> (result, chance keys) of --max-p-f-path plans
         self.path_report = None  # rmp.paths.check.PathReport with Monte Carlo, after verify_path
         self._error: str | None = None
         self._rc_cache: dict[float, float] = {}
@@ -355,7 +353,8 @@ class PlannerSession:
         return self.path_report
 
     def path_bound(self) -> dict:
-        """The `rmp.planning.chance` keys of the result (max_p_f_path, p_f_path, p_f_path_ci95, ...); {} when planned without."""
+        """The `rmp.planning.chance` keys of the result (max_p_f_path, p_f_path, p_f_path_ci95, ...); {} when planned
+        without."""
         with self._lock:
             kept = self._path_bounds.get(id(self.result))
         return kept[1] if kept is not None and kept[0] is self.result else {}
@@ -392,47 +391,8 @@ class PlannerSession:
         return d
 
     def caption(self, map_alpha: float | None = None) -> list[str]:
-        """What a picture of this session shows, in words (angles in degrees): task, plan and path metrics; for a
-        turning task also the alpha of the map shown (`map_alpha`)."""
-        t = self.task
-        at = (
-            f"alpha {np.degrees(t.alpha_start):.1f} -> {np.degrees(t.alpha_goal):.1f} deg"
-            if t.turns
-            else f"at alpha {np.degrees(t.alpha_start):.1f} deg"
-        )
-        if t.turns and map_alpha is not None:
-            at += f" (map shown at alpha {np.degrees(map_alpha):.1f} deg)"
-        lines = [
-            f"rmp, {self.robot.name} ({self.robot.hash}); task: start ({t.start[0]:.3f}, {t.start[1]:.3f}) m -> goal ({t.goal[0]:.3f}, "
-            f"{t.goal[1]:.3f}) m {at}; strategy {t.strategy}, seed {t.seed}"
-        ]
-        r = self.result
-        if r is None:
-            return lines + ["no plan yet"]
-        rep = self.path_report or r.path
-        thr = describe_threshold(r.icn_threshold, (float(r.waypoints[0, 2]), float(r.waypoints[-1, 2])))
-        lines.append(
-            f"planner {r.planner} ({r.settings.check} check), {r.estimator} estimator; "
-            f"length {r.path_length:.3f} m; CICN {r.cicn:g}, threshold {thr}"
-        )
-        if rep is not None:
-            mc = (
-                f"; P_F(path) {fmt_p(rep.mc.p_f_path, ci95(rep.mc.p_f_path, rep.mc.n_samples), percent=True)} "
-                f"(Monte Carlo, n_s {rep.mc.n_samples}, 95 %)"
-                if rep.mc is not None
-                else ""
-            )
-            lines.append(
-                f"along the path: min ICN {rep.min_icn:.4f}, max P_F {100 * rep.max_p_f:.3g} %{mc}; "
-                f"reliable: {'yes' if rep.feasible else 'no'}"
-            )
-        b = self.path_bound()
-        if b:
-            lines.append(
-                f"P_F(path) <= {b['max_p_f_path']:g} held: {fmt_p(b['p_f_path'], b['p_f_path_ci95'])} "
-                f"(n_s {b['p_f_path_samples']}) at per-point EPS {b['p_f_path_eps']:.3g}"
-            )
-        return lines
+        """What a picture of this session shows, in words (`rmp.session.caption.caption_lines`)."""
+        return caption_lines(self, map_alpha)
 
     def stem(self) -> str:
         """File name stem of the current plan's downloads and exports."""

@@ -59,7 +59,8 @@ def test_the_app_package_is_small_acyclic_and_the_library_never_imports_it():
     app_modules = sorted((ROOT / "rmp" / "app").rglob("*.py"))
     assert len(app_modules) >= 11 and len((ROOT / "app.py").read_text().splitlines()) <= 100
     assert max(len(p.read_text().splitlines()) for p in app_modules) <= 500
-    library = [p for p in (ROOT / "rmp").rglob("*.py") if "app" not in p.relative_to(ROOT / "rmp").parts[:1]]
+    doors = ("app", "cli")  # `rmp app` (rmp.cli) hands over to the app's own front door
+    library = [p for p in (ROOT / "rmp").rglob("*.py") if p.relative_to(ROOT / "rmp").parts[0] not in doors]
     assert [p for p in library if any(m.startswith("rmp.app") for m in _rmp_imports(p))] == []
     graph = {".".join(p.relative_to(ROOT).with_suffix("").parts).removesuffix(".__init__"): p for p in app_modules}
     edges = {m: {d for d in _rmp_imports(p) if d in graph and d != m} for m, p in graph.items()}
@@ -72,6 +73,7 @@ def test_the_app_package_is_small_acyclic_and_the_library_never_imports_it():
     assert [c for m in graph if (c := cycle_from(m, []))] == []
 
 
+@pytest.mark.slow
 def test_plan_twice_does_not_start_a_second_run_and_stop_keeps_the_best(running_app):
     a = running_app
     _long_run(a)
@@ -89,6 +91,7 @@ def test_plan_twice_does_not_start_a_second_run_and_stop_keeps_the_best(running_
     assert len(a.run.plot.data[0]) >= 2 and a.view.path.visible and not a.files.json_btn.disabled
 
 
+@pytest.mark.slow
 def test_convergence_streams_at_least_five_times_a_second(running_app):
     a = running_app
     _long_run(a)
@@ -103,6 +106,7 @@ def test_convergence_streams_at_least_five_times_a_second(running_app):
     assert len(a.run.plot.data[0]) >= 5 and np.all(np.diff(a.run.plot.data[0]) > 0)
 
 
+@pytest.mark.slow
 def test_invalid_handle_disables_plan_and_says_why(running_app):
     a = running_app
     a.view.handles["goal"].position = (0.5, 0.5, Z_HANDLE)
@@ -117,6 +121,7 @@ def test_invalid_handle_disables_plan_and_says_why(running_app):
     assert not a.run.plan_btn.disabled and a.view.dots["goal"].color == GREEN
 
 
+@pytest.mark.slow
 def test_alpha_sliders_set_each_endpoint_and_the_map_follows_the_one_edited(running_app):
     a = running_app
     tt, note = a.task_tab, lambda: a.map_tab.legend_note.content  # noqa: E731
@@ -146,6 +151,7 @@ def test_alpha_sliders_set_each_endpoint_and_the_map_follows_the_one_edited(runn
     assert "ICN" in note() and a.view.map_flat.visible
 
 
+@pytest.mark.slow
 def test_app_cli_errors_are_one_line(tmp_path):
     def run(*args, env=None):
         r = subprocess.run(
@@ -189,6 +195,7 @@ def _turning_plan(a, timeout=60):
     return _plan_and_wait(a, timeout)
 
 
+@pytest.mark.slow
 def test_turning_plan_shows_the_platform_at_each_waypoint_scrubs_and_animates(running_app):
     a = running_app
     r = _turning_plan(a)
@@ -212,7 +219,7 @@ def test_turning_plan_shows_the_platform_at_each_waypoint_scrubs_and_animates(ru
     drawn = []
     draw = a.view.draw_mechanism
     a.view.draw_mechanism = lambda p: (drawn.append(np.asarray(p, float)), draw(p))
-    a.animate(fps=1000.0)
+    a.animation.run(fps=1000.0)
     alphas = np.array(drawn)[:, 2]
     assert alphas[0] == math.pi / 6 and alphas[-1] == math.radians(20.0) and len(alphas) > 50
     assert np.abs(np.diff(alphas)).max() < math.radians(1.0)  # the platform turns smoothly
@@ -221,6 +228,7 @@ def test_turning_plan_shows_the_platform_at_each_waypoint_scrubs_and_animates(ru
     assert colour_of(a.view.platforms) == STALE
 
 
+@pytest.mark.slow
 def test_headless_plans_a_turning_task(tmp_path):
     r = subprocess.run(
         [
@@ -245,6 +253,7 @@ def test_headless_plans_a_turning_task(tmp_path):
     assert "reliable: yes" in r.stdout
 
 
+@pytest.mark.slow
 def test_headless_alpha_outside_the_map_is_one_line(tmp_path):
     r = subprocess.run(
         [
@@ -282,6 +291,7 @@ def _chromium():
         pytest.skip(str(exc))
 
 
+@pytest.mark.slow
 def test_risk_along_the_path_is_drawn_and_a_changed_task_marks_the_plan_stale(running_app):
     """The paper's method on task 1 (seed 0) crosses a singularity between waypoints: the app shows where."""
     a = running_app
@@ -302,6 +312,7 @@ def test_risk_along_the_path_is_drawn_and_a_changed_task_marks_the_plan_stale(ru
     assert "Stale" in a.run.table.content and colour_of(a.view.path) == STALE and not a.view.risk.visible
 
 
+@pytest.mark.slow
 def test_export_errors_show_in_the_panel(tmp_path):
     (tmp_path / "afile").write_text("x")
     server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
@@ -330,6 +341,7 @@ def test_graph_planner_is_the_default_and_plans_a_reliable_motion(running_app):
     assert "lattice bound" in a.run.status.content and a.run.progress.value == 100.0
 
 
+@pytest.mark.slow
 def test_max_p_f_path_input_holds_the_whole_motion_by_its_bound(running_app):
     """The task panel's Max P_F(path): the plan's P_F(path) upper 95 % bound is <= it, and the plan JSON says so."""
     a = running_app
@@ -354,6 +366,7 @@ def _plan_and_wait(a, timeout=60):
     return a.session.result
 
 
+@pytest.mark.slow
 def test_compare_strategies_keeps_every_plan_with_its_task_and_measures_p_f_path(running_app):
     """Task 1 of the paper: reliable and unreliable look alike, but P_F(path) differs by orders of magnitude."""
     a = running_app
@@ -425,6 +438,7 @@ def test_download_payloads_carry_the_plan_and_the_task(running_app):
         (b'{"start": [0, 0], "goal": [0.1, 0, 0]}', '"start" must be [x, y, alpha]'),
     ],
 )
+@pytest.mark.slow
 def test_a_bad_upload_says_why_in_one_line_and_keeps_the_task(running_app, content, why):
     a = running_app
     before = a.session.task

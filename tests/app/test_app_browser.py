@@ -34,6 +34,7 @@ def _render(a, page, w=600, h=600):
 
 
 @pytest.mark.e2e
+@pytest.mark.slow
 def test_page_connects_and_canvas_renders(running_app, page):
     img = _render(running_app, page)
     assert img.shape == (600, 600, 3)
@@ -68,6 +69,7 @@ def _uniform_cells(fmap, k):
 
 
 @pytest.mark.e2e
+@pytest.mark.slow
 def test_handles_drag_in_the_plane_one_to_one_and_stay_visible_over_every_map_colour(running_app, page):
     """The plane square sits on the endpoint; one drag moves both coordinates, with the cursor, in the top view;
     its black and white rim shows over the yellow and the purple ends of the map."""
@@ -120,6 +122,7 @@ def test_handles_drag_in_the_plane_one_to_one_and_stay_visible_over_every_map_co
 
 
 @pytest.mark.e2e
+@pytest.mark.slow
 def test_map_colors_match_the_colormap(running_app, page):
     a = running_app
     for node in [*a.view.links, a.view.joints, *a.view.handles.values()]:
@@ -140,6 +143,7 @@ def test_map_colors_match_the_colormap(running_app, page):
 
 
 @pytest.mark.e2e
+@pytest.mark.slow
 def test_clicking_plan_grows_the_convergence_plot_and_draws_the_path(running_app, page):
     a = running_app
     a.task_tab.planner.value = "ga"
@@ -161,6 +165,7 @@ def test_clicking_plan_grows_the_convergence_plot_and_draws_the_path(running_app
 
 
 @pytest.mark.e2e
+@pytest.mark.slow
 def test_stop_in_the_browser_ends_the_run_promptly(running_app, page):
     a = running_app
     _long_run(a)
@@ -176,6 +181,7 @@ def test_stop_in_the_browser_ends_the_run_promptly(running_app, page):
 
 
 @pytest.mark.e2e
+@pytest.mark.slow
 def test_screenshot_export_renders_through_the_client(running_app, page, tmp_path):
     a = running_app
     client = next(iter(a.server.get_clients().values()))
@@ -193,6 +199,7 @@ def test_screenshot_export_renders_through_the_client(running_app, page, tmp_pat
 
 
 @pytest.mark.e2e
+@pytest.mark.slow
 def test_two_tabs_see_the_same_state(running_app, page):
     a = running_app
     second = page.context.new_page()
@@ -208,6 +215,7 @@ def test_two_tabs_see_the_same_state(running_app, page):
 
 
 @pytest.mark.e2e
+@pytest.mark.slow
 def test_headless_screenshot_json_and_html(tmp_path):
     _chromium()
     out = tmp_path / "shot.png"
@@ -281,6 +289,7 @@ def test_headless_screenshot_json_and_html(tmp_path):
 
 
 @pytest.mark.e2e
+@pytest.mark.slow
 def test_stop_is_done_within_a_second_with_five_tabs_open(running_app, page):
     a = running_app
     _long_run(a)
@@ -303,6 +312,7 @@ def test_stop_is_done_within_a_second_with_five_tabs_open(running_app, page):
 
 
 @pytest.mark.e2e
+@pytest.mark.slow
 def test_keep_two_plans_and_see_two_rows(running_app, page):
     a = running_app
     page.get_by_role("button", name="Plan", exact=True).click()
@@ -335,6 +345,7 @@ def test_keep_two_plans_and_see_two_rows(running_app, page):
 
 
 @pytest.mark.e2e
+@pytest.mark.slow
 def test_download_arrives_in_the_browser_and_its_upload_restores_the_task_and_path(running_app, page, tmp_path):
     a = running_app
     r = _plan_and_wait(a)
@@ -375,6 +386,7 @@ def test_download_arrives_in_the_browser_and_its_upload_restores_the_task_and_pa
 
 
 @pytest.mark.e2e
+@pytest.mark.slow
 def test_plan_stop_progress_and_plot_are_visible_together_at_1400x900(running_app, page):
     a = running_app
     page.set_viewport_size({"width": 1400, "height": 900})
@@ -397,6 +409,7 @@ def test_plan_stop_progress_and_plot_are_visible_together_at_1400x900(running_ap
 
 
 @pytest.mark.e2e
+@pytest.mark.slow
 def test_turning_plan_on_screen_shows_the_platforms_and_the_map_at_the_scrubbed_alpha(running_app, page):
     a = running_app
     _turning_plan(a)

@@ -77,6 +77,7 @@ def _marginal_point(a):
     return np.array([*a.fmap.xy[i], a.session.task.alpha_goal])
 
 
+@pytest.mark.slow
 def test_both_maps_put_danger_at_the_yellow_end_with_the_threshold_contour(app):
     a = app
     hi, lo = colormap([1.0], 0, 1, cmap_for("failure"))[0], colormap([0.0], 0, 1, cmap_for("conditioning"))[0]
@@ -152,6 +153,7 @@ def test_tiny_probabilities_and_the_svg_picture(app, tmp_path):
 
 
 @pytest.mark.e2e
+@pytest.mark.slow
 def test_the_app_explains_itself_at_1400x900(app, tmp_path):
     a = app
     with app_page(a) as page:

@@ -199,6 +199,7 @@ def _drag_right(a, page, k, moved) -> None:
 
 
 @pytest.mark.e2e
+@pytest.mark.slow
 def test_in_the_browser_add_drag_and_remove_an_obstacle_then_plan(app):
     _chromium()
     a = app
@@ -224,6 +225,7 @@ def test_in_the_browser_add_drag_and_remove_an_obstacle_then_plan(app):
 
 
 @pytest.mark.e2e
+@pytest.mark.slow
 def test_in_the_browser_add_a_box_type_its_width_and_drag_it(app):
     _chromium()
     a = app

@@ -27,6 +27,7 @@ def paper_map():
     return load_paper_map()
 
 
+@pytest.mark.slow
 def test_read_layer_is_the_linear_interpolation_the_texture_draws(paper_map):
     f = paper_map
     layer = stored_layer(f, 1)
@@ -102,6 +103,7 @@ def test_reading_text_states_a_zero_count_as_its_bound():
     assert "nothing drawn there" in reading_text(None, 0.3, 0.3, 0.0, "x")
 
 
+@pytest.mark.slow
 def test_the_probe_reads_the_shown_map_and_follows_its_alpha(app):
     a = app
     x, y = 0.0, 0.0
@@ -138,6 +140,7 @@ def _readout_xy(text: str) -> tuple[float, float]:
 
 
 @pytest.mark.e2e
+@pytest.mark.slow
 def test_hover_and_click_read_the_map_and_a_refused_upload_has_one_toast(app, tmp_path):
     a = app
     with app_page(a) as page:

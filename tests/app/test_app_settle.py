@@ -42,6 +42,7 @@ def test_flush_applies_pending_changes_and_keys_are_independent():
 
 
 @pytest.mark.e2e
+@pytest.mark.slow
 def test_typing_a_refused_coordinate_key_by_key_leaves_the_goal_where_it_was(app):
     a = app
     before = a.session.task.goal

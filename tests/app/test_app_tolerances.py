@@ -2,6 +2,8 @@
 
 import time
 
+import pytest
+
 from rmp.io.robot import load_robot
 
 
@@ -12,6 +14,7 @@ def test_eps_takes_seven_decimals_and_n_s_none(running_app):
     assert (tt.eps.precision, tt.samples.precision) == (7, 0)
 
 
+@pytest.mark.slow
 def test_tolerances_tab_allocates_off_the_gui_thread_and_writes_the_robot_file(running_app):
     a = running_app
     tt = a.tolerances

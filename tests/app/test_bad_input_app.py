@@ -161,6 +161,7 @@ def _wait_listening(port: int, proc, timeout: float = 120.0) -> None:
     raise AssertionError(f"the app did not listen on {port}: {proc.poll()}")
 
 
+@pytest.mark.slow
 def test_health_checks_leave_stderr_clean_and_the_app_still_serves(tmp_path):
     """A TCP probe (connect and close, HTTP/1.0 without a Host, garbage) printed ~60 lines of websocket
     tracebacks each before the filter; now nothing, while a browser's GET still gets the page."""

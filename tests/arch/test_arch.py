@@ -41,7 +41,9 @@ def test_no_module_outside_the_boundary_imports_an_architecture():
             )
             if isinstance(node, ast.ImportFrom) and node.module == "rmp.arch":  # from rmp.arch import rrr3
                 names += [f"rmp.arch.{a.name}" for a in node.names if a.name in _ARCH_PACKAGES]
-            offenders += [f"{rel}: {n}" for n in names if n.startswith("rmp.arch.") and n != "rmp.arch.compiled"]
+            offenders += [
+                f"{rel}: {n}" for n in names if n.startswith("rmp.arch.") and n.split(".")[2] in _ARCH_PACKAGES
+            ]
         offenders += [f"{rel}: names {p}" for p in _ARCH_PACKAGES if f"rmp.arch.{p}" in text]  # importlib, strings
     app = ast.parse((ROOT / "app.py").read_text())
     offenders += [
@@ -132,6 +134,7 @@ def _icn_through_interface(kin, poses):  # pragma: no cover - compiled
     return out
 
 
+@pytest.mark.slow
 def test_compiled_interface_matches_the_reference_svd_icn():
     m = arch.architecture("3RRR").default
     rng = np.random.default_rng(3)
@@ -195,6 +198,7 @@ if __name__ == "__main__":
 """
 
 
+@pytest.mark.slow
 def test_a_second_architecture_plans_and_checks_through_the_boundary():
     """A registered architecture other than the 3RRR is enough for the GA (compiled loop), the graph planner, the
     first-order estimator and the whole-path check: the 3RPR, registered in a fresh process by `register` alone,

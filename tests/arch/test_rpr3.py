@@ -88,6 +88,7 @@ def _concurrency(A, c, pose):
     return np.linalg.svd(np.array(L), compute_uv=False)[-1] * np.sign(np.linalg.det(np.array(L)))
 
 
+@pytest.mark.slow
 def test_icn_zero_sits_where_the_three_leg_lines_are_concurrent():
     """On random lines across the singular locus the ICN (SVD of J) reaches 0 exactly where the leg lines' signed
     concurrency measure (a 3x3 determinant of line coordinates, no J) changes sign."""
@@ -123,6 +124,7 @@ def test_icn_zero_sits_where_the_three_leg_lines_are_concurrent():
     assert found == 10
 
 
+@pytest.mark.slow
 def test_monte_carlo_p_f_matches_the_test_models_own_monte_carlo_at_band_poses():
     """At poses just above CICN both draw their own robots; the package's count P_F and the test model's agree
     within 4.5 binomial standard errors of their difference."""
@@ -146,6 +148,7 @@ def test_monte_carlo_p_f_matches_the_test_models_own_monte_carlo_at_band_poses()
     assert got.max() > 0.05  # the band poses are at risk: the test can fail
 
 
+@pytest.mark.slow
 def test_hit_or_miss_is_conservative_against_dense_sampling():
     rng = np.random.default_rng(6)
     p0, p1 = _poses(3000, 7), _poses(3000, 8)
@@ -201,6 +204,7 @@ def test_similar_triangles_warn_and_the_example_round_trips(tmp_path):
     assert len(seen) == 1 and "similar to the base triangle" in seen[0]
 
 
+@pytest.mark.slow
 def test_shipped_example_has_a_workspace_a_singular_band_and_a_detour(example_plans):
     """At alpha = 0 a band of ICN < CICN crosses the workspace; both planners detour around the stroke notch
     and the whole-path check passes; endpoints on two sides of the band are infeasible, in one line."""

@@ -37,6 +37,8 @@ def test_every_command_has_json_with_and_without_a_path():
         "cache",
     } <= set(commands)
     for name, p in commands.items():
+        if name == "app":  # `rmp app` hands its flags to the app (`app.py --headless --json` is tested there)
+            continue
         js = [a for a in p._actions if "--json" in a.option_strings]
         assert js, f"{name} has no --json"
         assert js[0].nargs == "?" and js[0].const == "-", name

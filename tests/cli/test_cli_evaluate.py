@@ -76,6 +76,7 @@ def test_evaluate_poses_file_and_table(tmp_path, capsys):
         ([], "at least one"),
     ],
 )
+@pytest.mark.slow
 def test_bad_input_is_one_line_and_exit_2(args, needle):
     proc = subprocess.run([sys.executable, "-m", "rmp.cli", "evaluate", *args], capture_output=True, text=True)
     assert proc.returncode == 2

@@ -8,6 +8,7 @@ from rmp.arch.rrr3.model import PAPER, inverse_kinematics
 from rmp.cli import main
 
 
+@pytest.mark.slow
 def test_plan_writes_json_figure_and_trajectory(tmp_path, capsys):
     j, f, t = tmp_path / "p.json", tmp_path / "p.png", tmp_path / "p.csv"
     assert (

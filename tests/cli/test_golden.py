@@ -38,8 +38,10 @@ def _same(stored, now, where: str) -> list[str]:
         if _close(stored, float(now)):
             return []
         if ".waypoints[" in where:
-            return [f"{where}: {stored!r} -> {now!r} (a waypoint moved: a float tie between equally short routes may "
-                    "break the other way on this CPU; every other key still holds)"]
+            return [
+                f"{where}: {stored!r} -> {now!r} (a waypoint moved: a float tie between equally short routes may "
+                "break the other way on this CPU; every other key still holds)"
+            ]
         return [f"{where}: {stored!r} -> {now!r} (beyond rtol {RTOL:g})"]
     if type(stored) is not type(now) or stored != now:
         return [f"{where}: {stored!r} -> {now!r}"]

@@ -59,6 +59,7 @@ def _json(args, tmp_path, name="out.json"):
     return json.loads(path.read_text())
 
 
+@pytest.mark.slow
 def test_evaluate_and_predict_agree_at_a_band_pose_and_outside_the_stroke(cache, tmp_path):
     """Monte Carlo and the first-order estimator of the 3RPR agree where P_F is neither 0 nor 1; a pose with a leg
     outside its stroke has ICN 0 and P_F 1."""
@@ -84,6 +85,7 @@ def test_reliable_cicn_of_the_3rpr_map_lies_between_cicn_and_one(cache, tmp_path
     assert obj["reliable_cicn"] in curve["curve"]["values"]  # alpha = 0 is a map alpha: its own value
 
 
+@pytest.mark.slow
 def test_maps_plot_draws_every_alpha_of_the_cached_map(cache, tmp_path, capsys):
     out = tmp_path / "figs"
     assert main(["maps", "plot", "--robot", ROBOT, "--out", str(out)]) == 0
@@ -95,6 +97,7 @@ def test_maps_plot_draws_every_alpha_of_the_cached_map(cache, tmp_path, capsys):
 
 
 @pytest.mark.parametrize("planner", ["graph", "ga"])
+@pytest.mark.slow
 def test_detour_plans_pass_the_whole_path_check(cache, tmp_path, planner):
     """Both planners go round the stroke notch (longer than the straight line, which leaves the workspace), and
     `check-path --threshold reliable` passes the plan JSON; the trajectory lists leg lengths in metres that equal
@@ -134,6 +137,7 @@ def test_detour_plans_pass_the_whole_path_check(cache, tmp_path, planner):
 
 
 @pytest.mark.parametrize("planner", ["graph", "ga"])
+@pytest.mark.slow
 def test_turning_plans_keep_both_alphas_and_pass_the_whole_path_check(cache, tmp_path, planner):
     extra = ["--generations", "2000"] if planner == "ga" else []
     plan = _json(["plan", *TURN, "--planner", planner, *extra], tmp_path, "plan.json")
@@ -163,6 +167,7 @@ def test_reproduce_refuses_another_architecture_in_one_line(cache, tmp_path, cap
     assert not (tmp_path / "r").exists()
 
 
+@pytest.mark.slow
 def test_headless_app_plans_and_screenshots_the_3rpr(cache, tmp_path):
     try:
         find_chromium()
@@ -255,6 +260,7 @@ def test_app_draws_cylinders_rods_and_platform_and_warns_outside_the_stroke(app3
     assert "cannot take" not in a.run.status.content
 
 
+@pytest.mark.slow
 def test_app_plans_compares_keeps_and_exports_the_3rpr(app3rpr):
     a = app3rpr
     _at_alpha_zero(a)
@@ -289,6 +295,7 @@ def test_app_plans_compares_keeps_and_exports_the_3rpr(app3rpr):
 
 
 @pytest.mark.e2e
+@pytest.mark.slow
 def test_in_the_browser_plan_draws_the_3rpr_and_its_path(app3rpr):
     """One browser check: the page connects, Plan clicked in the page plans the 3RPR's detour, and the render shows
     its cylinders and rods; hiding the mechanism's nodes changes the picture (they are on screen)."""

@@ -51,6 +51,7 @@ def _poses(m, n, seed):
 
 
 @pytest.mark.parametrize("arch", ["3RRR", "3RPR"])
+@pytest.mark.slow
 def test_clearance_to_discs_equals_capsule_distances_by_hand(arch):
     m = architecture(arch).default
     rng = np.random.default_rng(1)
@@ -101,6 +102,7 @@ def test_polygon_clearance_matches_dense_sampling_and_overlap_is_negative():
             assert g == pytest.approx(d - 0.005, abs=2e-4)  # the sampling's resolution
 
 
+@pytest.mark.slow
 def test_segment_collision_finds_a_contact_between_samples():
     """Discs that the mechanism touches only between two 5 mm samples are found by the golden-section refinement."""
     m = architecture("3RRR").default

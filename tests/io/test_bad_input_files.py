@@ -18,6 +18,7 @@ from tests.cli.test_bad_input import ROOT, T, _state, _user_files  # noqa: F401
 
 
 @pytest.mark.parametrize("host, msg", [("no-such-host.invalid", "--host"), ("192.0.2.1", "cannot be bound")])
+@pytest.mark.slow
 def test_app_host_that_cannot_be_bound_fails_in_one_line_within_5_s(tmp_path, host, msg):
     t = time.monotonic()
     p = subprocess.run(
@@ -35,6 +36,7 @@ def test_app_host_that_cannot_be_bound_fails_in_one_line_within_5_s(tmp_path, ho
 
 def test_bug_gives_one_line_and_debug_the_traceback(monkeypatch, capsys):
     import rmp.cli as cli
+    import rmp.cli.estimates  # noqa: F401  (`rmp CMD` imports only its module; this test patches one)
 
     def boom(args):
         raise ZeroDivisionError("a bug")
@@ -43,8 +45,8 @@ def test_bug_gives_one_line_and_debug_the_traceback(monkeypatch, capsys):
     monkeypatch.setattr(cli.estimates, "cmd_predict", boom)
     parser = cli.build_parser  # the subcommand binds its function at parser build time
 
-    def patched():
-        p = parser()
+    def patched(*args, **kwargs):
+        p = parser(*args, **kwargs)
         p._subparsers._group_actions[0].choices["predict"].set_defaults(func=boom)
         return p
 
@@ -267,6 +269,7 @@ def test_a_file_that_appears_during_the_work_is_kept(tmp_path, kind):
 
 def test_two_plans_onto_one_json_second_refused(tmp_path, monkeypatch, capsys):
     import rmp.cli as cli
+    import rmp.cli.estimates  # noqa: F401  (`rmp CMD` imports only its module; this test patches one)
 
     real = cli.plan.run_plan
 
@@ -342,7 +345,7 @@ def test_rmp_cache_that_cannot_be_used_fails_before_the_map_is_built(tmp_path, m
     )
     (tmp_path / "r.toml").write_text("[geometry]\nl1 = 0.15\n")
     monkeypatch.setenv("RMP_CACHE", str(cache))
-    monkeypatch.setattr(rmp.maps.failure_map, "monte_carlo", lambda *a, **k: pytest.fail("the map was built"))
+    monkeypatch.setattr(rmp.maps.failure_map, "monte_carlo_of", lambda *a, **k: pytest.fail("the map was built"))
     assert main(["reliable-cicn", "--robot", str(tmp_path / "r.toml")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "RMP_CACHE" in err[0], err
@@ -371,6 +374,7 @@ def test_unusable_home_falls_back_to_a_private_temporary_cache(tmp_path, monkeyp
     assert base.stat().st_mode & 0o777 == 0o700
 
 
+@pytest.mark.slow
 def test_import_with_unusable_home_prints_nothing(tmp_path):
     env = {k: v for k, v in os.environ.items() if k not in ("MPLCONFIGDIR", "XDG_CACHE_HOME", "XDG_CONFIG_HOME")}
     env.update(HOME="/proc/rmp-no-home", TMPDIR=str(tmp_path), PYTHONPATH=str(ROOT))

@@ -265,6 +265,7 @@ for i in range(60):
 """
 
 
+@pytest.mark.slow
 def test_two_processes_writing_at_once_do_not_crash(tmp_cache, monkeypatch):
     monkeypatch.setenv(cache.MAX_MB_ENV, "0.2")
     env = {**os.environ, "PYTHONPATH": str(ROOT)}

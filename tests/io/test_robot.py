@@ -79,6 +79,7 @@ def test_round_trip_keeps_every_value(tmp_path):
         ],
     ],
 )
+@pytest.mark.slow
 def test_paper_robot_file_gives_todays_outputs_bit_for_bit(args, tmp_path, capsys):
     def run(extra, name):
         out = tmp_path / name
@@ -167,6 +168,7 @@ def test_first_order_estimator_follows_monte_carlo_with_joint_errors():
     assert np.abs(mc - fo).mean() < 0.003 and mc.mean() > 0.02  # it is not a trivial case
 
 
+@pytest.mark.slow
 def test_map_is_built_on_first_use_cached_and_checked(tmp_path, monkeypatch):
     monkeypatch.setenv("RMP_CACHE", str(tmp_path / "cache"))
     f = tmp_path / "wide.toml"

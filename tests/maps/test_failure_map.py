@@ -47,6 +47,7 @@ def test_map_cells_equal_direct_monte_carlo(small_map):
     assert (err <= 5 * np.sqrt(est.p_f_count * (1 - est.p_f_count) / SMALL.n_samples) * np.sqrt(2) + 1e-12).all()
 
 
+@pytest.mark.slow
 def test_dask_local_cluster_equals_in_process(small_map):
     from dask.distributed import Client, LocalCluster
 
@@ -113,6 +114,7 @@ def test_shipped_reliable_cicn_at_paper_alpha():
     assert abs(t.reliable_cicn - 0.105) < 0.003
 
 
+@pytest.mark.slow
 def test_small_build_train_predict_end_to_end(tmp_path, small_map):
     est, report = train_ann(small_map, seed=0, max_epochs=300, patience=100)
     assert report.test["n"] > 0 and np.isfinite(report.test["mse"])
@@ -135,6 +137,7 @@ def test_small_build_train_predict_end_to_end(tmp_path, small_map):
         load_ann(evil)
 
 
+@pytest.mark.slow
 def test_first_order_tracks_monte_carlo_in_the_cicn_band():
     from rmp.reliability.evaluation import compare, stratified_poses
 

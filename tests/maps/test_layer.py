@@ -79,6 +79,7 @@ def test_layer_outside_the_map_range_is_refused_in_one_line(env):
         layer_at(fmap, PAPER, est, math.radians(31.0))
 
 
+@pytest.mark.slow
 def test_scene_draws_a_layer_like_its_stored_map_and_any_other_alpha(env):
     fmap, est = env
     k = fmap.alpha_index(math.pi / 12)

@@ -28,6 +28,7 @@ def test_linear_between_knots_and_constant_beyond():
     np.testing.assert_array_equal(CURVE.at(np.array([0.0, 0.5])), [0.1, 0.3])
 
 
+@pytest.mark.slow
 def test_compiled_equals_python_bit_for_bit():
     a = np.random.default_rng(3).uniform(-1, 1, 2001)
     np.testing.assert_array_equal(_compiled(CURVE.table(), a), CURVE.at(a))

@@ -73,7 +73,7 @@ def test_path_p_f_is_at_least_every_point_p_f():
     wp = np.array([[0.2, -0.095, ALPHA], [0.227, -0.075, ALPHA]])  # low ICN and the workspace edge
     sm = sample_path(PAPER, wp)
     mc = path_monte_carlo(
-        PAPER_ROBOT, sm.poses, sm.icn, uncertainty=PAPER_ROBOT.uncertainty, cicn=0.1, samples=4000, seed=3
+        PAPER, sm.poses, sm.icn, uncertainty=PAPER_ROBOT.uncertainty, cicn=0.1, n_samples=4000, seed=3
     )
     point = monte_carlo(PAPER_ROBOT, sm.poses, samples=4000, seed=3)
     assert mc.p_f_path >= point.p_f_count.max() - 1e-15
@@ -89,12 +89,12 @@ def test_path_p_f_matches_a_brute_force_per_sample_loop():
     l1, l2 = sample_links(PAPER, PAPER_UNCERTAINTY, n, 11)
     fails = np.array([(icn(PAPER.with_links(tuple(l1[j]), tuple(l2[j])), poses) <= 0.1).any() for j in range(n)])
     mc = path_monte_carlo(
-        PAPER_ROBOT,
+        PAPER,
         poses,
         nominal_icn(PAPER, poses),
         uncertainty=PAPER_ROBOT.uncertainty,
         cicn=0.1,
-        samples=n,
+        n_samples=n,
         seed=11,
         exhaustive=True,
     )
@@ -110,9 +110,9 @@ def test_screening_agrees_with_exhaustive_monte_carlo(which):
     plans = json.loads((Path(__file__).resolve().parents[1] / "data" / "paper_mode_plans.json").read_text())["plans"]
     wp = np.array(plans[[0, 1, 2][[0, 25, 47].index(which)]]["waypoints"])
     sm = sample_path(PAPER, wp)
-    a = path_monte_carlo(PAPER_ROBOT, sm.poses, sm.icn, uncertainty=PAPER_ROBOT.uncertainty, cicn=0.1, samples=5000)
+    a = path_monte_carlo(PAPER, sm.poses, sm.icn, uncertainty=PAPER_ROBOT.uncertainty, cicn=0.1, n_samples=5000)
     b = path_monte_carlo(
-        PAPER_ROBOT, sm.poses, sm.icn, uncertainty=PAPER_ROBOT.uncertainty, cicn=0.1, samples=5000, exhaustive=True
+        PAPER, sm.poses, sm.icn, uncertainty=PAPER_ROBOT.uncertainty, cicn=0.1, n_samples=5000, exhaustive=True
     )
     assert a.n_evaluated < b.n_evaluated
     assert a.p_f_path == b.p_f_path

@@ -20,6 +20,7 @@ def test_path_samples_allow_the_bound_to_hold():
 
 
 @pytest.mark.parametrize("task", ["task1", "task2"])
+@pytest.mark.slow
 def test_graph_plan_meets_the_path_bound_by_an_independent_monte_carlo(task):
     """Per-point EPS = 1e-3 gives P_F(path) above 3e-4 on both tasks; the bound tightens EPS until its upper
     95 % bound holds, and an independent Monte Carlo of 200,000 robots (another seed) agrees."""
@@ -47,6 +48,7 @@ def test_graph_plan_meets_the_path_bound_by_an_independent_monte_carlo(task):
     assert rep.mc.p_f_path <= 3e-4
 
 
+@pytest.mark.slow
 def test_cli_plan_json_states_the_bound(capsys):
     assert main(["plan", *T1, "--max-p-f-path", "3e-4", "--json"]) == 0
     d = json.loads(capsys.readouterr().out)
@@ -55,6 +57,7 @@ def test_cli_plan_json_states_the_bound(capsys):
     assert d["p_f_path_ci95"][0] <= d["p_f_path"] <= d["p_f_path_ci95"][1]
 
 
+@pytest.mark.slow
 def test_no_plan_meets_an_impossible_bound_one_line(capsys):
     fmap, est = map_for(PAPER_ROBOT), estimator_for(PAPER_ROBOT, "first-order")
     start, goal = TASKS["task1"]

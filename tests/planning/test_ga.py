@@ -51,6 +51,7 @@ def test_compiled_costs_equal_the_reference_costs():
     )
 
 
+@pytest.mark.slow
 def test_first_order_inline_and_callback_paths_plan_alike(est):
     """The compiled in-loop estimator and the Python callback route give the same plan."""
 
@@ -65,6 +66,7 @@ def test_first_order_inline_and_callback_paths_plan_alike(est):
 
 
 @pytest.mark.parametrize("strategy", ["reliable", "unreliable"])
+@pytest.mark.slow
 def test_operators_keep_every_individual_valid(est, strategy):
     """Crossover and mutation (here at p_m = 0.5, far above the paper's 5 %) never make an invalid path."""
     s = GASettings(max_generations=800, population=20, p_mutation=0.5, stall_fraction=1.0)
@@ -75,6 +77,7 @@ def test_operators_keep_every_individual_valid(est, strategy):
     assert len(np.unique(r.population.round(9), axis=0)) > 1  # mutation did move waypoints
 
 
+@pytest.mark.slow
 def test_hit_or_miss_agrees_with_dense_sampling():
     rng = np.random.default_rng(0)
     p0 = np.column_stack([rng.uniform(-0.25, 0.25, (3000, 2)), np.full(3000, math.pi / 6)])
@@ -212,6 +215,7 @@ TASKS_PATH = [
 
 
 @pytest.mark.parametrize("task", TASKS_PATH)
+@pytest.mark.slow
 def test_reliable_plans_never_cross_the_threshold_along_the_path(est, task):
     """Checked independently at 4x the default resolution, between the endpoints."""
     from rmp.io.assets import load_paper_map

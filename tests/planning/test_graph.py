@@ -125,6 +125,7 @@ def test_risk_weight_trades_length_for_lower_risk(est, rc):
     assert safe.path_length > plain.path_length and safe.path.mean_p_f < plain.path.mean_p_f
 
 
+@pytest.mark.slow
 def test_lazy_validation_routes_around_a_wall_the_lattice_cannot_see():
     """A thin wall between two lattice columns: the lattice path crosses it, the exact check removes those
     edges, and the search goes round the wall's end."""

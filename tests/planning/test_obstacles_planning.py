@@ -53,6 +53,7 @@ def test_the_fixture_lies_on_the_obstacle_free_plan(planned):
     assert _hand_clear_everywhere(free.waypoints, ob, 0.001) < -0.003  # the free plan drives a link through it
 
 
+@pytest.mark.slow
 def test_the_graph_planner_detours_and_is_clear_at_every_point(planned):
     fmap, free, ob, graph = planned
     assert graph.feasible and graph.path.clearance.min > 0
@@ -62,6 +63,7 @@ def test_the_graph_planner_detours_and_is_clear_at_every_point(planned):
     assert d["obstacles"] == ob.to_dict() and d["link_radius_m"] == R and d["min_clearance_m"] > 0
 
 
+@pytest.mark.slow
 def test_ompl_detours_with_the_same_motion_validator(planned):
     pytest.importorskip("ompl")
     from rmp.planning.ompl import plan_ompl
@@ -85,6 +87,7 @@ def test_ompl_detours_with_the_same_motion_validator(planned):
     assert _hand_clear_everywhere(r.waypoints, ob) > 0
 
 
+@pytest.mark.slow
 def test_the_ga_penalises_collisions_and_its_final_check_holds_the_clearance(planned):
     """The GA's samples in collision are penalised (its plan moves off the fixture); whatever it returns carries the
     exact clearance check: feasible only when clear at every point by the hand model."""

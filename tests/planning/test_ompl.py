@@ -75,6 +75,7 @@ def test_unreliable_has_no_chance_constraint(est):
 
 @needs_ompl
 @pytest.mark.parametrize("algorithm", ["rrtstar", "bitstar"])
+@pytest.mark.slow
 def test_same_seed_same_plan_with_check_budget(est, algorithm):
     kw = dict(reliable_cicn=RELIABLE_CICN, algorithm=algorithm, time_limit=10.0, max_motion_checks=1500)
     a = plan_ompl(PAPER, est, START, GOAL, seed=7, **kw)

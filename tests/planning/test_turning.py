@@ -60,6 +60,7 @@ def _dense_margin(p0: np.ndarray, p1: np.ndarray, n: int = 20001) -> np.ndarray:
     return out
 
 
+@pytest.mark.slow
 def test_turning_hit_or_miss_is_conservative_against_dense_sampling():
     rng = np.random.default_rng(11)
     k = 60000
@@ -77,6 +78,7 @@ def test_turning_hit_or_miss_is_conservative_against_dense_sampling():
     assert near.sum() <= 0.01 * len(margin)  # the conservative band is thin
 
 
+@pytest.mark.slow
 def test_constant_alpha_hit_or_miss_stays_exact():
     rng = np.random.default_rng(5)
     a = rng.uniform(-0.5, 0.5, 600)
@@ -107,6 +109,7 @@ def test_constant_alpha_task_gives_the_same_plan_through_the_turning_path(env, c
 
 
 @pytest.mark.parametrize("planner", ["graph", "ga"])
+@pytest.mark.slow
 def test_turning_plan_holds_every_point_to_its_alphas_threshold(env, curve, planner):
     from rmp.planning.run import plan_task
 
@@ -132,6 +135,7 @@ def test_turning_plan_holds_every_point_to_its_alphas_threshold(env, curve, plan
         assert np.abs(wp[1:-1, 2] - sched[1:-1]).max() > 1e-3
 
 
+@pytest.mark.slow
 def test_graph_is_at_least_as_short_as_the_ga_on_a_turning_task(env):
     from rmp.planning.run import plan_task
 
@@ -142,6 +146,7 @@ def test_graph_is_at_least_as_short_as_the_ga_on_a_turning_task(env):
     assert g.path_length <= g.bound_length_m + 1e-12  # refinement never lengthens the lattice path
 
 
+@pytest.mark.slow
 def test_turning_plan_passes_rmp_check_path(tmp_path, capsys):
     from rmp.cli import main
 

@@ -61,6 +61,7 @@ BAND = [
 ]
 
 
+@pytest.mark.slow
 def test_reported_intervals_cover_an_independent_high_sample_monte_carlo():
     """At 13 poses, 30 seeds of n_s = 40,000 each give 390 intervals; the truth is taken from an independent
     Monte Carlo of 4 * 10^6 robots (another seed; its own error is < 2 % of P_F at the band poses). Intervals
@@ -68,7 +69,6 @@ def test_reported_intervals_cover_an_independent_high_sample_monte_carlo():
     small). Tolerance: the count of misses is Bin(390, <= 0.05): mean <= 19.5, sd 4.3; we accept at most 34
     (mean + 3.5 sd) misses and require at least 88 % coverage on each group. Misses caused by the reference's
     own error are included, which only makes the test stricter."""
-    m, u = PAPER_ROBOT.manipulator, PAPER_ROBOT.uncertainty
     poses = np.array(RARE + BAND)
     truth = np.mean(
         [monte_carlo(PAPER_ROBOT, poses, samples=1_000_000, seed=900 + s).p_f_count for s in range(4)], axis=0

@@ -54,6 +54,7 @@ def test_margin_fails_exactly_where_the_engine_counts_a_failure():
     REFERENCE["poses"],
     ids=lambda r: "%+.4f,%+.4f,%+.0fdeg" % (r["pose"][0], r["pose"][1], math.degrees(r["pose"][2])),
 )
+@pytest.mark.slow
 def test_subset_agrees_with_the_stored_crude_monte_carlo(row):
     """Within 3 of its own standard errors, at the target CoV 0.1 (references: >= 10^7 robots each)."""
     m, u = PAPER_ROBOT.manipulator, PAPER_ROBOT.uncertainty
@@ -91,6 +92,7 @@ def test_two_disconnected_failure_regions_are_both_found():
     assert np.all(g(long) > -0.1)  # the long side: 0 < ICN_e <= CICN
 
 
+@pytest.mark.slow
 def test_subset_on_the_3rpr():
     m, u = RPR.manipulator, RPR.uncertainty
     pose = (-0.08, -0.12, 0.0)

@@ -1,5 +1,5 @@
-"""Tolerance allocation for a motion (rmp.reliability.tolerances, `rmp tolerances`): the bound, common random numbers, the
-factor confirmed by an independent Monte Carlo and tight, the contributions, both architectures, turning motions."""
+"""Tolerance allocation for a motion (rmp.reliability.tolerances, `rmp tolerances`): the bound, common random numbers,
+the factor confirmed by an independent Monte Carlo and tight, the contributions, both architectures, turning motions."""
 
 from __future__ import annotations
 
@@ -18,7 +18,8 @@ from rmp.io.robot import PAPER_ROBOT, Robot, load_robot
 from rmp.paths.check import path_monte_carlo
 from rmp.paths.sample import sample_path
 from rmp.planning.run import run_plan
-from rmp.reliability.tolerances import RTOL, allocate_tolerances, clopper_pearson, format_p_f, max_failures
+from rmp.reliability.tolerance_search import RTOL, clopper_pearson, format_p_f, max_failures
+from rmp.reliability.tolerances import allocate_tolerances
 
 ROOT = Path(__file__).resolve().parents[2]
 RPR = load_robot(ROOT / "assets" / "robots" / "3rpr.toml")
@@ -81,6 +82,7 @@ def test_scaled_models_draw_the_same_normals_times_k(robot):
 
 
 # -- the Done-when of the issue: paper task 1, EPS = 1e-3 --------------------------------------------
+@pytest.mark.slow
 def test_task1_factor_is_confirmed_by_an_independent_monte_carlo_and_is_tight(task1, task1_path):
     """k from 40,000 robots (seed 0); an independent Monte Carlo of 100,000 robots (seed 12345) meets EPS at
     sigma * k, and at sigma * 1.15 k exceeds it (its 95 % interval lies above EPS)."""
@@ -133,6 +135,7 @@ def test_one_sigma_ten_times_the_other_ranks_first_on_the_3rpr():
     assert r.contributions[0]["share"] > 0.5 and r.failures <= r.c_max < r.to_dict()["failures_upper"]
 
 
+@pytest.mark.slow
 def test_turning_motions_on_both_architectures():
     for robot, wp in (
         (PAPER_ROBOT, [[0.0, 0.05, 0.3], [0.05, -0.05, 0.0]]),
@@ -144,6 +147,7 @@ def test_turning_motions_on_both_architectures():
         assert d["stretch"] is not None and abs(sum(c["share"] for c in d["contributions"]) - 1) < 1e-9
 
 
+@pytest.mark.slow
 def test_per_parameter_allocation_meets_eps_and_costs_no_more(task1_path):
     r = allocate_tolerances(PAPER_ROBOT, task1_path, 1e-3, n_samples=20_000, seed=0, per_parameter=True)
     pp = r.to_dict()["per_parameter"]
@@ -162,6 +166,7 @@ def test_a_path_the_nominal_robot_already_fails_is_told_in_one_line():
 
 
 # -- the command -----------------------------------------------------------------------------------
+@pytest.mark.slow
 def test_cli_writes_a_valid_robot_file_and_never_overwrites_it(tmp_path):
     path = tmp_path / "p.csv"
     path.write_text("x,y,alpha\n-0.05,-0.1,0\n0.05,-0.1,0\n")

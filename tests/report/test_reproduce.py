@@ -19,6 +19,7 @@ def runs():
     return run_all(PAPER, est, fmap, seeds=3, settings=GASettings(max_generations=300), mc_samples=4000)
 
 
+@pytest.mark.slow
 def test_both_checks_run_and_the_path_check_is_honest(runs):
     """Every run carries the whole-path report; path-check runs that are reliable really are, along the path."""
     assert {r.check for r in runs} == {"waypoints", "path"}
@@ -67,6 +68,7 @@ def test_summary_statistics_come_from_the_runs(runs):
     assert np.all((r.p_f_mc >= 0) & (r.p_f_mc <= 1))
 
 
+@pytest.mark.slow
 def test_cli_reproduce_writes_report_and_refuses_overwrite(tmp_path, capsys):
     out = tmp_path / "rep"
     assert main(["reproduce", "--seeds", "2", "--generations", "200", "--out", str(out)]) == 0

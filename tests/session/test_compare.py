@@ -9,6 +9,7 @@ import pytest
 
 from rmp.arch.rrr3.model import PAPER
 from rmp.errors import RmpError
+from rmp.io.robot import PAPER_ROBOT
 from rmp.planning.run import plan_task
 from rmp.session.compare import N_SAMPLES, PALETTE, VARIANTS, KeptPlans, compare_tasks
 from rmp.session.planner_session import Task
@@ -71,7 +72,8 @@ def test_reliable_and_unreliable_plans_look_alike_but_p_f_path_differs_by_orders
     for r in plans:
         book.keep(r, TASK1)
     seen = []
-    assert book.measure_pending(PAPER, est, fmap.cicn, on_each=seen.append) == 2 and len(seen) == 2
+    assert book.measure_pending(PAPER, est, fmap.cicn, on_each=seen.append, uncertainty=PAPER_ROBOT.uncertainty) == 2
+    assert len(seen) == 2
     rel, unrel = book.rows()
     assert abs(rel["length_mm"] - unrel["length_mm"]) < 0.02 * rel["length_mm"]
     assert unrel["p_f_path"] > 100 * max(rel["p_f_path"], 1 / N_SAMPLES)

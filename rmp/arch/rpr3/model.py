@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, ClassVar, cast
 
 import numpy as np
 
@@ -30,7 +31,7 @@ def _joints(value, name: str) -> tuple[Pair, Pair, Pair]:
         raise InvalidParameter(f"{name} must be three (x, y) points [m], got {value!r}")
     if not all(math.isfinite(v) for p in pts for v in p):
         raise InvalidParameter(f"{name} must be finite, got {value!r}")
-    return pts  # type: ignore[return-value]
+    return cast(tuple[Pair, Pair, Pair], pts)  # checked above: three pairs
 
 
 @dataclass(frozen=True)
@@ -48,6 +49,9 @@ class Planar3RPR:
     platform_joints: tuple[Pair, Pair, Pair] = ((-0.07, -0.004), (0.058, -0.035), (0.033, -0.019))
     stroke: Pair = (0.10, 0.45)
     characteristic_length: float | None = 0.08
+    if TYPE_CHECKING:  # per instance, set by __post_init__ (declared ClassVar only so that they are no dataclass fields)
+        _base: ClassVar[np.ndarray]
+        _plat: ClassVar[np.ndarray]
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "base_joints", _joints(self.base_joints, "base_joints"))
@@ -69,17 +73,17 @@ class Planar3RPR:
     @property
     def lc(self) -> float:
         """L_c [m]."""
-        return float(self.characteristic_length)  # type: ignore[arg-type]
+        return float(cast(float, self.characteristic_length))  # __post_init__ resolved None
 
     @property
     def base(self) -> np.ndarray:
         """A_i, (3, 2) [m] (read-only)."""
-        return self._base  # type: ignore[attr-defined]
+        return self._base
 
     @property
     def platform(self) -> np.ndarray:
         """c_i, (3, 2) [m] in the platform frame (read-only)."""
-        return self._plat  # type: ignore[attr-defined]
+        return self._plat
 
     def to_dict(self) -> dict:
         return {
@@ -93,11 +97,13 @@ class Planar3RPR:
 DEFAULT = Planar3RPR()
 
 
-def from_dict(d: dict) -> Planar3RPR:
+def from_dict(d: dict[str, Any]) -> Planar3RPR:
     """The inverse of `Planar3RPR.to_dict`."""
+    base: Any = tuple(tuple(p) for p in d["base_joints"])  # three pairs: checked by Planar3RPR
+    platform: Any = tuple(tuple(p) for p in d["platform_joints"])
     return Planar3RPR(
-        base_joints=tuple(tuple(p) for p in d["base_joints"]),
-        platform_joints=tuple(tuple(p) for p in d["platform_joints"]),
+        base_joints=base,
+        platform_joints=platform,
         stroke=tuple(d["stroke"]),
         characteristic_length=d["characteristic_length"],
     )
@@ -135,7 +141,7 @@ class InverseKinematics:
     @property
     def in_workspace(self) -> np.ndarray:
         """(N,) bool: every leg within its stroke."""
-        return self.reachable.all(axis=1)
+        return cast(np.ndarray, self.reachable.all(axis=1))  # an array: reachable is (N, 3)
 
 
 def inverse_kinematics(m: Planar3RPR, poses: np.ndarray) -> InverseKinematics:

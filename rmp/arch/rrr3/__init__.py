@@ -9,9 +9,14 @@ joint errors, robot samples, the [uncertainty] table).
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any
+
 from rmp.arch import Architecture, JointColumns
 from rmp.arch.rrr3 import collision, drawing, first_order, hit_or_miss, kernels, model, path_mc, robot_file, uncertainty
 from rmp.arch.rrr3 import compiled as _compiled  # registers the overloads
+
+if TYPE_CHECKING:
+    import torch
 
 
 def _symmetry(m: model.Manipulator, u: uncertainty.Uncertainty) -> int:
@@ -20,7 +25,7 @@ def _symmetry(m: model.Manipulator, u: uncertainty.Uncertainty) -> int:
     return 3 if m.is_symmetric and u.chains_alike else 1
 
 
-def _torch_samples(smp: uncertainty.Samples, device: str):
+def _torch_samples(smp: uncertainty.Samples, device: str) -> tuple[torch.Tensor, torch.Tensor] | None:
     """The link samples as float64 tensors on `device`; None with joint errors (no torch kernel for them)."""
     if smp.d_a is not None:
         return None
@@ -30,6 +35,12 @@ def _torch_samples(smp: uncertainty.Samples, device: str):
         torch.as_tensor(smp.l1, dtype=torch.float64, device=device),
         torch.as_tensor(smp.l2, dtype=torch.float64, device=device),
     )
+
+
+def _geometry_from_dict(d: dict[str, Any]) -> model.Manipulator:
+    """The inverse of ``m.to_dict()``: its lists back to tuples."""
+    values: dict[str, Any] = {k: tuple(v) if isinstance(v, list) else v for k, v in d.items()}
+    return model.Manipulator(**values)
 
 
 ARCH = Architecture(
@@ -46,7 +57,7 @@ ARCH = Architecture(
     uncertainty_toml=uncertainty.uncertainty_toml,
     workspace_hint="base_radius, platform_radius, l1 and l2",
     design_warnings=lambda m: [],
-    geometry_from_dict=lambda d: model.Manipulator(**{k: tuple(v) if isinstance(v, list) else v for k, v in d.items()}),
+    geometry_from_dict=_geometry_from_dict,
     inverse_kinematics=model.inverse_kinematics,
     icn=model.icn,
     nominal_icn=kernels.nominal_icn,

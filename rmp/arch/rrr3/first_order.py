@@ -113,17 +113,24 @@ def constants(
     s_reach = np.hypot(u.sigma_l1, u.sigma_l2)
     if u.joints:
         s_reach = np.sqrt(s_reach**2 + u.sigma_base_joint**2 + u.sigma_platform_joint**2)
+        assert edge.d_a is not None and edge.d_c is not None  # drawn with the joint errors of u
         jt = (True, *joint_terms(dda, ddc), *joint_terms(edge.d_a, edge.d_c), float(m.h), 1.0 / m.lc)
     else:
         z = np.zeros((3, 2, 1))
         jt = (False, z, z, z, z, float(m.h), 1.0 / m.lc)
     s_reach = np.maximum(s_reach, 1e-300)  # all link sigmas 0 and exact joints: deterministic reach
+    dk, dinv, dl1 = sample_terms(l1 + steps[:, :3], l2 + steps[:, 3:])
+    ek, einv, el1 = sample_terms(edge.l1, edge.l2)
     return FirstOrderConstants(
         l1 + l2,
         l2 - l1,
         s_reach,
-        *sample_terms(l1 + steps[:, :3], l2 + steps[:, 3:]),
-        *sample_terms(edge.l1, edge.l2),
+        dk,
+        dinv,
+        dl1,
+        ek,
+        einv,
+        el1,
         int(edge_samples),
         np.asarray(m.modes, float),
         m.h / m.lc,

@@ -15,7 +15,7 @@ Two carriers of the same formulas:
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 import numba as nb
 import numpy as np
@@ -24,6 +24,9 @@ from rmp.arch import loops
 from rmp.arch.linalg3 import FM as _FM
 from rmp.arch.linalg3 import icn_of_rows as _icn_of_rows
 from rmp.arch.rrr3.model import Manipulator
+
+if TYPE_CHECKING:
+    import torch
 
 _TWO_PI_3 = 2.0 * math.pi / 3.0
 
@@ -270,7 +273,7 @@ def icn_stats_robots(m: Manipulator, poses: np.ndarray, samples, cicn: float, sh
     return out
 
 
-def icn_samples_torch(m: Manipulator, poses: np.ndarray, l1, l2, *, device: str = "cpu"):
+def icn_samples_torch(m: Manipulator, poses: np.ndarray, l1, l2, *, device: str = "cpu") -> torch.Tensor:
     """Same as `icn_samples_numba` as torch ops; l1, l2 may already be tensors on `device`.
 
     Returns a float64 tensor (N, S) on `device`.

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
-from typing import Literal
+from typing import TYPE_CHECKING, ClassVar, Literal, cast
 
 import numpy as np
 
@@ -32,7 +32,7 @@ def _triple(value: float | tuple[float, ...], name: str) -> tuple[float, float, 
     value = tuple(float(v) for v in value)
     if len(value) != 3:
         raise InvalidParameter(f"{name} needs 3 values (one per chain), got {len(value)}")
-    return value  # type: ignore[return-value]
+    return value
 
 
 @dataclass(frozen=True)
@@ -54,6 +54,9 @@ class Manipulator:
     l2: tuple[float, float, float] = (0.232, 0.232, 0.232)
     gamma: tuple[float, float, float] = _PAPER_GAMMA
     modes: tuple[int, int, int] = (-1, -1, -1)
+    if TYPE_CHECKING:  # per instance, set by `_derive` (declared ClassVar only so that they are no dataclass fields)
+        _base: ClassVar[np.ndarray]
+        _symmetric: ClassVar[bool]
 
     def __post_init__(self) -> None:
         for name in ("l1", "l2", "gamma"):
@@ -151,7 +154,7 @@ class InverseKinematics:
     @property
     def in_workspace(self) -> np.ndarray:
         """(N,) bool: all three chains reachable."""
-        return self.reachable.all(axis=1)
+        return cast(np.ndarray, self.reachable.all(axis=1))  # an array: reachable is (N, 3)
 
 
 def inverse_kinematics(m: Manipulator, poses: np.ndarray) -> InverseKinematics:
@@ -218,7 +221,7 @@ def in_workspace(m: Manipulator, poses: np.ndarray) -> np.ndarray:
     poses = as_poses(poses)
     d = chain_vectors(m, poses)
     dist = np.hypot(d[..., 0], d[..., 1])
-    return chain_reachable(dist, np.asarray(m.l1)[None], np.asarray(m.l2)[None]).all(axis=1)
+    return cast(np.ndarray, chain_reachable(dist, np.asarray(m.l1)[None], np.asarray(m.l2)[None]).all(axis=1))
 
 
 def reach_radius(m: Manipulator) -> float:

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import math
 from fractions import Fraction
+from collections.abc import Callable
+from typing import Any, cast
 
 from rmp.arch.rrr3.model import PAPER, Manipulator
 from rmp.errors import InvalidParameter
@@ -20,7 +22,7 @@ def deg_to_rad(deg: float) -> float:
     return math.radians(deg)
 
 
-def geometry_from_table(g: dict, where) -> Manipulator:
+def geometry_from_table(g: dict[str, Any], where: Callable[[str], str]) -> Manipulator:
     """The geometry of a [geometry] table; `where(key)` names a key in messages."""
     a = number(where("base_radius"), g.get("base_radius", PAPER.a))
     h = number(where("platform_radius"), g.get("platform_radius", PAPER.h))
@@ -32,11 +34,12 @@ def geometry_from_table(g: dict, where) -> Manipulator:
     gam = g.get("gamma_deg", [90.0, 330.0, 210.0])
     if not isinstance(gam, list) or len(gam) != 3:
         raise InvalidParameter(f"{where('gamma_deg')} must be three angles [deg], got {gam!r}")
-    gamma = tuple(deg_to_rad(number(where("gamma_deg"), x)) for x in gam)
+    gamma = cast(tuple[float, float, float], tuple(deg_to_rad(number(where("gamma_deg"), x)) for x in gam))
     modes = g.get("modes", [-1, -1, -1])
     if not isinstance(modes, list) or len(modes) != 3 or any(isinstance(x, bool) or x not in (-1, 1) for x in modes):
         raise InvalidParameter(f"{where('modes')} must be three of -1 and +1, got {modes!r}")
-    return Manipulator(a=a, h=h, l1=l1, l2=l2, gamma=gamma, modes=tuple(int(x) for x in modes))
+    three_modes = cast(tuple[int, int, int], tuple(int(x) for x in modes))  # three: checked above
+    return Manipulator(a=a, h=h, l1=l1, l2=l2, gamma=gamma, modes=three_modes)
 
 
 def geometry_toml(m: Manipulator) -> list[str]:

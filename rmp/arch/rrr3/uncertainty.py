@@ -8,7 +8,9 @@ poses (common random numbers); joint errors, when present, are drawn after it fr
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -63,7 +65,7 @@ class Uncertainty:
 
     def to_dict(self) -> dict:
         """What maps store (joint sigmas absent when zero, so maps made before joint errors existed still match)."""
-        d = {"sigma_l1": list(self.sigma_l1), "sigma_l2": list(self.sigma_l2)}
+        d: dict[str, Any] = {"sigma_l1": list(self.sigma_l1), "sigma_l2": list(self.sigma_l2)}
         if self.joints:
             d.update(sigma_base_joint=self.sigma_base_joint, sigma_platform_joint=self.sigma_platform_joint)
         return d
@@ -161,9 +163,9 @@ def sample_robots(m, u: Uncertainty, n_samples: int, seed: int) -> Samples:
 KEYS = frozenset({"sigma_l1", "sigma_l2", "sigma_base_joint", "sigma_platform_joint"})
 
 
-def uncertainty_from_table(t: dict, where) -> Uncertainty:
+def uncertainty_from_table(t: dict[str, Any], where: Callable[[str], str]) -> Uncertainty:
     """The [uncertainty] table of a robot file (defaults: the paper's); `where(key)` names a key in messages."""
-    sig = {}
+    sig: dict[str, Any] = {}  # a triple per link, a number per joint
     for key in ("sigma_l1", "sigma_l2"):
         sig[key] = one_or_three(where(key), t.get(key, 0.0006))
     for key in ("sigma_base_joint", "sigma_platform_joint"):
@@ -198,6 +200,7 @@ def reach_slack(m, poses: np.ndarray, smp: Samples) -> np.ndarray:
     t = pose_terms(m, np.asarray(poses, float).reshape(-1, 3))  # (N, 3, 6): dx, dy, |d|^2, 1/|d|, cos, sin
     dx, dy = t[:, None, :, 0], t[:, None, :, 1]  # (N, 1, 3)
     if smp.d_a is not None:
+        assert smp.d_c is not None  # both drawn, or neither
         ca, sa = t[:, None, :, 4], t[:, None, :, 5]
         dcr, dct = smp.d_c[None, :, :, 0], smp.d_c[None, :, :, 1]  # (1, S, 3)
         dx = dx + dcr * ca - dct * sa - smp.d_a[None, :, :, 0]
