@@ -103,9 +103,9 @@ if TYPE_CHECKING:  # what IDEs and mypy see; at run time the same names come fro
     from rmp.paths.check import PathReport as PathReport
     from rmp.paths.check import check_path as check_path
     from rmp.planning.ga import GASettings as GASettings
-    from rmp.planning.ga import PlanResult as PlanResult
-    from rmp.planning.ga import Progress as Progress
     from rmp.planning.graph import GraphSettings as GraphSettings
+    from rmp.planning.result import PlanResult as PlanResult
+    from rmp.planning.result import Progress as Progress
     from rmp.planning.run import plan as plan
     from rmp.reliability.intervals import ci95 as ci95
     from rmp.reliability.intervals import fmt_p as fmt_p
@@ -135,8 +135,8 @@ _LAZY = {
     "PathReport": "rmp.paths.check",
     "check_path": "rmp.paths.check",
     "GASettings": "rmp.planning.ga",
-    "PlanResult": "rmp.planning.ga",
-    "Progress": "rmp.planning.ga",
+    "PlanResult": "rmp.planning.result",
+    "Progress": "rmp.planning.result",
     "GraphSettings": "rmp.planning.graph",
     "plan": "rmp.planning.run",
     "ci95": "rmp.reliability.intervals",

@@ -187,7 +187,7 @@ class App:
             self.session.update(**values)
         except RmpError as exc:
             self.run.plan_btn.disabled = True
-            self.run.status.content = f"**Plan is disabled:** {on_screen(exc)}"
+            self.run.status.content = f"**Plan is disabled:** {on_screen(str(exc))}"
             return
         if not self.session.running:
             self.run.show_plot(self.session.task.planner == "ga")

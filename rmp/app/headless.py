@@ -14,6 +14,7 @@ import contextlib
 import sys
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 from PIL import Image
@@ -27,6 +28,9 @@ from rmp.errors import InvalidParameter, InvalidTask, RmpError
 from rmp.io.outputs import Outputs
 from rmp.report.browser import HeadlessPage, check_browser, find_chromium, wait_connected
 from rmp.report.scene import default_view, over_white
+
+if TYPE_CHECKING:
+    from rmp.planning.result import PlanResult
 
 SIZE_PX = (200, 4096)  # [px] the screenshot's allowed width and height
 SCALES = (1, 2, 3)  # --scale of a PNG screenshot
@@ -119,7 +123,7 @@ def prepare_outputs(args: argparse.Namespace) -> tuple[Outputs, dict[str, Path]]
     return outs, temps
 
 
-def plan_and_write(args: argparse.Namespace, outs: Outputs, temps: dict[str, Path]) -> tuple[object, str | None]:
+def plan_and_write(args: argparse.Namespace, outs: Outputs, temps: dict[str, Path]) -> tuple[PlanResult, str | None]:
     """Plan the task of `args` in an App without a browser, write the outputs; (PlanResult, plan JSON or None)."""
     with outs:  # on any failure below: the temporaries and the folders made for them are removed
         session = make_session(args.estimator, args.out, args.robot, getattr(args, "obstacles", None))
@@ -178,6 +182,7 @@ def plan_and_write(args: argparse.Namespace, outs: Outputs, temps: dict[str, Pat
                 print(f"app.py: warning: {w}", file=sys.stderr)
             plan_json = session.plan_json() if args.json else None
             if "--json" in temps:
+                assert plan_json is not None  # --json names a file
                 temps["--json"].write_text(plan_json)
             mech = not args.no_mechanism
             if args.screenshot and str(args.screenshot).lower().endswith(".svg"):
@@ -210,9 +215,10 @@ def run_headless(args: argparse.Namespace) -> int:
         result, plan_json = plan_and_write(args, outs, temps)
     if to_stdout:
         print(plan_json, flush=True)
-    rep = result.path
+    rep, settings = result.path, result.settings
+    assert rep is not None and settings is not None  # every planner checks its path and gives its settings
     print(
-        f"{result.strategy} plan by the {result.planner} planner ({result.settings.check} check), "
+        f"{result.strategy} plan by the {result.planner} planner ({settings.check} check), "
         f"{result.elapsed_s:.2f} s, length {result.path_length:.4f} m; along the path: min ICN {rep.min_icn:.4f}, "
         f"max P_F {100 * rep.max_p_f:.3g} % ({result.estimator}), reliable: {'yes' if result.feasible else 'no'}",
         file=report,

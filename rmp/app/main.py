@@ -25,8 +25,14 @@ SCREENSHOT_ONLY = ("width", "height", "browser", "scale", "no_mechanism")  # fla
 INTERACTIVE_ONLY = ("host", "port")  # --headless serves on a free local port
 
 
-def build_parser(prog: str = "app.py") -> OneLineParser:
-    p = OneLineParser(prog=prog, description="rmp planner app (viser GUI, or --headless).")
+class AppParser(OneLineParser):
+    """The app's parser: also knows which flags apply only with --headless."""
+
+    headless_only: tuple[str, ...] = ()  # the dests of the --headless group's flags (set by `build_parser`)
+
+
+def build_parser(prog: str = "app.py") -> AppParser:
+    p = AppParser(prog=prog, description="rmp planner app (viser GUI, or --headless).")
     p.add_argument("--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1)")
     p.add_argument("--port", type=integer, default=8080, help=f"port in {PORTS[0]}..{PORTS[1]} (default 8080)")
     p.add_argument("--estimator", default="first-order", help="first-order (default) or ann")
@@ -74,7 +80,7 @@ def build_parser(prog: str = "app.py") -> OneLineParser:
     h.add_argument("--export-html", metavar="OUT.html", help="the scene as a standalone HTML file")
     h.add_argument("--browser", metavar="PATH", help="Chromium executable (default /usr/bin/chromium)")
     h.add_argument("--force", action="store_true", help="replace existing output files")
-    p.headless_only = tuple(a.dest for a in h._group_actions if a.dest != "headless")  # type: ignore[attr-defined]
+    p.headless_only = tuple(a.dest for a in h._group_actions if a.dest != "headless")
     return p
 
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import re
 from collections.abc import Callable, Sequence
+from typing import NoReturn
 
 from rmp.errors import InvalidParameter
 from rmp.io.angles import parse_angle
@@ -24,7 +25,7 @@ GIVEN = "_given"  # namespace attribute: the dests the user typed (see `given`)
 class OneLineParser(argparse.ArgumentParser):
     """argparse whose errors are one line (an InvalidParameter: exit 2 in `main`)."""
 
-    def error(self, message: str) -> None:  # one line, exit 2
+    def error(self, message: str) -> NoReturn:  # one line, exit 2
         raise InvalidParameter(f"{self.prog}: {message}")
 
 

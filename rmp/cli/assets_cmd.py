@@ -12,10 +12,11 @@ from tqdm import tqdm
 from rmp.cli.args import add_force_arg, add_json_arg, add_robot_arg, integer, seed_value
 from rmp.cli.commands import help_of
 from rmp.cli.fmt import declare_json, emit_json, json_to_stdout
-from rmp.cli.inputs import robot_map, robot_of
+from rmp.cli.inputs import robot_of
 from rmp.errors import InvalidParameter
 from rmp.io.assets import ANN_PATH, MAP_PATH
 from rmp.io.outputs import Outputs
+from rmp.io.progress import robot_map
 
 DEFAULT_EPOCHS = 6000
 

@@ -18,10 +18,12 @@ from rmp.cli.args import (
 )
 from rmp.cli.commands import help_of
 from rmp.cli.fmt import declare_json, emit_json, fmt_table, json_to_stdout, path_summary
-from rmp.cli.inputs import obstacles_of, read_path_file, robot_map, robot_of
+from rmp.cli.inputs import obstacles_of, robot_of
 from rmp.errors import InvalidParameter
 from rmp.io.assets import estimator_for
 from rmp.io.outputs import Outputs
+from rmp.io.pathfiles import read_path_file
+from rmp.io.progress import robot_map
 from rmp.maps.reliable_cicn import reliable_curve
 from rmp.paths.check import check_path_of
 from rmp.paths.sample import DEFAULT_STEP, check_step

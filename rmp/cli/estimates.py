@@ -11,9 +11,10 @@ from rmp.arch import icn
 from rmp.cli.args import add_estimator_arg, add_force_arg, add_json_arg, add_pose_args, add_robot_arg, angle
 from rmp.cli.commands import help_of
 from rmp.cli.fmt import declare_json, emit_json, fmt_table, json_to_stdout
-from rmp.cli.inputs import collect_poses, robot_map, robot_of
+from rmp.cli.inputs import collect_poses, robot_of
 from rmp.io.assets import estimator_for
 from rmp.io.outputs import Outputs
+from rmp.io.progress import robot_map
 from rmp.maps.reliable_cicn import CRITERION, reliable_cicn_at, reliable_curve, trade_off_of
 from rmp.reliability.estimator import check_alpha, p_bar_f
 

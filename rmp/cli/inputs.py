@@ -10,8 +10,7 @@ import numpy as np
 from rmp.arch.poses import as_poses
 from rmp.collision.obstacles import load_obstacles
 from rmp.errors import InvalidParameter
-from rmp.io.pathfiles import read_path_file, read_poses_csv  # noqa: F401  (re-exported)
-from rmp.io.progress import progress_bar, robot_map  # noqa: F401  (re-exported)
+from rmp.io.pathfiles import read_poses_csv
 from rmp.io.robot import load_robot
 
 

@@ -11,9 +11,10 @@ import numpy as np
 from rmp.cli.args import OneLineParser, add_force_arg, add_json_arg, add_robot_arg, angle, integer, number, seed_value
 from rmp.cli.commands import help_of
 from rmp.cli.fmt import declare_json, emit_json, json_to_stdout
-from rmp.cli.inputs import progress_bar, robot_map, robot_of
+from rmp.cli.inputs import robot_of
 from rmp.errors import InvalidParameter
 from rmp.io.outputs import Outputs
+from rmp.io.progress import progress_bar, robot_map
 from rmp.maps.failure_map import PAPER_ALPHAS, MapSpec, build_map, lattice_order, reach_radius
 from rmp.reliability.constants import DEFAULT_SAMPLES
 from rmp.reliability.monte_carlo import MAX_EVALUATIONS

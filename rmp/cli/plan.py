@@ -21,11 +21,12 @@ from rmp.cli.args import (
 )
 from rmp.cli.commands import help_of
 from rmp.cli.fmt import declare_json, emit_json, fmt_table, json_to_stdout, path_summary
-from rmp.cli.inputs import obstacles_of, robot_map, robot_of
+from rmp.cli.inputs import obstacles_of, robot_of
 from rmp.cli.task_args import add_task_args, check_task_flags, ga_settings, graph_settings
 from rmp.cli.warmup import load_kernels
 from rmp.io.assets import estimator_for
 from rmp.io.outputs import Outputs
+from rmp.io.progress import robot_map
 from rmp.io.quoting import escape
 from rmp.paths.check import check_path_of
 from rmp.paths.sample import check_step

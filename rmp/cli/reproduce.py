@@ -13,10 +13,11 @@ from rmp import __version__
 from rmp.cli.args import add_estimator_arg, add_force_arg, add_json_arg, add_robot_arg, integer
 from rmp.cli.commands import help_of
 from rmp.cli.fmt import declare_json, emit_json, json_to_stdout
-from rmp.cli.inputs import robot_map, robot_of
+from rmp.cli.inputs import robot_of
 from rmp.errors import InvalidParameter
 from rmp.io.assets import estimator_for
 from rmp.io.outputs import Outputs
+from rmp.io.progress import robot_map
 from rmp.io.quoting import escape
 from rmp.io.robot import DEFAULT_ARCHITECTURE as PAPER_ARCHITECTURE
 from rmp.maps.reliable_cicn import reliable_cicn_at

@@ -7,8 +7,9 @@ import argparse
 from rmp.cli.args import POSES_CSV, add_force_arg, add_json_arg, add_robot_arg, integer, number, seed_value
 from rmp.cli.commands import help_of
 from rmp.cli.fmt import declare_json, emit_json, fmt_table, json_to_stdout
-from rmp.cli.inputs import read_path_file, robot_of
+from rmp.cli.inputs import robot_of
 from rmp.io.outputs import Outputs
+from rmp.io.pathfiles import read_path_file
 from rmp.reliability.constants import DEFAULT_SAMPLES, check_samples
 from rmp.reliability.tolerances import allocate_tolerances
 

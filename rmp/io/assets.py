@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING, Any, Literal
 
 from rmp.arch import Geometry
 from rmp.errors import AssetError, InvalidParameter
-from rmp.io.cache import MAPS, cache_dir  # noqa: F401  (cache_dir: re-exported)
+from rmp.io.cache import MAPS
 from rmp.io.robot import PAPER_ROBOT, Robot
 from rmp.reliability.constants import PAPER_CICN
 
@@ -73,9 +73,7 @@ def check_map_for(fmap: FailureMap, robot: Robot, where: str) -> None:
         raise AssetError(f"{where} was made for CICN {fmap.cicn}, not the robot's {robot.cicn}")
 
 
-def map_for(
-    robot: Robot, *, path: Path | None = None, progress: Callable[[int, int], Any] | None = None
-) -> FailureMap:
+def map_for(robot: Robot, *, path: Path | None = None, progress: Callable[[int, int], Any] | None = None) -> FailureMap:
     """The failure map of a robot: `path` if given (checked), the shipped map for the paper robot, else a
     map built on first use (the paper's settings, with a progress callback) and cached by the robot's hash."""
     from rmp.maps.failure_map import MapSpec, build_map, load_map

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import math
+from typing import TypeGuard
 
 import numpy as np
 
@@ -50,7 +51,7 @@ def load_json(content: bytes | str, name: str, error: type[RmpError] = InvalidPa
     return obj
 
 
-def is_number(v) -> bool:
+def is_number(v: object) -> TypeGuard[float]:
     """A JSON number: int or float, not a bool."""
     return isinstance(v, (int, float)) and not isinstance(v, bool)
 

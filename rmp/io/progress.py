@@ -8,7 +8,8 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from rmp.io.assets import cache_dir, map_for
+from rmp.io.assets import map_for
+from rmp.io.cache import cache_dir
 from rmp.io.quoting import escape
 
 

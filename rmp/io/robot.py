@@ -48,7 +48,7 @@ from rmp.arch import (
 )
 from rmp.errors import InvalidParameter
 from rmp.io.tomlvalues import number as _number
-from rmp.reliability.constants import DEFAULT_LINK_RADIUS, DEFAULT_SAMPLES, PAPER_CICN, check_cicn  # noqa: E402,F401  (re-exported)
+from rmp.reliability.constants import DEFAULT_LINK_RADIUS, PAPER_CICN, check_cicn
 
 DEFAULT_ARCHITECTURE = DEFAULT_NAME
 _KEYS = {

@@ -25,6 +25,7 @@ from __future__ import annotations
 import json
 import math
 from dataclasses import asdict, dataclass, fields
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
@@ -37,6 +38,10 @@ from rmp.planning.run import PLANNERS
 from rmp.planning.task import STRATEGIES
 from rmp.reliability.constants import DEFAULT_LINK_RADIUS
 from rmp.session.task import Task
+
+if TYPE_CHECKING:
+    from rmp.maps.thresholds import Threshold
+    from rmp.planning.result import StoppedBy
 
 FORMAT = "rmp-task"
 VERSION = 1
@@ -75,11 +80,10 @@ class LoadedTask:
     def describe(self) -> str:
         """One line for the panel: what was loaded."""
         t = self.task
-        what = (
-            f"a {t.strategy} {t.planner} plan ({len(self.waypoints)} waypoints)"
-            if self.kind == "plan"
-            else f"a {t.strategy} {t.planner} task"
-        )
+        what = f"a {t.strategy} {t.planner} task"
+        if self.kind == "plan":
+            assert self.waypoints is not None  # a plan file has its waypoints
+            what = f"a {t.strategy} {t.planner} plan ({len(self.waypoints)} waypoints)"
         turn = (
             f"α {math.degrees(t.alpha_start):.1f}° → {math.degrees(t.alpha_goal):.1f}°"
             if t.turns
@@ -231,7 +235,7 @@ def _read_task_file(content: bytes | str, name: str) -> LoadedTask:
     eps_path = obj.get("max_p_f_path")
     if eps_path is not None and (not is_number(eps_path) or not (0.0 < eps_path < 1.0)):
         raise InvalidTaskFile(f'"max_p_f_path" must be a number in (0, 1), got {json.dumps(eps_path)[:30]}')
-    fields_ = dict(
+    fields_: dict[str, Any] = dict(
         start=(float(start[0]), float(start[1])),
         goal=(float(goal[0]), float(goal[1])),
         alpha_start=float(start[2]),
@@ -296,6 +300,7 @@ def plan_result(m, estimator, fmap, loaded: LoadedTask, *, reliable_cicn: float 
         raise InvalidTaskFile("a task file has no path to restore")
     d, wp, t = loaded.plan, loaded.waypoints, loaded.task
     curve = None
+    threshold: float | Threshold
     if loaded.turns:  # a turning plan: the Reliable CICN over alpha, lowered for accepted endpoints as planned
         curve = (
             reliable_curve(fmap) if reliable_cicn is None or isinstance(reliable_cicn, (int, float)) else reliable_cicn
@@ -346,8 +351,9 @@ def plan_result(m, estimator, fmap, loaded: LoadedTask, *, reliable_cicn: float 
     hist, hist_gen = array("history"), array("history_generations")
     if len(hist) != len(hist_gen):
         hist, hist_gen = np.zeros(0), np.zeros(0)
-    stopped = (
-        d.get("stopped_by") if d.get("stopped_by") in ("max_generations", "stall", "cancelled", "done") else "done"
+    stopped = cast(  # one of them: checked
+        "StoppedBy",
+        d.get("stopped_by") if d.get("stopped_by") in ("max_generations", "stall", "cancelled", "done") else "done",
     )
     bound = d.get("bound_length_m")
     return PlanResult(

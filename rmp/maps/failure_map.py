@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rmp.arch import DEFAULT_NAME, Geometry, arch_of, icn, reach_radius, uncertainty_of  # noqa: F401  (reach_radius: re-exported)
+from rmp.arch import DEFAULT_NAME, Geometry, arch_of, icn, reach_radius, uncertainty_of
 from rmp.errors import AssetError, InvalidParameter, NoUsableWorkspace
 from rmp.maps.lattice import hex_lattice, lattice_xy, orbit_representatives, triangles
 from rmp.maps.symmetry import rotation_order

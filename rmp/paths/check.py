@@ -164,7 +164,7 @@ class PathReport:
         return _length_above(self.samples.s, self.p_f, P_F_LEVEL)
 
     def violations(self) -> list[str]:
-        out = []
+        out: list[str] = []
         icn = self.samples.icn[1:-1]
         margin = icn - self.thresholds()[1:-1]
         if len(icn) and margin.min() <= 0:
@@ -180,17 +180,17 @@ class PathReport:
                 f"P_F {self.max_p_f:.3g} > {self.max_p_f_allowed:g} at "
                 f"{fmt_pose(self.samples.poses[i])} (s = {self.samples.s[i]:.4f} m)"
             )
-        if self.clearance is not None and self.clearance.violation():
-            out.append(self.clearance.violation())
+        if self.clearance is not None and (why := self.clearance.violation()):
+            out.append(why)
         return out
 
     @property
     def feasible(self) -> bool:
         return not self.violations()
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         """What `rmp check-path --json` writes (the robot first, when known)."""
-        sm = self.samples
+        sm, p_f_mc = self.samples, self.p_f_mc
         d = {
             **({"robot": self.robot} if self.robot is not None else {}),
             "cicn": self.cicn,
@@ -213,7 +213,7 @@ class PathReport:
             "length_above_1pct_m": self.length_above,
             "p_f_path": self.mc.p_f_path if self.mc else None,
             "p_f_path_se": self.mc.se if self.mc else None,
-            "max_p_f_mc": float(self.p_f_mc.max()) if self.mc else None,
+            "max_p_f_mc": float(p_f_mc.max()) if p_f_mc is not None else None,
             "mc_points_evaluated": self.mc.n_evaluated if self.mc else 0,
             "p_f_path_ci95": ci95(self.mc.p_f_path, self.mc.n_samples) if self.mc else None,
             "max_p_f_mc_ci95": self.max_p_f_mc_ci95,
@@ -234,9 +234,10 @@ class PathReport:
     @property
     def max_p_f_mc_ci95(self) -> list[float] | None:
         """Exact 95 % interval of the largest Monte Carlo point P_F ([1, 1] where eq. 6 set it)."""
-        if self.mc is None:
+        p_f_mc = self.p_f_mc
+        if self.mc is None or p_f_mc is None:
             return None
-        i = int(np.argmax(self.p_f_mc))
+        i = int(np.argmax(p_f_mc))
         if self.samples.icn[i] <= self.cicn:
             return [1.0, 1.0]
         return ci95(self.mc.p_f_points[i], self.mc.n_samples)

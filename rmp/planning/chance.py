@@ -19,11 +19,15 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 from rmp.errors import InvalidParameter, InvalidTask
 from rmp.paths.check import check_path_of
 from rmp.reliability.constants import DEFAULT_SAMPLES
 from rmp.reliability.intervals import clopper_pearson, count_of, fmt_p
+
+if TYPE_CHECKING:
+    from rmp.planning.result import PlanResult
 
 MAX_PATH_SAMPLES = 2_000_000
 MAX_REPLANS = 8
@@ -50,7 +54,7 @@ def path_samples(max_p_f_path: float) -> int:
 class PathBoundResult:
     """The plan that met the bound (or the best one tried), and every try."""
 
-    result: object  # PlanResult
+    result: PlanResult
     max_p_f_path: float
     eps: float
     p_f_path: float
@@ -75,7 +79,7 @@ class PathBoundResult:
 
 
 def plan_with_path_bound(
-    plan: Callable[[float], object],
+    plan: Callable[[float], PlanResult],
     m,
     estimator,
     *,
@@ -92,7 +96,7 @@ def plan_with_path_bound(
     max_p_f_path = check_max_p_f_path(max_p_f_path)
     n = n_samples or path_samples(max_p_f_path)
     tries: list[dict] = []
-    measured: list[tuple[float, object, float, list[float]]] = []  # (eps, result, p, ci) of every plan made
+    measured: list[tuple[float, PlanResult, float, list[float]]] = []  # (eps, result, p, ci) of every plan made
 
     def attempt(eps: float) -> bool | None:
         """True: the bound holds; False: it does not; None: no plan at this EPS."""
@@ -101,6 +105,7 @@ def plan_with_path_bound(
         except InvalidTask as exc:  # not connected, or an endpoint above EPS
             tries.append({"eps": eps, "plan": False, "reason": str(exc)})
             return None
+        assert res.path is not None  # every planner checks the path it returns
         if not res.feasible:
             tries.append({"eps": eps, "plan": False, "reason": "; ".join(res.path.violations())})
             return None
@@ -116,6 +121,7 @@ def plan_with_path_bound(
             n_samples=n,
             seed=seed,
         )
+        assert rep.mc is not None  # n_samples = n: the path Monte Carlo ran
         p = rep.mc.p_f_path
         ci = clopper_pearson(count_of(p, n), n).tolist()
         tries.append({"eps": eps, "plan": True, "length_m": res.path_length, "p_f_path": p, "p_f_path_ci95": ci})

@@ -34,7 +34,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from functools import lru_cache
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 
@@ -45,11 +45,10 @@ from rmp.collision.obstacles import Obstacles
 from rmp.errors import InvalidParameter, InvalidTask
 from rmp.maps.thresholds import Threshold
 from rmp.planning.ga_kernel import BEST, EST_CALLBACK, EST_INLINE, NEED_P_F, NEED_SEG_P_F, STALLED, G, costs, evolve
-from rmp.planning.result import PlanResult, Progress, compact_history  # noqa: F401  (re-exported)
+from rmp.planning.result import PlanResult, Progress, StoppedBy, compact_history
 from rmp.planning.task import (
     Strategy,
     check_max_p_f,
-    endpoint_warning,  # noqa: F401
     task_thresholds,
     turning,
     validate_task,
@@ -259,7 +258,7 @@ def plan(
     *,
     strategy: Strategy = "reliable",
     cicn: float = PAPER_CICN,
-    reliable_cicn: float,
+    reliable_cicn: float | Threshold,
     settings: GASettings = GASettings(),
     seed: int = 0,
     max_p_f: float = 0.001,
@@ -387,7 +386,7 @@ def plan(
     st = np.array([0.0, cost[best], best, 0.0])  # generation, best cost, best index, last improvement
     stall = max(1, int(round(s.stall_fraction * s.max_generations)))
     chunk = max(1, report_every) if on_progress is not None else 500
-    stopped_by = "max_generations"
+    stopped_by: StoppedBy = "max_generations"
     resume = False
     while True:
         if cancel is not None and cancel.is_set():
@@ -439,7 +438,7 @@ def plan(
             break
     g = int(st[G])
     best = int(np.argmax(cost))
-    check = dict(
+    check: dict[str, Any] = dict(
         cicn=cicn,
         threshold=thr,
         threshold_name=label,

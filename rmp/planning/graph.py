@@ -45,6 +45,7 @@ import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from scipy.sparse import csr_matrix
@@ -378,7 +379,7 @@ def plan_graph(
         pts, lattice = found
         bound = _path_length(lattice)
         candidates = [pts, lattice]
-    judged = dict(obstacles=obstacles, link_radius=link_radius)
+    judged: dict[str, Any] = dict(obstacles=obstacles, link_radius=link_radius)
     rep = check_path_of(
         m, pts, estimator, cicn=cicn, threshold=thr, threshold_name=label, max_p_f=eps, n_samples=None, **judged
     )

@@ -36,7 +36,7 @@ from __future__ import annotations
 
 import math
 import time
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 
@@ -56,7 +56,7 @@ ALGORITHMS = ("rrtstar", "bitstar")
 INSTALL_HINT = "pip install -e .[baselines]"
 
 
-def _probe_ompl() -> tuple[object | None, str]:
+def _probe_ompl() -> tuple[tuple[Any, Any, Any] | None, str]:
     """((ompl.base, ompl.geometric, ompl.util) or None, why not: "" when ompl imports)."""
     try:
         from ompl import base as ob
@@ -70,7 +70,8 @@ def _probe_ompl() -> tuple[object | None, str]:
 _MODULES, OMPL_MISSING_REASON = _probe_ompl()
 OMPL_AVAILABLE: bool = _MODULES is not None
 
-if OMPL_AVAILABLE:
+if _MODULES is not None:  # OMPL_AVAILABLE
+    ob: Any  # ompl.base (untyped): declared Any so that its classes can be subclassed
     ob, og, ou = _MODULES
 
     class _SegmentMotionValidator(ob.MotionValidator):

@@ -4,13 +4,21 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass, field
-from typing import Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
 from rmp.arch.poses import M_DIAG, turns
 from rmp.maps.thresholds import Threshold
 from rmp.planning.task import Strategy
+
+if TYPE_CHECKING:
+    from rmp.collision.obstacles import Obstacles
+    from rmp.paths.check import PathReport
+    from rmp.planning.ga import GASettings
+    from rmp.planning.graph import GraphSettings
+
+StoppedBy = Literal["max_generations", "stall", "cancelled", "done"]  # "done": a planner without generations
 
 
 def compact_history(generations: np.ndarray, best: np.ndarray, max_points: int = 2000) -> tuple[np.ndarray, np.ndarray]:
@@ -52,23 +60,23 @@ class PlanResult:
     p_f_reliable: np.ndarray
     cost: float
     generations: int
-    stopped_by: Literal["max_generations", "stall", "cancelled", "done"]  # "done": a planner without generations
+    stopped_by: StoppedBy
     history: np.ndarray  # best cost, compacted (`compact_history`): at generations `history_generations`
     cicn: float
     reliable_cicns: Threshold  # the Reliable CICN over alpha (a constant for a constant-alpha task)
     estimator: str
     elapsed_s: float
-    settings: object = None  # the planner's settings dataclass (GASettings, GraphSettings), given by every planner
+    settings: GASettings | GraphSettings | None = None  # the planner's settings, given by every planner
     population: np.ndarray | None = field(default=None, repr=False)  # final (P, n_wp + 2, 3), not in to_dict
     icn_threshold: Threshold | None = None  # the one ICN threshold no point between the endpoints
     # may reach (after endpoint warnings), over alpha; the planners decide it (`rmp.planning.task.task_thresholds`)
     max_p_f: float = 1.0  # EPS of the chance constraint (1: none, the unreliable strategy)
-    path: object | None = field(default=None, repr=False)  # rmp.paths.check.PathReport of the returned plan
+    path: PathReport | None = field(default=None, repr=False)  # the path check of the returned plan
     warnings: list[str] = field(default_factory=list)
     planner: str = "ga"
     bound_length_m: float | None = None  # graph planner: the lattice path's length (optimal up to the lattice)
     history_generations: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    obstacles: object | None = None  # rmp.collision.obstacles.Obstacles the plan avoids (None: none)
+    obstacles: Obstacles | None = None  # the obstacles the plan avoids (None: none)
     link_radius: float | None = None  # [m] the collision model's capsule radius, with obstacles
     robot: dict | None = None  # the robot's {"name", "hash"}, when made by `rmp.plan` (first in `to_dict`)
 
@@ -118,8 +126,9 @@ class PlanResult:
         d = np.diff(self.waypoints, axis=0) * np.asarray(M_DIAG, float)
         return float(np.linalg.norm(d, axis=1).sum())
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         """What `rmp plan --json` writes (the robot first, when known; without the chance bound's keys)."""
+        assert self.settings is not None  # every planner gives its settings
         return {
             **({"robot": self.robot} if self.robot is not None else {}),
             "strategy": self.strategy,
@@ -158,14 +167,14 @@ class PlanResult:
                 if self.reliable_cicn_curve is not None
                 else {}
             ),
-            **(self._obstacle_dict() if self.obstacles else {}),
+            **(self._obstacle_dict(self.obstacles) if self.obstacles else {}),
         }
 
-    def _obstacle_dict(self) -> dict:
+    def _obstacle_dict(self, obstacles: Obstacles) -> dict[str, Any]:
         """The obstacles (the obstacle file's keys), the link radius and the path's smallest clearance."""
         clear = getattr(self.path, "clearance", None)
         return {
-            "obstacles": self.obstacles.to_dict(),
+            "obstacles": obstacles.to_dict(),
             "link_radius_m": self.link_radius,
             **(
                 {"min_clearance_m": clear.min, "min_clearance_at": clear.to_dict()["min_clearance_at"]}

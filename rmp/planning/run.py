@@ -39,13 +39,13 @@ PLANNERS = ("graph", "ga")
 
 def plan_task(
     m: Geometry,
-    estimator,
+    estimator: Estimator,
     fmap: FailureMap,
-    start,
-    goal,
+    start: ArrayLike,
+    goal: ArrayLike,
     *,
     planner: Planner = "graph",
-    strategy: str = "reliable",
+    strategy: Strategy = "reliable",
     seed: int = 0,
     max_p_f: float = 0.001,
     ga_settings: GASettings | None = None,
@@ -104,19 +104,19 @@ def plan_task(
 
 
 def run_plan(
-    start,
-    goal,
+    start: ArrayLike,
+    goal: ArrayLike,
     *,
     planner: Planner = "graph",
-    strategy: str = "reliable",
+    strategy: Strategy = "reliable",
     seed: int = 0,
     estimator: str = "first-order",
     settings: GASettings | None = None,
     graph_settings: GraphSettings | None = None,
     max_p_f: float = 0.001,
-    on_progress=None,
-    cancel=None,
-    robot=None,
+    on_progress: Callable[[Progress], None] | None = None,
+    cancel: threading.Event | None = None,
+    robot: Robot | None = None,
     fmap: FailureMap | None = None,
     obstacles: Obstacles | None = None,
 ) -> tuple[FailureMap, PlanResult]:

@@ -16,6 +16,7 @@ import csv
 import io
 import threading
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -24,6 +25,10 @@ from rmp.io.columns import column
 from rmp.reliability.constants import DEFAULT_SAMPLES
 from rmp.reliability.intervals import ci95, fmt_p
 from rmp.session.task import Task
+
+if TYPE_CHECKING:
+    from rmp.paths.check import PathReport
+    from rmp.planning.result import PlanResult
 
 N_SAMPLES = DEFAULT_SAMPLES  # n_s of P_F(path) for a kept plan (about 0.2-1 s each)
 # (strategy, planner) of Compare strategies, in drawing order: the paper's comparison for each planner
@@ -46,7 +51,7 @@ class KeptPlan:
     """One kept plan. `p_f_path` (with its standard error) is None until measured."""
 
     number: int
-    result: object  # rmp.planning.ga.PlanResult
+    result: PlanResult
     task_no: int
     task_key: Task  # the task's endpoints (`Task.endpoints`)
     colour_name: str
@@ -76,7 +81,7 @@ class KeptPlan:
     def row(self) -> dict:
         """The Plans table row: numbers along the whole path (P_bar_F by the planning estimator)."""
         r = self.result
-        rep = r.path
+        rep = self.report
         return {
             "number": self.number,
             "colour": self.colour_name,
@@ -96,6 +101,12 @@ class KeptPlan:
         }
 
     @property
+    def report(self) -> PathReport:
+        """The planner's check of the whole path (every planner makes one of the plan it returns)."""
+        assert self.result.path is not None
+        return self.result.path
+
+    @property
     def p_f_path_ci95(self) -> list[float] | None:
         """Exact 95 % interval of P_F(path) (None until measured)."""
         if self.p_f_path is None or not self.n_samples:
@@ -106,14 +117,14 @@ class KeptPlan:
     def p_f_path_text(self) -> str | None:
         """P_F(path) in % with its interval, a zero count as its bound ("< 0.0092 % (95 %)")."""
         iv = self.p_f_path_ci95
-        if iv is None:
+        if iv is None or self.p_f_path is None:  # (an interval only where p_f_path is known)
             return None if self.p_f_path is None else f"{100 * self.p_f_path:.3g} %"
         return fmt_p(self.p_f_path, iv, percent=True, digits=3)
 
     def label_point(self) -> np.ndarray:
         """(x, y) [m] where the label sits: along the path at a fraction that differs between plans, so the
         labels of plans that run close together do not overlap."""
-        pts = self.result.path.samples.poses[:, :2]
+        pts = self.report.samples.poses[:, :2]
         s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))])
         frac = 0.25 + 0.15 * ((self.number - 1) % 4)
         target = frac * s[-1]
@@ -195,13 +206,14 @@ class KeptPlans:
                 uncertainty=uncertainty,
                 cicn=cicn,
                 threshold=r.threshold,
-                threshold_name=r.path.threshold_name,
+                threshold_name=plan.report.threshold_name,
                 max_p_f=r.max_p_f,
                 n_samples=n_samples,
             )
         except RmpError as exc:
             plan.measure_error = str(exc)
             return plan
+        assert rep.mc is not None  # n_samples given: the Monte Carlo ran
         plan.p_f_path, plan.p_f_path_se, plan.n_samples = float(rep.mc.p_f_path), float(rep.mc.se), n_samples
         return plan
 
@@ -250,17 +262,17 @@ class KeptPlans:
         cur = current_task.endpoints() if current_task is not None else None
         body = []
         for p in plans:
-            r = p.row()
+            r, text = p.row(), p.p_f_path_text  # text: None exactly until measured
             swatch = (
                 f"<span title='{p.colour_name}' style='display:inline-block;width:0.9em;height:0.9em;"
                 f"background:rgb{p.colour};border:1px solid #000;vertical-align:-0.1em'></span>&nbsp;{p.number}"
             )
             pf = (
                 "…"
-                if r["p_f_path"] is None and p.measure_error is None
+                if text is None and p.measure_error is None
                 else "n/a"
-                if r["p_f_path"] is None
-                else p.p_f_path_text.replace(" %", "").replace(" [", "<br>[")
+                if text is None
+                else text.replace(" %", "").replace(" [", "<br>[")
             )  # the interval under it: narrower
             body.append(
                 [

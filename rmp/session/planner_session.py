@@ -14,27 +14,31 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from rmp.arch import Geometry
 from rmp.collision.clearance import refuse_colliding_endpoints
 from rmp.errors import RmpError
-from rmp.io.exports import png_bytes, unique_path  # noqa: F401  (re-exported)
+from rmp.io.exports import png_bytes, unique_path
 from rmp.io.guard import describe_failure
 from rmp.maps.failure_map import FailureMap
 from rmp.maps.layer import MapLayers
 from rmp.maps.reliable_cicn import reliable_cicn_at, reliable_curve
-from rmp.paths.along import pose_at_fraction, poses_along  # noqa: F401  (re-exported)
+from rmp.paths.along import pose_at_fraction, poses_along
 from rmp.paths.trajectory import csv_text, joint_trajectory
 from rmp.planning.chance import plan_with_path_bound
-from rmp.planning.ga import PlanResult, Progress, endpoint_warning, validate_task
+from rmp.planning.ga import PlanResult, Progress, validate_task
 from rmp.planning.run import plan_task
-from rmp.planning.task import endpoint_problem, threshold_for
+from rmp.planning.task import endpoint_problem, endpoint_warning, threshold_for
 from rmp.reliability.constants import DEFAULT_SAMPLES
 from rmp.reliability.intervals import ci95_or_one
 from rmp.session.caption import caption_lines
-from rmp.session.task import DEFAULT_ALPHA, Task  # noqa: F401  (re-exported)
+from rmp.session.task import Task
+
+if TYPE_CHECKING:
+    from rmp.paths.check import PathReport
 
 
 @dataclass
@@ -73,7 +77,7 @@ class PlannerSession:
         self.p_f_mc: np.ndarray | None = None
         self.p_f_mc_ci95: list | None = None  # exact 95 % intervals of p_f_mc ([1, 1] where eq. 6 set 1)
         self._path_bounds: dict[int, tuple] = {}  # id(result) -> (result, chance keys) of --max-p-f-path plans
-        self.path_report = None  # rmp.paths.check.PathReport with Monte Carlo, after verify_path
+        self.path_report: PathReport | None = None  # with Monte Carlo, after verify_path
         self._error: str | None = None
         self._rc_cache: dict[float, float] = {}
         self._rc_curve = None  # the Reliable CICN over alpha (`reliable_threshold`), made on first use
@@ -102,7 +106,7 @@ class PlannerSession:
         "Reliable CICN")."""
         a = self.task.endpoint_alpha(name)
         thr, label = threshold_for(self.task.strategy, self.fmap.cicn, self.reliable_cicn(a))
-        return float(thr.at(a) if hasattr(thr, "at") else thr), label
+        return float(thr.at(a)), label
 
     def map_layer(self, alpha: float):
         """The failure and conditioning map at `alpha` [rad] (`rmp.maps.layer.MapLayer`, cached): the stored map at a
@@ -337,6 +341,7 @@ class PlannerSession:
         r = self.result
         if r is None:
             raise RmpError("no plan to verify yet")
+        assert r.path is not None  # every planner checks the path it returns
         self.path_report = check_path_of(
             self.m,
             r.waypoints,
@@ -367,7 +372,7 @@ class PlannerSession:
         out = []
         for k, (w, c, p) in enumerate(zip(r.waypoints, r.icn, r.p_f)):
             row = {"k": k, "x": float(w[0]), "y": float(w[1]), "alpha": float(w[2]), "icn": float(c), "p_f": float(p)}
-            if self.p_f_mc is not None:
+            if self.p_f_mc is not None and self.p_f_mc_ci95 is not None:  # (set together by verify)
                 row["p_f_mc"] = float(self.p_f_mc[k])
                 row["p_f_mc_ci95"] = self.p_f_mc_ci95[k]
             out.append(row)

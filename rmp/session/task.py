@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -14,6 +15,9 @@ from rmp.planning.ga import GASettings
 from rmp.planning.graph import GraphSettings
 from rmp.planning.task import Strategy
 from rmp.reliability.constants import DEFAULT_MAX_P_F
+
+if TYPE_CHECKING:
+    from rmp.planning.run import Planner
 
 DEFAULT_ALPHA = float(np.pi / 6)  # [rad] the paper's task 1
 
@@ -38,7 +42,7 @@ class Task:
     seed: int
     settings: GASettings
     max_p_f: float  # EPS of the chance constraint (reliable strategy)
-    planner: str  # "graph" (shortest reliable motion) or "ga" (the paper's)
+    planner: Planner  # "graph" (shortest reliable motion) or "ga" (the paper's)
     graph_settings: GraphSettings
     obstacles: Obstacles  # the work cell's obstacles (`rmp.collision.obstacles`; none by default)
     max_p_f_path: float | None  # EPS_PATH: P_F(path) held by its upper 95 % bound (rmp.planning.chance); None: off
@@ -53,7 +57,7 @@ class Task:
         seed: int = 0,
         settings: GASettings | None = None,
         max_p_f: float = DEFAULT_MAX_P_F,
-        planner: str = "graph",
+        planner: Planner = "graph",
         graph_settings: GraphSettings | None = None,
         obstacles: Obstacles | None = None,
         max_p_f_path: float | None = None,

@@ -203,7 +203,15 @@ def test_waypoint_check_reproduces_the_paper_method_bit_for_bit(case):
         seed=case["seed"],
         settings=GASettings(check="waypoints"),
     )
-    np.testing.assert_array_equal(r.waypoints, np.array(case["waypoints"]))
+    # to the last bits (rtol 1e-12: another CPU rounds them differently); a larger move means the GA's selection
+    # took another branch, which on another CPU can come from a float tie between two equal costs breaking the other way
+    np.testing.assert_allclose(
+        r.waypoints,
+        np.array(case["waypoints"]),
+        rtol=1e-12,
+        atol=1e-15,
+        err_msg="the paper-mode plan moved: a regression here, or on another CPU a float tie in the GA's selection",
+    )
 
 
 TASKS_PATH = [

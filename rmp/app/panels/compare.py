@@ -4,9 +4,13 @@ in the background."""
 from __future__ import annotations
 
 import threading
+from typing import TYPE_CHECKING
 
 from rmp.errors import RmpError
 from rmp.session.compare import KeptPlans, compare_tasks
+
+if TYPE_CHECKING:
+    import viser
 
 
 class ComparePanel:
@@ -25,12 +29,17 @@ class ComparePanel:
         self.msg = gui.add_markdown("")
         self.table = gui.add_html("")
         self.rows = gui.add_folder("Show, hide, remove", expand_by_default=True)
-        self.controls: dict[int, object] = {}
+        self.controls: dict[int, viser.GuiButtonGroupHandle] = {}
         with self.rows:
             self.clear_btn = gui.add_button("Remove all kept plans", disabled=True)
         self.keep_btn.on_click(lambda _e: self.keep())
         self.compare_btn.on_click(lambda _e: self.compare_strategies())
-        self.clear_btn.on_click(lambda _e: [self.action(p.number, "Remove") for p in list(self.book.plans)])
+
+        def remove_all(_e: object) -> None:
+            for p in list(self.book.plans):
+                self.action(p.number, "Remove")
+
+        self.clear_btn.on_click(remove_all)
         self._mc_lock = threading.Lock()
         self._mc_thread: threading.Thread | None = None
         self._mc_running = False
@@ -107,8 +116,9 @@ class ComparePanel:
             ctl = self.controls.pop(number, None)
             if ctl is not None:
                 ctl.remove()
-            if s.result is plan.result and not s.running:  # the current plan is drawn in white again
-                view.draw_plan(s.result.waypoints, s.result.path, s.result.max_p_f)
+            r = s.result
+            if r is not None and r is plan.result and not s.running:  # the current plan is drawn in white again
+                view.draw_plan(r.waypoints, r.path, r.max_p_f)
                 self.keep_btn.disabled = False
         else:
             shown = action == "Show"

@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING, ClassVar, Literal, cast
 
 import numpy as np
 
-from rmp.arch.poses import as_poses, fmt_pose  # noqa: F401  (re-exported)
+from rmp.arch.poses import as_poses
 from rmp.errors import InvalidParameter
 
 WorkingMode = Literal[-1, 1]

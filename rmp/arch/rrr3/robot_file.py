@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import math
-from fractions import Fraction
 from collections.abc import Callable
+from fractions import Fraction
 from typing import Any, cast
 
 from rmp.arch.rrr3.model import PAPER, Manipulator
