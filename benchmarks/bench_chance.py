@@ -90,7 +90,7 @@ def main() -> None:
     for task, (start, goal) in TASKS.items():
         for planner in ("graph", "ga"):
 
-            def plan_at(eps):
+            def plan_at(eps, start=start, goal=goal, planner=planner):  # this iteration's task and planner
                 return run_plan(start, goal, planner=planner, max_p_f=eps, fmap=fmap)[1]
 
             for eps in EPS_GRID:
@@ -139,7 +139,8 @@ def main() -> None:
                 }
             )
             print(
-                f"{task} {planner} --max-p-f-path {a.max_p_f_path:g}: EPS {b.eps:.3g}, planning {fmt_p(b.p_f_path, b.ci95)}"
+                f"{task} {planner} --max-p-f-path {a.max_p_f_path:g}: EPS {b.eps:.3g}, "
+                f"planning {fmt_p(b.p_f_path, b.ci95)}"
                 f" (n_s {b.n_samples}); independent 200,000: {fmt_p(p, iv)}; {elapsed:.1f} s, {len(b.tries)} plans"
             )
     (ROOT / "docs" / "chance_constraint.json").write_text(json.dumps(out, indent=2))

@@ -11,8 +11,8 @@ path also gets P_F(path) by Monte Carlo (n_s = 40,000). The OMPL rows need the o
 Turning tasks (`--turning N`, issue 11): N seeded tasks with alpha0 and alpha1 drawn uniformly in the map's
 range (at least 5 deg apart), endpoints as above (ICN above the Reliable CICN at their own alpha), kept only
 when the straight segment between them fails the constraint (otherwise the graph planner returns it at once:
-35 of 40 unfiltered tasks were such); the threshold is the Reliable CICN over alpha. The same columns; the paper's waypoint GA and the OMPL baselines plan at constant alpha
-only, so they do not take part there.
+35 of 40 unfiltered tasks were such); the threshold is the Reliable CICN over alpha. The same columns; the paper's
+waypoint GA and the OMPL baselines plan at constant alpha only, so they do not take part there.
 
 Obstacle cases (`--obstacles FILE ...`, issue 19): the paper's tasks with each obstacle file, every planner above
 (the paper's waypoint GA cannot take obstacles), judged by the same check with the obstacles (clearance > 0 at every

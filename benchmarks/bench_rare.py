@@ -8,8 +8,9 @@ benchmarks/data/rare_reference.json (`--make-reference`, a few minutes).
 
 Beside it, on the same limit state g(z) (`rmp.reliability.limit_state`, standard-normal space): OpenTURNS'
 SubsetSampling (p0 0.1, one run of 10^4 robots per level, its own CoV estimate) and FORM
-(AbdoRackwitz from z = 0, P_F = Phi(-beta); flagged when its design point is not on g = 0), from the `baselines` extra; skipped with the reason when absent;
-and crude Monte Carlo at the default n_s = 40,000 (what `rmp evaluate` gives without --method).
+(AbdoRackwitz from z = 0, P_F = Phi(-beta); flagged when its design point is not on g = 0), from the `baselines` extra;
+skipped with the reason when absent; and crude Monte Carlo at the default n_s = 40,000 (what `rmp evaluate` gives
+without --method).
 
     python benchmarks/bench_rare.py [--make-reference] [--target-cov 0.1] [--out docs/bench_rare.json]
 """

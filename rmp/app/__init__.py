@@ -1,8 +1,8 @@
 """The rmp app: plan reliable paths for a parallel manipulator in the browser (viser), or headless.
 
 `app.py` at the repository's top parses the arguments and starts one of the two runs below. The session
-(task, planner thread, exports) is `rmp.session.planner_session.PlannerSession`, kept plans `rmp.session.compare`, task files
-`rmp.io.taskfile`, the tables `rmp.report.tables`, the drawable geometry `rmp.report.scene`, the browser driver
+(task, planner thread, exports) is `rmp.session.planner_session.PlannerSession`, kept plans `rmp.session.compare`, task
+files `rmp.io.taskfile`, the tables `rmp.report.tables`, the drawable geometry `rmp.report.scene`, the browser driver
 `rmp.report.browser`: the library knows nothing of this package.
 
 Layout, one concept per module:

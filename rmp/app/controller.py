@@ -358,6 +358,7 @@ class App:
         if result is not None:
             self._show_result(result)
             self.run.status.content = "Loaded plan (metrics recomputed here): " + verdict(result)
+            self.run.show_failure(on_screen(why) if (why := result.failure()) else None)
         msg.content = f"Loaded `{shown_name(name)}`: {loaded.describe()}."
         return True
 
@@ -386,6 +387,7 @@ class App:
         self.files.enable_plan(False)
         self.run.table.content = f"<p style='margin:0.3em 0.6em'>{text}</p>"
         self.run.status.content = text
+        self.run.show_failure(None)
         if not self.session.start_batch(
             tasks, on_progress=self._on_progress, on_result=on_result, on_done=self._on_done
         ):  # a race with another tab: back as it was
@@ -449,6 +451,7 @@ class App:
         self.run.progress.value = 100.0  # finished (by max_generations, stall or Stop: the status says which)
         self._show_result(result)
         self.run.status.content = "Done: " + (compared or "") + verdict(result)
+        self.run.show_failure(on_screen(why) if (why := result.failure()) else None)
 
     def _show_result(self, result) -> None:
         """Draw the session's result, fill its tables and enable what needs a plan."""

@@ -25,7 +25,9 @@ from rmp.app.launch import free_port, make_session, start_server
 from rmp.app.pictures import annotated_png, picture_box, svg_bytes
 from rmp.cli.task_args import check_task_flags
 from rmp.errors import InvalidParameter, InvalidTask, RmpError
+from rmp.io.guard import EXIT_FAILS_CHECK
 from rmp.io.outputs import Outputs
+from rmp.io.quoting import escape
 from rmp.report.browser import HeadlessPage, check_browser, find_chromium, wait_connected
 from rmp.report.scene import default_view, over_white
 
@@ -226,4 +228,8 @@ def run_headless(args: argparse.Namespace) -> int:
     for p in (None if to_stdout else args.json, args.screenshot, args.export_html):
         if p:
             print(f"wrote {p}", file=report)
+    why = result.failure()
+    if why is not None:  # delivered, but not a success (rmp.io.guard)
+        print(f"{getattr(args, 'prog', 'app.py')}: {escape(why)}", file=sys.stderr)
+        return EXIT_FAILS_CHECK
     return 0

@@ -114,6 +114,7 @@ def main(argv: list[str] | None = None, prog: str = "app.py") -> int:
     def body(argv_list: list[str]) -> int:
         argv_list = protect_negative(argv_list)
         args = build_parser(prog).parse_args(argv_list)
+        args.prog = prog  # the name its messages carry
         check_flags(args, argv_list)
         if args.headless:
             if args.start is None or args.goal is None:
@@ -122,4 +123,3 @@ def main(argv: list[str] | None = None, prog: str = "app.py") -> int:
         return serve(args)
 
     return run_guarded(prog, list(sys.argv[1:] if argv is None else argv), body)
-

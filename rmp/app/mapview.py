@@ -56,7 +56,7 @@ class MapView:
         """The ICN threshold of the task's strategy at `alpha` [rad] and its name (CICN or Reliable CICN)."""
         s = self.app.session
         thr, label = threshold_for(s.task.strategy, s.fmap.cicn, s.reliable_cicn(alpha))
-        return float(thr.at(alpha) if hasattr(thr, "at") else thr), label
+        return float(thr.at(alpha)), label
 
     def contour(self, layer, level: float) -> list:
         """The threshold contour's polylines on `layer` (cached)."""

@@ -19,7 +19,7 @@ def _triangles(ring: np.ndarray) -> np.ndarray:
     n = len(ring)
     area = 0.5 * np.sum(ring[:, 0] * np.roll(ring[:, 1], -1) - np.roll(ring[:, 0], -1) * ring[:, 1])
     left = list(range(n)) if area > 0 else list(range(n))[::-1]
-    out = []
+    out: list[tuple[int, ...]] = []  # triangles
     while len(left) > 3:
         for k in range(len(left)):
             i, j, m = left[k - 1], left[k], left[(k + 1) % len(left)]

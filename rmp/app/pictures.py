@@ -1,6 +1,7 @@
 """Pictures for a paper from the app's state: the SVG figure (`rmp.report.figure`, no browser) and the PNG at 2x or 3x
 (the browser's render of the scene, cropped to everything the render draws with a small margin, with the legend
-and a short caption). Both optionally leave the mechanism out. Used by the Files tab and by `app.py --headless --screenshot`."""
+and a short caption). Both optionally leave the mechanism out. Used by the Files tab and by
+`app.py --headless --screenshot`."""
 
 from __future__ import annotations
 

@@ -57,7 +57,8 @@ def reading_text(r: MapReading | None, x: float, y: float, alpha: float, source:
 
 
 class MapProbe:
-    """The readout widget under the legend, the dot in the scene, and the scene's click callback and the hover bridge."""
+    """The readout widget under the legend, the dot in the scene, and the scene's click callback and the hover
+    bridge."""
 
     def __init__(self, app, gui) -> None:
         self.app = app

@@ -50,7 +50,8 @@ def paint(segments, rgb) -> None:
 
 def colour_of(segments) -> tuple[int, int, int]:
     """The colour of a line-segments node painted by `paint` (its first segment's)."""
-    return tuple(int(v) for v in np.asarray(segments.colors).reshape(-1, 3)[0])
+    r, g, b = (int(v) for v in np.asarray(segments.colors).reshape(-1, 3)[0])
+    return r, g, b
 
 
 def _joint_colours(roles) -> np.ndarray:

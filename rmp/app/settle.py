@@ -7,6 +7,7 @@ plans what was typed)."""
 from __future__ import annotations
 
 import threading
+from collections.abc import Callable
 
 SETTLE_S = 0.4  # [s] a typed field is applied this long after its last keystroke
 
@@ -16,10 +17,10 @@ class Settle:
 
     def __init__(self, delay: float = SETTLE_S) -> None:
         self.delay = float(delay)
-        self._pending: dict[str, tuple[threading.Timer, object]] = {}
+        self._pending: dict[str, tuple[threading.Timer, Callable[[], object]]] = {}
         self._lock = threading.Lock()
 
-    def __call__(self, key: str, apply, event) -> None:
+    def __call__(self, key: str, apply: Callable[[], object], event: object) -> None:
         """Run `apply()` now if `event` comes from Python, else `delay` seconds after the last call for `key`."""
         if getattr(event, "client", None) is None:
             self._cancel(key)

@@ -140,8 +140,8 @@ class Architecture:
         base_edges(m) -> (E, 2, 2): the fixed base's outline [m].
         platform_outline(m, poses) -> (N, k, 2): the platform polygon at each pose [m].
         bodies(m, poses) -> (links (N, L, 2, 2), platform (N, k, 2)) [m]: the collision model's bodies
-            (`rmp.collision.clearance`): each link the axis of a capsule, the platform its joint polygon (both inflated by the robot's link
-            radius), nominal geometry; the reference of the compiled `compiled.bodies`.
+            (`rmp.collision.clearance`): each link the axis of a capsule, the platform its joint polygon (both inflated
+            by the robot's link radius), nominal geometry; the reference of the compiled `compiled.bodies`.
         link_names: the L links' names, in the order of `bodies` (for messages).
         sample_robots(m, u, n, seed) -> samples: seeded manufactured robots (opaque to generic code; ``len()``
             gives their number).

@@ -30,6 +30,7 @@ def cmd_train(args: argparse.Namespace) -> int:
         raise InvalidParameter(f"--max-epochs must be an integer in [1, 1000000], got {args.max_epochs}")
     outs = Outputs(force=args.force)
     out = outs.add("--out", args.out, (".pt",))
+    assert out is not None  # --out has a default, and an empty name is refused
     outs.add("--out (metrics)", out.with_suffix(".json"), (".json",))
     declare_json(outs, args)
     outs.check()

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import os
+from typing import Any
 
 from rmp.cli.args import add_force_arg, add_json_arg
 from rmp.cli.commands import help_of
@@ -33,10 +34,10 @@ def cmd_cache(args: argparse.Namespace) -> int:
                 "(nothing in its target is touched): remove the link"
             )
     removed = {f.name: f.clear() for f in FOLDERS} if args.clear else {}
-    folders = []
+    folders: list[dict[str, Any]] = []
     for f in FOLDERS:
         u = f.usage()
-        row = {
+        row: dict[str, Any] = {
             "name": f.name,
             "what": f.what,
             "path": str(f.path),

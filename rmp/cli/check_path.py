@@ -29,6 +29,7 @@ from rmp.paths.check import check_path_of
 from rmp.paths.sample import DEFAULT_STEP, check_step
 from rmp.planning.task import task_threshold
 from rmp.reliability.constants import DEFAULT_MAX_P_F, DEFAULT_SAMPLES, check_cicn, check_samples
+from rmp.reliability.estimator import Estimator
 from rmp.reliability.first_order import FirstOrderEstimator
 
 
@@ -58,6 +59,7 @@ def cmd_check_path(args: argparse.Namespace) -> int:
     check_step(args.step)
     check_samples(args.samples)
     wp = read_path_file(args.path)
+    est: Estimator
     if args.estimator == "first-order":
         est = FirstOrderEstimator(robot.manipulator, robot.uncertainty, cicn=cicn)
     else:

@@ -5,11 +5,13 @@ from __future__ import annotations
 import argparse
 import sys
 from dataclasses import fields, replace
+from typing import Any
 
 import numpy as np
 from tqdm import tqdm
 
 from rmp.arch import nominal_icn
+from rmp.arch.poses import fmt_pose
 from rmp.cli.args import (
     add_force_arg,
     add_json_arg,
@@ -24,6 +26,7 @@ from rmp.cli.args import (
 from rmp.cli.commands import help_of
 from rmp.cli.fmt import declare_json, emit_json, fmt_table, json_to_stdout
 from rmp.cli.inputs import collect_poses, robot_of
+from rmp.io.guard import EXIT_FAILS_CHECK
 from rmp.io.outputs import Outputs
 from rmp.reliability.constants import DEFAULT_SAMPLES, check_cicn, check_samples
 from rmp.reliability.intervals import fmt_p
@@ -70,7 +73,15 @@ def _subset(args, robot, poses, outs: Outputs) -> int:
         print(fmt_table(rows, ["x", "y", "alpha", "icn", "p_f", "p_f (95 %)", "cov", "n_calls", "time_s"]))
         if args.json:
             print(f"wrote {args.json}")
-    return 0
+    missed = [r for r in rows if r.get("target_reached") is False]
+    for r in missed:  # an estimate, but less precise than asked: not a success (rmp.io.guard)
+        cov = "no failure seen" if r["cov"] is None else f"CoV {r['cov']:.3g}"
+        print(
+            f"rmp: subset simulation at {fmt_pose([r['x'], r['y'], r['alpha']])} stopped at its budget of "
+            f"{r['n_calls']:,} ICN evaluations with {cov}, above the target --target-cov {args.target_cov:g}",
+            file=sys.stderr,
+        )
+    return EXIT_FAILS_CHECK if missed else 0
 
 
 def cmd_evaluate(args: argparse.Namespace) -> int:
@@ -112,7 +123,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
             )
             for a in tqdm(range(0, len(poses), chunk), desc="Monte Carlo", unit="chunk", file=sys.stderr)
         ]
-        arrays = {
+        arrays: dict[str, Any] = {
             f.name: np.concatenate([getattr(p, f.name) for p in parts])
             for f in fields(parts[0])
             if isinstance(getattr(parts[0], f.name), np.ndarray)

@@ -56,7 +56,8 @@ def path_summary(rep) -> list[str]:
     ]
     if d["p_f_path"] is not None:
         lines.append(
-            f"  P_F(path), Monte Carlo n_s = {d['n_samples']}: {fmt_p(d['p_f_path'], d['p_f_path_ci95'], percent=True)} "
+            f"  P_F(path), Monte Carlo n_s = {d['n_samples']}: "
+            f"{fmt_p(d['p_f_path'], d['p_f_path_ci95'], percent=True)} "
             f"(exact 95 % interval); max point P_F {fmt_p(d['max_p_f_mc'], d['max_p_f_mc_ci95'], percent=True)}"
         )
     if "min_clearance_m" in d:

@@ -15,12 +15,14 @@ from rmp.cli.inputs import robot_of
 from rmp.errors import InvalidParameter
 from rmp.io.outputs import Outputs
 from rmp.io.progress import progress_bar, robot_map
+from rmp.io.quoting import quote
 from rmp.maps.failure_map import PAPER_ALPHAS, MapSpec, build_map, lattice_order, reach_radius
 from rmp.reliability.constants import DEFAULT_SAMPLES
 from rmp.reliability.monte_carlo import MAX_EVALUATIONS
 from rmp.report.plots import map_figure_names, plot_maps
 
 DEFAULT_RESOLUTION = 0.005  # [m] r_s, the paper's lattice spacing
+SCHEDULER_TIMEOUT_S = 10  # [s] how long --scheduler waits for the scheduler to answer
 
 
 def map_workload(spec, reach: float, order: int) -> float:
@@ -41,7 +43,15 @@ def _dask_client(args):
 
     print("rmp: starting Dask workers...", file=sys.stderr)
     if args.scheduler:
-        return Client(args.scheduler, timeout=10), None
+        try:
+            return Client(args.scheduler, timeout=SCHEDULER_TIMEOUT_S), None
+        except (ValueError, TypeError) as exc:  # dask's words for a malformed address
+            raise InvalidParameter(f"--scheduler {quote(args.scheduler)} is not a Dask address ({exc})") from None
+        except OSError:  # TimeoutError included: a closed port, a host that does not answer
+            raise InvalidParameter(
+                f"--scheduler {quote(args.scheduler)}: no Dask scheduler answers there "
+                f"(tried for {SCHEDULER_TIMEOUT_S} s); start one (dask scheduler) or check the address"
+            ) from None
     cluster = LocalCluster(
         n_workers=args.workers, threads_per_worker=1, processes=True, host="127.0.0.1", dashboard_address=None
     )
@@ -53,6 +63,7 @@ def cmd_maps_build(args: argparse.Namespace) -> int:
     args.cicn = robot.cicn if args.cicn is None else args.cicn
     outs = Outputs(force=args.force)
     out = outs.add("--out", args.out, (".npz",))
+    assert out is not None  # --out has a default, and an empty name is refused
     declare_json(outs, args)
     outs.check()
     if not 0.0005 <= args.resolution <= 0.05:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import math
 import sys
+from typing import Any
 
 import numpy as np
 from tqdm import tqdm
@@ -25,6 +26,7 @@ from rmp.cli.inputs import obstacles_of, robot_of
 from rmp.cli.task_args import add_task_args, check_task_flags, ga_settings, graph_settings
 from rmp.cli.warmup import load_kernels
 from rmp.io.assets import estimator_for
+from rmp.io.guard import EXIT_FAILS_CHECK
 from rmp.io.outputs import Outputs
 from rmp.io.progress import robot_map
 from rmp.io.quoting import escape
@@ -67,7 +69,7 @@ def _verify(robot, fmap, result, estimator: str, obj: dict):
 
 def _print_plan(result, report, obj: dict, verify: bool) -> None:
     turns = result.threshold_curve is not None or np.ptp(result.waypoints[:, 2]) > 0
-    rows = [
+    rows: list[dict[str, Any]] = [
         {
             "k": k,
             "x": float(w[0]),
@@ -195,6 +197,12 @@ def cmd_plan(args: argparse.Namespace) -> int:
     written = [p for p in (args.json, args.figure, args.trajectory) if p and p != "-"]
     for p in written:
         print(f"wrote {p}", file=sys.stderr if json_to_stdout(args) else sys.stdout)
+    why = result.failure()
+    if why is None and args.verify and not report.feasible:
+        why = f"the {result.strategy} plan fails the --verify check: {'; '.join(report.violations())}"
+    if why is not None:  # delivered, but not a success: the status says so (rmp.io.guard)
+        print(f"rmp: {escape(why)}", file=sys.stderr)
+        return EXIT_FAILS_CHECK
     return 0
 
 

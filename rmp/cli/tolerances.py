@@ -11,10 +11,11 @@ from rmp.cli.inputs import robot_of
 from rmp.io.outputs import Outputs
 from rmp.io.pathfiles import read_path_file
 from rmp.reliability.constants import DEFAULT_SAMPLES, check_samples
-from rmp.reliability.tolerances import allocate_tolerances
+from rmp.reliability.tolerances import allocate_tolerances, check_target
 
 
 def cmd_tolerances(args: argparse.Namespace) -> int:
+    check_target(args.max_p_f_path, args.samples, "--max-p-f-path")  # at once, naming the flag
     outs = Outputs(force=args.force)
     declare_json(outs, args)
     if args.write_robot is not None:

@@ -2,8 +2,8 @@
 
 Bodies (`Architecture.bodies`, compiled as `rmp.arch.compiled.bodies`): every link is a capsule, its axis segment
 inflated by the robot's link radius r ([collision] link_radius); the platform is its joint polygon inflated by r.
-Obstacles (`rmp.collision.obstacles`): discs and simple polygons. The clearance of a pose is the smallest signed distance
-between any body and any obstacle [m]:
+Obstacles (`rmp.collision.obstacles`): discs and simple polygons. The clearance of a pose is the smallest signed
+distance between any body and any obstacle [m]:
 - separated: the exact Euclidean distance (axis segment or platform polygon to disc or polygon) minus r;
 - overlapping: negative. Against a disc it is exact (distance of the disc's center to the body's core, minus
   R + r). Against a polygon whose core crosses the body's core it is -r minus the depth of the deepest corner
@@ -347,9 +347,9 @@ def path_clearance(
     obstacles: Obstacles,
     link_radius: float = DEFAULT_LINK_RADIUS,
 ) -> PathClearance:
-    """Clearance at the samples (seg, t, s: segment index, position on it, arc length [m], as `rmp.paths.check.PathSamples`)
-    of the path `waypoints` (n, 3), with each local minimum below REFINE_BELOW refined by golden-section search on
-    its two neighbouring intervals."""
+    """Clearance at the samples (seg, t, s: segment index, position on it, arc length [m], as
+    `rmp.paths.check.PathSamples`) of the path `waypoints` (n, 3), with each local minimum below REFINE_BELOW refined
+    by golden-section search on its two neighbouring intervals."""
     wp = np.asarray(waypoints, float)
     poses = wp[seg] + t[:, None] * (wp[seg + 1] - wp[seg])
     c = clearance(m, poses, obstacles, link_radius)
@@ -378,11 +378,11 @@ def path_clearance(
                 tm, _ = golden_min_clearance(wp[k], wp[k + 1], t_lo, float(t[hi]), kin, ob, segs, plat)
                 extra.append((k, tm))
     if extra:
-        k = np.array([e[0] for e in extra], np.int64)
+        ks = np.array([e[0] for e in extra], np.int64)
         tt = np.array([e[1] for e in extra])
-        p2 = wp[k] + tt[:, None] * (wp[k + 1] - wp[k])
+        p2 = wp[ks] + tt[:, None] * (wp[ks + 1] - wp[ks])
         c2 = clearance(m, p2, obstacles, link_radius)
-        s2 = cum[k] + tt * seg_len[k]
+        s2 = cum[ks] + tt * seg_len[ks]
         order = np.argsort(np.concatenate([s, s2]), kind="stable")
         poses = np.concatenate([poses, p2])[order]
         s = np.concatenate([s, s2])[order]
@@ -392,15 +392,15 @@ def path_clearance(
                 for a, b in ((c.value, c2.value), (c.obstacle, c2.obstacle), (c.body, c2.body))
             )
         )
-    i = int(np.argmin(c.value))
+    at = int(np.argmin(c.value))
     return PathClearance(
         s=s,
         poses=poses,
         value=c.value,
         obstacle=c.obstacle,
         body=c.body,
-        obstacle_name=obstacles.name(int(c.obstacle[i])) if obstacles else "none",
-        body_name=body_name(m, int(c.body[i])),
+        obstacle_name=obstacles.name(int(c.obstacle[at])) if obstacles else "none",
+        body_name=body_name(m, int(c.body[at])),
         link_radius=float(link_radius),
     )
 

@@ -1,7 +1,11 @@
 """The one-line failure guard below both front doors (the `rmp` CLI and `app.py`) and the session.
 
 Every failure becomes one line on stderr and an exit code: 2 for bad input, files, memory or the
-environment, 1 for a bug. ``--debug`` or ``RMP_DEBUG=1`` shows the traceback.
+environment (and a task no plan can meet, e.g. a ``--max-p-f-path`` no plan reaches: nothing is delivered), 1 for a
+bug. ``--debug`` or ``RMP_DEBUG=1`` shows the traceback. A command that delivers a result that fails its own check
+exits `EXIT_FAILS_CHECK` (3), with one line on stderr saying what fails and where, its outputs still written: a
+plan that fails its final check (a collision, a point at or below the threshold, P_bar_F over EPS; the JSON says
+``feasible: false``), or a subset-simulation estimate that stopped above its target CoV (``target_reached: false``).
 """
 
 from __future__ import annotations
@@ -15,6 +19,8 @@ from collections.abc import Callable, Sequence
 
 from rmp.errors import RmpError
 from rmp.io.quoting import escape
+
+EXIT_FAILS_CHECK = 3  # planned, but the plan fails its own final check
 
 DEBUG_WORDS = ("1", "true", "yes", "on")  # RMP_DEBUG values that show tracebacks (any case); all others do not
 
@@ -38,7 +44,8 @@ def _describe(exc: BaseException) -> tuple[str, int]:
         return "out of memory; ask for fewer samples, poses, generations or a coarser resolution", 2
     if isinstance(exc, OSError):
         where = f" {exc.filename}" if getattr(exc, "filename", None) else ""
-        return f"{exc.strerror or type(exc).__name__}{where}", 2
+        said = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        return f"{exc.strerror or said}{where}", 2  # no strerror (a library's OSError): its own words
     if isinstance(exc, (zipfile.BadZipFile, UnicodeDecodeError, ValueError)):
         return f"{type(exc).__name__}: {exc}".splitlines()[0], 2
     if isinstance(exc, RuntimeError) and "cache" in str(exc).lower():  # numba's cache folder

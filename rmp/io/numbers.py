@@ -67,7 +67,10 @@ def parse_number(text: str) -> float:
             v = ev(node.operand)
             return -v if isinstance(node.op, ast.USub) else v
         if isinstance(node, ast.BinOp) and type(node.op) in _BIN:
-            return _BIN[type(node.op)](ev(node.left), ev(node.right))
+            out = _BIN[type(node.op)](ev(node.left), ev(node.right))
+            if isinstance(out, complex):  # (-1)**0.5: a negative number to a fractional power
+                raise InvalidParameter(f"not a real number: {quote(src)} (a negative number to a fractional power)")
+            return out
         raise ValueError
 
     try:
@@ -78,6 +81,8 @@ def parse_number(text: str) -> float:
         raise InvalidParameter(f"not a number: {quote(src)} nests more than {MAX_DEPTH} operators")
     try:
         value = ev(tree)
+    except InvalidParameter:
+        raise
     except OverflowError:
         raise InvalidParameter(f"not a finite number: {quote(src)} is too large") from None
     except (ValueError, ZeroDivisionError, TypeError):

@@ -144,8 +144,10 @@ class Outputs:
 
     def add(self, option: str, path: str | Path | None, extensions: tuple[str, ...]) -> Path | None:
         """Declare an output (None: not requested); `option` names it in error messages."""
-        if path is None or path == "":
+        if path is None:
             return None
+        if not str(path).strip():  # Path("") is the current folder: never a file to write
+            raise InvalidParameter(f"{option} {str(path)!r}: the file name is empty; give a file name")
         self.files[option] = (Path(path), extensions)
         return Path(path)
 
@@ -182,10 +184,10 @@ class Outputs:
         seen: dict[Path, str] = {}
         for option, (p, exts) in self.files.items():
             special = is_special(p)
+            if p.is_dir():  # before the extension: a folder "keep" is not a file with the wrong extension
+                raise InvalidParameter(f"{option} {p} is a folder; give a file name")
             if exts and p.suffix.lower() not in exts and not (special and self.force):
                 raise InvalidParameter(f"{option} {p}: the extension must be {' or '.join(exts)}")
-            if p.is_dir():
-                raise InvalidParameter(f"{option} {p} is a folder; give a file name")
             key = p.absolute().resolve()
             if key in seen:
                 raise InvalidParameter(f"{option} and {seen[key]} are the same file {p}")

@@ -6,8 +6,9 @@ and ``alpha`` or ``alpha_rad`` (a bare number is radians) or ``alpha_deg`` (a ba
 value may carry its own ``deg`` suffix (``30deg``) under any of them. Each quantity is named once.
 
 Both are read as spreadsheet programs save them (a UTF-8 byte-order mark is accepted) and every value is
-checked: a CSV cell through `rmp.io.numbers.parse_number` (an alpha through `rmp.io.angles.parse_angle`: ``30deg``; so ``pi/6`` works and 120,000 characters do not),
-a JSON value as a JSON number (``true`` is not 1). Every problem is one line that names the file.
+checked: a CSV cell through `rmp.io.numbers.parse_number` (an alpha through `rmp.io.angles.parse_angle`: ``30deg``; so
+``pi/6`` works and 120,000 characters do not), a JSON value as a JSON number (``true`` is not 1). Every problem is one
+line that names the file.
 """
 
 from __future__ import annotations

@@ -10,7 +10,8 @@ architecture = "3RRR"      # a registered architecture (`rmp.arch.names()`); def
 [failure]
 cicn = 0.1
 [collision]
-link_radius = 0.005        # [m] every link a capsule of this radius, the platform inflated by it (`rmp.collision.clearance`)
+link_radius = 0.005        # [m] every link a capsule of this radius, the platform inflated by it
+                           # (`rmp.collision.clearance`)
 ```
 
 The [geometry] and [uncertainty] tables are read by the architecture's package (`Architecture.geometry_from_table`,

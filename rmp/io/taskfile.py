@@ -8,7 +8,8 @@ A task file (what the app's "Download task" writes)::
      "max_p_f": 0.001,                                   # EPS of the chance constraint (reliable strategy)
      "check": "path" | "waypoints",                      # GA only; the graph planner always checks the path
      "ga": {...GASettings fields...},                    # optional; missing fields keep their defaults
-     "obstacles": {"circle": [...], "polygon": [...]}}   # optional; the obstacle file's keys (`rmp.collision.obstacles`)
+     "obstacles": {"circle": [...], "polygon": [...]}}   # optional; the obstacle file's keys
+                                                         # (`rmp.collision.obstacles`)
 
 Only "start" and "goal" are required. A plan JSON (`rmp plan --json`, the app's "Download plan") is read
 as the task it was planned for ("eps" is its EPS, "settings" its planner's settings) plus its

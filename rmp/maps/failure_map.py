@@ -4,8 +4,8 @@ A map holds, for each orientation alpha and each node of a hexagonal lattice of 
 (see `rmp.maps.lattice`), the nominal ICN and the Monte Carlo results. When the robot and its error
 distribution have a rotational symmetry that the lattice shares (`rmp.maps.symmetry`: the paper's 3RRR is
 three-fold, Sec. 3), Monte Carlo runs only for one node per orbit and the others get copies, so the map
-is exactly symmetric; otherwise every node is estimated. Maps are saved as ``.npz`` (numpy opens them without rmp) with a JSON
-``meta`` entry that records everything that made them.
+is exactly symmetric; otherwise every node is estimated. Maps are saved as ``.npz`` (numpy opens them without rmp) with
+a JSON ``meta`` entry that records everything that made them.
 """
 
 from __future__ import annotations

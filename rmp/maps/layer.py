@@ -180,7 +180,8 @@ class MapReading:
 
 def read_layer(fmap: FailureMap, layer: MapLayer, x: float, y: float) -> MapReading | None:
     """The layer's ICN and P_bar_F at (x, y) [m], linear on the lattice triangle holding the point, as the map
-    texture draws them (`rmp.report.scene.map_texture`); None where the map draws nothing (outside the workspace, a hole).
+    texture draws them (`rmp.report.scene.map_texture`); None where the map draws nothing (outside the workspace,
+    a hole).
     """
     tri = layer.triangles
     if not len(tri) or not (math.isfinite(x) and math.isfinite(y)):

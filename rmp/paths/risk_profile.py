@@ -1,8 +1,8 @@
 """The risk along a plan against arc length, for the app's risk plot: ICN and P_bar_F per sample of the whole-path
 check, the threshold and EPS, and where a scrubbed fraction of the plan lies. No GUI code.
 
-Arc length is that of `rmp.paths.check.sample_path` (the metric of eq. (11); at constant alpha the length in the plane), in
-millimetres, as the app shows lengths.
+Arc length is that of `rmp.paths.check.sample_path` (the metric of eq. (11); at constant alpha the length in the
+plane), in millimetres, as the app shows lengths.
 """
 
 from __future__ import annotations
@@ -40,8 +40,8 @@ class RiskProfile:
 
 
 def risk_profile(report, max_points: int = 600) -> RiskProfile:
-    """The profile of a `rmp.paths.check.PathReport`, thinned to at most `max_points` samples (the maximum P_bar_F and the
-    minimum ICN are always kept)."""
+    """The profile of a `rmp.paths.check.PathReport`, thinned to at most `max_points` samples (the maximum P_bar_F and
+    the minimum ICN are always kept)."""
     n = len(report.samples.s)
     keep = np.unique(
         np.concatenate(

@@ -38,10 +38,23 @@ class PathBoundNotMet(InvalidTask):
     """No plan found whose P_F(path) upper 95 % bound is <= EPS_PATH."""
 
 
-def check_max_p_f_path(v: float) -> float:
+def smallest_shown(n_samples: int) -> float:
+    """The smallest P_F(path) bound that n_samples robots can show: the upper 95 % bound of zero failures."""
+    return float(clopper_pearson(0, n_samples)[1])
+
+
+def check_max_p_f_path(v: float, n_samples: int = MAX_PATH_SAMPLES, name: str = "--max-p-f-path") -> float:
+    """EPS_PATH as a float; InvalidParameter, at once, unless it lies in (0, 1) and n_samples robots (at most
+    MAX_PATH_SAMPLES, what the path Monte Carlo draws) can show it: a bound below `smallest_shown` never holds."""
     v = float(v)
     if not (math.isfinite(v) and 0.0 < v < 1.0):
-        raise InvalidParameter(f"--max-p-f-path must lie in (0, 1), got {v:g}")
+        raise InvalidParameter(f"{name} must lie in (0, 1), got {v:g}")
+    low = smallest_shown(n_samples)
+    if v < low:
+        raise InvalidParameter(
+            f"{name} {v:g} cannot be shown: even zero failures among {n_samples:,} robots give an upper 95 % "
+            f"bound of {low:.3g}; the smallest target that can be shown is {low:.3g}"
+        )
     return v
 
 
@@ -93,8 +106,8 @@ def plan_with_path_bound(
 ) -> PathBoundResult:
     """Plan with per-point EPS (``plan(eps)`` -> PlanResult, raising InvalidTask when no plan exists) until the
     upper 95 % bound of P_F(path) is <= max_p_f_path; see the module docstring."""
-    max_p_f_path = check_max_p_f_path(max_p_f_path)
-    n = n_samples or path_samples(max_p_f_path)
+    n = n_samples or path_samples(check_max_p_f_path(max_p_f_path))
+    max_p_f_path = check_max_p_f_path(max_p_f_path, n, name="max P_F(path)")
     tries: list[dict] = []
     measured: list[tuple[float, PlanResult, float, list[float]]] = []  # (eps, result, p, ci) of every plan made
 

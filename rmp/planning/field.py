@@ -4,8 +4,8 @@
   and spacing. Building one costs ~0.3 s for the paper robot at 2.5 mm; a repeated ``rmp plan`` process reads
   it from ``<cache>/fields/`` instead (first-order estimator only: its constants are known by value; other
   estimators are kept in memory only).
-- `clear_field`: which lattice nodes keep a clearance > 0 to the obstacles (`rmp.collision.clearance`), per robot geometry,
-  link radius, obstacle set (its content hash), alpha and spacing.
+- `clear_field`: which lattice nodes keep a clearance > 0 to the obstacles (`rmp.collision.clearance`), per robot
+  geometry, link radius, obstacle set (its content hash), alpha and spacing.
 
 A cached file holds exactly the arrays that were computed (float64, bool), so a plan from the cache is the same
 bit for bit. An unwritable cache only costs the rebuild. The folder is held under its size cap, least recently used

@@ -278,9 +278,9 @@ def plan(
         max_p_f: EPS, the chance constraint P_bar_F <= EPS along the path (reliable strategy only).
         on_progress: called every `report_every` generations and at the end.
         cancel: set it from another thread to stop; the best individual so far is returned.
-        obstacles: `rmp.collision.obstacles.Obstacles` to keep clear of (capsules of `link_radius` [m], `rmp.collision.clearance`):
-            a sample in collision is penalised as a failure (path mode only), and the exact final check includes
-            the clearance.
+        obstacles: `rmp.collision.obstacles.Obstacles` to keep clear of (capsules of `link_radius` [m],
+            `rmp.collision.clearance`): a sample in collision is penalised as a failure (path mode only), and the exact
+            final check includes the clearance.
     """
     from rmp.paths.check import check_path_of
     from rmp.planning.ga_kernel import N_SEG, all_segments, cost_path

@@ -133,7 +133,8 @@ def seg_samples(a, b, step, m_diag):  # pragma: no cover - compiled
 def seg_eval(a, b, is_last, kin, pc, reliable, est_mode, fo, pre, out):  # pragma: no cover
     """Path-mode sums of the segment a -> b into out (N_SEG,); pre: P_bar_F of its samples from Python
     (EST_CALLBACK), unused otherwise. pc = (on, step, eps, m_diag, thr, ob): thr the threshold table over alpha
-    (`rmp.maps.thresholds`), a single knot for a constant threshold; ob the obstacles (`rmp.collision.clearance.packed`, or None)."""
+    (`rmp.maps.thresholds`), a single knot for a constant threshold; ob the obstacles
+    (`rmp.collision.clearance.packed`, or None)."""
     step, eps, m_diag, thr, ob = pc[1], pc[2], pc[3], pc[4], pc[5]
     n, length = seg_samples(a, b, step, m_diag)
     t = compiled.new_scratch(kin)
@@ -369,8 +370,8 @@ def evolve(
     """Run generations st[G] + 1 .. g_end in place; returns CHUNK_DONE, NEED_P_F, NEED_SEG_P_F or STALLED.
 
     ga = (p_mut, per_waypoint, std (3,), reliable, threshold, lambda, nu1, nu2, m_diag (3,), alpha_lo, alpha_hi);
-    pc = (path mode, step, eps, m_diag (3,), thr (K, 2) the threshold over alpha, ob the obstacles); seg (P, n_wp + 1, N_SEG) and
-    its child buffers (path mode).
+    pc = (path mode, step, eps, m_diag (3,), thr (K, 2) the threshold over alpha, ob the obstacles);
+    seg (P, n_wp + 1, N_SEG) and its child buffers (path mode).
     """
     reliable, threshold, lam, nu1, nu2, m_diag = ga[3], ga[4], ga[5], ga[6], ga[7], ga[8]
     path = pc[0]

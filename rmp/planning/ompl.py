@@ -28,8 +28,9 @@ How the constraint reaches OMPL:
   a time limit still makes the number of iterations -- hence the path -- depend on the machine.
   `max_motion_checks` stops after that many motion checks instead, which is reproducible.
 - OMPL's console logging is silenced while planning (and restored after).
-- Obstacles (`rmp.collision.obstacles`): the same `SegmentChecker` with the obstacles, so motions and states keep a
-  clearance > 0 (`rmp.collision.clearance`) exactly as the graph planner's segments do, and the final report includes it.
+- Obstacles (`rmp.collision.obstacles`): the same `SegmentChecker` with the obstacles, so motions and states keep
+  a clearance > 0 (`rmp.collision.clearance`) exactly as the graph planner's segments do, and the final report
+  includes it.
 """
 
 from __future__ import annotations

@@ -85,6 +85,15 @@ class PlanResult:
         """No point between the endpoints at or below `threshold`, and P_bar_F <= max_p_f everywhere."""
         return bool(self.path.feasible) if self.path is not None else False
 
+    def failure(self) -> str | None:
+        """None when the plan meets its own final check; else what fails and where, in one line (the words of
+        `rmp plan`'s exit code 3 and of the app's red line). The unreliable strategy is judged by its own
+        constraint (ICN above CICN, clear of the obstacles)."""
+        if self.feasible:
+            return None
+        why = "; ".join(self.path.violations()) if self.path is not None else "it was not checked"
+        return f"the {self.strategy} plan fails its check: {why or 'not feasible'}"
+
     @property
     def turns(self) -> bool:
         """Whether the platform turns between the endpoints."""

@@ -57,7 +57,8 @@ def plan_task(
     link_radius: float = DEFAULT_LINK_RADIUS,
 ) -> PlanResult:
     """Plan start -> goal (each (x, y, alpha)) with the chosen planner; the map gives CICN and the Reliable CICN.
-    With `obstacles` the plan keeps the mechanism (capsules of `link_radius` [m]) clear of them (`rmp.collision.clearance`)."""
+    With `obstacles` the plan keeps the mechanism (capsules of `link_radius` [m]) clear of them
+    (`rmp.collision.clearance`)."""
     from rmp.maps.reliable_cicn import reliable_cicn_at, reliable_curve
 
     if planner not in PLANNERS:

@@ -10,8 +10,8 @@ The segment's first point is not checked (it is the start, or the end of the pre
 checked there); its last point is checked, with the ICN test skipped when it is the goal (the
 task's own pose, accepted with a warning when it lies below the threshold).
 
-With obstacles, every point (but a) must also keep a clearance > 0 (`rmp.collision.clearance.segment_collision`: the same
-samples, dips of the clearance refined), the goal included.
+With obstacles, every point (but a) must also keep a clearance > 0 (`rmp.collision.clearance.segment_collision`: the
+same samples, dips of the clearance refined), the goal included.
 """
 
 from __future__ import annotations

@@ -185,6 +185,7 @@ def train_ann(
                 break
             if progress and epoch % 100 == 0:
                 progress(epoch, max_epochs, v)
+        assert best_state is not None, "no epoch had a finite validation loss"
         net.load_state_dict(best_state)
     finally:
         torch.set_num_threads(threads)

@@ -8,6 +8,7 @@ P_WS in (1e-4, 0.9999)); the rest are uniform over the usable workspace (ICN > C
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -55,7 +56,7 @@ def stratified_poses(
                 else rng.choice(grid, 20000),
             ]
         )
-        if alpha_margin is not None:  # off-grid: drop poses whose alpha is within the margin of a set alpha
+        if alpha_margin is not None and grid is not None:  # off-grid: drop poses within the margin of a set alpha
             p = p[np.abs(p[:, 2, None] - grid[None, :]).min(axis=1) >= alpha_margin]
             if not len(p):
                 raise InvalidParameter(f"alpha_margin {alpha_margin} rad leaves no alpha in {alpha_range}")
@@ -83,7 +84,7 @@ def compare(
 ) -> dict:
     """MAE and max |error| of each estimator's raw P_F against count Monte Carlo, overall and per stratum."""
     truth = monte_carlo_of(m, poses, n_samples=n_samples, seed=seed, cicn=cicn, uncertainty=uncertainty).p_f_count
-    out = {}
+    out: dict[str, dict[str, Any]] = {}
     for name, est in estimators.items():
         err = np.abs(est.p_f(poses) - truth)
         row = {"mae": float(err.mean()), "max_abs": float(err.max())}

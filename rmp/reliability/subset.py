@@ -15,8 +15,8 @@ make such a loss visible as spread between them.
 runs' own spread, is at most the target: cov = sd(p_r) / (sqrt(R) mean(p_r)). The 95 % interval is
 mean +- t(0.975, R - 1) * sd / sqrt(R), its lower end kept > 0 by the log-normal interval of the same cov when
 the t interval would reach 0. When no run reaches failure within MAX_LEVELS levels, P_F is reported as 0 with
-the interval [0, p0^MAX_LEVELS] (1e-14): below what subset simulation resolves here. The runs share nothing, so that spread is honest about every source of error
-(the chains' correlation and the seeds' share of each region included).
+the interval [0, p0^MAX_LEVELS] (1e-14): below what subset simulation resolves here. The runs share nothing, so that
+spread is honest about every source of error (the chains' correlation and the seeds' share of each region included).
 """
 
 from __future__ import annotations
@@ -123,6 +123,12 @@ class SubsetResult:
     def se(self) -> float:
         return self.cov * self.p_f
 
+    @property
+    def target_reached(self) -> bool:
+        """Whether the runs reached the target CoV; False where they stopped at the call budget (MAX_CALLS)
+        first, or saw no failure at all."""
+        return bool(math.isfinite(self.cov) and self.cov <= self.target_cov)
+
     def to_dict(self) -> dict:
         return {
             "p_f": self.p_f,
@@ -136,6 +142,7 @@ class SubsetResult:
             "p0": self.p0,
             "seed": self.seed,
             "target_cov": self.target_cov,
+            "target_reached": self.target_reached,
             "levels": self.levels,
             "elapsed_s": self.elapsed_s,
         }

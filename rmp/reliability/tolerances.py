@@ -268,6 +268,22 @@ def _contributions(u: UncertaintyModel, shares: np.ndarray) -> list[dict[str, An
     return rows
 
 
+def check_target(max_p_f_path: float, n_samples: int, name: str = "max P_F(path)") -> float:
+    """The target EPS as a float; InvalidParameter naming `name` (the CLI: its flag) unless it lies in (0, 1)
+    and `n_samples` robots can show it (zero failures give an upper bound at or below it)."""
+    eps = float(max_p_f_path)
+    if not (math.isfinite(eps) and 0 < eps < 1):
+        raise InvalidParameter(f"{name} must lie in (0, 1), got {eps:g}")
+    n_samples = check_samples(n_samples)
+    if max_failures(eps, n_samples) < 0:
+        need = math.ceil(math.log(0.025) / math.log1p(-eps))
+        raise InvalidParameter(
+            f"{name} {eps:g} cannot be shown with {n_samples:,} robots (zero failures give "
+            f"an upper bound of {clopper_pearson(0, n_samples)[1]:.2g}); use --samples >= {need:,}"
+        )
+    return eps
+
+
 def allocate_tolerances(
     robot: Robot,
     waypoints: ArrayLike,
@@ -283,17 +299,9 @@ def allocate_tolerances(
     """The largest common factor k on every sigma of `robot` for which P_F(path) of `waypoints` (n, 3) meets
     `max_p_f_path` (module docstring); on_progress(fraction in [0, 1], text) after each Monte Carlo step."""
     t0 = time.perf_counter()
-    eps = float(max_p_f_path)
-    if not (math.isfinite(eps) and 0 < eps < 1):
-        raise InvalidParameter(f"max P_F(path) must lie in (0, 1), got {max_p_f_path}")
+    eps = check_target(max_p_f_path, n_samples)
     n_samples = check_samples(n_samples)
     c_max = max_failures(eps, n_samples)
-    if c_max < 0:
-        need = math.ceil(math.log(0.025) / math.log1p(-eps))
-        raise InvalidParameter(
-            f"max P_F(path) {eps:g} cannot be shown with {n_samples:,} robots (zero failures give "
-            f"an upper bound of {clopper_pearson(0, n_samples)[1]:.2g}); use --samples >= {need:,}"
-        )
     sm = sample_path(robot.manipulator, waypoints, step=step)
     i = int(np.argmin(sm.icn))
     if sm.icn[i] <= robot.cicn:

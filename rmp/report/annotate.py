@@ -6,9 +6,15 @@ server with matplotlib, so the colorbar uses the same colormap and range as the 
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, cast
+
 import numpy as np
 
 from rmp.report.mapstyle import CONTOUR_RGB, QUANTITY, cmap_for
+
+if TYPE_CHECKING:
+    from matplotlib.backends.backend_agg import FigureCanvasAgg  # the canvas once matplotlib.use("Agg")
 
 FIELD_LABELS = {"failure": "P̄_F (eq. 6)", "conditioning": "ICN (eq. 26)"}
 
@@ -64,7 +70,7 @@ def annotate(
         linespacing=1.25,
     )
     fig.canvas.draw()
-    out = np.asarray(fig.canvas.buffer_rgba())[..., :3].copy()
+    out = np.asarray(cast("FigureCanvasAgg", fig.canvas).buffer_rgba())[..., :3].copy()
     plt.close(fig)
     return out
 
@@ -89,7 +95,7 @@ def annotate_figure(
     caption: list[str],
     scale: int = 2,
     m_per_px: float | None = None,
-    kept: list[tuple[tuple[int, int, int], str]] = (),
+    kept: Sequence[tuple[tuple[int, int, int], str]] = (),
 ) -> np.ndarray:
     """A cropped render (H, W, 3) uint8 at `scale` (2x, 3x) -> (H + band, W, 3): a scale bar on it, below it the
     colorbar in the field's colour map (P_bar_F in %), quantity, unit and source, the threshold contour's name, one
@@ -154,6 +160,6 @@ def annotate_figure(
         linespacing=1.3,
     )
     fig.canvas.draw()
-    out = np.asarray(fig.canvas.buffer_rgba())[..., :3].copy()
+    out = np.asarray(cast("FigureCanvasAgg", fig.canvas).buffer_rgba())[..., :3].copy()
     plt.close(fig)
     return out

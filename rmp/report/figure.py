@@ -1,6 +1,6 @@
 """A figure of the map, the plan and (optionally) the mechanism, for a paper: SVG (vector) or PNG (2x, 3x), drawn
-with matplotlib from the same library data as the app's scene (`rmp.report.scene.map_texture`, `rmp.report.mapstyle`). No GUI
-code, no browser.
+with matplotlib from the same library data as the app's scene (`rmp.report.scene.map_texture`, `rmp.report.mapstyle`).
+No GUI code, no browser.
 
 The figure is cropped to everything it draws (the map's pixels, the paths, the endpoints, the mechanism and its
 base), each item padded by its drawn size, plus a small margin (`crop_box`); lengths are in mm and angles in degrees,
@@ -9,9 +9,12 @@ as the app shows them; the caption is short and uses the app's symbols (P̄_F).
 
 from __future__ import annotations
 
+import dataclasses
 import io
 import textwrap
-from dataclasses import dataclass, field
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -26,6 +29,9 @@ from rmp.collision.obstacles import Obstacles
 from rmp.errors import InvalidParameter
 from rmp.report.mapstyle import CONTOUR_RGB, QUANTITY, cmap_for, percent
 
+if TYPE_CHECKING:
+    from rmp.report.scene import MapImage
+
 FORMATS = ("png", "svg")
 SCALES = (1, 2, 3)
 MARGIN = 0.005  # [m] beyond the drawn extent of everything in the picture
@@ -38,8 +44,9 @@ OBSTACLE_FILL, OBSTACLE_EDGE, OBSTACLE_EDGE_PT = "0.85", "0.25", 0.8  # light gr
 CAPTION_CHARS = 82  # caption lines are wrapped at this many characters (7 pt on the figure's width)
 
 
-def _rgb(c) -> tuple[float, float, float]:
-    return tuple(float(v) / 255.0 for v in c)
+def _rgb(c: Sequence[float]) -> tuple[float, float, float]:
+    r, g, b = (float(v) / 255.0 for v in c)
+    return r, g, b
 
 
 @dataclass(frozen=True)
@@ -51,20 +58,20 @@ class FigureSpec:
     `base` (E, 2, 2) the fixed base's edges or None; `waypoints` (m, 2) the plan's waypoints (dots in the app);
     `outlines` (N, 2, 2) the platform's edges at each waypoint (drawn along the plan by the app) or None;
     `obstacles` (K, 2) points of the obstacles' outlines (framed by the crop) or None; `obstacle_shapes` the
-    obstacles themselves (`rmp.collision.obstacles.Obstacles`, drawn by `draw`; framed by their points where `obstacles` is
-    None) or None; `caption`: short lines."""
+    obstacles themselves (`rmp.collision.obstacles.Obstacles`, drawn by `draw`; framed by their points where
+    `obstacles` is None) or None; `caption`: short lines."""
 
-    image: object
+    image: MapImage
     field: str
     source: str
-    contour: list = field(default_factory=list)
+    contour: list = dataclasses.field(default_factory=list)  # (dataclasses.: `field` names a field of this class)
     contour_label: str = ""
     path: np.ndarray | None = None
     risky: np.ndarray | None = None
     stale: bool = False
     start: tuple[float, float] | None = None
     goal: tuple[float, float] | None = None
-    kept: list = field(default_factory=list)
+    kept: list = dataclasses.field(default_factory=list)
     mechanism: np.ndarray | None = None
     base: np.ndarray | None = None
     caption: tuple[str, ...] = ()
@@ -220,7 +227,7 @@ def draw(spec: FigureSpec) -> Figure:
         ax.plot(xy[:, 0], xy[:, 1], color=_rgb(rgb), lw=1.3, zorder=5, label=label)
     if spec.path is not None and len(spec.path) > 1:
         xy = 1000 * np.asarray(spec.path)[:, :2]
-        style = dict(ls=(0, (3, 2))) if spec.stale else {}
+        style: dict[str, Any] = dict(ls=(0, (3, 2))) if spec.stale else {}
         ax.plot(xy[:, 0], xy[:, 1], color="black", lw=2.6, zorder=6, **style)
         ax.plot(
             xy[:, 0], xy[:, 1], color="white", lw=1.3, zorder=7, label="plan (stale)" if spec.stale else "plan", **style

@@ -36,7 +36,8 @@ def cmap_for(field: str) -> str:
 
 
 def percent(p: float, digits: int = 3) -> str:
-    """A probability p in [0, 1] as a percentage with `digits` significant digits; "< 1e-9 %" when tiny (0 stays 0 %)."""
+    """A probability p in [0, 1] as a percentage with `digits` significant digits; "< 1e-9 %" when tiny (0 stays
+    0 %)."""
     v = 100.0 * float(p)
     if v == 0.0:
         return "0 %"

@@ -1,8 +1,10 @@
-"""PNG figures: failure and conditioning maps (Fig. 5 style), paths and convergence (Figs. 6-9), tolerance allocation."""
+"""PNG figures: failure and conditioning maps (Fig. 5 style), paths and convergence (Figs. 6-9), tolerance
+allocation."""
 
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING, cast
 
 import matplotlib
 
@@ -13,6 +15,9 @@ from matplotlib.tri import Triangulation  # noqa: E402
 
 from rmp.maps.failure_map import FailureMap  # noqa: E402
 from rmp.reliability.intervals import clopper_pearson  # noqa: E402
+
+if TYPE_CHECKING:
+    from matplotlib.backends.backend_agg import FigureCanvasAgg  # the canvas of the Agg backend
 
 
 def _save(fig, path: str | Path, dpi: int = 90) -> Path:
@@ -71,8 +76,8 @@ def draw_map(ax, fmap: FailureMap, k: int, kind: str, path: np.ndarray | None = 
 
 
 def draw_obstacles(ax, obstacles, m=None, pose=None, link_radius: float = 0.0) -> None:
-    """The obstacles (`rmp.collision.obstacles.Obstacles`) in grey at their true size; given the geometry m and a pose, the
-    mechanism's collision bodies there (links and platform, drawn `link_radius` [m] wide) in orange."""
+    """The obstacles (`rmp.collision.obstacles.Obstacles`) in grey at their true size; given the geometry m and a pose,
+    the mechanism's collision bodies there (links and platform, drawn `link_radius` [m] wide) in orange."""
     from matplotlib.patches import Circle as CirclePatch
     from matplotlib.patches import Polygon as PolygonPatch
 
@@ -246,15 +251,15 @@ def contributions_image(contributions: list[dict], title: str, width_in: float =
     ax.set_title(title, fontsize=9)
     fig.tight_layout()
     fig.canvas.draw()
-    img = np.asarray(fig.canvas.buffer_rgba())[..., :3].copy()
+    img = np.asarray(cast("FigureCanvasAgg", fig.canvas).buffer_rgba())[..., :3].copy()
     plt.close(fig)
     return img
 
 
 def plot_tolerances(result, path: str | Path) -> Path:
-    """The allocation of `rmp.reliability.tolerances`: (a) nominal ICN and per-point P_F at sigma * k along the path with the
-    decisive stretch, (b) P_F(path) against the factor on the drawn robots (with the 95 % bound and EPS), (c) the
-    ranked contributions."""
+    """The allocation of `rmp.reliability.tolerances`: (a) nominal ICN and per-point P_F at sigma * k along the path
+    with the decisive stretch, (b) P_F(path) against the factor on the drawn robots (with the 95 % bound and EPS),
+    (c) the ranked contributions."""
     d = result.to_dict()
     sm, n = result.samples, result.n_samples
     fig, axes = plt.subplots(1, 3, figsize=(16, 4.6))

@@ -15,6 +15,7 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -195,6 +196,7 @@ def run_all(
                         seed=seed,
                     )
                     mc = monte_carlo_of(m, r.waypoints, uncertainty=u, n_samples=mc_samples, cicn=fmap.cicn).p_f
+                    assert r.path is not None  # the GA checks the path it returns
                     rep = check_path_of(
                         m,
                         r.waypoints,
@@ -223,11 +225,11 @@ def _stats(v: np.ndarray) -> dict | None:
 
 def summarize(runs: list[Run]) -> dict:
     """{"task/strategy/check": {"n": K, metric: stats, "paper": {...}}} over the seeds of each group."""
-    out = {}
+    out: dict[str, dict[str, Any]] = {}
     for key in dict.fromkeys(r.group for r in runs):
         members = [r for r in runs if r.group == key]
         group = [r.metrics() for r in members]
-        row = {"n": len(group)}
+        row: dict[str, Any] = {"n": len(group)}
         for k in METRICS:
             row[k] = _stats(np.array([np.nan if g[k] is None else g[k] for g in group], float))
         row["stopped_by"] = {
@@ -340,7 +342,8 @@ def markdown(summary: dict, meta: dict) -> str:
     lines = [
         f"# Reproduction of Tables 1-4 ({meta['seeds']} seeds per task, strategy and check)",
         "",
-        f"Estimator `{meta['estimator']}`, GA settings: the paper's defaults (g_max {meta['settings']['max_generations']}, "
+        f"Estimator `{meta['estimator']}`, GA settings: the paper's defaults "
+        f"(g_max {meta['settings']['max_generations']}, "
         f"p_ga {meta['settings']['population']}, n_wp {meta['settings']['waypoints']}); Monte Carlo "
         f"verification with n_s = {meta['mc_samples']} at every waypoint and of the whole path; CICN {meta['cicn']}, "
         f"Reliable CICN {meta['reliable_cicn']:.4f} (computed from the map). Two checks: **waypoints** is the "

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
 import trimesh
@@ -29,6 +30,9 @@ from rmp.errors import InvalidParameter
 from rmp.maps.failure_map import FailureMap
 from rmp.maps.layer import MapLayer, stored_layer
 from rmp.report.mapstyle import cmap_for
+
+if TYPE_CHECKING:
+    from matplotlib.backends.backend_agg import FigureCanvasAgg  # the canvas once matplotlib.use("Agg")
 
 FIELDS = {"failure": "P_bar_F (eq. 6)", "conditioning": "ICN"}
 _TEX = {"failure": r"$\bar{P}_F$ (eq. 6)", "conditioning": "ICN (eq. 26)"}
@@ -151,7 +155,7 @@ def colorbar_image(field: str, vmin: float, vmax: float, width: int = 300, heigh
     ax.tick_params(labelsize=7)
     ax.set_xlabel(_TEX[field], fontsize=8, labelpad=1)
     fig.canvas.draw()
-    img = np.asarray(fig.canvas.buffer_rgba())[..., :3].copy()
+    img = np.asarray(cast("FigureCanvasAgg", fig.canvas).buffer_rgba())[..., :3].copy()
     plt.close(fig)
     return img
 

@@ -83,11 +83,12 @@ def result_tables(rows: list[dict], result, path_report=None) -> str:
             html_table(["seg", "length [mm]", "min ICN", "max P̄_F [%]"], seg, "lrrr", css_class="rmp-segments"),
         ]
         p = result.path
+        pmc = path_report.mc if path_report is not None else None
         mc_line = (
-            f"P_F(path) by Monte Carlo (n_s = {path_report.mc.n_samples:,}): "
-            f"<b>{fmt_p(path_report.mc.p_f_path, ci95(path_report.mc.p_f_path, path_report.mc.n_samples), percent=True)}"
+            f"P_F(path) by Monte Carlo (n_s = {pmc.n_samples:,}): "
+            f"<b>{fmt_p(pmc.p_f_path, ci95(pmc.p_f_path, pmc.n_samples), percent=True)}"
             f"</b> (exact 95 % interval)"
-            if path_report is not None and path_report.mc is not None
+            if pmc is not None
             else "P_F(path): press <i>Monte Carlo</i> below"
         )
         out.append(

@@ -141,7 +141,8 @@ class KeptPlans:
     _lock: threading.Lock = field(default_factory=threading.Lock, repr=False)
 
     def keep(self, result, task) -> KeptPlan:
-        """Keep `result`, planned for `task` (a `rmp.session.planner_session.Task`); the same result twice is kept once."""
+        """Keep `result`, planned for `task` (a `rmp.session.planner_session.Task`); the same result twice is kept
+        once."""
         if result is None or getattr(result, "path", None) is None:
             raise RmpError("no finished plan to keep")
         with self._lock:
@@ -411,8 +412,8 @@ class KeptPlans:
 
 
 def compare_tasks(task) -> list:
-    """The tasks Compare strategies plans: `task` (a `rmp.session.planner_session.Task`) with each (strategy, planner) of
-    VARIANTS; every other setting (seed, EPS, GA settings) as in `task`."""
+    """The tasks Compare strategies plans: `task` (a `rmp.session.planner_session.Task`) with each (strategy, planner)
+    of VARIANTS; every other setting (seed, EPS, GA settings) as in `task`."""
     from dataclasses import replace
 
     return [replace(task, strategy=s, planner=p) for s, p in VARIANTS]

@@ -1,6 +1,6 @@
 """Pictures frame everything they draw: the map's pixels, the paths, the endpoints and, when shown, the mechanism's
-joints (padded by their drawn radius), links and base, also at a pose the mechanism cannot take (`rmp.report.figure.crop_box`,
-`rmp.app.pictures.picture_box`). The browser's PNG is checked in test_app_browser.py."""
+joints (padded by their drawn radius), links and base, also at a pose the mechanism cannot take
+(`rmp.report.figure.crop_box`, `rmp.app.pictures.picture_box`). The browser's PNG is checked in test_app_browser.py."""
 
 import numpy as np
 import pytest

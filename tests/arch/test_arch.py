@@ -192,7 +192,8 @@ rep = check_path_of(m, ga.waypoints, est, uncertainty=u, cicn=0.1, n_samples=200
 rep_gr = check_path_of(m, gr.waypoints, est, uncertainty=u, cicn=0.1, n_samples=2000, threshold=0.105)
 OUT = {"arch": arch.arch_of(m).name, "ga": ga.waypoints.tolist(), "cost": ga.cost.hex(),
        "graph": gr.waypoints.tolist(), "min_icn": rep.min_icn.hex(), "p_f_path": rep.mc.p_f_path.hex(),
-       "feasible": [bool(rep.feasible), bool(rep_gr.feasible)], "straight_ok": bool(arch.path_valid(m, np.array([start, goal])))}
+       "feasible": [bool(rep.feasible), bool(rep_gr.feasible)],
+       "straight_ok": bool(arch.path_valid(m, np.array([start, goal])))}
 if __name__ == "__main__":
     print(json.dumps(OUT))
 """

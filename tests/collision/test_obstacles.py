@@ -1,5 +1,5 @@
-"""The obstacle file (rmp.collision.obstacles): its keys, its one-line errors, its content hash and its round trips; a box's
-corners and the polygon edits the app makes."""
+"""The obstacle file (rmp.collision.obstacles): its keys, its one-line errors, its content hash and its round trips; a
+box's corners and the polygon edits the app makes."""
 
 import json
 import math

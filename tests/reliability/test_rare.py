@@ -52,7 +52,7 @@ def test_margin_fails_exactly_where_the_engine_counts_a_failure():
 @pytest.mark.parametrize(
     "row",
     REFERENCE["poses"],
-    ids=lambda r: "%+.4f,%+.4f,%+.0fdeg" % (r["pose"][0], r["pose"][1], math.degrees(r["pose"][2])),
+    ids=lambda r: f"{r['pose'][0]:+.4f},{r['pose'][1]:+.4f},{math.degrees(r['pose'][2]):+.0f}deg",
 )
 @pytest.mark.slow
 def test_subset_agrees_with_the_stored_crude_monte_carlo(row):

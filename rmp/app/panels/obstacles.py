@@ -128,7 +128,8 @@ class ObstaclesPanel:
         perp = np.array([-d[1], d[0]]) / max(float(np.linalg.norm(d)), 1e-12)
         k = len(self.obstacles)
         side = (k + 1) // 2 * (1.0 if k % 2 else -1.0)
-        return tuple(float(v) for v in (a + b) / 2.0 + ADD_STEP_MM / 1000.0 * side * perp)
+        x, y = (a + b) / 2.0 + ADD_STEP_MM / 1000.0 * side * perp
+        return float(x), float(y)
 
     def add(self, center: tuple[float, float] | None = None, radius_mm: float | None = None) -> bool:
         """One more circle at `center` [m] (default: halfway between start and goal) with `radius_mm` (default: the
@@ -284,7 +285,7 @@ class ObstaclesPanel:
         self.shape_note.content = (
             f"Polygon {k - nc + 1} is not a rectangle ({len(ob.polygons[k - nc].points)} "
             "points): drag its square to move it; its shape stays as it is."
-            if fixed
+            if fixed and k is not None  # (fixed: k is a polygon's)
             else ""
         )
         self._syncing = True

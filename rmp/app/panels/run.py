@@ -3,6 +3,8 @@ Monte Carlo, Animate, the scrubber along the plan)."""
 
 from __future__ import annotations
 
+import html
+
 import numpy as np
 import viser.uplot as uplot
 
@@ -19,7 +21,17 @@ class RunPanel:
         self.plan_btn = gui.add_button("Plan", color="green")
         self.stop_btn = gui.add_button("Stop", color="red", disabled=True)
         self.status = gui.add_markdown("")
+        self.alert = gui.add_html("")  # red: the plan shown fails its own check (`PlanResult.failure`)
         self.progress = gui.add_progress_bar(0.0)
+
+    def show_failure(self, why: str | None) -> None:
+        """The red line under the status: what the plan shown fails and where (the words of `rmp plan`'s exit
+        code 3), or nothing when it meets its check."""
+        if why is None:
+            self.alert.content = ""
+            return
+        text = html.escape(why[0].upper() + why[1:])
+        self.alert.content = f'<div style="color:#c62828;font-weight:600;font-size:0.9em">{text}.</div>'
 
     def build_tab(self, gui) -> None:
         self.plot_title = gui.add_markdown("**GA convergence** (best cost per generation)")

@@ -224,4 +224,5 @@ class TaskPanel:
     def typed_m(self, name: str) -> tuple[float, float]:
         """The typed start or goal [m] (the field shows mm)."""
         w = self.start_in if name == "start" else self.goal_in
-        return tuple(float(v) / MM for v in w.value)
+        x, y = w.value
+        return float(x) / MM, float(y) / MM

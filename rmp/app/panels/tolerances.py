@@ -1,4 +1,5 @@
-"""The Tolerances tab: how tight must the robot be for the current plan (`rmp.reliability.tolerances`), off the GUI thread."""
+"""The Tolerances tab: how tight must the robot be for the current plan (`rmp.reliability.tolerances`), off the GUI
+thread."""
 
 from __future__ import annotations
 

@@ -3,8 +3,8 @@
 viser's number inputs clamp a typed value to their min and max when the field loses focus (Mantine's
 behaviour), so a typed 200 % would silently become 100 %. The panel's number fields therefore have no min or max;
 each is checked against a `Range` here, the panel's bounds (within the library's: the Tolerances tab takes EPS in
-(0, 50] % and n_s in [1000, 10^6], inside what `rmp.reliability.tolerances` takes), and a value outside it is refused with one
-line naming it, the task or obstacle staying as it was.
+(0, 50] % and n_s in [1000, 10^6], inside what `rmp.reliability.tolerances` takes), and a value outside it is refused
+with one line naming it, the task or obstacle staying as it was.
 """
 
 from __future__ import annotations

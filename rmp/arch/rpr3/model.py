@@ -49,7 +49,7 @@ class Planar3RPR:
     platform_joints: tuple[Pair, Pair, Pair] = ((-0.07, -0.004), (0.058, -0.035), (0.033, -0.019))
     stroke: Pair = (0.10, 0.45)
     characteristic_length: float | None = 0.08
-    if TYPE_CHECKING:  # per instance, set by __post_init__ (declared ClassVar only so that they are no dataclass fields)
+    if TYPE_CHECKING:  # per instance, set by __post_init__ (ClassVar here only so that they are no dataclass fields)
         _base: ClassVar[np.ndarray]
         _plat: ClassVar[np.ndarray]
 

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 from rmp.arch.rpr3.model import DEFAULT, Planar3RPR, similar_triangles
 from rmp.errors import InvalidParameter
-from rmp.io.tomlvalues import fmt, number
+from rmp.io.tomlvalues import fmt, length
 
 KEYS = frozenset({"base_joints", "platform_joints", "stroke", "characteristic_length"})
 
@@ -30,7 +30,7 @@ def _points(g: dict, key: str, where, default) -> tuple:
     v = g.get(key, [list(p) for p in default])
     if not isinstance(v, list) or len(v) != 3 or any(not isinstance(p, list) or len(p) != 2 for p in v):
         raise InvalidParameter(f"{where(key)} must be three [x, y] points [m], got {v!r}")
-    return tuple(tuple(number(where(key), x) for x in p) for p in v)
+    return tuple(tuple(length(where(key), x) for x in p) for p in v)
 
 
 def geometry_from_table(g: dict, where) -> Planar3RPR:
@@ -40,12 +40,12 @@ def geometry_from_table(g: dict, where) -> Planar3RPR:
     st = g.get("stroke", list(DEFAULT.stroke))
     if not isinstance(st, list) or len(st) != 2:
         raise InvalidParameter(f"{where('stroke')} must be [min, max] [m], got {st!r}")
-    lo, hi = (number(where("stroke"), x) for x in st)
+    lo, hi = (length(where("stroke"), x, positive=True) for x in st)
     if not 0 < lo < hi:
         raise InvalidParameter(f"{where('stroke')} must be [min, max] with 0 < min < max [m], got {[lo, hi]}")
     lc = g.get("characteristic_length", DEFAULT.lc if "platform_joints" not in g else None)
     if lc is not None:
-        lc = number(where("characteristic_length"), lc)
+        lc = length(where("characteristic_length"), lc, positive=True)
         if not lc > 0:
             raise InvalidParameter(f"{where('characteristic_length')} must be > 0 [m], got {lc}")
     if len({p for p in base}) < 3 or len({p for p in plat}) < 3:

@@ -16,7 +16,7 @@ import numpy as np
 from rmp.arch import Tolerance
 from rmp.arch.rpr3.kernels import pose_terms
 from rmp.errors import InvalidParameter
-from rmp.io.tomlvalues import fmt, number
+from rmp.io.tomlvalues import fmt, length
 from rmp.reliability.constants import check_samples
 
 KEYS = frozenset({"sigma_base_joint", "sigma_platform_joint"})
@@ -99,7 +99,7 @@ def uncertainty_from_table(t: dict, where) -> JointUncertainty:
     """The [uncertainty] table (defaults 0.5 mm each); `where(key)` names a key in messages."""
     vals = {}
     for key in ("sigma_base_joint", "sigma_platform_joint"):
-        v = number(where(key), t.get(key, getattr(DEFAULT_UNCERTAINTY, key)))
+        v = length(where(key), t.get(key, getattr(DEFAULT_UNCERTAINTY, key)))
         if v < 0:
             raise InvalidParameter(f"{where(key)} must be >= 0 [m], got {v}")
         vals[key] = v

@@ -54,7 +54,7 @@ class Manipulator:
     l2: tuple[float, float, float] = (0.232, 0.232, 0.232)
     gamma: tuple[float, float, float] = _PAPER_GAMMA
     modes: tuple[int, int, int] = (-1, -1, -1)
-    if TYPE_CHECKING:  # per instance, set by `_derive` (declared ClassVar only so that they are no dataclass fields)
+    if TYPE_CHECKING:  # per instance, set by `_derive` (ClassVar here only so that they are no dataclass fields)
         _base: ClassVar[np.ndarray]
         _symmetric: ClassVar[bool]
 

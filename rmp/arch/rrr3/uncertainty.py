@@ -17,7 +17,7 @@ import numpy as np
 from rmp.arch import Tolerance
 from rmp.arch.rrr3.kernels import pose_terms
 from rmp.errors import InvalidParameter
-from rmp.io.tomlvalues import number, one_or_three, triple
+from rmp.io.tomlvalues import length, one_or_three, triple
 from rmp.reliability.constants import check_samples
 
 
@@ -167,9 +167,9 @@ def uncertainty_from_table(t: dict[str, Any], where: Callable[[str], str]) -> Un
     """The [uncertainty] table of a robot file (defaults: the paper's); `where(key)` names a key in messages."""
     sig: dict[str, Any] = {}  # a triple per link, a number per joint
     for key in ("sigma_l1", "sigma_l2"):
-        sig[key] = one_or_three(where(key), t.get(key, 0.0006))
+        sig[key] = one_or_three(where(key), t.get(key, 0.0006), length)
     for key in ("sigma_base_joint", "sigma_platform_joint"):
-        sig[key] = number(where(key), t.get(key, 0.0))
+        sig[key] = length(where(key), t.get(key, 0.0))
     for key, v in sig.items():
         if min(np.atleast_1d(v)) < 0:
             raise InvalidParameter(f"{where(key)} must be >= 0 [m], got {v}")
