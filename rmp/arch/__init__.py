@@ -162,7 +162,8 @@ class Architecture:
             ``sample_robots(m, u, n, seed)`` is ``robots_from_normals(m, u, draw_normals(u, n, seed))``, so the same
             normals at ``u.scaled(k)`` are common random numbers across k.
         torch_samples(samples, device) -> tuple of tensors, or None where the torch backend cannot take them.
-        icn_samples_torch(m, poses, *tensors, device) -> tensor (N, S), or None: the Monte Carlo as torch ops.
+        icn_samples_torch(m, poses, *tensors, device) -> tensor (N, S): the Monte Carlo as torch ops (the field
+            None: no torch backend).
         joint_columns: the joint values a trajectory lists (`JointColumns`: names, units, which are actuated).
         normal_dim(u) -> int: d, the independent standard normals behind one drawn robot.
         reach_slack(m, poses, samples) -> (N, S) [m]: how far each drawn robot is from leaving its workspace at

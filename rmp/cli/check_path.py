@@ -58,7 +58,7 @@ def cmd_check_path(args: argparse.Namespace) -> int:
     cicn = check_cicn(robot.cicn if args.cicn is None else args.cicn)
     check_step(args.step)
     check_samples(args.samples)
-    wp = read_path_file(args.path)
+    wp = read_path_file(args.path, robot)  # a plan JSON for another robot: refused
     est: Estimator
     if args.estimator == "first-order":
         est = FirstOrderEstimator(robot.manipulator, robot.uncertainty, cicn=cicn)

@@ -78,12 +78,62 @@ def _curve_json(fmap) -> dict:
     }
 
 
+def _off_map_alpha(fmap, alpha: float) -> tuple[dict, str]:
+    """(JSON object, line) for an --alpha that is not one of the map's: linear between the two map alphas around
+    it, or outside their range the value pooled over all of them (`reliable_cicn_at`, as the library)."""
+    a = np.sort(np.asarray(fmap.alphas, float))
+    deg = lambda x: f"{math.degrees(x):+.2f} deg"  # noqa: E731
+    head = f"  alpha = {alpha:+.4f} rad ({math.degrees(alpha):+.2f} deg): "
+    if a[0] - 1e-9 <= alpha <= a[-1] + 1e-9:
+        k = int(np.searchsorted(a, alpha))  # a[k - 1] < alpha < a[k]: alpha is no map alpha
+        knots = [(float(x), trade_off_of(fmap, float(x)).reliable_cicn) for x in (a[k - 1], a[k])]
+        value = float(np.interp(alpha, [x for x, _ in knots], [v for _, v in knots]))
+        obj = {
+            "alpha": alpha,
+            "reliable_cicn": value,
+            "criterion": CRITERION,
+            "interpolated": True,
+            "between": [{"alpha": x, "reliable_cicn": v} for x, v in knots],
+            "note": "not a map alpha: linear in alpha between the values at the map's two alphas around it",
+        }
+        line = (
+            f"{head}{value:.4f}, interpolated (linear in alpha) between the map's alphas "
+            f"{deg(knots[0][0])} ({knots[0][1]:.4f}) and {deg(knots[1][0])} ({knots[1][1]:.4f})"
+        )
+        return obj, line
+    value = reliable_cicn_at(fmap, alpha)  # outside the map's alphas: pooled over all of them
+    obj = {
+        "alpha": alpha,
+        "reliable_cicn": value,
+        "criterion": CRITERION,
+        "interpolated": False,
+        "pooled": True,
+        "map_alphas": a.tolist(),
+        "note": "outside the map's alphas: the value pooled over all of them (planners keep alpha inside)",
+    }
+    line = (
+        f"{head}{value:.4f}, pooled over all map alphas (outside the map's alphas {deg(a[0])}..{deg(a[-1])}; "
+        "planners keep alpha inside)"
+    )
+    return obj, line
+
+
 def cmd_reliable_cicn(args: argparse.Namespace) -> int:
     outs = Outputs(force=args.force)
     declare_json(outs, args)
     outs.check()
     robot = robot_of(args)
     fmap = robot_map(robot, args.map)
+    if args.alpha is not None and np.min(np.abs(np.asarray(fmap.alphas) - args.alpha)) > 1e-9:
+        obj, line = _off_map_alpha(fmap, float(args.alpha))  # the docs' promise: other alphas are interpolated
+        obj["cicn"] = fmap.cicn
+        obj["robot"] = robot.to_dict()
+        with outs:
+            emit_json(outs, args, obj)
+        if not json_to_stdout(args):
+            print(f"Reliable CICN (CICN = {fmap.cicn}); criterion: {CRITERION}")
+            print(line)
+        return 0
     alphas = [args.alpha] if args.alpha is not None else list(fmap.alphas)
     per = {float(a): trade_off_of(fmap, a) for a in alphas}
     pooled = trade_off_of(fmap)
@@ -120,7 +170,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     r.add_argument(
         "--alpha",
         type=angle,
-        help="one orientation [rad, or e.g. 30deg] (default: every map alpha, pooled, and the curve over alpha)",
+        help="one orientation [rad, or e.g. 30deg]; between map alphas the value is interpolated linearly, "
+        "outside their range pooled over all (default: every map alpha, pooled, and the curve over alpha)",
     )
     r.add_argument("--map", help="map .npz (default: the robot's, shipped or built on first use)")
     add_robot_arg(r)

@@ -41,10 +41,11 @@ def _dask_client(args):
         flag = "--scheduler" if args.scheduler else "--workers"
         raise InvalidParameter(f"{flag} needs Dask: pip install 'rmp[cluster]'") from None
 
-    print("rmp: starting Dask workers...", file=sys.stderr)
-    if args.scheduler:
+    if args.scheduler:  # said once connected: a failure is then the only line on stderr
         try:
-            return Client(args.scheduler, timeout=SCHEDULER_TIMEOUT_S), None
+            client = Client(args.scheduler, timeout=SCHEDULER_TIMEOUT_S)
+            print(f"rmp: using the Dask scheduler at {quote(args.scheduler)}", file=sys.stderr)
+            return client, None
         except (ValueError, TypeError) as exc:  # dask's words for a malformed address
             raise InvalidParameter(f"--scheduler {quote(args.scheduler)} is not a Dask address ({exc})") from None
         except OSError:  # TimeoutError included: a closed port, a host that does not answer
@@ -52,6 +53,7 @@ def _dask_client(args):
                 f"--scheduler {quote(args.scheduler)}: no Dask scheduler answers there "
                 f"(tried for {SCHEDULER_TIMEOUT_S} s); start one (dask scheduler) or check the address"
             ) from None
+    print("rmp: starting Dask workers...", file=sys.stderr)
     cluster = LocalCluster(
         n_workers=args.workers, threads_per_worker=1, processes=True, host="127.0.0.1", dashboard_address=None
     )

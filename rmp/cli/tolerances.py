@@ -23,7 +23,7 @@ def cmd_tolerances(args: argparse.Namespace) -> int:
     outs.check()
     robot = robot_of(args)
     check_samples(args.samples)
-    wp = read_path_file(args.path)
+    wp = read_path_file(args.path, robot)  # a plan JSON for another robot: refused
     res = allocate_tolerances(
         robot, wp, args.max_p_f_path, n_samples=args.samples, seed=args.seed, per_parameter=args.per_parameter
     )

@@ -29,10 +29,11 @@ from typing import Any
 import numpy as np
 
 from rmp.errors import InvalidParameter
-from rmp.io.tomlvalues import number
+from rmp.io.tomlvalues import length
 
 MAX_OBSTACLES = 1000  # entries in one file
 MAX_POINTS = 10_000  # polygon points in one file
+MAX_COORDINATE_M = 1e3  # |x|, |y| and radius [m]: as a pose's (rmp.arch.poses.MAX_COORDINATE); beyond, squares overflow
 Points = Sequence[Sequence[float]] | np.ndarray  # a polygon's points (n, 2) [m]
 
 
@@ -215,7 +216,7 @@ def _point_lists(points: Points) -> list[list[float]]:
 def _pair(where: str, v: object) -> tuple[float, float]:
     if not isinstance(v, list) or len(v) != 2:
         raise InvalidParameter(f"{where} must be two numbers [x, y] in metres, got {v!r}")
-    return number(where, v[0]), number(where, v[1])
+    return length(where, v[0], limit=MAX_COORDINATE_M), length(where, v[1], limit=MAX_COORDINATE_M)
 
 
 def _check_keys(entry: object, known: set[str], where: str) -> dict[str, Any]:
@@ -233,26 +234,67 @@ def _check_keys(entry: object, known: set[str], where: str) -> dict[str, Any]:
 def _circle(entry: object, where: str) -> Circle:
     e = _check_keys(entry, {"center", "radius"}, where)
     center = _pair(f"{where}: center", e["center"])
-    r = number(f"{where}: radius", e["radius"])
+    r = length(f"{where}: radius", e["radius"], limit=MAX_COORDINATE_M)
     if not r > 0:
         raise InvalidParameter(f"{where}: radius must be > 0 [m], got {r:g}")
     return Circle(center=center, radius=r)
 
 
-def _cross(o: Sequence[float], a: Sequence[float], b: Sequence[float]) -> float:
-    return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+_PAIR_CHUNK = 1 << 20  # candidate edge pairs tested at once by `_first_crossing`
 
 
-def _segments_meet(p: Sequence[float], q: Sequence[float], r: Sequence[float], s: Sequence[float]) -> bool:
-    """Closed segments pq and rs share a point."""
-    d1, d2, d3, d4 = _cross(r, s, p), _cross(r, s, q), _cross(p, q, r), _cross(p, q, s)
-    if ((d1 > 0) != (d2 > 0)) and ((d3 > 0) != (d4 > 0)) and 0 not in (d1, d2, d3, d4):
-        return True
+def _orient(o: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return (a[:, 0] - o[:, 0]) * (b[:, 1] - o[:, 1]) - (a[:, 1] - o[:, 1]) * (b[:, 0] - o[:, 0])
 
-    def on(a: Sequence[float], b: Sequence[float], c: Sequence[float], d: float) -> bool:
-        return d == 0 and min(a[0], b[0]) <= c[0] <= max(a[0], b[0]) and min(a[1], b[1]) <= c[1] <= max(a[1], b[1])
 
-    return on(r, s, p, d1) or on(r, s, q, d2) or on(p, q, r, d3) or on(p, q, s, d4)
+def _on(a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray) -> np.ndarray:
+    """c lies on the segment ab, given d = orient(a, b, c) (exactly 0 when collinear)."""
+    lo, hi = np.minimum(a, b), np.maximum(a, b)
+    return (d == 0) & (lo[:, 0] <= c[:, 0]) & (c[:, 0] <= hi[:, 0]) & (lo[:, 1] <= c[:, 1]) & (c[:, 1] <= hi[:, 1])
+
+
+def _segments_meet(p: np.ndarray, q: np.ndarray, r: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """(k,) bool: the closed segments p[k]q[k] and r[k]s[k] share a point (exact orientation signs)."""
+    d1, d2, d3, d4 = _orient(r, s, p), _orient(r, s, q), _orient(p, q, r), _orient(p, q, s)
+    proper = ((d1 > 0) != (d2 > 0)) & ((d3 > 0) != (d4 > 0)) & (d1 != 0) & (d2 != 0) & (d3 != 0) & (d4 != 0)
+    return proper | _on(r, s, p, d1) | _on(r, s, q, d2) | _on(p, q, r, d3) | _on(p, q, s, d4)
+
+
+def _first_crossing(points: Points) -> tuple[int, int] | None:
+    """(i, j), i < j, 0-based, the first pair in (i, j) order of non-neighbouring edges of the ring that share a
+    point (edge i runs from point i to point i + 1), or None: the polygon is simple. Only pairs whose bounding boxes
+    overlap can meet, so the pairs are those of a sweep along x (edges sorted by their smallest x), tested in
+    chunks with numpy: about O(n log n) for an outline (a CAD export of 10,000 points: ~0.05 s), never worse than
+    the O(n^2) of all pairs."""
+    p = np.asarray(points, float)
+    n = len(p)
+    q = np.roll(p, -1, axis=0)
+    lo, hi = np.minimum(p, q), np.maximum(p, q)
+    order = np.argsort(lo[:, 0], kind="stable")
+    end = np.searchsorted(lo[order, 0], hi[order, 0], side="right")  # sorted edges [a + 1, end[a]) overlap a in x
+    count = end - np.arange(n) - 1
+    total = np.cumsum(count)
+    best: tuple[int, int] | None = None
+    a1 = 0
+    while a1 < n:
+        a0, done = a1, int(total[a1 - 1]) if a1 else 0
+        a1 = min(n, max(a0 + 1, int(np.searchsorted(total, done + _PAIR_CHUNK, side="right"))))
+        c = count[a0:a1]
+        k = int(c.sum())
+        if k == 0:
+            continue
+        a = np.repeat(np.arange(a0, a1), c)
+        b = a + 1 + np.arange(k) - np.repeat(np.cumsum(c) - c, c)
+        i, j = np.minimum(order[a], order[b]), np.maximum(order[a], order[b])
+        keep = (lo[i, 1] <= hi[j, 1]) & (lo[j, 1] <= hi[i, 1]) & (j != i + 1) & ~((i == 0) & (j == n - 1))
+        i, j = i[keep], j[keep]
+        hit = _segments_meet(p[i], q[i], p[j], q[j])
+        if hit.any():
+            i, j = i[hit], j[hit]
+            f = int(np.lexsort((j, i))[0])
+            if best is None or (int(i[f]), int(j[f])) < best:
+                best = (int(i[f]), int(j[f]))
+    return best
 
 
 def _polygon(entry: object, where: str) -> Polygon:
@@ -271,12 +313,10 @@ def _polygon(entry: object, where: str) -> Polygon:
     area = 0.5 * sum(pts[i][0] * pts[(i + 1) % n][1] - pts[(i + 1) % n][0] * pts[i][1] for i in range(n))
     if len(set(pts)) < n:
         raise InvalidParameter(f"{where}: points repeat a point, so the polygon is self-intersecting")
-    for i in range(n):
-        for j in range(i + 1, n):
-            if j == i + 1 or (i == 0 and j == n - 1):
-                continue  # neighbouring edges share their corner
-            if _segments_meet(pts[i], pts[(i + 1) % n], pts[j], pts[(j + 1) % n]):
-                raise InvalidParameter(f"{where}: the polygon is self-intersecting (edges {i + 1} and {j + 1} cross)")
+    crossing = _first_crossing(pts)  # neighbouring edges share their corner and are not tested
+    if crossing is not None:
+        i, j = crossing
+        raise InvalidParameter(f"{where}: the polygon is self-intersecting (edges {i + 1} and {j + 1} cross)")
     if abs(area) < 1e-12:
         raise InvalidParameter(f"{where}: the points enclose no area (all on one line)")
     return Polygon(points=tuple(pts))

@@ -216,12 +216,18 @@ class CacheFolder:
             total -= e.size
 
 
+_TEMP = r"\.[0-9]+-[0-9a-f]{8}\.tmp\.npz"  # what a write appends: .<pid>-<4 random bytes in hex>.tmp.npz
+
+
 def _names(base: str) -> tuple[re.Pattern, re.Pattern]:
-    """(finished files, other files) of a folder whose finished files are ``<base>.npz``: the others are
-    ``<base>.npz.partial.npz`` and temporaries ``<base>[.npz][.partial.npz].<token>tmp.npz``."""
+    """(finished files, other files) of a folder whose finished files are ``<base>.npz``: exactly the names rmp
+    writes, nothing a person might call a file. The others are a map build's ``<base>.npz.partial.npz``, its
+    temporary ``<base>.npz.partial.npz<T>``, a store's temporary ``<base>.npz<T>`` and the one a map's save makes
+    inside it, ``<base>.npz<T><T>``, with <T> = ``.<pid>-<8 hex digits>.tmp.npz`` (`CacheFolder.store`,
+    `rmp.maps.failure_map._atomic_savez`). ASCII only: ``\\d`` would take any script's digits."""
     return (
-        re.compile(rf"{base}\.npz"),
-        re.compile(rf"{base}(\.npz\.partial\.npz|(\.npz)?(\.partial\.npz)?\.[\w.-]*tmp\.npz)"),
+        re.compile(rf"{base}\.npz", re.ASCII),
+        re.compile(rf"{base}\.npz(\.partial\.npz({_TEMP})?|{_TEMP}({_TEMP})?)", re.ASCII),
     )
 
 

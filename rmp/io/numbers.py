@@ -12,6 +12,7 @@ import ast
 import math
 import operator
 import re
+import warnings
 
 from rmp.errors import InvalidParameter
 from rmp.io.quoting import quote
@@ -74,7 +75,9 @@ def parse_number(text: str) -> float:
         raise ValueError
 
     try:
-        tree = ast.parse(src, mode="eval")
+        with warnings.catch_warnings():  # "1j0": Python's SyntaxWarning would be a second line (with --debug)
+            warnings.simplefilter("ignore")
+            tree = ast.parse(src, mode="eval")
     except (ValueError, SyntaxError, MemoryError, RecursionError):
         raise InvalidParameter(f"not a number: {quote(src)}") from None
     if _depth(tree) > MAX_DEPTH:

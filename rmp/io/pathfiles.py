@@ -25,6 +25,7 @@ from rmp.io.angles import SUFFIXES, parse_angle
 from rmp.io.columns import POSE_UNITS, column
 from rmp.io.jsonvalues import load_json, pose_rows
 from rmp.io.numbers import parse_number
+from rmp.io.quoting import quote
 from rmp.paths.sample import as_path
 
 MAX_BYTES = 200_000_000  # a CSV of a few million poses; anything larger is not a pose file
@@ -104,9 +105,27 @@ def _read_rows(p: Path, reader) -> np.ndarray:
     return np.asarray(rows)
 
 
-def read_path_file(path: str | Path) -> np.ndarray:
+def check_plan_robot(obj: dict, robot, where: str) -> None:
+    """InvalidParameter unless a plan JSON's "robot" ({"name", "hash"}, as `rmp plan --json` writes it) has the
+    hash of `robot` (anything with ``name`` and ``hash``): a plan for another robot, checked against this one,
+    would answer for the wrong robot. A plan without the key (older files) passes."""
+    if "robot" not in obj:
+        return
+    have = obj["robot"]
+    if not isinstance(have, dict) or not isinstance(have.get("hash"), str):
+        raise InvalidParameter(f'{where}: "robot" must be {{"name": ..., "hash": ...}} as a plan JSON carries it')
+    if have["hash"] != robot.hash:
+        other = quote(have.get("name", "another robot"))
+        raise InvalidParameter(
+            f"{where} is a plan for the robot {other} ({quote(have['hash'], 20)}), not for the robot "
+            f"{quote(robot.name)} ({robot.hash}); pass --robot with that robot's file"
+        )
+
+
+def read_path_file(path: str | Path, robot=None) -> np.ndarray:
     """Waypoints (n, 3) [m, m, rad] from a CSV with x, y and alpha columns (`read_poses_csv`) or a plan JSON
-    (its "waypoints"), validated as a path."""
+    (its "waypoints"), validated as a path. With `robot`, a plan JSON made for another robot is refused
+    (`check_plan_robot`)."""
     p = _checked_file(path, "path file")
     if p.suffix.lower() == ".json":
         try:
@@ -118,6 +137,8 @@ def read_path_file(path: str | Path) -> np.ndarray:
         if wp is None:
             raise InvalidParameter(f'{p}: no "waypoints" list (write one with rmp plan --json)')
         arr = pose_rows(wp, f'{p}: "waypoints"')
+        if robot is not None:
+            check_plan_robot(obj, robot, str(p))
     else:
         arr = read_poses_csv(p, "path file")
     return as_path(arr, name=f"path in {p}")

@@ -30,7 +30,7 @@ import sys
 import tomllib
 import warnings
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -144,9 +144,21 @@ def _no_negative_zero(v: Any) -> Any:
 PAPER_ROBOT = Robot()
 
 
-def robot_from_dict(doc: dict, source: str = "robot file") -> Robot:
-    """A Robot from parsed TOML; InvalidParameter names the bad key."""
+def robot_from_dict(doc: dict, source: str = "robot file", default_name: str | None = None) -> Robot:
+    """A Robot from parsed TOML; InvalidParameter names the bad key.
+
+    Without a `name` key the robot is called `default_name` (`load_robot`: the file's stem, ``my_robot`` for
+    ``my_robot.toml``); without that, "paper 3RRR" when its values are the paper's, else "unnamed <architecture>"
+    (never the paper's name for another robot)."""
     where = lambda sec, key: f"{source}: [{sec}] {key}" if sec else f"{source}: {key}"
+    for table, value in doc.items():  # TOML puts a key written after a table header into that table
+        top = sorted(_KEYS[""] & set(value)) if isinstance(value, dict) else []
+        if top:
+            raise InvalidParameter(
+                f"{source}: {' and '.join(top)} {'is' if len(top) == 1 else 'are'} inside [{table}]: write name "
+                "and architecture at the top of the file, before the first table (in TOML a key after a "
+                "[table] header belongs to that table)"
+            )
     arch_name = doc.get("architecture", DEFAULT_ARCHITECTURE)
     if not isinstance(arch_name, str):
         raise InvalidParameter(f"{source}: architecture must be a string, got {arch_name!r}")
@@ -174,8 +186,8 @@ def robot_from_dict(doc: dict, source: str = "robot file") -> Robot:
     r = _number(where("collision", "link_radius"), doc.get("collision", {}).get("link_radius", DEFAULT_LINK_RADIUS))
     if not 0.0 <= r <= 0.1:
         raise InvalidParameter(f"{where('collision', 'link_radius')} must lie in [0, 0.1] m, got {r:g}")
-    name = doc.get("name", PAPER_ROBOT.name)
-    if not isinstance(name, str) or not name.strip():
+    name = doc.get("name")
+    if name is not None and (not isinstance(name, str) or not name.strip()):
         raise InvalidParameter(f"{source}: name must be a non-empty string, got {name!r}")
     try:
         unc = arch.uncertainty_from_table(u, lambda key: where("uncertainty", key))
@@ -193,7 +205,17 @@ def robot_from_dict(doc: dict, source: str = "robot file") -> Robot:
             f"{source}: [geometry] gives an empty workspace (no pose at any orientation closes "
             f"all three chains); check {arch.workspace_hint}"
         )
-    return Robot(name=name, manipulator=m, uncertainty=unc, cicn=cicn, source=source, link_radius=r)
+    robot = Robot(
+        name=name or default_name or PAPER_ROBOT.name,
+        manipulator=m,
+        uncertainty=unc,
+        cicn=cicn,
+        source=source,
+        link_radius=r,
+    )
+    if name is None and not default_name and not robot.is_paper:
+        robot = replace(robot, name=f"unnamed {arch.name}")
+    return robot
 
 
 def has_workspace(m: Geometry, n: int = 161) -> bool:
@@ -227,7 +249,7 @@ def load_robot(path: str | Path | None = None, *, on_warning: Callable[[str], No
         raise InvalidParameter(f"{p}: not a text TOML file") from None
     except tomllib.TOMLDecodeError as exc:
         raise InvalidParameter(f"{p}: not valid TOML ({exc})") from None
-    robot = robot_from_dict(doc, str(p))
+    robot = robot_from_dict(doc, str(p), default_name=p.stem or p.name)  # no name key: named after its file
     if on_warning is not None:
         for line in robot.design_warnings:
             on_warning(f"{p}: {line}")

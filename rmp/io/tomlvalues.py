@@ -26,13 +26,13 @@ def number(where: str, v) -> float:
     return v
 
 
-def length(where: str, v, positive: bool = False) -> float:
-    """A length [m] (or a coordinate, or a sigma): a finite number of magnitude at most `MAX_LENGTH_M`; with
+def length(where: str, v, positive: bool = False, limit: float = MAX_LENGTH_M) -> float:
+    """A length [m] (or a coordinate, or a sigma): a finite number of magnitude at most `limit`; with
     `positive`, one that is > 0 is also at least `MIN_LENGTH_M` (whether it must be > 0 the caller says)."""
     x = number(where, v)
-    if abs(x) > MAX_LENGTH_M:
+    if abs(x) > limit:
         raise InvalidParameter(
-            f"{where} = {x:g} m is too large: at most {MAX_LENGTH_M:g} m in magnitude (lengths are in metres)"
+            f"{where} = {x:g} m is too large: at most {limit:g} m in magnitude (lengths are in metres)"
         )
     if positive and 0 < x < MIN_LENGTH_M:
         raise InvalidParameter(f"{where} = {x:g} m is too small: at least {MIN_LENGTH_M:g} m (lengths are in metres)")
