@@ -23,7 +23,8 @@ from rmp.arch.rrr3.model import PAPER
 from rmp.io.assets import load_estimator, load_paper_map
 from rmp.maps.reliable_cicn import reliable_cicn_at
 from rmp.planning.costs import cost_reliable
-from rmp.planning.ga import GASettings, initial_population, plan
+from rmp.planning.ga import GASettings, plan
+from rmp.planning.ga_population import initial_population
 from rmp.reliability.estimator import p_bar_f
 
 TASK1 = ((-0.045, 0.215, math.pi / 6), (0.14, -0.18, math.pi / 6))

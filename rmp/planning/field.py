@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from rmp.arch import Geometry, arch_of, nominal_icn, reach_radius
-from rmp.collision.clearance import clearance
+from rmp.collision.clearance import is_clear
 from rmp.collision.obstacles import Obstacles
 from rmp.io.cache import FIELDS
 from rmp.reliability.estimator import p_bar_f
@@ -167,7 +167,7 @@ def clear_field(m: Geometry, f: Field, obstacles: Obstacles, link_radius: float)
         if got is not None and got["clear"].shape == f.icn.shape:
             c = got["clear"]
         else:
-            c = clearance(m, _lattice_poses(f.x, f.alpha), obstacles, link_radius).value.reshape(f.icn.shape) > 0
+            c = is_clear(m, _lattice_poses(f.x, f.alpha), obstacles, link_radius).reshape(f.icn.shape)
             _save(path, clear=c)
         if len(_CLEAR) > 32:
             _CLEAR.clear()

@@ -38,13 +38,14 @@ from typing import Any, Literal
 
 import numpy as np
 
-from rmp.arch import Geometry, KernelConstants, kernel_constants, nominal_icn, reach_radius, segments_valid
+from rmp.arch import Geometry, KernelConstants, kernel_constants, nominal_icn, reach_radius
 from rmp.arch.poses import M_DIAG
-from rmp.collision.clearance import packed, refuse_colliding_endpoints, segment_collision
+from rmp.collision.clearance import packed, refuse_colliding_endpoints
 from rmp.collision.obstacles import Obstacles
-from rmp.errors import InvalidParameter, InvalidTask
+from rmp.errors import InvalidParameter
 from rmp.maps.thresholds import Threshold
 from rmp.planning.ga_kernel import BEST, EST_CALLBACK, EST_INLINE, NEED_P_F, NEED_SEG_P_F, STALLED, G, costs, evolve
+from rmp.planning.ga_population import _clear_segments, initial_population
 from rmp.planning.result import PlanResult, Progress, StoppedBy, compact_history
 from rmp.planning.task import (
     Strategy,
@@ -169,84 +170,6 @@ def _inline_args(m: Geometry, estimator: Estimator) -> tuple[int, KernelConstant
     if inlines_for(estimator, m):
         return EST_INLINE, estimator.kernel_args()
     return EST_CALLBACK, _placeholder_args(m)
-
-
-def initial_population(
-    m: Geometry,
-    start: np.ndarray,
-    goal: np.ndarray,
-    n: int,
-    P: int,
-    rng: np.random.Generator,
-    clear: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None,
-) -> np.ndarray:
-    """Step 1 of Fig. 2: P paths (P, n + 2, 3) from start to goal whose n waypoints are uniform over the
-    workspace, with every segment valid (hit-or-miss). Waypoint k has alpha0 + k / (n + 1) (alpha1 - alpha0):
-    the start's alpha at constant alpha (the paper), a linear schedule for a turning task.
-
-    With obstacles, `clear(a, b)` -> (N,) bool says which segments a -> b keep the mechanism clear of them: the
-    paths start clear as well (a draw that cannot continue clear within CLEAR_TRIES falls back to valid only). A
-    population that starts in collision everywhere has no clear individual to select, and its penalty (one count
-    per colliding sample, as a point below the threshold) then only ranks collisions against each other."""
-    radius = reach_radius(m)
-
-    def uniform_points(k: int, alpha: float) -> np.ndarray:
-        """k points uniform over the workspace at this alpha (rejection from the bounding disk)."""
-        out = []
-        have = 0
-        while have < k:
-            r = radius * np.sqrt(rng.random(4 * k + 16))
-            phi = rng.random(4 * k + 16) * 2 * math.pi
-            c = np.column_stack([r * np.cos(phi), r * np.sin(phi), np.full(len(r), alpha)])
-            c = c[nominal_icn(m, c) > 0]
-            out.append(c)
-            have += len(c)
-        return np.concatenate(out)[:k]
-
-    wp = np.empty((P, n + 2, 3))
-    wp[:, 0], wp[:, -1] = start, goal
-    todo = np.arange(P)
-    for _ in range(10_000):
-        if len(todo) == 0:
-            break
-        for k in range(1, n + 1):
-            need = todo.copy()
-            for attempt in range(1000):
-                if len(need) == 0:
-                    break
-                cand = uniform_points(len(need), start[2] + (goal[2] - start[2]) * (k / (n + 1)))
-                ok = segments_valid(m, wp[need, k - 1], cand)
-                if k == n:
-                    ok &= segments_valid(m, cand, wp[need, -1])
-                if clear is not None and attempt < CLEAR_TRIES and ok.any():
-                    ok[ok] &= clear(wp[need[ok], k - 1], cand[ok])
-                    if k == n and ok.any():
-                        ok[ok] &= clear(cand[ok], wp[need[ok], -1])
-                wp[need[ok], k] = cand[ok]
-                need = need[~ok]
-            if len(need):
-                break  # these could not continue; restart them below
-        full = segments_valid(m, wp[todo, :-1].reshape(-1, 3), wp[todo, 1:].reshape(-1, 3)).reshape(len(todo), -1)
-        todo = todo[~full.all(1)]
-    if len(todo):
-        raise InvalidTask("could not build an initial population of valid paths for this task")
-    return wp
-
-
-CLEAR_TRIES = 200  # draws per waypoint that must also keep clear of the obstacles, before valid alone will do
-
-
-def _clear_segments(
-    m: Geometry, obstacles: Obstacles, link_radius: float, step: float
-) -> Callable[[np.ndarray, np.ndarray], np.ndarray]:
-    """clear(a, b) -> (N,) bool for segments a -> b (N, 3): no point of the mechanism (capsules of `link_radius`)
-    touches the obstacles (`rmp.collision.clearance.segment_collision`, dips between samples refined)."""
-    kin, ob, m_diag = kernel_constants(m), packed(obstacles, link_radius), np.asarray(M_DIAG, float)
-
-    def clear(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        return np.array([segment_collision(p, q, step, m_diag, kin, ob) < 0.0 for p, q in zip(a, b)], dtype=bool)
-
-    return clear
 
 
 def segment_capacity(m: Geometry, start: np.ndarray, goal: np.ndarray, step: float) -> int:

@@ -220,7 +220,7 @@ def test_the_field_is_cached_on_disk(tmp_path, monkeypatch):
     monkeypatch.setattr(field, "_FIELDS", {})
     monkeypatch.setattr(field, "_CLEAR", {})
     monkeypatch.setattr(field, "nominal_icn", None)  # a rebuild would fail: the files are read
-    monkeypatch.setattr(field, "clearance", None)
+    monkeypatch.setattr(field, "is_clear", None)
     f2 = field.field_for(M, est, A, 0.005)
     assert np.array_equal(f2.icn, f.icn) and np.array_equal(f2.p_f, f.p_f)
     assert np.array_equal(field.clear_field(M, f2, load_obstacles(FIXTURE), R), c) and (~c).any()
