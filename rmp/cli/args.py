@@ -28,6 +28,18 @@ class OneLineParser(argparse.ArgumentParser):
     def error(self, message: str) -> NoReturn:  # one line, exit 2
         raise InvalidParameter(f"{self.prog}: {message}")
 
+    def parse_known_args(self, args=None, namespace=None):  # argparse's own signature
+        """As argparse, and an empty or blank value typed for a file or folder option (``--json ""``,
+        ``--poses-file ""``, ``--out " "``) is refused by name: it would otherwise read as "not given" (the
+        default map, no poses file) or as the current folder (``Path("")`` is ``.``)."""
+        ns, extras = super().parse_known_args(args, namespace)
+        for action in self._actions:
+            flags = sorted(set(action.option_strings) & PATH_OPTIONS)
+            v = getattr(ns, action.dest, None)
+            if flags and isinstance(v, str) and not v.strip() and v != action.default:
+                raise InvalidParameter(f"{self.prog}: {flags[-1]} {v!r}: the name is empty; give a file or folder name")
+        return ns, extras
+
 
 # options whose one value is a file name: "--path -1.csv" is passed on as "--path=-1.csv"
 PATH_OPTIONS = frozenset(
@@ -37,6 +49,7 @@ PATH_OPTIONS = frozenset(
         "--json",
         "--robot",
         "--map",
+        "--obstacles",
         "--out",
         "--figure",
         "--trajectory",

@@ -12,6 +12,7 @@ from rmp.cli.args import add_estimator_arg, add_force_arg, add_json_arg, add_pos
 from rmp.cli.commands import help_of
 from rmp.cli.fmt import declare_json, emit_json, fmt_table, json_to_stdout
 from rmp.cli.inputs import collect_poses, robot_of
+from rmp.errors import InvalidParameter
 from rmp.io.assets import estimator_for
 from rmp.io.outputs import Outputs
 from rmp.io.progress import robot_map
@@ -79,41 +80,31 @@ def _curve_json(fmap) -> dict:
 
 
 def _off_map_alpha(fmap, alpha: float) -> tuple[dict, str]:
-    """(JSON object, line) for an --alpha that is not one of the map's: linear between the two map alphas around
-    it, or outside their range the value pooled over all of them (`reliable_cicn_at`, as the library)."""
+    """(JSON object, line) for an --alpha between two of the map's alphas: the value linear in alpha between
+    theirs (as `reliable_cicn_at`). Outside the map's alphas the value is not known: InvalidParameter (the
+    library's `reliable_cicn_at` falls back to the pooled value there; the planners keep alpha inside)."""
     a = np.sort(np.asarray(fmap.alphas, float))
     deg = lambda x: f"{math.degrees(x):+.2f} deg"  # noqa: E731
-    head = f"  alpha = {alpha:+.4f} rad ({math.degrees(alpha):+.2f} deg): "
-    if a[0] - 1e-9 <= alpha <= a[-1] + 1e-9:
-        k = int(np.searchsorted(a, alpha))  # a[k - 1] < alpha < a[k]: alpha is no map alpha
-        knots = [(float(x), trade_off_of(fmap, float(x)).reliable_cicn) for x in (a[k - 1], a[k])]
-        value = float(np.interp(alpha, [x for x, _ in knots], [v for _, v in knots]))
-        obj = {
-            "alpha": alpha,
-            "reliable_cicn": value,
-            "criterion": CRITERION,
-            "interpolated": True,
-            "between": [{"alpha": x, "reliable_cicn": v} for x, v in knots],
-            "note": "not a map alpha: linear in alpha between the values at the map's two alphas around it",
-        }
-        line = (
-            f"{head}{value:.4f}, interpolated (linear in alpha) between the map's alphas "
-            f"{deg(knots[0][0])} ({knots[0][1]:.4f}) and {deg(knots[1][0])} ({knots[1][1]:.4f})"
+    if not a[0] < alpha < a[-1]:
+        raise InvalidParameter(
+            f"--alpha {alpha:.6g} rad ({math.degrees(alpha):.4g} deg) is not in the map's range "
+            f"[{math.degrees(a[0]):.4g}, {math.degrees(a[-1]):.4g}] deg; between its alphas "
+            f"({', '.join(f'{math.degrees(x):g}' for x in a)} deg) the value is interpolated"
         )
-        return obj, line
-    value = reliable_cicn_at(fmap, alpha)  # outside the map's alphas: pooled over all of them
+    k = int(np.searchsorted(a, alpha))  # a[k - 1] < alpha < a[k]: alpha is no map alpha
+    knots = [(float(x), trade_off_of(fmap, float(x)).reliable_cicn) for x in (a[k - 1], a[k])]
+    value = float(np.interp(alpha, [x for x, _ in knots], [v for _, v in knots]))
     obj = {
         "alpha": alpha,
         "reliable_cicn": value,
         "criterion": CRITERION,
-        "interpolated": False,
-        "pooled": True,
-        "map_alphas": a.tolist(),
-        "note": "outside the map's alphas: the value pooled over all of them (planners keep alpha inside)",
+        "interpolated": True,
+        "between": [{"alpha": x, "reliable_cicn": v} for x, v in knots],
+        "note": "not a map alpha: linear in alpha between the values at the map's two alphas around it",
     }
     line = (
-        f"{head}{value:.4f}, pooled over all map alphas (outside the map's alphas {deg(a[0])}..{deg(a[-1])}; "
-        "planners keep alpha inside)"
+        f"  alpha = {alpha:+.4f} rad ({math.degrees(alpha):+.2f} deg): {value:.4f}, interpolated (linear in alpha) "
+        f"between the map's alphas {deg(knots[0][0])} ({knots[0][1]:.4f}) and {deg(knots[1][0])} ({knots[1][1]:.4f})"
     )
     return obj, line
 
@@ -170,8 +161,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     r.add_argument(
         "--alpha",
         type=angle,
-        help="one orientation [rad, or e.g. 30deg]; between map alphas the value is interpolated linearly, "
-        "outside their range pooled over all (default: every map alpha, pooled, and the curve over alpha)",
+        help="one orientation [rad, or e.g. 30deg] in the map's range; between map alphas the value is "
+        "interpolated linearly (default: every map alpha, pooled, and the curve over alpha)",
     )
     r.add_argument("--map", help="map .npz (default: the robot's, shipped or built on first use)")
     add_robot_arg(r)

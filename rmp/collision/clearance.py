@@ -11,6 +11,13 @@ distance between any body and any obstacle [m]:
   the depth.
 Nominal geometry; no self-collision between links.
 
+Large polygons (a CAD outline of up to `MAX_POINTS` = 10,000 points) are measured exactly, not simplified: each
+polygon's edges sit in a tree of bounding boxes over runs of consecutive edges (`edge_tree`, built once per
+`Obstacles` by `packed`), and a distance or inside test descends only into the boxes that can change its answer
+(O(log n) boxes for a query near the outline instead of n edges). A body that cannot come below the best so
+far is not measured, and the planners' yes/no tests (`is_clear`, `collides`, the samples of
+`segment_collision`) stop at the first contact: the same answers as measuring every edge, to rounding.
+
 Along a segment or a path (`segment_collision`, `path_clearance`) the clearance is sampled every `step` of
 M-length and every local minimum below `REFINE_BELOW` is refined by golden-section search, as the ICN dips are
 in `rmp.paths.check`, so a contact between two samples is found.
@@ -149,11 +156,10 @@ def _box_seg(ax, ay, bx, by, boxes, nd):  # pragma: no cover - compiled
 
 
 @nb.njit(cache=True)
-def _seg_to_edges(ax, ay, bx, by, pts, boxes, nodes, root, d):  # pragma: no cover - compiled
+def _seg_to_edges(ax, ay, bx, by, pts, boxes, nodes, root, d, stack):  # pragma: no cover - compiled
     """min(d, distance of the segment ab to the polygon's edges under tree node `root`) [m]: exact, the
     subtrees whose box lies at least d away are skipped (nearer child first)."""
-    stack = np.empty(_STACK, np.int64)
-    stack[0], top = root, 0
+    stack[0], top = root, 0  # scratch of _STACK
     while top >= 0:
         nd = stack[top]
         top -= 1
@@ -174,11 +180,10 @@ def _seg_to_edges(ax, ay, bx, by, pts, boxes, nodes, root, d):  # pragma: no cov
 
 
 @nb.njit(cache=True)
-def _pt_to_edges(px, py, pts, boxes, nodes, root):  # pragma: no cover - compiled
+def _pt_to_edges(px, py, pts, boxes, nodes, root, stack):  # pragma: no cover - compiled
     """Distance of p to the polygon's boundary (the edges under tree node `root`) [m], as `_to_boundary`."""
     d = np.inf
-    stack = np.empty(_STACK, np.int64)
-    stack[0], top = root, 0
+    stack[0], top = root, 0  # scratch of _STACK
     while top >= 0:
         nd = stack[top]
         top -= 1
@@ -199,14 +204,13 @@ def _pt_to_edges(px, py, pts, boxes, nodes, root):  # pragma: no cover - compile
 
 
 @nb.njit(cache=True)
-def _inside_edges(px, py, pts, boxes, nodes, root):  # pragma: no cover - compiled
+def _inside_edges(px, py, pts, boxes, nodes, root, stack):  # pragma: no cover - compiled
     """True if p lies inside the polygon of tree node `root` (even-odd rule, as `_inside`): only the edges whose
     box spans p's height and reaches right of p can cross the ray from p along +x."""
     if px < boxes[root, 0] or px > boxes[root, 2] or py < boxes[root, 1] or py > boxes[root, 3]:
         return False
     inside = False
-    stack = np.empty(_STACK, np.int64)
-    stack[0], top = root, 0
+    stack[0], top = root, 0  # scratch of _STACK
     while top >= 0:
         nd = stack[top]
         top -= 1
@@ -226,14 +230,13 @@ def _inside_edges(px, py, pts, boxes, nodes, root):  # pragma: no cover - compil
 
 
 @nb.njit(cache=True)
-def _corners_inside(cp, c0, c1, pts, boxes, nodes, root, depth):  # pragma: no cover - compiled
+def _corners_inside(cp, c0, c1, pts, boxes, nodes, root, depth, stack):  # pragma: no cover - compiled
     """max(depth, the largest distance to the boundary of the closed chain cp[c0:c1] of the polygon's corners
     (under tree node `root`) inside it): only the subtrees whose box meets the chain's box are visited."""
     x0, y0, x1, y1 = np.inf, np.inf, -np.inf, -np.inf
     for a in range(c0, c1):
         x0, y0, x1, y1 = min(x0, cp[a, 0]), min(y0, cp[a, 1]), max(x1, cp[a, 0]), max(y1, cp[a, 1])
-    stack = np.empty(_STACK, np.int64)
-    stack[0], top = root, 0
+    stack[0], top = root, 0  # scratch of _STACK
     while top >= 0:
         nd = stack[top]
         top -= 1
@@ -251,36 +254,50 @@ def _corners_inside(cp, c0, c1, pts, boxes, nodes, root, depth):  # pragma: no c
 
 
 @nb.njit(cache=True)
-def _chain_vs_polygon(cp, c0, c1, closed, pts, boxes, nodes, root, bound):  # pragma: no cover - compiled
+def _chain_vs_polygon(cp, c0, c1, closed, pts, boxes, nodes, root, bound, sign, stack):  # pragma: no cover - compiled
     """Signed core distance of a chain of points cp[c0:c1] (a closed polygon if `closed`, else one segment) to
     the polygon under tree node `root` (`edge_tree`): the distance when apart, else minus the depth of the deepest
     corner inside the other; a distance >= `bound` is returned as `bound` (the caller's best so far: the edges
-    that cannot beat it are not measured). Exactly the value of all edge pairs and corners otherwise: the tree
-    only skips those that cannot change it."""
+    that cannot beat it are not measured), and with `sign` 0 when the boundaries meet (the depth not measured).
+    Exactly the value of all edge pairs and corners otherwise: the tree only skips those that cannot change it,
+    and when the two boundaries do not meet one corner of each tells whether it lies inside the other (then all
+    its corners do)."""
     nc = c1 - c0
     ne = nc if closed else nc - 1
-    d = bound
+    d = max(bound, _SLACK)  # > 0, so d > 0 below means that no two edges meet
     for e in range(ne):
         a = c0 + e
         b = c0 + (e + 1) % nc
-        d = _seg_to_edges(cp[a, 0], cp[a, 1], cp[b, 0], cp[b, 1], pts, boxes, nodes, root, d)
+        d = _seg_to_edges(cp[a, 0], cp[a, 1], cp[b, 0], cp[b, 1], pts, boxes, nodes, root, d, stack)
+    if sign and d == 0.0:
+        return 0.0
     depth = -1.0
-    for a in range(c0, c1):
-        if _inside_edges(cp[a, 0], cp[a, 1], pts, boxes, nodes, root):
-            depth = max(depth, _pt_to_edges(cp[a, 0], cp[a, 1], pts, boxes, nodes, root))
-    if closed:
-        depth = _corners_inside(cp, c0, c1, pts, boxes, nodes, root, depth)
+    i0 = nodes[root, 0]
+    if d > 0.0:  # apart or nested: the chain inside the polygon, or (closed) the polygon inside the chain
+        if _inside_edges(cp[c0, 0], cp[c0, 1], pts, boxes, nodes, root, stack):
+            for a in range(c0, c1):
+                depth = max(depth, _pt_to_edges(cp[a, 0], cp[a, 1], pts, boxes, nodes, root, stack))
+        elif closed and _inside(pts[i0, 0], pts[i0, 1], cp, c0, c1):
+            depth = _corners_inside(cp, c0, c1, pts, boxes, nodes, root, depth, stack)
+    else:
+        for a in range(c0, c1):
+            if _inside_edges(cp[a, 0], cp[a, 1], pts, boxes, nodes, root, stack):
+                depth = max(depth, _pt_to_edges(cp[a, 0], cp[a, 1], pts, boxes, nodes, root, stack))
+        if closed:
+            depth = _corners_inside(cp, c0, c1, pts, boxes, nodes, root, depth, stack)
     if depth >= 0.0:
         return -depth
     return 0.0 if d == 0.0 else d
 
 
 @nb.njit(cache=True)
-def bodies_clearance(segs, plat, r, circles, pts, off, boxes, nodes, roots):  # pragma: no cover - compiled
+def bodies_clearance(segs, plat, r, circles, pts, off, boxes, nodes, roots, cap, sign):  # pragma: no cover
     """(clearance [m], obstacle index (circles first), body index (links, then L for the platform)) of the
     bodies segs (L, 2, 2) and plat (k, 2) inflated by r against the obstacles (`packed`: the polygons' edge
-    trees boxes, nodes, roots)."""
-    best, ob, body = np.inf, -1, -1
+    trees boxes, nodes, roots). A clearance >= cap is returned as (cap, -1, -1): what cannot come below the best
+    so far (cap at first) is not measured. With `sign`, a clearance <= 0 is returned as soon as one is found
+    (some contact, not the deepest): cap > 0 and sign still tell clear (> 0) from not, exactly."""
+    best, ob, body = cap, -1, -1
     L, k = segs.shape[0], plat.shape[0]
     nc = circles.shape[0]
     for c in range(nc):
@@ -293,37 +310,44 @@ def bodies_clearance(segs, plat, r, circles, pts, off, boxes, nodes, roots):  # 
         v = (-d if _inside(ox, oy, plat, 0, k) else d) - R - r
         if v < best:
             best, ob, body = v, c, L
+        if sign and best <= 0.0:
+            return best, ob, body
+    stack = np.empty(_STACK if off.shape[0] > 1 else 0, np.int64)  # the trees' traversals, shared
     for q in range(off.shape[0] - 1):
         root = roots[q]
         for s in range(L + 1):  # the links, then the platform
             bound = best + r + _SLACK  # what could beat best, by a margin past rounding (ties as measured)
             if s < L:
-                d = _chain_vs_polygon(segs[s], 0, 2, False, pts, boxes, nodes, root, bound)
+                d = _chain_vs_polygon(segs[s], 0, 2, False, pts, boxes, nodes, root, bound, sign, stack)
             else:
-                d = _chain_vs_polygon(plat, 0, k, True, pts, boxes, nodes, root, bound)
+                d = _chain_vs_polygon(plat, 0, k, True, pts, boxes, nodes, root, bound, sign, stack)
             if d - r < best:
                 best, ob, body = d - r, nc + q, s
+                if sign and best <= 0.0:
+                    return best, ob, body
     return best, ob, body
 
 
 @nb.njit(cache=True)
-def pose_clearance(kin, x, y, al, ob, segs, plat):  # pragma: no cover - compiled
+def pose_clearance(kin, x, y, al, ob, segs, plat, cap=np.inf, sign=False):  # pragma: no cover - compiled
     """`bodies_clearance` of the pose (x, y, al); ob = `packed`; segs, plat: scratch."""
     compiled.bodies(kin, x, y, al, segs, plat)
-    return bodies_clearance(segs, plat, ob[3], ob[0], ob[1], ob[2], ob[4], ob[5], ob[6])
+    return bodies_clearance(segs, plat, ob[3], ob[0], ob[1], ob[2], ob[4], ob[5], ob[6], cap, sign)
 
 
 @nb.njit(cache=True)
-def _batch(kin, poses, ob, out, which, body):  # pragma: no cover - compiled
+def _batch(kin, poses, ob, cap, sign, out, which, body):  # pragma: no cover - compiled
     segs, plat = compiled.new_bodies(kin)
     for n in range(poses.shape[0]):
-        out[n], which[n], body[n] = pose_clearance(kin, poses[n, 0], poses[n, 1], poses[n, 2], ob, segs, plat)
+        out[n], which[n], body[n] = pose_clearance(
+            kin, poses[n, 0], poses[n, 1], poses[n, 2], ob, segs, plat, cap, sign
+        )
 
 
 @nb.njit(cache=True)
-def _clear_t(a, b, t, kin, ob, segs, plat):  # pragma: no cover - compiled
+def _clear_t(a, b, t, kin, ob, segs, plat, cap, sign):  # pragma: no cover - compiled
     return pose_clearance(
-        kin, a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]), a[2] + t * (b[2] - a[2]), ob, segs, plat
+        kin, a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]), a[2] + t * (b[2] - a[2]), ob, segs, plat, cap, sign
     )[0]
 
 
@@ -332,24 +356,26 @@ def golden_min_clearance(a, b, lo, hi, kin, ob, segs, plat):  # pragma: no cover
     """(t, clearance) of the smallest clearance on t in [lo, hi] of a -> b by golden-section search (1e-8)."""
     c = hi - _GOLD * (hi - lo)
     d = lo + _GOLD * (hi - lo)
-    fc = _clear_t(a, b, c, kin, ob, segs, plat)
-    fd = _clear_t(a, b, d, kin, ob, segs, plat)
+    fc = _clear_t(a, b, c, kin, ob, segs, plat, np.inf, False)
+    fd = _clear_t(a, b, d, kin, ob, segs, plat, np.inf, False)
     for _ in range(40):
         if fc <= fd:
             hi, d, fd = d, c, fc
             c = hi - _GOLD * (hi - lo)
-            fc = _clear_t(a, b, c, kin, ob, segs, plat)
+            fc = _clear_t(a, b, c, kin, ob, segs, plat, np.inf, False)
         else:
             lo, c, fc = c, d, fd
             d = lo + _GOLD * (hi - lo)
-            fd = _clear_t(a, b, d, kin, ob, segs, plat)
+            fd = _clear_t(a, b, d, kin, ob, segs, plat, np.inf, False)
     return (c, fc) if fc <= fd else (d, fd)
 
 
 @nb.njit(cache=True)
 def segment_collision(a, b, step, m_diag, kin, ob):  # pragma: no cover - compiled
     """t in (0, 1] of the first point of a -> b (a not included) whose clearance is <= 0, or -1.0 if none: samples
-    every `step` of M-length, local minima below REFINE_BELOW refined by golden-section search."""
+    every `step` of M-length, local minima below REFINE_BELOW refined by golden-section search (the samples are
+    measured only below REFINE_BELOW and only to their sign when <= 0: the same decisions; the refinement is
+    exact)."""
     if ob[0].shape[0] == 0 and ob[2].shape[0] <= 1:
         return -1.0
     q = 0.0
@@ -359,10 +385,10 @@ def segment_collision(a, b, step, m_diag, kin, ob):  # pragma: no cover - compil
     n = max(1, int(math.ceil(math.sqrt(q) / step)))
     segs, plat = compiled.new_bodies(kin)
     prev2 = np.inf
-    prev = _clear_t(a, b, 0.0, kin, ob, segs, plat)
+    prev = _clear_t(a, b, 0.0, kin, ob, segs, plat, REFINE_BELOW, True)
     for j in range(1, n + 1):
         t = j / n
-        v = _clear_t(a, b, t, kin, ob, segs, plat)
+        v = _clear_t(a, b, t, kin, ob, segs, plat, REFINE_BELOW, True)
         if v <= 0.0:
             return t
         if prev <= prev2 and prev <= v and prev < REFINE_BELOW:  # a local minimum at sample j - 1 (a: j = 1)
@@ -391,7 +417,7 @@ def _collides(kin, ob, x, y, al):
 
     def impl(kin, ob, x, y, al):  # pragma: no cover - compiled
         segs, plat = compiled.new_bodies(kin)
-        return pose_clearance(kin, x, y, al, ob, segs, plat)[0] <= 0.0
+        return pose_clearance(kin, x, y, al, ob, segs, plat, _SLACK, True)[0] <= 0.0
 
     return impl
 
@@ -459,8 +485,19 @@ def clearance(m: Geometry, poses, obstacles: Obstacles, link_radius: float = DEF
     n = len(poses)
     out, which, body = np.full(n, np.inf), np.full(n, -1, np.int64), np.full(n, -1, np.int64)
     if obstacles:
-        _batch(kernel_constants(m), poses, packed(obstacles, link_radius), out, which, body)
+        _batch(kernel_constants(m), poses, packed(obstacles, link_radius), np.inf, False, out, which, body)
     return PoseClearance(out, which, body)
+
+
+def is_clear(m: Geometry, poses, obstacles: Obstacles, link_radius: float = DEFAULT_LINK_RADIUS) -> np.ndarray:
+    """(N,) bool: the clearance of each pose (N, 3) is > 0, exactly as `clearance` tells it, only faster (the
+    bodies that cannot come within _SLACK of an obstacle are not measured, a contact's depth is not either)."""
+    poses = np.ascontiguousarray(np.asarray(poses, float).reshape(-1, 3))
+    n = len(poses)
+    out, which, body = np.full(n, np.inf), np.full(n, -1, np.int64), np.full(n, -1, np.int64)
+    if obstacles:
+        _batch(kernel_constants(m), poses, packed(obstacles, link_radius), _SLACK, True, out, which, body)
+    return out > 0.0
 
 
 def body_name(m: Geometry, k: int) -> str:

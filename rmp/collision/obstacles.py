@@ -14,6 +14,10 @@ carry it in task files and plan JSONs (the same keys as the file), `hash` names 
 `with_polygon(_at)` edit it, checked as a file's entry. `rectangle` / `rectangle_of` turn a box (center, width, height,
 angle) into its corners and back, `centroid` / `translated` place a polygon by its area centroid. Entries are named
 ``circle 1``, ``polygon 2`` (1-based, in file order) in messages and reports.
+
+A polygon may have up to `MAX_POINTS` points (a CAD outline). It is kept exactly as written: its self-intersection
+test sweeps the edges along x and tests only the pairs whose boxes overlap (`_first_crossing`, ~0.05 s for 10,000
+points), and the clearance indexes its edges (`rmp.collision.clearance.edge_tree`).
 """
 
 from __future__ import annotations
@@ -346,7 +350,7 @@ def load_obstacles(path: str | Path | None) -> Obstacles:
         return NO_OBSTACLES
     p = Path(path)
     if not p.is_file():
-        raise InvalidParameter(f"obstacle file not found: {p}")
+        raise InvalidParameter(f"obstacle file {p} is a folder" if p.is_dir() else f"obstacle file not found: {p}")
     try:
         doc = tomllib.loads(p.read_text(encoding="utf-8-sig"))  # with a BOM, as editors on Windows save it
     except UnicodeDecodeError:

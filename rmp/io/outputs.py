@@ -147,12 +147,14 @@ class Outputs:
         if path is None:
             return None
         if not str(path).strip():  # Path("") is the current folder: never a file to write
-            raise InvalidParameter(f"{option} {str(path)!r}: the file name is empty; give a file name")
+            raise InvalidParameter(f"{option} {str(path)!r}: the name is empty; give a file or folder name")
         self.files[option] = (Path(path), extensions)
         return Path(path)
 
     def add_folder(self, option: str, folder: str | Path, names: list[str]) -> Path:
         """Declare files `names` that a command writes into `folder` (written in a staging folder first)."""
+        if not str(folder).strip():  # Path("") is the current folder: never what an empty name meant
+            raise InvalidParameter(f"{option} {str(folder)!r}: the name is empty; give a file or folder name")
         folder = Path(folder)
         if folder.exists() and not folder.is_dir():
             raise InvalidParameter(f"{option} {folder} is a file, not a folder")

@@ -49,7 +49,7 @@ ACCEPTED = "; ".join(" or ".join(s) for s in SPELLINGS.values())  # for the mess
 def _checked_file(path: str | Path, what: str) -> Path:
     p = Path(path)
     if not p.is_file():
-        raise InvalidParameter(f"{what} not found: {p}")
+        raise InvalidParameter(f"{what} {p} is a folder" if p.is_dir() else f"{what} not found: {p}")
     if p.stat().st_size > MAX_BYTES:
         raise InvalidParameter(f"{p}: {p.stat().st_size:,} bytes; a {what} is at most {MAX_BYTES:,}")
     return p

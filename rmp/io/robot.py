@@ -49,6 +49,7 @@ from rmp.arch import (
 )
 from rmp.errors import InvalidParameter
 from rmp.io.tomlvalues import number as _number
+from rmp.io.tomlvalues import toml_string
 from rmp.reliability.constants import DEFAULT_LINK_RADIUS, PAPER_CICN, check_cicn
 
 DEFAULT_ARCHITECTURE = DEFAULT_NAME
@@ -112,7 +113,7 @@ class Robot:
     def to_toml(self) -> str:
         """The robot file (round-trips through `robot_from_dict`)."""
         fmt = lambda v: repr(float(v))  # noqa: E731
-        head = [f"name = {json.dumps(self.name)}"]
+        head = [f"name = {toml_string(self.name)}"]
         if self.arch.name != DEFAULT_ARCHITECTURE:
             head.append(f"architecture = {json.dumps(self.arch.name)}")
         return "\n".join(
@@ -242,7 +243,7 @@ def load_robot(path: str | Path | None = None, *, on_warning: Callable[[str], No
         return PAPER_ROBOT
     p = Path(path)
     if not p.is_file():
-        raise InvalidParameter(f"robot file not found: {p}")
+        raise InvalidParameter(f"robot file {p} is a folder" if p.is_dir() else f"robot file not found: {p}")
     try:
         doc = tomllib.loads(p.read_text(encoding="utf-8-sig"))  # as editors on Windows save it, with a BOM
     except UnicodeDecodeError:

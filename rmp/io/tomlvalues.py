@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 from typing import cast
 
@@ -55,6 +56,13 @@ def one_or_three(where: str, v, read=number) -> tuple[float, float, float]:
         return cast(tuple[float, float, float], tuple(read(where, x) for x in v))  # three: checked above
     x = read(where, v)
     return (x, x, x)
+
+
+def toml_string(text: str) -> str:
+    """`text` as a TOML basic string that reads back as `text`: JSON's escapes (``\\"``, ``\\\\``, ``\\n``,
+    ``\\u001b``) are TOML's too; characters beyond the BMP are written as they are (JSON's surrogate pairs
+    ``\\ud83d\\ude00`` are not TOML), DEL as ``\\u007f`` (TOML takes no raw control character)."""
+    return json.dumps(text, ensure_ascii=False).replace("\x7f", "\\u007f")
 
 
 def fmt(v) -> str:

@@ -151,7 +151,7 @@ def load_map(path: str | Path, manipulator: Geometry | None = None, uncertainty=
     """Load a map; with `manipulator`, check that it was made for it (AssetError otherwise)."""
     path = Path(path)
     if not path.is_file():
-        raise AssetError(f"map file not found: {path}")
+        raise AssetError(f"map file {path} is a folder" if path.is_dir() else f"map file not found: {path}")
     try:
         with np.load(path, allow_pickle=False) as z:
             data = {k: z[k] for k in z.files}

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import threading
 from collections.abc import Callable
-from typing import Literal
+from typing import Literal, cast
 
 from numpy.typing import ArrayLike
 
@@ -127,24 +127,23 @@ def run_plan(
 
     robot = robot or PAPER_ROBOT
     fmap = fmap or map_for(robot)
-    est = estimator_for(robot, estimator)
-    return fmap, plan_task(
-        robot.manipulator,
-        est,
-        fmap,
+    result = plan(
+        robot,
         start,
         goal,
         planner=planner,
         strategy=strategy,
         seed=seed,
         max_p_f=max_p_f,
+        estimator=cast(EstimatorName, estimator),
+        obstacles=obstacles,
+        fmap=fmap,
         ga_settings=settings,
         graph_settings=graph_settings,
         on_progress=on_progress,
         cancel=cancel,
-        obstacles=obstacles,
-        link_radius=robot.link_radius,
     )
+    return fmap, result
 
 
 def plan(

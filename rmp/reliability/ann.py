@@ -122,7 +122,7 @@ def load_ann(path: str | Path, manipulator: Geometry | None = None) -> AnnEstima
     """Load weights safely (``weights_only=True``); AssetError if missing, corrupt or for another robot."""
     path = Path(path)
     if not path.is_file():
-        raise AssetError(f"metamodel file not found: {path}")
+        raise AssetError(f"metamodel file {path} is a folder" if path.is_dir() else f"metamodel file not found: {path}")
     try:
         blob = torch.load(path, map_location="cpu", weights_only=True)
         meta = json.loads(blob["meta"])

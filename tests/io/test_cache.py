@@ -319,3 +319,66 @@ def test_a_write_that_raises_leaves_no_temporary(tmp_cache):
         FIELDS.store(FIELDS.file(_name(1)), write)
     assert (tmp_cache / "fields").is_dir() and not list((tmp_cache / "fields").iterdir())
     assert _put(2) and [p.name for p in (tmp_cache / "fields").iterdir()] == [_name(2)]  # a good write: no temporary
+
+
+H = "0123456789abcdef"
+ICN = "icn-" + "0" * 24
+T1, T2 = ".4242-deadbeef.tmp.npz", ".7-00112233.tmp.npz"
+RMPS = {  # every name rmp writes in each folder, and whether it is a finished file
+    "maps": {H + ".npz": True, H + ".npz.partial.npz": False, H + ".npz" + T1: False, H + ".npz" + T1 + T2: False}
+    | {H + ".npz.partial.npz" + T1: False},
+    "fields": {ICN + ".npz": True, ICN + ".npz" + T1: False, "clear-" + "f" * 24 + ".npz": True},
+}
+FOREIGN = [  # near misses: a person's files, never counted, never removed
+    H.upper() + ".npz",
+    H + ".tmp.npz",
+    H + ".npz.backup-tmp.npz",
+    H + ".npz.my_tmp.npz",
+    H + ".partial.npz",
+    H + ".partial.npz" + T1,
+    H + ".npz.old" + T1,
+    H + ".npz.١٢-deadbeef.tmp.npz",  # digits of another script
+    H + ".npz.12-DEADBEEF.tmp.npz",
+    H + ".npz.partial.npz.bak",
+    ICN + ".tmp.npz",
+    ICN + ".npz.old.tmp.npz",
+    "notes.txt",
+]
+
+
+def test_cache_counts_and_clears_exactly_rmps_own_files(tmp_cache, capsys):
+    for folder, names in RMPS.items():
+        (tmp_cache / folder).mkdir(parents=True)
+        for name in [*names, *FOREIGN]:
+            (tmp_cache / folder / name).write_bytes(b"x" * (3 if name in names else 1000))
+            _age(tmp_cache / folder / name, 2 * cache.STALE_TEMP_S)  # temporaries that are leftovers
+    kept = {p: (p.stat().st_size, p.stat().st_mtime_ns) for p in tmp_cache.rglob("*") if p.name in FOREIGN}
+    assert main(["cache", "--json"]) == 0
+    listed = {f["name"]: f for f in json.loads(capsys.readouterr().out)["folders"]}
+    for folder, names in RMPS.items():
+        done = [n for n, finished in names.items() if finished]
+        assert listed[folder]["files"] == len(done) and listed[folder]["bytes"] == 3 * len(done)
+        assert listed[folder]["other_files"] == len(names) - len(done)
+    assert main(["cache", "--clear", "--json"]) == 0
+    cleared = {f["name"]: f for f in json.loads(capsys.readouterr().out)["folders"]}
+    for folder, names in RMPS.items():
+        assert cleared[folder]["removed_files"] == len(names) and cleared[folder]["files"] == 0
+        assert sorted(p.name for p in (tmp_cache / folder).iterdir()) == sorted(FOREIGN)
+    assert {p: (p.stat().st_size, p.stat().st_mtime_ns) for p in kept} == kept
+
+
+def test_the_names_rmp_writes_are_the_names_the_cache_knows(tmp_cache, monkeypatch):
+    """Spy on every rename while a map is stored (its save nests a second temporary) and a partial build saved."""
+    real, moved = os.replace, []
+    monkeypatch.setattr(
+        os, "replace", lambda src, dst: (moved.append((Path(src).name, Path(dst).name)), real(src, dst))
+    )
+    save = rmp.maps.failure_map._atomic_savez
+    assert MAPS.store(MAPS.file(H + ".npz"), lambda tmp: save(tmp, a=np.zeros(3)))
+    save(MAPS.path / (H + ".npz.partial.npz"), a=np.zeros(3))
+    assert FIELDS.store(FIELDS.file(ICN + ".npz"), lambda tmp: np.savez(tmp, a=np.zeros(3)))
+    assert len(moved) == 4
+    for src, dst in moved:
+        folder = FIELDS if src.startswith("icn-") else MAPS
+        assert folder.extra.fullmatch(src) and (folder.entry.fullmatch(dst) or folder.extra.fullmatch(dst)), src
+    assert MAPS.usage().files == 1 and MAPS.usage().other_files == 1 and FIELDS.usage().files == 1

@@ -141,7 +141,17 @@ def test_a_robot_table_is_a_robot_or_one_invalid_parameter(doc):
 
 
 @pytest.mark.parametrize(
-    "name", ["del \x7f here", "tab\there", 'quote " and \\', "line\nbreak", "a\u2028b", "é ü", "bell\x07"]
+    "name",
+    [
+        "del \x7f here",
+        "tab\there",
+        'quote " and \\',
+        "line\nbreak",
+        "a\u2028b",
+        "é ü",
+        "bell\x07",
+        "beyond the BMP 😀 𐀀",
+    ],
 )
 def test_a_robot_name_of_any_characters_round_trips_through_its_file(name):
     robot = robot_from_dict({"name": name}, "r.toml")

@@ -231,3 +231,71 @@ def test_bad_robot_files_name_the_key(tmp_path, capsys, text, msg):
 
 def test_robot_from_dict_defaults_every_key():
     assert robot_from_dict({}) == PAPER_ROBOT
+
+
+@pytest.mark.parametrize(
+    "file, text, name",
+    [
+        ("my_rpr.toml", 'architecture = "3RPR"\n', "my_rpr"),
+        ("wide.toml", "[geometry]\nbase_radius = 0.3\n", "wide"),
+        ("same as paper.toml", "[failure]\ncicn = 0.1\n", "same as paper"),  # the paper's values, its own file
+        ("named.toml", 'name = "kept"\narchitecture = "3RPR"\n', "kept"),
+    ],
+)
+def test_a_robot_without_a_name_is_named_after_its_file(tmp_path, capsys, file, text, name):
+    (tmp_path / file).write_text(text)
+    robot = load_robot(tmp_path / file)
+    assert robot.name == name and robot.to_dict()["name"] == name
+    assert (
+        main(["evaluate", "--robot", str(tmp_path / file), "--pose", "0", "0", "0", "--samples", "10", "--json"]) == 0
+    )
+    assert json.loads(capsys.readouterr().out)["robot"]["name"] == name
+
+
+def test_a_robot_table_without_a_name_is_never_called_the_paper_robot():
+    assert robot_from_dict({}).name == "paper 3RRR"  # the paper's values
+    assert robot_from_dict({"architecture": "3RPR"}).name == "unnamed 3RPR"
+    assert robot_from_dict({"failure": {"cicn": 0.2}}).name == "unnamed 3RRR"
+    assert robot_from_dict({"architecture": "3RPR"}, default_name="mine").name == "mine"
+    with pytest.raises(InvalidParameter, match="name must be a non-empty string"):
+        robot_from_dict({"name": "  "})
+
+
+@pytest.mark.parametrize(
+    "text, msg",
+    [
+        ('[geometry]\nl1 = 0.2\narchitecture = "3RPR"\n', "architecture is inside [geometry]"),
+        ('[failure]\ncicn = 0.1\nname = "mine"\n', "name is inside [failure]"),
+        ('[collision]\nname = "x"\narchitecture = "3RPR"\n', "architecture and name are inside [collision]"),
+    ],
+)
+def test_top_level_keys_written_after_a_table_are_named_as_such(tmp_path, text, msg):
+    (tmp_path / "late.toml").write_text(text)
+    with pytest.raises(InvalidParameter) as exc:
+        load_robot(tmp_path / "late.toml")
+    assert msg in str(exc.value) and "before the first table" in str(exc.value)
+    assert "known:" not in str(exc.value)  # not the other architecture's key list
+
+
+@pytest.mark.parametrize(
+    "table, key, value, msg",
+    [
+        ("geometry", "l1", 1e308, "[geometry] l1 = 1e+308 m is too large"),
+        ("geometry", "l2", [0.2, 0.2, 1e200], "[geometry] l2 = 1e+200 m is too large"),
+        ("geometry", "platform_radius", 1e-9, "[geometry] platform_radius = 1e-09 m is too small"),
+        ("geometry", "gamma_deg", [90.0, 330.0, -1e20], "[geometry] gamma_deg = -1e+20 deg is too large"),
+        ("uncertainty", "sigma_platform_joint", 1e300, "[uncertainty] sigma_platform_joint = 1e+300 m"),
+    ],
+)
+def test_absurd_magnitudes_are_refused_naming_the_key(table, key, value, msg):
+    with pytest.raises(InvalidParameter) as exc:
+        robot_from_dict({table: {key: value}}, "r.toml")
+    assert str(exc.value).startswith("r.toml: ") and msg in str(exc.value), str(exc.value)
+    assert "nan" not in str(exc.value).lower()
+
+
+def test_the_largest_and_smallest_lengths_still_read():
+    assert robot_from_dict({"uncertainty": {"sigma_l1": 100.0}}).uncertainty.sigma_l1 == (100.0,) * 3
+    assert robot_from_dict({"geometry": {"gamma_deg": [450.0, 330.0, 210.0]}}).manipulator.gamma[0] == pytest.approx(
+        math.radians(450.0)
+    )
