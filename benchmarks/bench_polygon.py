@@ -32,7 +32,8 @@ import numba as nb
 import numpy as np
 
 from rmp.arch import compiled, kernel_constants
-from rmp.collision.clearance import _inside, _pt_seg, _seg_seg, _to_boundary, clearance, packed
+from rmp.collision.clearance import clearance, packed
+from rmp.collision.distance import _inside, _pt_seg, _seg_seg, _to_boundary
 from rmp.collision.obstacles import Obstacles, load_obstacles
 from rmp.io.robot import PAPER_ROBOT
 from rmp.planning.field import _lattice_axis, _lattice_poses

@@ -17,7 +17,7 @@ angle) into its corners and back, `centroid` / `translated` place a polygon by i
 
 A polygon may have up to `MAX_POINTS` points (a CAD outline). It is kept exactly as written: its self-intersection
 test sweeps the edges along x and tests only the pairs whose boxes overlap (`_first_crossing`, ~0.05 s for 10,000
-points), and the clearance indexes its edges (`rmp.collision.clearance.edge_tree`).
+points), and the clearance indexes its edges (`rmp.collision.distance.edge_tree`).
 """
 
 from __future__ import annotations

@@ -1,5 +1,5 @@
 """Large polygons (a CAD outline of 10,000 points): read and validated in well under a second, and their clearance
-by the edge trees (rmp.collision.clearance.edge_tree) equal to a brute-force numpy distance to every edge of the
+by the edge trees (rmp.collision.distance.edge_tree) equal to a brute-force numpy distance to every edge of the
 original polygon, written here."""
 
 import math
@@ -10,7 +10,8 @@ import pytest
 
 from rmp.arch import bodies, kernel_constants
 from rmp.arch.poses import M_DIAG
-from rmp.collision.clearance import clearance, edge_tree, is_clear, packed, segment_collision
+from rmp.collision.clearance import clearance, is_clear, packed, segment_collision
+from rmp.collision.distance import edge_tree
 from rmp.collision.obstacles import MAX_POINTS, Obstacles, Polygon, _first_crossing, load_obstacles
 from rmp.errors import InvalidParameter
 from rmp.io.robot import PAPER_ROBOT
