@@ -303,7 +303,9 @@ def test_stop_is_done_within_a_second_with_five_tabs_open(running_app, page):
     assert _wait(lambda: a.session.snapshot().progress is not None)
     time.sleep(2.0)  # a long history has built up and streams to five tabs
     tabs[2].bring_to_front()  # as a user does: the tab they click Stop in is the one in front
-    tabs[2].get_by_role("button", name="Stop", exact=True).click()
+    # a background tab of five on a busy 2-core machine may take long to repaint: the click waits for the button (the
+    # second that matters is measured below, from the click reaching the server to Done)
+    tabs[2].get_by_role("button", name="Stop", exact=True).click(timeout=120_000)
     assert _wait(lambda: a.session._cancel.is_set(), 5)  # the click reached the server
     t = time.monotonic()
     assert _wait(lambda: "Done" in a.run.status.content, 5)
