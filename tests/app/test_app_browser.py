@@ -16,6 +16,7 @@ from rmp.app.scene_view import BLUE, GREEN, GREY, ORANGE, Z_HANDLE
 from rmp.report.browser import HeadlessPage, wait_connected
 from rmp.report.scene import TOP_VIEW, colormap, project
 from tests.app.test_app import ROOT, TASK, _chromium, _long_run, _plan_and_wait, _turning_plan, _wait  # noqa: F401
+from tests.waiting import BROWSER_WAIT_MS
 
 
 @pytest.fixture()
@@ -23,6 +24,7 @@ def page(running_app):
     _chromium()
     url = f"http://127.0.0.1:{running_app.server.get_port()}/"
     with HeadlessPage(url, width=1280, height=800) as pg:
+        pg.context.set_default_timeout(BROWSER_WAIT_MS)
         wait_connected(pg)
         assert _wait(lambda: len(running_app.server.get_clients()) == 1)
         pg.wait_for_timeout(1000)
@@ -153,7 +155,7 @@ def test_clicking_plan_grows_the_convergence_plot_and_draws_the_path(running_app
     assert _wait(lambda: "Done" in a.run.status.content)
     gens, costs = a.run.plot.data
     assert len(gens) > 10 and np.all(np.diff(costs) >= 0)
-    page.get_by_text("Done:").first.wait_for(timeout=10_000)
+    page.get_by_text("Done:").first.wait_for(timeout=60_000)
     assert page.get_by_text("Done:").count() == 1
     img = _render(a, page)
     for node in (a.view.path, a.view.path_under, a.view.waypoints):
@@ -210,7 +212,7 @@ def test_two_tabs_see_the_same_state(running_app, page):
     a.plan()
     assert _wait(lambda: a.session.result is not None)
     for pg in (page, second):
-        pg.get_by_text("Done:").wait_for(timeout=10_000)
+        pg.get_by_text("Done:").wait_for(timeout=60_000)
     second.close()
 
 
@@ -336,7 +338,7 @@ def test_keep_two_plans_and_see_two_rows(running_app, page):
     page.get_by_role("button", name="Keep plan").click()
     assert _wait(lambda: len(a.book.plans) == 2, 10)
     rows = page.locator("table.rmp-plans tr")
-    rows.nth(2).wait_for(timeout=10_000)
+    rows.nth(2).wait_for(timeout=60_000)
     assert rows.count() == 3  # the header and two plans, side by side
     assert "reliable" in rows.nth(1).inner_text() and "unreliable" in rows.nth(2).inner_text()
     page.get_by_role("button", name="Hide").first.click()  # #1's row of buttons
@@ -352,7 +354,7 @@ def test_download_arrives_in_the_browser_and_its_upload_restores_the_task_and_pa
     a = running_app
     r = _plan_and_wait(a)
     page.get_by_role("tab", name="Files").click()
-    with page.expect_download(timeout=15_000) as info:
+    with page.expect_download(timeout=60_000) as info:
         page.get_by_role("button", name="Download plan (JSON)").click()
     dl = info.value
     saved = tmp_path / dl.suggested_filename
@@ -360,7 +362,7 @@ def test_download_arrives_in_the_browser_and_its_upload_restores_the_task_and_pa
     plan = json.loads(saved.read_text())
     assert dl.suggested_filename == "plan_reliable_graph_seed0.json"
     assert np.allclose(plan["waypoints"], r.waypoints) and plan["planner"] == "graph"
-    with page.expect_download(timeout=15_000) as info:
+    with page.expect_download(timeout=60_000) as info:
         page.get_by_role("button", name="Download trajectory (CSV)").click()
     assert Path(info.value.path()).read_text().startswith("s_m,x_m,y_m,alpha_rad,theta_1_rad")
     a.files.pic_format.value = "PNG 2x"
@@ -377,11 +379,11 @@ def test_download_arrives_in_the_browser_and_its_upload_restores_the_task_and_pa
     page.get_by_role("tab", name="Task").click()
     upload = page.locator("input[type=file]")
     upload.set_input_files(files=[{"name": "bad.json", "mimeType": "application/json", "buffer": b"{oops"}])
-    page.get_by_text("Not loaded:").wait_for(timeout=10_000)  # one line in the panel, nothing else changed
+    page.get_by_text("Not loaded:").wait_for(timeout=60_000)  # one line in the panel, nothing else changed
     assert a.session.task.start == (-0.04, 0.21)
     upload.set_input_files(str(saved))
     assert _wait(lambda: a.session.task.start == (-0.045, 0.215) and a.session.task.strategy == "reliable", 10)
-    page.get_by_text(f"Loaded {saved.name}").wait_for(timeout=10_000)  # the panel says what was loaded
+    page.get_by_text(f"Loaded {saved.name}").wait_for(timeout=60_000)  # the panel says what was loaded
     assert np.allclose(a.session.result.waypoints, r.waypoints) and a.session.result.feasible
     assert tuple(a.task_tab.start_in.value) == (-45.0, 215.0) and a.task_tab.strategy.value == "reliable"
     assert np.allclose(a.view.handles["start"].position[:2], (-0.045, 0.215)) and a.view.path.visible

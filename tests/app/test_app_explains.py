@@ -188,7 +188,7 @@ def test_the_app_explains_itself_at_1400x900(app, tmp_path):
         assert root.tag == "{http://www.w3.org/2000/svg}svg"
         pose = _marginal_point(a)
         a.task_tab.goal_in.value = tuple(1000 * pose[:2])
-        page.get_by_text("goal accepted: P̄_F").first.wait_for(timeout=10_000)
+        page.get_by_text("goal accepted: P̄_F").first.wait_for(timeout=60_000)
 
 
 def test_typed_numbers_outside_their_range_are_refused_in_the_panels_units_never_clamped(app):

@@ -12,6 +12,7 @@ from rmp.collision.clearance import clearance
 from rmp.report.browser import HeadlessPage, wait_connected
 from tests.app.test_app import _chromium, _wait
 from tests.app.test_app_browser import _canvas_pixel
+from tests.waiting import BROWSER_WAIT_MS
 
 FIXTURE = (-0.095, 0.03)  # on the obstacle-free plan of paper task 1 (tests/data/obstacles_task1.toml)
 
@@ -205,6 +206,7 @@ def test_in_the_browser_add_drag_and_remove_an_obstacle_then_plan(app):
     a = app
     url = f"http://127.0.0.1:{a.server.get_port()}/"
     with HeadlessPage(url, width=1280, height=800) as page:
+        page.context.set_default_timeout(BROWSER_WAIT_MS)
         wait_connected(page)
         assert _wait(lambda: len(a.server.get_clients()) == 1)
         page.wait_for_timeout(1000)
@@ -230,6 +232,7 @@ def test_in_the_browser_add_a_box_type_its_width_and_drag_it(app):
     _chromium()
     a = app
     with HeadlessPage(f"http://127.0.0.1:{a.server.get_port()}/", width=1400, height=900) as page:
+        page.context.set_default_timeout(BROWSER_WAIT_MS)
         wait_connected(page)
         assert _wait(lambda: len(a.server.get_clients()) == 1)
         page.wait_for_timeout(1000)

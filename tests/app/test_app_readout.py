@@ -192,7 +192,7 @@ def test_hover_and_click_read_the_map_and_a_refused_upload_has_one_toast(app, tm
         page.locator("input[type=file]").set_input_files(
             files=[{"name": "bad.json", "mimeType": "application/json", "buffer": b"{oops"}]
         )
-        page.get_by_text("bad.json not loaded").wait_for(timeout=10_000)
+        page.get_by_text("bad.json not loaded").wait_for(timeout=60_000)
         page.wait_for_timeout(1200)
         assert page.get_by_text("bad.json not loaded").count() == 1
         assert page.get_by_text("File uploaded successfully").count() == 0

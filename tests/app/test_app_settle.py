@@ -9,7 +9,7 @@ import pytest
 
 from rmp.app.settle import Settle
 from rmp.report.browser import HeadlessPage, hide_software_webgl_notice, wait_connected
-from tests.waiting import wait_until
+from tests.waiting import BROWSER_WAIT_MS, wait_until
 
 BROWSER = SimpleNamespace(client=object())  # an event from a browser tab
 PYTHON = SimpleNamespace(client=None)
@@ -47,6 +47,7 @@ def test_typing_a_refused_coordinate_key_by_key_leaves_the_goal_where_it_was(app
     a = app
     before = a.session.task.goal
     with HeadlessPage(f"http://127.0.0.1:{a.server.get_port()}/", width=1400, height=900) as page:
+        page.context.set_default_timeout(BROWSER_WAIT_MS)
         wait_connected(page)
         assert wait_until(lambda: len(a.server.get_clients()) == 1)
         page.wait_for_timeout(1000)

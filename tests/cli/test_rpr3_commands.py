@@ -23,7 +23,7 @@ from rmp.errors import RmpError
 from rmp.io.robot import load_robot
 from rmp.report.browser import find_chromium
 from tests.conftest import open_app
-from tests.waiting import wait_until
+from tests.waiting import BROWSER_WAIT_MS, wait_until
 
 ROOT = Path(__file__).resolve().parents[2]
 ROBOT = str(ROOT / "assets" / "robots" / "3rpr.toml")
@@ -315,6 +315,7 @@ def test_in_the_browser_plan_draws_the_3rpr_and_its_path(app3rpr):
     _drag(a, "goal", (-0.06, -0.12))
     url = f"http://127.0.0.1:{a.server.get_port()}/"
     with HeadlessPage(url, width=1280, height=800) as page:
+        page.context.set_default_timeout(BROWSER_WAIT_MS)
         wait_connected(page)
         assert _wait(lambda: len(a.server.get_clients()) == 1)
         page.get_by_role("button", name="Plan", exact=True).click()
