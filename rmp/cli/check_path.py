@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 
 from rmp.cli.args import (
     POSES_CSV,
@@ -21,9 +22,11 @@ from rmp.cli.fmt import declare_json, emit_json, fmt_table, json_to_stdout, path
 from rmp.cli.inputs import obstacles_of, robot_of
 from rmp.errors import InvalidParameter
 from rmp.io.assets import estimator_for
+from rmp.io.guard import EXIT_FAILS_CHECK
 from rmp.io.outputs import Outputs
 from rmp.io.pathfiles import read_path_file
 from rmp.io.progress import robot_map
+from rmp.io.quoting import escape
 from rmp.maps.reliable_cicn import reliable_curve
 from rmp.paths.check import check_path_of
 from rmp.paths.sample import DEFAULT_STEP, check_step
@@ -86,6 +89,9 @@ def cmd_check_path(args: argparse.Namespace) -> int:
         for line in path_summary(rep):
             print(line)
         print(fmt_table(rep.segments, ["k", "length_m", "min_icn", "max_p_f"]))
+    if not rep.feasible:  # the answer, and not a reliable path: the status says so (rmp.io.guard)
+        print(f"rmp: the path fails its check: {escape('; '.join(rep.violations()))}", file=sys.stderr)
+        return EXIT_FAILS_CHECK
     return 0
 
 

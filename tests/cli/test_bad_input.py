@@ -375,14 +375,17 @@ def test_bad_input_through_the_cli_readers(tmp_path, monkeypatch, capsys, prog, 
     ],
 )
 def test_good_input_through_the_cli_readers(tmp_path, monkeypatch, capsys, argv):
-    """A BOM (as spreadsheets save CSV), a file named -1.csv, the largest 64-bit seed: accepted."""
+    """A BOM (as spreadsheets save CSV), a file named -1.csv, the largest 64-bit seed: accepted, checked and answered
+    (the straight path is not reliable: exit 3 with its report, not a refusal)."""
     rows = b"x,y,alpha\n-0.045,0.215,0.5236\n0.14,-0.18,0.5236\n"
     (tmp_path / "bom.csv").write_bytes(b"\xef\xbb\xbf" + rows)
     (tmp_path / "-1.csv").write_bytes(rows)
     (tmp_path / "ok.csv").write_bytes(rows)
     (tmp_path / "bom.json").write_bytes(b'\xef\xbb\xbf{"waypoints": [[-0.045, 0.215, 0.5236], [0.14, -0.18, 0.5236]]}')
     monkeypatch.chdir(tmp_path)
-    assert main(["check-path", *argv, "--samples", "2", "--json"]) == 0, capsys.readouterr().err
+    assert main(["check-path", *argv, "--samples", "2", "--json"]) == 3, capsys.readouterr().err
+    out = capsys.readouterr()
+    assert json.loads(out.out)["feasible"] is False and out.err.startswith("rmp: the path fails its check: ")
 
 
 def test_a_seed_above_2_53_keeps_every_digit(tmp_path, monkeypatch, capsys):

@@ -116,15 +116,17 @@ def test_check_path_reads_csv_and_plan_json_alike(tmp_path, capsys):
     j.write_text(json.dumps({"waypoints": wp}))
     outs = []
     for f in (c, j):
-        assert main(["check-path", "--path", str(f), "--samples", "2000", "--json"]) == 0
+        # a straight path through a near-singular stretch: read alike, and not reliable (exit 3, rmp.io.guard)
+        assert main(["check-path", "--path", str(f), "--samples", "2000", "--json"]) == 3
         outs.append(json.loads(capsys.readouterr().out))
     assert outs[0] == outs[1]
     d = outs[0]
     assert d["n_samples"] == 2000 and d["step_m"] == 0.0005 and len(d["segments"]) == 2
     assert d["length_m"] == pytest.approx(np.linalg.norm(np.diff(np.array(wp)[:, :2], axis=0), axis=1).sum())
     assert d["min_icn"] == min(s["min_icn"] for s in d["segments"])
-    assert main(["check-path", "--path", str(c), "--samples", "2000"]) == 0
-    assert "P_F(path)" in capsys.readouterr().out
+    assert main(["check-path", "--path", str(c), "--samples", "2000"]) == 3
+    out = capsys.readouterr()
+    assert "P_F(path)" in out.out and out.err.startswith("rmp: the path fails its check: ") and not d["feasible"]
 
 
 @pytest.mark.parametrize(

@@ -269,7 +269,7 @@ def test_a_file_that_appears_during_the_work_is_kept(tmp_path, kind):
 
 def test_two_plans_onto_one_json_second_refused(tmp_path, monkeypatch, capsys):
     import rmp.cli as cli
-    import rmp.cli.estimates  # noqa: F401  (`rmp CMD` imports only its module; this test patches one)
+    import rmp.cli.plan  # noqa: F401  (`rmp CMD` imports only its module; this test patches it)
 
     real = cli.plan.run_plan
 

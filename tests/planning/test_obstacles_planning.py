@@ -161,8 +161,10 @@ def test_check_path_on_the_obstacle_free_plan_finds_the_collision(tmp_path, caps
         == 0
     )
     capsys.readouterr()
-    assert main(["check-path", "--path", str(plan), "--obstacles", str(FIXTURE), "--samples", "100", "--json"]) == 0
-    d = json.loads(capsys.readouterr().out)
+    assert main(["check-path", "--path", str(plan), "--obstacles", str(FIXTURE), "--samples", "100", "--json"]) == 3
+    out = capsys.readouterr()
+    d = json.loads(out.out)
+    assert out.err.startswith("rmp: the path fails its check: clearance ")  # exit 3: not reliable, and says where
     assert d["feasible"] is False and d["min_clearance_m"] < -0.003
     assert d["min_clearance_obstacle"].startswith("circle 1") and len(d["min_clearance_at"]) == 3
     assert any("touches circle 1" in v for v in d["violations"])
