@@ -168,6 +168,7 @@ def test_examples_are_found():
     assert len(EXAMPLES) >= 7 and set(CHECKS) <= {p.stem for p in EXAMPLES}, sorted(CHECKS)
 
 
+@pytest.mark.slow  # a fresh process each, 3-10 s (the obstacles example's field kernels compile on first use)
 @pytest.mark.parametrize("path", [_param(p) for p in EXAMPLES])
 def test_example_runs_in_quick_mode_and_prints_what_it_promises(path: Path, tmp_path: Path):
     stdout, out = run_example(path, tmp_path)
@@ -188,6 +189,7 @@ def test_example_has_a_docstring_a_typed_main_and_help(path: Path):
     assert proc.returncode == 0 and "--quick" in proc.stdout and "--out" in proc.stdout
 
 
+@pytest.mark.slow
 def test_same_seed_same_answer(tmp_path: Path):
     """Seeded: two runs print the same numbers (paths aside)."""
     path = ROOT / "examples" / "pose_failure_probability.py"
