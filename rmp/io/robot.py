@@ -257,16 +257,20 @@ def load_robot(path: str | Path | None = None, *, on_warning: Callable[[str], No
     return robot
 
 
-def robot_of_call(first: object, call: str, new_call: str, legacy: dict, *, stacklevel: int = 3) -> Robot:
+def robot_of_call(
+    first: object, call: str, new_call: str, legacy: dict, cicn: float | None = None, *, stacklevel: int = 3
+) -> tuple[Robot, float | None]:
     """The Robot a library call was given: `first` itself, or the robot an old split call stood for.
 
     The old form passed the geometry first and the rest as keywords (``monte_carlo(m, poses, uncertainty=u,
     cicn=c)``); it still works for one release, with a DeprecationWarning naming `new_call`. It fails with a
     clear message where it left out ``uncertainty=`` or ``cicn=``: those defaults were the paper robot's and
     answered silently for any other robot. `legacy` holds the old keywords; the ones used are removed from it.
+    Returns (robot, the explicit `cicn` override): an old call's cicn= is part of the robot it stands for.
     """
     if isinstance(first, Robot):
-        return first
+        return first, cicn
+    legacy["cicn"] = cicn
     try:
         arch_of(first)
     except (InvalidParameter, AttributeError, TypeError, KeyError):
@@ -284,12 +288,13 @@ def robot_of_call(first: object, call: str, new_call: str, legacy: dict, *, stac
         DeprecationWarning,
         stacklevel=stacklevel,
     )
-    return Robot(
+    robot = Robot(
         name="robot of a geometry",
         manipulator=first,
         uncertainty=legacy.pop("uncertainty"),
         cicn=float(legacy.pop("cicn")),
     )
+    return robot, None
 
 
 def refuse_unknown(call: str, legacy: dict) -> None:

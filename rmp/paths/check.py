@@ -306,9 +306,9 @@ def check_path(
     """
     if legacy_args:
         legacy["estimator"] = legacy_args[0]
-    if not isinstance(robot, Robot):  # the old split call: its cicn= is part of the robot it stands for
-        legacy["cicn"], cicn = cicn, None
-    robot = robot_of_call(robot, "check_path", "check_path(robot, waypoints, estimator=..., samples=...)", legacy)
+    robot, cicn = robot_of_call(
+        robot, "check_path", "check_path(robot, waypoints, estimator=..., samples=...)", legacy, cicn
+    )
     if "estimator" in legacy:
         estimator = legacy.pop("estimator")
     n = legacy.pop("n_samples", samples)

@@ -200,9 +200,7 @@ def monte_carlo(
         `FailureEstimate`: (N,) arrays; `p_f_ci95` the exact 95 % intervals of the count, `to_dict()` the JSON
         of `rmp evaluate --json`.
     """
-    if not isinstance(robot, Robot):  # the old split call: its cicn= is part of the robot it stands for
-        legacy["cicn"], cicn = cicn, None
-    robot = robot_of_call(robot, "monte_carlo", "monte_carlo(robot, poses, samples=...)", legacy)
+    robot, cicn = robot_of_call(robot, "monte_carlo", "monte_carlo(robot, poses, samples=...)", legacy, cicn)
     n = legacy.pop("n_samples", None)
     refuse_unknown("monte_carlo", legacy)
     est = monte_carlo_of(
