@@ -27,6 +27,7 @@ from typing import TYPE_CHECKING, Any, Protocol, Self
 
 import numpy as np
 
+from rmp.arch.poses import M_DIAG, PLANAR, PoseCoordinate
 from rmp.errors import InvalidParameter
 
 if TYPE_CHECKING:
@@ -168,6 +169,11 @@ class Architecture:
         normal_dim(u) -> int: d, the independent standard normals behind one drawn robot.
         reach_slack(m, poses, samples) -> (N, S) [m]: how far each drawn robot is from leaving its workspace at
             each pose (< 0: outside); the graded part of the failure margin (`rmp.reliability.limit_state`).
+        pose_coordinates: the three pose coordinates' names, units and symbols (`rmp.arch.poses.PoseCoordinate`):
+            (x, y, alpha) [m, m, rad] for the planar robots (`PLANAR`), (x, y, z) [m, m, m] for a translational
+            spatial robot (`SPATIAL`). The third names the map slices, flags, CSV columns and JSON keys.
+        metric: the diagonal weights of the pose metric M (lengths are sqrt(sum (w_k dq_k)^2) [m]): the paper's
+            (1, 1, 1.8/pi) for the planar robots (eq. 11), (1, 1, 1) (Euclidean) for the Delta.
     """
 
     name: str
@@ -214,6 +220,13 @@ class Architecture:
     link_names: tuple[str, ...] = ()
     normal_dim: Callable[[Uncertainty], int] | None = None
     reach_slack: Callable[[Geometry, np.ndarray, Samples], np.ndarray] | None = None
+    pose_coordinates: tuple[PoseCoordinate, PoseCoordinate, PoseCoordinate] = PLANAR
+    metric: tuple[float, float, float] = M_DIAG
+
+    @property
+    def third(self) -> PoseCoordinate:
+        """The third pose coordinate (alpha for the planar robots, z for the Delta)."""
+        return self.pose_coordinates[2]
 
 
 # The architecture a file without an ``architecture`` key means (robot files, maps and metamodels written before

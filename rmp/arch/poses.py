@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -11,6 +12,38 @@ from rmp.errors import InvalidPose
 
 # The pose metric M of eq. (11): lengths in (x, y, alpha) weigh a turn of 1 rad as 1.8/pi m
 M_DIAG = (1.0, 1.0, 1.8 / math.pi)
+
+
+@dataclass(frozen=True)
+class PoseCoordinate:
+    """One coordinate of a pose, as the architecture declares it.
+
+    Attributes:
+        name: its name in flags, CSV columns and JSON keys ("x", "y", "alpha", "z").
+        unit: "m" or "rad" (a "rad" coordinate also takes degrees with a ``deg`` suffix).
+        symbol: how pictures and the app write it ("x", "α", "z").
+    """
+
+    name: str
+    unit: str
+    symbol: str
+
+    def __post_init__(self) -> None:
+        if self.unit not in ("m", "rad"):
+            raise ValueError(f"pose coordinate unit must be m or rad, got {self.unit!r}")
+
+    @property
+    def angle(self) -> bool:
+        """Whether the coordinate is an angle [rad]."""
+        return self.unit == "rad"
+
+
+X = PoseCoordinate("x", "m", "x")
+Y = PoseCoordinate("y", "m", "y")
+# the planar robots: (x, y, alpha) [m, m, rad]
+PLANAR = (X, Y, PoseCoordinate("alpha", "rad", "α"))
+# a translational spatial robot (the Delta): (x, y, z) [m, m, m]
+SPATIAL = (X, Y, PoseCoordinate("z", "m", "z"))
 
 
 TURN_TOLERANCE = 1e-12  # [rad] alphas closer than this are one orientation
@@ -44,7 +77,10 @@ def as_poses(poses: ArrayLike, *, name: str = "pose") -> np.ndarray:
     return arr
 
 
-def fmt_pose(pose) -> str:
-    """A pose for messages: "(x, y) m, alpha A deg" (angles shown to users are in degrees)."""
+def fmt_pose(pose, coords: tuple[PoseCoordinate, PoseCoordinate, PoseCoordinate] = PLANAR) -> str:
+    """A pose for messages: "(x, y) m, alpha A deg" (angles shown to users are in degrees); "(x, y, z) m" where the
+    third coordinate (`coords`, the architecture's) is a length."""
     x, y, a = (float(v) for v in np.asarray(pose, float).reshape(3))
+    if not coords[2].angle:
+        return f"({x:.4f}, {y:.4f}, {a:.4f}) m"
     return f"({x:.4f}, {y:.4f}) m, alpha {math.degrees(a):.2f} deg"

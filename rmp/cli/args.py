@@ -15,8 +15,10 @@ from collections.abc import Callable, Sequence
 from typing import NoReturn
 
 from rmp.errors import InvalidParameter
+from rmp.io.angles import SUFFIXES as ANGLE_SUFFIXES
 from rmp.io.angles import parse_angle
 from rmp.io.numbers import parse_integer, parse_number, parse_seed
+from rmp.io.quoting import quote
 
 _NEG = re.compile(r"^-[-+]*(\d|\.|\(|pi|e\b|tau)")
 GIVEN = "_given"  # namespace attribute: the dests the user typed (see `given`)
@@ -143,8 +145,12 @@ class _StoreTrue(argparse._StoreTrueAction):
         super().__call__(parser, namespace, values, option_string)
 
 
+DEGREE_POSES = "_degree_poses"  # namespace attribute: (flag, text) of each third coordinate typed in degrees
+
+
 class PoseAction(argparse.Action):
-    """X Y A: x [m], y [m], alpha [rad, or deg with a suffix]; ``append=True`` collects repeats."""
+    """X Y A: x [m], y [m], alpha [rad, or deg with a suffix]; ``append=True`` collects repeats. For a Delta the
+    third value is z [m]: a degree suffix is refused once the robot is known (`check_pose_units`)."""
 
     def __init__(self, option_strings, dest, append: bool = False, **kw):
         kw.setdefault("nargs", 3)
@@ -156,11 +162,26 @@ class PoseAction(argparse.Action):
             pose = [parse_number(values[0]), parse_number(values[1]), parse_angle(values[2])]
         except InvalidParameter as exc:
             raise argparse.ArgumentError(self, str(exc)) from None
+        if str(values[2]).strip().lower().endswith(ANGLE_SUFFIXES):
+            typed = getattr(namespace, DEGREE_POSES, None) or []
+            setattr(namespace, DEGREE_POSES, [*typed, (option_string or self.dest, str(values[2]))])
         _record(namespace, self.dest)
         if self.append:
             setattr(namespace, self.dest, [*(getattr(namespace, self.dest) or []), pose])
         else:
             setattr(namespace, self.dest, pose)
+
+
+def check_pose_units(args: argparse.Namespace, coords) -> None:
+    """InvalidParameter naming the first pose flag whose third value carries a degree suffix when the robot's third
+    pose coordinate (`coords`, its `rmp.arch.poses.PoseCoordinate` triple) is a length (a Delta's z [m])."""
+    third = coords[2]
+    for flag, text in getattr(args, DEGREE_POSES, None) or []:
+        if not third.angle:
+            raise InvalidParameter(
+                f"{flag} {quote(text.strip())}: the robot's third pose coordinate is {third.name} [{third.unit}]; "
+                "it takes no degree suffix"
+            )
 
 
 def tracked(p, *flags: str, **kw) -> argparse.Action:

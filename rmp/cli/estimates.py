@@ -25,7 +25,7 @@ def cmd_predict(args: argparse.Namespace) -> int:
     declare_json(outs, args)
     outs.check()
     robot = robot_of(args)
-    poses = collect_poses(args)
+    poses = collect_poses(args, robot.arch.pose_coordinates)
     est = estimator_for(robot, args.estimator)
     check_alpha(est, poses)
     fmap = robot_map(robot)
@@ -37,11 +37,12 @@ def cmd_predict(args: argparse.Namespace) -> int:
     for a, r_cicn in per_alpha.items():  # one batched call per Reliable CICN
         sel = poses[:, 2] == a
         p7[sel] = p_bar_f(est, poses[sel], v[sel], r_cicn)
+    third = robot.arch.third.name  # alpha, or a Delta's z
     rows = [
         {
             "x": float(p[0]),
             "y": float(p[1]),
-            "alpha": float(p[2]),
+            third: float(p[2]),
             "icn": float(c),
             "p_f": float(a),
             "p_f_reliable": float(b),
@@ -63,7 +64,7 @@ def cmd_predict(args: argparse.Namespace) -> int:
         )
     if not json_to_stdout(args):
         print(f"estimator: {est.name}, CICN = {fmap.cicn}, Reliable CICN = {reliable}")
-        print(fmt_table(rows, ["x", "y", "alpha", "icn", "p_f", "p_f_reliable"]))
+        print(fmt_table(rows, ["x", "y", third, "icn", "p_f", "p_f_reliable"]))
     return 0
 
 

@@ -41,9 +41,10 @@ def _subset(args, robot, poses, outs: Outputs) -> int:
     """--method subset: subset simulation per pose (eq. 6 first: P_F = 1 where the nominal ICN <= CICN)."""
     m, u = robot.manipulator, robot.uncertainty
     icn = nominal_icn(m, poses)
+    third = robot.arch.third.name  # alpha, or a Delta's z
     rows = []
     for p, c in zip(poses.tolist(), icn.tolist()):
-        row = {"x": p[0], "y": p[1], "alpha": p[2], "in_workspace": c > 0, "icn": c}
+        row = {"x": p[0], "y": p[1], third: p[2], "in_workspace": c > 0, "icn": c}
         if c <= args.cicn:
             row.update(p_f=1.0, cov=0.0, n_calls=0, p_f_ci95=[1.0, 1.0], note="eq. 6: nominal ICN <= CICN")
         else:
@@ -70,14 +71,15 @@ def _subset(args, robot, poses, outs: Outputs) -> int:
         for r in rows:
             r["p_f (95 %)"] = fmt_p(r["p_f"], r["p_f_ci95"])
             r["time_s"] = r.get("elapsed_s", 0.0)
-        print(fmt_table(rows, ["x", "y", "alpha", "icn", "p_f", "p_f (95 %)", "cov", "n_calls", "time_s"]))
+        print(fmt_table(rows, ["x", "y", third, "icn", "p_f", "p_f (95 %)", "cov", "n_calls", "time_s"]))
         if args.json:
             print(f"wrote {args.json}")
     missed = [r for r in rows if r.get("target_reached") is False]
     for r in missed:  # an estimate, but less precise than asked: not a success (rmp.io.guard)
         cov = "no failure seen" if r["cov"] is None else f"CoV {r['cov']:.3g}"
         print(
-            f"rmp: subset simulation at {fmt_pose([r['x'], r['y'], r['alpha']])} stopped at its budget of "
+            f"rmp: subset simulation at {fmt_pose([r['x'], r['y'], r[third]], robot.arch.pose_coordinates)} "
+            "stopped at its budget of "
             f"{r['n_calls']:,} ICN evaluations with {cov}, above the target --target-cov {args.target_cov:g}",
             file=sys.stderr,
         )
@@ -90,7 +92,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     outs.check()
     robot = robot_of(args)
     args.cicn = robot.cicn if args.cicn is None else args.cicn
-    poses = collect_poses(args)
+    poses = collect_poses(args, robot.arch.pose_coordinates)
     subset = args.method == "subset"
     refuse_unless(
         args,
@@ -147,7 +149,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
                 [
                     "x",
                     "y",
-                    "alpha",
+                    est.third,
                     "in_workspace",
                     "icn",
                     "p_ws",

@@ -4,10 +4,12 @@
 from __future__ import annotations
 
 import argparse
+from collections.abc import Sequence
 
 import numpy as np
 
-from rmp.arch.poses import as_poses
+from rmp.arch.poses import PLANAR, PoseCoordinate, as_poses
+from rmp.cli.args import check_pose_units
 from rmp.collision.obstacles import load_obstacles
 from rmp.errors import InvalidParameter
 from rmp.io.pathfiles import read_poses_csv
@@ -15,8 +17,11 @@ from rmp.io.robot import load_robot
 
 
 def robot_of(args: argparse.Namespace):
-    """The `--robot` file's robot (default: the paper's 3RRR)."""
-    return load_robot(getattr(args, "robot", None))
+    """The `--robot` file's robot (default: the paper's 3RRR); a pose typed with a degree suffix where the robot's
+    third pose coordinate is a length (a Delta's z) is refused in one line."""
+    robot = load_robot(getattr(args, "robot", None))
+    check_pose_units(args, robot.arch.pose_coordinates)
+    return robot
 
 
 def obstacles_of(args: argparse.Namespace):
@@ -24,11 +29,11 @@ def obstacles_of(args: argparse.Namespace):
     return load_obstacles(getattr(args, "obstacles", None))
 
 
-def collect_poses(args: argparse.Namespace) -> np.ndarray:
-    """The poses of --pose (repeatable) and --poses-file, (N, 3)."""
+def collect_poses(args: argparse.Namespace, coords: Sequence[PoseCoordinate] = PLANAR) -> np.ndarray:
+    """The poses of --pose (repeatable) and --poses-file, (N, 3), in the robot's pose coordinates `coords`."""
     out = np.asarray([list(p) for p in (args.pose or [])], float).reshape(-1, 3)
     if args.poses_file:
-        out = np.vstack([out, read_poses_csv(args.poses_file)])
+        out = np.vstack([out, read_poses_csv(args.poses_file, coords=coords)])
     if len(out) == 0:
-        raise InvalidParameter("give at least one --pose X Y ALPHA or a --poses-file")
+        raise InvalidParameter(f"give at least one --pose X Y {coords[2].name.upper()} or a --poses-file")
     return as_poses(out)

@@ -4,7 +4,17 @@ bare (``icn``, ``p_f``). The pose columns a reader accepts (`rmp.io.pathfiles`) 
 
 from __future__ import annotations
 
-POSE_UNITS = (("x", "m"), ("y", "m"), ("alpha", "rad"))  # a pose's columns and their SI units
+from collections.abc import Sequence
+
+from rmp.arch.poses import PLANAR, PoseCoordinate
+
+POSE_UNITS = tuple((c.name, c.unit) for c in PLANAR)  # a planar pose's columns and their SI units
+
+
+def pose_units(coords: Sequence[PoseCoordinate] = PLANAR) -> tuple[tuple[str, str], ...]:
+    """A pose's columns and their SI units, for an architecture's pose coordinates (default: the planar
+    ``x, y, alpha``; the Delta's are ``x, y, z``)."""
+    return tuple((c.name, c.unit) for c in coords)
 
 
 def column(name: str, unit: str | None = None) -> str:
@@ -13,6 +23,6 @@ def column(name: str, unit: str | None = None) -> str:
     return f"{name}_{unit}" if unit else name
 
 
-def pose_columns() -> list[str]:
-    """The header of a pose's columns as rmp writes them: ``x_m, y_m, alpha_rad``."""
-    return [column(name, unit) for name, unit in POSE_UNITS]
+def pose_columns(coords: Sequence[PoseCoordinate] = PLANAR) -> list[str]:
+    """The header of a pose's columns as rmp writes them: ``x_m, y_m, alpha_rad`` (a Delta: ``x_m, y_m, z_m``)."""
+    return [column(name, unit) for name, unit in pose_units(coords)]

@@ -15,14 +15,15 @@ from __future__ import annotations
 
 import csv
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import numpy as np
 
+from rmp.arch.poses import PLANAR, PoseCoordinate
 from rmp.errors import InvalidParameter, InvalidPose, RmpError
 from rmp.io.angles import SUFFIXES, parse_angle
-from rmp.io.columns import POSE_UNITS, column
+from rmp.io.columns import column, pose_columns
 from rmp.io.jsonvalues import load_json, pose_rows
 from rmp.io.numbers import parse_number
 from rmp.io.quoting import quote
@@ -37,13 +38,39 @@ def _degrees(text: str) -> float:
     return parse_angle(src) if src.lower().endswith(SUFFIXES) else math.radians(parse_number(src))
 
 
-# a pose's columns: the spellings a header may use for each and how its cells read (to SI: m, rad)
-_READ = {"m": parse_number, "rad": parse_angle}
-SPELLINGS: dict[str, dict[str, Callable[[str], float]]] = {
-    name: {name: _READ[unit], column(name, unit): _READ[unit]} for name, unit in POSE_UNITS
-}
-SPELLINGS["alpha"][column("alpha", "deg")] = _degrees
-ACCEPTED = "; ".join(" or ".join(s) for s in SPELLINGS.values())  # for the message of a wrong header
+def _metres(name: str) -> Callable[[str], float]:
+    """A length [m] from a cell of a metre column; a degree suffix is refused by name (a Delta's z is no angle)."""
+
+    def read(text: str) -> float:
+        src = str(text).strip()
+        if src.lower().endswith(SUFFIXES):
+            raise InvalidParameter(f"{name} {quote(src)} is a length [m]; it takes no degree suffix")
+        return parse_number(src)
+
+    return read
+
+
+def spellings(coords: Sequence[PoseCoordinate] = PLANAR) -> dict[str, dict[str, Callable[[str], float]]]:
+    """For each pose coordinate: the spellings a header may use for it and how its cells read (to SI: m, rad).
+    An angle takes ``name``, ``name_rad`` and ``name_deg``; a length ``name`` and ``name_m``."""
+    out: dict[str, dict[str, Callable[[str], float]]] = {}
+    for c in coords:
+        read = parse_angle if c.angle else _metres(c.name)
+        out[c.name] = {c.name: read, column(c.name, c.unit): read}
+        if c.angle:
+            out[c.name][column(c.name, "deg")] = _degrees
+    return out
+
+
+SPELLINGS = spellings(PLANAR)  # the planar robots' (x, y, alpha)
+
+
+def accepted(coords: Sequence[PoseCoordinate] = PLANAR) -> str:
+    """The accepted spellings, for the message of a wrong header."""
+    return "; ".join(" or ".join(s) for s in spellings(coords).values())
+
+
+ACCEPTED = accepted(PLANAR)
 
 
 def _checked_file(path: str | Path, what: str) -> Path:
@@ -55,26 +82,29 @@ def _checked_file(path: str | Path, what: str) -> Path:
     return p
 
 
-def read_poses_csv(path: str | Path, what: str = "poses file") -> np.ndarray:
+def read_poses_csv(path: str | Path, what: str = "poses file", coords: Sequence[PoseCoordinate] = PLANAR) -> np.ndarray:
     """Poses (N, 3) [m, m, rad] from a CSV whose header names x, y and alpha columns (see the module docstring:
-    ``x,y,alpha``, ``x_m,y_m,alpha_rad``, ``x_m,y_m,alpha_deg``, anywhere in the header; others are ignored)."""
+    ``x,y,alpha``, ``x_m,y_m,alpha_rad``, ``x_m,y_m,alpha_deg``, anywhere in the header; others are ignored).
+    `coords`: the robot's pose coordinates (a Delta's: x, y, z [m]: ``x,y,z`` or ``x_m,y_m,z_m``)."""
     p = _checked_file(path, what)
     try:
         with p.open(newline="", encoding="utf-8-sig") as f:
-            return _read_rows(p, csv.reader(f))
+            return _read_rows(p, csv.reader(f), coords)
     except UnicodeDecodeError:
-        raise InvalidParameter(f"{p}: not a text CSV file (header x_m,y_m,alpha_rad)") from None
+        raise InvalidParameter(f"{p}: not a text CSV file (header {','.join(pose_columns(coords))})") from None
     except csv.Error as exc:
         raise InvalidParameter(f"{p}: not a readable CSV file ({exc})") from None
 
 
-def _pose_columns(header: list[str], where: str) -> list[tuple[int, Callable[[str], float]]]:
+def _pose_columns(
+    header: list[str], where: str, coords: Sequence[PoseCoordinate] = PLANAR
+) -> list[tuple[int, Callable[[str], float]]]:
     """For x, y and alpha: (the index of its column in `header`, how its cells read); InvalidParameter in one
     line naming what `header` holds and what is accepted when a quantity is missing or named twice."""
     cols = [c.strip() for c in header]
     found = []
-    for name, spellings in SPELLINGS.items():
-        hits = [i for i, c in enumerate(cols) if c in spellings]
+    for name, spelled in spellings(coords).items():
+        hits = [i for i, c in enumerate(cols) if c in spelled]
         if len(hits) != 1:
             got = ",".join(cols) or "empty"
             why = (
@@ -82,13 +112,13 @@ def _pose_columns(header: list[str], where: str) -> list[tuple[int, Callable[[st
                 if not hits
                 else f"{len(hits)} {name} columns ({', '.join(cols[i] for i in hits)})"
             )
-            raise InvalidParameter(f"{where}: header has {why}; accepted, each once: {ACCEPTED}")
-        found.append((hits[0], spellings[cols[hits[0]]]))
+            raise InvalidParameter(f"{where}: header has {why}; accepted, each once: {accepted(coords)}")
+        found.append((hits[0], spelled[cols[hits[0]]]))
     return found
 
 
-def _read_rows(p: Path, reader) -> np.ndarray:
-    cols = _pose_columns(next(reader, []), str(p))
+def _read_rows(p: Path, reader, coords: Sequence[PoseCoordinate] = PLANAR) -> np.ndarray:
+    cols = _pose_columns(next(reader, []), str(p), coords)
     need = max(i for i, _ in cols) + 1
     rows = []
     for n, row in enumerate(reader, start=2):
@@ -125,7 +155,7 @@ def check_plan_robot(obj: dict, robot, where: str) -> None:
 def read_path_file(path: str | Path, robot=None) -> np.ndarray:
     """Waypoints (n, 3) [m, m, rad] from a CSV with x, y and alpha columns (`read_poses_csv`) or a plan JSON
     (its "waypoints"), validated as a path. With `robot`, a plan JSON made for another robot is refused
-    (`check_plan_robot`)."""
+    (`check_plan_robot`), and a CSV's columns are the robot's pose coordinates (a Delta's: x, y, z)."""
     p = _checked_file(path, "path file")
     if p.suffix.lower() == ".json":
         try:
@@ -140,5 +170,6 @@ def read_path_file(path: str | Path, robot=None) -> np.ndarray:
         if robot is not None:
             check_plan_robot(obj, robot, str(p))
     else:
-        arr = read_poses_csv(p, "path file")
+        coords = PLANAR if robot is None else robot.arch.pose_coordinates
+        arr = read_poses_csv(p, "path file", coords)
     return as_path(arr, name=f"path in {p}")

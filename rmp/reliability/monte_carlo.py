@@ -70,6 +70,7 @@ class FailureEstimate:
     method: Method = "count"
     extra: dict = field(default_factory=dict, repr=False)
     robot: dict | None = None  # the robot's {"name", "hash"} (`Robot.to_dict`), when made by `monte_carlo`
+    third: str = "alpha"  # the name of the poses' third coordinate (`Architecture.third`: "z" for a Delta)
 
     @property
     def p_f_ci95(self) -> np.ndarray:
@@ -97,7 +98,7 @@ class FailureEstimate:
         keys = ("in_workspace", "icn", "p_ws", "p_icn", "p_f", "p_f_count", "p_f_gaussian", "icn_mean", "icn_std")
         out = []
         for i, (x, y, a) in enumerate(self.poses.tolist()):
-            row = {"x": x, "y": y, "alpha": a}
+            row = {"x": x, "y": y, self.third: a}
             for k in keys:
                 v = getattr(self, k)[i]
                 row[k] = bool(v) if k == "in_workspace" else float(v)
@@ -285,6 +286,7 @@ def monte_carlo_of(
         n_samples=int(n_samples),
         seed=int(seed),
         method=method,
+        third=a.third.name,
     )
 
 
