@@ -174,6 +174,9 @@ class Architecture:
             spatial robot (`SPATIAL`). The third names the map slices, flags, CSV columns and JSON keys.
         metric: the diagonal weights of the pose metric M (lengths are sqrt(sum (w_k dq_k)^2) [m]): the paper's
             (1, 1, 1.8/pi) for the planar robots (eq. 11), (1, 1, 1) (Euclidean) for the Delta.
+        map_slices(m) -> tuple of values of the third coordinate: the default slices of a map (None: the paper's five
+            alphas, -30 to 30 deg).
+        map_resolution: the default lattice spacing r_s of a map [m] (the paper's 5 mm).
     """
 
     name: str
@@ -222,6 +225,8 @@ class Architecture:
     reach_slack: Callable[[Geometry, np.ndarray, Samples], np.ndarray] | None = None
     pose_coordinates: tuple[PoseCoordinate, PoseCoordinate, PoseCoordinate] = PLANAR
     metric: tuple[float, float, float] = M_DIAG
+    map_slices: Callable[[Geometry], tuple[float, ...]] | None = None
+    map_resolution: float = 0.005
 
     @property
     def third(self) -> PoseCoordinate:
@@ -233,7 +238,7 @@ class Architecture:
 # there was a second one): the paper's.
 DEFAULT_NAME = "3RRR"
 # name -> module that defines ARCH; imported on first use
-_REGISTERED = {"3RRR": "rmp.arch.rrr3", "3RPR": "rmp.arch.rpr3"}
+_REGISTERED = {"3RRR": "rmp.arch.rrr3", "3RPR": "rmp.arch.rpr3", "delta": "rmp.arch.delta"}
 _LOADED: dict[str, Architecture] = {}
 
 
@@ -326,6 +331,11 @@ def bodies(m: Geometry, poses: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     if a.bodies is None:
         raise InvalidParameter(f"the {a.name} has no collision model (obstacles need Architecture.bodies)")
     return a.bodies(m, poses)
+
+
+def metric_of(m: Geometry) -> np.ndarray:
+    """The diagonal weights (3,) of m's architecture's pose metric M (`Architecture.metric`)."""
+    return np.asarray(arch_of(m).metric, float)
 
 
 def path_valid(m: Geometry, waypoints: np.ndarray) -> bool:

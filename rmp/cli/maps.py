@@ -16,7 +16,7 @@ from rmp.errors import InvalidParameter
 from rmp.io.outputs import Outputs
 from rmp.io.progress import progress_bar, robot_map
 from rmp.io.quoting import quote
-from rmp.maps.failure_map import PAPER_ALPHAS, MapSpec, build_map, lattice_order, reach_radius
+from rmp.maps.failure_map import build_map, lattice_order, reach_radius, spec_for
 from rmp.reliability.constants import DEFAULT_SAMPLES
 from rmp.reliability.monte_carlo import MAX_EVALUATIONS
 from rmp.report.plots import map_figure_names, plot_maps
@@ -60,6 +60,24 @@ def _dask_client(args):
     return Client(cluster), cluster
 
 
+def _plural(robot) -> str:
+    """How the map's slices are called: "alphas" for the planar robots, "z values" for a Delta."""
+    third = robot.arch.third
+    return "alphas" if third.name == "alpha" else f"{third.name} values"
+
+
+def _slices(args: argparse.Namespace, robot) -> tuple[float, ...] | None:
+    """The slices the user asked for (--alphas for a robot whose third pose coordinate is alpha, --z for one whose
+    third is z), or None (the architecture's default); the other flag is refused in one line."""
+    third = robot.arch.third.name
+    if args.alphas is not None and third != "alpha":
+        raise InvalidParameter(f"--alphas: the {robot.arch.name}'s map slices are {third} values [m]; use --z")
+    if args.z is not None and third != "z":
+        raise InvalidParameter(f"--z: the {robot.arch.name}'s map slices are {third} values; use --alphas")
+    given = args.alphas if args.alphas is not None else args.z
+    return None if given is None else tuple(float(v) for v in given)
+
+
 def cmd_maps_build(args: argparse.Namespace) -> int:
     robot = robot_of(args)
     args.cicn = robot.cicn if args.cicn is None else args.cicn
@@ -68,18 +86,23 @@ def cmd_maps_build(args: argparse.Namespace) -> int:
     assert out is not None  # --out has a default, and an empty name is refused
     declare_json(outs, args)
     outs.check()
-    if not 0.0005 <= args.resolution <= 0.05:
+    if args.resolution is not None and not 0.0005 <= args.resolution <= 0.05:
         raise InvalidParameter(f"--resolution must lie in [0.0005, 0.05] m, got {args.resolution}")
     if args.workers is not None and not 1 <= args.workers <= 64:
         raise InvalidParameter(f"--workers must be an integer in [1, 64], got {args.workers}")
-    spec = MapSpec(
-        alphas=tuple(args.alphas), resolution=args.resolution, n_samples=args.samples, seed=args.seed, cicn=args.cicn
+    spec = spec_for(
+        robot.manipulator,
+        alphas=_slices(args, robot),
+        resolution=args.resolution,
+        n_samples=args.samples,
+        seed=args.seed,
+        cicn=args.cicn,
     )
     work = map_workload(spec, reach_radius(robot.manipulator), lattice_order(robot.manipulator, robot.uncertainty))
     if work > MAX_EVALUATIONS:
         raise InvalidParameter(
             f"this map needs about {work:.2g} ICN evaluations (resolution {spec.resolution:g} m, "
-            f"{len(spec.alphas)} alphas, n_s {spec.n_samples}), more than {MAX_EVALUATIONS:.0e}; "
+            f"{len(spec.alphas)} {_plural(robot)}, n_s {spec.n_samples}), more than {MAX_EVALUATIONS:.0e}; "
             "use a coarser --resolution or fewer --samples"
         )
     partial = out.with_name(out.name + ".partial.npz")
@@ -113,7 +136,9 @@ def cmd_maps_build(args: argparse.Namespace) -> int:
                 args,
                 {
                     "out": str(out),
-                    "alphas": [float(a) for a in fmap.alphas],
+                    ("alphas" if robot.arch.third.name == "alpha" else robot.arch.third.name): [
+                        float(a) for a in fmap.alphas
+                    ],
                     "nodes": int(len(fmap.xy)),
                     "in_workspace": int(fmap.in_workspace.sum()),
                     "robot": robot.to_dict(),
@@ -141,7 +166,7 @@ def cmd_maps_build(args: argparse.Namespace) -> int:
         partial.unlink()
     if not json_to_stdout(args):
         print(
-            f"wrote {out}: {len(fmap.alphas)} alphas x {len(fmap.xy)} nodes, "
+            f"wrote {out}: {len(fmap.alphas)} {_plural(robot)} x {len(fmap.xy)} nodes, "
             f"{int(fmap.in_workspace.sum())} in the workspace"
         )
     return 0
@@ -172,15 +197,25 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--alphas",
         nargs="+",
         type=angle,
-        default=list(PAPER_ALPHAS),
+        default=None,
         metavar="A",
-        help="orientations [rad, or e.g. 30deg] (default: the paper's five, -30 to 30 deg every 15 deg)",
+        help="orientations [rad, or e.g. 30deg] of a planar robot's map (default: the paper's five, -30 to 30 deg "
+        "every 15 deg)",
+    )
+    b.add_argument(
+        "--z",
+        nargs="+",
+        type=number,
+        default=None,
+        metavar="Z",
+        help="heights [m] of a spatial robot's (the Delta's) map slices (default: the architecture's, spread over "
+        "its workspace's depth)",
     )
     b.add_argument(
         "--resolution",
         type=number,
-        default=DEFAULT_RESOLUTION,
-        help=f"lattice spacing r_s [m] (default {DEFAULT_RESOLUTION:g})",
+        default=None,
+        help=f"lattice spacing r_s [m] (default: the architecture's; {DEFAULT_RESOLUTION:g} for the planar robots)",
     )
     b.add_argument(
         "--samples",

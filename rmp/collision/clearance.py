@@ -33,8 +33,8 @@ import numpy as np
 from numba.core import types
 from numba.extending import overload
 
-from rmp.arch import Geometry, arch_of, bodies, compiled, kernel_constants
-from rmp.arch.poses import M_DIAG, fmt_pose
+from rmp.arch import Geometry, arch_of, bodies, compiled, kernel_constants, metric_of
+from rmp.arch.poses import fmt_pose
 from rmp.collision.distance import _SLACK, _STACK, _chain_vs_polygon, _inside, _pt_seg, _to_boundary, edge_tree
 from rmp.collision.obstacles import Obstacles
 from rmp.errors import InvalidTask
@@ -303,7 +303,7 @@ def path_clearance(
         is_min[1:-1] = (v[1:-1] <= v[:-2]) & (v[1:-1] <= v[2:])
         is_min[0], is_min[-1] = v[0] <= v[1], v[-1] <= v[-2]
     is_min &= v < REFINE_BELOW
-    seg_len = np.linalg.norm(np.diff(wp, axis=0) * np.asarray(M_DIAG), axis=1)
+    seg_len = np.linalg.norm(np.diff(wp, axis=0) * metric_of(m), axis=1)
     cum = np.concatenate([[0.0], np.cumsum(seg_len)])
     kin, ob = kernel_constants(m), packed(obstacles, link_radius)
     extra = []

@@ -76,7 +76,7 @@ def check_map_for(fmap: FailureMap, robot: Robot, where: str) -> None:
 def map_for(robot: Robot, *, path: Path | None = None, progress: Callable[[int, int], Any] | None = None) -> FailureMap:
     """The failure map of a robot: `path` if given (checked), the shipped map for the paper robot, else a
     map built on first use (the paper's settings, with a progress callback) and cached by the robot's hash."""
-    from rmp.maps.failure_map import MapSpec, build_map, load_map
+    from rmp.maps.failure_map import build_map, load_map, spec_for
 
     if path is not None:
         fmap = load_map(path)
@@ -100,7 +100,7 @@ def map_for(robot: Robot, *, path: Path | None = None, progress: Callable[[int, 
             check_map_for(hit, robot, f"cached map {cached}")
             return hit
     usable = cache_usable(cached.parent)  # before the build: RMP_CACHE naming a file fails now, not after it
-    spec = MapSpec(cicn=robot.cicn)
+    spec = spec_for(robot.manipulator, cicn=robot.cicn)
     fmap = build_map(
         robot.manipulator,
         spec,

@@ -34,7 +34,8 @@ FIELDS = ("p_ws", "p_icn", "p_f_count", "p_f_gaussian", "icn_mean", "icn_std")
 
 @dataclass
 class FailureMap:
-    """Maps for several alpha on one lattice; per-cell arrays are (n_alpha, M).
+    """Maps for several alpha on one lattice; per-cell arrays are (n_alpha, M). For a robot whose third pose coordinate
+    is not alpha (the Delta: z [m]), `alphas` holds the slices' values of that coordinate.
 
     Attributes:
         ij: lattice indices (M, 2); xy: positions (M, 2) [m]; alphas: (n_alpha,) [rad].
@@ -189,6 +190,17 @@ class MapSpec:
             )
         if not (self.resolution > 0 and np.isfinite(self.resolution)):
             raise InvalidParameter(f"resolution must be > 0 [m], got {self.resolution}")
+
+
+def spec_for(m: Geometry, **settings) -> MapSpec:
+    """The default `MapSpec` of geometry m's architecture (its slices and lattice spacing: the paper's for the planar
+    robots), with `settings` (MapSpec's fields) given by the caller taking precedence; None values are defaults."""
+    a = arch_of(m)
+    given = {k: v for k, v in settings.items() if v is not None}
+    if "alphas" not in given and a.map_slices is not None:
+        given["alphas"] = tuple(float(v) for v in a.map_slices(m))
+    given.setdefault("resolution", a.map_resolution)
+    return MapSpec(**given)
 
 
 _SYMMETRY_LABEL = {

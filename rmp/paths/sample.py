@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rmp.arch import Geometry, nominal_icn
+from rmp.arch import Geometry, metric_of, nominal_icn
 from rmp.arch.poses import M_DIAG, as_poses
 from rmp.errors import InvalidParameter
 
@@ -51,7 +51,8 @@ def as_path(waypoints, *, name: str = "path") -> np.ndarray:
 
 
 def segment_lengths(waypoints: np.ndarray, m_diag=M_DIAG) -> np.ndarray:
-    """Length of each segment in the metric M, (n - 1,) [m]."""
+    """Length of each segment in the metric M, (n - 1,) [m]; `m_diag` the metric's weights (`rmp.arch.metric_of`: the
+    planar robots' by default)."""
     return np.linalg.norm(np.diff(waypoints, axis=0) * np.asarray(m_diag), axis=1)
 
 
@@ -84,7 +85,7 @@ def sample_path(m: Geometry, waypoints, *, step: float = DEFAULT_STEP, max_dicn:
     """Nominal ICN along the whole path at the resolution stated in the module docstring."""
     wp = as_path(waypoints)
     step = check_step(step)
-    lengths = segment_lengths(wp)
+    lengths = segment_lengths(wp, metric_of(m))
     cum = np.concatenate([[0.0], np.cumsum(lengths)])
     counts = np.maximum(1, np.ceil(lengths / step).astype(np.int64))
     if counts.sum() > MAX_POINTS:

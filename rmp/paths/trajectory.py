@@ -16,13 +16,13 @@ from rmp.arch import Geometry, JointColumns, arch_of, inverse_kinematics
 from rmp.io.columns import column, pose_columns
 
 
-def densify(waypoints: np.ndarray, step: float = 0.001) -> tuple[np.ndarray, np.ndarray]:
+def densify(waypoints: np.ndarray, step: float = 0.001, metric=None) -> tuple[np.ndarray, np.ndarray]:
     """Points every `step` metres along a polyline (n, 3) and their arc length s [m], both in the metric M
     (the plane's length at constant alpha; a turn in place is sampled too)."""
     from rmp.paths.sample import MAX_POINTS, check_step, segment_lengths
 
     step = check_step(step)
-    lengths = segment_lengths(waypoints)
+    lengths = segment_lengths(waypoints) if metric is None else segment_lengths(waypoints, metric)
     total = float(lengths.sum())
     if total / step + len(waypoints) > MAX_POINTS:
         from rmp.errors import InvalidParameter
@@ -50,6 +50,13 @@ def joint_trajectory(
     densified path; with an estimator also icn (nominal, eq. 26) and p_f (P_bar_F, eq. 6, for `cicn`), both
     dimensionless, at every row. Each column (N,)."""
     poses, s = densify(waypoints, step)
+    return trajectory_columns(m, poses, s, estimator=estimator, cicn=cicn)
+
+
+def trajectory_columns(
+    m: Geometry, poses: np.ndarray, s: np.ndarray, *, estimator=None, cicn: float | None = None
+) -> dict[str, np.ndarray]:
+    """`joint_trajectory`'s columns at given poses (N, 3) [m, m, rad] and their arc lengths s (N,) [m]."""
     ik = inverse_kinematics(m, poses)
     cols = {column("s", "m"): s, **dict(zip(pose_columns(), poses.T))}
     for jc in joint_columns(m):

@@ -51,7 +51,7 @@ import numpy as np
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
-from rmp.arch import Geometry, nominal_icn
+from rmp.arch import Geometry, arch_of, metric_of, nominal_icn
 from rmp.arch.poses import M_DIAG, fmt_pose
 from rmp.collision.clearance import refuse_colliding_endpoints
 from rmp.collision.obstacles import Obstacles
@@ -109,6 +109,9 @@ class GraphSettings:
             raise InvalidParameter(f"turning stencil must be an integer in [1, 4], got {self.turn_stencil!r}")
 
 
+_W = np.asarray(M_DIAG, float)  # the planar robots' metric (eq. 11): the default of the functions below
+
+
 def solve_layers(
     lay: Layers,
     start: np.ndarray,
@@ -118,24 +121,23 @@ def solve_layers(
     report: Callable[[np.ndarray], None] = lambda pts: None,
     cancel: threading.Event | None = None,
     seg_cost: Callable[[np.ndarray, np.ndarray], float] | None = None,
+    w: np.ndarray = _W,
 ) -> tuple[np.ndarray, np.ndarray] | None:
-    """Steps 3-5 on a turning task's layers: (final path, lattice path), or None when not connected."""
+    """Steps 3-5 on a turning task's layers: (final path, lattice path), or None when not connected; w: the pose
+    metric's weights (`rmp.arch.metric_of`)."""
     radius = 2.01 * settings.turn_spacing
     ks, kg = int(np.flatnonzero(lay.alphas == start[2])[0]), int(np.flatnonzero(lay.alphas == goal[2])[0])
     near_s = _near(lay.fields[ks], lay.valid[ks], start, radius, ks * lay.per_layer)
     near_g = _near(lay.fields[kg], lay.valid[kg], goal, radius, kg * lay.per_layer)
-    lattice = _search(lay.adj, lay.adj.shape[0], lay.pose, near_s, near_g, start, goal, ok, cancel, 500)
+    lattice = _search(lay.adj, lay.adj.shape[0], lay.pose, near_s, near_g, start, goal, ok, cancel, 500, w)
     if lattice is None:
         return None
-    return _refine(lattice, ok, settings, report, cancel, seg_cost), lattice
+    return _refine(lattice, ok, settings, report, cancel, seg_cost, w), lattice
 
 
-_W = np.asarray(M_DIAG, float)
-
-
-def _path_length(pts: np.ndarray) -> float:
-    """Length in the metric M: the plane's length at constant alpha."""
-    return float(segment_lengths(pts).sum())
+def _path_length(pts: np.ndarray, w: np.ndarray = _W) -> float:
+    """Length in the metric M of weights w: the plane's length at constant alpha."""
+    return float(segment_lengths(pts, w).sum())
 
 
 def shortest_lattice_path(
@@ -149,6 +151,7 @@ def shortest_lattice_path(
     connect_radius: float,
     cancel: threading.Event | None = None,
     max_repairs: int = 500,
+    w: np.ndarray = _W,
 ) -> np.ndarray | None:
     """Dijkstra from start to goal (both (3,)) over the lattice with exactly checked start/goal links and
     lazily validated lattice edges; the path as poses (K, 3), or None if they are not connected."""
@@ -160,7 +163,7 @@ def shortest_lattice_path(
 
     near_s = _near(f, valid, start, connect_radius)
     near_g = _near(f, valid, goal, connect_radius)
-    return _search(adj, ny * nx, pose, near_s, near_g, start, goal, ok, cancel, max_repairs)
+    return _search(adj, ny * nx, pose, near_s, near_g, start, goal, ok, cancel, max_repairs, w)
 
 
 def _near(f: Field, valid: np.ndarray, p: np.ndarray, radius: float, offset: int = 0) -> list[int]:
@@ -188,12 +191,13 @@ def _search(
     ok: Callable[[np.ndarray, np.ndarray, bool], bool],
     cancel: threading.Event | None,
     max_repairs: int,
+    w: np.ndarray = _W,
 ) -> np.ndarray | None:
     """Dijkstra over n lattice nodes (`pose(k)` gives node k's pose) plus start and goal, joined to the nodes
     near_s / near_g by exactly checked links; lattice edges of each found path are checked exactly and the
     failing ones removed until a path passes (lazy validation)."""
-    s_links = [(k, _dist(start, pose(k))) for k in near_s if ok(start, pose(k), False)]
-    g_links = [(k, _dist(goal, pose(k))) for k in near_g if ok(pose(k), goal, True)]
+    s_links = [(k, _dist(start, pose(k), w)) for k in near_s if ok(start, pose(k), False)]
+    g_links = [(k, _dist(goal, pose(k), w)) for k in near_g if ok(pose(k), goal, True)]
     if not s_links or not g_links:
         return None
     s, g = n, n + 1
@@ -250,15 +254,16 @@ def solve_on_field(
     report: Callable[[np.ndarray], None] = lambda pts: None,
     cancel: threading.Event | None = None,
     seg_cost: Callable[[np.ndarray, np.ndarray], float] | None = None,
+    w: np.ndarray = _W,
 ) -> tuple[np.ndarray, np.ndarray] | None:
     """Steps 3-5 of the module docstring on any field and segment check: (final path, lattice path), or None
-    when start and goal are not connected."""
+    when start and goal are not connected; w: the pose metric's weights (`rmp.arch.metric_of`)."""
     lattice = shortest_lattice_path(
-        f, valid, adj, start, goal, ok, connect_radius=2.01 * settings.spacing, cancel=cancel
+        f, valid, adj, start, goal, ok, connect_radius=2.01 * settings.spacing, cancel=cancel, w=w
     )
     if lattice is None:
         return None
-    return _refine(lattice, ok, settings, report, cancel, seg_cost), lattice
+    return _refine(lattice, ok, settings, report, cancel, seg_cost, w), lattice
 
 
 def _refine(
@@ -268,8 +273,9 @@ def _refine(
     report: Callable[[np.ndarray], None],
     cancel: threading.Event | None,
     seg_cost: Callable[[np.ndarray, np.ndarray], float] | None,
+    w: np.ndarray = _W,
 ) -> np.ndarray:
-    """Steps 4-5: shortcutting, then smoothing and shortcutting again."""
+    """Steps 4-5: shortcutting, then smoothing (in the metric of weights w) and shortcutting again."""
     report(lattice)
     pts = shortcut(lattice, ok, seg_cost)
     report(pts)
@@ -279,7 +285,7 @@ def _refine(
         and len(pts) > 2
         and not (cancel is not None and cancel.is_set())
     ):
-        pts = shortcut(smooth(pts, ok, settings.smoothing_rounds), ok)
+        pts = shortcut(smooth(pts, ok, settings.smoothing_rounds, w), ok)
         report(pts)
     return pts
 
@@ -326,6 +332,7 @@ def plan_graph(
                 f"{name} {fmt_pose(p)} has P_F {pe:.3g} > EPS {eps:g}: no motion from it meets the "
                 "chance constraint (raise --max-p-f or move the endpoint)"
             )
+    w = metric_of(m)
     checker = SegmentChecker(
         m, estimator, cicn=cicn, threshold=thr, eps=eps, step=s.check_step, obstacles=obstacles, link_radius=link_radius
     )
@@ -336,7 +343,7 @@ def plan_graph(
     def report(pts: np.ndarray) -> None:
         stage[0] += 1
         if on_progress is not None:
-            on_progress(Progress(stage[0], -_path_length(pts), pts.copy(), float("nan"), float("nan")))
+            on_progress(Progress(stage[0], -_path_length(pts, w), pts.copy(), float("nan"), float("nan")))
 
     def cancelled() -> bool:
         return cancel is not None and cancel.is_set()
@@ -344,7 +351,7 @@ def plan_graph(
     bound = None
     if ok(start, goal, True):
         pts = np.array([start, goal])
-        bound = _path_length(pts)
+        bound = _path_length(pts, w)
     else:
         seg_cost = _risk_cost(m, estimator, cicn, s.risk_weight) if s.risk_weight > 0 else None
         if turns:
@@ -354,7 +361,7 @@ def plan_graph(
             lay = layers_for(m, estimator, start, goal, thr, eps, s, (lo, hi), clear)
             if cancelled():
                 raise InvalidTask("planning cancelled")
-            found = solve_layers(lay, start, goal, ok, s, report, cancel, seg_cost)
+            found = solve_layers(lay, start, goal, ok, s, report, cancel, seg_cost, w)
             where = (
                 f"graph search on a {1000 * s.turn_spacing:g} mm lattice in {len(lay.alphas)} alpha layers "
                 f"from {math.degrees(lay.alphas[0]):.4g} to {math.degrees(lay.alphas[-1]):.4g} deg"
@@ -364,7 +371,7 @@ def plan_graph(
             valid, adj = _lattice_graph(f, threshold, eps, s.risk_weight, None if clear is None else clear(f))
             if cancelled():
                 raise InvalidTask("planning cancelled")
-            found = solve_on_field(f, valid, adj, start, goal, ok, s, report, cancel, seg_cost)
+            found = solve_on_field(f, valid, adj, start, goal, ok, s, report, cancel, seg_cost, w)
             where = f"graph search on a {1000 * s.spacing:g} mm lattice"
         if cancelled():
             raise InvalidTask("planning cancelled")
@@ -377,7 +384,7 @@ def plan_graph(
                 f"{level} and P_F <= {eps:g}{kept} everywhere ({where})"
             )
         pts, lattice = found
-        bound = _path_length(lattice)
+        bound = _path_length(lattice, w)
         candidates = [pts, lattice]
     judged: dict[str, Any] = dict(obstacles=obstacles, link_radius=link_radius)
     rep = check_path_of(
@@ -392,7 +399,7 @@ def plan_graph(
                 pts, rep = alt, r2
                 break
     icn = nominal_icn(m, pts)
-    length = _path_length(pts)
+    length = _path_length(pts, w)
     res = PlanResult(
         strategy=strategy,
         seed=int(seed),
@@ -417,6 +424,7 @@ def plan_graph(
         bound_length_m=bound,
         obstacles=obstacles,
         link_radius=link_radius if obstacles else None,
+        metric=arch_of(m).metric,
     )
     report(pts)
     return res

@@ -13,8 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.sparse import csr_matrix
 
-from rmp.arch import Geometry, reach_radius
-from rmp.arch.poses import M_DIAG
+from rmp.arch import Geometry, metric_of, reach_radius
 from rmp.errors import InvalidParameter
 from rmp.maps.thresholds import Threshold
 from rmp.planning.field import Field, field_for
@@ -158,7 +157,7 @@ def layers_for(
         cols += c
         w += wt
     h, R = s.turn_spacing, s.turn_stencil
-    d_alpha = abs(alphas[1] - alphas[0]) * M_DIAG[2]  # one layer step in the metric M [m]
+    d_alpha = abs(alphas[1] - alphas[0]) * float(metric_of(m)[2])  # one layer step in the metric M [m]
     idx = np.arange(per).reshape(ny, nx)
     for k in range(n_layers - 1):
         for di in range(-R, R + 1):

@@ -11,18 +11,18 @@ from collections.abc import Callable
 
 import numpy as np
 
-from rmp.arch import Geometry, nominal_icn
+from rmp.arch import Geometry, metric_of, nominal_icn
 from rmp.arch.poses import M_DIAG
 from rmp.reliability.estimator import p_bar_f
 
 _W = np.asarray(M_DIAG, float)
 
 
-def distance_m(a: np.ndarray, b: np.ndarray) -> float:
-    """Distance in the metric M (the plane's distance at equal alpha)."""
+def distance_m(a: np.ndarray, b: np.ndarray, w: np.ndarray = _W) -> float:
+    """Distance in the metric M of weights w (the plane's distance at equal third coordinate)."""
     if a[2] == b[2]:
         return math.dist(a[:2], b[:2])
-    return float(np.linalg.norm((b - a) * _W))
+    return float(np.linalg.norm((b - a) * w))
 
 
 def shortcut(
@@ -57,19 +57,22 @@ def shortcut(
     return np.array(out)
 
 
-def smooth(pts: np.ndarray, ok: Callable[[np.ndarray, np.ndarray, bool], bool], rounds: int) -> np.ndarray:
-    """Move interior vertices toward the chord of their neighbours while both new segments stay valid."""
+def smooth(
+    pts: np.ndarray, ok: Callable[[np.ndarray, np.ndarray, bool], bool], rounds: int, w: np.ndarray = _W
+) -> np.ndarray:
+    """Move interior vertices toward the chord of their neighbours (in the metric of weights w) while both new
+    segments stay valid."""
     pts = pts.copy()
     for _ in range(rounds):
         moved = False
         for i in range(1, len(pts) - 1):
             a, v, b = pts[i - 1], pts[i], pts[i + 1]
-            d = (b - a) * _W  # in the metric M: the plane's at constant alpha
-            t = float(np.clip(np.dot((v - a) * _W, d) / max(np.dot(d, d), 1e-30), 0.0, 1.0))
+            d = (b - a) * w  # in the metric M: the plane's at constant alpha
+            t = float(np.clip(np.dot((v - a) * w, d) / max(np.dot(d, d), 1e-30), 0.0, 1.0))
             target = a + t * (b - a)
             for lam in (1.0, 0.5, 0.25):
                 cand = v + lam * (target - v)
-                if np.linalg.norm((cand - v) * _W) < 1e-7:
+                if np.linalg.norm((cand - v) * w) < 1e-7:
                     break
                 if ok(a, cand, False) and ok(cand, b, i + 1 == len(pts) - 1):
                     pts[i] = cand
@@ -83,8 +86,10 @@ def smooth(pts: np.ndarray, ok: Callable[[np.ndarray, np.ndarray, bool], bool], 
 def risk_cost(m: Geometry, estimator, cicn: float, weight: float) -> Callable[[np.ndarray, np.ndarray], float]:
     """Cost of a segment: length + W * integral of P_bar_F ds (trapezoid, 1 mm samples)."""
 
+    w = metric_of(m)
+
     def cost(a: np.ndarray, b: np.ndarray) -> float:
-        length = float(np.linalg.norm((b - a) * _W))
+        length = float(np.linalg.norm((b - a) * w))
         n = max(2, int(math.ceil(length / 0.001)) + 1)
         q = a + np.linspace(0, 1, n)[:, None] * (b - a)
         p = p_bar_f(estimator, q, nominal_icn(m, q), cicn)

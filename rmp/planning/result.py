@@ -79,6 +79,7 @@ class PlanResult:
     obstacles: Obstacles | None = None  # the obstacles the plan avoids (None: none)
     link_radius: float | None = None  # [m] the collision model's capsule radius, with obstacles
     robot: dict | None = None  # the robot's {"name", "hash"}, when made by `rmp.plan` (first in `to_dict`)
+    metric: tuple[float, float, float] = field(default=M_DIAG, repr=False)  # the pose metric's weights (`arch.metric`)
 
     @property
     def feasible(self) -> bool:
@@ -132,7 +133,7 @@ class PlanResult:
     @property
     def path_length(self) -> float:
         """Length in the metric M = diag(1, 1, 1.8/pi) of eq. (11): the plane's length [m] at constant alpha."""
-        d = np.diff(self.waypoints, axis=0) * np.asarray(M_DIAG, float)
+        d = np.diff(self.waypoints, axis=0) * np.asarray(self.metric, float)
         return float(np.linalg.norm(d, axis=1).sum())
 
     def to_dict(self) -> dict[str, Any]:

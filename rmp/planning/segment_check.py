@@ -21,8 +21,7 @@ import math
 import numba as nb
 import numpy as np
 
-from rmp.arch import Geometry, compiled, kernel_constants
-from rmp.arch.poses import M_DIAG
+from rmp.arch import Geometry, compiled, kernel_constants, metric_of
 from rmp.collision.clearance import packed, segment_collision
 from rmp.maps.thresholds import Threshold, as_threshold, threshold_at
 from rmp.reliability.constants import DEFAULT_LINK_RADIUS
@@ -113,7 +112,7 @@ class SegmentChecker:
         self.threshold = as_threshold(threshold)
         self._thr = self.threshold.table()
         self._kin = kernel_constants(m)
-        self._m_diag = np.asarray(M_DIAG, float)
+        self._m_diag = metric_of(m)
         inline = inlines_for(estimator, m)
         self._fo = estimator.kernel_args() if inline else None
         self.compiled = inline
