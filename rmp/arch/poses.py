@@ -46,6 +46,20 @@ PLANAR = (X, Y, PoseCoordinate("alpha", "rad", "α"))
 SPATIAL = (X, Y, PoseCoordinate("z", "m", "z"))
 
 
+def fmt_coordinate(value: float, coord: PoseCoordinate) -> str:
+    """One value of a pose coordinate for messages: "alpha 0.5236 rad (30 deg)", "z -0.7000 m"."""
+    if coord.angle:
+        return f"{coord.name} {value:.6g} rad ({math.degrees(value):.4g} deg)"
+    return f"{coord.name} {value:.6g} m"
+
+
+def fmt_span(lo: float, hi: float, coord: PoseCoordinate) -> str:
+    """A range of a pose coordinate for messages: "[-30, 30] deg", "[-0.9, -0.5] m"."""
+    if coord.angle:
+        return f"[{math.degrees(lo):.4g}, {math.degrees(hi):.4g}] deg"
+    return f"[{lo:.4g}, {hi:.4g}] m"
+
+
 TURN_TOLERANCE = 1e-12  # [rad] alphas closer than this are one orientation
 
 

@@ -27,7 +27,7 @@ def cmd_predict(args: argparse.Namespace) -> int:
     robot = robot_of(args)
     poses = collect_poses(args, robot.arch.pose_coordinates)
     est = estimator_for(robot, args.estimator)
-    check_alpha(est, poses)
+    check_alpha(est, poses, robot.arch.pose_coordinates)
     fmap = robot_map(robot)
     v = icn(robot.manipulator, poses)
     per_alpha = {a: reliable_cicn_at(fmap, a) for a in dict.fromkeys(poses[:, 2].tolist())}

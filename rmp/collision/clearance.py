@@ -34,7 +34,7 @@ from numba.core import types
 from numba.extending import overload
 
 from rmp.arch import Geometry, arch_of, bodies, compiled, kernel_constants, metric_of
-from rmp.arch.poses import fmt_pose
+from rmp.arch.poses import PLANAR, PoseCoordinate, fmt_pose
 from rmp.collision.distance import _SLACK, _STACK, _chain_vs_polygon, _inside, _pt_seg, _to_boundary, edge_tree
 from rmp.collision.obstacles import Obstacles
 from rmp.errors import InvalidTask
@@ -231,7 +231,8 @@ def body_name(m: Geometry, k: int) -> str:
 def collision_text(m: Geometry, pose, obstacles: Obstacles, c: PoseClearance, i: int = 0) -> str:
     """One line: which body touches which obstacle at the pose, by how much."""
     return (
-        f"{body_name(m, int(c.body[i]))} touches {obstacles.name(int(c.obstacle[i]))} at {fmt_pose(pose)} "
+        f"{body_name(m, int(c.body[i]))} touches {obstacles.name(int(c.obstacle[i]))} at "
+        f"{fmt_pose(pose, arch_of(m).pose_coordinates)} "
         f"(clearance {1000 * float(c.value[i]):.2f} mm)"
     )
 
@@ -251,6 +252,7 @@ class PathClearance:
     obstacle_name: str
     body_name: str
     link_radius: float
+    coords: tuple[PoseCoordinate, PoseCoordinate, PoseCoordinate] = PLANAR  # the architecture's pose coordinates
 
     @property
     def index(self) -> int:
@@ -267,7 +269,7 @@ class PathClearance:
         i = self.index
         return (
             f"clearance {1000 * self.min:.2f} mm <= 0: {self.body_name} touches {self.obstacle_name} at "
-            f"{fmt_pose(self.poses[i])} (s = {self.s[i]:.4f} m)"
+            f"{fmt_pose(self.poses[i], self.coords)} (s = {self.s[i]:.4f} m)"
         )
 
     def to_dict(self) -> dict:
@@ -346,6 +348,7 @@ def path_clearance(
         obstacle_name=obstacles.name(int(c.obstacle[at])) if obstacles else "none",
         body_name=body_name(m, int(c.body[at])),
         link_radius=float(link_radius),
+        coords=arch_of(m).pose_coordinates,
     )
 
 

@@ -21,7 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
-from rmp.arch import DEFAULT_NAME, Geometry, arch_of, icn, reach_radius, uncertainty_of
+from rmp.arch import DEFAULT_NAME, Geometry, arch_of, architecture, icn, reach_radius, uncertainty_of
+from rmp.arch.poses import PoseCoordinate, fmt_coordinate, fmt_span
 from rmp.errors import AssetError, InvalidParameter, NoUsableWorkspace
 from rmp.maps.lattice import hex_lattice, lattice_xy, orbit_representatives, triangles
 from rmp.maps.symmetry import rotation_order
@@ -72,19 +73,25 @@ class FailureMap:
         raw = self.p_f_count if method == "count" else self.p_f_gaussian
         return apply_eq6(raw, self.icn, self.cicn if threshold is None else threshold)
 
+    @property
+    def third(self) -> PoseCoordinate:
+        """The pose coordinate the map is sliced at (alpha; a Delta's z), from the architecture that made it."""
+        return architecture(str(self.meta.get("architecture", DEFAULT_NAME))).third
+
     def alpha_index(self, alpha: float) -> int:
         k = int(np.argmin(np.abs(self.alphas - alpha)))
         if abs(self.alphas[k] - alpha) > 1e-9:
-            raise InvalidParameter(f"alpha {alpha:.6g} is not in the map (has {np.round(self.alphas, 6).tolist()})")
+            name = self.third.name
+            raise InvalidParameter(f"{name} {alpha:.6g} is not in the map (has {np.round(self.alphas, 6).tolist()})")
         return k
 
     def check_alpha_range(self, alpha: float) -> None:
-        """InvalidParameter unless alpha lies in the map's range (where its Reliable CICN is defined)."""
+        """InvalidParameter unless alpha (the slices' coordinate) lies in the map's range (where its Reliable CICN is
+        defined)."""
         lo, hi = float(np.min(self.alphas)), float(np.max(self.alphas))
         if not (lo - 1e-9 <= alpha <= hi + 1e-9):
             raise InvalidParameter(
-                f"alpha {alpha:.6g} rad ({np.degrees(alpha):.4g} deg) is outside the map's range "
-                f"[{np.degrees(lo):.4g}, {np.degrees(hi):.4g}] deg"
+                f"{fmt_coordinate(alpha, self.third)} is outside the map's range {fmt_span(lo, hi, self.third)}"
             )
 
     def triangles(self) -> np.ndarray:

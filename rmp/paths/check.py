@@ -172,13 +172,13 @@ class PathReport:
             i = 1 + int(np.argmin(icn if self.threshold_curve is None else margin))
             out.append(
                 f"ICN {self.samples.icn[i]:.4f} <= {self.threshold_name} {self.thresholds()[i]:.4f} at "
-                f"{fmt_pose(self.samples.poses[i])} (s = {self.samples.s[i]:.4f} m)"
+                f"{fmt_pose(self.samples.poses[i], self.samples.coords)} (s = {self.samples.s[i]:.4f} m)"
             )
         if self.max_p_f > self.max_p_f_allowed:
             i = self.max_p_f_index
             out.append(
                 f"P_F {self.max_p_f:.3g} > {self.max_p_f_allowed:g} at "
-                f"{fmt_pose(self.samples.poses[i])} (s = {self.samples.s[i]:.4f} m)"
+                f"{fmt_pose(self.samples.poses[i], self.samples.coords)} (s = {self.samples.s[i]:.4f} m)"
             )
         if self.clearance is not None and (why := self.clearance.violation()):
             out.append(why)
@@ -223,10 +223,11 @@ class PathReport:
         }
         if self.threshold_curve is not None:
             d["threshold_curve"] = self.threshold_curve.to_dict()
-            d["alpha_range_deg"] = [
-                math.degrees(float(sm.poses[:, 2].min())),
-                math.degrees(float(sm.poses[:, 2].max())),
-            ]
+            lo, hi = float(sm.poses[:, 2].min()), float(sm.poses[:, 2].max())
+            if sm.coords[2].angle:
+                d["alpha_range_deg"] = [math.degrees(lo), math.degrees(hi)]
+            else:  # a Delta's z
+                d[f"{sm.coords[2].name}_range_m"] = [lo, hi]
         if self.clearance is not None:
             d.update(self.clearance.to_dict())
         return d
@@ -413,7 +414,7 @@ def check_path_of(
     wp = as_path(waypoints)
     if np.ptp(wp[:, 2]) <= TURN_TOLERANCE:  # the path keeps one alpha: the threshold collapses to its value there
         thr = Threshold.constant(float(thr.at(float(wp[0, 2]))))
-    check_alpha(estimator, wp)
+    check_alpha(estimator, wp, arch_of(m).pose_coordinates)
     sm = sample_path(m, wp, step=step)
     pf = p_bar_f(estimator, sm.poses, sm.icn, cicn)
     mc = None

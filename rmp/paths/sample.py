@@ -25,8 +25,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rmp.arch import Geometry, metric_of, nominal_icn
-from rmp.arch.poses import M_DIAG, as_poses
+from rmp.arch import Geometry, arch_of, metric_of, nominal_icn
+from rmp.arch.poses import M_DIAG, PLANAR, PoseCoordinate, as_poses
 from rmp.errors import InvalidParameter
 
 DEFAULT_STEP = 0.0005  # [m] base sampling step along the path
@@ -71,6 +71,7 @@ class PathSamples:
     t: np.ndarray
     s: np.ndarray
     icn: np.ndarray
+    coords: tuple[PoseCoordinate, PoseCoordinate, PoseCoordinate] = PLANAR  # the architecture's pose coordinates
 
     @property
     def length(self) -> float:
@@ -138,7 +139,8 @@ def sample_path(m: Geometry, waypoints, *, step: float = DEFAULT_STEP, max_dicn:
         gk, gt = _golden_min(m, wp, k[around], lo[around], hi[around])
         insert(gk, gt)
     poses = _poses_at(wp, seg, t)
-    return PathSamples(poses=poses, seg=seg, t=t, s=cum[seg] + t * lengths[seg], icn=icn)
+    coords = arch_of(m).pose_coordinates
+    return PathSamples(poses=poses, seg=seg, t=t, s=cum[seg] + t * lengths[seg], icn=icn, coords=coords)
 
 
 def _golden_min(

@@ -49,7 +49,7 @@ def joint_trajectory(
     with its `JointColumns.unit`: theta_1_rad..theta_3_rad, beta_1_rad..beta_3_rad for the 3RRR) along the
     densified path; with an estimator also icn (nominal, eq. 26) and p_f (P_bar_F, eq. 6, for `cicn`), both
     dimensionless, at every row. Each column (N,)."""
-    poses, s = densify(waypoints, step)
+    poses, s = densify(waypoints, step, arch_of(m).metric)
     return trajectory_columns(m, poses, s, estimator=estimator, cicn=cicn)
 
 
@@ -58,7 +58,7 @@ def trajectory_columns(
 ) -> dict[str, np.ndarray]:
     """`joint_trajectory`'s columns at given poses (N, 3) [m, m, rad] and their arc lengths s (N,) [m]."""
     ik = inverse_kinematics(m, poses)
-    cols = {column("s", "m"): s, **dict(zip(pose_columns(), poses.T))}
+    cols = {column("s", "m"): s, **dict(zip(pose_columns(arch_of(m).pose_coordinates), poses.T))}
     for jc in joint_columns(m):
         arr = np.asarray(getattr(ik, jc.source))
         if jc.unit == "rad":  # angles continue across +-pi; lengths are as they are

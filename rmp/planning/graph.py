@@ -44,8 +44,8 @@ import math
 import threading
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
-from typing import Any
+from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from scipy.sparse import csr_matrix
@@ -68,8 +68,12 @@ from rmp.planning.refine import shortcut, smooth
 from rmp.planning.result import PlanResult, Progress
 from rmp.planning.segment_check import SegmentChecker
 from rmp.planning.task import Strategy, check_max_p_f, task_thresholds, turning
+from rmp.planning.timing.objective import lattice_poses, layers_poses
 from rmp.reliability.constants import DEFAULT_LINK_RADIUS, PAPER_CICN
 from rmp.reliability.estimator import p_bar_f
+
+if TYPE_CHECKING:
+    from rmp.planning.timing.objective import TimeCost
 
 
 @dataclass(frozen=True)
@@ -306,6 +310,7 @@ def plan_graph(
     seed: int = 0,
     obstacles: Obstacles | None = None,
     link_radius: float = DEFAULT_LINK_RADIUS,
+    edge_cost: TimeCost | None = None,
 ) -> PlanResult:
     """The shortest motion from start to goal that meets the constraint (see module docstring).
 
@@ -313,6 +318,8 @@ def plan_graph(
     between stages (InvalidTask "cancelled"). With `obstacles` (`rmp.collision.obstacles`) every point also keeps a
     clearance > 0 (`rmp.collision.clearance`, capsules of `link_radius` [m]): lattice nodes are kept only when clear
     (`rmp.planning.field.clear_field`), and every segment's exact check and the final path check include it.
+    With `edge_cost` (``--objective time``, `rmp.planning.timing.objective.TimeCost`) lattice edges weigh their
+    durations at the joint speed limits and shortcuts are kept only where they take no longer.
     """
     t0 = time.perf_counter()
     s = settings
@@ -329,8 +336,8 @@ def plan_graph(
     for name, p, pe in (("start", start, p_ends[0]), ("goal", goal, p_ends[1])):
         if pe > eps:
             raise InvalidTask(
-                f"{name} {fmt_pose(p)} has P_F {pe:.3g} > EPS {eps:g}: no motion from it meets the "
-                "chance constraint (raise --max-p-f or move the endpoint)"
+                f"{name} {fmt_pose(p, arch_of(m).pose_coordinates)} has P_F {pe:.3g} > EPS {eps:g}: no motion from "
+                "it meets the chance constraint (raise --max-p-f or move the endpoint)"
             )
     w = metric_of(m)
     checker = SegmentChecker(
@@ -354,11 +361,14 @@ def plan_graph(
         bound = _path_length(pts, w)
     else:
         seg_cost = _risk_cost(m, estimator, cicn, s.risk_weight) if s.risk_weight > 0 else None
+        seg_cost = seg_cost if edge_cost is None else edge_cost.segment
         if turns:
             lo, hi = getattr(estimator, "alpha_range", (-math.inf, math.inf))
             if len(rc_curve.alphas) > 1:  # the Reliable CICN is known over the map's alphas only
                 lo, hi = max(lo, rc_curve.alphas[0]), min(hi, rc_curve.alphas[-1])
             lay = layers_for(m, estimator, start, goal, thr, eps, s, (lo, hi), clear)
+            if edge_cost is not None:
+                lay = replace(lay, adj=edge_cost.reweigh(lay.adj, layers_poses(lay.fields, lay.alphas)))
             if cancelled():
                 raise InvalidTask("planning cancelled")
             found = solve_layers(lay, start, goal, ok, s, report, cancel, seg_cost, w)
@@ -369,6 +379,8 @@ def plan_graph(
         else:
             f = field_for(m, estimator, start[2], s.spacing)
             valid, adj = _lattice_graph(f, threshold, eps, s.risk_weight, None if clear is None else clear(f))
+            if edge_cost is not None:
+                adj = edge_cost.reweigh(adj, lattice_poses(f.x, f.y, float(start[2])))
             if cancelled():
                 raise InvalidTask("planning cancelled")
             found = solve_on_field(f, valid, adj, start, goal, ok, s, report, cancel, seg_cost, w)

@@ -17,7 +17,7 @@ from typing import Literal
 
 import numpy as np
 
-from rmp.arch import Geometry, nominal_icn
+from rmp.arch import Geometry, arch_of, nominal_icn
 from rmp.arch.poses import as_poses, fmt_pose, turns
 from rmp.errors import InvalidParameter, InvalidTask
 from rmp.maps.thresholds import Threshold, as_threshold
@@ -117,18 +117,18 @@ def validate_task(
         raise InvalidParameter(f"strategy must be reliable or unreliable, got {strategy!r}")
     start, goal = as_poses(start, name="start")[0], as_poses(goal, name="goal")[0]
     if np.allclose(start, goal, atol=1e-12):
-        raise InvalidTask(f"start and goal are the same pose {fmt_pose(start)}")
+        raise InvalidTask(f"start and goal are the same pose {fmt_pose(start, arch_of(m).pose_coordinates)}")
     if not turning(start, goal):
         goal = np.array([goal[0], goal[1], start[2]])  # within 1e-12 rad: the same orientation, exactly
-    check_alpha(estimator, np.array([start, goal]))
+    check_alpha(estimator, np.array([start, goal]), arch_of(m).pose_coordinates)
     thr, label = threshold_for(strategy, cicn, reliable_cicn)
     warnings = []
     for name, p in (("start", start), ("goal", goal)):
         why = endpoint_problem(m, p, cicn)
         if why is not None:
             verb = "is" if why.startswith("outside") else "has"
-            raise InvalidTask(f"{name} {fmt_pose(p)} {verb} {why}")
+            raise InvalidTask(f"{name} {fmt_pose(p, arch_of(m).pose_coordinates)} {verb} {why}")
         w = endpoint_warning(m, estimator, p, cicn, float(thr.at(float(p[2]))), label)
         if w is not None:
-            warnings.append(f"{name} {fmt_pose(p)} has {w}; accepted")
+            warnings.append(f"{name} {fmt_pose(p, arch_of(m).pose_coordinates)} has {w}; accepted")
     return start, goal, warnings

@@ -1,17 +1,19 @@
 """Estimators of P_F that the planner calls on batches (Sec. 2.2.3).
 
-Every estimator has ``name``, ``alpha_range`` (radians it covers) and ``p_f(poses)`` returning
+Every estimator has ``name``, ``alpha_range`` (the range of the third pose coordinate it covers: radians of alpha, a
+Delta's z in metres) and ``p_f(poses)`` returning
 the raw P_F (N,) for poses (N, 3); `p_bar_f` applies eq. (6) or, with the Reliable CICN, eq. (7).
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Protocol, TypeGuard
 
 import numpy as np
 
 from rmp.arch import Geometry, KernelConstants
-from rmp.arch.poses import as_poses
+from rmp.arch.poses import PLANAR, PoseCoordinate, as_poses, fmt_coordinate, fmt_span
 from rmp.errors import InvalidParameter
 from rmp.reliability.monte_carlo import apply_eq6
 
@@ -38,14 +40,16 @@ def inlines_for(est: object, m: Geometry) -> TypeGuard[InlineEstimator]:
     return bool(getattr(est, "kernel_args", None) is not None and getattr(est, "m", None) == m)
 
 
-def check_alpha(est: Estimator, poses: np.ndarray) -> None:
+def check_alpha(est: Estimator, poses: np.ndarray, coords: Sequence[PoseCoordinate] = PLANAR) -> None:
+    """InvalidParameter unless every pose's third coordinate (alpha; a Delta's z: `coords`, the architecture's) lies in
+    what the estimator covers (`alpha_range`, in that coordinate)."""
     lo, hi = est.alpha_range
     a = as_poses(poses)[:, 2]
     bad = (a < lo - 1e-9) | (a > hi + 1e-9)
     if bad.any():
         raise InvalidParameter(
-            f"alpha {a[bad][0]:.6g} rad ({np.degrees(a[bad][0]):.4g} deg) is outside what the "
-            f"{est.name} estimator covers [{np.degrees(lo):.4g}, {np.degrees(hi):.4g}] deg"
+            f"{fmt_coordinate(float(a[bad][0]), coords[2])} is outside what the {est.name} estimator covers "
+            f"{fmt_span(lo, hi, coords[2])}"
         )
 
 
