@@ -113,4 +113,5 @@ def reliable_curve(fmap: FailureMap) -> Threshold:
     constant beyond the map's alpha range (where no plan is made: planners keep alpha inside it)."""
     a = np.asarray(fmap.alphas, float)
     order = np.argsort(a)
-    return Threshold(tuple(a[order]), tuple(trade_off_of(fmap, float(x)).reliable_cicn for x in a[order]))
+    values = tuple(trade_off_of(fmap, float(x)).reliable_cicn for x in a[order])
+    return Threshold(tuple(a[order]), values, fmap.third.name)

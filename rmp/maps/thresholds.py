@@ -24,6 +24,7 @@ class Threshold:
 
     alphas: tuple[float, ...]
     values: tuple[float, ...]
+    coordinate: str = "alpha"  # the pose coordinate the knots are values of (a Delta's: "z"); names the JSON keys
 
     def __post_init__(self) -> None:
         a = tuple(float(x) for x in self.alphas)
@@ -59,17 +60,18 @@ class Threshold:
 
     def lowered(self, limit: float, floor: float) -> Threshold:
         """min(threshold, limit) everywhere, never below floor."""
-        return Threshold(self.alphas, tuple(max(floor, min(v, limit)) for v in self.values))
+        return Threshold(self.alphas, tuple(max(floor, min(v, limit)) for v in self.values), self.coordinate)
 
     def table(self) -> np.ndarray:
         """(K, 2) knots (alpha, value) for `threshold_at`."""
         return np.ascontiguousarray(np.column_stack([self.alphas, self.values]), float)
 
     def to_dict(self) -> dict:
+        name = self.coordinate
         return {
-            "alphas": list(self.alphas),
+            ("alphas" if name == "alpha" else name): list(self.alphas),
             "values": list(self.values),
-            "interpolation": "linear in alpha between knots, constant beyond",
+            "interpolation": f"linear in {name} between knots, constant beyond",
         }
 
 
