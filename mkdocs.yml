@@ -26,6 +26,7 @@ nav:
       - Obstacle files: guide/obstacle-files.md
       - The planar 3RPR: guide/3rpr.md
       - Planners and motions: guide/planning.md
+      - Timed trajectories: guide/timing.md
       - Reliability methods: guide/reliability.md
   - Design: design.md
   - Reproducing the paper:

@@ -15,6 +15,7 @@ COMMANDS: dict[str, tuple[str, str]] = {  # name -> (module under rmp.cli that r
     "build-assets": ("assets_cmd", "rebuild assets/ (map, ANN, metrics) from their seeds"),
     "plan": ("plan", "plan a reliable or unreliable motion (headless)"),
     "check-path": ("check_path", "reliability along a whole path (nominal ICN, P_F, Monte Carlo P_F(path))"),
+    "retime": ("retime", "a time-optimal trajectory along a plan's path under the robot's [limits] (TOPP-RA)"),
     "reproduce": ("reproduce", "both paper tasks x both strategies over K seeds, Monte Carlo-verified report"),
     "tolerances": (
         "tolerances",

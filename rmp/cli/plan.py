@@ -23,8 +23,10 @@ from rmp.cli.args import (
 from rmp.cli.commands import help_of
 from rmp.cli.fmt import declare_json, emit_json, fmt_table, json_to_stdout, path_summary
 from rmp.cli.inputs import obstacles_of, robot_of
+from rmp.cli.retime import BLEND_HELP, summary
 from rmp.cli.task_args import add_task_args, check_task_flags, ga_settings, graph_settings
 from rmp.cli.warmup import load_kernels
+from rmp.errors import InvalidParameter
 from rmp.io.assets import estimator_for
 from rmp.io.guard import EXIT_FAILS_CHECK
 from rmp.io.outputs import Outputs
@@ -35,6 +37,8 @@ from rmp.paths.sample import check_step
 from rmp.paths.trajectory import joint_trajectory, write_csv
 from rmp.planning.chance import plan_with_path_bound
 from rmp.planning.run import run_plan
+from rmp.planning.timing.objective import TimeCost, fastest
+from rmp.planning.timing.retime import DEFAULT_DT, check_dt, limits_of, retime, rules_of_result
 from rmp.reliability.constants import DEFAULT_SAMPLES
 from rmp.reliability.intervals import ci95_or_one, fmt_p
 from rmp.reliability.monte_carlo import monte_carlo_of
@@ -69,12 +73,17 @@ def _verify(robot, fmap, result, estimator: str, obj: dict):
 
 def _print_plan(result, report, obj: dict, verify: bool) -> None:
     turns = result.threshold_curve is not None or np.ptp(result.waypoints[:, 2]) > 0
+    third = report.samples.coords[2]  # alpha (shown in degrees where it changes), or a Delta's z [m] (always shown)
+
+    def third_column(v: float) -> dict[str, float]:
+        return {"alpha_deg": math.degrees(v)} if third.angle else {third.name: float(v)}
+
     rows: list[dict[str, Any]] = [
         {
             "k": k,
             "x": float(w[0]),
             "y": float(w[1]),
-            **({"alpha_deg": math.degrees(w[2])} if turns else {}),
+            **(third_column(w[2]) if turns or not third.angle else {}),
             "icn": float(c),
             "p_f": float(p),
         }
@@ -109,6 +118,11 @@ def _print_plan(result, report, obj: dict, verify: bool) -> None:
 def cmd_plan(args: argparse.Namespace) -> int:
     check_task_flags(args)
     refuse_unless(args, {"step": "--step"}, bool(args.trajectory), "without --trajectory (the trajectory's step)")
+    refuse_unless(args, {"step": "--step"}, not args.timing, "with --timing (its rows are every --dt)")
+    refuse_unless(args, {"dt": "--dt", "blend": "--blend"}, args.timing, "without --timing")
+    refuse_unless(args, {"objective": "--objective"}, args.planner == "graph", "to the GA (graph planner only)")
+    if args.timing and not args.trajectory:
+        raise InvalidParameter("--timing writes the timed trajectory: give --trajectory PATH.csv")
     outs = Outputs(force=args.force)
     declare_json(outs, args)
     outs.add("--figure", args.figure, (".png",))
@@ -116,7 +130,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
     outs.check()
     if args.trajectory:
         check_step(args.step)
-    settings, gsettings = ga_settings(args), graph_settings(args)
+    settings, gsettings = ga_settings(args), graph_settings(args)  # bad flags first, before the robot is read
     bar = None
 
     def progress(p):
@@ -132,11 +146,39 @@ def cmd_plan(args: argparse.Namespace) -> int:
         bar.refresh()
 
     robot = robot_of(args)
+    gsettings = graph_settings(args, robot.arch)  # the architecture's defaults for the flags not typed
+    timed = args.timing or args.objective == "time"
+    limits = limits_of(robot) if timed else None  # no [limits]: one line, before any work
+    dt = check_dt(args.dt) if timed else DEFAULT_DT
     obstacles = obstacles_of(args)
     fmap = robot_map(robot)
     load_kernels(robot.manipulator, estimator_for(robot, args.estimator), obstacles)  # numba's start-up, off the clock
 
+    timings: dict[int, Any] = {}  # id(plan) -> (plan, its timed trajectory): --timing, --objective time
+
+    def timing_of(r):
+        if id(r) not in timings:
+            rules = rules_of_result(r, estimator_for(robot, args.estimator), robot.link_radius)
+            tt = retime(robot, r.waypoints, dt=dt, blend=args.blend, rules=rules, estimator=rules.estimator)
+            timings[id(r)] = (r, tt)
+        return timings[id(r)][1]
+
+    objective: dict[str, Any] = {}
+
     def plan_at(eps: float):
+        if limits is None or args.objective != "time":
+            return plan_one(eps)
+        kept, r, durations = fastest(  # the time-weighted and the shortest plan, retimed: the faster kept
+            {
+                "shortest": lambda: plan_one(eps),
+                "time-weighted": lambda: plan_one(eps, TimeCost(robot.manipulator, limits)),
+            },
+            lambda r: timing_of(r).duration,
+        )
+        objective.update(name="time", kept=kept, durations_s=durations)
+        return r
+
+    def plan_one(eps: float, edge_cost: TimeCost | None = None):
         return run_plan(
             args.start,
             args.goal,
@@ -151,6 +193,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
             robot=robot,
             fmap=fmap,
             obstacles=obstacles,
+            edge_cost=edge_cost,
         )[1]
 
     bound = None
@@ -173,6 +216,10 @@ def cmd_plan(args: argparse.Namespace) -> int:
     for w in result.warnings:
         print(f"rmp: warning: {escape(w)}", file=sys.stderr)
     obj = {"robot": robot.to_dict(), **result.to_dict(), **(bound.to_dict() if bound else {})}
+    if objective:
+        obj["objective"] = objective
+    if args.timing:
+        obj["timing"] = timing_of(result).to_dict()
     report = _verify(robot, fmap, result, args.estimator, obj) if args.verify else result.path
     with outs:
         emit_json(outs, args, obj, indent=2)
@@ -180,7 +227,9 @@ def cmd_plan(args: argparse.Namespace) -> int:
             from rmp.report.plots import plot_plan  # matplotlib (0.4 s to import) only when a figure is asked for
 
             plot_plan(fmap, result, outs.temp("--figure"), m=robot.manipulator)
-        if args.trajectory:
+        if args.timing:
+            write_csv(outs.temp("--trajectory"), timing_of(result).columns)
+        elif args.trajectory:
             est = estimator_for(robot, args.estimator)
             write_csv(
                 outs.temp("--trajectory"),
@@ -194,6 +243,8 @@ def cmd_plan(args: argparse.Namespace) -> int:
                 f"(path Monte Carlo, n_s = {bound.n_samples:,}, seed {bound.seed}) at per-point EPS {bound.eps:.3g}, "
                 f"after {len(bound.tries)} plan(s)"
             )
+    if args.timing:
+        print(summary(timing_of(result)), file=sys.stderr if json_to_stdout(args) else sys.stdout)
     written = [p for p in (args.json, args.figure, args.trajectory) if p and p != "-"]
     for p in written:
         print(f"wrote {p}", file=sys.stderr if json_to_stdout(args) else sys.stdout)
@@ -234,6 +285,25 @@ def register(sub: argparse._SubParsersAction) -> None:
         type=number,
         default=DEFAULT_TRAJECTORY_STEP,
         help=f"with --trajectory: its step [m of M-length] (default {DEFAULT_TRAJECTORY_STEP:g})",
+    )
+    tracked(
+        p,
+        "--timing",
+        action="store_true",
+        help="--trajectory is timed: time-optimal (TOPP-RA) under the robot's [limits], one row every --dt, with "
+        "t_s first and each actuated joint's velocity and acceleration last (rmp retime) (default: off)",
+    )
+    tracked(
+        p, "--dt", type=number, default=DEFAULT_DT, help=f"with --timing: its time step [s] (default {DEFAULT_DT:g})"
+    )
+    tracked(p, "--blend", type=number, default=None, metavar="RADIUS", help=f"with --timing: {BLEND_HELP}")
+    tracked(
+        p,
+        "--objective",
+        choices=("length", "time"),
+        default="length",
+        help="graph only: length (the shortest motion, default) or time (edges cost their durations at the "
+        "[limits] joint speeds; the time-weighted and the shortest plan are both retimed and the faster kept)",
     )
     add_force_arg(p)
     p.set_defaults(func=cmd_plan)

@@ -7,7 +7,7 @@ import argparse
 import math
 from dataclasses import fields
 
-from rmp.cli.args import PoseAction, angle, integer, number, refuse_unless, seed_value, tracked
+from rmp.cli.args import PoseAction, angle, given, integer, number, refuse_unless, seed_value, tracked
 from rmp.errors import InvalidParameter
 from rmp.planning.chance import check_max_p_f_path
 from rmp.planning.ga import GASettings
@@ -181,8 +181,14 @@ def ga_settings(args: argparse.Namespace) -> GASettings:
     )
 
 
-def graph_settings(args: argparse.Namespace) -> GraphSettings:
-    """The graph planner's settings the flags give."""
-    return GraphSettings(
+def graph_settings(args: argparse.Namespace, arch=None) -> GraphSettings:
+    """The graph planner's settings the flags give; a flag not typed takes the architecture's default
+    (`Architecture.graph_defaults`, where `arch` sets one) or the planar one."""
+    values = dict(
         spacing=args.spacing, risk_weight=args.risk_weight, turn_spacing=args.turn_spacing, turn_margin=args.turn_margin
     )
+    typed = given(args)
+    for name, value in arch.graph_defaults if arch is not None else ():
+        if name not in typed:
+            values[name] = value
+    return GraphSettings(**values)

@@ -12,13 +12,18 @@ cicn = 0.1
 [collision]
 link_radius = 0.005        # [m] every link a capsule of this radius, the platform inflated by it
                            # (`rmp.collision.clearance`)
+[limits]                   # optional: the actuated joints' limits for timed trajectories
+joint_speed = 3.0          # [rad/s] (revolute) or [m/s] (prismatic); a number or one per chain
+joint_acceleration = 30.0  # [rad/s^2] or [m/s^2]
+tool_speed = 1.0           # optional: the platform's speed [m/s] (`rmp.planning.timing.limits`)
 ```
 
 The [geometry] and [uncertainty] tables are read by the architecture's package (`Architecture.geometry_from_table`,
 `uncertainty_from_table`); every key has a default (for the 3RRR the paper's value). The content hash is a
 SHA-256 of the values (not of the file's text): comments, order and spelling of numbers do not matter. The
 [collision] table is not part of it (maps and estimators do not depend on it); what depends on it (the planners'
-obstacle fields, plans with obstacles) records the link radius itself.
+obstacle fields, plans with obstacles) records the link radius itself. Nor is [limits] (`Robot.limits`, None without
+the table): only timed trajectories depend on it, and they record the limits they used.
 """
 
 from __future__ import annotations
@@ -50,6 +55,8 @@ from rmp.arch import (
 from rmp.errors import InvalidParameter
 from rmp.io.tomlvalues import number as _number
 from rmp.io.tomlvalues import toml_string
+from rmp.planning.timing.limits import KEYS as LIMIT_KEYS
+from rmp.planning.timing.limits import JointLimits, actuated, limits_from_table
 from rmp.reliability.constants import DEFAULT_LINK_RADIUS, PAPER_CICN, check_cicn
 
 DEFAULT_ARCHITECTURE = DEFAULT_NAME
@@ -71,12 +78,18 @@ class Robot:
     cicn: float = PAPER_CICN
     source: str | None = field(default=None, compare=False)  # the file it came from
     link_radius: float = DEFAULT_LINK_RADIUS  # [m] the collision model's capsule radius ([collision] link_radius)
+    limits: JointLimits | None = None  # [limits]: joint speed and acceleration limits; None: no timing
 
     def __post_init__(self) -> None:
         check_cicn(self.cicn, "[failure] cicn")
         if not (math.isfinite(self.link_radius) and 0.0 <= self.link_radius <= 0.1):
             raise InvalidParameter(f"[collision] link_radius must lie in [0, 0.1] m, got {self.link_radius}")
         uncertainty_of(self.manipulator, self.uncertainty)  # the geometry's own kind of uncertainty model
+        if self.limits is not None and self.limits.unit != actuated(self.arch).unit:
+            raise InvalidParameter(
+                f"[limits] are in {self.limits.unit}, but the {self.arch.name}'s actuated joints are in "
+                f"{actuated(self.arch).unit}"
+            )
 
     @property
     def arch(self) -> Architecture:
@@ -128,6 +141,7 @@ class Robot:
                     if self.link_radius != DEFAULT_LINK_RADIUS
                     else []
                 ),
+                *(self.limits.toml() if self.limits is not None else []),
                 "",
             ]
         )
@@ -167,14 +181,14 @@ def robot_from_dict(doc: dict, source: str = "robot file", default_name: str | N
         arch = architecture(arch_name)
     except InvalidParameter as exc:
         raise InvalidParameter(f"{source}: {exc}") from None
-    keys = {**_KEYS, "geometry": arch.geometry_keys, "uncertainty": arch.uncertainty_keys}
+    keys = {**_KEYS, "geometry": arch.geometry_keys, "uncertainty": arch.uncertainty_keys, "limits": LIMIT_KEYS}
     for key, value in doc.items():
         if key in keys[""]:
             continue
         if key not in keys:
             raise InvalidParameter(
                 f"{source}: unknown key {key!r} (known: name, architecture, [geometry], "
-                "[uncertainty], [failure], [collision])"
+                "[uncertainty], [failure], [collision], [limits])"
             )
         if not isinstance(value, dict):
             raise InvalidParameter(f"{source}: {key} must be a table [{key}]")
@@ -206,6 +220,9 @@ def robot_from_dict(doc: dict, source: str = "robot file", default_name: str | N
             f"{source}: [geometry] gives an empty workspace (no pose at any orientation closes "
             f"all three chains); check {arch.workspace_hint}"
         )
+    limits = None
+    if "limits" in doc:
+        limits = limits_from_table(doc["limits"], lambda key: where("limits", key), actuated(arch).unit)
     robot = Robot(
         name=name or default_name or PAPER_ROBOT.name,
         manipulator=m,
@@ -213,6 +230,7 @@ def robot_from_dict(doc: dict, source: str = "robot file", default_name: str | N
         cicn=cicn,
         source=source,
         link_radius=r,
+        limits=limits,
     )
     if name is None and not default_name and not robot.is_paper:
         robot = replace(robot, name=f"unnamed {arch.name}")

@@ -294,6 +294,11 @@ def _refine(
     return pts
 
 
+def _value(v: float, coord) -> str:
+    """A layer's value for messages: "-30 deg" (alpha), "-0.7 m" (a Delta's z)."""
+    return f"{math.degrees(v):.4g} deg" if coord.angle else f"{v:.4g} m"
+
+
 def plan_graph(
     m: Geometry,
     estimator,
@@ -339,7 +344,7 @@ def plan_graph(
                 f"{name} {fmt_pose(p, arch_of(m).pose_coordinates)} has P_F {pe:.3g} > EPS {eps:g}: no motion from "
                 "it meets the chance constraint (raise --max-p-f or move the endpoint)"
             )
-    w = metric_of(m)
+    w, third = metric_of(m), arch_of(m).third
     checker = SegmentChecker(
         m, estimator, cicn=cicn, threshold=thr, eps=eps, step=s.check_step, obstacles=obstacles, link_radius=link_radius
     )
@@ -373,8 +378,8 @@ def plan_graph(
                 raise InvalidTask("planning cancelled")
             found = solve_layers(lay, start, goal, ok, s, report, cancel, seg_cost, w)
             where = (
-                f"graph search on a {1000 * s.turn_spacing:g} mm lattice in {len(lay.alphas)} alpha layers "
-                f"from {math.degrees(lay.alphas[0]):.4g} to {math.degrees(lay.alphas[-1]):.4g} deg"
+                f"graph search on a {1000 * s.turn_spacing:g} mm lattice in {len(lay.alphas)} {third.name} layers "
+                f"from {_value(lay.alphas[0], third)} to {_value(lay.alphas[-1], third)}"
             )
         else:
             f = field_for(m, estimator, start[2], s.spacing)
@@ -389,7 +394,7 @@ def plan_graph(
             raise InvalidTask("planning cancelled")
         if found is None:
             lo, hi = thr.span(float(start[2]), float(goal[2]))
-            level = f"{lo:.4f}" if hi - lo < 5e-5 else f"{lo:.4f}..{hi:.4f} (over alpha)"
+            level = f"{lo:.4f}" if hi - lo < 5e-5 else f"{lo:.4f}..{hi:.4f} (over {third.name})"
             kept = f" and clear of the {obstacles.count_text()}" if obstacles else ""
             raise InvalidTask(
                 f"start and goal are not connected by any motion that keeps ICN > {label} "

@@ -15,11 +15,11 @@ from __future__ import annotations
 
 import threading
 from collections.abc import Callable
-from typing import Literal, cast
+from typing import TYPE_CHECKING, Any, Literal, cast
 
 from numpy.typing import ArrayLike
 
-from rmp.arch import Geometry
+from rmp.arch import Geometry, arch_of
 from rmp.arch.poses import as_poses
 from rmp.collision.obstacles import Obstacles
 from rmp.errors import InvalidParameter
@@ -32,9 +32,19 @@ from rmp.planning.graph import GraphSettings, plan_graph
 from rmp.reliability.constants import DEFAULT_LINK_RADIUS, DEFAULT_MAX_P_F
 from rmp.reliability.estimator import Estimator
 
+if TYPE_CHECKING:
+    from rmp.planning.timing.objective import TimeCost
+
 Planner = Literal["graph", "ga"]
 Strategy = Literal["reliable", "unreliable"]
 PLANNERS = ("graph", "ga")
+
+
+def default_graph_settings(m: Geometry) -> GraphSettings:
+    """The graph planner's default settings for geometry m's architecture (`Architecture.graph_defaults` over the
+    planar defaults)."""
+    values: dict[str, Any] = dict(arch_of(m).graph_defaults)
+    return GraphSettings(**values)
 
 
 def plan_task(
@@ -55,14 +65,17 @@ def plan_task(
     cancel: threading.Event | None = None,
     obstacles: Obstacles | None = None,
     link_radius: float = DEFAULT_LINK_RADIUS,
+    edge_cost: TimeCost | None = None,
 ) -> PlanResult:
     """Plan start -> goal (each (x, y, alpha)) with the chosen planner; the map gives CICN and the Reliable CICN.
     With `obstacles` the plan keeps the mechanism (capsules of `link_radius` [m]) clear of them
-    (`rmp.collision.clearance`)."""
+    (`rmp.collision.clearance`). `edge_cost`: the graph planner's time objective (`plan_graph`)."""
     from rmp.maps.reliable_cicn import reliable_cicn_at, reliable_curve
 
     if planner not in PLANNERS:
         raise InvalidParameter(f"planner must be one of {', '.join(PLANNERS)}, got {planner!r}")
+    if edge_cost is not None and planner != "graph":
+        raise InvalidParameter("the time objective is the graph planner's (--planner graph)")
     alphas = [float(as_poses(p, name=n)[0, 2]) for p, n in ((start, "start"), (goal, "goal"))]
     for a in alphas:
         fmap.check_alpha_range(a)
@@ -78,12 +91,13 @@ def plan_task(
             cicn=fmap.cicn,
             reliable_cicn=rc,
             max_p_f=max_p_f,
-            settings=graph_settings or GraphSettings(),
+            settings=graph_settings or default_graph_settings(m),
             on_progress=on_progress,
             cancel=cancel,
             seed=seed,
             obstacles=obstacles,
             link_radius=link_radius,
+            edge_cost=edge_cost,
         )
     return plan_ga(
         m,
@@ -120,6 +134,7 @@ def run_plan(
     robot: Robot | None = None,
     fmap: FailureMap | None = None,
     obstacles: Obstacles | None = None,
+    edge_cost: TimeCost | None = None,
 ) -> tuple[FailureMap, PlanResult]:
     """Plan for a robot (`rmp.io.robot.Robot`, default the paper's) on its map and estimator; returns (map, result).
     obstacles: kept clear of by the robot's collision model (its [collision] link_radius)."""
@@ -142,6 +157,7 @@ def run_plan(
         graph_settings=graph_settings,
         on_progress=on_progress,
         cancel=cancel,
+        edge_cost=edge_cost,
     )
     return fmap, result
 
@@ -162,6 +178,7 @@ def plan(
     graph_settings: GraphSettings | None = None,
     on_progress: Callable[[Progress], None] | None = None,
     cancel: threading.Event | None = None,
+    edge_cost: TimeCost | None = None,
 ) -> PlanResult:
     """A reliable motion of a robot from `start` to `goal` (`rmp plan`).
 
@@ -183,6 +200,7 @@ def plan(
         graph_settings: the graph planner's own settings.
         on_progress: called with a `Progress` as the planner goes.
         cancel: set it to stop the planner (the GA keeps its best path so far).
+        edge_cost: the graph planner's time objective (`rmp.planning.timing.objective.TimeCost`); None: length.
 
     Returns:
         `PlanResult`: `waypoints` (n, 3), `feasible`, `path_length`, `path` (its whole-path report), `to_dict()`.
@@ -206,6 +224,7 @@ def plan(
         cancel=cancel,
         obstacles=obstacles,
         link_radius=robot.link_radius,
+        edge_cost=edge_cost,
     )
     result.robot = robot.to_dict()
     return result

@@ -106,8 +106,19 @@ def draw_obstacles(ax, obstacles, m=None, pose=None, link_radius: float = 0.0) -
 RELIABLE_CURVE_FIGURE = "reliable_cicn_over_alpha.png"
 
 
+def _slice_text(a: float, fmap: FailureMap) -> str:
+    """A slice for titles: "alpha = 30 deg", "z = -0.800 m" (a Delta's map)."""
+    third = fmap.third
+    return f"alpha = {np.degrees(a):.0f} deg" if third.angle else f"{third.name} = {a:.3f} m"
+
+
 def map_figure_names(fmap: FailureMap) -> list[str]:
-    """The file names `plot_maps` writes: one per alpha, and the Reliable CICN over alpha."""
+    """The file names `plot_maps` writes: one per alpha (a Delta's: per z, in mm), and the Reliable CICN over it."""
+    third = fmap.third
+    if not third.angle:
+        return [f"maps_{third.name}_{1000 * a:+05.0f}mm.png" for a in fmap.alphas] + [
+            f"reliable_cicn_over_{third.name}.png"
+        ]
     return [f"maps_alpha_{np.degrees(a):+04.0f}deg.png" for a in fmap.alphas] + [RELIABLE_CURVE_FIGURE]
 
 
@@ -117,6 +128,18 @@ def draw_reliable_curve(ax, fmap: FailureMap) -> None:
 
     curve = reliable_curve(fmap)
     a = np.linspace(min(curve.alphas), max(curve.alphas), 241)
+    third = fmap.third
+    if not third.angle:  # a Delta's z slices [m]
+        name = third.name
+        ax.plot(a, curve.at(a), "-", color="tab:blue", label="Reliable CICN (linear between map slices)")
+        ax.plot(curve.alphas, curve.values, "o", color="tab:blue", label="per map slice (eq. 7 criterion)")
+        ax.axhline(fmap.cicn, color="0.4", ls="--", lw=1, label=f"CICN {fmap.cicn}")
+        ax.set_xlabel(f"{name} [m]")
+        ax.set_ylabel("ICN threshold")
+        ax.set_title(f"Reliable CICN over {name}: the threshold of motions that change {name}")
+        ax.grid(alpha=0.3)
+        ax.legend(loc="best", fontsize=8)
+        return
     ax.plot(np.degrees(a), curve.at(a), "-", color="tab:blue", label="Reliable CICN (linear between map alphas)")
     ax.plot(np.degrees(curve.alphas), curve.values, "o", color="tab:blue", label="per map alpha (eq. 7 criterion)")
     ax.axhline(fmap.cicn, color="0.4", ls="--", lw=1, label=f"CICN {fmap.cicn}")
@@ -135,9 +158,9 @@ def plot_maps(fmap: FailureMap, out_dir: str | Path) -> list[Path]:
     for k, a in enumerate(fmap.alphas):
         fig, axes = plt.subplots(1, 2, figsize=(12, 5.2))
         draw_map(axes[0], fmap, k, "failure")
-        axes[0].set_title(f"Failure map, alpha = {np.degrees(a):.0f} deg (CICN {fmap.cicn})")
+        axes[0].set_title(f"Failure map, {_slice_text(a, fmap)} (CICN {fmap.cicn})")
         draw_map(axes[1], fmap, k, "conditioning")
-        axes[1].set_title(f"Conditioning map, alpha = {np.degrees(a):.0f} deg")
+        axes[1].set_title(f"Conditioning map, {_slice_text(a, fmap)}")
         fig.tight_layout()
         p = out_dir / map_figure_names(fmap)[k]
         fig.savefig(p, dpi=110)
@@ -146,7 +169,7 @@ def plot_maps(fmap: FailureMap, out_dir: str | Path) -> list[Path]:
     fig, ax = plt.subplots(figsize=(7, 4.2))
     draw_reliable_curve(ax, fmap)
     fig.tight_layout()
-    p = out_dir / RELIABLE_CURVE_FIGURE
+    p = out_dir / map_figure_names(fmap)[-1]
     fig.savefig(p, dpi=110)
     plt.close(fig)
     written.append(p)
