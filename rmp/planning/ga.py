@@ -21,6 +21,9 @@ Beyond the paper (defaults; ``check="waypoints"`` restores the paper's method bi
   exact whole-path check (`rmp.paths.check.check_path`): ``feasible`` and, if not, where it fails. In path
   mode the returned plan is the best individual of the final population that passes that check
   (the best overall, flagged infeasible, if none does).
+- Among obstacles a quarter of the first population are route seeds (`rmp.planning.ga_routes`): shortest routes
+  through random via points of a coarse roadmap of clear and reliable poses, so that every homotopy class (far
+  detours included) is in the population; the rest are drawn uniform and clear (`rmp.planning.ga_population`).
 - Endpoints are the task's: they must be in the workspace with ICN > CICN. One with CICN < ICN <=
   the strategy's threshold is accepted with a warning (its P_bar_F), and the threshold for this
   task is lowered to 0.005 below that endpoint's ICN (never below CICN), so a path may leave it.
@@ -38,7 +41,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-from rmp.arch import Geometry, KernelConstants, kernel_constants, nominal_icn, reach_radius
+from rmp.arch import Geometry, KernelConstants, arch_of, kernel_constants, metric_of, nominal_icn, reach_radius
 from rmp.arch.poses import M_DIAG
 from rmp.collision.clearance import packed, refuse_colliding_endpoints
 from rmp.collision.obstacles import Obstacles
@@ -46,6 +49,7 @@ from rmp.errors import InvalidParameter
 from rmp.maps.thresholds import Threshold
 from rmp.planning.ga_kernel import BEST, EST_CALLBACK, EST_INLINE, NEED_P_F, NEED_SEG_P_F, STALLED, G, costs, evolve
 from rmp.planning.ga_population import _clear_segments, initial_population
+from rmp.planning.ga_routes import ROUTE_SHARE, route_seeds
 from rmp.planning.result import PlanResult, Progress, StoppedBy, compact_history
 from rmp.planning.task import (
     Strategy,
@@ -175,7 +179,7 @@ def _inline_args(m: Geometry, estimator: Estimator) -> tuple[int, KernelConstant
 def segment_capacity(m: Geometry, start: np.ndarray, goal: np.ndarray, step: float) -> int:
     """Samples of the longest segment a waypoint pair can form: across the reach disk while turning over the
     whole task (M-length), at `step` [m]."""
-    longest = math.hypot(2 * (reach_radius(m) + 0.01), M_DIAG[2] * abs(float(goal[2] - start[2])))
+    longest = math.hypot(2 * (reach_radius(m) + 0.01), float(metric_of(m)[2]) * abs(float(goal[2] - start[2])))
     return int(math.ceil(longest / step)) + 2
 
 
@@ -265,20 +269,13 @@ def plan(
     reliable_cicn = float(rc_curve.at(float(start[2])))  # the scalar the paper's waypoint mode uses
     rng = np.random.default_rng(seed)
     n, P = s.waypoints, s.population
-    clear = _clear_segments(m, obstacles, link_radius + GA_CLEARANCE_MARGIN, s.path_step) if obstacles else None
-    wp = initial_population(m, start, goal, n, P, rng, clear if s.check == "path" else None)
-
     reliable = strategy == "reliable"
     threshold = float(thr.at(float(start[2])))  # constant-alpha tasks: the threshold
     eps = float(max_p_f) if reliable else 1.0
-    icn = nominal_icn(m, wp.reshape(-1, 3)).reshape(P, n + 2)
-    if reliable and not path_mode:
-        pb = p_bar_f(estimator, wp.reshape(-1, 3), icn.ravel(), reliable_cicn).reshape(P, n + 2)
-    else:
-        pb = np.zeros((P, n + 2))  # C_unreliable does not use P_bar_F; path mode keeps it per segment
     lam = s.lambda_r if reliable else s.lambda_u
-    m_diag = np.asarray(s.m_diag, float)
-
+    # the settings' metric is the paper's planar one (eq. 11); an architecture with another metric (the Delta's
+    # Euclidean) uses its own
+    m_diag = np.asarray(s.m_diag if arch_of(m).metric == M_DIAG else arch_of(m).metric, float)
     kin = kernel_constants(m)
     est_mode, fo = _inline_args(m, estimator)
     pc = (
@@ -289,6 +286,24 @@ def plan(
         thr.table(),
         packed(obstacles, link_radius + GA_CLEARANCE_MARGIN) if obstacles else None,
     )
+    if obstacles:  # among obstacles: route seeds through the whole workspace (`rmp.planning.ga_routes`), then uniform
+        inflated = link_radius + GA_CLEARANCE_MARGIN
+        kw: dict[str, Any] = dict(
+            threshold=thr, eps=eps, obstacles=obstacles, link_radius=inflated, reliable=reliable, est_mode=est_mode
+        )
+        kw["fill_pre"] = lambda a, b, out: _fill_pre(m, estimator, a, b, thr, pc, out)
+        seeds = route_seeds(
+            m, estimator, start, goal, n, max(1, int(ROUTE_SHARE * P)), rng, kin=kin, pc=pc, fo=fo, **kw
+        )
+        clear = _clear_segments(m, obstacles, inflated, s.path_step)
+        wp = np.concatenate([initial_population(m, start, goal, n, P - len(seeds), rng, clear), seeds])
+    else:
+        wp = initial_population(m, start, goal, n, P, rng)
+    icn = nominal_icn(m, wp.reshape(-1, 3)).reshape(P, n + 2)
+    if reliable and not path_mode:
+        pb = p_bar_f(estimator, wp.reshape(-1, 3), icn.ravel(), reliable_cicn).reshape(P, n + 2)
+    else:
+        pb = np.zeros((P, n + 2))  # C_unreliable does not use P_bar_F; path mode keeps it per segment
     # path-mode buffers: per-segment sums, and P_bar_F of segment samples for estimators called from Python
     cap = segment_capacity(m, start, goal, s.path_step) if path_mode else 1
     n_seg = n + 1 if path_mode else 1

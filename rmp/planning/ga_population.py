@@ -9,8 +9,7 @@ from collections.abc import Callable
 import numba as nb
 import numpy as np
 
-from rmp.arch import Geometry, kernel_constants, nominal_icn, reach_radius, segments_valid
-from rmp.arch.poses import M_DIAG
+from rmp.arch import Geometry, kernel_constants, metric_of, nominal_icn, reach_radius, segments_valid
 from rmp.collision.clearance import packed, segment_collision
 from rmp.collision.obstacles import Obstacles
 from rmp.errors import InvalidTask
@@ -121,7 +120,7 @@ def _clear_segments(
 ) -> Callable[[np.ndarray, np.ndarray], np.ndarray]:
     """clear(a, b) -> (N,) bool for segments a -> b (N, 3): no point of the mechanism (capsules of `link_radius`)
     touches the obstacles (`rmp.collision.clearance.segment_collision`, dips between samples refined)."""
-    kin, ob, m_diag = kernel_constants(m), packed(obstacles, link_radius), np.asarray(M_DIAG, float)
+    kin, ob, m_diag = kernel_constants(m), packed(obstacles, link_radius), metric_of(m)
 
     def clear(a: np.ndarray, b: np.ndarray) -> np.ndarray:
         out = np.empty(len(a), dtype=np.bool_)

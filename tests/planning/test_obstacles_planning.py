@@ -99,8 +99,8 @@ def test_the_ga_penalises_collisions_and_its_final_check_holds_the_clearance(pla
     assert hand > _hand_clear_everywhere(ga_free.waypoints, ob, 0.0005)  # it moved off the fixture
     assert ga.path.clearance.min == pytest.approx(hand, abs=2e-4)
     assert ga.feasible == (not ga.path.violations())
-    assert hand > 0  # the GA detours and is clear everywhere by the hand model (1.9 mm at seed 0), though its
-    # detour dips below the Reliable CICN beside the fixture: flagged infeasible, never hidden
+    assert hand > 0  # the GA detours and is clear everywhere by the hand model; whether its plan is also reliable
+    # (the far route, `tests/planning/test_ga_obstacles.py`) its flag says, never hidden
     assert not any("touches" in v for v in ga.path.violations())
 
 
