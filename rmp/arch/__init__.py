@@ -177,6 +177,8 @@ class Architecture:
         map_slices(m) -> tuple of values of the third coordinate: the default slices of a map (None: the paper's five
             alphas, -30 to 30 deg).
         map_resolution: the default lattice spacing r_s of a map [m] (the paper's 5 mm).
+        graph_defaults: (field, value) pairs of `rmp.planning.graph.GraphSettings` that this architecture sets
+            otherwise than the planar defaults (a Delta's lattice is coarser, its layers are z slices [m]).
     """
 
     name: str
@@ -227,6 +229,7 @@ class Architecture:
     metric: tuple[float, float, float] = M_DIAG
     map_slices: Callable[[Geometry], tuple[float, ...]] | None = None
     map_resolution: float = 0.005
+    graph_defaults: tuple[tuple[str, float], ...] = ()
 
     @property
     def third(self) -> PoseCoordinate:
