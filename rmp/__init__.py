@@ -1,4 +1,4 @@
-"""rmp: reliable motion planning for parallel manipulators (the paper's 3RRR, the planar 3RPR).
+"""rmp: reliable motion planning for parallel manipulators (the paper's 3RRR, the planar 3RPR, the spatial Delta).
 
 Every call takes the robot first; the robot carries its geometry, uncertainty model, CICN and collision
 radius, so no call answers for another robot:
@@ -9,6 +9,7 @@ radius, so no call answers for another robot:
     est = rmp.monte_carlo(robot, [[0.0, 0.0, 0.0]], samples=10_000)       # `rmp evaluate`
     result = rmp.plan(robot, (-0.045, 0.215, 0.5236), (0.14, -0.18, 0.5236))   # `rmp plan`
     report = rmp.check_path(robot, result.waypoints, threshold="reliable")     # `rmp check-path`
+    timed = rmp.retime(robot, result.waypoints)    # `rmp retime`: needs a [limits] table in the robot file
 
 `import rmp` stays light: the names below are imported on first use (the planners compile kernels).
 The library knows nothing of the GUI: `rmp.app` wires widgets to these functions.
@@ -139,6 +140,9 @@ _LAZY = {
     "Progress": "rmp.planning.result",
     "GraphSettings": "rmp.planning.graph",
     "plan": "rmp.planning.run",
+    "JointLimits": "rmp.planning.timing.limits",
+    "TimedTrajectory": "rmp.planning.timing.retime",
+    "retime": "rmp.planning.timing.retime",
     "ci95": "rmp.reliability.intervals",
     "fmt_p": "rmp.reliability.intervals",
     "FailureEstimate": "rmp.reliability.monte_carlo",

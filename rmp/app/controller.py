@@ -11,6 +11,7 @@ import time
 import numpy as np
 
 from rmp.app.animation import Animation
+from rmp.app.loading import load_upload
 from rmp.app.mapview import MapView
 from rmp.app.obstacle_view import ObstacleView
 from rmp.app.panels.compare import ComparePanel
@@ -20,16 +21,17 @@ from rmp.app.panels.obstacles import ObstaclesPanel
 from rmp.app.panels.run import RunPanel
 from rmp.app.panels.task import TaskPanel, to_mm
 from rmp.app.panels.tolerances import TolerancesPanel
+from rmp.app.pinned import PinnedControls
 from rmp.app.readout import MapProbe
 from rmp.app.scene_view import GREEN, ORANGE, RED, SceneView
 from rmp.app.settle import Settle
 from rmp.app.toasts import UploadToasts
-from rmp.app.upload import read_upload, shown_name, upload_failure
 from rmp.app.wording import endpoint_words, on_screen, verdict
 from rmp.arch import arch_of
 from rmp.collision.obstacles import NO_OBSTACLES
 from rmp.errors import RmpError
 from rmp.paths.risk_profile import point_risk
+from rmp.planning.timing.limits import actuated
 from rmp.report.mapstyle import TINY_TEXT, percent
 from rmp.report.tables import result_tables
 
@@ -63,12 +65,13 @@ class App:
             "**Plan**. Lengths in mm, angles in degrees."
         )
         self.run = RunPanel(g)
+        self.pinned = PinnedControls(server)  # Plan, Stop and the status line stay in view when the panel scrolls
         self.maps = MapView(self, g)  # the legend, always in view above the tabs
         self.probe = MapProbe(self, g)  # the readout at a clicked point, under the legend
         self.toasts = UploadToasts(server)
         tabs = g.add_tab_group()
         with tabs.add_tab("Plan"):
-            self.run.build_tab(g)
+            self.run.build_tab(g, actuated(session.robot.arch).unit)
         with tabs.add_tab("Task"):
             self.task_tab = TaskPanel(g, session)
         with tabs.add_tab("Compare"):
@@ -166,6 +169,7 @@ class App:
         pose = self.session.pose_along(fraction)
         self._scrub_pose = pose
         self.run.risk.move(fraction)
+        self.run.velocity.move(fraction)
         self.draw_mechanism(pose)
         if self.animation.map_due():  # animating: the map at 4 Hz
             self.refresh_map()
@@ -326,41 +330,8 @@ class App:
                 w.content = ""
 
     def load_task(self, name: str, content: bytes, client=None) -> bool:
-        """Load an uploaded task file or plan JSON (`rmp.app.upload`); a bad file says why in one line, the task
-        stays as it was."""
-        msg = self.task_tab.load_msg
-        try:
-            loaded = read_upload(name, content, self.session.robot)
-            result = self.session.load(loaded)
-        except Exception as exc:  # noqa: BLE001 - an upload never raises into the GUI
-            msg.content = f"**Not loaded:** {upload_failure(shown_name(name), exc)}"
-            self.toasts.refuse(
-                client, self.task_tab.load_btn, f"{shown_name(name)} not loaded", msg.content[len("**Not loaded:** ") :]
-            )  # in place of viser's "uploaded" toast
-            return False
-        self._syncing = True
-        try:
-            self.task_tab.show(self.session.task)
-            for n in ("start", "goal"):
-                h = self.view.handles[n]
-                h.position = (*getattr(self.session.task, n), h.position[2])
-        finally:
-            self._syncing = False
-        self._focus, self._scrub_pose = "start", None
-        self.obstacle_view.draw()
-        self.obstacles.sync()
-        self.refresh_map()
-        self.draw_mechanism(self._focus_pose())
-        self.refresh_task()  # a task file: the current plan (if any) is now stale
-        self.run.show_plot(self.session.task.planner == "ga")
-        if result is not None and len(result.history):
-            self.run.plot.data = (result.history_generations.astype(float), result.history)
-        if result is not None:
-            self._show_result(result)
-            self.run.status.content = "Loaded plan (metrics recomputed here): " + verdict(result)
-            self.run.show_failure(on_screen(why) if (why := result.failure()) else None)
-        msg.content = f"Loaded `{shown_name(name)}`: {loaded.describe()}."
-        return True
+        """Load an uploaded task file or plan JSON (`rmp.app.loading`); a bad file says why in one line."""
+        return load_upload(self, name, content, client)
 
     # -- planning -------------------------------------------------------------------------------
     def plan(self) -> bool:
@@ -467,6 +438,7 @@ class App:
         self.show_table()
         self.run.risk.fraction = 0.0
         self.run.risk.show(result.path)
+        self.run.show_timing(self.session.timing)  # the duration and the velocity plot ([limits] only)
         self.run.set_busy(False)
         self.run.plan_btn.disabled = self.compare.compare_btn.disabled = self.session.problem() is not None
         self.compare.keep_btn.disabled = self.book.contains(result)

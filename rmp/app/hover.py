@@ -103,6 +103,16 @@ def parse_report(text: str) -> tuple[float, float] | None:
     return (u, v) if 0.0 <= u <= 1.0 and 0.0 <= v <= 1.0 else None
 
 
+def run_script(client, source: str) -> bool:
+    """Run `source` (JavaScript) in one browser, as viser loads plotly.js; False where viser's internals are not as
+    expected (another version: nothing is sent)."""
+    try:
+        client._websock_connection.queue_message(_messages.RunJavascriptMessage(source=source))
+    except (AttributeError, TypeError):
+        return False
+    return True
+
+
 class HoverBridge:
     """The hidden input and the script; `on_ray(origin, direction)` (world coordinates [m]) is called with the
     ray under the pointer, `on_leave()` when the pointer leaves the 3D view."""
@@ -118,9 +128,7 @@ class HoverBridge:
     def _send_script(self, client) -> None:
         """The script to one browser; where viser's internals are not as expected (another version), the input
         is hidden and the click readout is what remains."""
-        try:
-            client._websock_connection.queue_message(_messages.RunJavascriptMessage(source=self.script))
-        except (AttributeError, TypeError):
+        if not run_script(client, self.script):
             self.input.visible = False
 
     def _moved(self, event) -> None:

@@ -1,6 +1,5 @@
 """The Plan tab's risk plot: ICN and P̄_F [%] against arc length [mm] along the current plan, the threshold and EPS
-as dashed lines, and a marker at the point of the "Along the plan" scrubber. Animate moves the scrubber; Pause
-stops it; Speed sets how fast."""
+as dashed lines, and a marker at the point of the "Along the plan" scrubber (`rmp.app.animation` moves it)."""
 
 from __future__ import annotations
 
@@ -8,9 +7,6 @@ import numpy as np
 import viser.uplot as uplot
 
 from rmp.paths.risk_profile import RiskProfile, risk_profile
-
-SPEEDS = ("0.5x", "1x", "2x", "4x")
-ANIMATION_S = 6.0  # [s] one run along the plan at 1x
 
 
 def _series() -> tuple:
@@ -49,7 +45,7 @@ SCALES = {
 
 
 class RiskPlot:
-    """The risk plot and the animation controls (widgets only; `App` fills them)."""
+    """The risk plot (widgets only; `App` fills it)."""
 
     def __init__(self, gui) -> None:
         self.heading = gui.add_markdown(

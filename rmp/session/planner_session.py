@@ -36,6 +36,7 @@ from rmp.reliability.constants import DEFAULT_SAMPLES
 from rmp.reliability.intervals import ci95_or_one
 from rmp.session.caption import caption_lines
 from rmp.session.task import Task
+from rmp.session.timing import PlanTiming, plan_timing
 
 if TYPE_CHECKING:
     from rmp.paths.check import PathReport
@@ -84,6 +85,7 @@ class PlannerSession:
         self.layers = MapLayers(fmap, m, estimator)  # the map at any alpha (`map_layer`)
         self._running_task: Task = self.task
         self._batch: tuple[int, int] = (1, 1)
+        self._timing: tuple[PlanResult | None, PlanTiming | None] = (None, None)  # (result, its timing)
 
     # -- the task ---------------------------------------------------------------------------
     def reliable_cicn(self, alpha: float | None = None) -> float:
@@ -408,10 +410,23 @@ class PlannerSession:
         """The plan JSON (as `rmp plan --json` writes it) as text, for a download."""
         return json.dumps(self.plan_dict(), indent=2)
 
+    def timing(self) -> PlanTiming | None:
+        """The result's timed trajectory under the robot's [limits] (`rmp.session.timing`, made once per result), or
+        None: no result, or no [limits] in the robot file."""
+        r = self.result
+        if r is None or self.robot.limits is None:
+            return None
+        if self._timing[0] is not r:
+            self._timing = (r, plan_timing(self.robot, r.waypoints, self.estimator))
+        return self._timing[1]
+
     def trajectory_csv(self, step: float = 0.001) -> str:
-        """The joint-space trajectory CSV (as `rmp plan --trajectory` writes it, with icn and p_f) as text."""
+        """The trajectory CSV as text: with [limits] the timed one (as `rmp plan --timing --trajectory` writes it,
+        rows every 1 ms), else the joint-space one along the path (as `rmp plan --trajectory`), with icn and p_f."""
         if self.result is None:
             raise RmpError("no plan to export yet")
+        if (timed := self.timing()) is not None:
+            return csv_text(timed.timed.columns)
         return csv_text(
             joint_trajectory(self.m, self.result.waypoints, step, estimator=self.estimator, cicn=self.fmap.cicn)
         )

@@ -8,6 +8,7 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from unittest import mock
 
 import numpy as np
 import pytest
@@ -189,6 +190,19 @@ def test_app_cli_errors_are_one_line(tmp_path):
 TURN_TASK = ["--start", "-0.045", "0.215", "pi/6", "--goal", "0.14", "-0.18", "pi/9"]  # task 1 turning 30 -> 20 deg
 
 
+class FakeClock:
+    """`time` for `rmp.app.animation`: `sleep` moves `monotonic` on, nothing waits."""
+
+    def __init__(self) -> None:
+        self.t = 0.0
+
+    def monotonic(self) -> float:
+        return self.t
+
+    def sleep(self, dt: float) -> None:
+        self.t += dt
+
+
 def _turning_plan(a, timeout=60):
     a.task_tab.alpha_goal.value = 20.0
     assert a.session.task.turns and a.session.problem() is None
@@ -219,7 +233,10 @@ def test_turning_plan_shows_the_platform_at_each_waypoint_scrubs_and_animates(ru
     drawn = []
     draw = a.view.draw_mechanism
     a.view.draw_mechanism = lambda p: (drawn.append(np.asarray(p, float)), draw(p))
-    a.animation.run(fps=1000.0)
+    clock = FakeClock()  # frames every 1/fps of the animation's own clock: none skipped by a slow frame
+    with mock.patch("rmp.app.animation.time", clock):
+        a.animation.run(fps=100.0, speed=2.0)  # real time: the untimed plan in 3 s, 300 frames
+    assert clock.t == pytest.approx(3.0, abs=0.02)
     alphas = np.array(drawn)[:, 2]
     assert alphas[0] == math.pi / 6 and alphas[-1] == math.radians(20.0) and len(alphas) > 50
     assert np.abs(np.diff(alphas)).max() < math.radians(1.0)  # the platform turns smoothly

@@ -1,5 +1,6 @@
-"""The top of the panel (Plan, Stop, status, progress) and the Plan tab (convergence plot, result tables,
-Monte Carlo, Animate, the scrubber along the plan)."""
+"""The top of the panel (Plan, Stop, status, progress: kept in view, `rmp.app.pinned`) and the Plan tab (convergence
+plot, the duration, the risk and joint-velocity plots, the scrubber along the plan, Animate, result tables, Monte
+Carlo)."""
 
 from __future__ import annotations
 
@@ -8,7 +9,10 @@ import html
 import numpy as np
 import viser.uplot as uplot
 
-from rmp.app.riskplot import SPEEDS, RiskPlot
+from rmp.app.riskplot import RiskPlot
+from rmp.app.velocityplot import VelocityPlot
+from rmp.errors import RmpError
+from rmp.session.timing import NO_LIMITS, SPEEDS, UNTIMED_S, PlanTiming
 
 MECHANISM = ("at the scrubbed point", "ghosted", "hidden")
 
@@ -33,7 +37,8 @@ class RunPanel:
         text = html.escape(why[0].upper() + why[1:])
         self.alert.content = f'<div style="color:#c62828;font-weight:600;font-size:0.9em">{text}.</div>'
 
-    def build_tab(self, gui) -> None:
+    def build_tab(self, gui, unit: str = "rad") -> None:
+        """The Plan tab's widgets; `unit` is the actuated joints' ("rad" or "m": the velocity plot's axis)."""
         self.plot_title = gui.add_markdown("**GA convergence** (best cost per generation)")
         self.plot = gui.add_uplot(
             data=(np.zeros(1), np.zeros(1)),
@@ -48,7 +53,9 @@ class RunPanel:
             "*The graph planner has stages, not generations: the status line above "
             "follows them. The convergence plot shows for the GA (Task, Planner).*"
         )
+        self.duration = gui.add_markdown("")  # the timed plan's duration, or why there is none
         self.risk = RiskPlot(gui)
+        self.velocity = VelocityPlot(gui, unit)
         self.scrub = gui.add_slider(
             "Along the plan [%]",
             0.0,
@@ -60,7 +67,12 @@ class RunPanel:
         )
         self.animate_btn = gui.add_button("Animate", disabled=True, hint="moves the scrubber along the plan")
         self.pause_btn = gui.add_button("Pause", disabled=True, hint="stops the animation where it is")
-        self.speed = gui.add_dropdown("Speed", SPEEDS, initial_value="1x", hint="1x: the whole plan in 6 s")
+        self.speed = gui.add_dropdown(
+            "Speed",
+            SPEEDS,
+            initial_value="1x",
+            hint=f"times real time: 1x moves as the timed trajectory does (no [limits]: the plan in {UNTIMED_S:g} s)",
+        )
         self.mechanism = gui.add_dropdown(
             "Mechanism",
             MECHANISM,
@@ -70,6 +82,18 @@ class RunPanel:
         self.readout = gui.add_markdown("")
         self.table = gui.add_html("")
         self.verify_btn = gui.add_button("Monte Carlo: waypoints and whole path", disabled=True)
+
+    def show_timing(self, timing_of) -> PlanTiming | None:
+        """The duration line and the velocity plot of the plan shown; `timing_of()` gives its `PlanTiming` (None
+        without [limits]) or raises RmpError (a plan that cannot be timed: the line says why)."""
+        try:
+            timing = timing_of()
+            self.duration.content = timing.summary() if timing is not None else f"*Duration: {NO_LIMITS}.*"
+        except RmpError as exc:
+            timing, self.duration.content = None, f"*No timing: {html.escape(str(exc))}.*"
+        self.velocity.fraction = 0.0
+        self.velocity.show(timing)
+        return timing
 
     def show_plot(self, ga: bool) -> None:
         """The convergence plot for GA runs; for the graph planner a note instead."""
