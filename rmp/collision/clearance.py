@@ -11,6 +11,10 @@ distance between any body and any obstacle [m]:
   the depth.
 Nominal geometry; no self-collision between links.
 
+A spatial robot (poses (x, y, z), `rmp.arch.poses.SPATIAL`) has spatial obstacles (spheres and boxes) and 3-D bodies:
+`rmp.collision.spatial` measures them, and `pose_clearance` dispatches on the packed obstacles' kind (`packed`).
+`check_fits` refuses a planar file for a spatial robot, and the reverse, in one line.
+
 Large polygons (a CAD outline of up to `MAX_POINTS` = 10,000 points) are measured exactly, not simplified: each
 polygon's edges sit in a tree of bounding boxes over runs of consecutive edges (`edge_tree`, built once per
 `Obstacles` by `packed`), and a distance or inside test descends only into the boxes that can change its answer
@@ -34,10 +38,11 @@ from numba.core import types
 from numba.extending import overload
 
 from rmp.arch import Geometry, arch_of, bodies, compiled, kernel_constants, metric_of
-from rmp.arch.poses import PLANAR, PoseCoordinate, fmt_pose
+from rmp.arch.poses import PLANAR, SPATIAL, PoseCoordinate, fmt_pose
 from rmp.collision.distance import _SLACK, _STACK, _chain_vs_polygon, _inside, _pt_seg, _to_boundary, edge_tree
 from rmp.collision.obstacles import Obstacles
-from rmp.errors import InvalidTask
+from rmp.collision.spatial import SpatialPack, spatial_clearance
+from rmp.errors import InvalidParameter, InvalidTask
 from rmp.reliability.constants import DEFAULT_LINK_RADIUS
 
 compiled.loaded()
@@ -84,11 +89,40 @@ def bodies_clearance(segs, plat, r, circles, pts, off, boxes, nodes, roots, cap,
     return best, ob, body
 
 
+def _of_bodies(x, y, al, segs, plat, ob, cap, sign):  # pragma: no cover - replaced by its overload
+    """Inside compiled code: the clearance of the filled bodies at the pose against `packed` obstacles of either
+    kind (planar: `bodies_clearance`; spatial: `rmp.collision.spatial.spatial_clearance`)."""
+    raise TypeError("rmp.collision.clearance._of_bodies runs only inside numba-compiled code")
+
+
+def _no_obstacles(ob):  # pragma: no cover - replaced by its overload
+    raise TypeError("rmp.collision.clearance._no_obstacles runs only inside numba-compiled code")
+
+
+@overload(_of_bodies, inline="always")
+def _of_bodies_ol(x, y, al, segs, plat, ob, cap, sign):
+    if getattr(ob, "instance_class", None) is SpatialPack:
+        return lambda x, y, al, segs, plat, ob, cap, sign: spatial_clearance(
+            x, y, al, segs, plat, ob.spheres, ob.boxes, ob.r, cap, sign
+        )
+    return lambda x, y, al, segs, plat, ob, cap, sign: bodies_clearance(
+        segs, plat, ob[3], ob[0], ob[1], ob[2], ob[4], ob[5], ob[6], cap, sign
+    )
+
+
+@overload(_no_obstacles, inline="always")
+def _no_obstacles_ol(ob):
+    if getattr(ob, "instance_class", None) is SpatialPack:
+        return lambda ob: ob.spheres.shape[0] == 0 and ob.boxes.shape[0] == 0
+    return lambda ob: ob[0].shape[0] == 0 and ob[2].shape[0] <= 1
+
+
 @nb.njit(cache=True)
 def pose_clearance(kin, x, y, al, ob, segs, plat, cap=np.inf, sign=False):  # pragma: no cover - compiled
-    """`bodies_clearance` of the pose (x, y, al); ob = `packed`; segs, plat: scratch."""
+    """`bodies_clearance` (spatial: `spatial_clearance`) of the pose (x, y, al); ob = `packed`; segs, plat:
+    scratch."""
     compiled.bodies(kin, x, y, al, segs, plat)
-    return bodies_clearance(segs, plat, ob[3], ob[0], ob[1], ob[2], ob[4], ob[5], ob[6], cap, sign)
+    return _of_bodies(x, y, al, segs, plat, ob, cap, sign)
 
 
 @nb.njit(cache=True)
@@ -132,7 +166,7 @@ def segment_collision(a, b, step, m_diag, kin, ob):  # pragma: no cover - compil
     every `step` of M-length, local minima below REFINE_BELOW refined by golden-section search (the samples are
     measured only below REFINE_BELOW and only to their sign when <= 0: the same decisions; the refinement is
     exact)."""
-    if ob[0].shape[0] == 0 and ob[2].shape[0] <= 1:
+    if _no_obstacles(ob):
         return -1.0
     q = 0.0
     for c in range(3):
@@ -180,8 +214,10 @@ def _collides(kin, ob, x, y, al):
 
 def packed(obstacles: Obstacles, link_radius: float) -> tuple:
     """The `ob` tuple the compiled functions read: (circles (C, 3), points (P, 2), offsets (Q + 1,), r, and the
-    polygons' `edge_tree`: boxes (N, 4), nodes (N, 5), roots (Q,)). The arrays are built once per `Obstacles`
-    (kept on it, which is frozen) and shared by every call."""
+    polygons' `edge_tree`: boxes (N, 4), nodes (N, 5), roots (Q,)); for spatial obstacles a `SpatialPack`. The
+    arrays are built once per `Obstacles` (kept on it, which is frozen) and shared by every call."""
+    if obstacles.dim == 3:
+        return SpatialPack(*obstacles.packed_solids(), float(link_radius))
     arrays = vars(obstacles).get("_packed")
     if arrays is None:
         circles, pts, off = obstacles.packed()
@@ -189,6 +225,27 @@ def packed(obstacles: Obstacles, link_radius: float) -> tuple:
         arrays = (circles, pts, off, *edge_tree(pts, off))
         object.__setattr__(obstacles, "_packed", arrays)
     return (*arrays[:3], float(link_radius), *arrays[3:])
+
+
+def check_fits(m: Geometry, obstacles: Obstacles | None) -> None:
+    """InvalidParameter (one line) if the obstacles are of the other kind than the robot's poses: planar circles and
+    polygons for a robot that moves in space, or spheres and boxes for a planar one."""
+    if not obstacles:
+        return
+    a = arch_of(m)
+    spatial = a.pose_coordinates == SPATIAL
+    if obstacles.dim == (3 if spatial else 2):
+        return
+    src = obstacles.source or "the obstacles"
+    if spatial:
+        raise InvalidParameter(
+            f"{src}: planar obstacles ([[circle]], [[polygon]]) for the {a.name} robot, which moves in space "
+            "(poses x, y, z): give its obstacles as [[sphere]] and [[box]] entries"
+        )
+    raise InvalidParameter(
+        f"{src}: spatial obstacles ([[sphere]], [[box]]) for the planar {a.name} robot (poses x, y, alpha): give "
+        "its obstacles as [[circle]] and [[polygon]] entries"
+    )
 
 
 @dataclass(frozen=True)
@@ -206,6 +263,7 @@ def clearance(m: Geometry, poses, obstacles: Obstacles, link_radius: float = DEF
     poses = np.ascontiguousarray(np.asarray(poses, float).reshape(-1, 3))
     n = len(poses)
     out, which, body = np.full(n, np.inf), np.full(n, -1, np.int64), np.full(n, -1, np.int64)
+    check_fits(m, obstacles)
     if obstacles:
         _batch(kernel_constants(m), poses, packed(obstacles, link_radius), np.inf, False, out, which, body)
     return PoseClearance(out, which, body)
@@ -217,6 +275,7 @@ def is_clear(m: Geometry, poses, obstacles: Obstacles, link_radius: float = DEFA
     poses = np.ascontiguousarray(np.asarray(poses, float).reshape(-1, 3))
     n = len(poses)
     out, which, body = np.full(n, np.inf), np.full(n, -1, np.int64), np.full(n, -1, np.int64)
+    check_fits(m, obstacles)
     if obstacles:
         _batch(kernel_constants(m), poses, packed(obstacles, link_radius), _SLACK, True, out, which, body)
     return out > 0.0
@@ -355,7 +414,9 @@ def path_clearance(
 def refuse_colliding_endpoints(
     m: Geometry, start, goal, obstacles: Obstacles | None, link_radius: float = DEFAULT_LINK_RADIUS
 ) -> None:
-    """InvalidTask (one line naming the obstacle) if the start or the goal touches an obstacle."""
+    """InvalidTask (one line naming the obstacle) if the start or the goal touches an obstacle; InvalidParameter if
+    the obstacles do not fit the robot (`check_fits`)."""
+    check_fits(m, obstacles)
     if not obstacles:
         return
     ends = np.array([start, goal], float)

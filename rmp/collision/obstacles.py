@@ -9,6 +9,9 @@ radius = 0.015           # [m], > 0
 points = [[0.20, 0.05], [0.23, 0.05], [0.23, 0.08], [0.20, 0.08]]
 ```
 
+A spatial robot's file holds `[[sphere]]` and `[[box]]` entries instead (`rmp.collision.solids`); one file holds
+one kind or the other (`Obstacles.dim`).
+
 `Obstacles` is the frozen record every planner, the path check and the app receive; `to_dict` / `obstacles_from_dict`
 carry it in task files and plan JSONs (the same keys as the file), `hash` names it in caches; `with_circle(_at)` and
 `with_polygon(_at)` edit it, checked as a file's entry. `rectangle` / `rectangle_of` turn a box (center, width, height,
@@ -32,6 +35,17 @@ from typing import Any
 
 import numpy as np
 
+from rmp.collision.solids import (
+    Box,
+    Sphere,
+    box_of,
+    box_text,
+    solids_dict,
+    solids_packed,
+    solids_toml,
+    sphere_of,
+    sphere_text,
+)
 from rmp.errors import InvalidParameter
 from rmp.io.tomlvalues import length
 
@@ -58,14 +72,21 @@ class Polygon:
 
 @dataclass(frozen=True)
 class Obstacles:
-    """The obstacles of a work cell (none by default)."""
+    """The obstacles of a work cell (none by default): planar (circles, polygons) or spatial (spheres, boxes)."""
 
     circles: tuple[Circle, ...] = ()
     polygons: tuple[Polygon, ...] = ()
     source: str | None = field(default=None, compare=False)  # the file it came from
+    spheres: tuple[Sphere, ...] = ()
+    boxes: tuple[Box, ...] = ()
 
     def __len__(self) -> int:
-        return len(self.circles) + len(self.polygons)
+        return len(self.circles) + len(self.polygons) + len(self.spheres) + len(self.boxes)
+
+    @property
+    def dim(self) -> int:
+        """3 for spheres and boxes, 2 for circles and polygons, 0 for none."""
+        return 3 if self.spheres or self.boxes else 2 if self.circles or self.polygons else 0
 
     def __bool__(self) -> bool:
         return len(self) > 0
@@ -75,7 +96,11 @@ class Obstacles:
         return f"{len(self)} obstacle" + ("" if len(self) == 1 else "s")
 
     def name(self, k: int) -> str:
-        """The name of obstacle k (circles first, then polygons, as `packed` orders them)."""
+        """The name of obstacle k (circles first, then polygons, as `packed` orders them; spatial: spheres first,
+        then boxes)."""
+        if self.dim == 3:
+            ns = len(self.spheres)
+            return sphere_text(k, self.spheres[k]) if k < ns else box_text(k - ns, self.boxes[k - ns])
         if k < len(self.circles):
             c = self.circles[k]
             return f"circle {k + 1} (center [{c.center[0]:g}, {c.center[1]:g}], radius {c.radius:g} m)"
@@ -88,6 +113,7 @@ class Obstacles:
             out["circle"] = [{"center": list(c.center), "radius": c.radius} for c in self.circles]
         if self.polygons:
             out["polygon"] = [{"points": [list(p) for p in q.points]} for q in self.polygons]
+        out.update(solids_dict(self.spheres, self.boxes))
         return out
 
     def to_toml(self) -> str:
@@ -97,6 +123,7 @@ class Obstacles:
             lines += ["[[circle]]", f"center = [{c.center[0]!r}, {c.center[1]!r}]", f"radius = {c.radius!r}", ""]
         for q in self.polygons:
             lines += ["[[polygon]]", "points = [" + ", ".join(f"[{x!r}, {y!r}]" for x, y in q.points) + "]", ""]
+        lines += solids_toml(self.spheres, self.boxes)
         return "\n".join(lines)
 
     @property
@@ -112,6 +139,10 @@ class Obstacles:
         pts = np.array([p for q in self.polygons for p in q.points], float).reshape(-1, 2)
         off = np.concatenate([[0], np.cumsum([len(q.points) for q in self.polygons])]).astype(np.int64)
         return circles, pts, off
+
+    def packed_solids(self) -> tuple[np.ndarray, np.ndarray]:
+        """The spatial entries as the compiled clearance reads them (`rmp.collision.solids.solids_packed`)."""
+        return solids_packed(self.spheres, self.boxes)
 
     def with_circle(self, center: tuple[float, float], radius: float) -> Obstacles:
         """A copy with one more circle (checked as a file's entry)."""
@@ -136,6 +167,12 @@ class Obstacles:
 
     def without(self, k: int) -> Obstacles:
         """A copy without obstacle k (numbered as `name`)."""
+        if self.dim == 3:
+            ns = len(self.spheres)
+            if k < ns:
+                return Obstacles(spheres=self.spheres[:k] + self.spheres[k + 1 :], boxes=self.boxes)
+            k -= ns
+            return Obstacles(spheres=self.spheres, boxes=self.boxes[:k] + self.boxes[k + 1 :])
         nc = len(self.circles)
         if k < nc:
             return Obstacles(self.circles[:k] + self.circles[k + 1 :], self.polygons)
@@ -326,22 +363,33 @@ def _polygon(entry: object, where: str) -> Polygon:
     return Polygon(points=tuple(pts))
 
 
+_KINDS: dict[str, Any] = {"circle": _circle, "polygon": _polygon, "sphere": sphere_of, "box": box_of}
+
+
 def obstacles_from_dict(doc: object, source: str = "obstacle file") -> Obstacles:
     """Obstacles from parsed TOML (or `Obstacles.to_dict`); InvalidParameter names the bad entry."""
     if not isinstance(doc, dict):
         raise InvalidParameter(f"{source}: obstacles must be a table with [[circle]] and [[polygon]] entries")
     for k in doc:
-        if k not in ("circle", "polygon"):
-            raise InvalidParameter(f"{source}: unknown key {k!r} (known: [[circle]], [[polygon]])")
-    out: dict[str, tuple[Any, ...]] = {}  # kind -> its Circles or Polygons
-    for kind, read in (("circle", _circle), ("polygon", _polygon)):
+        if k not in _KINDS:
+            raise InvalidParameter(f"{source}: unknown key {k!r} (known: [[circle]], [[polygon]], [[sphere]], [[box]])")
+    planar, spatial = [k for k in ("circle", "polygon") if k in doc], [k for k in ("sphere", "box") if k in doc]
+    if planar and spatial:
+        raise InvalidParameter(
+            f"{source}: mixes planar [[{planar[0]}]] and spatial [[{spatial[0]}]] entries (a file holds circles and "
+            "polygons for a planar robot, or spheres and boxes for a spatial one)"
+        )
+    out: dict[str, tuple[Any, ...]] = {}  # kind -> its Circles, Polygons, Spheres or Boxes
+    for kind, read in _KINDS.items():
         entries = doc.get(kind, [])
         if not isinstance(entries, list):
             raise InvalidParameter(f"{source}: {kind} must be an array of tables [[{kind}]]")
         if len(entries) > MAX_OBSTACLES:
             raise InvalidParameter(f"{source}: at most {MAX_OBSTACLES} [[{kind}]] entries, got {len(entries)}")
         out[kind] = tuple(read(e, f"{source}: [[{kind}]] {i + 1}") for i, e in enumerate(entries))
-    return Obstacles(circles=out["circle"], polygons=out["polygon"], source=source)
+    return Obstacles(
+        circles=out["circle"], polygons=out["polygon"], source=source, spheres=out["sphere"], boxes=out["box"]
+    )
 
 
 def load_obstacles(path: str | Path | None) -> Obstacles:

@@ -22,7 +22,7 @@ import numba as nb
 import numpy as np
 
 from rmp.arch import Geometry, compiled, kernel_constants, metric_of
-from rmp.collision.clearance import packed, segment_collision
+from rmp.collision.clearance import check_fits, packed, segment_collision
 from rmp.maps.thresholds import Threshold, as_threshold, threshold_at
 from rmp.reliability.constants import DEFAULT_LINK_RADIUS
 from rmp.reliability.estimator import inlines_for
@@ -108,6 +108,7 @@ class SegmentChecker:
     ) -> None:
         self.m, self.estimator, self.cicn, self.eps, self.step = m, estimator, cicn, eps, step
         self.obstacles, self.link_radius = obstacles, link_radius
+        check_fits(m, obstacles)
         self._ob = packed(obstacles, link_radius) if obstacles else None
         self.threshold = as_threshold(threshold)
         self._thr = self.threshold.table()

@@ -71,7 +71,7 @@ def _write(d, text, name="o.toml"):
         ({"polygon": [{"points": [[0, 0], [0.1, 0.1], [0.1, 0], [0, 0.1]]}]}, "self-intersecting (edges 1 and 3"),
         ({"polygon": [{"points": [[0, 0], [0.2, 0], [0.2, 0.2], [0.1, -0.1]]}]}, "self-intersecting"),
         ({"polygon": [{"points": [[0, 0], [0.1, 0], [0.2, 0]]}]}, "no area"),
-        ({"box": []}, "unknown key 'box'"),
+        ({"cylinder": []}, "unknown key 'cylinder'"),  # [[box]] is a spatial robot's (test_delta_obstacles)
         ({"circle": [{"center": [0, 0], "radius": 0.01, "height": 1}]}, "[[circle]] 1: unknown key 'height'"),
         ({"polygon": [{"points": [[0, 0], [0.1, 0], [0, 0.1]], "closed": True}]}, "unknown key 'closed'"),
         ({"circle": [{"center": [0, True], "radius": 0.01}]}, "center must be a number, got True"),
