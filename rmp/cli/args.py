@@ -172,6 +172,21 @@ class PoseAction(argparse.Action):
             setattr(namespace, self.dest, pose)
 
 
+class ThirdValueAction(_Store):
+    """A value of the third pose coordinate [rad, or deg with a suffix] (``--turn-margin``); for a Delta it is z [m]:
+    a degree suffix is refused once the robot is known (`check_pose_units`), as for a pose."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        try:
+            value = parse_angle(values)
+        except InvalidParameter as exc:
+            raise argparse.ArgumentError(self, str(exc)) from None
+        if str(values).strip().lower().endswith(ANGLE_SUFFIXES):
+            typed = getattr(namespace, DEGREE_POSES, None) or []
+            setattr(namespace, DEGREE_POSES, [*typed, (option_string or self.dest, str(values))])
+        super().__call__(parser, namespace, value, option_string)
+
+
 def check_pose_units(args: argparse.Namespace, coords) -> None:
     """InvalidParameter naming the first pose flag whose third value carries a degree suffix when the robot's third
     pose coordinate (`coords`, its `rmp.arch.poses.PoseCoordinate` triple) is a length (a Delta's z [m])."""

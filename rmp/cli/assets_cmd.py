@@ -6,9 +6,11 @@ import argparse
 import contextlib
 import sys
 from collections.abc import Callable
+from typing import Any
 
 from tqdm import tqdm
 
+from rmp.arch import reach_radius
 from rmp.cli.args import add_force_arg, add_json_arg, add_robot_arg, integer, seed_value
 from rmp.cli.commands import help_of
 from rmp.cli.fmt import declare_json, emit_json, json_to_stdout
@@ -48,7 +50,11 @@ def cmd_train(args: argparse.Namespace) -> int:
     m, u = robot.manipulator, robot.uncertainty
     if not robot.is_paper:
         est.meta["robot"] = robot.to_dict()
-    poses, strata = stratified_poses(m, cicn=fmap.cicn, seed=args.seed + 1, uncertainty=u)
+    # test poses over the map's range of the third coordinate (a Delta's z) and the reach; planar: the paper's box
+    box: dict[str, Any] = {}
+    if not robot.arch.third.angle:
+        box = {"alpha_range": (float(min(fmap.alphas)), float(max(fmap.alphas))), "xy_half": reach_radius(m)}
+    poses, strata = stratified_poses(m, cicn=fmap.cicn, seed=args.seed + 1, uncertainty=u, **box)
     table = compare(
         {"ann": est, "first-order": FirstOrderEstimator(m, u, cicn=fmap.cicn)},
         m,
@@ -81,11 +87,17 @@ def cmd_train(args: argparse.Namespace) -> int:
     )
     for name in ("ann", "first-order"):
         r = table[name]
+        band, edge, usable = (_mae(r[f"mae_{k}"]) for k in ("cicn_band", "workspace_edge", "usable"))
         print(
-            f"  {name:12s} MAE {r['mae']:.4f}  max {r['max_abs']:.3f}  (band MAE {r['mae_cicn_band']:.4f}, "
-            f"edge MAE {r['mae_workspace_edge']:.4f}, usable MAE {r['mae_usable']:.4f})"
+            f"  {name:12s} MAE {r['mae']:.4f}  max {r['max_abs']:.3f}  (band MAE {band}, edge MAE {edge}, "
+            f"usable MAE {usable})"
         )
     return 0
+
+
+def _mae(v: float | None) -> str:
+    """A stratum's MAE for the lines printed; "none" where the stratum is empty (a Delta has no usable edge)."""
+    return "none" if v is None else f"{v:.4f}"
 
 
 def cmd_build_assets(args: argparse.Namespace, main: Callable[[list[str]], int]) -> int:

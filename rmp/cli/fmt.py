@@ -68,10 +68,10 @@ def path_summary(rep) -> list[str]:
         )
     verdict = "yes" if d["feasible"] else "no: " + "; ".join(d["violations"])
     level = f"{d['threshold']:.4f}"
-    if rep.threshold_curve is not None:  # a turning path: the threshold at each point's alpha
+    if rep.threshold_curve is not None:  # a turning path (or a Delta's z changing): the threshold at each point's own
         a = rep.samples.poses[:, 2]
         lo, hi = rep.threshold_curve.span(float(a.min()), float(a.max()))
-        level = f"{lo:.4f}..{hi:.4f} (at each point's alpha)"
+        level = f"{lo:.4f}..{hi:.4f} (at each point's {rep.samples.coords[2].name})"
     lines.append(
         f"  reliable (no point with ICN <= {d['threshold_name']} {level} between the endpoints, "
         f"P_F <= {d['max_p_f_allowed']:g} everywhere): {verdict}"

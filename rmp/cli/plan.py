@@ -10,6 +10,7 @@ from typing import Any
 import numpy as np
 from tqdm import tqdm
 
+from rmp.arch.poses import fmt_span
 from rmp.cli.args import (
     add_estimator_arg,
     add_force_arg,
@@ -103,8 +104,12 @@ def _print_plan(result, report, obj: dict, verify: bool) -> None:
     )
     rc_text = f"{result.reliable_cicn:.4f}"
     if result.reliable_cicn_curve is not None:
-        lo, hi = result.reliable_cicn_curve.span(float(result.waypoints[0, 2]), float(result.waypoints[-1, 2]))
-        rc_text = f"{lo:.4f}..{hi:.4f} over the turn"
+        a0, a1 = float(result.waypoints[0, 2]), float(result.waypoints[-1, 2])  # over the turn
+        if not third.angle:  # a Delta's z: over the path's whole z range (it may rise over an obstacle)
+            a0, a1 = float(result.waypoints[:, 2].min()), float(result.waypoints[:, 2].max())
+        lo, hi = result.reliable_cicn_curve.span(a0, a1)
+        over = "the turn" if third.angle else f"{third.name} {fmt_span(a0, a1, third)}"
+        rc_text = f"{lo:.4f}..{hi:.4f} over {over}"
     print(
         f"{result.strategy} plan by the {result.planner} planner ({how}), {result.elapsed_s:.3f} s, length "
         f"{result.path_length:.4f} m; CICN {result.cicn}, Reliable CICN {rc_text}"

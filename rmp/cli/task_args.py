@@ -7,7 +7,7 @@ import argparse
 import math
 from dataclasses import fields
 
-from rmp.cli.args import PoseAction, angle, given, integer, number, refuse_unless, seed_value, tracked
+from rmp.cli.args import PoseAction, ThirdValueAction, given, integer, number, refuse_unless, seed_value, tracked
 from rmp.errors import InvalidParameter
 from rmp.planning.chance import check_max_p_f_path
 from rmp.planning.ga import GASettings
@@ -38,14 +38,15 @@ def add_task_args(p, *, required: bool = True) -> None:
         action=PoseAction,
         required=required,
         metavar=("X", "Y", "A"),
-        help="start pose: x [m], y [m], alpha [rad, or e.g. 30deg]" + ("" if required else " (headless: required)"),
+        help="start pose: x [m], y [m], alpha [rad, or e.g. 30deg] (a Delta's: x, y, z [m])"
+        + ("" if required else " (headless: required)"),
     )
     p.add_argument(
         "--goal",
         action=PoseAction,
         required=required,
         metavar=("X", "Y", "A"),
-        help="goal pose, as --start; another alpha makes a turning motion",
+        help="goal pose, as --start; another alpha makes a turning motion (a Delta's: another z, across z layers)",
     )
     tracked(
         p,
@@ -119,15 +120,15 @@ def add_task_args(p, *, required: bool = True) -> None:
         "--turn-spacing",
         type=number,
         default=_default(gr, "turn_spacing"),
-        help=f"graph only, turning tasks: lattice spacing of each alpha layer [m] "
+        help=f"graph only, turning tasks (a Delta: z changing): lattice spacing of each alpha (z) layer [m] "
         f"(default {_default(gr, 'turn_spacing'):g})",
     )
-    tracked(
-        p,
+    p.add_argument(
         "--turn-margin",
-        type=angle,
+        action=ThirdValueAction,
         default=_default(gr, "turn_margin"),
-        help=f"graph only, turning tasks: also search alphas this far beyond the endpoints' [rad, or e.g. 10deg] "
+        help=f"graph only, turning tasks: also search alphas this far beyond the endpoints' [rad, or e.g. 10deg; "
+        "a Delta's z: m] "
         f"(default {math.degrees(_default(gr, 'turn_margin')):g})",
     )
     tracked(
@@ -159,7 +160,10 @@ def check_task_flags(args: argparse.Namespace) -> None:
     refuse_unless(args, GRAPH_FLAGS, args.planner == "graph", "to the GA (a graph-planner setting)")
     turning = args.start is not None and args.goal is not None and args.start[2] != args.goal[2]
     refuse_unless(
-        args, TURN_FLAGS, turning, "at constant alpha (a turning-task setting: the start's and goal's alphas are equal)"
+        args,
+        TURN_FLAGS,
+        turning,
+        "at constant alpha (a turning-task setting: the start's and goal's alphas, a Delta's z, are equal)",
     )
     refuse_unless(
         args,

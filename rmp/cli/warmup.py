@@ -61,13 +61,15 @@ def load_kernels(m, estimator, obstacles=None) -> float:
     clock starts (`rmp plan`: its ``elapsed_s`` then times the planning). Returns the seconds it took."""
     import numpy as np
 
-    from rmp.arch import nominal_icn
+    from rmp.arch import arch_of, nominal_icn
     from rmp.collision.clearance import clearance
     from rmp.planning.segment_check import SegmentChecker
     from rmp.reliability.estimator import p_bar_f
 
     t = time.perf_counter()
-    p = np.array([[0.0, 0.0, 0.0]])
+    slices = arch_of(m).map_slices  # a third coordinate inside the workspace (a Delta's z); else alpha 0
+    third = sorted(slices(m))[len(slices(m)) // 2] if slices is not None else 0.0
+    p = np.array([[0.0, 0.0, third]])
     p_bar_f(estimator, p, nominal_icn(m, p), estimator.cicn)
     SegmentChecker(m, estimator, cicn=estimator.cicn, threshold=estimator.cicn, eps=1.0, obstacles=obstacles).ok(
         p[0], p[0]

@@ -24,6 +24,10 @@ Beyond the paper (defaults; ``check="waypoints"`` restores the paper's method bi
 - Among obstacles a quarter of the first population are route seeds (`rmp.planning.ga_routes`): shortest routes
   through random via points of a coarse roadmap of clear and reliable poses, so that every homotopy class (far
   detours included) is in the population; the rest are drawn uniform and clear (`rmp.planning.ga_population`).
+- A spatial robot among obstacles (`rmp.planning.task.free_third`: a Delta, which may have to rise over a wall at
+  equal start and goal z too): its route seeds' roadmap spans several z layers, a mutation moves a waypoint's z as
+  a turning task's alpha (VAR_ALPHA_TURNING read in m^2, or var_alpha), and z may take any value of the map's z
+  range (`_third_range`), every point held to the Reliable CICN at its own z.
 - Endpoints are the task's: they must be in the workspace with ICN > CICN. One with CICN < ICN <=
   the strategy's threshold is accepted with a warning (its P_bar_F), and the threshold for this
   task is lowered to 0.005 below that endpoint's ICN (never below CICN), so a path may leave it.
@@ -49,11 +53,12 @@ from rmp.errors import InvalidParameter
 from rmp.maps.thresholds import Threshold
 from rmp.planning.ga_kernel import BEST, EST_CALLBACK, EST_INLINE, NEED_P_F, NEED_SEG_P_F, STALLED, G, costs, evolve
 from rmp.planning.ga_population import _clear_segments, initial_population
-from rmp.planning.ga_routes import ROUTE_SHARE, route_seeds
+from rmp.planning.ga_routes import ROUTE_SHARE, ROUTE_Z_MARGIN, route_seeds
 from rmp.planning.result import PlanResult, Progress, StoppedBy, compact_history
 from rmp.planning.task import (
     Strategy,
     check_max_p_f,
+    free_third,
     task_thresholds,
     turning,
     validate_task,
@@ -176,10 +181,11 @@ def _inline_args(m: Geometry, estimator: Estimator) -> tuple[int, KernelConstant
     return EST_CALLBACK, _placeholder_args(m)
 
 
-def segment_capacity(m: Geometry, start: np.ndarray, goal: np.ndarray, step: float) -> int:
+def segment_capacity(m: Geometry, start: np.ndarray, goal: np.ndarray, step: float, span: float | None = None) -> int:
     """Samples of the longest segment a waypoint pair can form: across the reach disk while turning over the
-    whole task (M-length), at `step` [m]."""
-    longest = math.hypot(2 * (reach_radius(m) + 0.01), float(metric_of(m)[2]) * abs(float(goal[2] - start[2])))
+    whole task (or over `span` of the third coordinate; M-length), at `step` [m]."""
+    span = abs(float(goal[2] - start[2])) if span is None else span
+    longest = math.hypot(2 * (reach_radius(m) + 0.01), float(metric_of(m)[2]) * span)
     return int(math.ceil(longest / step)) + 2
 
 
@@ -189,6 +195,19 @@ def _alpha_range(estimator, start: np.ndarray, goal: np.ndarray) -> tuple[float,
     lo, hi = getattr(estimator, "alpha_range", (-math.inf, math.inf))
     a0, a1 = sorted((float(start[2]), float(goal[2])))
     return max(a0, lo), min(a1, hi)
+
+
+def _third_range(estimator, rc_curve: Threshold, start: np.ndarray, goal: np.ndarray) -> tuple[float, float]:
+    """The values a waypoint's third coordinate may take when it is free (`free_third`): the estimator's range,
+    within the map's where the Reliable CICN is a curve over them (as the graph planner's layers); without either,
+    ROUTE_Z_MARGIN beyond the endpoints'."""
+    lo, hi = getattr(estimator, "alpha_range", (-math.inf, math.inf))
+    if len(rc_curve.alphas) > 1:
+        lo, hi = max(lo, rc_curve.alphas[0]), min(hi, rc_curve.alphas[-1])
+    a0, a1 = sorted((float(start[2]), float(goal[2])))
+    lo = lo if math.isfinite(lo) else a0 - ROUTE_Z_MARGIN
+    hi = hi if math.isfinite(hi) else a1 + ROUTE_Z_MARGIN
+    return float(lo), float(hi)
 
 
 def _fill_pre(
@@ -253,7 +272,7 @@ def plan(
         raise InvalidParameter(
             "obstacles are avoided along the whole path: plan with check=path, not the paper's waypoint check"
         )
-    turns = turning(start, goal)
+    turns, free = turning(start, goal), free_third(m, obstacles)
     if turns and s.var_alpha == 0:
         warnings.append(
             "var_alpha is 0 on a turning task: every waypoint keeps its alpha on the initial linear "
@@ -265,7 +284,8 @@ def plan(
             "!= goal alpha) is planned with check=path"
         )
     path_mode = s.check == "path"
-    rc_curve, thr, label = task_thresholds(m, start, goal, strategy, cicn, reliable_cicn, lower=path_mode)
+    rc_curve, thr, label = task_thresholds(m, start, goal, strategy, cicn, reliable_cicn, lower=path_mode, curve=free)
+    a_lo, a_hi = _third_range(estimator, rc_curve, start, goal) if free else _alpha_range(estimator, start, goal)
     reliable_cicn = float(rc_curve.at(float(start[2])))  # the scalar the paper's waypoint mode uses
     rng = np.random.default_rng(seed)
     n, P = s.waypoints, s.population
@@ -292,6 +312,8 @@ def plan(
             threshold=thr, eps=eps, obstacles=obstacles, link_radius=inflated, reliable=reliable, est_mode=est_mode
         )
         kw["fill_pre"] = lambda a, b, out: _fill_pre(m, estimator, a, b, thr, pc, out)
+        if free:
+            kw["z_range"] = (a_lo, a_hi)
         seeds = route_seeds(
             m, estimator, start, goal, n, max(1, int(ROUTE_SHARE * P)), rng, kin=kin, pc=pc, fo=fo, **kw
         )
@@ -305,7 +327,7 @@ def plan(
     else:
         pb = np.zeros((P, n + 2))  # C_unreliable does not use P_bar_F; path mode keeps it per segment
     # path-mode buffers: per-segment sums, and P_bar_F of segment samples for estimators called from Python
-    cap = segment_capacity(m, start, goal, s.path_step) if path_mode else 1
+    cap = segment_capacity(m, start, goal, s.path_step, a_hi - a_lo if free else None) if path_mode else 1
     n_seg = n + 1 if path_mode else 1
     seg = np.zeros((P, n_seg, N_SEG))
     child_seg, dirty = np.zeros((2, n_seg, N_SEG)), np.zeros((2, n_seg), np.bool_)
@@ -320,11 +342,10 @@ def plan(
         cost = np.array([cost_path(wp[i], seg[i], reliable, lam, s.nu1, s.nu2, m_diag) for i in range(P)])
     else:
         cost = costs(wp, icn, pb, reliable, threshold, lam, s.nu1, s.nu2, m_diag)
-    a_lo, a_hi = _alpha_range(estimator, start, goal)
     ga = (
         float(s.p_mutation),
         1.0 if s.mutation_draw == "waypoint" else 0.0,
-        s.mutation_std_for(turns),
+        s.mutation_std_for(turns or free),
         float(reliable),
         float(threshold),
         float(lam),
@@ -454,4 +475,5 @@ def plan(
         warnings=warnings,
         obstacles=obstacles,
         link_radius=link_radius if obstacles else None,
+        metric=arch_of(m).metric,  # a Delta's lengths are Euclidean, as the graph planner's
     )

@@ -33,9 +33,12 @@ default), each a square lattice of spacing `turn_spacing` (7.5 mm) with its own 
 search, lazy validation, shortcutting and smoothing are those above, in (x, y, alpha). Choices: by default the
 layers span only the alphas between the endpoints (a motion that turns beyond them and back is longer in M);
 `turn_margin` extends them beyond both ends, inside the range where the Reliable CICN and the estimator are
-known (on 40 benchmark tasks margins of 10, 30 and 60 deg solved no task more). The lattice is coarser than at
-constant alpha to keep the graph within a few million edges on a laptop; the reported bound is the optimum on
-that lattice.
+known (on 40 benchmark tasks margins of 10, 30 and 60 deg solved no task more). A spatial robot among obstacles
+(`rmp.planning.task.free_third`: a Delta's z) may have to rise over a wall or pass under a beam whatever its
+endpoints' z, equal ones included: when the search within them finds no path, it is repeated on z layers widened
+beyond both ends (`rmp.planning.layers.wider_margins`: 5, 10, 20, 40 cm, then the whole map's z range). The
+lattice is coarser than at constant alpha to keep the graph within a few million edges on a laptop; the reported
+bound is the optimum on that lattice.
 """
 
 from __future__ import annotations
@@ -61,13 +64,13 @@ from rmp.paths.check import check_path_of
 from rmp.paths.sample import segment_lengths
 from rmp.planning.field import Field, clear_field, field_for
 from rmp.planning.ga import validate_task
-from rmp.planning.layers import Layers, _lattice_graph, layers_for
+from rmp.planning.layers import Layers, _lattice_graph, layers_for, wider_margins
 from rmp.planning.refine import distance_m as _dist
 from rmp.planning.refine import risk_cost as _risk_cost
 from rmp.planning.refine import shortcut, smooth
 from rmp.planning.result import PlanResult, Progress
 from rmp.planning.segment_check import SegmentChecker
-from rmp.planning.task import Strategy, check_max_p_f, task_thresholds, turning
+from rmp.planning.task import Strategy, check_max_p_f, free_third, task_thresholds, turning
 from rmp.planning.timing.objective import lattice_poses, layers_poses
 from rmp.reliability.constants import DEFAULT_LINK_RADIUS, PAPER_CICN
 from rmp.reliability.estimator import p_bar_f
@@ -86,9 +89,9 @@ class GraphSettings:
     smoothing_rounds: int = 4
     check: str = "path"  # the graph planner always checks the whole path
     turn_spacing: float = 0.0075  # [m] lattice spacing in x, y for a turning task
-    turn_alpha_step: float = math.radians(2.0)  # [rad] largest spacing of the alpha layers of a turning task
+    turn_alpha_step: float = math.radians(2.0)  # [rad] largest spacing of the alpha layers ([m]: a Delta's z layers)
     turn_stencil: int = 2  # edges between neighbouring alpha layers reach (i + di, j + dj), |di|, |dj| <= this
-    turn_margin: float = 0.0  # [rad] layers also this far beyond the endpoints' alphas (inside the allowed range)
+    turn_margin: float = 0.0  # [rad] ([m] for z) layers also this far beyond the endpoints' (inside the allowed range)
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.spacing) and 0.0005 <= self.spacing <= 0.02):
@@ -102,12 +105,14 @@ class GraphSettings:
         if not (math.isfinite(self.turn_spacing) and 0.0025 <= self.turn_spacing <= 0.02):
             raise InvalidParameter(f"turning lattice spacing must lie in [0.0025, 0.02] m, got {self.turn_spacing}")
         if not (math.isfinite(self.turn_alpha_step) and math.radians(0.25) <= self.turn_alpha_step <= math.radians(10)):
-            raise InvalidParameter(
-                f"alpha layer step must lie in [0.25, 10] deg, got {math.degrees(self.turn_alpha_step):.4g} deg"
+            raise InvalidParameter(  # the third coordinate's unit: rad (alpha) or m (a Delta's z)
+                f"layer step of the third pose coordinate must lie in [{math.radians(0.25):.4g}, "
+                f"{math.radians(10):.4g}] (rad for alpha, [0.25, 10] deg; m for z), got {self.turn_alpha_step:.4g}"
             )
         if not (math.isfinite(self.turn_margin) and 0.0 <= self.turn_margin <= math.pi / 2):
             raise InvalidParameter(
-                f"turning margin must lie in [0, 90] deg, got {math.degrees(self.turn_margin):.4g} deg"
+                f"layer margin of the third pose coordinate must lie in [0, {math.pi / 2:.4g}] (rad for alpha, "
+                f"[0, 90] deg; m for z), got {self.turn_margin:.4g}"
             )
         if not (isinstance(self.turn_stencil, int) and 1 <= self.turn_stencil <= 4):
             raise InvalidParameter(f"turning stencil must be an integer in [1, 4], got {self.turn_stencil!r}")
@@ -332,8 +337,8 @@ def plan_graph(
     start, goal, warnings = validate_task(m, estimator, start, goal, strategy, cicn, reliable_cicn)
     refuse_colliding_endpoints(m, start, goal, obstacles, link_radius)
     obstacles = obstacles or None
-    turns = turning(start, goal)
-    rc_curve, thr, label = task_thresholds(m, start, goal, strategy, cicn, reliable_cicn)
+    turns, free = turning(start, goal), free_third(m, obstacles)
+    rc_curve, thr, label = task_thresholds(m, start, goal, strategy, cicn, reliable_cicn, curve=free)
     threshold = float(thr.at(float(start[2])))  # constant-alpha tasks: the threshold
     eps = float(max_p_f) if strategy == "reliable" else 1.0
     ends = np.array([start, goal])
@@ -367,20 +372,24 @@ def plan_graph(
     else:
         seg_cost = _risk_cost(m, estimator, cicn, s.risk_weight) if s.risk_weight > 0 else None
         seg_cost = seg_cost if edge_cost is None else edge_cost.segment
-        if turns:
-            lo, hi = getattr(estimator, "alpha_range", (-math.inf, math.inf))
-            if len(rc_curve.alphas) > 1:  # the Reliable CICN is known over the map's alphas only
-                lo, hi = max(lo, rc_curve.alphas[0]), min(hi, rc_curve.alphas[-1])
-            lay = layers_for(m, estimator, start, goal, thr, eps, s, (lo, hi), clear)
+        lo, hi = getattr(estimator, "alpha_range", (-math.inf, math.inf))
+        if len(rc_curve.alphas) > 1:  # the Reliable CICN is known over the map's alphas only
+            lo, hi = max(lo, rc_curve.alphas[0]), min(hi, rc_curve.alphas[-1])
+
+        def on_layers(gs: GraphSettings) -> tuple[tuple[np.ndarray, np.ndarray] | None, str]:
+            """Steps 2-5 on the layers of settings gs: (what `solve_layers` gives, where it searched)."""
+            lay = layers_for(m, estimator, start, goal, thr, eps, gs, (lo, hi), clear)
             if edge_cost is not None:
                 lay = replace(lay, adj=edge_cost.reweigh(lay.adj, layers_poses(lay.fields, lay.alphas)))
             if cancelled():
                 raise InvalidTask("planning cancelled")
-            found = solve_layers(lay, start, goal, ok, s, report, cancel, seg_cost, w)
-            where = (
-                f"graph search on a {1000 * s.turn_spacing:g} mm lattice in {len(lay.alphas)} {third.name} layers "
+            return solve_layers(lay, start, goal, ok, gs, report, cancel, seg_cost, w), (
+                f"graph search on a {1000 * gs.turn_spacing:g} mm lattice in {len(lay.alphas)} {third.name} layers "
                 f"from {_value(lay.alphas[0], third)} to {_value(lay.alphas[-1], third)}"
             )
+
+        if turns:
+            found, where = on_layers(s)
         else:
             f = field_for(m, estimator, start[2], s.spacing)
             valid, adj = _lattice_graph(f, threshold, eps, s.risk_weight, None if clear is None else clear(f))
@@ -390,6 +399,14 @@ def plan_graph(
                 raise InvalidTask("planning cancelled")
             found = solve_on_field(f, valid, adj, start, goal, ok, s, report, cancel, seg_cost, w)
             where = f"graph search on a {1000 * s.spacing:g} mm lattice"
+        # a wall to rise over (a beam to pass under): z layers beyond the endpoints', widened while none joins them
+        for margin in wider_margins(start[2], goal[2], s.turn_margin if turns else 0.0, (lo, hi)) if free else ():
+            if found is not None or cancelled():
+                break
+            try:
+                found, where = on_layers(replace(s, turn_margin=min(margin, math.pi / 2)))
+            except InvalidParameter:  # too many layers for the edge limit: the widest that fit were searched
+                break
         if cancelled():
             raise InvalidTask("planning cancelled")
         if found is None:

@@ -115,6 +115,21 @@ def layer_alphas(
     return out
 
 
+WIDEN_MARGINS = (0.05, 0.1, 0.2, 0.4)  # [m] a spatial robot's z layers beyond the endpoints', tried in turn
+
+
+def wider_margins(a0: float, a1: float, margin: float, allowed: tuple[float, float]) -> list[float]:
+    """The layer margins [m] of the graph planner's widening retry for a spatial robot among obstacles (a wall to
+    rise over, a beam to pass under): those of WIDEN_MARGINS beyond `margin` (the one already searched), each kept
+    only while it adds layers inside `allowed`, then the one that reaches both ends of `allowed`; a bounded list."""
+    lo, hi = sorted((float(a0), float(a1)))
+    full = max(lo - allowed[0], allowed[1] - hi, 0.0)
+    if not math.isfinite(full):  # no range known: the largest margin of the list
+        full = WIDEN_MARGINS[-1]
+    out = [mg for mg in WIDEN_MARGINS if margin < mg < full]
+    return out + ([full] if full > margin else [])
+
+
 def layers_for(
     m: Geometry,
     estimator,

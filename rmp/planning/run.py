@@ -29,6 +29,7 @@ from rmp.maps.failure_map import FailureMap
 from rmp.planning.ga import GASettings, PlanResult, Progress
 from rmp.planning.ga import plan as plan_ga
 from rmp.planning.graph import GraphSettings, plan_graph
+from rmp.planning.task import free_third
 from rmp.reliability.constants import DEFAULT_LINK_RADIUS, DEFAULT_MAX_P_F
 from rmp.reliability.estimator import Estimator
 
@@ -80,7 +81,9 @@ def plan_task(
     for a in alphas:
         fmap.check_alpha_range(a)
     # the Reliable CICN over alpha (a constant-alpha task uses its value there, as `reliable_cicn_at` gives it)
-    rc = reliable_curve(fmap) if abs(alphas[1] - alphas[0]) > 1e-12 else reliable_cicn_at(fmap, alphas[0])
+    # (and over z for a spatial robot among obstacles, whose path may leave the endpoints' z: `free_third`)
+    curve = abs(alphas[1] - alphas[0]) > 1e-12 or free_third(m, obstacles)
+    rc = reliable_curve(fmap) if curve else reliable_cicn_at(fmap, alphas[0])
     if planner == "graph":
         return plan_graph(
             m,

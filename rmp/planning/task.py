@@ -7,7 +7,9 @@ below CICN), so that a path can leave it.
 
 Turning tasks (start alpha != goal alpha) are planned with the threshold as a function of alpha
 (`rmp.maps.thresholds.Threshold`: the Reliable CICN over alpha from the map, `rmp.maps.reliable_cicn.reliable_curve`);
-every point is held to the threshold at its own alpha. A number is a constant threshold.
+every point is held to the threshold at its own alpha. A number is a constant threshold. So is a spatial robot's
+task among obstacles (`free_third`: its path may leave the endpoints' z to rise over a wall), at equal start and goal
+z too.
 """
 
 from __future__ import annotations
@@ -74,11 +76,20 @@ def turning(start: np.ndarray, goal: np.ndarray) -> bool:
     return turns(float(start[2]), float(goal[2]))
 
 
-def task_reliable_cicn(reliable_cicn: float | Threshold, start: np.ndarray, goal: np.ndarray) -> Threshold:
-    """The Reliable CICN a task plans against: the curve for a turning task, its constant value at the task's
-    alpha otherwise (so a constant-alpha task computes exactly as before curves existed)."""
+def free_third(m: Geometry, obstacles) -> bool:
+    """True when a path may leave the endpoints' range of the third pose coordinate whatever the task: a spatial
+    robot's z (a length, not an angle) among obstacles, which it may have to rise over or pass under."""
+    return arch_of(m).third.unit == "m" and bool(obstacles)
+
+
+def task_reliable_cicn(
+    reliable_cicn: float | Threshold, start: np.ndarray, goal: np.ndarray, *, curve: bool = False
+) -> Threshold:
+    """The Reliable CICN a task plans against: the curve for a turning task (or with `curve`: `free_third`), its
+    constant value at the task's alpha otherwise (so a constant-alpha task computes exactly as before curves
+    existed)."""
     thr = as_threshold(reliable_cicn)
-    return thr if turning(start, goal) else Threshold.constant(float(thr.at(float(start[2]))))
+    return thr if curve or turning(start, goal) else Threshold.constant(float(thr.at(float(start[2]))))
 
 
 def task_thresholds(
@@ -90,11 +101,12 @@ def task_thresholds(
     reliable_cicn: float | Threshold,
     *,
     lower: bool = True,
+    curve: bool = False,
 ) -> tuple[Threshold, Threshold, str]:
     """What every planner plans against, for a validated task: (the Reliable CICN, the strategy's ICN threshold,
-    its name), each over alpha (constants for a constant-alpha task); `lower`: the threshold lowered for an
-    endpoint accepted below it (`task_threshold`)."""
-    rc = task_reliable_cicn(reliable_cicn, start, goal)
+    its name), each over alpha (constants for a constant-alpha task, unless `curve`: `free_third`); `lower`: the
+    threshold lowered for an endpoint accepted below it (`task_threshold`)."""
+    rc = task_reliable_cicn(reliable_cicn, start, goal, curve=curve)
     thr, label = threshold_for(strategy, cicn, rc)
     return rc, (task_threshold(m, start, goal, cicn, thr) if lower else thr), label
 

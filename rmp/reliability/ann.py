@@ -21,7 +21,7 @@ from torch import nn
 from rmp.arch import DEFAULT_NAME, Geometry, architecture, nominal_icn
 from rmp.errors import AssetError
 from rmp.maps.failure_map import FailureMap
-from rmp.maps.symmetry import sector_turns, to_fundamental
+from rmp.maps.symmetry import rotation_order, sector_turns, to_fundamental
 from rmp.reliability.mlp_kernel import FusedMLP
 
 
@@ -61,7 +61,8 @@ class AnnEstimator:
     def features(self, poses: np.ndarray, icn: np.ndarray | None = None) -> np.ndarray:
         poses = np.asarray(poses, float).reshape(-1, 3)
         icn = nominal_icn(self.m, poses) if icn is None else icn
-        f = np.column_stack([to_fundamental(self.m, poses), icn]).astype(np.float32)
+        folded = to_fundamental(self.m, poses) if rotation_order(self.m) > 1 else poses  # no symmetry: as they are
+        f = np.column_stack([folded, icn]).astype(np.float32)
         return (f - self.mean) / self.scale
 
     def predict_features(self, f: np.ndarray) -> np.ndarray:
@@ -137,11 +138,14 @@ def load_ann(path: str | Path, manipulator: Geometry | None = None) -> AnnEstima
 
 
 def training_set(fmap: FailureMap) -> tuple[np.ndarray, np.ndarray]:
-    """Features (x, y, alpha, ICN) and targets (count P_F) of cells with ICN > CICN in the fundamental sector."""
+    """Features (x, y, alpha, ICN) and targets (count P_F) of cells with ICN > CICN in the fundamental sector (every
+    cell where the map's robot has no rotational symmetry)."""
     poses = np.concatenate([np.column_stack([fmap.xy, np.full(len(fmap.xy), a)]) for a in fmap.alphas])
     icn = fmap.icn.ravel()
     target = fmap.p_f_count.ravel()
-    keep = (icn > fmap.cicn) & (sector_turns(poses) == 0)
+    a = architecture(str(fmap.meta.get("architecture", DEFAULT_NAME)))
+    order = rotation_order(a.geometry_from_dict(fmap.meta["manipulator"])) if "manipulator" in fmap.meta else 3
+    keep = (icn > fmap.cicn) & ((sector_turns(poses, order) == 0) if order > 1 else True)
     return np.column_stack([poses[keep], icn[keep]]), target[keep]
 
 

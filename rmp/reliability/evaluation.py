@@ -30,12 +30,17 @@ def stratified_poses(
     uncertainty=None,
     alphas: Sequence[float] | None = None,
     alpha_margin: float | None = None,
+    xy_half: float = 0.3,
+    max_rounds: int = 50,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Poses (N, 3) and their stratum index (N,) (0: CICN band, 1: workspace edge, 2: usable).
 
     alpha [rad]: uniform in `alpha_range` (default); with `alphas` only, drawn uniformly from that set (e.g. a
     map's grid alphas; `alpha_range` is then unused); with `alphas` and `alpha_margin` [rad], uniform in
-    `alpha_range` but at least `alpha_margin` from every value of `alphas` (off-grid).
+    `alpha_range` but at least `alpha_margin` from every value of `alphas` (off-grid). The third coordinate is the
+    architecture's (a Delta's z [m]: give its range as `alpha_range`). x, y [m]: uniform in [-xy_half, xy_half].
+    After `max_rounds` draws of 20,000 poses a stratum still short keeps what it has (the workspace edge is empty
+    where the ICN falls below the CICN before it, as for a Delta); InvalidParameter when no pose is usable.
     """
     if alpha_margin is not None and (alphas is None or not alpha_margin >= 0):
         raise InvalidParameter(f"alpha_margin needs alphas and must be >= 0, got {alpha_margin}")
@@ -46,11 +51,21 @@ def stratified_poses(
     rng = np.random.default_rng(seed)
     want = list(counts)
     got: list[list[np.ndarray]] = [[], [], []]
+    rounds = 0
     while any(sum(len(g) for g in got[s]) < want[s] for s in range(3)):
+        rounds += 1
+        if rounds > max_rounds:  # a stratum that may not exist (a Delta's ICN falls to 0 at its workspace edge)
+            want = [min(want[s], sum(len(g) for g in got[s])) for s in range(3)]
+            if want[2] == 0:
+                raise InvalidParameter(
+                    f"no usable pose (ICN > CICN {cicn:g}) within x, y in [{-xy_half:g}, {xy_half:g}] m and the "
+                    f"third coordinate in [{alpha_range[0]:.4g}, {alpha_range[1]:.4g}]"
+                )
+            break
         p = np.column_stack(
             [
-                rng.uniform(-0.3, 0.3, 20000),
-                rng.uniform(-0.3, 0.3, 20000),
+                rng.uniform(-xy_half, xy_half, 20000),
+                rng.uniform(-xy_half, xy_half, 20000),
                 rng.uniform(*alpha_range, 20000)
                 if grid is None or alpha_margin is not None
                 else rng.choice(grid, 20000),
@@ -82,15 +97,17 @@ def compare(
     n_samples: int = DEFAULT_SAMPLES,
     seed: int = 7,
 ) -> dict:
-    """MAE and max |error| of each estimator's raw P_F against count Monte Carlo, overall and per stratum."""
+    """MAE and max |error| of each estimator's raw P_F against count Monte Carlo, overall and per stratum
+    (None for a stratum without poses)."""
     truth = monte_carlo_of(m, poses, n_samples=n_samples, seed=seed, cicn=cicn, uncertainty=uncertainty).p_f_count
     out: dict[str, dict[str, Any]] = {}
     for name, est in estimators.items():
         err = np.abs(est.p_f(poses) - truth)
-        row = {"mae": float(err.mean()), "max_abs": float(err.max())}
+        row: dict[str, float | None] = {"mae": float(err.mean()), "max_abs": float(err.max())}
         for s, label in enumerate(STRATA):
-            row[f"mae_{label}"] = float(err[strata == s].mean())
-            row[f"max_{label}"] = float(err[strata == s].max())
+            e = err[strata == s]  # an empty stratum (none found): None
+            row[f"mae_{label}"] = float(e.mean()) if len(e) else None
+            row[f"max_{label}"] = float(e.max()) if len(e) else None
         out[name] = row
     out["_setup"] = {
         "n_poses": int(len(poses)),

@@ -2,7 +2,7 @@
 planar file refused for a Delta (and the reverse), and a Delta of another geometry than the example with a
 conveyor and a bin: the graph planner rises over the bin's wall and its path is clear at every point by an
 independent model (own elbow positions, dense points on the links and the platform disk, exact point-box
-distances); colliding endpoints and a blocked task told in one line."""
+distances), with or without a z margin; colliding endpoints told in one line."""
 
 import json
 import math
@@ -147,16 +147,17 @@ def test_a_planar_file_for_a_delta_and_the_reverse_are_refused_in_one_line(cell,
     assert "spatial obstacles" in capsys.readouterr().err
 
 
-def test_colliding_endpoints_and_a_blocked_task_are_told_in_one_line(cell):
+def test_colliding_endpoints_are_told_in_one_line_and_the_wall_needs_no_margin(cell):
     robot, ob, _ = cell
     inside_wall = (0.0, -0.18, -0.80)
     with pytest.raises(
         InvalidTask, match=r"the goal is in collision: (platform|forearm \d|upper arm \d) touches box 3"
-    ):
+    ) as e:
         plan(robot, START, inside_wall, obstacles=ob)
-    with pytest.raises(InvalidTask, match="not connected by any motion .* clear of the 4 obstacles") as e:
-        plan(robot, START, GOAL, obstacles=ob)  # z only between the endpoints': below the wall's top
     assert "\n" not in str(e.value)
+    # z between the endpoints' only is below the wall's top: the graph planner widens its z layers by itself
+    res = plan(robot, START, GOAL, obstacles=ob)
+    assert res.feasible and np.asarray(res.waypoints)[:, 2].max() > -0.75 + 0.01
 
 
 def _elbows(m, p):

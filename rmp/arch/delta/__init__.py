@@ -30,6 +30,11 @@ from rmp.arch.poses import SPATIAL
 # [m] a map's default lattice spacing: the workspace is about 2 m across (the planar robots' 5 mm would make
 # 50 times the nodes), and the ICN changes over tens of mm
 MAP_RESOLUTION = 0.02
+# the graph planner's defaults (`rmp.planning.graph.GraphSettings`): the planar 2.5 mm lattice over a 2 m reach disk
+# and 2 deg (read as 35 mm of z) layers are too fine in x, y and too coarse in z. On a long-arm Delta (L_A 0.5,
+# L_B 0.6: a ring-shaped top slice, so the lattice is used) 5 mm / 15 mm / 15 mm plans the hardest of five tasks
+# across the workspace in 0.4 s against 2.0 s, with a lattice bound within 1 % of the final length (planar: 18 %).
+GRAPH_DEFAULTS = (("spacing", 0.005), ("turn_spacing", 0.015), ("turn_alpha_step", 0.015), ("turn_margin", 0.0))
 
 
 def _symmetry(m: model.Delta, u: uncertainty.ArmUncertainty) -> int:
@@ -87,4 +92,5 @@ ARCH = Architecture(
     metric=(1.0, 1.0, 1.0),
     map_slices=model.map_slices,
     map_resolution=MAP_RESOLUTION,
+    graph_defaults=GRAPH_DEFAULTS,
 )
