@@ -11,6 +11,7 @@ import time
 import numpy as np
 
 from rmp.app.animation import Animation
+from rmp.app.endpoint_input import moved_to, out_of_range
 from rmp.app.loading import load_upload
 from rmp.app.mapview import MapView
 from rmp.app.obstacle_view import ObstacleView
@@ -26,7 +27,7 @@ from rmp.app.readout import MapProbe
 from rmp.app.scene_view import GREEN, ORANGE, RED, SceneView
 from rmp.app.settle import Settle
 from rmp.app.toasts import UploadToasts
-from rmp.app.wording import endpoint_words, on_screen, verdict
+from rmp.app.wording import endpoint_words, on_screen, third_words, verdict
 from rmp.arch import arch_of
 from rmp.collision.obstacles import NO_OBSTACLES
 from rmp.errors import RmpError
@@ -51,6 +52,8 @@ class App:
         self._last_push = 0.0
         self._focus = "start"  # the endpoint edited last
         self._scrub_pose: np.ndarray | None = None  # the pose scrubbed along the plan, while the map follows it
+        self._slice: float | None = None  # a spatial robot's map slice [m] set by its slider (None: the endpoint's)
+        self.third = session.fmap.third  # the pose's third coordinate: alpha, or a spatial robot's z
         self.animation = Animation(self)  # Play and Pause
         self.settle = Settle()
         g = server.gui
@@ -59,10 +62,15 @@ class App:
         g.main_panel.set_width(PANEL_WIDTH)
         self.view = SceneView(server, session, self._handle_moved)
         self.obstacle_view = ObstacleView(server, session)
-        g.add_markdown(
-            f"**rmp**: reliable motion planning for the {arch_of(session.m).name} (Mech. Mach. Theory "
-            "2019). Drag the **start** and **goal** squares, set their alphas and a strategy (Task), press "
+        how = (
+            "Drag the **start** and **goal** handles in 3-D or type their x, y, z (Task), set a strategy, press "
+            "**Plan**. Lengths in mm."
+            if self.view.spatial
+            else "Drag the **start** and **goal** squares, set their alphas and a strategy (Task), press "
             "**Plan**. Lengths in mm, angles in degrees."
+        )
+        g.add_markdown(
+            f"**rmp**: reliable motion planning for the {arch_of(session.m).name} (Mech. Mach. Theory 2019). {how}"
         )
         self.run = RunPanel(g)
         self.pinned = PinnedControls(server)  # Plan, Stop and the status line stay in view when the panel scrolls
@@ -77,7 +85,8 @@ class App:
         with tabs.add_tab("Compare"):
             self.compare = ComparePanel(g, self)
         with tabs.add_tab("Map"):
-            self.map_tab = MapPanel(g, self.maps.legend, self.maps.legend_note)
+            slices = session.fmap.alphas if self.view.spatial else None
+            self.map_tab = MapPanel(g, self.maps.legend, self.maps.legend_note, slices, session.task.alpha_start)
         with tabs.add_tab("Files"):
             self.files = FilesPanel(g, self)
         with tabs.add_tab("Tolerances"):
@@ -109,6 +118,8 @@ class App:
         tt.save_btn.on_click(lambda e: self.files.download(e.client, "task", msg=tt.load_msg))
         for w in (mt.field, mt.map_visible, mt.opacity):
             w.on_update(lambda _e: self.refresh_map())
+        if mt.slice is not None:
+            mt.slice.on_update(lambda _e: self._slice_moved())
         mt.top_view_btn.on_click(lambda _e: self.view.reset_camera(self.server.get_clients().values()))
         r.plan_btn.on_click(lambda _e: self.plan())
         r.stop_btn.on_click(lambda _e: self.stop())
@@ -128,7 +139,28 @@ class App:
         edited last (handle, typed coordinates or its alpha slider)."""
         if self._scrub_pose is not None:
             return float(self._scrub_pose[2]), "the point scrubbed along the plan"
+        if self._slice is not None:
+            return self._slice, "the slice slider"
         return self.session.task.endpoint_alpha(self._focus), self._focus
+
+    def _slice_moved(self) -> None:
+        """A spatial robot's slice slider [mm]: the map at that z (until an endpoint is edited or a plan scrubbed)."""
+        sl = self.map_tab.slice
+        if self._syncing or sl is None:
+            return
+        self._slice, self._scrub_pose = float(sl.value) / 1000.0, None
+        self.refresh_map()
+
+    def _show_slice(self, z: float) -> None:
+        """Set a spatial robot's slice slider to z [m] (within its range), without its callback."""
+        sl = self.map_tab.slice
+        if sl is None:
+            return
+        self._syncing = True
+        try:
+            sl.value = min(max(round(1000.0 * float(z), 6), sl.min), sl.max)
+        finally:
+            self._syncing = False
 
     @property
     def scrubbing(self) -> bool:
@@ -149,7 +181,7 @@ class App:
         where = "scrubbed point" if self._scrub_pose is not None else self._focus
         self.run.readout.content = (
             f"*At the {where}:* x {1000 * pose[0]:.1f} mm, y {1000 * pose[1]:.1f} mm, "
-            f"α {np.degrees(pose[2]):.2f}°, ICN {icn:.4f}, P̄_F "
+            f"{third_words(pose[2], self.third, '.2f')}, ICN {icn:.4f}, P̄_F "
             f"{percent(pf) if pf > 0 else TINY_TEXT}" + (f"; {why}" if why else "")
         )
         return why
@@ -157,7 +189,8 @@ class App:
     def _follow(self, name: str) -> None:
         """Endpoint `name` is being edited: the map follows its alpha (no more the scrubbed point's)."""
         before = self.map_alpha()
-        self._focus, self._scrub_pose = name, None
+        self._focus, self._scrub_pose, self._slice = name, None, None
+        self._show_slice(self.session.task.endpoint_alpha(name))
         if self.map_alpha() != before:
             self.refresh_map()
 
@@ -167,7 +200,8 @@ class App:
             return
         fraction = float(self.run.scrub.value) / 100.0
         pose = self.session.pose_along(fraction)
-        self._scrub_pose = pose
+        self._scrub_pose, self._slice = pose, None
+        self._show_slice(pose[2])
         self.run.risk.move(fraction)
         self.run.velocity.move(fraction)
         self.draw_mechanism(pose)
@@ -218,38 +252,28 @@ class App:
             self._syncing = False
 
     def _handle_moved(self, name: str) -> None:
-        x, y = (float(v) for v in self.view.handles[name].position[:2])
+        k = 3 if self.view.spatial else 2
+        p = tuple(float(v) for v in self.view.handles[name].position[:k])
+        self.session.update(**moved_to(name, p))
         self._follow(name)
-        self.session.update(**{name: (x, y)})
-        self.draw_mechanism((x, y, self.session.task.endpoint_alpha(name)))
-        self._set_typed(name, (x, y))
+        self.draw_mechanism((*p[:2], self.session.task.endpoint_alpha(name)))
+        self._set_typed(name, p)
         self.refresh_task()
 
     def _typed(self, name: str) -> None:
         if self._syncing:
             return
         xy = self.task_tab.typed_m(name)
-        out = self._out_of_range(name, xy)
+        out = out_of_range(self.view.grid_bounds, self.fmap, name, xy)
         self.task_tab.typed_msg.content = f"**Not applied:** {out}" if out else ""
         if out:
             return
+        self.session.update(**moved_to(name, xy))
         self._follow(name)
-        self.session.update(**{name: xy})
         h = self.view.handles[name]
-        h.position = (*xy, h.position[2])
-        self.draw_mechanism((*xy, self.session.task.endpoint_alpha(name)))
+        h.position = tuple(xy) if len(xy) == 3 else (*xy, h.position[2])
+        self.draw_mechanism((*xy[:2], self.session.task.endpoint_alpha(name)))
         self.refresh_task()
-
-    def _out_of_range(self, name: str, xy) -> str | None:
-        """Why a typed endpoint (x, y) [m] is outside the map's range (one line, in mm), or None."""
-        lo, hi = self.view.grid_bounds
-        for axis, v, a, b in (("x", xy[0], lo[0], hi[0]), ("y", xy[1], lo[1], hi[1])):
-            if not a <= v <= b:
-                return (
-                    f"{name} {axis} = {1000 * v:.4g} mm is outside the map's range [{1000 * a:.0f}, "
-                    f"{1000 * b:.0f}] mm; the {name} stays where it was"
-                )
-        return None
 
     def _focus_pose(self) -> tuple[float, float, float]:
         """The pose of the endpoint edited last (x, y, alpha)."""
@@ -282,14 +306,15 @@ class App:
         self.mark_stale()
         s, t = self.session, self.session.task
         _, label = s.threshold()
+        c = self.third
         if t.turns:
             rc = (
-                f"{s.reliable_cicn(t.alpha_start):.4f} at the start (α = {np.degrees(t.alpha_start):.4g}°) "
-                f"→ {s.reliable_cicn(t.alpha_goal):.4f} at the goal (α = {np.degrees(t.alpha_goal):.4g}°), "
-                "linear in alpha between the map's values"
+                f"{s.reliable_cicn(t.alpha_start):.4f} at the start ({third_words(t.alpha_start, c, sep=' = ')}) "
+                f"→ {s.reliable_cicn(t.alpha_goal):.4f} at the goal ({third_words(t.alpha_goal, c, sep=' = ')}), "
+                f"linear in {c.name} between the map's values"
             )
         else:
-            rc = f"{s.reliable_cicn():.4f} (from the map, α = {np.degrees(t.alpha_start):.4g}°)"
+            rc = f"{s.reliable_cicn():.4f} (from the map, {third_words(t.alpha_start, c, sep=' = ')})"
         self.task_tab.thresholds.content = f"CICN = {s.fmap.cicn:g}; Reliable CICN = {rc}. Threshold in use: {label}."
         for name in ("start", "goal"):
             why = s.endpoint_problem(name)
@@ -446,7 +471,7 @@ class App:
 
     def show_table(self) -> None:
         s = self.session
-        self.run.table.content = result_tables(s.rows(), s.result, s.path_report)
+        self.run.table.content = result_tables(s.rows(), s.result, s.path_report, self.third)
 
     def verify(self) -> None:
         self.run.verify_btn.disabled = True

@@ -22,8 +22,9 @@ from tqdm import tqdm
 
 from rmp.app.controller import App
 from rmp.app.launch import free_port, make_session, start_server
-from rmp.app.pictures import annotated_png, picture_box, svg_bytes
-from rmp.cli.task_args import check_task_flags
+from rmp.app.pictures import NOT_SPATIAL, annotated_png, picture_box, svg_bytes
+from rmp.app.spatial import is_spatial
+from rmp.cli.task_args import check_task_flags, graph_settings
 from rmp.errors import InvalidParameter, InvalidTask, RmpError
 from rmp.io.guard import EXIT_FAILS_CHECK
 from rmp.io.outputs import Outputs
@@ -129,6 +130,8 @@ def plan_and_write(args: argparse.Namespace, outs: Outputs, temps: dict[str, Pat
     """Plan the task of `args` in an App without a browser, write the outputs; (PlanResult, plan JSON or None)."""
     with outs:  # on any failure below: the temporaries and the folders made for them are removed
         session = make_session(args.estimator, args.out, args.robot, getattr(args, "obstacles", None))
+        if args.screenshot and is_spatial(session.m):  # before planning: the picture is planar
+            raise InvalidParameter(NOT_SPATIAL)
         session.update(
             start=tuple(args.start[:2]),
             goal=tuple(args.goal[:2]),
@@ -139,12 +142,7 @@ def plan_and_write(args: argparse.Namespace, outs: Outputs, temps: dict[str, Pat
             max_p_f=args.max_p_f,
             planner=args.planner,
             max_p_f_path=args.max_p_f_path,
-            graph_settings=dict(
-                spacing=args.spacing,
-                risk_weight=args.risk_weight,
-                turn_spacing=args.turn_spacing,
-                turn_margin=args.turn_margin,
-            ),
+            graph_settings=graph_settings(args, session.robot.arch),  # a flag not typed: the architecture's default
             settings=dict(
                 max_generations=args.generations,
                 population=args.population,

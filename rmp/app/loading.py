@@ -25,10 +25,12 @@ def load_upload(app, name: str, content: bytes, client=None) -> bool:
         app.task_tab.show(app.session.task)
         for n in ("start", "goal"):
             h = app.view.handles[n]
-            h.position = (*getattr(app.session.task, n), h.position[2])
+            t = app.session.task  # a spatial robot's handle at (x, y, z)
+            h.position = (*getattr(t, n), t.endpoint_alpha(n) if app.view.spatial else h.position[2])
     finally:
         app._syncing = False
-    app._focus, app._scrub_pose = "start", None
+    app._focus, app._scrub_pose, app._slice = "start", None, None
+    app._show_slice(app.session.task.alpha_start)
     app.obstacle_view.draw()
     app.obstacles.sync()
     app.refresh_map()
@@ -41,5 +43,6 @@ def load_upload(app, name: str, content: bytes, client=None) -> bool:
         app._show_result(result)
         app.run.status.content = "Loaded plan (metrics recomputed here): " + verdict(result)
         app.run.show_failure(on_screen(why) if (why := result.failure()) else None)
-    msg.content = f"Loaded `{shown_name(name)}`: {loaded.describe()}."
+    what = loaded.describe() if not app.view.spatial else f"a {loaded.kind}: {app.session.task.describe(app.third)}"
+    msg.content = f"Loaded `{shown_name(name)}`: {what}."
     return True

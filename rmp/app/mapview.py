@@ -8,6 +8,7 @@ from collections import OrderedDict
 
 import numpy as np
 
+from rmp.app.wording import third_words
 from rmp.planning.task import threshold_for
 from rmp.report.mapstyle import contour_segments, legend_image, threshold_contour
 
@@ -15,12 +16,14 @@ SHOWN = {"failure": "P̄_F", "conditioning": "ICN"}  # the map's quantity, in th
 TEXTURES_KEPT = 24  # map textures cached (one per alpha and field, ~4 MB each)
 
 
-def map_source(layer) -> str:
-    """Where a layer's values come from, in words."""
+def map_source(layer, third=None) -> str:
+    """Where a layer's values come from, in words (`third`: the pose's third coordinate; a length's layers lie
+    between the map's slices, an angle's between its orientations)."""
+    between = "slices" if third is not None and not third.angle else "orientations"
     return (
         "the stored map (Monte Carlo)"
         if layer.stored
-        else f"the {layer.estimator} estimator (between the map's orientations)"
+        else f"the {layer.estimator} estimator (between the map's {between})"
     )
 
 
@@ -82,21 +85,24 @@ class MapView:
         _, vmin, vmax = layer.display_field(field)
         level, name = self.threshold_at(alpha)
         lines = self.contour(layer, level)
-        deg = np.degrees(alpha)
-        self.contour_label = f"ICN = {name} {level:.4f} at α {deg:.4g}° (the threshold in use)"
-        source = map_source(layer)
+        third = a.session.fmap.third
+        self.contour_label = f"ICN = {name} {level:.4f} at {third_words(alpha, third)} (the threshold in use)"
+        source = map_source(layer, a.session.fmap.third)
         bar = legend_image(field, vmin, round(vmax, 4), source, self.contour_label)
         with self._lock:
             if a.map_alpha()[0] != alpha or mt.field.value != field:
                 return  # a newer request draws its own
             shown = (a.session.layers.key(layer.alpha), field, mt.opacity.value, mt.map_visible.value, level)
             if shown != self._shown:  # the texture is sent only when it changes (~1 MB)
-                a.view.show_map(img, mt.opacity.value, mt.map_visible.value)
+                if a.view.spatial:  # the slice at its height
+                    a.view.show_map(img, mt.opacity.value, mt.map_visible.value, height=alpha)
+                else:
+                    a.view.show_map(img, mt.opacity.value, mt.map_visible.value)
                 a.view.show_contour(contour_segments(lines), mt.map_visible.value)
                 self.legend.image = bar
                 self._shown = shown
             # what the legend image does not say (its title names the quantity and source, its swatch the line)
             self.legend_note.content = (
-                f"*{SHOWN[field]} at α = {deg:.4g}° ({whose}), from {source}; danger at the "
+                f"*{SHOWN[field]} at {third_words(alpha, third, sep=' = ')} ({whose}), from {source}; danger at the "
                 "yellow end; holes and the outside are not drawn.*"
             )

@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from rmp.app.scene_view import RED, Z_ROBOT, at_z
+from rmp.app.spatial import lift, solids_mesh
 from rmp.arch import bodies
 from rmp.collision.clearance import clearance
 from rmp.collision.obstacles import Obstacles
@@ -48,7 +49,10 @@ def _inside(p: np.ndarray, tri: np.ndarray) -> bool:
 
 
 def obstacle_mesh(obstacles: Obstacles, segments: int = 48) -> tuple[np.ndarray, np.ndarray]:
-    """(vertices (V, 3), faces (F, 3)) of all obstacles at true size, flat at Z_OBSTACLE."""
+    """(vertices (V, 3), faces (F, 3)) of all obstacles at true size, flat at Z_OBSTACLE (spheres and boxes: solid,
+    in 3-D, `rmp.app.spatial.solids_mesh`)."""
+    if obstacles.dim == 3:
+        return solids_mesh(obstacles)
     verts, faces = [], []
     at = 0
     for c in obstacles.circles:
@@ -104,5 +108,5 @@ class ObstacleView:
             return
         links, plat = bodies(m, p)
         ring = np.stack([plat[0], np.roll(plat[0], -1, axis=0)], axis=1)
-        self.contact.points = at_z(np.concatenate([links[0], ring]), Z_ROBOT + 0.0005)
+        self.contact.points = lift(np.concatenate([links[0], ring]), Z_ROBOT + 0.0005)
         self.contact.visible = True

@@ -32,6 +32,18 @@ from rmp.session.planner_session import png_bytes
 
 CHOICES = ("PNG 2x", "PNG 3x", "SVG")
 BASE_PX = 600  # [px] the PNG's height at 1x (the crop's aspect sets its width)
+NOT_SPATIAL = (
+    "a picture (PNG or SVG) of a spatial robot's scene is not made yet: its figure is drawn in the plane; take a "
+    "screenshot of the browser's 3-D view instead"
+)
+
+
+def refuse_spatial(app) -> None:
+    """InvalidParameter (one line) for a spatial robot: the figure and its crop are planar (`rmp.report.figure`)."""
+    if app.view.spatial:
+        raise InvalidParameter(NOT_SPATIAL)
+
+
 MAX_PX = 4096
 
 
@@ -47,6 +59,7 @@ def figure_spec(app, *, mechanism: bool = True) -> FigureSpec:
     current plan (dashed if stale) with its waypoints and the platform outlines along it, the shown kept plans, the
     endpoints, the mechanism where the scene draws it (its links and joints where it can take that pose, the base
     always) and the obstacles."""
+    refuse_spatial(app)
     s = app.session
     alpha, _ = app.map_alpha()
     field = app.map_tab.field.value
@@ -111,6 +124,7 @@ def scene_sizes(app) -> DrawnSizes:
 def picture_box(app, *, mechanism: bool = True) -> np.ndarray:
     """(2, 2) corners [m] of the PNG's crop: everything the scene's render draws (`figure_spec`, `scene_sizes`)
     plus `rmp.report.figure.MARGIN`."""
+    refuse_spatial(app)
     return crop_box(figure_spec(app, mechanism=mechanism), sizes=scene_sizes(app))
 
 
@@ -174,6 +188,7 @@ def annotated_png(app, render: np.ndarray, view, height: int, scale: int, *, mec
 
 def png_picture(app, client, scale: int, *, mechanism: bool = True) -> bytes:
     """The PNG at `scale` rendered by `client`'s browser."""
+    refuse_spatial(app)
     view, w, h = png_view(app, scale, mechanism=mechanism)
     with hidden_for_render(app, not mechanism):
         render = client.get_render(

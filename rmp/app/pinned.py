@@ -4,7 +4,8 @@ viser lays the panel out as one scrolling column: scrolled down to a long result
 (Plan, Stop, the status line, the red failure line and the progress bar) go out of view. A short script, sent to
 every browser that connects (`rmp.app.hover.run_script`), makes their rows sticky at the top of the panel's scroll
 area, one under the other, on the panel's own background, and turns the clipping (`overflow: hidden`) of the
-column's wrappers into `overflow: clip`, which clips alike but lets a sticky row stick. It runs again every
+column's wrappers into `overflow: clip`, which clips alike but lets a sticky row stick (with `min-width: 0`, which
+`hidden` implied for them as grid items: else a wide plot or table would widen the panel's column). It runs again every
 `REPIN_MS`, as the panel can be drawn anew (a narrow window). Without it the panel scrolls as viser's does.
 """
 
@@ -44,7 +45,10 @@ SCRIPT_TEMPLATE = """
     }
     for (let a = column; a && !a.classList.contains("mantine-ScrollArea-viewport"); a = a.parentElement) {
       const cs = getComputedStyle(a);
-      if (cs.overflowX === "hidden" || cs.overflowY === "hidden") a.style.overflow = "clip";
+      if (cs.overflowX === "hidden" || cs.overflowY === "hidden") {
+        a.style.overflow = "clip";
+        a.style.minWidth = "0";  // a scroll container's automatic minimum width (as a grid item) is 0; clip's is not
+      }
     }
   };
   pin();

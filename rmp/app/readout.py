@@ -16,6 +16,8 @@ import numpy as np
 from rmp.app.hover import HoverBridge
 from rmp.app.mapview import map_source
 from rmp.app.scene_view import Z_MAP, Z_PATH
+from rmp.app.wording import third_words
+from rmp.arch.poses import PLANAR
 from rmp.maps.layer import MapReading, read_layer
 from rmp.reliability.intervals import clopper_pearson, fmt_p
 from rmp.report.mapstyle import TINY_TEXT, percent
@@ -41,12 +43,12 @@ def on_plane(origin, direction, z: float = Z_MAP) -> tuple[float, float] | None:
     return float(p[0]), float(p[1])
 
 
-def reading_text(r: MapReading | None, x: float, y: float, alpha: float, source: str) -> str:
+def reading_text(r: MapReading | None, x: float, y: float, alpha: float, source: str, coord=PLANAR[2]) -> str:
     """The readout line: the point [mm], the map's alpha [deg], ICN and P_bar_F, where the values come from.
     A zero Monte Carlo fraction is shown as its 95 % bound, an estimator's zero as < 1e-9 %."""
-    where = f"x {1000 * x:.1f} mm, y {1000 * y:.1f} mm, α {np.degrees(alpha):.4g}°"
+    where = f"x {1000 * x:.1f} mm, y {1000 * y:.1f} mm, {third_words(alpha, coord)}"
     if r is None:
-        return f"*Map at {where}:* nothing drawn there (outside the workspace or in a hole at this α)."
+        return f"*Map at {where}:* nothing drawn there (outside the workspace or in a hole at this {coord.symbol})."
     if r.n_samples is not None and r.p_f == 0.0:
         pf = fmt_p(0.0, clopper_pearson(0, r.n_samples), percent=True) + f" (0 of {r.n_samples:,} robots)"
     elif r.p_f == 0.0:
@@ -62,7 +64,8 @@ class MapProbe:
 
     def __init__(self, app, gui) -> None:
         self.app = app
-        self.text = gui.add_markdown(HINT)
+        third = app.session.fmap.third  # a spatial robot's z in mm, not an angle
+        self.text = gui.add_markdown(HINT if third.angle else HINT.replace("α [°]", f"{third.symbol} [mm]"))
         self.dot = app.server.scene.add_icosphere(
             "/map/probe", radius=0.004, color=PROBE_RGB, position=(0.0, 0.0, Z_PATH + 0.001), visible=False
         )
@@ -74,13 +77,18 @@ class MapProbe:
         app.server.scene.on_click()(self._clicked)
         self.hover = HoverBridge(app.server, gui, self._ray, self.leave)
 
+    def _plane(self) -> float:
+        """The height [m] of the map's plane: a spatial robot's slice, else the flat map's."""
+        v = self.app.view
+        return float(getattr(v, "map_height", Z_MAP)) if v.spatial else Z_MAP
+
     def _ray(self, origin, direction) -> None:
-        p = on_plane(origin, direction)
+        p = on_plane(origin, direction, self._plane())
         if p is not None:
             self.read(*p)
 
     def _clicked(self, event) -> None:
-        p = on_plane(event.ray_origin, event.ray_direction)
+        p = on_plane(event.ray_origin, event.ray_direction, self._plane())
         if p is not None:
             self.read(*p)
 
@@ -90,10 +98,12 @@ class MapProbe:
         with self._lock:  # hover (thread pool), click and map refreshes: the last one written is the newest
             alpha, _ = a.map_alpha()
             layer = a.session.map_layer(alpha)
-            line = reading_text(read_layer(a.fmap, layer, x, y), x, y, alpha, map_source(layer))
+            line = reading_text(
+                read_layer(a.fmap, layer, x, y), x, y, alpha, map_source(layer, a.fmap.third), a.fmap.third
+            )
             self.text.content = line
             self.point = (x, y)
-            self.dot.position = (x, y, Z_PATH + 0.001)
+            self.dot.position = (x, y, self._plane() + Z_PATH + 0.001)
             self.dot.visible = not self.suppressed
         return line
 

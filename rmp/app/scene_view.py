@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from rmp.app.spatial import is_spatial, lift, path_points, platform_edges, robot_view, segments
 from rmp.report import scene as sc
 from rmp.report.mapstyle import CONTOUR_RGB, percent
 
@@ -68,7 +69,16 @@ class SceneView:
         s, t, m = server.scene, session.task, session.m
         s.set_up_direction("+z")
         poses = np.array(t.poses())
-        extent = sc.scene_extent(m, session.fmap, poses)
+        self.spatial = is_spatial(m)  # poses (x, y, z): drawn in 3-D as they are, the map a slice at its height
+        fmap = session.fmap
+        if self.spatial:  # the grid lies under the map's slice and moves with it
+            self.grid_frame = s.add_frame("/grid", show_axes=False)
+        base_xy = lift(sc.base_triangle(m), 0.0)[..., :2].reshape(-1, 2)
+        extent = (
+            np.concatenate([fmap.xy[fmap.in_workspace.any(axis=0)], base_xy])
+            if self.spatial
+            else sc.scene_extent(m, fmap, poses)
+        )
         grid = sc.metric_grid(extent)
         s.add_line_segments(
             "/grid/cells", at_z(grid.lines(grid.cell), Z_GRID), (222, 222, 222), thickness=1.0, thickness_units="screen"
@@ -85,17 +95,20 @@ class SceneView:
         lo, hi = grid.bounds
         self.grid_bounds = grid.bounds
         self.view = sc.default_view(np.array([lo - [0.03, 0.025], hi + [0.0, 0.02]]), 1.0)  # grid and its labels
+        self.view3 = robot_view(m, extent, fmap.alphas) if self.spatial else None
         cam = server.initial_camera
         cam.fov, cam.near, cam.far = self.view.fov, 0.05, 50.0
         cam.position, cam.look_at = sc.orbit_position(self.view), self.view.target
+        if self.view3 is not None:
+            cam.fov, cam.position, cam.look_at = self.view3.fov, self.view3.position, self.view3.target
         self.base = s.add_line_segments(
-            "/robot/base", at_z(sc.base_triangle(m), Z_ROBOT), (90, 90, 90), thickness=BASE_WIDTH
+            "/robot/base", lift(sc.base_triangle(m), Z_ROBOT), (90, 90, 90), thickness=BASE_WIDTH
         )
         mech = sc.mechanism(m, poses[0])
         # one node per part of the architecture's drawing: uniform colours render as given, per-vertex line
         # colours come out lighter
         self.links = [
-            s.add_line_segments(f"/robot/{p.name}", at_z(p.segments, Z_ROBOT), ROLE_COLOURS[p.role], thickness=p.width)
+            s.add_line_segments(f"/robot/{p.name}", lift(p.segments, Z_ROBOT), ROLE_COLOURS[p.role], thickness=p.width)
             for p in mech.parts()
         ]
         self._roles = [p.role for p in mech.parts()]
@@ -107,6 +120,7 @@ class SceneView:
             point_size=JOINT_SIZE,
             point_shape="circle",
             point_shading="flat",
+            **({"precision": "float32"} if self.spatial else {}),  # heights near 1 m: float16 is 0.5 mm off
         )
         self.mechanism_problem: str | None = mech.problem  # why the drawn pose cannot be taken, or None
         self.mechanism_pose = np.array(poses[0], float)  # the pose the mechanism is drawn at (x, y, alpha)
@@ -134,29 +148,31 @@ class SceneView:
             point_shape="circle",
             point_shading="flat",
             visible=False,
+            **({"precision": "float32"} if self.spatial else {}),
         )
         # the platform's outline at every waypoint: a turning plan shows how the platform turns
         self.platforms = s.add_line_segments("/plan/platforms", empty, ORANGE, thickness=PLATFORMS_WIDTH, visible=False)
         self.stale = False
         self.kept: dict[int, list] = {}
         self.handles, self.dots, self.labels = {}, {}, {}
-        off = sc.plane_slider_offset(HANDLE_SCALE)
+        off = self.handle_offset()
         side = sc.PLANE_SLIDER_SIDE * HANDLE_SCALE
-        for name, xy in (("start", t.start), ("goal", t.goal)):
+        for name, pose in (("start", poses[0]), ("goal", poses[1])):
             # the frame shifts the control so that its plane square is centred on the endpoint
             s.add_frame(f"/{name}_frame", show_axes=False, position=(-off[0], -off[1], 0.0))
-            h = s.add_transform_controls(
+            h = s.add_transform_controls(  # a spatial robot's: three arrows and three plane squares, at the pose
                 f"/{name}_frame/{name}",
-                scale=HANDLE_SCALE,
-                active_axes=(True, True, False),
-                disable_axes=True,
+                scale=HANDLE_SCALE * (2.0 if self.spatial else 1.0),
+                active_axes=(True, True, self.spatial),
+                disable_axes=not self.spatial,
                 disable_rotations=True,
-                depth_test=True,
-                position=(*xy, Z_HANDLE),
+                depth_test=not self.spatial,
+                position=tuple(pose) if self.spatial else (*pose[:2], Z_HANDLE),
             )
-            ring = at_z(sc.square_outline(side), 0.0005) + np.array([off[0], off[1], 0.0])
-            s.add_line_segments(f"{h.name}/ring_black", ring, BLACK, thickness=RING_WIDTH)
-            s.add_line_segments(f"{h.name}/ring_white", ring + [0, 0, 0.0003], WHITE, thickness=0.0012)
+            if not self.spatial:
+                ring = at_z(sc.square_outline(side), 0.0005) + np.array([off[0], off[1], 0.0])
+                s.add_line_segments(f"{h.name}/ring_black", ring, BLACK, thickness=RING_WIDTH)
+                s.add_line_segments(f"{h.name}/ring_white", ring + [0, 0, 0.0003], WHITE, thickness=0.0012)
             self.dots[name] = s.add_icosphere(f"{h.name}/dot", radius=DOT_RADIUS, color=GREEN, position=(*off, 0.002))
             self.labels[name] = s.add_label(
                 f"{h.name}/label", name, position=(off[0] + 0.012, off[1] + 0.012, 0.0), anchor="bottom-left"
@@ -165,11 +181,23 @@ class SceneView:
             self.handles[name] = h
 
     def _joints(self, mech) -> np.ndarray:
-        return at_z(mech.joints(), Z_ROBOT + 0.001)
+        return lift(mech.joints(), Z_ROBOT + 0.001)
+
+    def handle_offset(self) -> tuple[float, float]:
+        """Where a handle's plane square is off its origin (a planar handle's frame shifts it back); 0 in 3-D."""
+        return (0.0, 0.0) if self.spatial else self.sc.plane_slider_offset(HANDLE_SCALE)
+
+    def pts(self, poses, z: float) -> np.ndarray:
+        """Poses (n, 3) as drawn points (n, 3): in 3-D as they are, else flat at height z."""
+        return path_points(poses, self.spatial, z)
 
     def reset_camera(self, clients) -> None:
-        """Every client back to the default top view."""
+        """Every client back to the default view (the top view; a spatial robot's from the front right)."""
         for c in clients:
+            if self.view3 is not None:
+                v = self.view3
+                c.camera.fov, c.camera.look_at, c.camera.position = v.fov, v.target, v.position
+                continue
             c.camera.fov = self.view.fov
             c.camera.look_at = self.view.target
             c.camera.position = self.sc.orbit_position(self.view)
@@ -182,7 +210,7 @@ class SceneView:
         self.mechanism_pose = np.array(pose, float)
         with self.server.atomic():
             for i, (node, p) in enumerate(zip(self.links, parts)):
-                node.points = at_z(p.segments, Z_ROBOT)
+                node.points = lift(p.segments, Z_ROBOT)
                 if p.role != self._roles[i]:
                     node.colors, self._roles[i] = np.array(ROLE_COLOURS[p.role], np.uint8), p.role
             self.joints.points = self._joints(mech)
@@ -192,17 +220,21 @@ class SceneView:
         self.mechanism_problem = mech.problem
         return mech.problem
 
-    def show_map(self, img, opacity: float, visible: bool) -> None:
-        """`img` (a `rmp.report.scene.MapImage`) as an unlit texture: the colours on screen are the colormap's."""
+    def show_map(self, img, opacity: float, visible: bool, height: float = Z_MAP) -> None:
+        """`img` (a `rmp.report.scene.MapImage`) as an unlit texture: the colours on screen are the colormap's; a
+        spatial robot's slice at its `height` [m], the grid just under it."""
         with self.server.atomic():
             self.map_flat.image = img.with_opacity(opacity)[::-1]  # viser: row 0 at -y
             self.map_flat.render_width, self.map_flat.render_height = img.size_m
-            self.map_flat.position = (*img.center, Z_MAP)
+            self.map_flat.position = (*img.center, height)
             self.map_flat.visible = visible
+            if self.spatial:
+                self.grid_frame.position = (0.0, 0.0, height)
+        self.map_height = height
 
     def set_endpoint(self, name: str, color, text: str) -> None:
         right = self.handles[name].position[0] > 0.0  # labels grow away from the panel on the right
-        off = self.sc.plane_slider_offset(HANDLE_SCALE)
+        off = self.handle_offset()
         self.dots[name].color = color
         self.labels[name].text = text
         self.labels[name].anchor = "bottom-right" if right else "bottom-left"
@@ -211,8 +243,7 @@ class SceneView:
     def draw_plan(self, wp: np.ndarray, report=None, eps: float = 0.001, *, line: bool = True) -> None:
         """The path (n, 3); with a `rmp.paths.check.PathReport`, the stretches with P_bar_F > eps and the worst point.
         `line=False` leaves out the white line (a kept plan draws it in its own colour)."""
-        pts = wp[:, :2] if report is None else report.samples.poses[:, :2]
-        seg = polyline(pts, Z_PATH)
+        seg = segments(self.pts(wp if report is None else report.samples.poses, Z_PATH))
         with self.server.atomic():
             self.stale = False
             self.clear_stale_label()
@@ -220,10 +251,14 @@ class SceneView:
             self.path.points = seg
             paint(self.path, WHITE)
             self.path_under.visible = self.path.visible = line
-            self.waypoints.points = at_z(wp[1:-1, :2], Z_PATH + 0.001)
+            self.waypoints.points = self.pts(wp[1:-1], Z_PATH + 0.001)
             self.waypoints.colors = np.broadcast_to(np.array(GREEN, np.uint8), (len(wp) - 2, 3)).copy()
             self.waypoints.visible = line
-            self.platforms.points = at_z(self.sc.platform_outlines(self.session.m, wp), Z_PATH - 0.001)
+            self.platforms.points = (
+                platform_edges(self.session.m, wp)
+                if self.spatial
+                else at_z(self.sc.platform_outlines(self.session.m, wp), Z_PATH - 0.001)
+            )
             paint(self.platforms, ORANGE)
             self.platforms.visible = True
             over = None
@@ -235,7 +270,7 @@ class SceneView:
                 self.risk.points = seg[over] + np.array([0, 0, 0.0005])
             if report is not None:
                 i = report.max_p_f_index if report.max_p_f > 0 else report.min_icn_index
-                self.worst.position = (*report.samples.poses[i, :2], Z_PATH + 0.002)
+                self.worst.position = tuple(self.pts(report.samples.poses[i : i + 1], Z_PATH + 0.002)[0])
                 right = report.samples.poses[i, 0] > 0.0  # grows away from the panel, like the endpoint labels
                 self.worst_label.anchor = "top-right" if right else "top-left"
                 self.worst_label.position = (-0.004 if right else 0.004, -0.003, 0.0)
@@ -254,15 +289,16 @@ class SceneView:
 
     def draw_kept(self, plan) -> None:
         n, s = plan.number, self.server.scene
-        seg = polyline(plan.result.waypoints[:, :2], Z_KEPT)
+        seg = segments(self.pts(plan.result.waypoints, Z_KEPT))
         x, y = plan.label_point()
         lx, ly = self.kept_slot(n)
+        z_kept = float(plan.result.waypoints[0, 2]) if self.spatial else Z_KEPT
         self.kept[n] = [
             s.add_line_segments(f"/kept/{n}/under", seg - [0, 0, 0.0005], BLACK, thickness=KEPT_UNDER_WIDTH),
             s.add_line_segments(f"/kept/{n}/line", seg, plan.colour, thickness=KEPT_WIDTH),
             s.add_line_segments(
                 f"/kept/{n}/leader",
-                np.array([[[lx, ly, Z_KEPT], [x, y, Z_KEPT]]]),
+                np.array([[[lx, ly, z_kept], [x, y, z_kept]]]),
                 plan.colour,
                 thickness=1.5,
                 thickness_units="screen",
@@ -270,7 +306,7 @@ class SceneView:
             s.add_label(
                 f"/kept/{n}/label",
                 f"{plan.colour_name}: {plan.scene_label}",
-                position=(lx, ly, Z_KEPT),
+                position=(lx, ly, z_kept),
                 anchor="center-left",
                 font_screen_scale=0.85,
             ),
@@ -295,7 +331,8 @@ class SceneView:
 
     def show_contour(self, segments: np.ndarray, visible: bool) -> None:
         """The threshold contour (N, 2, 2) [m] over the map (magenta, thin)."""
-        pts = at_z(segments, Z_MAP + 0.0008) if len(segments) else np.zeros((1, 2, 3))
+        z = getattr(self, "map_height", Z_MAP) if self.spatial else Z_MAP
+        pts = at_z(segments, z + 0.0008) if len(segments) else np.zeros((1, 2, 3))
         if getattr(self, "contour", None) is None:
             self.contour = self.server.scene.add_line_segments(
                 "/map/contour", pts, CONTOUR_RGB, thickness=2.0, thickness_units="screen"
@@ -325,13 +362,17 @@ class SceneView:
             self.mech_label.visible = why is not None and mode != "hidden"
             if why is not None:
                 self.mech_label.text = f"mechanism not drawn: {why}"
-                self.mech_label.position = (float(pose[0]), float(pose[1]) + 0.01, Z_ROBOT)
+                z = float(pose[2]) if self.spatial else Z_ROBOT
+                self.mech_label.position = (float(pose[0]), float(pose[1]) + 0.01, z)
         return why
 
     def mark_stale_drawn(self) -> None:
         """The stale plan dashed and faded, with a "stale" label at its middle."""
         pts = np.asarray(self.path.points, float)
         if len(pts) == 0:
+            return
+        if self.spatial:  # in 3-D: the stale colour (set by `mark_stale`) and the label, no dashes
+            self._stale_label_at(pts[len(pts) // 2, 0])
             return
         xy = np.concatenate([pts[:, 0, :2], pts[-1:, 1, :2]])
         dashes = self.sc.dashed_segments(xy)
@@ -348,6 +389,15 @@ class SceneView:
             self.stale_label.text = "stale plan: the task changed (press Plan)"
             self.stale_label.position = (float(mid[0]) + 0.004, float(mid[1]) + 0.004, Z_PATH)
             self.stale_label.visible = bool(self.path.visible)
+
+    def _stale_label_at(self, p) -> None:
+        if getattr(self, "stale_label", None) is None:
+            self.stale_label = self.server.scene.add_label(
+                "/plan/stale", "", position=(0, 0, Z_PATH), anchor="bottom-left", visible=False
+            )
+        self.stale_label.text = "stale plan: the task changed (press Plan)"
+        self.stale_label.position = (float(p[0]) + 0.004, float(p[1]) + 0.004, float(p[2]))
+        self.stale_label.visible = bool(self.path.visible)
 
     def clear_stale_label(self) -> None:
         if getattr(self, "stale_label", None) is not None:

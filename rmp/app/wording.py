@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import re
 
 from rmp.paths.risk_profile import point_risk
@@ -55,3 +56,11 @@ def on_screen(text: str) -> str:
     )
     text = _ARC.sub(lambda m: f"s = {1000 * float(m[1]):.1f} mm", text)
     return text.replace("<=", "≤")
+
+
+def third_words(value: float, coord, fmt: str = ".4g", sep: str = " ") -> str:
+    """The third pose coordinate (`rmp.arch.poses.PoseCoordinate`) as the panel writes it: an angle in degrees
+    ("α 30°", `fmt` its number's format), a length in mm ("z -800.0 mm")."""
+    if coord.angle:
+        return f"{coord.symbol}{sep}{format(math.degrees(value), fmt)}°"
+    return f"{coord.symbol}{sep}{1000 * value:.1f} mm"

@@ -44,19 +44,23 @@ def heading(text: str) -> str:
     return f"<p style='{NOTE_STYLE};font-weight:600;margin-bottom:0'>{escape(text)}</p>"
 
 
-def result_tables(rows: list[dict], result, path_report=None) -> str:
+def result_tables(rows: list[dict], result, path_report=None, third=None) -> str:
     """The Result tab's tables for `rows` (`PlannerSession.rows`), `result` (a PlanResult) and the Monte
-    Carlo `path_report` (None until run)."""
+    Carlo `path_report` (None until run); `third` (a `rmp.arch.poses.PoseCoordinate`) a length: the rows' third
+    coordinate (key "alpha") shown in mm under its symbol, else alpha in degrees."""
     if not rows:
         return note("No plan yet.")
     mc = "p_f_mc" in rows[0]
-    head = ["k", "x [mm]", "y [mm]", "α [°]", "ICN", "P̄_F [%]"] + (["MC P_F [%], 95 %"] if mc else [])
+    length = third is not None and not third.angle
+    head = ["k", "x [mm]", "y [mm]", f"{third.symbol} [mm]" if length else "α [°]", "ICN", "P̄_F [%]"] + (
+        ["MC P_F [%], 95 %"] if mc else []
+    )
     body = [
         [
             str(r["k"]),
             f"{1000 * r['x']:.1f}",
             f"{1000 * r['y']:.1f}",
-            f"{math.degrees(r['alpha']):.2f}" if "alpha" in r else "",
+            (f"{1000 * r['alpha']:.1f}" if length else f"{math.degrees(r['alpha']):.2f}") if "alpha" in r else "",
             f"{r['icn']:.4f}",
             f"{100 * r['p_f']:.3f}",
         ]

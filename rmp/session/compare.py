@@ -20,6 +20,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from rmp.arch.poses import PLANAR, PoseCoordinate
 from rmp.errors import RmpError
 from rmp.io.columns import column
 from rmp.reliability.constants import DEFAULT_SAMPLES
@@ -138,6 +139,7 @@ class KeptPlans:
     plans: list[KeptPlan] = field(default_factory=list)
     tasks: list[Task] = field(default_factory=list)  # endpoints of each task, in the order first kept
     _next: int = 1
+    third: PoseCoordinate = PLANAR[2]  # the pose's third coordinate (alpha; a spatial robot's z): tables and CSV
     _lock: threading.Lock = field(default_factory=threading.Lock, repr=False)
 
     def keep(self, result, task) -> KeptPlan:
@@ -296,7 +298,8 @@ class KeptPlans:
         )
         used = sorted({p.task_no for p in plans})
         notes = [
-            f"T{t}: {tasks[t - 1].describe()}" + (" (* the current task)" if tasks[t - 1] == cur else "") for t in used
+            f"T{t}: {tasks[t - 1].describe(self.third)}" + (" (* the current task)" if tasks[t - 1] == cur else "")
+            for t in used
         ]
         return (
             table
@@ -326,8 +329,8 @@ class KeptPlans:
                 "seed",
                 "task",
                 *(column(f"{end}_{c}", "m") for end in ("start", "goal") for c in "xy"),
-                column("alpha", "rad"),
-                column("goal_alpha", "rad"),
+                column(self.third.name, self.third.unit),
+                column(f"goal_{self.third.name}", self.third.unit),
                 column("length", "m"),
                 "min_icn",
                 "max_p_bar_f",
@@ -407,7 +410,7 @@ class KeptPlans:
             )
         if plans:
             tasks = sorted({p.task_no for p in plans})
-            lines += [f"T{t}: {self.tasks[t - 1].describe()}" for t in tasks]
+            lines += [f"T{t}: {self.tasks[t - 1].describe(self.third)}" for t in tasks]
         return lines
 
 

@@ -35,7 +35,7 @@ from rmp.planning.task import endpoint_problem, endpoint_warning, threshold_for
 from rmp.reliability.constants import DEFAULT_SAMPLES
 from rmp.reliability.intervals import ci95_or_one
 from rmp.session.caption import caption_lines
-from rmp.session.task import Task
+from rmp.session.task import Task, default_task
 from rmp.session.timing import PlanTiming, plan_timing
 
 if TYPE_CHECKING:
@@ -66,7 +66,7 @@ class PlannerSession:
             PAPER_ROBOT if m == PAPER_ROBOT.manipulator else Robot(name="unnamed", manipulator=m, cicn=fmap.cicn)
         )
         self.out_dir = Path(out_dir)
-        self.task = Task()
+        self.task = default_task(m, fmap)  # the paper's task 1, or a spatial robot's across its workspace
         self._lock = threading.Lock()
         self._cancel = threading.Event()
         self._thread: threading.Thread | None = None
@@ -388,7 +388,7 @@ class PlannerSession:
             "robot": self.robot.to_dict(),
             **self.result.to_dict(),
             **self.path_bound(),
-            "units": {"length": "m", "angle": "rad"},
+            "units": {"length": "m", "angle": "rad"} if self.fmap.third.angle else {"length": "m"},
         }
         if self.p_f_mc is not None:
             d["p_f_mc"] = self.p_f_mc.tolist()

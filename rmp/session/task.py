@@ -9,10 +9,12 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from rmp.arch.poses import turns
+from rmp.arch import arch_of
+from rmp.arch.poses import PoseCoordinate, turns
 from rmp.collision.obstacles import NO_OBSTACLES, Obstacles
 from rmp.planning.ga import GASettings
 from rmp.planning.graph import GraphSettings
+from rmp.planning.run import default_graph_settings
 from rmp.planning.task import Strategy
 from rmp.reliability.constants import DEFAULT_MAX_P_F
 
@@ -110,9 +112,13 @@ class Task:
             (r(self.start[0]), r(self.start[1])), (r(self.goal[0]), r(self.goal[1])), a0, a1, obstacles=self.obstacles
         )
 
-    def describe(self) -> str:
+    def describe(self, coord: PoseCoordinate | None = None) -> str:
         """The endpoints in words, in the app's units (the task tables and captions show it): "start (x, y) mm →
-        goal (x, y) mm, α A°" (or the turn A0 → A1°)."""
+        goal (x, y) mm, α A°" (or the turn A0 → A1°); where `coord`, the third pose coordinate, is a length (a
+        spatial robot's z): "start (x, y, z) mm → goal (x, y, z) mm"."""
+        if coord is not None and not coord.angle:
+            mm = lambda xy, z: ", ".join(f"{1000 * v:.1f}" for v in (*xy, z))  # noqa: E731
+            return f"start ({mm(self.start, self.alpha_start)}) mm → goal ({mm(self.goal, self.alpha_goal)}) mm"
         turn = (
             f"α {math.degrees(self.alpha_start):.1f}° → {math.degrees(self.alpha_goal):.1f}°"
             if self.turns
@@ -122,3 +128,27 @@ class Task:
             f"start ({1000 * self.start[0]:.1f}, {1000 * self.start[1]:.1f}) mm → goal "
             f"({1000 * self.goal[0]:.1f}, {1000 * self.goal[1]:.1f}) mm, {turn}"
         )
+
+
+def default_task(m, fmap) -> Task:
+    """The task a new session edits: the paper's task 1 for a robot whose third coordinate is an angle; else (a
+    spatial robot, poses (x, y, z)) a motion across its map's middle slice, between the two points of that slice
+    nearest (-d, 0) and (d, d / 2), d half the slice's reach, where the ICN is above twice the CICN, with the
+    graph planner's defaults of its architecture (`rmp.planning.run.default_graph_settings`)."""
+    if arch_of(m).third.angle:
+        return Task()
+    order = np.argsort(fmap.alphas)
+    k = int(order[len(order) // 2])
+    inside = fmap.in_workspace[k] & (fmap.icn[k] > 2.0 * fmap.cicn)
+    if not inside.any():
+        inside = fmap.in_workspace[k] & (fmap.icn[k] > fmap.cicn)
+    xy = fmap.xy[inside]
+    d = 0.5 * float(np.hypot(*xy.T).max())
+
+    def nearest(p) -> tuple[float, float]:
+        x, y = xy[int(np.argmin(np.hypot(*(xy - p).T)))]
+        return round(float(x), 4) + 0.0, round(float(y), 4) + 0.0
+
+    return Task(
+        nearest((-d, 0.0)), nearest((d, 0.5 * d)), alpha=float(fmap.alphas[k]), graph_settings=default_graph_settings(m)
+    )

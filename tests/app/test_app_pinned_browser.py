@@ -20,9 +20,14 @@ SCROLL_DOWN = """() => {
 
 
 def _in_view(box) -> bool:
-    """Wholly inside the window's height, and starting inside its width (viser's panel may overhang the right edge
-    by a few pixels, as it does without the pinning)."""
-    return box is not None and box["y"] >= 0 and box["y"] + box["height"] <= H and 0 <= box["x"] < W
+    """Wholly inside the window (the pinning must not widen the panel's column either)."""
+    return (
+        box is not None
+        and box["y"] >= 0
+        and box["y"] + box["height"] <= H
+        and box["x"] >= 0
+        and box["x"] + box["width"] <= W
+    )
 
 
 @pytest.mark.e2e

@@ -202,7 +202,9 @@ def test_a_cached_map_is_touched_when_read_and_refound_after_a_clear(tmp_cache, 
     f.write_text("[geometry]\nl1 = 0.15\n")
     robot = load_robot(f)
     monkeypatch.setattr(
-        rmp.maps.failure_map, "MapSpec", lambda cicn, **kw: MapSpec(**{**kw, "cicn": cicn, "resolution": 0.02, "n_samples": 200})
+        rmp.maps.failure_map,
+        "MapSpec",
+        lambda cicn, **kw: MapSpec(**{**kw, "cicn": cicn, "resolution": 0.02, "n_samples": 200}),
     )
     m1 = assets.map_for(robot)
     path = MAPS.file(f"{robot.hash}.npz")

@@ -18,7 +18,7 @@ class ComparePanel:
     kept plan a Hide/Show and a Remove button. P_F(path) of each kept plan is measured on one background thread."""
 
     def __init__(self, gui, app) -> None:
-        self.gui, self.app, self.book = gui, app, KeptPlans()
+        self.gui, self.app, self.book = gui, app, KeptPlans(third=app.session.fmap.third)
         self.keep_btn = gui.add_button("Keep plan", disabled=True, hint="keep the current plan in the scene and table")
         self.compare_btn = gui.add_button(
             "Compare strategies",

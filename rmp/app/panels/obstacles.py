@@ -30,6 +30,12 @@ def box_problem(width_mm, height_mm, rotation_deg) -> str | None:
     return first_problem(((WIDTH_RANGE, width_mm), (HEIGHT_RANGE, height_mm), (ROTATION_RANGE, rotation_deg)))
 
 
+SPATIAL_NOTE = (
+    "a spatial robot's obstacles are spheres and boxes: give them with --obstacles FILE.toml ([[sphere]], [[box]]); "
+    "this editor places planar circles and rectangles"
+)
+
+
 class ObstaclesPanel:
     """Obstacle list (circles and rectangles editable; any polygon draggable), Add, Radius, box size, Remove."""
 
@@ -78,6 +84,9 @@ class ObstaclesPanel:
         self.handles: list = []
         self._frames: list = []
         self._syncing = False
+        if app.view.spatial:  # the editor places planar circles and rectangles
+            self.add_btn.disabled = self.add_box_btn.disabled = True
+            self.msg.content = SPATIAL_NOTE
         self.add_btn.on_click(lambda _e: self.add())
         self.add_box_btn.on_click(lambda _e: self.add_box())
         self.remove_btn.on_click(lambda _e: self.remove())
@@ -134,6 +143,9 @@ class ObstaclesPanel:
     def add(self, center: tuple[float, float] | None = None, radius_mm: float | None = None) -> bool:
         """One more circle at `center` [m] (default: halfway between start and goal) with `radius_mm` (default: the
         Radius field), refused in one line outside `RADIUS_RANGE`."""
+        if self.app.view.spatial:
+            self.msg.content = f"**Not added:** {SPATIAL_NOTE}"
+            return False
         c = center if center is not None else self._middle()
         r_mm = radius_mm if radius_mm is not None else self.radius.value
         why = RADIUS_RANGE.problem(r_mm)
@@ -163,6 +175,9 @@ class ObstaclesPanel:
     ) -> bool:
         """One more rectangle centred at `center` [m] (default: halfway between start and goal), `width_mm` x
         `height_mm` turned `rotation_deg` (defaults: the panel's fields)."""
+        if self.app.view.spatial:
+            self.msg.content = f"**Not added:** {SPATIAL_NOTE}"
+            return False
         c = center if center is not None else self._middle()
         w, h, a = (
             v if v is not None else f.value

@@ -8,6 +8,7 @@ import math
 import numpy as np
 
 from rmp.app.panels.typed import Range
+from rmp.app.spatial import is_spatial
 from rmp.planning.ga import MAX_GENERATIONS, POPULATION_RANGE, WAYPOINTS_RANGE
 
 ALPHA_STEP = 0.5  # [deg] the alpha sliders' step
@@ -55,6 +56,8 @@ class TaskPanel:
 
     def __init__(self, gui, session) -> None:
         t, s, fmap = session.task, session.task.settings, session.fmap
+        # a spatial robot's endpoints are typed as x, y, z (its third coordinate a length): no orientation sliders
+        self.spatial = is_spatial(session.m)
         self.planner = gui.add_dropdown(
             "Planner",
             ("graph", "ga"),
@@ -76,6 +79,7 @@ class TaskPanel:
             marks=marks,
             disabled=len(degs) == 1,
             hint="platform orientation at the start: any value in the map's range",
+            visible=not self.spatial,
         )
         self.alpha_goal = gui.add_slider(
             "Goal alpha [deg]",
@@ -86,13 +90,28 @@ class TaskPanel:
             marks=marks,
             disabled=len(degs) == 1,
             hint="platform orientation at the goal: the path turns the platform linearly in between",
+            visible=not self.spatial,
         )
-        self.start_in = gui.add_vector2(
-            "Start x, y [mm]", to_mm(t.start), step=0.1, hint="the start's position [mm]; kept as typed (to 0.1 um)"
-        )
-        self.goal_in = gui.add_vector2(
-            "Goal x, y [mm]", to_mm(t.goal), step=0.1, hint="the goal's position [mm]; kept as typed (to 0.1 um)"
-        )
+        if self.spatial:
+            self.start_in = gui.add_vector3(
+                "Start x, y, z [mm]",
+                to_mm((*t.start, t.alpha_start)),
+                step=0.1,
+                hint="the start's position [mm]; kept as typed (to 0.1 um)",
+            )
+            self.goal_in = gui.add_vector3(
+                "Goal x, y, z [mm]",
+                to_mm((*t.goal, t.alpha_goal)),
+                step=0.1,
+                hint="the goal's position [mm]; kept as typed (to 0.1 um)",
+            )
+        else:
+            self.start_in = gui.add_vector2(
+                "Start x, y [mm]", to_mm(t.start), step=0.1, hint="the start's position [mm]; kept as typed (to 0.1 um)"
+            )
+            self.goal_in = gui.add_vector2(
+                "Goal x, y [mm]", to_mm(t.goal), step=0.1, hint="the goal's position [mm]; kept as typed (to 0.1 um)"
+            )
         for w in (self.start_in, self.goal_in):
             w.precision = TYPED_DIGITS  # the step's own precision (1 decimal) would round what is typed
         self.typed_msg = gui.add_markdown("")
@@ -188,11 +207,17 @@ class TaskPanel:
         def typed(attr: str, now, read):
             return now if attr in bad else read(getattr(self, attr).value)
 
+        if self.spatial:  # z comes with the typed or dragged endpoint, not from a slider
+            third = dict(alpha_start=task.alpha_start, alpha_goal=task.alpha_goal)
+        else:
+            third = dict(
+                alpha_start=alpha_from_slider(float(self.alpha_start.value), task.alpha_start, self.fmap_alphas),
+                alpha_goal=alpha_from_slider(float(self.alpha_goal.value), task.alpha_goal, self.fmap_alphas),
+            )
         return dict(
             planner=self.planner.value,
             strategy=self.strategy.value,
-            alpha_start=alpha_from_slider(float(self.alpha_start.value), task.alpha_start, self.fmap_alphas),
-            alpha_goal=alpha_from_slider(float(self.alpha_goal.value), task.alpha_goal, self.fmap_alphas),
+            **third,
             seed=typed("seed", task.seed, int),
             max_p_f=typed("eps", task.max_p_f, lambda v: kept_or(float(v), task.max_p_f, 100.0)),
             max_p_f_path=typed(
@@ -215,14 +240,18 @@ class TaskPanel:
         s = task.settings
         self.planner.value, self.strategy.value = task.planner, task.strategy
         self.alpha_start.value, self.alpha_goal.value = self._deg(task.alpha_start), self._deg(task.alpha_goal)
-        self.start_in.value, self.goal_in.value = to_mm(task.start), to_mm(task.goal)
+        self.start_in.value, self.goal_in.value = self.shown(task, "start"), self.shown(task, "goal")
         self.seed.value, self.check.value, self.eps.value = task.seed, s.check, 100.0 * task.max_p_f
         self.eps_path.value = 100.0 * (task.max_p_f_path or 0.0)
         self.population.value, self.n_wp.value, self.g_max.value = s.population, s.waypoints, s.max_generations
         self.p_mut.value, self.var_xy.value, self.stall.value = s.p_mutation, MM * MM * s.var_x, s.stall_fraction
 
-    def typed_m(self, name: str) -> tuple[float, float]:
-        """The typed start or goal [m] (the field shows mm)."""
+    def shown(self, task, name: str) -> tuple[float, ...]:
+        """What the typed field of endpoint `name` shows for `task` [mm]: x, y (and z for a spatial robot)."""
+        xy = task.start if name == "start" else task.goal
+        return to_mm((*xy, task.endpoint_alpha(name)) if self.spatial else xy)
+
+    def typed_m(self, name: str) -> tuple[float, ...]:
+        """The typed start or goal [m] (the field shows mm): (x, y), or (x, y, z) for a spatial robot."""
         w = self.start_in if name == "start" else self.goal_in
-        x, y = w.value
-        return float(x) / MM, float(y) / MM
+        return tuple(float(v) / MM for v in w.value)

@@ -21,6 +21,7 @@ from rmp.arch.delta import (
     model,
     path_mc,
     robot_file,
+    slices,
     torch_kernel,
     uncertainty,
 )
@@ -90,7 +91,7 @@ ARCH = Architecture(
     reach_slack=uncertainty.reach_slack,
     pose_coordinates=SPATIAL,
     metric=(1.0, 1.0, 1.0),
-    map_slices=model.map_slices,
+    map_slices=slices.map_slices,
     map_resolution=MAP_RESOLUTION,
     graph_defaults=GRAPH_DEFAULTS,
 )

@@ -252,13 +252,3 @@ def axis_depths(m: Delta, n: int = 4001) -> tuple[float, float] | None:
     if not inside.any():
         return None
     return float(depth[inside].min()), float(depth[inside].max())
-
-
-def map_slices(m: Delta) -> tuple[float, ...]:
-    """A map's default z slices [m]: five depths spread over the axis's reachable range below the base (at 15, 35,
-    55, 75 and 90 % of the way from its top to its bottom, to the mm); for the example -0.531 to -1.069 m."""
-    span = axis_depths(m)
-    if span is None:
-        return (-round(float(m.lb.min()), 3),)
-    top, bottom = span
-    return tuple(-round(top + f * (bottom - top), 3) for f in (0.15, 0.35, 0.55, 0.75, 0.9))

@@ -12,7 +12,8 @@ import pytest
 from rmp import arch
 from rmp.arch import compiled
 from rmp.arch.delta.hit_or_miss import segments_valid
-from rmp.arch.delta.model import DEFAULT, Delta, axis_depths, inverse_kinematics, jacobians, map_slices
+from rmp.arch.delta.model import DEFAULT, Delta, axis_depths, inverse_kinematics, jacobians
+from rmp.arch.delta.slices import depth_profile, map_slices
 from rmp.arch.delta.uncertainty import ArmUncertainty
 
 M = DEFAULT
@@ -141,7 +142,6 @@ def test_workspace_on_the_axis_in_closed_form():
     np.testing.assert_allclose(ik.theta[0], math.atan2(deep, -d), atol=1e-5)
     lo, hi = axis_depths(M)
     assert abs(lo - top) < 1e-3 and abs(hi - deep) < 1e-3
-    assert map_slices(M) == (-0.532, -0.675, -0.818, -0.961, -1.069)
     r = arch.reach_radius(M)
     far = poses(200000, 6, box=((-1.3, 1.3), (-1.3, 1.3), (-1.3, 1.3)))
     assert deep < r < deep + 0.02 and np.linalg.norm(far[arch.in_workspace(M, far)], axis=1).max() < r
@@ -265,3 +265,21 @@ def test_the_compiled_interface_gives_the_same_segments_and_icn():
     ok, v = _through_interface(kin, p[:200], p[200:])
     assert (ok == segments_valid(M, p[:200], p[200:])).all() and 20 < ok.sum() < 200
     np.testing.assert_allclose(v, arch.icn(M, p[:200]), rtol=0, atol=1e-12)
+
+
+def test_the_default_slices_span_the_well_conditioned_depths_below_the_base():
+    """Seven z slices evenly from the shallowest to the deepest depth whose best ICN is at least half the best
+    below the base; for the example they reach far above the axis's own top (the off-axis volume)."""
+    z, best = depth_profile(M)
+    s = map_slices(M)
+    assert len(s) == 7 and all(a > b for a, b in zip(s, s[1:])) and max(s) < 0
+    np.testing.assert_allclose(np.diff(s), np.diff(s)[0], atol=1.5e-3)
+    keep = z[best >= 0.5 * best.max()]
+    assert abs(s[0] - keep.max()) <= 5e-4 and abs(s[-1] - keep.min()) <= 5e-4
+    lo, _ = axis_depths(M)
+    assert s[0] > -lo + 0.1  # the first slice is well above the axis's reach: off the axis the platform rises higher
+    # every slice holds poses above the example's CICN 0.2; a slice just outside the range does not reach half
+    step = z[0] - z[1]
+    for zk in (keep.max() + step, keep.min() - step):
+        if zk < 0:
+            assert best[np.argmin(np.abs(z - zk))] < 0.5 * best.max()
