@@ -16,6 +16,7 @@ Layout, one concept per module:
     mapview.py      the map on screen: texture cache, threshold contour, the legend above the tabs
     riskplot.py     the Plan tab's risk plot (ICN, P̄_F against arc length [mm]) and the animation speeds
     pictures.py     Download picture and --screenshot: the SVG figure and the cropped PNG at 2x or 3x
+    spatial_picture.py  a spatial robot's PNG: the 3-D scene from a three-quarter camera, legend and caption
     upload.py       the upload door: a task or plan file read for this session's robot, failures in one line
     launch.py       what both runs start with: the session for a robot, a viser server quiet about
                     connections that are not browsers

@@ -1,6 +1,8 @@
 """`app.py --headless`: plan one task without a GUI, then write the plan JSON (a file, or stdout), a
 picture (PNG rendered by headless Chromium at --scale 1, 2 or 3, or SVG drawn without a browser; cropped to
 everything it draws, the mechanism unless --no-mechanism, a short caption), and the scene as standalone HTML.
+A spatial robot's PNG is its 3-D scene from a three-quarter camera that frames it all (`rmp.app.spatial_picture`,
+legend and caption, no scale bar); its SVG is refused before planning (the vector figure is a planar top view).
 
 Every output is checked, and its folder created and a temporary file written in it, before any planning:
 an output that cannot be written fails in one line before the work, and a failure later leaves the file
@@ -22,8 +24,9 @@ from tqdm import tqdm
 
 from rmp.app.controller import App
 from rmp.app.launch import free_port, make_session, start_server
-from rmp.app.pictures import NOT_SPATIAL, annotated_png, picture_box, svg_bytes
+from rmp.app.pictures import NOT_SPATIAL_SVG, annotated_png, picture_box, svg_bytes
 from rmp.app.spatial import is_spatial
+from rmp.app.spatial_picture import annotated_spatial_png, spatial_view
 from rmp.cli.task_args import check_task_flags, graph_settings
 from rmp.errors import InvalidParameter, InvalidTask, RmpError
 from rmp.io.guard import EXIT_FAILS_CHECK
@@ -130,8 +133,9 @@ def plan_and_write(args: argparse.Namespace, outs: Outputs, temps: dict[str, Pat
     """Plan the task of `args` in an App without a browser, write the outputs; (PlanResult, plan JSON or None)."""
     with outs:  # on any failure below: the temporaries and the folders made for them are removed
         session = make_session(args.estimator, args.out, args.robot, getattr(args, "obstacles", None))
-        if args.screenshot and is_spatial(session.m):  # before planning: the picture is planar
-            raise InvalidParameter(NOT_SPATIAL)
+        svg = bool(args.screenshot) and str(args.screenshot).lower().endswith(".svg")
+        if svg and is_spatial(session.m):  # before planning: the vector figure is a planar top view
+            raise InvalidParameter(NOT_SPATIAL_SVG)
         session.update(
             start=tuple(args.start[:2]),
             goal=tuple(args.goal[:2]),
@@ -185,18 +189,25 @@ def plan_and_write(args: argparse.Namespace, outs: Outputs, temps: dict[str, Pat
                 assert plan_json is not None  # --json names a file
                 temps["--json"].write_text(plan_json)
             mech = not args.no_mechanism
-            if args.screenshot and str(args.screenshot).lower().endswith(".svg"):
+            if svg:
                 temps["--screenshot"].write_bytes(svg_bytes(app, mechanism=mech))
             elif args.screenshot:
                 k = args.scale
                 w, h = args.width * k, args.height * k
-                view = default_view(picture_box(app, mechanism=mech).reshape(-1, 2), w / h, margin=0.0)
+                spatial = app.view.spatial
+                if spatial:  # a three-quarter view of the 3-D scene
+                    view = spatial_view(app, w, h, mechanism=mech)
+                else:
+                    view = default_view(picture_box(app, mechanism=mech).reshape(-1, 2), w / h, margin=0.0)
                 if not mech:
                     app.run.mechanism.value = "hidden"
                 url = f"http://127.0.0.1:{server.get_port()}/"
                 with HeadlessPage(url, width=min(w, 2400), height=min(h, 2400), executable=args.browser) as page:
                     img = render_view(server, page, view, w, h)
-                img = annotated_png(app, img, view, h, k, mechanism=mech)
+                if spatial:
+                    img = annotated_spatial_png(app, img, k)
+                else:
+                    img = annotated_png(app, img, view, h, k, mechanism=mech)
                 Image.fromarray(img).save(temps["--screenshot"], format="PNG")
             if args.export_html:
                 temps["--export-html"].write_text(server.get_scene_serializer().as_html())

@@ -1,7 +1,8 @@
 """Pictures for a paper from the app's state: the SVG figure (`rmp.report.figure`, no browser) and the PNG at 2x or 3x
 (the browser's render of the scene, cropped to everything the render draws with a small margin, with the legend
 and a short caption). Both optionally leave the mechanism out. Used by the Files tab and by
-`app.py --headless --screenshot`."""
+`app.py --headless --screenshot`. A spatial robot's PNG is a 3-D render from a three-quarter camera
+(`rmp.app.spatial_picture`); its SVG is refused (`NOT_SPATIAL_SVG`)."""
 
 from __future__ import annotations
 
@@ -24,6 +25,7 @@ from rmp.app.scene_view import (
     WAYPOINT_SIZE,
     WORST_RADIUS,
 )
+from rmp.app.spatial_picture import ASPECT, annotated_spatial_png, spatial_view
 from rmp.errors import InvalidParameter
 from rmp.report.annotate import annotate_figure, top_view_scale
 from rmp.report.figure import DrawnSizes, FigureSpec, crop_box, figure_bytes, short_caption
@@ -32,16 +34,17 @@ from rmp.session.planner_session import png_bytes
 
 CHOICES = ("PNG 2x", "PNG 3x", "SVG")
 BASE_PX = 600  # [px] the PNG's height at 1x (the crop's aspect sets its width)
-NOT_SPATIAL = (
-    "a picture (PNG or SVG) of a spatial robot's scene is not made yet: its figure is drawn in the plane; take a "
-    "screenshot of the browser's 3-D view instead"
+NOT_SPATIAL_SVG = (
+    "an SVG picture of a spatial robot is not made: the vector figure is a top view of a planar map; "
+    "choose a PNG (the browser's 3-D render)"
 )
 
 
 def refuse_spatial(app) -> None:
-    """InvalidParameter (one line) for a spatial robot: the figure and its crop are planar (`rmp.report.figure`)."""
+    """InvalidParameter (one line) for a spatial robot: the SVG figure and the planar crop are a top view of a planar
+    map (`rmp.report.figure`); a spatial robot's PNG is `rmp.app.spatial_picture`'s."""
     if app.view.spatial:
-        raise InvalidParameter(NOT_SPATIAL)
+        raise InvalidParameter(NOT_SPATIAL_SVG)
 
 
 MAX_PX = 4096
@@ -187,11 +190,25 @@ def annotated_png(app, render: np.ndarray, view, height: int, scale: int, *, mec
 
 
 def png_picture(app, client, scale: int, *, mechanism: bool = True) -> bytes:
-    """The PNG at `scale` rendered by `client`'s browser."""
-    refuse_spatial(app)
+    """The PNG at `scale` rendered by `client`'s browser (a spatial robot's: `rmp.app.spatial_picture`)."""
+    if app.view.spatial:
+        return spatial_png_picture(app, client, scale, mechanism=mechanism)
     view, w, h = png_view(app, scale, mechanism=mechanism)
     with hidden_for_render(app, not mechanism):
         render = client.get_render(
             height=h, width=w, wxyz=view.wxyz, position=view.position, fov=view.fov, transport_format="png", timeout=60
         )
     return png_bytes(annotated_png(app, render, view, h, scale, mechanism=mechanism))
+
+
+def spatial_png_picture(app, client, scale: int, *, mechanism: bool = True) -> bytes:
+    """A spatial robot's PNG at `scale`: BASE_PX * scale high, `rmp.app.spatial_picture.ASPECT` wide, rendered by
+    `client`'s browser from the three-quarter camera, the band under it (no scale bar: the view is in perspective)."""
+    h = BASE_PX * int(scale)
+    w = int(round(h * ASPECT))
+    view = spatial_view(app, w, h, mechanism=mechanism)
+    with hidden_for_render(app, not mechanism):
+        render = client.get_render(
+            height=h, width=w, wxyz=view.wxyz, position=view.position, fov=view.fov, transport_format="png", timeout=60
+        )
+    return png_bytes(annotated_spatial_png(app, over_white(render), scale))

@@ -30,6 +30,8 @@ JOINT_SIZE, WAYPOINT_SIZE = 0.011, 0.013  # dots of the mechanism's joints and o
 BASE_WIDTH, PLATFORMS_WIDTH = 0.002, 0.002  # the base's edges, the platform outlines along the plan
 PATH_UNDER_WIDTH, PATH_WIDTH, RISK_WIDTH, WORST_RADIUS = 0.007, 0.004, 0.008, 0.005  # the current plan
 KEPT_UNDER_WIDTH, KEPT_WIDTH = 0.0065, 0.0035  # a kept plan
+UNDER_3D = 0.002  # [m] a spatial robot's path underlay under its line: 0.5 mm fights for depth seen from the side
+SLICE_BELOW = 0.004  # [m] a spatial robot's map slice is drawn this far under its z: under the path's underlay
 RING_WIDTH, DOT_RADIUS = 0.0035, 0.006  # an endpoint handle's black ring and green dot
 
 
@@ -226,10 +228,11 @@ class SceneView:
         with self.server.atomic():
             self.map_flat.image = img.with_opacity(opacity)[::-1]  # viser: row 0 at -y
             self.map_flat.render_width, self.map_flat.render_height = img.size_m
-            self.map_flat.position = (*img.center, height)
+            # a spatial robot's slice just under its height: the path and the platform at that z lie on it, not in it
+            self.map_flat.position = (*img.center, height - SLICE_BELOW if self.spatial else height)
             self.map_flat.visible = visible
             if self.spatial:
-                self.grid_frame.position = (0.0, 0.0, height)
+                self.grid_frame.position = (0.0, 0.0, height - SLICE_BELOW)
         self.map_height = height
 
     def set_endpoint(self, name: str, color, text: str) -> None:
@@ -247,7 +250,7 @@ class SceneView:
         with self.server.atomic():
             self.stale = False
             self.clear_stale_label()
-            self.path_under.points = seg - np.array([0, 0, 0.0005])
+            self.path_under.points = seg - np.array([0, 0, UNDER_3D if self.spatial else 0.0005])
             self.path.points = seg
             paint(self.path, WHITE)
             self.path_under.visible = self.path.visible = line

@@ -113,3 +113,35 @@ def solids_mesh(obstacles: Obstacles) -> tuple[np.ndarray, np.ndarray]:
     if not verts:
         return np.zeros((0, 3)), np.zeros((0, 3), np.int32)
     return np.concatenate(verts), np.concatenate(faces).astype(np.int32)
+
+
+def three_quarter_view(
+    lo, hi, aspect: float, *, fov: float = VIEW_FOV, direction=VIEW_DIRECTION, margin: float = 0.06
+) -> View3:
+    """A fixed three-quarter camera (from `direction`, +z up on screen, vertical field of view `fov`) that frames the
+    3-D box [lo, hi] (3,) [m] in an image of width / height = `aspect`: every corner of the box projects inside the
+    frame, `margin` (a fraction of the half frame) to spare, the box's picture centred (closed form per corner:
+    depth D + z >= |x| / tan, then the target moved sideways to centre the projection; three rounds)."""
+    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
+    ends = np.stack([lo, hi])  # (2, 3)
+    corners = np.array([[ends[i, 0], ends[j, 1], ends[k, 2]] for i in (0, 1) for j in (0, 1) for k in (0, 1)])
+    back = np.asarray(direction, float) / np.linalg.norm(direction)  # from the target towards the camera
+    f = -back  # the camera's forward axis; right and down as `rmp.report.scene.look_at_wxyz` makes them
+    r = np.cross(f, (0.0, 0.0, 1.0))
+    r /= np.linalg.norm(r)
+    d = np.cross(f, r)
+    ty = np.tan(fov / 2) * (1.0 - margin)
+    tx = ty * aspect
+    target = 0.5 * (lo + hi)
+    dist = 0.0
+    for _ in range(3):
+        rel = corners - target
+        x, y, z = rel @ r, rel @ d, rel @ f
+        dist = float(max((np.abs(x) / tx - z).max(), (np.abs(y) / ty - z).max(), 1e-3))
+        u, v = x / (dist + z), y / (dist + z)  # tan of each corner's angle off the axis
+        target = target + dist * (0.5 * (u.max() + u.min()) * r + 0.5 * (v.max() + v.min()) * d)
+    rel = corners - target
+    x, y, z = rel @ r, rel @ d, rel @ f
+    dist = float(max((np.abs(x) / tx - z).max(), (np.abs(y) / ty - z).max(), 1e-3))
+    position = target + back * dist
+    return View3(tuple(float(v) for v in position), tuple(float(v) for v in target), float(fov))  # type: ignore[arg-type]

@@ -7,6 +7,7 @@ import json
 import numpy as np
 import pytest
 
+from rmp.app.scene_view import SLICE_BELOW
 from rmp.app.spatial import lift, solids_mesh
 from rmp.arch import arch_of
 from rmp.collision.obstacles import load_obstacles
@@ -40,7 +41,7 @@ def test_the_delta_app_starts_in_3d_with_a_plannable_task_and_its_mechanism_at_t
     assert np.allclose(a.view.handles["start"].position, start)  # the handle at the pose, z included
     assert a.view.handles["start"].active_axes == (True, True, True)
     assert np.allclose(a.task_tab.start_in.value, 1000 * start)  # typed x, y, z [mm]
-    assert a.view.map_flat.position[2] == pytest.approx(t.alpha_start)  # the slice at its height
+    assert a.view.map_flat.position[2] == pytest.approx(t.alpha_start - SLICE_BELOW)  # the slice at its height
     assert "z = " in a.maps.legend_note.content and "α" not in a.maps.legend_note.content
 
 
@@ -50,8 +51,8 @@ def test_the_slice_slider_moves_the_map_mesh_to_its_height(delta_app):
     for z in (zs[0], zs[-1], 0.5 * (zs[1] + zs[2])):
         a.map_tab.slice.value = 1000 * z
         assert a.map_alpha() == (pytest.approx(z), "the slice slider")
-        assert a.view.map_flat.position[2] == pytest.approx(z)
-        assert a.view.grid_frame.position[2] == pytest.approx(z)  # the grid under it
+        assert a.view.map_flat.position[2] == pytest.approx(z - SLICE_BELOW)
+        assert a.view.grid_frame.position[2] == pytest.approx(z - SLICE_BELOW)  # the grid under it
         assert f"z = {1000 * z:.1f} mm" in a.maps.legend_note.content
     assert "estimator" in a.maps.legend_note.content  # between slices: the estimator's values
     a.task_tab.goal_in.value = (100.0, 50.0, 1000 * zs[1])  # editing an endpoint: the map follows it again
@@ -101,7 +102,8 @@ def test_plan_scrub_keep_download_and_upload_a_delta_plan(delta_app, tmp_path):
     a.run.scrub.value = 50.0
     pose = a.session.pose_along(0.5)
     assert np.allclose(a.view.joints.points, _ik_joints(a, pose), atol=1e-6)
-    assert a.map_alpha()[0] == pytest.approx(pose[2]) and a.view.map_flat.position[2] == pytest.approx(pose[2])
+    assert a.map_alpha()[0] == pytest.approx(pose[2])
+    assert a.view.map_flat.position[2] == pytest.approx(pose[2] - SLICE_BELOW)
     assert f"z {1000 * pose[2]:.1f} mm" in a.run.readout.content
     assert a.compare.keep()  # Keep draws the plan in 3-D too
     kept = np.asarray(a.view.kept[1][1].points)
@@ -140,9 +142,11 @@ def test_obstacles_are_drawn_as_solids_and_the_mechanism_red_where_it_touches_on
         assert a.session.task.obstacles == ob
 
 
-def test_pictures_of_the_delta_scene_are_refused_in_one_line(delta_app):
+def test_an_svg_picture_of_the_delta_scene_is_refused_in_one_line(delta_app):
+    delta_app.files.pic_format.value = "SVG"
     name_ok = delta_app.files.download(None, "picture")
-    assert not name_ok and "spatial robot" in delta_app.files.download_msg.content
+    msg = delta_app.files.download_msg.content
+    assert not name_ok and "spatial robot" in msg and "top view of a planar map" in msg
 
 
 def test_lift_keeps_3d_points_and_lifts_planar_ones():
@@ -151,7 +155,7 @@ def test_lift_keeps_3d_points_and_lifts_planar_ones():
     assert np.array_equal(lift(p, 0.5), p)
 
 
-def test_a_headless_delta_plan_json_uploads_into_the_app_and_a_screenshot_is_refused_in_one_line(
+def test_a_headless_delta_plan_json_uploads_into_the_app_and_an_svg_screenshot_is_refused_in_one_line(
     delta_app, tmp_path, capsys
 ):
     from rmp.app.main import main
@@ -163,6 +167,6 @@ def test_a_headless_delta_plan_json_uploads_into_the_app_and_a_screenshot_is_ref
     assert np.allclose(delta_app.view.handles["goal"].position, (0.2, 0.1, -0.8))
     assert delta_app.session.result is not None and delta_app.session.result.feasible
     capsys.readouterr()
-    assert main(["--headless", *task, "--screenshot", str(tmp_path / "p.png")]) != 0
+    assert main(["--headless", *task, "--screenshot", str(tmp_path / "p.svg")]) == 2
     err = capsys.readouterr().err.strip().splitlines()  # refused before planning: no progress bar
-    assert len(err) == 1 and "spatial robot" in err[0] and not (tmp_path / "p.png").exists()
+    assert len(err) == 1 and "spatial robot" in err[0] and not (tmp_path / "p.svg").exists()
