@@ -49,7 +49,7 @@ TASKS = [  # (start, goal) [m] across the long-arm Delta's workspace
     ((0.3, 0.1, -0.2), (-0.3, 0.0, -0.2)),  # around the hole at constant z
     ((-0.3, 0.0, -0.2), (0.25, 0.05, -0.3)),
     ((0.0, -0.4, -0.2), (0.0, 0.4, -0.3)),
-    ((0.0, 0.35, -0.17), (0.1, -0.3, -0.95)),  # top to bottom
+    ((0.0, 0.35, -0.17), (0.1, -0.3, -0.9)),  # top to bottom
 ]
 EXAMPLE_TASK = ((-0.3, 0.0, -0.6), (0.25, 0.1, -1.0))
 RMP = str(Path(sys.executable).with_name("rmp"))
