@@ -16,6 +16,7 @@ import numpy as np
 
 from rmp.arch import Tolerance
 from rmp.arch.rrr3.kernels import pose_terms
+from rmp.arch.sigmas import chain_sigmas
 from rmp.errors import InvalidParameter
 from rmp.io.tomlvalues import length, one_or_three, triple
 from rmp.reliability.constants import check_samples
@@ -40,11 +41,7 @@ class Uncertainty:
 
     def __post_init__(self) -> None:
         for name in ("sigma_l1", "sigma_l2"):
-            v = getattr(self, name)
-            v = (float(v),) * 3 if isinstance(v, (int, float)) else tuple(float(x) for x in v)
-            if len(v) != 3 or not all(math.isfinite(x) and x >= 0 for x in v):
-                raise InvalidParameter(f"{name} must be 3 finite values >= 0 [m], got {v}")
-            object.__setattr__(self, name, v)
+            object.__setattr__(self, name, chain_sigmas(name, getattr(self, name)))
         for name in ("sigma_base_joint", "sigma_platform_joint"):
             v = float(getattr(self, name))
             if not (math.isfinite(v) and v >= 0):

@@ -1,0 +1,17 @@
+"""Checks shared by the architectures' uncertainty records: a per-chain standard deviation."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from rmp.errors import InvalidParameter
+
+
+def chain_sigmas(name: str, value: Any) -> tuple[float, float, float]:
+    """`value` (one number, or three: chains 1..3) as three standard deviations [m]; InvalidParameter naming `name`
+    unless they are three finite values >= 0."""
+    v = (float(value),) * 3 if isinstance(value, (int, float)) else tuple(float(x) for x in value)
+    if len(v) != 3 or not all(math.isfinite(x) and x >= 0 for x in v):
+        raise InvalidParameter(f"{name} must be 3 finite values >= 0 [m], got {v}")
+    return v[0], v[1], v[2]
