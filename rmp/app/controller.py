@@ -429,7 +429,7 @@ class App:
                         f"{snap.max_generations:,}, best cost {p.best_cost:.4g}, mean ICN "
                         f"{p.mean_icn:.4f}, mean P̄_F {percent(p.mean_p_f)}"
                     )
-            self.view.draw_plan(p.best_waypoints)
+            self.view.draw_live(p.best_waypoints)
 
     def _on_done(self, result, error) -> None:
         self.push()

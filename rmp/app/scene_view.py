@@ -68,6 +68,7 @@ class SceneView:
 
     def __init__(self, server, session, on_handle_moved) -> None:
         self.server, self.session, self.sc = server, session, sc
+        self._live: np.ndarray | None = None  # the path `draw_live` last sent
         s, t, m = server.scene, session.task, session.m
         s.set_up_direction("+z")
         poses = np.array(t.poses())
@@ -243,9 +244,18 @@ class SceneView:
         self.labels[name].anchor = "bottom-right" if right else "bottom-left"
         self.labels[name].position = (off[0] + (-0.012 if right else 0.012), off[1] + 0.012, 0.0)
 
+    def draw_live(self, wp: np.ndarray) -> None:
+        """The best path so far while planning (n, 3): sent again only when it changed, so that the tabs' browsers
+        are not kept busy redrawing the same path ten times a second (a late GA improves rarely)."""
+        if self._live is not None and self._live.shape == wp.shape and np.array_equal(self._live, wp):
+            return
+        self.draw_plan(wp)
+        self._live = np.array(wp, copy=True)
+
     def draw_plan(self, wp: np.ndarray, report=None, eps: float = 0.001, *, line: bool = True) -> None:
         """The path (n, 3); with a `rmp.paths.check.PathReport`, the stretches with P_bar_F > eps and the worst point.
         `line=False` leaves out the white line (a kept plan draws it in its own colour)."""
+        self._live = None
         seg = segments(self.pts(wp if report is None else report.samples.poses, Z_PATH))
         with self.server.atomic():
             self.stale = False
@@ -282,6 +292,7 @@ class SceneView:
             self.worst.visible = self.worst_label.visible = report is not None and line
 
     def mark_stale(self) -> None:
+        self._live = None
         with self.server.atomic():
             self.stale = True
             paint(self.path, STALE)

@@ -8,6 +8,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from rmp.io.outputs import Outputs
+from rmp.maps.thresholds import span_text
 from rmp.reliability.intervals import fmt_p
 
 
@@ -71,7 +72,7 @@ def path_summary(rep) -> list[str]:
     if rep.threshold_curve is not None:  # a turning path (or a Delta's z changing): the threshold at each point's own
         a = rep.samples.poses[:, 2]
         lo, hi = rep.threshold_curve.span(float(a.min()), float(a.max()))
-        level = f"{lo:.4f}..{hi:.4f} (at each point's {rep.samples.coords[2].name})"
+        level = span_text(lo, hi, f" (at each point's {rep.samples.coords[2].name})")
     lines.append(
         f"  reliable (no point with ICN <= {d['threshold_name']} {level} between the endpoints, "
         f"P_F <= {d['max_p_f_allowed']:g} everywhere): {verdict}"

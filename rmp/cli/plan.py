@@ -33,6 +33,7 @@ from rmp.io.guard import EXIT_FAILS_CHECK
 from rmp.io.outputs import Outputs
 from rmp.io.progress import robot_map
 from rmp.io.quoting import escape
+from rmp.maps.thresholds import span_text
 from rmp.paths.check import check_path_of
 from rmp.paths.sample import check_step
 from rmp.paths.trajectory import joint_trajectory, write_csv
@@ -109,7 +110,7 @@ def _print_plan(result, report, obj: dict, verify: bool) -> None:
             a0, a1 = float(result.waypoints[:, 2].min()), float(result.waypoints[:, 2].max())
         lo, hi = result.reliable_cicn_curve.span(a0, a1)
         over = "the turn" if third.angle else f"{third.name} {fmt_span(a0, a1, third)}"
-        rc_text = f"{lo:.4f}..{hi:.4f} over {over}"
+        rc_text = span_text(lo, hi, f" over {over}")
     print(
         f"{result.strategy} plan by the {result.planner} planner ({how}), {result.elapsed_s:.3f} s, length "
         f"{result.path_length:.4f} m; CICN {result.cicn}, Reliable CICN {rc_text}"

@@ -97,15 +97,20 @@ def threshold_at(tab, al):  # pragma: no cover - compiled
     return slope * (al - tab[i, 0]) + tab[i, 1]  # np.interp's own arithmetic: the same bits as `Threshold.at`
 
 
+def span_text(lo: float, hi: float, over: str = "") -> str:
+    """A range of thresholds as text, 4 decimals: one number when both ends print alike (``0.2005``, never
+    ``0.2005..0.2005``), else ``lo..hi`` followed by `over` (e.g. ``" over the turn"``)."""
+    a, b = f"{lo:.4f}", f"{hi:.4f}"
+    return a if a == b else f"{a}..{b}{over}"
+
+
 def describe_threshold(thr, alphas: tuple[float, float] | None = None) -> str:
     """An ICN threshold as text: a number, or the range of a threshold over alpha (`rmp.maps.thresholds.Threshold`),
     over the alphas `alphas` (a turn) when given, else over all its knots."""
     if not hasattr(thr, "at"):
         return f"{float(thr):.4f}"
     values = tuple(getattr(thr, "values", ()))
-    if values and len(set(values)) == 1:
-        return f"{values[0]:.4f}"
     if alphas is not None:
         lo, hi = thr.span(*alphas)
-        return f"{lo:.4f}..{hi:.4f} over the turn"
-    return f"{min(values):.4f}..{max(values):.4f} over alpha" if values else str(thr)
+        return span_text(lo, hi, " over the turn")
+    return span_text(min(values), max(values), " over alpha") if values else str(thr)

@@ -18,10 +18,10 @@ or the longest segment split). A seed is a start, not a plan: the GA's cost and 
 
 A spatial robot among obstacles (`rmp.planning.task.free_third`: a Delta, whose path may have to rise over a wall
 whatever its endpoints' z) gets a roadmap over several z layers instead (`z_range`): the graph planner's layered
-lattice (`rmp.planning.layers.layers_for`, ROUTE_SPACING_SPATIAL in x, y, layers at most ROUTE_Z_STEP apart from
-ROUTE_Z_MARGIN below the lower endpoint to as far above the higher one, inside the map's z range), each node held to
-the threshold at its own z, with edges within a layer and between neighbouring ones; the same centre weighting (its
-distance d taken in 3-D), the same routes, and the route's vertices keep their own z.
+lattice (`rmp.planning.layers.layers_for`, the architecture's graph turn_spacing in x, y, layers at most
+ROUTE_Z_STEP apart from ROUTE_Z_MARGIN below the lower endpoint to as far above the higher one, inside the map's z
+range), each node held to the threshold at its own z, with edges within a layer and between neighbouring ones; the
+same centre weighting (its distance d taken in 3-D), the same routes, and the route's vertices keep their own z.
 """
 
 from __future__ import annotations
@@ -36,7 +36,7 @@ from scipy.ndimage import distance_transform_edt
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
-from rmp.arch import Geometry, metric_of
+from rmp.arch import Geometry, arch_of, metric_of
 from rmp.collision.obstacles import Obstacles
 from rmp.maps.thresholds import Threshold
 from rmp.planning.field import clear_field, field_for
@@ -46,7 +46,8 @@ from rmp.planning.layers import _layer_edges, layers_for
 ROUTE_SHARE = 0.25  # the share of the first population drawn as route seeds
 ROUTE_SPACING = 0.005  # [m] the roadmap's lattice spacing
 CENTRE = 0.01  # [m] edge weight factor 1 + CENTRE / d: the routes keep to the middle of corridors
-ROUTE_SPACING_SPATIAL = 0.015  # [m] a spatial robot's roadmap spacing in x, y (the Delta's graph default)
+ROUTE_SPACING_SPATIAL = 0.015  # [m] a spatial robot's roadmap spacing in x, y where its architecture sets no graph
+# turn_spacing (`rmp.arch.Architecture.graph_defaults`; the Delta sets one, which its roadmap uses)
 ROUTE_Z_STEP = 0.02  # [m] largest spacing of its z layers
 ROUTE_Z_MARGIN = 0.2  # [m] its layers reach this far beyond the endpoints' z (inside the map's z range)
 
@@ -179,10 +180,11 @@ def _layer_roadmap(
 ) -> tuple:
     """A spatial robot's roadmap over z layers (module docstring), as `_plane_roadmap` gives it; cells: (layer, i,
     j), points: the nodes' own poses."""
+    h = float(dict(arch_of(m).graph_defaults).get("turn_spacing", ROUTE_SPACING_SPATIAL))
     gs = SimpleNamespace(
         turn_alpha_step=ROUTE_Z_STEP,
         turn_margin=ROUTE_Z_MARGIN,
-        turn_spacing=ROUTE_SPACING_SPATIAL,
+        turn_spacing=h,
         turn_stencil=2,
         risk_weight=0.0,
     )
@@ -190,7 +192,7 @@ def _layer_roadmap(
         m, estimator, start, goal, threshold, eps, gs, z_range, lambda f: clear_field(m, f, obstacles, link_radius)
     )
     _, ny, nx = lay.valid.shape
-    h, per = ROUTE_SPACING_SPATIAL, lay.per_layer
+    per = lay.per_layer
     dz = float(np.diff(lay.alphas).min()) if len(lay.alphas) > 1 else h
     d = distance_transform_edt(lay.valid, sampling=(dz, h, h)).ravel()
     coo = lay.adj.tocoo()

@@ -59,7 +59,7 @@ from rmp.arch.poses import M_DIAG, fmt_pose
 from rmp.collision.clearance import refuse_colliding_endpoints
 from rmp.collision.obstacles import Obstacles
 from rmp.errors import InvalidParameter, InvalidTask
-from rmp.maps.thresholds import Threshold
+from rmp.maps.thresholds import Threshold, span_text
 from rmp.paths.check import check_path_of
 from rmp.paths.sample import segment_lengths
 from rmp.planning.field import Field, clear_field, field_for
@@ -411,7 +411,7 @@ def plan_graph(
             raise InvalidTask("planning cancelled")
         if found is None:
             lo, hi = thr.span(float(start[2]), float(goal[2]))
-            level = f"{lo:.4f}" if hi - lo < 5e-5 else f"{lo:.4f}..{hi:.4f} (over {third.name})"
+            level = span_text(lo, hi, f" (over {third.name})")
             kept = f" and clear of the {obstacles.count_text()}" if obstacles else ""
             raise InvalidTask(
                 f"start and goal are not connected by any motion that keeps ICN > {label} "

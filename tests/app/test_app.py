@@ -107,6 +107,20 @@ def test_convergence_streams_at_least_five_times_a_second(running_app):
     assert len(a.run.plot.data[0]) >= 5 and np.all(np.diff(a.run.plot.data[0]) > 0)
 
 
+def test_the_live_path_is_sent_again_only_when_it_changed(running_app):
+    v = running_app.view
+    drawn = []
+    draw = v.draw_plan
+    v.draw_plan = lambda wp, *a, **k: (drawn.append(np.array(wp)), draw(wp, *a, **k))
+    wp = np.array(running_app.session.task.poses())
+    for w in (wp, wp.copy(), wp + [0.001, 0, 0], wp + [0.001, 0, 0]):
+        v.draw_live(w)
+    assert len(drawn) == 2 and np.array_equal(drawn[1], wp + [0.001, 0, 0])
+    v.mark_stale()  # the path's colour changed: the same path is drawn afresh
+    v.draw_live(wp + [0.001, 0, 0])
+    assert len(drawn) == 3 and not v.stale
+
+
 @pytest.mark.slow
 def test_invalid_handle_disables_plan_and_says_why(running_app):
     a = running_app

@@ -298,6 +298,9 @@ def test_stop_is_done_within_a_second_with_five_tabs_open(running_app, page):
     url = f"http://127.0.0.1:{a.server.get_port()}/?fixedDpr=1"
     tabs = [page.context.new_page() for _ in range(4)]
     for t in tabs:
+        # the other tabs smaller than the first: five software-rendered (SwiftShader) canvases at 1280x800 on a busy
+        # 2-core machine can starve a tab's page for minutes, which measures the test machine, not the app
+        t.set_viewport_size({"width": 960, "height": 540})
         t.goto(url)
         wait_connected(t)
     assert _wait(lambda: len(a.server.get_clients()) == 5)

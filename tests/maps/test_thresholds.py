@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from rmp.errors import InvalidParameter
-from rmp.maps.thresholds import Threshold, as_threshold, describe_threshold, threshold_at
+from rmp.maps.thresholds import Threshold, as_threshold, describe_threshold, span_text, threshold_at
 
 CURVE = Threshold((-0.5, 0.0, 0.5), (0.2, 0.1, 0.3))
 
@@ -59,3 +59,8 @@ def test_described_as_a_number_or_its_range():
     assert describe_threshold(Threshold.constant(0.1052)) == "0.1052"
     assert describe_threshold(CURVE, (-0.25, 0.25)) == "0.1000..0.2000 over the turn"
     assert describe_threshold(CURVE) == "0.1000..0.3000 over alpha"
+    # a range whose ends print alike is one number, not "0.2005..0.2005"
+    assert describe_threshold(Threshold((0.0, 1.0), (0.20051, 0.20054)), (0.0, 1.0)) == "0.2005"
+    assert (
+        span_text(0.20051, 0.20054, " over z") == "0.2005" and span_text(0.2, 0.3, " over z") == "0.2000..0.3000 over z"
+    )
