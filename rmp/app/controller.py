@@ -20,6 +20,7 @@ from rmp.app.panels.files import FilesPanel
 from rmp.app.panels.map import MapPanel
 from rmp.app.panels.obstacles import ObstaclesPanel
 from rmp.app.panels.run import RunPanel
+from rmp.app.panels.solids import SolidsPanel
 from rmp.app.panels.task import TaskPanel, to_mm
 from rmp.app.panels.tolerances import TolerancesPanel
 from rmp.app.pinned import PinnedControls
@@ -92,7 +93,7 @@ class App:
         with tabs.add_tab("Tolerances"):
             self.tolerances = TolerancesPanel(g, self)
         with tabs.add_tab("Obstacles"):
-            self.obstacles = ObstaclesPanel(g, self)
+            self.obstacles = (SolidsPanel if self.view.spatial else ObstaclesPanel)(g, self)
         self._wire()
         self.run.show_plot(session.task.planner == "ga")
         self.refresh_map()

@@ -38,6 +38,7 @@ import numpy as np
 from rmp.collision.solids import (
     Box,
     Sphere,
+    Triple,
     box_of,
     box_text,
     solids_dict,
@@ -164,6 +165,29 @@ class Obstacles:
         entry, so it can be written to and read back from a task or obstacle file)."""
         q = _polygon({"points": _point_lists(points)}, f"polygon {k + 1}")
         return Obstacles(self.circles, self.polygons[:k] + (q,) + self.polygons[k + 1 :])
+
+    def _spatial_only(self, what: str) -> None:
+        if self.circles or self.polygons:
+            raise InvalidParameter(
+                f"{what} is a spatial robot's obstacle; these obstacles are planar (circles, polygons)"
+            )
+
+    def with_sphere(self, center: Triple, radius: float, k: int | None = None) -> Obstacles:
+        """A copy with one more sphere (`k` None) or sphere k (0-based, among the spheres) replaced, centre [m] and
+        radius [m] checked as a file's entry."""
+        self._spatial_only("a sphere")
+        i = len(self.spheres) if k is None else k
+        s = sphere_of({"center": [float(v) for v in center], "radius": float(radius)}, f"sphere {i + 1}")
+        return Obstacles(spheres=self.spheres[:i] + (s,) + self.spheres[i + 1 :], boxes=self.boxes)
+
+    def with_box(self, center: Triple, size: Triple, rotation_deg: float = 0.0, k: int | None = None) -> Obstacles:
+        """A copy with one more box (`k` None) or box k (0-based, among the boxes) replaced: centre [m], edge
+        lengths [m] and turn about z [deg], checked as a file's entry."""
+        self._spatial_only("a box")
+        i = len(self.boxes) if k is None else k
+        entry = {"center": [float(v) for v in center], "size": [float(v) for v in size]}
+        b = box_of({**entry, "rotation_deg": float(rotation_deg)}, f"box {i + 1}")
+        return Obstacles(spheres=self.spheres, boxes=self.boxes[:i] + (b,) + self.boxes[i + 1 :])
 
     def without(self, k: int) -> Obstacles:
         """A copy without obstacle k (numbered as `name`)."""

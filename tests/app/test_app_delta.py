@@ -138,8 +138,10 @@ def test_obstacles_are_drawn_as_solids_and_the_mechanism_red_where_it_touches_on
         a.settle.flush()
         assert a.obstacle_view.contact.visible and np.asarray(a.obstacle_view.contact.points).shape[-1] == 3
         assert "collision" in a.run.status.content
-        assert not a.obstacles.add() and "spheres and boxes" in a.obstacles.msg.content  # the planar editor refuses
-        assert a.session.task.obstacles == ob
+        a.obstacles.sync()  # the Delta's editor (test_app_solids.py): a 3-D handle at each solid's centre
+        centres = [s.center for s in ob.spheres] + [b.center for b in ob.boxes]
+        assert np.allclose([h.position for h in a.obstacles.handles], centres)
+        assert a.obstacles.pick.options == ("sphere 1", "box 1", "box 2", "box 3", "box 4")
 
 
 def test_an_svg_picture_of_the_delta_scene_is_refused_in_one_line(delta_app):

@@ -99,3 +99,9 @@ def test_delta_goal_dragged_and_typed_then_planned_shows_path_and_mechanism(tmp_
             # the 3-D mechanism still drawn at the start
             j = np.asarray(a.view.joints.points, float)
             assert sum(_near(img, uv, BLUE) > 0 for uv in _pixels(view, 0.5 * (j[0:3] + j[3:6]))) >= 2
+            # the Obstacles tab adds a sphere from the browser: a solid mesh and a 3-D handle at the task's middle
+            page.get_by_role("tab", name="Obstacles").click()
+            page.get_by_role("button", name="Add sphere").click()
+            assert wait_until(lambda: a.view.stale, 10)  # the plan was made without it
+            assert len(a.session.task.obstacles.spheres) == 1
+            assert a.obstacle_view.mesh is not None and len(a.obstacles.handles) == 1

@@ -127,6 +127,27 @@ def test_any_garbage_entry_is_a_clean_error_or_a_box(entry):
         assert ob.boxes[0].size[0] > 0
 
 
+def test_with_sphere_and_with_box_append_replace_and_check_as_a_file_entry():
+    ob = Obstacles().with_sphere((0.0, 0.1, -0.8), 0.05).with_box((0.1, 0.0, -0.9), (0.2, 0.1, 0.05), 30.0)
+    assert ob.spheres == (Sphere((0.0, 0.1, -0.8), 0.05),) and ob.boxes == (
+        Box((0.1, 0.0, -0.9), (0.2, 0.1, 0.05), 30.0),
+    )
+    moved = ob.with_sphere((0.2, 0.2, -0.7), 0.01, 0).with_box((0.0, 0.0, -1.0), (0.1, 0.1, 0.1), k=0)
+    assert moved.spheres == (Sphere((0.2, 0.2, -0.7), 0.01),) and moved.boxes == (
+        Box((0.0, 0.0, -1.0), (0.1, 0.1, 0.1)),
+    )
+    assert obstacles_from_dict(moved.to_dict()) == moved  # what the app edits writes and reads back as it was
+    with pytest.raises(InvalidParameter, match=r"^sphere 2: radius must be > 0 \[m\], got -0.01$"):
+        ob.with_sphere((0.0, 0.0, -0.8), -0.01)
+    with pytest.raises(InvalidParameter, match="box 1: size along z must be > 0"):
+        ob.with_box((0.0, 0.0, -0.8), (0.1, 0.1, 0.0), k=0)
+    with pytest.raises(InvalidParameter, match="sphere 2: center"):
+        ob.with_sphere((0.0, math.nan, -0.8), 0.01)
+    planar = obstacles_from_dict({"circle": [{"center": [0.0, 0.0], "radius": 0.01}]})
+    with pytest.raises(InvalidParameter, match="a box is a spatial robot's obstacle; these obstacles are planar"):
+        planar.with_box((0.0, 0.0, -0.8), (0.1, 0.1, 0.1))  # never a silent drop of the circles
+
+
 def test_a_planar_file_for_a_delta_and_the_reverse_are_refused_in_one_line(cell, capsys):
     robot, ob, d = cell
     planar = DOCS / "obstacles_example.toml"

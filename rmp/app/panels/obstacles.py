@@ -1,6 +1,7 @@
-"""The Obstacles tab: add a circular fixture or a rectangular box, drag any obstacle with a plane handle (a polygon by
-its centroid, its shape kept), set a circle's radius or a box's width, height and rotation, remove one. Every edit
-becomes the session's obstacles (`rmp.collision.obstacles.Obstacles`), redraws them and marks the plan stale."""
+"""The Obstacles tab of a planar robot (a spatial one's: `rmp.app.panels.solids`): add a circular fixture or a
+rectangular box, drag any obstacle with a plane handle (a polygon by its centroid, its shape kept), set a circle's
+radius or a box's width, height and rotation, remove one. Every edit becomes the session's obstacles
+(`rmp.collision.obstacles.Obstacles`), redraws them and marks the plan stale."""
 
 from __future__ import annotations
 
@@ -8,6 +9,7 @@ import math
 
 import numpy as np
 
+from rmp.app.panels.editor import ObstacleEditor
 from rmp.app.panels.typed import Range, first_problem
 from rmp.collision.obstacles import centroid, rectangle, rectangle_of, translated
 from rmp.errors import RmpError
@@ -30,14 +32,13 @@ def box_problem(width_mm, height_mm, rotation_deg) -> str | None:
     return first_problem(((WIDTH_RANGE, width_mm), (HEIGHT_RANGE, height_mm), (ROTATION_RANGE, rotation_deg)))
 
 
-SPATIAL_NOTE = (
-    "a spatial robot's obstacles are spheres and boxes: give them with --obstacles FILE.toml ([[sphere]], [[box]]); "
-    "this editor places planar circles and rectangles"
-)
-
-
-class ObstaclesPanel:
+class ObstaclesPanel(ObstacleEditor):
     """Obstacle list (circles and rectangles editable; any polygon draggable), Add, Radius, box size, Remove."""
+
+    radius_range = RADIUS_RANGE
+
+    def _round(self) -> int:
+        return len(self.obstacles.circles)
 
     def __init__(self, gui, app) -> None:
         self.app, self.gui = app, gui
@@ -84,28 +85,11 @@ class ObstaclesPanel:
         self.handles: list = []
         self._frames: list = []
         self._syncing = False
-        if app.view.spatial:  # the editor places planar circles and rectangles
-            self.add_btn.disabled = self.add_box_btn.disabled = True
-            self.msg.content = SPATIAL_NOTE
-        self.add_btn.on_click(lambda _e: self.add())
-        self.add_box_btn.on_click(lambda _e: self.add_box())
-        self.remove_btn.on_click(lambda _e: self.remove())
-        self.radius.on_update(lambda _e: self._typed_radius())
+        self._wire()
         self.width.on_update(lambda _e: self._typed_box(width_mm=self.width.value))
         self.height.on_update(lambda _e: self._typed_box(height_mm=self.height.value))
         self.rotation.on_update(lambda _e: self._typed_box(rotation_deg=self.rotation.value))
-        self.pick.on_update(lambda _e: self._show_pick())
         self.sync()
-
-    @property
-    def obstacles(self):
-        return self.app.session.task.obstacles
-
-    def _selected(self) -> int | None:
-        names = list(self.pick.options)
-        if self.pick.value not in names or self.pick.value == "(none)":
-            return None
-        return names.index(self.pick.value)
 
     def _selected_box(self) -> tuple[int, tuple] | None:
         """(polygon index, `rectangle_of` it) of the selected obstacle if it is a rectangle, else None."""
@@ -114,19 +98,6 @@ class ObstaclesPanel:
             return None
         box = rectangle_of(self.obstacles.polygons[k - nc].points)
         return None if box is None else (k - nc, box)
-
-    def _apply(self, obstacles, text: str) -> bool:
-        """Make `obstacles` the task's, redraw, mark the plan stale; False (and the reason) if refused."""
-        if self.app.session.running:
-            self.msg.content = "**Not changed:** a plan is running; press Stop first."
-            return False
-        self.app.session.update(obstacles=obstacles)
-        self.app.obstacle_view.draw()
-        self.sync()
-        self.app.draw_mechanism(self.app._focus_pose())
-        self.app.refresh_task()
-        self.msg.content = text
-        return True
 
     def _middle(self) -> tuple[float, float]:
         """Where the next added obstacle goes: halfway between start and goal, the k-th one after the first
@@ -143,9 +114,6 @@ class ObstaclesPanel:
     def add(self, center: tuple[float, float] | None = None, radius_mm: float | None = None) -> bool:
         """One more circle at `center` [m] (default: halfway between start and goal) with `radius_mm` (default: the
         Radius field), refused in one line outside `RADIUS_RANGE`."""
-        if self.app.view.spatial:
-            self.msg.content = f"**Not added:** {SPATIAL_NOTE}"
-            return False
         c = center if center is not None else self._middle()
         r_mm = radius_mm if radius_mm is not None else self.radius.value
         why = RADIUS_RANGE.problem(r_mm)
@@ -175,9 +143,6 @@ class ObstaclesPanel:
     ) -> bool:
         """One more rectangle centred at `center` [m] (default: halfway between start and goal), `width_mm` x
         `height_mm` turned `rotation_deg` (defaults: the panel's fields)."""
-        if self.app.view.spatial:
-            self.msg.content = f"**Not added:** {SPATIAL_NOTE}"
-            return False
         c = center if center is not None else self._middle()
         w, h, a = (
             v if v is not None else f.value
@@ -261,17 +226,6 @@ class ObstaclesPanel:
             return False
         return self._apply(ob, f"Polygon {q + 1}: {w_mm:g} x {h_mm:g} mm, rotation {a_deg:g} deg.")
 
-    def _typed_radius(self) -> None:
-        """A typed radius: the selected circle's, else checked as the next Add obstacle's."""
-        if self._syncing:
-            return
-        k = self._selected()
-        if k is not None and k < len(self.obstacles.circles):
-            self.set_radius(self.radius.value)
-            return
-        why = RADIUS_RANGE.problem(self.radius.value)
-        self.msg.content = f"**Not applied:** {why}" if why else ""
-
     def _typed_box(self, **value) -> None:
         """A typed width, height or rotation: the selected box's, else checked as the next Add box's."""
         if self._syncing:
@@ -281,13 +235,6 @@ class ObstaclesPanel:
             return
         why = box_problem(self.width.value, self.height.value, self.rotation.value)
         self.msg.content = f"**Not applied:** {why}" if why else ""
-
-    def remove(self) -> bool:
-        """Remove the selected obstacle."""
-        k = self._selected()
-        if k is None:
-            return False
-        return self._apply(self.obstacles.without(k), f"Removed {self.pick.value}.")
 
     def _show_pick(self) -> None:
         k, ob = self._selected(), self.obstacles
@@ -325,9 +272,7 @@ class ObstaclesPanel:
         from the task's obstacles."""
         ob = self.obstacles
         names = [f"circle {i + 1}" for i in range(len(ob.circles))] + [self._name(q) for q in range(len(ob.polygons))]
-        keep = self.pick.value if self.pick.value in names else (names[-1] if names else "(none)")
-        self.pick.options = tuple(names) or ("(none)",)
-        self.pick.value = keep
+        self._list(names)
         scene = self.app.server.scene
         for node in self.handles + self._frames:
             node.remove()
@@ -347,14 +292,6 @@ class ObstaclesPanel:
                 disable_rotations=True,
                 position=(*xy, Z_HANDLE),
             )
-            h.on_update(self._dragged(k, h))
+            h.on_update(self._dragged(k, h, 2))
             self.handles.append(h)
         self._show_pick()
-
-    def _dragged(self, k: int, handle):
-        def on_update(event) -> None:
-            if getattr(event, "phase", "end") != "end":  # move once per drag, when it is let go
-                return
-            self.move(k, (float(handle.position[0]), float(handle.position[1])))
-
-        return on_update
