@@ -132,7 +132,9 @@ def prepare_outputs(args: argparse.Namespace) -> tuple[Outputs, dict[str, Path]]
 def plan_and_write(args: argparse.Namespace, outs: Outputs, temps: dict[str, Path]) -> tuple[PlanResult, str | None]:
     """Plan the task of `args` in an App without a browser, write the outputs; (PlanResult, plan JSON or None)."""
     with outs:  # on any failure below: the temporaries and the folders made for them are removed
-        session = make_session(args.estimator, args.out, args.robot, getattr(args, "obstacles", None))
+        session = make_session(
+            args.estimator, args.out, args.robot, getattr(args, "obstacles", None), getattr(args, "ann", None)
+        )
         svg = bool(args.screenshot) and str(args.screenshot).lower().endswith(".svg")
         if svg and is_spatial(session.m):  # before planning: the vector figure is a planar top view
             raise InvalidParameter(NOT_SPATIAL_SVG)

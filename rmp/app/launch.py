@@ -5,10 +5,12 @@ from __future__ import annotations
 
 import logging
 import socket
+from pathlib import Path
 
 import viser
 
 from rmp.collision.obstacles import load_obstacles
+from rmp.errors import InvalidParameter
 from rmp.io.assets import estimator_for
 from rmp.io.progress import robot_map
 from rmp.io.robot import load_robot
@@ -43,13 +45,20 @@ def start_server(host: str, port: int) -> viser.ViserServer:
 
 
 def make_session(
-    estimator: str, out_dir: str, robot_file: str | None = None, obstacles_file: str | None = None
+    estimator: str,
+    out_dir: str,
+    robot_file: str | None = None,
+    obstacles_file: str | None = None,
+    ann_file: str | None = None,
 ) -> PlannerSession:
     """A session for the robot of `robot_file` (default: the paper's), with the obstacles of `obstacles_file`
-    (default: none); a new robot's map is built on first use."""
+    (default: none) and the estimator `estimator` (the ANN of `ann_file` when given, else the shipped one); a new
+    robot's map is built on first use."""
     robot = load_robot(robot_file)
     obstacles = load_obstacles(obstacles_file)
-    est = estimator_for(robot, estimator)
+    if ann_file is not None and estimator != "ann":
+        raise InvalidParameter(f"--ann {ann_file} needs --estimator ann (the estimator is {estimator})")
+    est = estimator_for(robot, estimator, ann_path=Path(ann_file) if ann_file is not None else None)
     fmap = robot_map(robot)
     session = PlannerSession(robot.manipulator, fmap, est, out_dir, robot=robot)
     session.update(obstacles=obstacles)

@@ -36,6 +36,12 @@ def build_parser(prog: str = "app.py") -> AppParser:
     p.add_argument("--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1)")
     p.add_argument("--port", type=integer, default=8080, help=f"port in {PORTS[0]}..{PORTS[1]} (default 8080)")
     p.add_argument("--estimator", default="first-order", help="first-order (default) or ann")
+    p.add_argument(
+        "--ann",
+        metavar="FILE.pt",
+        help="with --estimator ann: a metamodel trained for the robot by rmp train --robot (default: the shipped "
+        "one, the paper robot's)",
+    )
     p.add_argument("--robot", metavar="FILE.toml", help="the robot (default: the paper's, assets/robots/paper.toml)")
     p.add_argument(
         "--obstacles",

@@ -55,7 +55,9 @@ def serve(args: argparse.Namespace) -> int:
     except RmpError as exc:
         out_problem = str(exc)
         print(f"app.py: warning: {out_problem}; exports will fail until it is fixed", file=sys.stderr, flush=True)
-    session = make_session(args.estimator, args.out, args.robot, getattr(args, "obstacles", None))
+    session = make_session(
+        args.estimator, args.out, args.robot, getattr(args, "obstacles", None), getattr(args, "ann", None)
+    )
     server = start_server(args.host, args.port)
     if not loopback:
         print(

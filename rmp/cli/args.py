@@ -271,5 +271,11 @@ def add_estimator_arg(p) -> None:
         "--estimator",
         default="first-order",
         metavar="first-order|ann",
-        help="P_bar_F estimator: first-order (default) or ann (the paper's metamodel)",
+        help="P_bar_F estimator: first-order (default) or ann (the paper's metamodel, or --ann's)",
+    )
+    p.add_argument(
+        "--ann",
+        metavar="FILE.pt",
+        help="with --estimator ann: a metamodel trained for this robot by rmp train --robot (default: the shipped "
+        "one, the paper robot's)",
     )

@@ -19,9 +19,8 @@ from rmp.cli.args import (
 )
 from rmp.cli.commands import help_of
 from rmp.cli.fmt import declare_json, emit_json, fmt_table, json_to_stdout, path_summary
-from rmp.cli.inputs import obstacles_of, robot_of
+from rmp.cli.inputs import estimator_of, obstacles_of, robot_of
 from rmp.errors import InvalidParameter
-from rmp.io.assets import estimator_for
 from rmp.io.guard import EXIT_FAILS_CHECK
 from rmp.io.outputs import Outputs
 from rmp.io.pathfiles import read_path_file
@@ -62,11 +61,9 @@ def cmd_check_path(args: argparse.Namespace) -> int:
     check_step(args.step)
     check_samples(args.samples)
     wp = read_path_file(args.path, robot)  # a plan JSON for another robot: refused
-    est: Estimator
-    if args.estimator == "first-order":
+    est: Estimator = estimator_of(args, robot)
+    if args.estimator == "first-order":  # at the typed --cicn
         est = FirstOrderEstimator(robot.manipulator, robot.uncertainty, cicn=cicn)
-    else:
-        est = estimator_for(robot, args.estimator)
     threshold, name = _threshold(args, robot, wp, cicn)
     rep = check_path_of(
         robot.manipulator,

@@ -19,9 +19,8 @@ from rmp.cli.args import (
 )
 from rmp.cli.commands import help_of
 from rmp.cli.fmt import declare_json, emit_json, fmt_table, json_to_stdout
-from rmp.cli.inputs import collect_poses, robot_of
+from rmp.cli.inputs import collect_poses, estimator_of, robot_of
 from rmp.errors import InvalidParameter
-from rmp.io.assets import estimator_for
 from rmp.io.outputs import Outputs
 from rmp.io.progress import robot_map
 from rmp.maps.reliable_cicn import CRITERION, reliable_cicn_at, reliable_curve, trade_off_of
@@ -34,7 +33,7 @@ def cmd_predict(args: argparse.Namespace) -> int:
     outs.check()
     robot = robot_of(args)
     poses = collect_poses(args, robot.arch.pose_coordinates)
-    est = estimator_for(robot, args.estimator)
+    est = estimator_of(args, robot)
     check_alpha(est, poses, robot.arch.pose_coordinates)
     fmap = robot_map(robot)
     v = icn(robot.manipulator, poses)

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 from collections.abc import Sequence
+from pathlib import Path
 
 import numpy as np
 
@@ -12,6 +13,7 @@ from rmp.arch.poses import PLANAR, PoseCoordinate, as_poses
 from rmp.cli.args import check_pose_units
 from rmp.collision.obstacles import load_obstacles
 from rmp.errors import InvalidParameter
+from rmp.io.assets import estimator_for
 from rmp.io.pathfiles import read_poses_csv
 from rmp.io.robot import load_robot
 
@@ -22,6 +24,15 @@ def robot_of(args: argparse.Namespace):
     robot = load_robot(getattr(args, "robot", None))
     check_pose_units(args, robot.arch.pose_coordinates)
     return robot
+
+
+def estimator_of(args: argparse.Namespace, robot):
+    """The `--estimator` for `robot` (`rmp.io.assets.estimator_for`), the ANN from `--ann` when given; `--ann`
+    without `--estimator ann` is refused in one line."""
+    ann = getattr(args, "ann", None)
+    if ann is not None and args.estimator != "ann":
+        raise InvalidParameter(f"--ann {ann} needs --estimator ann (the estimator is {args.estimator})")
+    return estimator_for(robot, args.estimator, ann_path=Path(ann) if ann is not None else None)
 
 
 def obstacles_of(args: argparse.Namespace):

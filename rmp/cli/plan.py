@@ -23,12 +23,11 @@ from rmp.cli.args import (
 )
 from rmp.cli.commands import help_of
 from rmp.cli.fmt import declare_json, emit_json, fmt_table, json_to_stdout, path_summary
-from rmp.cli.inputs import obstacles_of, robot_of
+from rmp.cli.inputs import estimator_of, obstacles_of, robot_of
 from rmp.cli.retime import BLEND_HELP, summary
 from rmp.cli.task_args import add_task_args, check_task_flags, ga_settings, graph_settings
 from rmp.cli.warmup import load_kernels
 from rmp.errors import InvalidParameter
-from rmp.io.assets import estimator_for
 from rmp.io.guard import EXIT_FAILS_CHECK
 from rmp.io.outputs import Outputs
 from rmp.io.progress import robot_map
@@ -48,10 +47,9 @@ from rmp.reliability.monte_carlo import monte_carlo_of
 DEFAULT_TRAJECTORY_STEP = 0.001  # [m] of M-length between trajectory rows
 
 
-def _verify(robot, fmap, result, estimator: str, obj: dict):
-    """Monte Carlo at every waypoint and the whole-path check (--verify); the path report."""
+def _verify(robot, fmap, result, est, obj: dict):
+    """Monte Carlo at every waypoint and the whole-path check (--verify) with estimator `est`; the path report."""
     m, u = robot.manipulator, robot.uncertainty
-    est = estimator_for(robot, estimator)
     mc = monte_carlo_of(m, result.waypoints, uncertainty=u, n_samples=DEFAULT_SAMPLES, cicn=fmap.cicn)
     obj["p_f_mc"] = mc.p_f.tolist()
     obj["p_f_mc_ci95"] = ci95_or_one(mc.p_f_count, mc.n_samples, ~(mc.icn > mc.cicn))
@@ -158,13 +156,14 @@ def cmd_plan(args: argparse.Namespace) -> int:
     dt = check_dt(args.dt) if timed else DEFAULT_DT
     obstacles = obstacles_of(args)
     fmap = robot_map(robot)
-    load_kernels(robot.manipulator, estimator_for(robot, args.estimator), obstacles)  # numba's start-up, off the clock
+    est = estimator_of(args, robot)
+    load_kernels(robot.manipulator, est, obstacles)  # numba's start-up, off the clock
 
     timings: dict[int, Any] = {}  # id(plan) -> (plan, its timed trajectory): --timing, --objective time
 
     def timing_of(r):
         if id(r) not in timings:
-            rules = rules_of_result(r, estimator_for(robot, args.estimator), robot.link_radius)
+            rules = rules_of_result(r, est, robot.link_radius)
             tt = retime(robot, r.waypoints, dt=dt, blend=args.blend, rules=rules, estimator=rules.estimator)
             timings[id(r)] = (r, tt)
         return timings[id(r)][1]
@@ -191,7 +190,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
             planner=args.planner,
             strategy=args.strategy,
             seed=args.seed,
-            estimator=args.estimator,
+            estimator=est,
             settings=settings,
             graph_settings=gsettings,
             max_p_f=eps,
@@ -209,7 +208,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
         bound = plan_with_path_bound(
             plan_at,
             robot.manipulator,
-            estimator_for(robot, args.estimator),
+            est,
             uncertainty=robot.uncertainty,
             cicn=fmap.cicn,
             max_p_f_path=args.max_p_f_path,
@@ -226,7 +225,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
         obj["objective"] = objective
     if args.timing:
         obj["timing"] = timing_of(result).to_dict()
-    report = _verify(robot, fmap, result, args.estimator, obj) if args.verify else result.path
+    report = _verify(robot, fmap, result, est, obj) if args.verify else result.path
     with outs:
         emit_json(outs, args, obj, indent=2)
         if args.figure:
@@ -236,7 +235,6 @@ def cmd_plan(args: argparse.Namespace) -> int:
         if args.timing:
             write_csv(outs.temp("--trajectory"), timing_of(result).columns)
         elif args.trajectory:
-            est = estimator_for(robot, args.estimator)
             write_csv(
                 outs.temp("--trajectory"),
                 joint_trajectory(robot.manipulator, result.waypoints, args.step, estimator=est),

@@ -13,9 +13,8 @@ from rmp import __version__
 from rmp.cli.args import add_estimator_arg, add_force_arg, add_json_arg, add_robot_arg, integer
 from rmp.cli.commands import help_of
 from rmp.cli.fmt import declare_json, emit_json, json_to_stdout
-from rmp.cli.inputs import robot_of
+from rmp.cli.inputs import estimator_of, robot_of
 from rmp.errors import InvalidParameter
-from rmp.io.assets import estimator_for
 from rmp.io.outputs import Outputs
 from rmp.io.progress import robot_map
 from rmp.io.quoting import escape
@@ -37,7 +36,7 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
             f"reproduce runs the paper's {PAPER_ARCHITECTURE} tasks; {robot.name} is a "
             f"{robot.arch.name} (plan and check its own tasks with rmp plan and rmp check-path)"
         )
-    est = estimator_for(robot, args.estimator)
+    est = estimator_of(args, robot)
     tasks, skipped = tasks_for(robot, est)
     for line in skipped:
         print(f"rmp: warning: {escape(line)}", file=sys.stderr)

@@ -53,7 +53,10 @@ def cmd_retime(args: argparse.Namespace) -> int:
     plan = load_json(Path(args.plan).read_bytes(), str(args.plan)) if args.plan.lower().endswith(".json") else None
     if args.blend is not None and not isinstance(plan, dict):
         raise InvalidParameter("--blend needs a plan JSON: a blend must keep the plan's threshold, EPS and obstacles")
-    est = estimator_for(robot, plan.get("estimator", "first-order") if isinstance(plan, dict) else "first-order")
+    name = plan.get("estimator", "first-order") if isinstance(plan, dict) else "first-order"
+    if args.ann is not None and name != "ann":
+        raise InvalidParameter(f"--ann {args.ann}: the plan's estimator is {name}, not ann")
+    est = estimator_for(robot, name, ann_path=Path(args.ann) if args.ann is not None else None)
     rules = rules_from_plan(robot, plan, est) if args.blend is not None and isinstance(plan, dict) else None
     tt = retime(robot, waypoints, dt=dt, blend=args.blend, rules=rules, estimator=est)
     with outs:
@@ -74,6 +77,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--trajectory", required=True, metavar="PATH.csv", help=TRAJECTORY_HELP + " (required)")
     p.add_argument("--dt", type=number, default=DEFAULT_DT, help=f"the time step [s] (default {DEFAULT_DT:g})")
     p.add_argument("--blend", type=number, default=None, metavar="RADIUS", help=BLEND_HELP)
+    p.add_argument(
+        "--ann",
+        metavar="FILE.pt",
+        help="for a plan made with --estimator ann --ann FILE.pt: that metamodel, which checks the blends",
+    )
     add_json_arg(p, "the timing (duration_s, the limits, which limit binds where)")
     add_force_arg(p)
     p.set_defaults(func=cmd_retime)

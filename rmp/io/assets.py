@@ -150,8 +150,8 @@ def estimator_for(robot: Robot, name: str = DEFAULT_ESTIMATOR, ann_path: Path | 
             who = have or {"name": "paper 3RRR", "hash": PAPER_HASH}
             raise AssetError(
                 f"the ANN {ann_path or ANN_PATH} was trained for {who['name']} ({who.get('hash')}), "
-                f"not for {robot.name} ({robot.hash}); use --estimator first-order or train one with "
-                "rmp train --robot"
+                f"not for {robot.name} ({robot.hash}); use --estimator first-order, or train one with "
+                "rmp train --robot ROBOT --out FILE.pt and pass --ann FILE.pt"
             )
         return est
     raise InvalidParameter(f"unknown estimator {name!r} (choose from {', '.join(ESTIMATORS)})")

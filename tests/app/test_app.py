@@ -199,6 +199,10 @@ def test_app_cli_errors_are_one_line(tmp_path):
     assert code == 2 and "map file not found" in err and len(err.splitlines()) == 1
     code, err = run("--headless", *TASK)
     assert code == 2 and "--screenshot" in err
+    code, err = run("--headless", *TASK, "--json", str(tmp_path / "y.json"), "--ann", str(tmp_path / "none.pt"))
+    assert code == 2 and err.endswith("needs --estimator ann (the estimator is first-order)") and "\n" not in err
+    code, err = run("--headless", *TASK, "--json", str(tmp_path / "y.json"), "--estimator", "ann", "--ann", "no.pt")
+    assert code == 2 and "metamodel file not found: no.pt" in err and "\n" not in err
 
 
 TURN_TASK = ["--start", "-0.045", "0.215", "pi/6", "--goal", "0.14", "-0.18", "pi/9"]  # task 1 turning 30 -> 20 deg

@@ -152,3 +152,24 @@ def test_plan_timing_and_time_objective(files, tmp_path):
     assert db["objective"]["durations_s"]["shortest"] == pytest.approx(da["timing"]["duration_s"])
     head, rows = _rows(tmp_path / "b.csv")
     assert head[0] == "t_s" and rows[-1, 0] == pytest.approx(db["timing"]["duration_s"])
+
+
+def test_retime_takes_the_ann_a_plan_was_made_with(files, tmp_path, capsys):
+    from rmp.io.assets import ANN_PATH
+
+    robot, plan = files
+    base = ["retime", str(plan), "--robot", str(robot), "--blend", "0.03"]
+    code = main([*base, "--trajectory", str(tmp_path / "a.csv"), "--ann", str(ANN_PATH)])
+    err = capsys.readouterr().err.strip()
+    assert code == 2 and err.endswith(f"--ann {ANN_PATH}: the plan's estimator is first-order, not ann")
+    ann_plan = tmp_path / "ann_plan.json"
+    ann_plan.write_text(json.dumps({**PLAN, "estimator": "ann"}))
+    for name, extra in (("b", []), ("c", ["--ann", str(ANN_PATH)])):  # the shipped ANN, by default or by name
+        args = ["retime", str(ann_plan), "--robot", str(robot), "--blend", "0.03", "--trajectory"]
+        assert main([*args, str(tmp_path / f"{name}.csv"), *extra, "--json", str(tmp_path / f"{name}.json")]) == 0
+    b, c = (json.loads((tmp_path / f"{n}.json").read_text()) for n in "bc")
+    # the blends are judged by the ANN (the paper's network puts P_F of 4-8 % at these corners, where the first-order
+    # estimator lets test_retime_blends_where_the_plans_check_allows blend): every corner stops, and says so
+    assert b["blended_corners"] == 0 and all("P_F 0.0" in d["why"] for d in b["corner_details"])
+    assert b["corner_details"] == c["corner_details"] and b["duration_s"] == pytest.approx(c["duration_s"], rel=1e-12)
+    assert (tmp_path / "b.csv").read_bytes() == (tmp_path / "c.csv").read_bytes()

@@ -211,6 +211,26 @@ def test_maps_build_on_dask_equals_in_process_and_trains_the_ann_on_x_y_z(robot,
     assert "edge MAE none" in out
     metrics = json.loads((tmp_path / "ann.json").read_text())["metrics"]
     assert metrics["stratified_vs_monte_carlo"]["_setup"]["per_stratum"][1] == 0
+    # the trained metamodel is the one --ann names: predict gives its values (not the first-order estimator's)
+    from rmp.reliability.ann import load_ann
+    from rmp.reliability.estimator import p_bar_f
+
+    poses = np.array([[0.02, -0.03, -0.4], [0.1, 0.05, -0.45]])
+    at = [a for p in poses for a in ("--pose", *map(str, p))]
+    code, out, err = run(capsys, "predict", "--robot", robot, "--estimator", "ann", "--ann", tmp_path / "ann.pt", *at)
+    assert code == 0, err
+    code, out, err = run(
+        capsys, "predict", "--robot", robot, "--estimator", "ann", "--ann", tmp_path / "ann.pt", *at, "--json", "-"
+    )
+    doc = json.loads(out)
+    est = load_ann(tmp_path / "ann.pt")
+    m = load_robot(robot).manipulator
+    want = p_bar_f(est, poses, nominal_icn(m, poses), doc["cicn"])
+    assert doc["estimator"] == "ann" and np.allclose([r["p_f"] for r in doc["poses"]], want, rtol=1e-12, atol=0)
+    code, _, err = run(capsys, "predict", "--robot", robot, "--estimator", "ann", *at)  # the shipped ANN: the paper's
+    assert code == 2 and "pass --ann FILE.pt" in err and len(err.strip().splitlines()) == 1
+    code, _, err = run(capsys, "predict", "--robot", robot, "--ann", tmp_path / "ann.pt", *at)
+    assert code == 2 and "needs --estimator ann" in err and len(err.strip().splitlines()) == 1
 
 
 @pytest.mark.parametrize("method", ["count", "gaussian", "subset", "torch"])
