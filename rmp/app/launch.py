@@ -5,12 +5,11 @@ from __future__ import annotations
 
 import logging
 import socket
-from pathlib import Path
 
 import viser
 
 from rmp.collision.obstacles import load_obstacles
-from rmp.errors import InvalidParameter
+from rmp.io.assets import ann_file as ann_file_of
 from rmp.io.assets import estimator_for
 from rmp.io.progress import robot_map
 from rmp.io.robot import load_robot
@@ -56,9 +55,7 @@ def make_session(
     robot's map is built on first use."""
     robot = load_robot(robot_file)
     obstacles = load_obstacles(obstacles_file)
-    if ann_file is not None and estimator != "ann":
-        raise InvalidParameter(f"--ann {ann_file} needs --estimator ann (the estimator is {estimator})")
-    est = estimator_for(robot, estimator, ann_path=Path(ann_file) if ann_file is not None else None)
+    est = estimator_for(robot, estimator, ann_path=ann_file_of(estimator, ann_file))
     fmap = robot_map(robot)
     session = PlannerSession(robot.manipulator, fmap, est, out_dir, robot=robot)
     session.update(obstacles=obstacles)

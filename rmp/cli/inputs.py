@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import argparse
 from collections.abc import Sequence
-from pathlib import Path
 
 import numpy as np
 
@@ -13,9 +12,10 @@ from rmp.arch.poses import PLANAR, PoseCoordinate, as_poses
 from rmp.cli.args import check_pose_units
 from rmp.collision.obstacles import load_obstacles
 from rmp.errors import InvalidParameter
-from rmp.io.assets import estimator_for
+from rmp.io.assets import ann_file, estimator_for
 from rmp.io.pathfiles import read_poses_csv
 from rmp.io.robot import load_robot
+from rmp.reliability.estimator import Estimator
 
 
 def robot_of(args: argparse.Namespace):
@@ -26,13 +26,10 @@ def robot_of(args: argparse.Namespace):
     return robot
 
 
-def estimator_of(args: argparse.Namespace, robot):
+def estimator_of(args: argparse.Namespace, robot) -> Estimator:
     """The `--estimator` for `robot` (`rmp.io.assets.estimator_for`), the ANN from `--ann` when given; `--ann`
     without `--estimator ann` is refused in one line."""
-    ann = getattr(args, "ann", None)
-    if ann is not None and args.estimator != "ann":
-        raise InvalidParameter(f"--ann {ann} needs --estimator ann (the estimator is {args.estimator})")
-    return estimator_for(robot, args.estimator, ann_path=Path(ann) if ann is not None else None)
+    return estimator_for(robot, args.estimator, ann_path=ann_file(args.estimator, getattr(args, "ann", None)))
 
 
 def obstacles_of(args: argparse.Namespace):

@@ -55,7 +55,11 @@ def cmd_retime(args: argparse.Namespace) -> int:
         raise InvalidParameter("--blend needs a plan JSON: a blend must keep the plan's threshold, EPS and obstacles")
     name = plan.get("estimator", "first-order") if isinstance(plan, dict) else "first-order"
     if args.ann is not None and name != "ann":
-        raise InvalidParameter(f"--ann {args.ann}: the plan's estimator is {name}, not ann")
+        raise InvalidParameter(
+            f"--ann {args.ann}: the plan's estimator is {name}, not ann"
+            if isinstance(plan, dict)
+            else f"--ann {args.ann} needs a plan JSON made with --estimator ann (a path CSV names no estimator)"
+        )
     est = estimator_for(robot, name, ann_path=Path(args.ann) if args.ann is not None else None)
     rules = rules_from_plan(robot, plan, est) if args.blend is not None and isinstance(plan, dict) else None
     tt = retime(robot, waypoints, dt=dt, blend=args.blend, rules=rules, estimator=est)

@@ -128,6 +128,15 @@ def cache_usable(folder: Path) -> bool:
     return True
 
 
+def ann_file(estimator: str, ann: str | Path | None) -> Path | None:
+    """The `--ann` file as a Path (None: not given); InvalidParameter when it comes without `--estimator ann`."""
+    if ann is None:
+        return None
+    if estimator != "ann":
+        raise InvalidParameter(f"--ann {ann} needs --estimator ann (the estimator is {estimator})")
+    return Path(ann)
+
+
 def estimator_for(robot: Robot, name: str = DEFAULT_ESTIMATOR, ann_path: Path | None = None) -> Estimator:
     """An estimator for a robot: first-order (any robot), or the ANN, which must have been trained for it."""
     from rmp.errors import AssetError

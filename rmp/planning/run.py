@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import threading
 from collections.abc import Callable
-from typing import TYPE_CHECKING, Any, Literal, cast
+from typing import TYPE_CHECKING, Any, Literal
 
 from numpy.typing import ArrayLike
 
@@ -128,7 +128,7 @@ def run_plan(
     planner: Planner = "graph",
     strategy: Strategy = "reliable",
     seed: int = 0,
-    estimator: str = "first-order",
+    estimator: Estimator | EstimatorName = "first-order",
     settings: GASettings | None = None,
     graph_settings: GraphSettings | None = None,
     max_p_f: float = 0.001,
@@ -153,7 +153,7 @@ def run_plan(
         strategy=strategy,
         seed=seed,
         max_p_f=max_p_f,
-        estimator=cast(EstimatorName, estimator),
+        estimator=estimator,
         obstacles=obstacles,
         fmap=fmap,
         ga_settings=settings,

@@ -68,6 +68,11 @@ def test_drag_resize_refuse_and_remove(delta_app):
     assert not p.set_radius(0.0) and "radius" in p.msg.content
     p.radius.value = 25.0
     assert a.session.task.obstacles.spheres[0].radius == pytest.approx(0.025)
+    h = p.handles[0]
+    h.position = (2e3, 0.0, -0.8)  # beyond what an obstacle file may hold: refused, the handle back at the sphere
+    p._dragged(0, h, 3)(SimpleNamespace(phase="end"))
+    assert "Not moved" in p.msg.content and "\n" not in p.msg.content
+    assert np.allclose(p.handles[0].position, a.session.task.obstacles.spheres[0].center)
     assert p.remove() and [s for s in a.session.task.obstacles.spheres] == []
     assert p.pick.options == ("box 1",) and len(p.handles) == 1
     assert p.remove() and not a.session.task.obstacles and p.pick.options == ("(none)",) and p.remove_btn.disabled
@@ -75,9 +80,11 @@ def test_drag_resize_refuse_and_remove(delta_app):
 
 def test_a_plan_among_added_solids_keeps_every_body_clear_and_the_task_file_holds_them(delta_app):
     a, p = delta_app, delta_app.obstacles
+    straight = _plan_and_wait(a)  # no obstacle yet: the plan the sphere will make stale
     assert p.add(radius_mm=40.0)  # on the straight line between start and goal
-    assert a.view.stale or a.session.result is None
+    assert a.view.stale and "Stale" in a.run.table.content
     r = _plan_and_wait(a)
+    assert r.path_length > straight.path_length + 1e-3
     assert r.feasible and r.path_length > np.linalg.norm(np.subtract(r.waypoints[-1], r.waypoints[0])) + 1e-3
     m, ob = a.session.m, a.session.task.obstacles
     ik = arch_of(m).inverse_kinematics(m, r.path.samples.poses)
@@ -88,3 +95,20 @@ def test_a_plan_among_added_solids_keeps_every_body_clear_and_the_task_file_hold
     assert d.min() > 0, d.min()  # upper arms, forearms and platform clear at every sample point
     _, task = a.files.payload("task")
     assert json.loads(task)["obstacles"]["sphere"][0]["radius"] == pytest.approx(0.04)
+
+
+def test_a_typed_rotation_keeps_a_file_box_s_size_to_the_bit(tmp_path):
+    """Typing only the rotation leaves the size as it is, even one the typed range (2000 mm) would refuse."""
+    from rmp.collision.obstacles import Obstacles
+
+    with open_app(tmp_path, DELTA) as a:
+        a.session.update(obstacles=Obstacles().with_box((0.0, 0.3, -1.2), (3.0, 0.1234567891234, 0.07)))
+        p = a.obstacles
+        p.sync()
+        p.pick.value = "box 1"
+        before = a.session.task.obstacles.boxes[0].size
+        p.rotation.value = 15.0
+        b = a.session.task.obstacles.boxes[0]
+        assert b.rotation_deg == 15.0 and b.size == before  # bit for bit: the same numbers, not round-tripped
+        assert "Box 1: 3000 x" in p.msg.content
+        assert not p.set_box(size_mm=(3000.0, 100.0, 70.0)) and "size along x" in p.msg.content  # typed: checked

@@ -164,7 +164,12 @@ def test_retime_takes_the_ann_a_plan_was_made_with(files, tmp_path, capsys):
     assert code == 2 and err.endswith(f"--ann {ANN_PATH}: the plan's estimator is first-order, not ann")
     ann_plan = tmp_path / "ann_plan.json"
     ann_plan.write_text(json.dumps({**PLAN, "estimator": "ann"}))
-    for name, extra in (("b", []), ("c", ["--ann", str(ANN_PATH)])):  # the shipped ANN, by default or by name
+    copy = tmp_path / "elsewhere.pt"
+    copy.write_bytes(ANN_PATH.read_bytes())
+    missing = ["--trajectory", str(tmp_path / "m.csv"), "--ann", str(tmp_path / "none.pt")]
+    assert main(["retime", str(ann_plan), "--robot", str(robot), "--blend", "0.03", *missing]) == 2
+    assert "metamodel file not found" in capsys.readouterr().err  # --ann is the file read
+    for name, extra in (("b", []), ("c", ["--ann", str(copy)])):  # the shipped ANN, by default or by its copy
         args = ["retime", str(ann_plan), "--robot", str(robot), "--blend", "0.03", "--trajectory"]
         assert main([*args, str(tmp_path / f"{name}.csv"), *extra, "--json", str(tmp_path / f"{name}.json")]) == 0
     b, c = (json.loads((tmp_path / f"{n}.json").read_text()) for n in "bc")

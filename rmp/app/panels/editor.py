@@ -30,8 +30,8 @@ def apply_obstacles(panel, obstacles: Obstacles, text: str) -> bool:
 
 
 class ObstacleEditor(ABC):
-    """The shared part of an Obstacles tab: a subclass makes `app`, `pick` (a dropdown), `msg` (a markdown) and
-    `handles`, and defines `sync` and `move`."""
+    """The shared part of an Obstacles tab: a subclass makes the widgets named below (`pick` a dropdown, `msg` a
+    markdown, `handles` the scene's transform controls) and defines the abstract methods."""
 
     app: Any
     pick: Any
@@ -125,6 +125,7 @@ class ObstacleEditor(ABC):
         def on_update(event) -> None:
             if getattr(event, "phase", "end") != "end":
                 return
-            self.move(k, tuple(float(v) for v in handle.position[:dims]))
+            if not self.move(k, tuple(float(v) for v in handle.position[:dims])):
+                self.sync()  # refused (a plan runs, a bad place): the handle goes back to its obstacle
 
         return on_update

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from rmp.app.panels.editor import ObstacleEditor
+from rmp.app.panels.editor import NONE, ObstacleEditor
 from rmp.app.panels.obstacles import PRECISION, ROTATION_RANGE
 from rmp.app.panels.typed import Range, first_problem
 from rmp.collision.solids import Triple
@@ -52,7 +52,7 @@ class SolidsPanel(ObstacleEditor):
         )
         self.add_btn = gui.add_button("Add sphere", hint="a ball (radius below) between the start and the goal")
         self.add_box_btn = gui.add_button("Add box", hint="a box (size below) between the start and the goal")
-        self.pick = gui.add_dropdown("Obstacle", ("(none)",), initial_value="(none)")
+        self.pick = gui.add_dropdown("Obstacle", (NONE,), initial_value=NONE)
         # no min/max on the fields: the browser would clamp a typed value; it is checked here and refused
         self.radius = gui.add_number(
             "Radius [mm]",
@@ -175,15 +175,15 @@ class SolidsPanel(ObstacleEditor):
         if k is None or k < ns:
             return False
         b = self.obstacles.boxes[k - ns]
-        s = tuple(1000.0 * v for v in b.size) if size_mm is None else size_mm
         a = b.rotation_deg if rotation_deg is None else rotation_deg
-        why = size_problem(s, a)
+        # the size as it is (a box from a file may exceed the typed range), else the typed one, checked
+        why = ROTATION_RANGE.problem(a) if size_mm is None else size_problem(size_mm, a)
         if why:
             self.msg.content = f"**Not applied:** {why}; box {k - ns + 1} stays as it was"
             return False
-        size = _metres(s)
+        size = b.size if size_mm is None else _metres(size_mm)
         ob = self.obstacles.with_box(b.center, size, float(a), k - ns)
-        text = f"Box {k - ns + 1}: {' x '.join(f'{float(v):g}' for v in s)} mm, rotation {float(a):g} deg."
+        text = f"Box {k - ns + 1}: {' x '.join(f'{1000 * v:g}' for v in size)} mm, rotation {float(a):g} deg."
         return self._apply(ob, text)
 
     def _typed_box(self, **value) -> None:
