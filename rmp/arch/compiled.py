@@ -52,6 +52,11 @@ new_bodies = _python_call("new_bodies")
 bodies = _python_call("bodies")
 
 
+def is_kind(t, cls) -> bool:
+    """In an overload: whether the numba type `t` is the jitclass `cls` (an architecture's own record)."""
+    return getattr(t, "instance_class", None) is cls
+
+
 def loaded() -> None:
     """Import every registered architecture so that its overloads exist before compiling a generic loop."""
     from rmp import arch

@@ -40,6 +40,12 @@ class Part:
             raise ValueError(f"unknown colour role {self.role!r} (known: {', '.join(ROLES)})")
 
 
+def unclosed_chains(reachable: np.ndarray) -> str | None:
+    """Why a pose cannot be taken, from which chains (3,) bool can close: "chains 1, 3 cannot close", or None."""
+    bad = [str(i + 1) for i in np.flatnonzero(~np.asarray(reachable, bool))]
+    return None if not bad else f"chain{'s' if len(bad) > 1 else ''} {', '.join(bad)} cannot close"
+
+
 class Mechanism(Protocol):
     """An architecture's drawing of one pose (what its `mechanism(m, pose)` returns; see the module's text)."""
 

@@ -101,6 +101,21 @@ def path_failures(terms: np.ndarray, sc, cicn: float, n_samples: int) -> tuple[n
     return fail, counts.sum(axis=0)
 
 
+def screened_path_failures(
+    todo: np.ndarray, terms_of, samples_of, cicn: float, n_samples: int
+) -> tuple[np.ndarray, np.ndarray, int]:
+    """An architecture's `path_failures` once it has screened its K points: (fail (S,), per_point (K,) failure
+    fraction, number of points evaluated), evaluating only the points where `todo` (K,) holds. `terms_of(idx)` gives
+    their per-pose scratch and `samples_of()` the sample set (both built only when a point is left to evaluate)."""
+    idx = np.nonzero(todo)[0]
+    fail = np.zeros(n_samples, np.bool_)
+    per_point = np.zeros(len(todo))
+    if len(idx):
+        fail, counts = path_failures(terms_of(idx), samples_of(), cicn, n_samples)
+        per_point[idx] = counts / n_samples
+    return fail, per_point, len(idx)
+
+
 @nb.njit(cache=True, inline="always", fastmath=FM)
 def delta(t, sc, second):  # pragma: no cover - compiled
     """Delta-method (ICN, mean, std) of one pose from the step sets sc (nominal, then +/- sigma_q for each of the

@@ -46,6 +46,7 @@ from rmp.collision.solids import (
     solids_toml,
     sphere_of,
     sphere_text,
+    table_entry,
 )
 from rmp.errors import InvalidParameter
 from rmp.io.tomlvalues import length
@@ -284,20 +285,8 @@ def _pair(where: str, v: object) -> tuple[float, float]:
     return length(where, v[0], limit=MAX_COORDINATE_M), length(where, v[1], limit=MAX_COORDINATE_M)
 
 
-def _check_keys(entry: object, known: set[str], where: str) -> dict[str, Any]:
-    if not isinstance(entry, dict):
-        raise InvalidParameter(f"{where} must be a table, got {entry!r}")
-    for k in entry:
-        if k not in known:
-            raise InvalidParameter(f"{where}: unknown key {k!r} (known: {', '.join(sorted(known))})")
-    for k in sorted(known):
-        if k not in entry:
-            raise InvalidParameter(f"{where}: missing key {k!r}")
-    return entry
-
-
 def _circle(entry: object, where: str) -> Circle:
-    e = _check_keys(entry, {"center", "radius"}, where)
+    e = table_entry(entry, {"center", "radius"}, set(), where)
     center = _pair(f"{where}: center", e["center"])
     r = length(f"{where}: radius", e["radius"], limit=MAX_COORDINATE_M)
     if not r > 0:
@@ -363,7 +352,7 @@ def _first_crossing(points: Points) -> tuple[int, int] | None:
 
 
 def _polygon(entry: object, where: str) -> Polygon:
-    e = _check_keys(entry, {"points"}, where)
+    e = table_entry(entry, {"points"}, set(), where)
     pts = e["points"]
     if not isinstance(pts, list):
         raise InvalidParameter(f"{where}: points must be a list of [x, y] pairs in metres, got {pts!r}")

@@ -68,7 +68,9 @@ def _triple(where: str, v: object, what: str = "[x, y, z]") -> Triple:
     return (x, y, z)
 
 
-def _entry(entry: object, required: set[str], optional: set[str], where: str) -> dict[str, Any]:
+def table_entry(entry: object, required: set[str], optional: set[str], where: str) -> dict[str, Any]:
+    """An obstacle file's [[...]] entry as a dict with every `required` key and no key outside `required` and
+    `optional`; InvalidParameter naming `where` and the bad key otherwise."""
     if not isinstance(entry, dict):
         raise InvalidParameter(f"{where} must be a table, got {entry!r}")
     known = required | optional
@@ -83,7 +85,7 @@ def _entry(entry: object, required: set[str], optional: set[str], where: str) ->
 
 def sphere_of(entry: object, where: str) -> Sphere:
     """A `Sphere` from a file's [[sphere]] table; InvalidParameter names `where` and the bad value."""
-    e = _entry(entry, {"center", "radius"}, set(), where)
+    e = table_entry(entry, {"center", "radius"}, set(), where)
     center = _triple(f"{where}: center", e["center"])
     r = length(f"{where}: radius", e["radius"], limit=MAX_COORDINATE_M)
     if not r > 0:
@@ -93,7 +95,7 @@ def sphere_of(entry: object, where: str) -> Sphere:
 
 def box_of(entry: object, where: str) -> Box:
     """A `Box` from a file's [[box]] table; InvalidParameter names `where` and the bad value."""
-    e = _entry(entry, {"center", "size"}, {"rotation_deg"}, where)
+    e = table_entry(entry, {"center", "size"}, {"rotation_deg"}, where)
     center = _triple(f"{where}: center", e["center"])
     size = _triple(f"{where}: size", e["size"], "[length x, length y, length z]")
     for axis, v in zip("xyz", size, strict=True):

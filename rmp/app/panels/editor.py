@@ -13,6 +13,12 @@ from rmp.collision.obstacles import Obstacles
 NONE = "(none)"  # the dropdown's entry when there is no obstacle
 
 
+def side_step(k: int) -> float:
+    """How many steps aside (signed: alternate sides of the start-goal line) the obstacle added after k others
+    goes: 0, +1, -1, +2, -2, ..."""
+    return (k + 1) // 2 * (1.0 if k % 2 else -1.0)
+
+
 def apply_obstacles(panel, obstacles: Obstacles, text: str) -> bool:
     """Make `obstacles` the task's, redraw them and the panel's handles (`panel.sync`), mark the plan stale, say
     `text` in `panel.msg`; False (and the reason) while a plan runs."""

@@ -9,7 +9,7 @@ import math
 
 import numpy as np
 
-from rmp.app.panels.editor import ObstacleEditor
+from rmp.app.panels.editor import ObstacleEditor, side_step
 from rmp.app.panels.typed import Range, first_problem
 from rmp.collision.obstacles import centroid, rectangle, rectangle_of, translated
 from rmp.errors import RmpError
@@ -107,7 +107,7 @@ class ObstaclesPanel(ObstacleEditor):
         d = b - a
         perp = np.array([-d[1], d[0]]) / max(float(np.linalg.norm(d)), 1e-12)
         k = len(self.obstacles)
-        side = (k + 1) // 2 * (1.0 if k % 2 else -1.0)
+        side = side_step(k)
         x, y = (a + b) / 2.0 + ADD_STEP_MM / 1000.0 * side * perp
         return float(x), float(y)
 

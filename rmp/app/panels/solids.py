@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from rmp.app.panels.editor import NONE, ObstacleEditor
+from rmp.app.panels.editor import NONE, ObstacleEditor, side_step
 from rmp.app.panels.obstacles import PRECISION, ROTATION_RANGE
 from rmp.app.panels.typed import Range, first_problem
 from rmp.collision.solids import Triple
@@ -92,7 +92,7 @@ class SolidsPanel(ObstacleEditor):
         n = float(np.linalg.norm(d))
         across = np.array([-d[1], d[0], 0.0]) / n if n > 1e-9 else np.array([0.0, 1.0, 0.0])
         k = len(self.obstacles)
-        side = (k + 1) // 2 * (1.0 if k % 2 else -1.0)
+        side = side_step(k)
         x, y, z = (a + b) / 2.0 + ADD_STEP_MM / 1000.0 * side * across
         return float(x), float(y), float(z)
 

@@ -64,37 +64,33 @@ def kernel_constants(m: Delta) -> Kin:
     return c
 
 
-def _is(t, cls) -> bool:
-    return getattr(t, "instance_class", None) is cls
-
-
 @overload(compiled.new_scratch, inline="always")
 def _new_scratch(kin):
-    if _is(kin, Kin):
+    if compiled.is_kind(kin, Kin):
         return lambda kin: np.empty((3, 6))
 
 
 @overload(compiled.pose_terms, inline="always")
 def _pose_terms(kin, x, y, z, t):
-    if _is(kin, Kin):
+    if compiled.is_kind(kin, Kin):
         return lambda kin, x, y, z, t: terms_one(x, y, z, kin.cphi, kin.sphi, kin.dr, t)
 
 
 @overload(compiled.nominal_icn, inline="always")
 def _nominal_icn(kin, t):
-    if _is(kin, Kin):
+    if compiled.is_kind(kin, Kin):
         return lambda kin, t: icn_one(t, kin.k, kin.inv2la, kin.la, 0)
 
 
 @overload(compiled.first_order_p_f, inline="always")
 def _first_order_p_f(fo, t):
-    if _is(fo, FirstOrderConstants):
+    if compiled.is_kind(fo, FirstOrderConstants):
         return lambda fo, t: p_f_one(t, fo)
 
 
 @overload(compiled.segment_inside)  # not inlined (numba IR-assumption warnings)
 def _segment_inside(kin, a, b):
-    if _is(kin, Kin):
+    if compiled.is_kind(kin, Kin):
         return lambda kin, a, b: segment_ok(
             a[0], a[1], a[2], b[0], b[1], b[2], kin.cphi, kin.sphi, kin.dr, kin.k_flat, kin.la_flat
         )
@@ -102,27 +98,27 @@ def _segment_inside(kin, a, b):
 
 @overload(compiled.n_samples, inline="always")
 def _n_samples(sc):
-    if _is(sc, LinkSamples) or _is(sc, JointSamples):
+    if compiled.is_kind(sc, LinkSamples) or compiled.is_kind(sc, JointSamples):
         return lambda sc: sc.la.shape[1]
 
 
 @overload(compiled.sample_icn, inline="always")
 def _sample_icn(sc, t, j):
-    if _is(sc, LinkSamples):
+    if compiled.is_kind(sc, LinkSamples):
         return lambda sc, t, j: icn_one(t, sc.k, sc.inv2la, sc.la, j)
-    if _is(sc, JointSamples):
+    if compiled.is_kind(sc, JointSamples):
         return lambda sc, t, j: icn_one_joints(t, sc.k, sc.inv2la, sc.la, sc.dq, j)
 
 
 @overload(compiled.new_bodies, inline="always")
 def _new_bodies(kin):
-    if _is(kin, Kin):
+    if compiled.is_kind(kin, Kin):
         return lambda kin: (np.empty((N_LINKS, 2, 3)), np.empty((3, 3)))
 
 
 @overload(compiled.bodies, inline="always")
 def _bodies(kin, x, y, z, segs, plat):
-    if _is(kin, Kin):
+    if compiled.is_kind(kin, Kin):
         return lambda kin, x, y, z, segs, plat: bodies_one(
             x, y, z, kin.cphi, kin.sphi, kin.rb, kin.rp, kin.k, kin.inv2la, kin.la, segs, plat
         )

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from rmp.arch.delta.model import Delta, inverse_kinematics, platform_points
-from rmp.arch.drawing import Part
+from rmp.arch.drawing import Part, unclosed_chains
 from rmp.arch.poses import as_poses
 
 LINK_WIDTH = 0.008  # [m] as drawn
@@ -68,8 +68,7 @@ class Mechanism3:
     @property
     def problem(self) -> str | None:
         """Why the pose cannot be taken (the chains that cannot close), or None."""
-        bad = [str(i + 1) for i in np.flatnonzero(~self.reachable)]
-        return None if not bad else f"chain{'s' if len(bad) > 1 else ''} {', '.join(bad)} cannot close"
+        return unclosed_chains(self.reachable)
 
 
 def mechanism(m: Delta, pose) -> Mechanism3:

@@ -14,7 +14,6 @@ after the arm columns from the same generator (so a model without joint errors d
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, cast
@@ -23,7 +22,7 @@ import numpy as np
 
 from rmp.arch import Tolerance
 from rmp.arch.delta.model import Delta, chain_coordinates
-from rmp.arch.sigmas import chain_sigmas
+from rmp.arch.sigmas import chain_sigmas, joint_sigma
 from rmp.errors import InvalidParameter
 from rmp.io.tomlvalues import fmt, length, one_or_three, triple
 from rmp.reliability.constants import check_samples
@@ -45,10 +44,7 @@ class ArmUncertainty:
         for name in ("sigma_upper_arm", "sigma_forearm"):
             object.__setattr__(self, name, chain_sigmas(name, getattr(self, name)))
         for name in ("sigma_base_joint", "sigma_platform_joint"):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not (math.isfinite(v) and v >= 0):
-                raise InvalidParameter(f"{name} must be a finite value >= 0 [m], got {v!r}")
-            object.__setattr__(self, name, float(v))
+            object.__setattr__(self, name, joint_sigma(name, getattr(self, name)))
         if not any(self.sigma_upper_arm + self.sigma_forearm) and not self.joints:
             raise InvalidParameter("at least one standard deviation must be > 0 (all are 0: nothing is uncertain)")
 

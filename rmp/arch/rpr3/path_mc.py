@@ -42,10 +42,6 @@ def path_failures(
     """(fail (S,), per_point (K,) failure fraction, number of points evaluated) for poses (K, 3)."""
     n_samples = smp.da.shape[2]
     todo = np.ones(len(poses), bool) if exhaustive else screen_points(m, poses, icn, smp, u, cicn)
-    idx = np.nonzero(todo)[0]
-    fail = np.zeros(n_samples, np.bool_)
-    per_point = np.zeros(len(poses))
-    if len(idx):
-        fail, counts = loops.path_failures(pose_terms(m, poses[idx]), joint_samples(m, smp.da, smp.dc), cicn, n_samples)
-        per_point[idx] = counts / n_samples
-    return fail, per_point, len(idx)
+    return loops.screened_path_failures(
+        todo, lambda idx: pose_terms(m, poses[idx]), lambda: joint_samples(m, smp.da, smp.dc), cicn, n_samples
+    )

@@ -15,6 +15,7 @@ import numpy as np
 
 from rmp.arch import Tolerance
 from rmp.arch.rpr3.kernels import pose_terms
+from rmp.arch.sigmas import joint_sigma
 from rmp.errors import InvalidParameter
 from rmp.io.tomlvalues import fmt, length
 from rmp.reliability.constants import check_samples
@@ -32,10 +33,7 @@ class JointUncertainty:
 
     def __post_init__(self) -> None:
         for name in ("sigma_base_joint", "sigma_platform_joint"):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not (math.isfinite(v) and v >= 0):
-                raise InvalidParameter(f"{name} must be a finite value >= 0 [m], got {v!r}")
-            object.__setattr__(self, name, float(v))
+            object.__setattr__(self, name, joint_sigma(name, getattr(self, name)))
         if self.sigma_base_joint == 0 and self.sigma_platform_joint == 0:
             raise InvalidParameter("at least one standard deviation must be > 0 (all are 0: nothing is uncertain)")
 

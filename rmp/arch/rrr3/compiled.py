@@ -61,37 +61,33 @@ def kernel_constants(m: Manipulator) -> Kin:
     return c
 
 
-def _is(t, cls) -> bool:
-    return getattr(t, "instance_class", None) is cls
-
-
 @overload(compiled.new_scratch, inline="always")
 def _new_scratch(kin):
-    if _is(kin, Kin):
+    if compiled.is_kind(kin, Kin):
         return lambda kin: np.empty((3, 6))
 
 
 @overload(compiled.pose_terms, inline="always")
 def _pose_terms(kin, x, y, al, t):
-    if _is(kin, Kin):
+    if compiled.is_kind(kin, Kin):
         return lambda kin, x, y, al, t: terms_one(x, y, al, kin.base, kin.gamma, kin.h, t)
 
 
 @overload(compiled.nominal_icn, inline="always")
 def _nominal_icn(kin, t):
-    if _is(kin, Kin):
+    if compiled.is_kind(kin, Kin):
         return lambda kin, t: icn_one(t, kin.k, kin.inv2l1, kin.l1, 0, kin.modes, kin.h_lc)
 
 
 @overload(compiled.first_order_p_f, inline="always")
 def _first_order_p_f(fo, t):
-    if _is(fo, FirstOrderConstants):
+    if compiled.is_kind(fo, FirstOrderConstants):
         return lambda fo, t: p_f_one(t, fo)
 
 
 @overload(compiled.segment_inside)  # not inlined: inlining its body set off numba's IR-assumption warnings
 def _segment_inside(kin, a, b):
-    if _is(kin, Kin):
+    if compiled.is_kind(kin, Kin):
         return lambda kin, a, b: segment_ok(
             a[0], a[1], a[2], b[0], b[1], b[2], kin.base, kin.r_h, kin.gamma, kin.r_lo, kin.r_hi, kin.r_lo2, kin.r_hi2
         )
@@ -99,27 +95,27 @@ def _segment_inside(kin, a, b):
 
 @overload(compiled.n_samples, inline="always")
 def _n_samples(sc):
-    if _is(sc, LinkSamples) or _is(sc, JointSamples):
+    if compiled.is_kind(sc, LinkSamples) or compiled.is_kind(sc, JointSamples):
         return lambda sc: sc.l1.shape[1]
 
 
 @overload(compiled.sample_icn, inline="always")
 def _sample_icn(sc, t, j):
-    if _is(sc, LinkSamples):
+    if compiled.is_kind(sc, LinkSamples):
         return lambda sc, t, j: icn_one(t, sc.k, sc.inv2l1, sc.l1, j, sc.modes, sc.h_lc)
-    if _is(sc, JointSamples):
+    if compiled.is_kind(sc, JointSamples):
         return lambda sc, t, j: icn_one_joints(t, sc.k, sc.inv2l1, sc.l1, sc.da, sc.dc, j, sc.modes, sc.h, sc.inv_lc)
 
 
 @overload(compiled.new_bodies, inline="always")
 def _new_bodies(kin):
-    if _is(kin, Kin):
+    if compiled.is_kind(kin, Kin):
         return lambda kin: (np.empty((N_LINKS, 2, 2)), np.empty((3, 2)))
 
 
 @overload(compiled.bodies, inline="always")
 def _bodies(kin, x, y, al, segs, plat):
-    if _is(kin, Kin):
+    if compiled.is_kind(kin, Kin):
         return lambda kin, x, y, al, segs, plat: bodies_one(
             x, y, al, kin.base, kin.gamma, kin.h, kin.k, kin.inv2l1, kin.l1, kin.modes, segs, plat
         )

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rmp.arch.drawing import Part
+from rmp.arch.drawing import Part, unclosed_chains
 from rmp.arch.poses import as_poses
 from rmp.arch.rrr3.model import Manipulator, inverse_kinematics, platform_joints
 
@@ -62,8 +62,7 @@ class Mechanism:
     @property
     def problem(self) -> str | None:
         """Why the pose cannot be taken (the chains that cannot close), or None."""
-        bad = [str(i + 1) for i in np.flatnonzero(~self.reachable)]
-        return None if not bad else f"chain{'s' if len(bad) > 1 else ''} {', '.join(bad)} cannot close"
+        return unclosed_chains(self.reachable)
 
 
 def mechanism(m: Manipulator, pose) -> Mechanism:

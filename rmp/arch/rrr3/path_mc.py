@@ -50,10 +50,6 @@ def path_failures(
     number of points evaluated) for poses (K, 3) with nominal ICN (K,) and samples `smp`."""
     n_samples = smp.l1.shape[0]
     todo = np.ones(len(poses), bool) if exhaustive else screen_points(m, poses, icn, smp, uncertainty, cicn)
-    idx = np.nonzero(todo)[0]
-    fail = np.zeros(n_samples, np.bool_)
-    per_point = np.zeros(len(poses))
-    if len(idx):
-        fail, counts = loops.path_failures(pose_terms(m, poses[idx]), kernel_samples(m, smp), cicn, n_samples)
-        per_point[idx] = counts / n_samples
-    return fail, per_point, len(idx)
+    return loops.screened_path_failures(
+        todo, lambda idx: pose_terms(m, poses[idx]), lambda: kernel_samples(m, smp), cicn, n_samples
+    )

@@ -7,7 +7,6 @@ poses (common random numbers); joint errors, when present, are drawn after it fr
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
@@ -16,7 +15,7 @@ import numpy as np
 
 from rmp.arch import Tolerance
 from rmp.arch.rrr3.kernels import pose_terms
-from rmp.arch.sigmas import chain_sigmas
+from rmp.arch.sigmas import chain_sigmas, joint_sigma
 from rmp.errors import InvalidParameter
 from rmp.io.tomlvalues import length, one_or_three, triple
 from rmp.reliability.constants import check_samples
@@ -43,10 +42,7 @@ class Uncertainty:
         for name in ("sigma_l1", "sigma_l2"):
             object.__setattr__(self, name, chain_sigmas(name, getattr(self, name)))
         for name in ("sigma_base_joint", "sigma_platform_joint"):
-            v = float(getattr(self, name))
-            if not (math.isfinite(v) and v >= 0):
-                raise InvalidParameter(f"{name} must be a finite value >= 0 [m], got {v}")
-            object.__setattr__(self, name, v)
+            object.__setattr__(self, name, joint_sigma(name, getattr(self, name)))
         if not any(self.sigma_l1 + self.sigma_l2) and not self.joints:
             raise InvalidParameter("at least one standard deviation must be > 0 (all are 0: nothing is uncertain)")
 
