@@ -29,6 +29,6 @@ else
   step "installing rmp (about 2 minutes on a fresh machine)"
   "${PIP[@]}" -e ".[browser]"
 fi
-step "compiling the numba kernels once (cached for later runs; about 40 s the first time)"
+step "compiling the numba kernels once (cached for later runs; 1-2 min the first time)"
 .venv/bin/python -m rmp.cli.warmup
 step "ready (.venv)"

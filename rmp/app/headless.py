@@ -32,7 +32,7 @@ from rmp.errors import InvalidParameter, InvalidTask, RmpError
 from rmp.io.guard import EXIT_FAILS_CHECK
 from rmp.io.outputs import Outputs
 from rmp.io.quoting import escape
-from rmp.report.browser import HeadlessPage, check_browser, find_chromium, wait_connected
+from rmp.report.browser import HeadlessPage, check_browser, find_chromium, need_playwright, wait_connected
 from rmp.report.scene import default_view, over_white
 
 if TYPE_CHECKING:
@@ -113,6 +113,7 @@ def prepare_outputs(args: argparse.Namespace) -> tuple[Outputs, dict[str, Path]]
     if svg and args.scale != 1:
         raise InvalidParameter("--scale applies only to a PNG --screenshot (an SVG is vector)")
     if args.screenshot and not svg:  # fail before planning if there is no browser, or the one named is none
+        need_playwright()
         if args.browser is not None:
             check_browser(args.browser, "--browser")
         find_chromium(args.browser)

@@ -46,7 +46,8 @@ def build_parser(prog: str = "app.py") -> AppParser:
     p.add_argument(
         "--obstacles",
         metavar="FILE.toml",
-        help="obstacles of the work cell ([[circle]] center, radius; [[polygon]] points [m]), drawn grey and "
+        help="obstacles of the work cell ([[circle]] center, radius; [[polygon]] points [m]; for a spatial robot "
+        "[[sphere]] center, radius and [[box]] center, size, rotation_deg), drawn grey and "
         "avoided by every plan (default: none)",
     )
     p.add_argument("--out", default="out", help="folder for server-side exports (default out/)")

@@ -9,7 +9,7 @@ import numpy as np
 
 from rmp.io.outputs import Outputs
 from rmp.maps.thresholds import span_text
-from rmp.reliability.intervals import fmt_p
+from rmp.reliability.intervals import fmt_p, fmt_p_exact
 
 
 def fmt_table(rows: list[dict], cols: Sequence[str]) -> str:
@@ -58,8 +58,8 @@ def path_summary(rep) -> list[str]:
     if d["p_f_path"] is not None:
         lines.append(
             f"  P_F(path), Monte Carlo n_s = {d['n_samples']}: "
-            f"{fmt_p(d['p_f_path'], d['p_f_path_ci95'], percent=True)} "
-            f"(exact 95 % interval); max point P_F {fmt_p(d['max_p_f_mc'], d['max_p_f_mc_ci95'], percent=True)}"
+            f"{fmt_p_exact(d['p_f_path'], d['p_f_path_ci95'], percent=True)}; "
+            f"max point P_F {fmt_p(d['max_p_f_mc'], d['max_p_f_mc_ci95'], percent=True)}"
         )
     if "min_clearance_m" in d:
         lines.append(

@@ -74,6 +74,12 @@ def fmt_p(p: float, interval: Iterable[float], *, percent: bool = False, digits:
     return f"{_g(s * p, digits, sci)}{unit} [{_g(s * lo, digits, sci)}, {_g(s * hi, digits, sci)}]"
 
 
+def fmt_p_exact(p: float, interval: Iterable[float], *, percent: bool = False) -> str:
+    """`fmt_p` followed by "(exact 95 % interval)", except for a zero count's bound, which says "(95 %)" already."""
+    text = fmt_p(p, interval, percent=percent)
+    return text if text.endswith("(95 %)") else f"{text} (exact 95 % interval)"
+
+
 def upper_bound_zero(n: int, level: float = LEVEL) -> float:
     """The one-sided-as-two-sided upper end of the interval of 0 failures in n: 1 - ((1 - level) / 2)^(1 / n)."""
     return float(1.0 - ((1.0 - level) / 2.0) ** (1.0 / n))

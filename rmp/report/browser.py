@@ -21,6 +21,20 @@ CHROMIUM_FAMILY = re.compile(r"chromium|chrome|edge|brave|opera|vivaldi", re.IGN
 VERSION_TIMEOUT = 10.0  # [s] for `PATH --version`
 
 
+NO_PLAYWRIGHT = (
+    "PNG screenshots need Playwright's Python package: pip install playwright (or this project with its extra, "
+    "pip install '.[browser]' in the checkout), and Debian's chromium; SVG pictures need nothing more"
+)
+
+
+def need_playwright() -> None:
+    """RmpError (`NO_PLAYWRIGHT`) unless Playwright's Python package imports: checked before any work."""
+    import importlib.util
+
+    if importlib.util.find_spec("playwright") is None:
+        raise RmpError(NO_PLAYWRIGHT)
+
+
 def find_chromium(executable: str | None = None) -> str:
     """Path of a Chromium executable, or RmpError saying how to get one."""
     for c in (executable, os.environ.get("RMP_CHROMIUM"), "/usr/bin/chromium"):
@@ -76,10 +90,7 @@ class HeadlessPage:
             from playwright.sync_api import Error as PlaywrightError
             from playwright.sync_api import sync_playwright
         except ImportError:
-            raise RmpError(
-                "PNG screenshots need Playwright's Python package: pip install 'rmp[browser]' "
-                "(and Debian's chromium); SVG pictures need nothing more"
-            ) from None
+            raise RmpError(NO_PLAYWRIGHT) from None
 
         self._pw = sync_playwright().start()
         try:

@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 from html import escape
 
-from rmp.reliability.intervals import ci95, fmt_p
+from rmp.reliability.intervals import ci95, fmt_p, fmt_p_exact
 from rmp.report.mapstyle import percent
 
 TABLE_STYLE = "border-collapse:collapse;font-size:0.78em;margin:0.2em 0.5em;font-variant-numeric:tabular-nums"
@@ -90,8 +90,7 @@ def result_tables(rows: list[dict], result, path_report=None, third=None) -> str
         pmc = path_report.mc if path_report is not None else None
         mc_line = (
             f"P_F(path) by Monte Carlo (n_s = {pmc.n_samples:,}): "
-            f"<b>{fmt_p(pmc.p_f_path, ci95(pmc.p_f_path, pmc.n_samples), percent=True)}"
-            f"</b> (exact 95 % interval)"
+            f"<b>{fmt_p_exact(pmc.p_f_path, ci95(pmc.p_f_path, pmc.n_samples), percent=True)}</b>"
             if pmc is not None
             else "P_F(path): press <i>Monte Carlo</i> below"
         )

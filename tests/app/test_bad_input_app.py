@@ -267,3 +267,19 @@ START_GOAL = '"start": [-0.045, 0.215, 0.5236], "goal": [0.14, -0.18, 0.5236]'
 )
 def test_deep_or_huge_number_json_is_one_clear_line_naming_the_file(app, content, why):
     _refused(app, "upload.json", content, "upload.json", why)
+
+
+def test_a_png_screenshot_without_playwright_is_refused_before_planning(tmp_path, capsys, monkeypatch):
+    """Without Playwright's package a PNG is refused in one line at once, not after the plan (no progress bar, no
+    other output written)."""
+    import importlib.util
+
+    from rmp.app.main import main
+
+    real = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec", lambda name, *a: None if name == "playwright" else real(name, *a))
+    argv = ["--headless", *T, "--screenshot", str(tmp_path / "p.png"), "--json", str(tmp_path / "p.json")]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "PNG screenshots need Playwright's Python package: pip install playwright" in err[0]
+    assert not (tmp_path / "p.png").exists() and not (tmp_path / "p.json").exists()
